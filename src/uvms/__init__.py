@@ -1,0 +1,32 @@
+"""uvms: simulator and force/motion control of lightweight underwater vehicle-manipulator systems.
+
+Quick start::
+
+    import uvms
+    model = uvms.load_model("nessie-hdt")
+    data = model.create_data()
+    q = model.neutral()
+    M = uvms.mass_matrix(model, data, q)
+"""
+from uvms.dynamics import (
+    Data,
+    bias_forces,
+    body_poses,
+    end_effector_jacobian,
+    end_effector_pose,
+    forward_dynamics,
+    inverse_dynamics,
+    kinetic_energy,
+    mass_matrix,
+)
+from uvms.errors import ConfigError, ModelError, SimulationError, UVMSError
+from uvms.model import HydroFlags, Model, load_model
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "load_model", "Model", "HydroFlags", "Data",
+    "mass_matrix", "bias_forces", "inverse_dynamics", "forward_dynamics",
+    "end_effector_pose", "end_effector_jacobian", "body_poses", "kinetic_energy",
+    "UVMSError", "ModelError", "ConfigError", "SimulationError",
+]

@@ -1,0 +1,17 @@
+"""UVMS dynamics: RNEA, CRBA and per-body hydrodynamics in compiled kernels."""
+from uvms.dynamics.api import (
+    bias_forces,
+    body_poses,
+    end_effector_jacobian,
+    end_effector_pose,
+    forward_dynamics,
+    inverse_dynamics,
+    kinetic_energy,
+    mass_matrix,
+)
+from uvms.dynamics.data import Data
+
+__all__ = [
+    "Data", "mass_matrix", "bias_forces", "inverse_dynamics", "forward_dynamics",
+    "end_effector_pose", "end_effector_jacobian", "body_poses", "kinetic_energy",
+]

@@ -1,0 +1,83 @@
+# uvms model "nessie-hdt": hydrodynamics, restoring terms and actuation of the paper's system
+# (Barbalata et al. 2018, Sec. 4). The rigid-body tree is in the URDF named below.
+#
+# Conventions (stated once, docs/conventions.md): body frames FRD, origin of the vehicle frame at its
+# centre of buoyancy, world NED. Fossen / SNAME symbols. Every value is {value, source}.
+#   added_mass:       the positive-definite added-mass matrix M_A = -[X_udot, Y_vdot, Z_wdot, K_pdot, M_qdot, N_rdot]
+#                     (6 diagonal entries, or a 6x6 matrix), about the body's hydrodynamic frame.
+#   linear_damping:   D_l >= 0 so that the damping force is -D_l nu_r      (D_l = -[X_u, Y_v, ...])
+#   quadratic_damping:D_q >= 0 so that the damping force is -D_q |nu_r| nu_r (D_q = -[X_uu, Y_vv, ...])
+#   lift:             body lift -c u_r [0, v_r, w_r] at the centre of pressure (hydro frame), c >= 0
+#   hydro_frame:      origin (xyz, body frame) and orientation (rpy) of the frame in which the
+#                     coefficients above are expressed; its x axis is the body's long axis.
+name: nessie-hdt
+urdf: nessie_hdt.urdf
+end_effector_frame: end_effector
+environment:
+  gravity: {value: 9.81, source: "standard gravity, as in the lab's vehicle_model.yaml (weight 588.6 N = 60 kg x 9.81)"}
+  water_density: {value: 1025.0, source: "lab vehicle_model.yaml (sea water)"}
+  current_W: {value: [0.0, 0.0, 0.0], source: "no current (paper, Sec. 5: currents are not simulated)"}
+bodies:
+  vehicle:
+    volume: {value: 0.058637, source: "lab vehicle_model.yaml: buoyancy 589.6 N / (1025 kg/m^3 x 9.81 m/s^2). The paper's 1.1 m x 0.15 m would displace only 19 kg, impossible for a 60 kg vehicle that floats."}
+    center_of_buoyancy: {value: [0.0, 0.0, 0.0], source: "lab vehicle_model.yaml"}
+    hydro_frame: {value: {xyz: [0.0, 0.0, 0.0], rpy: [0.0, 0.0, 0.0]}, source: "centre of buoyancy, body axes"}
+    added_mass: {value: [6.0, 123.2, 123.2, 0.4076, 29.66, 29.66], source: "lab cylinder formulas with r = 0.15 m, L = 1.7 m: X_udot = -0.1 m; Y_vdot = Z_wdot = -pi rho r^2 L; K_pdot = -pi rho r^4 / 4; M_qdot = N_rdot = -pi rho r^2 L^3 / 12"}
+    linear_damping: {value: [0.0, 0.0, 0.0, 2.2, 0.0, 0.0], source: "lab model has quadratic damping only. Roll (not actuated, K_pp = 0) would then never settle; estimate: K_p from a 0.3 damping ratio on the roll restoring mode, 2 x 0.3 x sqrt(588.6 N x 0.02 m x (0.675 + 0.41) kg m^2) = 2.2 N m s"}
+    quadratic_damping: {value: [31.8086, 222.8960, 263.4225, 0.0, 40.5265, 40.5265], source: "lab vehicle_model.yaml, [-X_uu, -Y_vv, -Z_ww, -K_pp, -M_qq, -N_rr]"}
+    lift: {value: {coefficient: 55.35, center_of_pressure: [-0.41, 0.0, 0.0]}, source: "estimate: Prestero (2001) body lift Y_uvl = Z_uwl = -1/2 rho d^2 c_ydbeta, d = 0.30 m, c_ydbeta = 1.2 (Hoerner); centre of pressure -0.24 L as on REMUS (x_cp = -0.321 m for L = 1.33 m)"}
+  link1:
+    volume: {value: 1.756098e-03, source: "estimate: 0.9 x mass / rho, a slightly heavy arm in water (0.9 kg of 9 kg). A solid r = 0.07 m envelope over 0.8 m would displace 12.6 kg and float the arm with +35 N; see docs/model.md"}
+    center_of_buoyancy: {value: [0.0, 0.0, 0.05], source: "estimate: centre of the link cylinder"}
+    hydro_frame: {value: {xyz: [0.0, 0.0, 0.05], rpy: [0.0, -1.5707963268, 0.0]}, source: "link cylinder centre, x along the link"}
+    added_mass: {value: [0.15779, 1.57786, 1.57786, 1.933e-04, 1.31489e-03, 1.31489e-03], source: "estimate, strip theory on a cylinder r = 0.07 m (paper), L = 0.1 m: cross-flow pi rho r^2 L, axial 0.1 of it (as X_udot = -0.1 m above), pitch/yaw pi rho r^2 L^3/12, roll 0.1 pi rho r^4 L / 4"}
+    linear_damping: {value: [0.5, 0.5, 0.5, 0.002, 0.002, 0.002], source: "estimate: small laminar term so a link at rest still has damping; the quadratic term dominates above 0.05 m/s"}
+    quadratic_damping: {value: [6.3115, 7.8925, 7.8925, 0.0, 2.4664e-04, 2.4664e-04], source: "estimate: 1/2 rho Cd A; axial Cd = 0.8 on the end disc pi r^2, cross-flow Cd = 1.1 on 2 r L, rotation by strip theory 1/2 rho Cd 2r L^4/32"}
+    lift: {value: {coefficient: 0.0, center_of_pressure: [0.0, 0.0, 0.0]}, source: "a circular cylinder in cross-flow has no mean lift"}
+  link2:
+    volume: {value: 2.282927e-03, source: "estimate: 0.9 x mass / rho, a slightly heavy arm in water (0.9 kg of 9 kg). A solid r = 0.07 m envelope over 0.8 m would displace 12.6 kg and float the arm with +35 N; see docs/model.md"}
+    center_of_buoyancy: {value: [0.15, 0.0, 0.0], source: "estimate: centre of the link cylinder"}
+    hydro_frame: {value: {xyz: [0.15, 0.0, 0.0], rpy: [0.0, 0.0000000000, 0.0]}, source: "link cylinder centre, x along the link"}
+    added_mass: {value: [0.47336, 4.73359, 4.73359, 5.799e-04, 3.55020e-02, 3.55020e-02], source: "estimate, strip theory on a cylinder r = 0.07 m (paper), L = 0.3 m: cross-flow pi rho r^2 L, axial 0.1 of it (as X_udot = -0.1 m above), pitch/yaw pi rho r^2 L^3/12, roll 0.1 pi rho r^4 L / 4"}
+    linear_damping: {value: [0.5, 0.5, 0.5, 0.002, 0.002, 0.002], source: "estimate: small laminar term so a link at rest still has damping; the quadratic term dominates above 0.05 m/s"}
+    quadratic_damping: {value: [6.3115, 23.6775, 23.6775, 0.0, 1.9978e-02, 1.9978e-02], source: "estimate: 1/2 rho Cd A; axial Cd = 0.8 on the end disc pi r^2, cross-flow Cd = 1.1 on 2 r L, rotation by strip theory 1/2 rho Cd 2r L^4/32"}
+    lift: {value: {coefficient: 0.0, center_of_pressure: [0.0, 0.0, 0.0]}, source: "a circular cylinder in cross-flow has no mean lift"}
+  link3:
+    volume: {value: 1.931707e-03, source: "estimate: 0.9 x mass / rho, a slightly heavy arm in water (0.9 kg of 9 kg). A solid r = 0.07 m envelope over 0.8 m would displace 12.6 kg and float the arm with +35 N; see docs/model.md"}
+    center_of_buoyancy: {value: [0.125, 0.0, 0.0], source: "estimate: centre of the link cylinder"}
+    hydro_frame: {value: {xyz: [0.125, 0.0, 0.0], rpy: [0.0, 0.0000000000, 0.0]}, source: "link cylinder centre, x along the link"}
+    added_mass: {value: [0.39447, 3.94466, 3.94466, 4.832e-04, 2.05451e-02, 2.05451e-02], source: "estimate, strip theory on a cylinder r = 0.07 m (paper), L = 0.25 m: cross-flow pi rho r^2 L, axial 0.1 of it (as X_udot = -0.1 m above), pitch/yaw pi rho r^2 L^3/12, roll 0.1 pi rho r^4 L / 4"}
+    linear_damping: {value: [0.5, 0.5, 0.5, 0.002, 0.002, 0.002], source: "estimate: small laminar term so a link at rest still has damping; the quadratic term dominates above 0.05 m/s"}
+    quadratic_damping: {value: [6.3115, 19.7313, 19.7313, 0.0, 9.6344e-03, 9.6344e-03], source: "estimate: 1/2 rho Cd A; axial Cd = 0.8 on the end disc pi r^2, cross-flow Cd = 1.1 on 2 r L, rotation by strip theory 1/2 rho Cd 2r L^4/32"}
+    lift: {value: {coefficient: 0.0, center_of_pressure: [0.0, 0.0, 0.0]}, source: "a circular cylinder in cross-flow has no mean lift"}
+  link4:
+    volume: {value: 8.780488e-04, source: "estimate: 0.9 x mass / rho, a slightly heavy arm in water (0.9 kg of 9 kg). A solid r = 0.07 m envelope over 0.8 m would displace 12.6 kg and float the arm with +35 N; see docs/model.md"}
+    center_of_buoyancy: {value: [0.04, 0.0, 0.0], source: "estimate: centre of the link cylinder"}
+    hydro_frame: {value: {xyz: [0.04, 0.0, 0.0], rpy: [0.0, 0.0000000000, 0.0]}, source: "link cylinder centre, x along the link"}
+    added_mass: {value: [0.12623, 1.26229, 1.26229, 1.546e-04, 6.73222e-04, 6.73222e-04], source: "estimate, strip theory on a cylinder r = 0.07 m (paper), L = 0.08 m: cross-flow pi rho r^2 L, axial 0.1 of it (as X_udot = -0.1 m above), pitch/yaw pi rho r^2 L^3/12, roll 0.1 pi rho r^4 L / 4"}
+    linear_damping: {value: [0.5, 0.5, 0.5, 0.002, 0.002, 0.002], source: "estimate: small laminar term so a link at rest still has damping; the quadratic term dominates above 0.05 m/s"}
+    quadratic_damping: {value: [6.3115, 6.3140, 6.3140, 0.0, 1.0102e-04, 1.0102e-04], source: "estimate: 1/2 rho Cd A; axial Cd = 0.8 on the end disc pi r^2, cross-flow Cd = 1.1 on 2 r L, rotation by strip theory 1/2 rho Cd 2r L^4/32"}
+    lift: {value: {coefficient: 0.0, center_of_pressure: [0.0, 0.0, 0.0]}, source: "a circular cylinder in cross-flow has no mean lift"}
+  link5:
+    volume: {value: 6.146341e-04, source: "estimate: 0.9 x mass / rho, a slightly heavy arm in water (0.9 kg of 9 kg). A solid r = 0.07 m envelope over 0.8 m would displace 12.6 kg and float the arm with +35 N; see docs/model.md"}
+    center_of_buoyancy: {value: [0.02, 0.0, 0.0], source: "estimate: centre of the link cylinder"}
+    hydro_frame: {value: {xyz: [0.02, 0.0, 0.0], rpy: [0.0, 0.0000000000, 0.0]}, source: "link cylinder centre, x along the link"}
+    added_mass: {value: [0.06311, 0.63115, 0.63115, 7.732e-05, 8.41528e-05, 8.41528e-05], source: "estimate, strip theory on a cylinder r = 0.07 m (paper), L = 0.04 m: cross-flow pi rho r^2 L, axial 0.1 of it (as X_udot = -0.1 m above), pitch/yaw pi rho r^2 L^3/12, roll 0.1 pi rho r^4 L / 4"}
+    linear_damping: {value: [0.5, 0.5, 0.5, 0.002, 0.002, 0.002], source: "estimate: small laminar term so a link at rest still has damping; the quadratic term dominates above 0.05 m/s"}
+    quadratic_damping: {value: [6.3115, 3.1570, 3.1570, 0.0, 6.3140e-06, 6.3140e-06], source: "estimate: 1/2 rho Cd A; axial Cd = 0.8 on the end disc pi r^2, cross-flow Cd = 1.1 on 2 r L, rotation by strip theory 1/2 rho Cd 2r L^4/32"}
+    lift: {value: {coefficient: 0.0, center_of_pressure: [0.0, 0.0, 0.0]}, source: "a circular cylinder in cross-flow has no mean lift"}
+  link6:
+    volume: {value: 4.390244e-04, source: "estimate: 0.9 x mass / rho, a slightly heavy arm in water (0.9 kg of 9 kg). A solid r = 0.07 m envelope over 0.8 m would displace 12.6 kg and float the arm with +35 N; see docs/model.md"}
+    center_of_buoyancy: {value: [0.015, 0.0, 0.0], source: "estimate: centre of the link cylinder"}
+    hydro_frame: {value: {xyz: [0.015, 0.0, 0.0], rpy: [0.0, 0.0000000000, 0.0]}, source: "link cylinder centre, x along the link"}
+    added_mass: {value: [0.04734, 0.47336, 0.47336, 5.799e-05, 3.55020e-05, 3.55020e-05], source: "estimate, strip theory on a cylinder r = 0.07 m (paper), L = 0.03 m: cross-flow pi rho r^2 L, axial 0.1 of it (as X_udot = -0.1 m above), pitch/yaw pi rho r^2 L^3/12, roll 0.1 pi rho r^4 L / 4"}
+    linear_damping: {value: [0.5, 0.5, 0.5, 0.002, 0.002, 0.002], source: "estimate: small laminar term so a link at rest still has damping; the quadratic term dominates above 0.05 m/s"}
+    quadratic_damping: {value: [6.3115, 2.3678, 2.3678, 0.0, 1.9978e-06, 1.9978e-06], source: "estimate: 1/2 rho Cd A; axial Cd = 0.8 on the end disc pi r^2, cross-flow Cd = 1.1 on 2 r L, rotation by strip theory 1/2 rho Cd 2r L^4/32"}
+    lift: {value: {coefficient: 0.0, center_of_pressure: [0.0, 0.0, 0.0]}, source: "a circular cylinder in cross-flow has no mean lift"}
+actuation:
+  vehicle_force_limits: {value: [78.48, 63.21, 61.33, 0.0, 41.40, 51.97], source: "lab thrusters_config.py, max generalised force [X, Y, Z, K, M, N] in N and N m; roll has no authority"}
+  joint_friction: {value: [0.5, 0.5, 0.5, 0.2, 0.2, 0.1], source: "estimate: viscous friction of geared joint drives, N m s/rad"}
+  joint_stop_stiffness: {value: 2000.0, source: "estimate: stiff rubber end stop, N m/rad"}
+  joint_stop_damping: {value: 20.0, source: "estimate: N m s/rad"}
+  speed_governor_time_constant: {value: 0.005, source: "estimate: a joint drive at its 0.75 rad/s limit (paper) brakes back to the limit within about 5 ms"}
+

@@ -1,0 +1,133 @@
+"""Validated schema of a uvms model file (YAML), with pydantic.
+
+Every physical value in a model file is written as ``{value: ..., source: "..."}`` so that the
+origin of each number (the paper, the lab's published Nessie model, or ``estimate: <formula>``)
+travels with it. Unknown keys are errors, not silently ignored.
+"""
+from __future__ import annotations
+
+from typing import Any, Generic, TypeVar
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, field_validator
+
+T = TypeVar("T")
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class Sourced(_Strict, Generic[T]):
+    """A value together with the place it comes from."""
+
+    value: T
+    source: str = Field(min_length=1)
+
+
+class Placement(_Strict):
+    xyz: tuple[float, float, float]
+    rpy: tuple[float, float, float]
+
+
+class Lift(_Strict):
+    coefficient: float = Field(ge=0.0, description="c in F_lift = -c u_r [0, v_r, w_r], kg/m")
+    center_of_pressure: tuple[float, float, float]
+
+
+def _vec(n: int):
+    def check(v: Any) -> Any:
+        a = np.asarray(v.value if isinstance(v, Sourced) else v, dtype=float)
+        if a.shape != (n,):
+            raise ValueError(f"expected a list of {n} numbers, got shape {a.shape}")
+        return v
+
+    return check
+
+
+class BodyHydro(_Strict):
+    volume: Sourced[float]
+    center_of_buoyancy: Sourced[tuple[float, float, float]]
+    hydro_frame: Sourced[Placement]
+    added_mass: Sourced[list[float] | list[list[float]]]
+    linear_damping: Sourced[tuple[float, float, float, float, float, float]]
+    quadratic_damping: Sourced[tuple[float, float, float, float, float, float]]
+    lift: Sourced[Lift]
+
+    @field_validator("volume")
+    @classmethod
+    def _volume(cls, v: Sourced[float]) -> Sourced[float]:
+        if not v.value >= 0.0:
+            raise ValueError(f"expected a volume >= 0 m^3, got {v.value}")
+        return v
+
+    @field_validator("added_mass")
+    @classmethod
+    def _added_mass(cls, v: Sourced) -> Sourced:
+        a = np.asarray(v.value, dtype=float)
+        if a.shape == (6,):
+            a = np.diag(a)
+        if a.shape != (6, 6):
+            raise ValueError(f"expected 6 diagonal entries or a 6x6 matrix, got shape {a.shape}")
+        if not np.allclose(a, a.T, atol=1e-12):
+            raise ValueError("expected a symmetric 6x6 added-mass matrix")
+        w = np.linalg.eigvalsh(a)
+        if w.min() < 0.0:
+            raise ValueError(
+                f"expected a positive semi-definite added-mass matrix M_A = -[X_udot, ...], "
+                f"smallest eigenvalue is {w.min():.4g}"
+            )
+        return v
+
+    @field_validator("linear_damping", "quadratic_damping")
+    @classmethod
+    def _damping(cls, v: Sourced) -> Sourced:
+        if min(v.value) < 0.0:
+            raise ValueError(
+                f"expected damping magnitudes >= 0 (force = -D nu), got {list(v.value)}"
+            )
+        return v
+
+
+class Environment(_Strict):
+    gravity: Sourced[float]
+    water_density: Sourced[float]
+    current_W: Sourced[tuple[float, float, float]]
+
+    @field_validator("gravity", "water_density")
+    @classmethod
+    def _positive(cls, v: Sourced[float]) -> Sourced[float]:
+        if not v.value > 0.0:
+            raise ValueError(f"expected a positive value, got {v.value}")
+        return v
+
+
+class Actuation(_Strict):
+    vehicle_force_limits: Sourced[tuple[float, float, float, float, float, float]]
+    joint_friction: Sourced[list[float]]
+    joint_stop_stiffness: Sourced[float]
+    joint_stop_damping: Sourced[float]
+    speed_governor_time_constant: Sourced[float]
+
+    @field_validator("vehicle_force_limits", "joint_friction")
+    @classmethod
+    def _nonneg(cls, v: Sourced) -> Sourced:
+        if min(v.value) < 0.0:
+            raise ValueError(f"expected values >= 0, got {list(v.value)}")
+        return v
+
+    @field_validator("joint_stop_stiffness", "joint_stop_damping", "speed_governor_time_constant")
+    @classmethod
+    def _pos(cls, v: Sourced[float]) -> Sourced[float]:
+        if not v.value > 0.0:
+            raise ValueError(f"expected a positive value, got {v.value}")
+        return v
+
+
+class ModelFile(_Strict):
+    name: str = Field(min_length=1)
+    urdf: str = Field(min_length=1)
+    end_effector_frame: str = Field(min_length=1)
+    environment: Environment
+    bodies: dict[str, BodyHydro]
+    actuation: Actuation
