@@ -31,9 +31,10 @@ S_STOPK, S_STOPD, S_NSCAL = 10, 11, 12
 C_ON, C_PX, C_PY, C_PZ, C_NX, C_NY, C_NZ, C_KE, C_KD, C_N = range(10)
 
 _CACHE = True
+_FAST = False
 
 
-@njit(cache=_CACHE)
+@njit(fastmath=_FAST, cache=_CACHE, inline='always')
 def quat_to_R(qx, qy, qz, qw, R):
     n = math.sqrt(qx * qx + qy * qy + qz * qz + qw * qw)
     qx /= n
@@ -51,7 +52,7 @@ def quat_to_R(qx, qy, qz, qw, R):
     R[2, 2] = 1 - 2 * (qx * qx + qy * qy)
 
 
-@njit(cache=_CACHE)
+@njit(fastmath=_FAST, cache=_CACHE, inline='always')
 def axis_angle_R(ax, ang, R):
     x, y, z = ax[0], ax[1], ax[2]
     c = math.cos(ang)
@@ -68,7 +69,7 @@ def axis_angle_R(ax, ang, R):
     R[2, 2] = t * z * z + c
 
 
-@njit(cache=_CACHE)
+@njit(fastmath=_FAST, cache=_CACHE, inline='always')
 def motion_to_child(R, p, m, out):
     """out = X m, motion vector m of the parent expressed in the child frame (R, p)."""
     vx = m[0] + m[4] * p[2] - m[5] * p[1]
@@ -83,7 +84,7 @@ def motion_to_child(R, p, m, out):
     out[5] = R[0, 2] * wx + R[1, 2] * wy + R[2, 2] * wz
 
 
-@njit(cache=_CACHE)
+@njit(fastmath=_FAST, cache=_CACHE, inline='always')
 def force_to_parent_add(R, p, f, out):
     """out += X^T f, force f of the child frame (R, p) expressed in the parent frame."""
     fx = R[0, 0] * f[0] + R[0, 1] * f[1] + R[0, 2] * f[2]
@@ -100,7 +101,7 @@ def force_to_parent_add(R, p, f, out):
     out[5] += nz + p[0] * fy - p[1] * fx
 
 
-@njit(cache=_CACHE)
+@njit(fastmath=_FAST, cache=_CACHE, inline='always')
 def mat6_vec(A, x, out):
     for r in range(6):
         s = 0.0
@@ -109,7 +110,7 @@ def mat6_vec(A, x, out):
         out[r] = s
 
 
-@njit(cache=_CACHE)
+@njit(fastmath=_FAST, cache=_CACHE, inline='always')
 def cross_force_add(v, f, out):
     """out += v x* f (spatial force cross product)."""
     vx, vy, vz, wx, wy, wz = v[0], v[1], v[2], v[3], v[4], v[5]
@@ -121,12 +122,12 @@ def cross_force_add(v, f, out):
     out[5] += vx * f[1] - vy * f[0] + wx * f[4] - wy * f[3]
 
 
-@njit(cache=_CACHE)
+@njit(fastmath=_FAST, cache=_CACHE)
 def kinematics(P, W, q):
     """Poses of every body: local transform (R_l, p_l) in its parent and world pose (R_w, p_w)."""
     (parent, Rp, pp, ax, I6, MA6, mass, com, vol, cob, Rh, ph, Dl, Dq, cl, cp,
      Ree, pee, jfric, lower, upper, vlim, govb, sc) = P
-    (Rl, Rw, pw, vb, ab, fb, Ic, M, b, L, Rj, scr, scrn) = W
+    (Rl, Rw, pw, vb, ab, fb, Ic, M, b, L, Rj, scr, scrn, Icb, Rj2) = W
     nb = parent.shape[0]
     quat_to_R(q[3], q[4], q[5], q[6], Rw[0])
     for k in range(3):
@@ -154,72 +155,7 @@ def kinematics(P, W, q):
             pw[i, r] = s
 
 
-@njit(cache=_CACHE)
-def body_external_wrench(P, W, i, v, out):
-    """out = hydrodynamic damping, lift and restoring wrench on body i (applied force, body frame).
-
-    ``v`` is body i's velocity relative to the current (motion vector, body frame).
-    """
-    (parent, Rp, pp, ax, I6, MA6, mass, com, vol, cob, Rh, ph, Dl, Dq, cl, cp,
-     Ree, pee, jfric, lower, upper, vlim, govb, sc) = P
-    (Rl, Rw, pw, vb, ab, fb, Ic, M, b, L, Rj, scr, scrn) = W
-    for k in range(6):
-        out[k] = 0.0
-    if sc[S_REST] > 0.5:
-        g = sc[S_G]
-        # world z (down) expressed in the body frame: third row of R_WB
-        zx, zy, zz = Rw[i, 2, 0], Rw[i, 2, 1], Rw[i, 2, 2]
-        wg = mass[i] * g
-        wb = sc[S_RHO] * vol[i] * g
-        fx = (wg - wb) * zx
-        fy = (wg - wb) * zy
-        fz = (wg - wb) * zz
-        out[0] += fx
-        out[1] += fy
-        out[2] += fz
-        # moments: r_g x (wg z) - r_b x (wb z)
-        gx, gy, gz = com[i, 0] * wg - cob[i, 0] * wb, com[i, 1] * wg - cob[i, 1] * wb, com[i, 2] * wg - cob[i, 2] * wb
-        out[3] += gy * zz - gz * zy
-        out[4] += gz * zx - gx * zz
-        out[5] += gx * zy - gy * zx
-    damp = sc[S_DAMP] > 0.5
-    lift = sc[S_LIFT] > 0.5 and cl[i] != 0.0
-    if damp or lift:
-        vh = scr[12]
-        motion_to_child(Rh[i], ph[i], v, vh)
-        fh0 = 0.0
-        fh1 = 0.0
-        fh2 = 0.0
-        fh3 = 0.0
-        fh4 = 0.0
-        fh5 = 0.0
-        if damp:
-            fh0 = -(Dl[i, 0] + Dq[i, 0] * abs(vh[0])) * vh[0]
-            fh1 = -(Dl[i, 1] + Dq[i, 1] * abs(vh[1])) * vh[1]
-            fh2 = -(Dl[i, 2] + Dq[i, 2] * abs(vh[2])) * vh[2]
-            fh3 = -(Dl[i, 3] + Dq[i, 3] * abs(vh[3])) * vh[3]
-            fh4 = -(Dl[i, 4] + Dq[i, 4] * abs(vh[4])) * vh[4]
-            fh5 = -(Dl[i, 5] + Dq[i, 5] * abs(vh[5])) * vh[5]
-        if lift:
-            ly = -cl[i] * vh[0] * vh[1]
-            lz = -cl[i] * vh[0] * vh[2]
-            fh1 += ly
-            fh2 += lz
-            # moment of the lift about the hydro origin: r_cp x [0, ly, lz]
-            fh3 += cp[i, 1] * lz - cp[i, 2] * ly
-            fh4 += -cp[i, 0] * lz
-            fh5 += cp[i, 0] * ly
-        fh = scr[13]
-        fh[0] = fh0
-        fh[1] = fh1
-        fh[2] = fh2
-        fh[3] = fh3
-        fh[4] = fh4
-        fh[5] = fh5
-        force_to_parent_add(Rh[i], ph[i], fh, out)
-
-
-@njit(cache=_CACHE)
+@njit(fastmath=_FAST, cache=_CACHE)
 def rnea(P, W, q, v, a, fext_ee, tau):
     """Inverse dynamics tau = M(q) a + b(q, v) - J_ee^T fext_ee, all enabled terms included.
 
@@ -228,10 +164,11 @@ def rnea(P, W, q, v, a, fext_ee, tau):
     """
     (parent, Rp, pp, ax, I6, MA6, mass, com, vol, cob, Rh, ph, Dl, Dq, cl, cp,
      Ree, pee, jfric, lower, upper, vlim, govb, sc) = P
-    (Rl, Rw, pw, vb, ab, fb, Ic, M, b, L, Rj, scr, scrn) = W
+    (Rl, Rw, pw, vb, ab, fb, Ic, M, b, L, Rj, scr, scrn, Icb, Rj2) = W
     nb = parent.shape[0]
     nj = nb - 1
     added = sc[S_ADDED] > 0.5
+    damp = sc[S_DAMP] > 0.5
     cur = sc[S_CX] != 0.0 or sc[S_CY] != 0.0 or sc[S_CZ] != 0.0
     vr = scr[0]
     t1 = scr[1]
@@ -285,7 +222,60 @@ def rnea(P, W, q, v, a, fext_ee, tau):
                 fb[i, k] += t1[k]
             mat6_vec(MA6[i], vr, t1)
             cross_force_add(vr, t1, fb[i])
-        body_external_wrench(P, W, i, vr, t1)
+        # hydrodynamic damping, lift and restoring wrench (applied force, body frame) into t1
+        for k in range(6):
+            t1[k] = 0.0
+        if sc[S_REST] > 0.5:
+            g = sc[S_G]
+            # world z (down) expressed in the body frame: third row of R_WB
+            zx, zy, zz = Rw[i, 2, 0], Rw[i, 2, 1], Rw[i, 2, 2]
+            wg = mass[i] * g
+            wb = sc[S_RHO] * vol[i] * g
+            fx = (wg - wb) * zx
+            fy = (wg - wb) * zy
+            fz = (wg - wb) * zz
+            t1[0] += fx
+            t1[1] += fy
+            t1[2] += fz
+            # moments: r_g x (wg z) - r_b x (wb z)
+            gx, gy, gz = com[i, 0] * wg - cob[i, 0] * wb, com[i, 1] * wg - cob[i, 1] * wb, com[i, 2] * wg - cob[i, 2] * wb
+            t1[3] += gy * zz - gz * zy
+            t1[4] += gz * zx - gx * zz
+            t1[5] += gx * zy - gy * zx
+        lift = sc[S_LIFT] > 0.5 and cl[i] != 0.0
+        if damp or lift:
+            vh = scr[12]
+            motion_to_child(Rh[i], ph[i], vr, vh)
+            fh0 = 0.0
+            fh1 = 0.0
+            fh2 = 0.0
+            fh3 = 0.0
+            fh4 = 0.0
+            fh5 = 0.0
+            if damp:
+                fh0 = -(Dl[i, 0] + Dq[i, 0] * abs(vh[0])) * vh[0]
+                fh1 = -(Dl[i, 1] + Dq[i, 1] * abs(vh[1])) * vh[1]
+                fh2 = -(Dl[i, 2] + Dq[i, 2] * abs(vh[2])) * vh[2]
+                fh3 = -(Dl[i, 3] + Dq[i, 3] * abs(vh[3])) * vh[3]
+                fh4 = -(Dl[i, 4] + Dq[i, 4] * abs(vh[4])) * vh[4]
+                fh5 = -(Dl[i, 5] + Dq[i, 5] * abs(vh[5])) * vh[5]
+            if lift:
+                ly = -cl[i] * vh[0] * vh[1]
+                lz = -cl[i] * vh[0] * vh[2]
+                fh1 += ly
+                fh2 += lz
+                # moment of the lift about the hydro origin: r_cp x [0, ly, lz]
+                fh3 += cp[i, 1] * lz - cp[i, 2] * ly
+                fh4 += -cp[i, 0] * lz
+                fh5 += cp[i, 0] * ly
+            fh = scr[13]
+            fh[0] = fh0
+            fh[1] = fh1
+            fh[2] = fh2
+            fh[3] = fh3
+            fh[4] = fh4
+            fh[5] = fh5
+            force_to_parent_add(Rh[i], ph[i], fh, t1)
         for k in range(6):
             fb[i, k] -= t1[k]
     # external wrench at the end-effector point (world frame) -> end-effector body frame
@@ -312,12 +302,12 @@ def rnea(P, W, q, v, a, fext_ee, tau):
             tau[6 + j] += jfric[j] * v[6 + j]
 
 
-@njit(cache=_CACHE)
+@njit(fastmath=_FAST, cache=_CACHE)
 def crba(P, W):
     """Joint-space inertia M (rigid + added mass when on) into W's M. Call ``kinematics`` first."""
     (parent, Rp, pp, ax, I6, MA6, mass, com, vol, cob, Rh, ph, Dl, Dq, cl, cp,
      Ree, pee, jfric, lower, upper, vlim, govb, sc) = P
-    (Rl, Rw, pw, vb, ab, fb, Ic, M, b, L, Rj, scr, scrn) = W
+    (Rl, Rw, pw, vb, ab, fb, Ic, M, b, L, Rj, scr, scrn, Icb, Rj2) = W
     nb = parent.shape[0]
     added = sc[S_ADDED] > 0.5
     for i in range(nb):
@@ -326,24 +316,65 @@ def crba(P, W):
                 Ic[i, r, c] = I6[i, r, c] + (MA6[i, r, c] if added else 0.0)
     F = scr[4]
     G = scr[5]
-    col = scr[6]
-    e = scr[7]
-    f = scr[8]
+    tmpb = Icb
+    Pm = Rj2
     for i in range(nb - 1, 0, -1):
-        # Ic_parent += X^T Ic_i X
+        # Ic_parent += X^T Ic_i X, by blocks: with A, B, D the blocks of Ic_i rotated into the
+        # parent (R . R^T) and P = [p]x, X^T I X = [[A, B - A P], [P A + B^T, D + P B - B^T P - P A P]]
         R = Rl[i]
         p = pp[i]
-        for k in range(6):
-            for r in range(6):
-                e[r] = 0.0
-            e[k] = 1.0
-            motion_to_child(R, p, e, col)
-            mat6_vec(Ic[i], col, f)
-            for r in range(6):
-                G[r] = 0.0
-            force_to_parent_add(R, p, f, G)
-            for r in range(6):
-                Ic[parent[i], r, k] += G[r]
+        ip = parent[i]
+        A = Rj  # 3x3 scratch, reused: A, B, D kept in scalars below
+        for blk in range(3):
+            r0 = 0 if blk == 0 else (0 if blk == 1 else 3)
+            c0 = 0 if blk == 0 else 3
+            # T = Ic_blk R^T, then out = R T
+            for r in range(3):
+                for c in range(3):
+                    s = 0.0
+                    for k in range(3):
+                        s += Ic[i, r0 + r, c0 + k] * R[c, k]
+                    A[r, c] = s
+            for r in range(3):
+                for c in range(3):
+                    s = 0.0
+                    for k in range(3):
+                        s += R[r, k] * A[k, c]
+                    tmpb[blk, r, c] = s
+        px, py, pz = p[0], p[1], p[2]
+        # AP = A P, PA = P A, etc. with P = [[0,-pz,py],[pz,0,-px],[-py,px,0]]
+        for r in range(3):
+            for c in range(3):
+                Pm[r, c] = 0.0
+        Pm[0, 1] = -pz
+        Pm[0, 2] = py
+        Pm[1, 0] = pz
+        Pm[1, 2] = -px
+        Pm[2, 0] = -py
+        Pm[2, 1] = px
+        for r in range(3):
+            for c in range(3):
+                ap = 0.0  # (A P)[r, c]
+                pa = 0.0  # (P A)[r, c]
+                pb = 0.0  # (P B)[r, c]
+                btp = 0.0  # (B^T P)[r, c]
+                for k in range(3):
+                    ap += tmpb[0, r, k] * Pm[k, c]
+                    pa += Pm[r, k] * tmpb[0, k, c]
+                    pb += Pm[r, k] * tmpb[1, k, c]
+                    btp += tmpb[1, k, r] * Pm[k, c]
+                tmpb[3, r, c] = ap
+                tmpb[4, r, c] = pa
+                tmpb[5, r, c] = pb - btp
+        for r in range(3):
+            for c in range(3):
+                pap = 0.0
+                for k in range(3):
+                    pap += tmpb[4, r, k] * Pm[k, c]
+                Ic[ip, r, c] += tmpb[0, r, c]
+                Ic[ip, r, 3 + c] += tmpb[1, r, c] - tmpb[3, r, c]
+                Ic[ip, 3 + r, c] += tmpb[4, r, c] + tmpb[1, c, r]
+                Ic[ip, 3 + r, 3 + c] += tmpb[2, r, c] + tmpb[5, r, c] - pap
     # columns
     for i in range(nb - 1, 0, -1):
         # F = Ic_i S_i, S_i = [0; s]
@@ -382,7 +413,7 @@ def crba(P, W):
             M[r, c] = Ic[0, r, c]
 
 
-@njit(cache=_CACHE)
+@njit(fastmath=_FAST, cache=_CACHE)
 def cholesky_solve(M, L, rhs, out):
     """Solve M x = rhs for symmetric positive-definite M; L is scratch. Returns False if not PD."""
     n = M.shape[0]
@@ -412,12 +443,12 @@ def cholesky_solve(M, L, rhs, out):
     return True
 
 
-@njit(cache=_CACHE)
+@njit(fastmath=_FAST, cache=_CACHE)
 def ee_state(P, W, v, p_out, v_out):
     """World position of the end-effector point and its world-frame linear velocity."""
     (parent, Rp, pp, ax, I6, MA6, mass, com, vol, cob, Rh, ph, Dl, Dq, cl, cp,
      Ree, pee, jfric, lower, upper, vlim, govb, sc) = P
-    (Rl, Rw, pw, vb, ab, fb, Ic, M, b, L, Rj, scr, scrn) = W
+    (Rl, Rw, pw, vb, ab, fb, Ic, M, b, L, Rj, scr, scrn, Icb, Rj2) = W
     ie = parent.shape[0] - 1
     for r in range(3):
         s = pw[ie, r]
@@ -432,12 +463,12 @@ def ee_state(P, W, v, p_out, v_out):
         v_out[r] = Rw[ie, r, 0] * lx + Rw[ie, r, 1] * ly + Rw[ie, r, 2] * lz
 
 
-@njit(cache=_CACHE)
+@njit(fastmath=_FAST, cache=_CACHE)
 def velocities(P, W, v):
     """Body velocities only (the first half of the RNEA forward pass)."""
     (parent, Rp, pp, ax, I6, MA6, mass, com, vol, cob, Rh, ph, Dl, Dq, cl, cp,
      Ree, pee, jfric, lower, upper, vlim, govb, sc) = P
-    (Rl, Rw, pw, vb, ab, fb, Ic, M, b, L, Rj, scr, scrn) = W
+    (Rl, Rw, pw, vb, ab, fb, Ic, M, b, L, Rj, scr, scrn, Icb, Rj2) = W
     t1 = scr[1]
     for k in range(6):
         vb[0, k] = v[k]
@@ -448,7 +479,7 @@ def velocities(P, W, v):
             vb[i, 3 + k] = t1[3 + k] + ax[i, k] * v[5 + i]
 
 
-@njit(cache=_CACHE)
+@njit(fastmath=_FAST, cache=_CACHE)
 def contact_force(C, p_ee, v_ee, f_out):
     """Compliant frictionless plane contact, paper Eq. 3: F = Ke * penetration along the normal.
 
@@ -475,7 +506,7 @@ def contact_force(C, p_ee, v_ee, f_out):
     return d
 
 
-@njit(cache=_CACHE)
+@njit(fastmath=_FAST, cache=_CACHE)
 def actuator_torque(P, v, tau_cmd, tau_out):
     """Generalised force the actuators deliver for the command ``tau_cmd``.
 
@@ -499,7 +530,7 @@ def actuator_torque(P, v, tau_cmd, tau_out):
         tau_out[6 + j] = t
 
 
-@njit(cache=_CACHE)
+@njit(fastmath=_FAST, cache=_CACHE)
 def joint_stop_torque(P, q, v, tau):
     """tau += end-stop spring-damper torques for joints beyond their position limits."""
     (parent, Rp, pp, ax, I6, MA6, mass, com, vol, cob, Rh, ph, Dl, Dq, cl, cp,
@@ -517,10 +548,10 @@ def joint_stop_torque(P, q, v, tau):
             tau[6 + j] += t if t > 0.0 else 0.0
 
 
-@njit(cache=_CACHE)
+@njit(fastmath=_FAST, cache=_CACHE)
 def forward_dynamics(P, W, q, v, tau, fext_ee, dv):
     """dv = M^{-1} (tau - b(q, v) + J^T fext_ee). Returns False when M is not positive definite."""
-    (Rl, Rw, pw, vb, ab, fb, Ic, M, b, L, Rj, scr, scrn) = W
+    (Rl, Rw, pw, vb, ab, fb, Ic, M, b, L, Rj, scr, scrn, Icb, Rj2) = W
     n = v.shape[0]
     zero = scrn[0]
     for k in range(n):
@@ -534,14 +565,14 @@ def forward_dynamics(P, W, q, v, tau, fext_ee, dv):
     return cholesky_solve(M, L, rhs, dv)
 
 
-@njit(cache=_CACHE)
+@njit(fastmath=_FAST, cache=_CACHE)
 def plant_derivative(P, W, C, q, v, tau_cmd, dq, dv, f_contact):
     """State derivative of the simulated plant: actuators, end stops, contact, dynamics.
 
     ``dq`` is [p_W dot (3), quaternion dot (4), joint rates (6)]. Returns False on a
     non-positive-definite mass matrix.
     """
-    (Rl, Rw, pw, vb, ab, fb, Ic, M, b, L, Rj, scr, scrn) = W
+    (Rl, Rw, pw, vb, ab, fb, Ic, M, b, L, Rj, scr, scrn, Icb, Rj2) = W
     n = v.shape[0]
     tau = scrn[2]
     actuator_torque(P, v, tau_cmd, tau)
@@ -580,7 +611,7 @@ def plant_derivative(P, W, C, q, v, tau_cmd, dq, dv, f_contact):
     return ok
 
 
-@njit(cache=_CACHE)
+@njit(fastmath=_FAST, cache=_CACHE)
 def rk4_steps(P, W, C, q, v, tau_cmd, dt, nsteps, f_contact_out, max_speed):
     """Advance (q, v) in place by ``nsteps`` RK4 steps of ``dt`` with a constant command.
 
@@ -642,7 +673,7 @@ def rk4_steps(P, W, C, q, v, tau_cmd, dt, nsteps, f_contact_out, max_speed):
         if bad:
             return 1 + step
     # contact force at the final state, for the force sensor
-    (Rl, Rw, pw, vb, ab, fb, Ic, M, b, L, Rj, scr, scrn) = W
+    (Rl, Rw, pw, vb, ab, fb, Ic, M, b, L, Rj, scr, scrn, Icb, Rj2) = W
     pe = scr[9]
     ve = scr[10]
     kinematics(P, W, q)
@@ -652,7 +683,7 @@ def rk4_steps(P, W, C, q, v, tau_cmd, dt, nsteps, f_contact_out, max_speed):
     return 0
 
 
-@njit(cache=_CACHE)
+@njit(fastmath=_FAST, cache=_CACHE)
 def ee_jacobian(P, W, J):
     """6 x nv Jacobian of the end-effector point, world-aligned, [linear; angular].
 
@@ -660,7 +691,7 @@ def ee_jacobian(P, W, J):
     """
     (parent, Rp, pp, ax, I6, MA6, mass, com, vol, cob, Rh, ph, Dl, Dq, cl, cp,
      Ree, pee, jfric, lower, upper, vlim, govb, sc) = P
-    (Rl, Rw, pw, vb, ab, fb, Ic, M, b, L, Rj, scr, scrn) = W
+    (Rl, Rw, pw, vb, ab, fb, Ic, M, b, L, Rj, scr, scrn, Icb, Rj2) = W
     nb = parent.shape[0]
     ie = nb - 1
     pe = scr[9]

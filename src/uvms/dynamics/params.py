@@ -70,4 +70,5 @@ def new_workspace(nb: int, nv: int) -> tuple:
         np.zeros((nb, 3, 3)), np.zeros((nb, 3, 3)), np.zeros((nb, 3)), np.zeros((nb, 6)),
         np.zeros((nb, 6)), np.zeros((nb, 6)), np.zeros((nb, 6, 6)), np.zeros((nv, nv)),
         np.zeros(nv), np.zeros((nv, nv)), np.zeros((3, 3)), np.zeros((16, 6)), np.zeros((4, nv)),
+        np.zeros((6, 3, 3)), np.zeros((3, 3)),
     )
