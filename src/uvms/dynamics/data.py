@@ -13,6 +13,7 @@ class Data:
 
     def __init__(self, model):
         self.model_id = id(model)
+        self._model = model  # holds the model alive, so no other model can reuse its id
         self.P = _params_with_governor(model)
         self.W = new_workspace(model.nb, model.nv)
         self.J = np.zeros((6, model.nv))

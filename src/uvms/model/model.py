@@ -287,9 +287,17 @@ def _resolve(name_or_path: str | Path) -> Path:
 
 def _fmt_pydantic(path: Path, err: ValidationError) -> str:
     msgs = []
+    short: dict[str, list[int]] = {}  # a too-short fixed-length list reports each missing index
+    for e in err.errors():
+        if e["type"] == "missing" and e["loc"] and isinstance(e["loc"][-1], int):
+            short.setdefault(".".join(str(x) for x in e["loc"][:-1]), []).append(e["loc"][-1])
+    for loc, idx in short.items():
+        msgs.append(f"{path}: key '{loc}': expected a list of {max(idx) + 1} numbers, got {min(idx)}")
     for e in err.errors():
         loc = ".".join(str(x) for x in e["loc"])
         kind = e["type"]
+        if kind == "missing" and e["loc"] and isinstance(e["loc"][-1], int):
+            continue
         if kind == "missing":
             msgs.append(f"{path}: key '{loc}' is missing")
         elif kind == "extra_forbidden":
@@ -297,6 +305,17 @@ def _fmt_pydantic(path: Path, err: ValidationError) -> str:
         else:
             msgs.append(f"{path}: key '{loc}': {e['msg']}")
     return "; ".join(msgs)
+
+
+def _floats(urdf_path: Path, where: str, text, n: int, finite: bool = True) -> list[float]:
+    """``n`` numbers of a URDF attribute, or a ModelError naming the file and the element."""
+    try:
+        vals = [float(x) for x in text.split()]
+    except (AttributeError, ValueError):
+        vals = []
+    if len(vals) != n or (finite and not all(math.isfinite(x) for x in vals)):
+        raise ModelError(f"{urdf_path}: {where}: expected {n} finite number{'s' if n > 1 else ''}, got {text!r}")
+    return vals
 
 
 def _parse_urdf(urdf_path: Path):
@@ -313,24 +332,26 @@ def _parse_urdf(urdf_path: Path):
             links[name] = None
             continue
         org = inertial.find("origin")
-        xyz = [float(x) for x in (org.get("xyz", "0 0 0") if org is not None else "0 0 0").split()]
-        rpy = [float(x) for x in (org.get("rpy", "0 0 0") if org is not None else "0 0 0").split()]
+        xyz = _floats(urdf_path, f"link '{name}': inertial origin xyz", org.get("xyz", "0 0 0") if org is not None else "0 0 0", 3)
+        rpy = _floats(urdf_path, f"link '{name}': inertial origin rpy", org.get("rpy", "0 0 0") if org is not None else "0 0 0", 3)
         m_el = inertial.find("mass")
         i_el = inertial.find("inertia")
         if m_el is None or i_el is None:
             raise ModelError(f"{urdf_path}: link '{name}': <inertial> needs <mass> and <inertia>")
-        m = float(m_el.get("value"))
-        g = {k: float(i_el.get(k, "0")) for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")}
+        m = _floats(urdf_path, f"link '{name}': mass value (kg)", m_el.get("value"), 1)[0]
+        g = {k: _floats(urdf_path, f"link '{name}': inertia {k}", i_el.get(k, "0"), 1)[0]
+             for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")}
         I = np.array([[g["ixx"], g["ixy"], g["ixz"]], [g["ixy"], g["iyy"], g["iyz"]], [g["ixz"], g["iyz"], g["izz"]]])
         R = rpy_to_matrix(rpy)
         links[name] = (m, np.array(xyz), R @ I @ R.T)
     joints = []
     for j in root.findall("joint"):
         org = j.find("origin")
-        xyz = [float(x) for x in (org.get("xyz", "0 0 0") if org is not None else "0 0 0").split()]
-        rpy = [float(x) for x in (org.get("rpy", "0 0 0") if org is not None else "0 0 0").split()]
+        jn = f"joint '{j.get('name')}'"
+        xyz = _floats(urdf_path, f"{jn}: origin xyz", org.get("xyz", "0 0 0") if org is not None else "0 0 0", 3)
+        rpy = _floats(urdf_path, f"{jn}: origin rpy", org.get("rpy", "0 0 0") if org is not None else "0 0 0", 3)
         ax = j.find("axis")
-        axis = [float(x) for x in (ax.get("xyz", "1 0 0") if ax is not None else "1 0 0").split()]
+        axis = _floats(urdf_path, f"{jn}: axis xyz", ax.get("xyz", "1 0 0") if ax is not None else "1 0 0", 3)
         lim = j.find("limit")
         joints.append(
             dict(
@@ -341,7 +362,8 @@ def _parse_urdf(urdf_path: Path):
                 xyz=np.array(xyz),
                 R=rpy_to_matrix(rpy),
                 axis=np.array(axis),
-                limit=None if lim is None else {k: float(lim.get(k, "nan")) for k in ("lower", "upper", "velocity", "effort")},
+                limit=None if lim is None else {k: _floats(urdf_path, f"{jn}: limit {k}", lim.get(k, "nan"), 1, finite=False)[0]
+                                                for k in ("lower", "upper", "velocity", "effort")},
             )
         )
     return root.get("name"), links, joints

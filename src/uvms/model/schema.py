@@ -112,7 +112,7 @@ class Actuation(_Strict):
     @field_validator("vehicle_force_limits", "joint_friction")
     @classmethod
     def _nonneg(cls, v: Sourced) -> Sourced:
-        if min(v.value) < 0.0:
+        if min(v.value, default=0.0) < 0.0:  # joint_friction is [] for a lone vehicle
             raise ValueError(f"expected values >= 0, got {list(v.value)}")
         return v
 

@@ -1,0 +1,5 @@
+"""Simulation: fixed-step RK4 plant, sampled controllers, contact, logging."""
+from uvms.sim.result import Result
+from uvms.sim.simulator import Measurement, PlaneContact, Simulator, ZeroController
+
+__all__ = ["Simulator", "PlaneContact", "Measurement", "ZeroController", "Result"]

@@ -4,7 +4,7 @@
      Vehicle: mass 60 kg (paper, Sec. 4; lab vehicle_model.yaml), CoG (-0.008, 0, 0.02) m (lab model),
      inertia of a solid cylinder r = 0.15 m, L = 1.7 m (lab model formulas: Ix = m r^2/2, Iy = Iz = m(3r^2+L^2)/12).
      Arm: no public parameter set exists; every arm value here is an estimate (see docs/model.md):
-     link lengths add up to the paper's 0.8 m extended length, masses to the paper's 9 kg,
+     shoulder yaw and pitch axes meet at the arm base; link lengths 0.35 + 0.30 + 0.08 + 0.04 + 0.03 m add up to the paper's 0.8 m extended length, masses to the paper's 9 kg,
      inertias are solid cylinders of the paper's link radius 0.07 m about the link centre,
      joint limits are typical of a 6R underwater arm, 0.75 rad/s speed limit per joint (paper, Sec. 4).
      Hydrodynamic parameters are not in URDF; they are in nessie_hdt.yaml beside this file. -->
@@ -25,43 +25,43 @@
   </joint>
   <link name="link1">
     <inertial>
-      <origin xyz="0 0 0.05" rpy="0 0 0"/>
+      <origin xyz="0 0 0.04" rpy="0 0 0"/>
       <mass value="2.0"/>
-      <inertia ixx="0.00411667" ixy="0" ixz="0" iyy="0.00411667" iyz="0" izz="0.00490000"/>
+      <inertia ixx="0.00351667" ixy="0" ixz="0" iyy="0.00351667" iyz="0" izz="0.00490000"/>
     </inertial>
   </link>
   <joint name="shoulder_pitch" type="revolute">
     <parent link="link1"/>
     <child link="link2"/>
-    <origin xyz="0 0 0.1" rpy="0 0 0"/>
+    <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-1.6" upper="1.2" effort="100.0" velocity="0.75"/>
+    <limit lower="-1.6" upper="1.3" effort="100.0" velocity="0.75"/>
   </joint>
   <link name="link2">
     <inertial>
-      <origin xyz="0.15 0 0" rpy="0 0 0"/>
+      <origin xyz="0.175 0 0" rpy="0 0 0"/>
       <mass value="2.6"/>
-      <inertia ixx="0.00637000" ixy="0" ixz="0" iyy="0.02268500" iyz="0" izz="0.02268500"/>
+      <inertia ixx="0.00637000" ixy="0" ixz="0" iyy="0.02972667" iyz="0" izz="0.02972667"/>
     </inertial>
   </link>
   <joint name="elbow_pitch" type="revolute">
     <parent link="link2"/>
     <child link="link3"/>
-    <origin xyz="0.3 0 0" rpy="0 0 0"/>
+    <origin xyz="0.35 0 0" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.2" upper="2.6" effort="100.0" velocity="0.75"/>
+    <limit lower="-0.1" upper="2.2" effort="100.0" velocity="0.75"/>
   </joint>
   <link name="link3">
     <inertial>
-      <origin xyz="0.125 0 0" rpy="0 0 0"/>
+      <origin xyz="0.15 0 0" rpy="0 0 0"/>
       <mass value="2.2"/>
-      <inertia ixx="0.00539000" ixy="0" ixz="0" iyy="0.01415333" iyz="0" izz="0.01415333"/>
+      <inertia ixx="0.00539000" ixy="0" ixz="0" iyy="0.01919500" iyz="0" izz="0.01919500"/>
     </inertial>
   </link>
   <joint name="wrist_roll" type="revolute">
     <parent link="link3"/>
     <child link="link4"/>
-    <origin xyz="0.25 0 0" rpy="0 0 0"/>
+    <origin xyz="0.3 0 0" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
     <limit lower="-3.0" upper="3.0" effort="100.0" velocity="0.75"/>
   </joint>

@@ -28,27 +28,27 @@ bodies:
     lift: {value: {coefficient: 55.35, center_of_pressure: [-0.41, 0.0, 0.0]}, source: "estimate: Prestero (2001) body lift Y_uvl = Z_uwl = -1/2 rho d^2 c_ydbeta, d = 0.30 m, c_ydbeta = 1.2 (Hoerner); centre of pressure -0.24 L as on REMUS (x_cp = -0.321 m for L = 1.33 m)"}
   link1:
     volume: {value: 1.756098e-03, source: "estimate: 0.9 x mass / rho, a slightly heavy arm in water (0.9 kg of 9 kg). A solid r = 0.07 m envelope over 0.8 m would displace 12.6 kg and float the arm with +35 N; see docs/model.md"}
-    center_of_buoyancy: {value: [0.0, 0.0, 0.05], source: "estimate: centre of the link cylinder"}
-    hydro_frame: {value: {xyz: [0.0, 0.0, 0.05], rpy: [0.0, -1.5707963268, 0.0]}, source: "link cylinder centre, x along the link"}
-    added_mass: {value: [0.15779, 1.57786, 1.57786, 1.933e-04, 1.31489e-03, 1.31489e-03], source: "estimate, strip theory on a cylinder r = 0.07 m (paper), L = 0.1 m: cross-flow pi rho r^2 L, axial 0.1 of it (as X_udot = -0.1 m above), pitch/yaw pi rho r^2 L^3/12, roll 0.1 pi rho r^4 L / 4"}
+    center_of_buoyancy: {value: [0.0, 0.0, 0.04], source: "estimate: centre of the link cylinder"}
+    hydro_frame: {value: {xyz: [0.0, 0.0, 0.04], rpy: [0.0, -1.5707963268, 0.0]}, source: "link cylinder centre, x along the link"}
+    added_mass: {value: [0.12623, 1.2623, 1.2623, 0.00015463, 0.00067322, 0.00067322], source: "estimate, strip theory on a cylinder r = 0.07 m (paper), L = 0.08 m: cross-flow pi rho r^2 L, axial 0.1 of it (as X_udot = -0.1 m above), pitch/yaw pi rho r^2 L^3/12, roll 0.1 pi rho r^4 L / 4"}
     linear_damping: {value: [0.5, 0.5, 0.5, 0.002, 0.002, 0.002], source: "estimate: small laminar term so a link at rest still has damping; the quadratic term dominates above 0.05 m/s"}
-    quadratic_damping: {value: [6.3115, 7.8925, 7.8925, 0.0, 2.4664e-04, 2.4664e-04], source: "estimate: 1/2 rho Cd A; axial Cd = 0.8 on the end disc pi r^2, cross-flow Cd = 1.1 on 2 r L, rotation by strip theory 1/2 rho Cd 2r L^4/32"}
+    quadratic_damping: {value: [6.3115, 6.314, 6.314, 0, 0.00010102, 0.00010102], source: "estimate: 1/2 rho Cd A; axial Cd = 0.8 on the end disc pi r^2, cross-flow Cd = 1.1 on 2 r L, rotation by strip theory 1/2 rho Cd 2r L^4/32"}
     lift: {value: {coefficient: 0.0, center_of_pressure: [0.0, 0.0, 0.0]}, source: "a circular cylinder in cross-flow has no mean lift"}
   link2:
     volume: {value: 2.282927e-03, source: "estimate: 0.9 x mass / rho, a slightly heavy arm in water (0.9 kg of 9 kg). A solid r = 0.07 m envelope over 0.8 m would displace 12.6 kg and float the arm with +35 N; see docs/model.md"}
-    center_of_buoyancy: {value: [0.15, 0.0, 0.0], source: "estimate: centre of the link cylinder"}
-    hydro_frame: {value: {xyz: [0.15, 0.0, 0.0], rpy: [0.0, 0.0000000000, 0.0]}, source: "link cylinder centre, x along the link"}
-    added_mass: {value: [0.47336, 4.73359, 4.73359, 5.799e-04, 3.55020e-02, 3.55020e-02], source: "estimate, strip theory on a cylinder r = 0.07 m (paper), L = 0.3 m: cross-flow pi rho r^2 L, axial 0.1 of it (as X_udot = -0.1 m above), pitch/yaw pi rho r^2 L^3/12, roll 0.1 pi rho r^4 L / 4"}
+    center_of_buoyancy: {value: [0.175, 0.0, 0.0], source: "estimate: centre of the link cylinder"}
+    hydro_frame: {value: {xyz: [0.175, 0.0, 0.0], rpy: [0.0, 0.0000000000, 0.0]}, source: "link cylinder centre, x along the link"}
+    added_mass: {value: [0.55225, 5.5225, 5.5225, 0.00067651, 0.056376, 0.056376], source: "estimate, strip theory on a cylinder r = 0.07 m (paper), L = 0.35 m: cross-flow pi rho r^2 L, axial 0.1 of it (as X_udot = -0.1 m above), pitch/yaw pi rho r^2 L^3/12, roll 0.1 pi rho r^4 L / 4"}
     linear_damping: {value: [0.5, 0.5, 0.5, 0.002, 0.002, 0.002], source: "estimate: small laminar term so a link at rest still has damping; the quadratic term dominates above 0.05 m/s"}
-    quadratic_damping: {value: [6.3115, 23.6775, 23.6775, 0.0, 1.9978e-02, 1.9978e-02], source: "estimate: 1/2 rho Cd A; axial Cd = 0.8 on the end disc pi r^2, cross-flow Cd = 1.1 on 2 r L, rotation by strip theory 1/2 rho Cd 2r L^4/32"}
+    quadratic_damping: {value: [6.3115, 27.624, 27.624, 0, 0.037012, 0.037012], source: "estimate: 1/2 rho Cd A; axial Cd = 0.8 on the end disc pi r^2, cross-flow Cd = 1.1 on 2 r L, rotation by strip theory 1/2 rho Cd 2r L^4/32"}
     lift: {value: {coefficient: 0.0, center_of_pressure: [0.0, 0.0, 0.0]}, source: "a circular cylinder in cross-flow has no mean lift"}
   link3:
     volume: {value: 1.931707e-03, source: "estimate: 0.9 x mass / rho, a slightly heavy arm in water (0.9 kg of 9 kg). A solid r = 0.07 m envelope over 0.8 m would displace 12.6 kg and float the arm with +35 N; see docs/model.md"}
-    center_of_buoyancy: {value: [0.125, 0.0, 0.0], source: "estimate: centre of the link cylinder"}
-    hydro_frame: {value: {xyz: [0.125, 0.0, 0.0], rpy: [0.0, 0.0000000000, 0.0]}, source: "link cylinder centre, x along the link"}
-    added_mass: {value: [0.39447, 3.94466, 3.94466, 4.832e-04, 2.05451e-02, 2.05451e-02], source: "estimate, strip theory on a cylinder r = 0.07 m (paper), L = 0.25 m: cross-flow pi rho r^2 L, axial 0.1 of it (as X_udot = -0.1 m above), pitch/yaw pi rho r^2 L^3/12, roll 0.1 pi rho r^4 L / 4"}
+    center_of_buoyancy: {value: [0.15, 0.0, 0.0], source: "estimate: centre of the link cylinder"}
+    hydro_frame: {value: {xyz: [0.15, 0.0, 0.0], rpy: [0.0, 0.0000000000, 0.0]}, source: "link cylinder centre, x along the link"}
+    added_mass: {value: [0.47336, 4.7336, 4.7336, 0.00057987, 0.035502, 0.035502], source: "estimate, strip theory on a cylinder r = 0.07 m (paper), L = 0.3 m: cross-flow pi rho r^2 L, axial 0.1 of it (as X_udot = -0.1 m above), pitch/yaw pi rho r^2 L^3/12, roll 0.1 pi rho r^4 L / 4"}
     linear_damping: {value: [0.5, 0.5, 0.5, 0.002, 0.002, 0.002], source: "estimate: small laminar term so a link at rest still has damping; the quadratic term dominates above 0.05 m/s"}
-    quadratic_damping: {value: [6.3115, 19.7313, 19.7313, 0.0, 9.6344e-03, 9.6344e-03], source: "estimate: 1/2 rho Cd A; axial Cd = 0.8 on the end disc pi r^2, cross-flow Cd = 1.1 on 2 r L, rotation by strip theory 1/2 rho Cd 2r L^4/32"}
+    quadratic_damping: {value: [6.3115, 23.678, 23.678, 0, 0.019978, 0.019978], source: "estimate: 1/2 rho Cd A; axial Cd = 0.8 on the end disc pi r^2, cross-flow Cd = 1.1 on 2 r L, rotation by strip theory 1/2 rho Cd 2r L^4/32"}
     lift: {value: {coefficient: 0.0, center_of_pressure: [0.0, 0.0, 0.0]}, source: "a circular cylinder in cross-flow has no mean lift"}
   link4:
     volume: {value: 8.780488e-04, source: "estimate: 0.9 x mass / rho, a slightly heavy arm in water (0.9 kg of 9 kg). A solid r = 0.07 m envelope over 0.8 m would displace 12.6 kg and float the arm with +35 N; see docs/model.md"}
@@ -76,8 +76,8 @@ bodies:
     lift: {value: {coefficient: 0.0, center_of_pressure: [0.0, 0.0, 0.0]}, source: "a circular cylinder in cross-flow has no mean lift"}
 actuation:
   vehicle_force_limits: {value: [78.48, 63.21, 61.33, 0.0, 41.40, 51.97], source: "lab thrusters_config.py, max generalised force [X, Y, Z, K, M, N] in N and N m; roll has no authority"}
-  joint_friction: {value: [0.5, 0.5, 0.5, 0.2, 0.2, 0.1], source: "estimate: viscous friction of geared joint drives, N m s/rad"}
+  joint_friction: {value: [5.0, 5.0, 4.0, 2.0, 2.0, 1.0], source: "estimate: viscous friction of high-ratio (harmonic) joint drives, N m s/rad, which makes the distal joints of the real arm nearly non-backdrivable; with frictionless joints the 0.1 kg m^2-class wrist buckles against a pushed contact in about 30 ms, faster than any 10 Hz controller (docs/model.md)"}
   joint_stop_stiffness: {value: 2000.0, source: "estimate: stiff rubber end stop, N m/rad"}
-  joint_stop_damping: {value: 20.0, source: "estimate: N m s/rad"}
+  joint_stop_damping: {value: 2.0, source: "estimate, N m s/rad, bounded by the explicit RK4 step: D dt / I_j must stay below ~2 for the lightest joint (tool roll, I = 1.3e-3 kg m^2, dt = 1 ms); 20 made a wrist hitting its stop rebound with 28x the kinetic energy"}
   speed_governor_time_constant: {value: 0.005, source: "estimate: a joint drive at its 0.75 rad/s limit (paper) brakes back to the limit within about 5 ms"}
 

@@ -1,0 +1,490 @@
+"""``uvms bench``: how fast the uvms plant is, next to MuJoCo on the same body tree.
+
+Measured in one run, medians over ``--repeats``:
+
+* one forward-dynamics evaluation: the compiled kernel
+  :func:`uvms.dynamics.kernels.forward_dynamics` called from a numba-compiled loop, and the
+  Python-level :func:`uvms.forward_dynamics`; next to MuJoCo's ``mj_forward`` called from a
+  compiled loop (through ``ctypes``; a Python loop if that is unavailable) and from Python;
+* one RK4 physics step at dt = 1 ms: :func:`uvms.dynamics.kernels.rk4_steps` per step, next
+  to ``mj_step`` with ``integrator = RK4`` (``mj_step(m, d, nstep=N)``, a loop in C);
+* the real-time factor of the plant alone (simulated seconds per wall second, dt = 1 ms,
+  physics only), and of a 150 s scenario (:func:`scenario_realtime_factor`).
+
+The MuJoCo model is built from :meth:`uvms.Model.to_urdf` with the ``mujoco.MjSpec`` API:
+a free joint on the vehicle, the URDF inertials unchanged (geoms carry no mass and collide
+with nothing), a cylinder (r 0.15 m, half-length 0.85 m, along x) on the vehicle and a capsule
+(r 0.07 m) along each arm link with MuJoCo's ellipsoid fluid model, water (density 1025,
+viscosity 1e-3), buoyancy as per-body gravity compensation (rho V / m), the uvms joint
+friction as joint damping. It is the same tree doing comparable work, not the same
+hydrodynamic model; the comparison is one of cost.
+
+Targets: our RK4 step <= 0.5 x MuJoCo's RK4 step; >= 100x real time at dt = 1 ms. A miss is
+printed (MISS), never raised: benchmarks print, tests never time.
+"""
+from __future__ import annotations
+
+import ctypes
+import glob
+import json
+import os
+import platform
+import statistics
+import sys
+import time
+
+import numpy as np
+
+DT = 1e-3
+STEP_RATIO_TARGET = 0.5  # our RK4 step / MuJoCo's RK4 step
+RTF_TARGET = 100.0  # simulated seconds per wall second at dt = 1 ms
+SCENARIO_DURATION = 150.0
+Q_ARM = (0.0, -0.4, 1.2, 0.0, -0.8, 0.0)
+# batch sizes: calls (or steps) timed together in one repeat
+N_FD_KERNEL = 20000
+N_FD_PYTHON = 5000
+N_STEPS = 2000
+
+VEHICLE_RADIUS = 0.15
+VEHICLE_HALF_LENGTH = 0.85
+LINK_RADIUS = 0.07
+MJ_DENSITY = 1025.0
+MJ_VISCOSITY = 1e-3
+
+
+def add_parser(subparsers) -> None:
+    b = subparsers.add_parser(
+        "bench",
+        help="time the uvms dynamics and RK4 step next to MuJoCo on the same body tree",
+        description="Time one forward-dynamics evaluation and one RK4 step (dt = 1 ms) of the "
+        "uvms plant next to MuJoCo's mj_forward and RK4 mj_step on the same body tree, and the "
+        "real-time factor. Medians over repeats. Targets are reported as PASS/MISS, never enforced.",
+    )
+    b.add_argument("--model", default="nessie-hdt", help="built-in model name or model YAML path (default: nessie-hdt)")
+    b.add_argument("--repeats", type=_positive_int, default=5, help="timed repeats per figure; medians are reported (default: 5)")
+    b.add_argument("--json", action="store_true", help="print the results as JSON instead of a table")
+    b.set_defaults(func=_main)
+
+
+def _positive_int(s: str) -> int:
+    import argparse
+
+    try:
+        n = int(s)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive whole number, got {s!r}") from None
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive whole number, got {s!r}")
+    return n
+
+
+def _main(args) -> int:
+    res = run_bench(args.model, args.repeats, log=None if args.json else _stderr)
+    if args.json:
+        print(json.dumps(res, indent=2))
+    else:
+        print(format_report(res))
+    return 0
+
+
+def _stderr(msg: str) -> None:
+    print(msg, file=sys.stderr, flush=True)
+
+
+# ---------------------------------------------------------------------- states
+def bench_state(model):
+    """The state every figure is measured at: vehicle at the origin, level, arm at Q_ARM,
+    a small velocity on every coordinate (so every velocity term does work), zero command."""
+    q = model.neutral()
+    q[7:7 + model.nj] = np.resize(np.asarray(Q_ARM, dtype=float), model.nj)
+    v = np.zeros(model.nv)
+    v[:6] = [0.2, 0.02, 0.05, 0.01, 0.02, 0.03]
+    v[6:] = 0.05
+    tau = np.zeros(model.nv)
+    return q, v, tau
+
+
+# ---------------------------------------------------------------------- MuJoCo model
+def _require_mujoco():
+    try:
+        import mujoco
+    except ImportError:
+        from uvms.errors import ConfigError
+
+        raise ConfigError("uvms bench needs MuJoCo: pip install 'uvms[bench]' (mujoco==4.0.1)") from None
+    return mujoco
+
+
+def mujoco_spec(model):
+    """``mujoco.MjSpec`` of the uvms body tree (see the module docstring for what is added)."""
+    mujoco = _require_mujoco()
+    spec = mujoco.MjSpec.from_string(model.to_urdf())
+    spec.compiler.inertiafromgeom = mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_FALSE
+    vehicle = spec.body(model.body_names[0])
+    if vehicle is None:
+        raise RuntimeError(f"MuJoCo dropped the root link {model.body_names[0]!r}")
+    vehicle.add_freejoint(name=f"{model.body_names[0]}_free")
+
+    def add_geom(body, gtype, a, b, radius):
+        g = body.add_geom()
+        g.type = gtype
+        g.fromto = np.r_[a, b]
+        g.size = [radius, 0.0, 0.0]
+        g.mass = 0.0  # never changes inertias (inertiafromgeom is off anyway)
+        g.contype = 0  # no collisions: the uvms plant has no self-contact either
+        g.conaffinity = 0
+        g.fluid_ellipsoid = 1.0  # fluidshape="ellipsoid", default fluidcoef
+
+    add_geom(vehicle, mujoco.mjtGeom.mjGEOM_CYLINDER, [-VEHICLE_HALF_LENGTH, 0, 0],
+             [VEHICLE_HALF_LENGTH, 0, 0], VEHICLE_RADIUS)
+    rho = model.water_density
+    vehicle.gravcomp = rho * model.volume[0] / model.mass[0]
+    for i in range(1, model.nb):
+        body = spec.body(model.body_names[i])
+        children = [k for k in range(model.nb) if int(model.parent[k]) == i]
+        if children:
+            end = np.asarray(model.p_parent[children[0]])
+        elif i == model.ee_body:
+            end = np.asarray(model.p_ee)
+        else:
+            end = 2.0 * np.asarray(model.com[i])
+        if np.linalg.norm(end) > 1e-6:
+            add_geom(body, mujoco.mjtGeom.mjGEOM_CAPSULE, [0, 0, 0], end, LINK_RADIUS)
+        else:  # a point-like link: a sphere
+            g = body.add_geom()
+            g.type = mujoco.mjtGeom.mjGEOM_SPHERE
+            g.size = [LINK_RADIUS, 0.0, 0.0]
+            g.mass, g.contype, g.conaffinity, g.fluid_ellipsoid = 0.0, 0, 0, 1.0
+        body.gravcomp = rho * model.volume[i] / model.mass[i]  # buoyancy at the centre of mass
+        joint = spec.joint(model.joint_names[i - 1])
+        if joint is not None:
+            damping = np.zeros(len(joint.damping))  # MuJoCo 4: [linear, higher-order terms]
+            damping[0] = float(model.joint_friction[i - 1])
+            joint.damping = damping
+    o = spec.option
+    o.density = MJ_DENSITY
+    o.viscosity = MJ_VISCOSITY
+    o.gravity = [0.0, 0.0, -9.81]
+    o.integrator = mujoco.mjtIntegrator.mjINT_RK4
+    o.timestep = DT
+    return spec
+
+
+def mujoco_model(model):
+    """Compiled ``mujoco.MjModel`` of the uvms body tree, RK4 at 1 ms, ellipsoid fluid model."""
+    return mujoco_spec(model).compile()
+
+
+def check_mujoco_model(model, mjm) -> dict:
+    """Sizes and masses of the MuJoCo model against the uvms model."""
+    mujoco = _require_mujoco()
+    mass_uvms = float(np.sum(model.mass))
+    mass_mj = float(np.sum(mjm.body_mass))
+    names = [mujoco.mj_id2name(mjm, mujoco.mjtObj.mjOBJ_BODY, i) for i in range(mjm.nbody)]
+    per_body = all(
+        n in names and abs(float(mjm.body_mass[names.index(n)]) - float(model.mass[k])) < 1e-9
+        for k, n in enumerate(model.body_names)
+    )
+    ok = (mjm.nq == model.nq and mjm.nv == model.nv and abs(mass_mj - mass_uvms) < 1e-9 and per_body)
+    return dict(
+        nq=int(mjm.nq), nv=int(mjm.nv), nbody=int(mjm.nbody), ngeom=int(mjm.ngeom),
+        expected_nq=model.nq, expected_nv=model.nv,
+        total_mass_kg=mass_mj, expected_total_mass_kg=mass_uvms, per_body_masses_match=per_body,
+        fluid_ellipsoid_geoms=int(np.sum(mjm.geom_fluid[:, 0] > 0)),
+        integrator="RK4" if mjm.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4 else str(mjm.opt.integrator),
+        timestep_s=float(mjm.opt.timestep), density=float(mjm.opt.density), viscosity=float(mjm.opt.viscosity),
+        ok=bool(ok),
+    )
+
+
+def _mj_set_state(mujoco, mjm, d, q, v, tau):
+    """Load the uvms state into MuJoCo: free joint qpos = [p, quat (w, x, y, z)], qvel =
+    [world linear velocity, body angular velocity]."""
+    mujoco.mj_resetData(mjm, d)
+    x, y, z, w = q[3:7]
+    d.qpos[:3] = q[:3]
+    d.qpos[3:7] = [w, x, y, z]
+    d.qpos[7:] = q[7:]
+    R = np.empty(9)
+    mujoco.mju_quat2Mat(R, np.array([w, x, y, z]))
+    d.qvel[:3] = R.reshape(3, 3) @ v[:3]
+    d.qvel[3:] = v[3:]
+    d.qfrc_applied[:] = tau
+
+
+# ---------------------------------------------------------------------- timing helpers
+def _median_per_call(run, n: int, repeats: int, reset=None) -> tuple[float, list[float]]:
+    samples = []
+    for _ in range(repeats):
+        if reset is not None:
+            reset()
+        t0 = time.perf_counter()
+        run(n)
+        samples.append((time.perf_counter() - t0) / n)
+    return statistics.median(samples), samples
+
+
+_FD_LOOP = None
+
+
+def _fd_loop():
+    global _FD_LOOP
+    if _FD_LOOP is None:
+        from numba import njit
+
+        from uvms.dynamics import kernels as K
+
+        fd = K.forward_dynamics
+
+        @njit(cache=False)
+        def loop(P, W, q, v, tau, fext, dv, n):
+            ok = True
+            for _ in range(n):
+                ok &= fd(P, W, q, v, tau, fext, dv)
+            return ok
+
+        _FD_LOOP = loop
+    return _FD_LOOP
+
+
+def _mj_c_forward_loop(mujoco):
+    """A compiled loop calling libmujoco's ``mj_forward`` (no Python in between), or None."""
+    try:
+        from numba import njit
+
+        libs = sorted(glob.glob(os.path.join(os.path.dirname(mujoco.__file__), "libmujoco.so*")))
+        if not libs:
+            return None
+        lib = ctypes.CDLL(libs[0])
+        fwd = lib.mj_forward
+        fwd.argtypes = [ctypes.c_void_p, ctypes.c_void_p]
+        fwd.restype = None
+
+        @njit(cache=False)
+        def loop(pm, pd, n):
+            for _ in range(n):
+                fwd(pm, pd)
+
+        return loop
+    except Exception:  # noqa: BLE001 - optional fast path, fall back to the Python loop
+        return None
+
+
+# ---------------------------------------------------------------------- measurements
+def time_uvms(model, repeats: int) -> dict:
+    import uvms
+    from uvms.dynamics import kernels as K
+
+    data = model.create_data()
+    P, W = data.P, data.W
+    q0, v0, tau = bench_state(model)
+    fext = np.zeros(6)
+    dv = np.zeros(model.nv)
+    C = np.zeros(K.C_N)
+    f_out = np.zeros(3)
+    loop = _fd_loop()
+    # warm-up: compile (or load from cache) every kernel on these argument types
+    if not loop(P, W, q0, v0, tau, fext, dv, 10):
+        raise RuntimeError("forward_dynamics: mass matrix not positive definite at the bench state")
+    uvms.forward_dynamics(model, data, q0, v0, tau)
+    q, v = q0.copy(), v0.copy()
+    rc = K.rk4_steps(P, W, C, q, v, tau, DT, 10, f_out, 100.0)
+    if rc != 0:
+        raise RuntimeError(f"rk4_steps failed during warm-up (code {rc})")
+
+    fd_kernel, fd_kernel_s = _median_per_call(lambda n: loop(P, W, q0, v0, tau, fext, dv, n), N_FD_KERNEL, repeats)
+
+    def py_loop(n):
+        for _ in range(n):
+            uvms.forward_dynamics(model, data, q0, v0, tau)
+
+    fd_python, fd_python_s = _median_per_call(py_loop, N_FD_PYTHON, repeats)
+
+    def reset():
+        q[:] = q0
+        v[:] = v0
+
+    def steps(n):
+        rc = K.rk4_steps(P, W, C, q, v, tau, DT, n, f_out, 100.0)
+        if rc != 0:
+            raise RuntimeError(f"rk4_steps failed (code {rc})")
+
+    rk4, rk4_s = _median_per_call(steps, N_STEPS, repeats, reset)
+    return dict(
+        forward_dynamics_kernel_s=fd_kernel, forward_dynamics_python_s=fd_python, rk4_step_s=rk4,
+        samples=dict(forward_dynamics_kernel_s=fd_kernel_s, forward_dynamics_python_s=fd_python_s, rk4_step_s=rk4_s),
+    )
+
+
+def time_mujoco(model, mjm, repeats: int) -> dict:
+    mujoco = _require_mujoco()
+    d = mujoco.MjData(mjm)
+    q0, v0, tau = bench_state(model)
+
+    def reset():
+        _mj_set_state(mujoco, mjm, d, q0, v0, tau)
+
+    reset()
+    mujoco.mj_forward(mjm, d)
+    mujoco.mj_step(mjm, d, nstep=10)  # warm-up
+
+    c_loop = _mj_c_forward_loop(mujoco)
+    if c_loop is not None:
+        pm, pd = mjm._address, d._address
+        reset()
+        c_loop(pm, pd, 10)  # compile
+        fwd_c, fwd_c_s = _median_per_call(lambda n: c_loop(pm, pd, n), N_FD_KERNEL, repeats, reset)
+        c_how = "compiled loop (ctypes)"
+    else:
+        fwd_c = fwd_c_s = None
+        c_how = None
+
+    def py_loop(n):
+        for _ in range(n):
+            mujoco.mj_forward(mjm, d)
+
+    fwd_py, fwd_py_s = _median_per_call(py_loop, N_FD_PYTHON, repeats, reset)
+    if fwd_c is None:
+        fwd_c, fwd_c_s, c_how = fwd_py, fwd_py_s, "Python loop (no ctypes path)"
+
+    step, step_s = _median_per_call(lambda n: mujoco.mj_step(mjm, d, nstep=n), N_STEPS, repeats, reset)
+    return dict(
+        mj_forward_compiled_s=fwd_c, mj_forward_compiled_how=c_how, mj_forward_python_s=fwd_py,
+        mj_step_rk4_s=step,
+        samples=dict(mj_forward_compiled_s=fwd_c_s, mj_forward_python_s=fwd_py_s, mj_step_rk4_s=step_s),
+    )
+
+
+def scenario_realtime_factor(model_name: str = "nessie-hdt", repeats: int = 1,
+                             duration: float = SCENARIO_DURATION) -> dict:
+    """Real-time factor of a full ``duration`` s scenario (hook: the lead fills in the real one).
+
+    For now: a :class:`uvms.Simulator` run (dt = 1 ms, 10 Hz control) with
+    :class:`uvms.ZeroController` from the bench state, i.e. plant + zero controller + logging.
+    Returns ``dict(label, duration_s, wall_s, rtf, samples_wall_s)``, median over ``repeats``.
+    """
+    import uvms
+
+    model = uvms.load_model(model_name)
+    sim = uvms.Simulator(model, dt=DT)
+    q0, _, _ = bench_state(model)
+    sim.run(uvms.ZeroController(model.nv), 1.0, q0=q0)  # warm-up
+    walls = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        sim.run(uvms.ZeroController(model.nv), duration, q0=q0)
+        walls.append(time.perf_counter() - t0)
+    wall = statistics.median(walls)
+    return dict(label="plant + zero controller", duration_s=duration, wall_s=wall, rtf=duration / wall,
+                samples_wall_s=walls)
+
+
+def run_bench(model_name: str = "nessie-hdt", repeats: int = 5, log=None) -> dict:
+    """Every figure of ``uvms bench`` as a dict (seconds, ratios, PASS/MISS flags)."""
+    import uvms
+
+    mujoco = _require_mujoco()
+    say = log or (lambda msg: None)
+    model = uvms.load_model(model_name)
+    say(f"building the MuJoCo model of {model.name!r} from model.to_urdf() ...")
+    mjm = mujoco_model(model)
+    check = check_mujoco_model(model, mjm)
+    if not check["ok"]:
+        from uvms.errors import ModelError
+
+        raise ModelError(
+            f"MuJoCo model of {model.name!r} does not match: nq {check['nq']} (expected {check['expected_nq']}), "
+            f"nv {check['nv']} (expected {check['expected_nv']}), total mass {check['total_mass_kg']:.6g} kg "
+            f"(expected {check['expected_total_mass_kg']:.6g} kg), per-body masses match: {check['per_body_masses_match']}"
+        )
+    say(f"timing uvms ({repeats} repeats; warming up numba first) ...")
+    ours = time_uvms(model, repeats)
+    say("timing MuJoCo ...")
+    theirs = time_mujoco(model, mjm, repeats)
+    say(f"timing a {SCENARIO_DURATION:g} s scenario ...")
+    scen = scenario_realtime_factor(model_name, repeats)
+
+    step_ratio = ours["rk4_step_s"] / theirs["mj_step_rk4_s"]
+    plant_rtf = DT / ours["rk4_step_s"]
+    return dict(
+        model=model.name, bodies=model.nb, nq=model.nq, nv=model.nv, repeats=repeats, dt_s=DT,
+        batch=dict(forward_dynamics_kernel=N_FD_KERNEL, forward_dynamics_python=N_FD_PYTHON, rk4_steps=N_STEPS),
+        versions=dict(uvms=uvms.__version__, mujoco=mujoco.__version__, numba=_version("numba"),
+                      numpy=np.__version__, python=platform.python_version()),
+        machine=dict(platform=platform.platform(), processor=platform.processor() or platform.machine(),
+                     cpus=os.cpu_count()),
+        mujoco_model=check,
+        uvms=ours,
+        mujoco=theirs,
+        ratios=dict(
+            forward_dynamics_compiled=ours["forward_dynamics_kernel_s"] / theirs["mj_forward_compiled_s"],
+            forward_dynamics_python=ours["forward_dynamics_python_s"] / theirs["mj_forward_python_s"],
+            rk4_step=step_ratio,
+        ),
+        realtime=dict(
+            plant_rtf=plant_rtf,
+            mujoco_rtf=DT / theirs["mj_step_rk4_s"],
+            scenario=scen,
+        ),
+        targets=[
+            dict(name=f"RK4 step <= {STEP_RATIO_TARGET:g} x MuJoCo's RK4 step", value=step_ratio,
+                 limit=STEP_RATIO_TARGET, unit="x", passed=bool(step_ratio <= STEP_RATIO_TARGET)),
+            dict(name=f">= {RTF_TARGET:g}x real time at dt = 1 ms (plant alone)", value=plant_rtf,
+                 limit=RTF_TARGET, unit="x real time", passed=bool(plant_rtf >= RTF_TARGET)),
+            dict(name=f">= {RTF_TARGET:g}x real time, {scen['duration_s']:g} s scenario ({scen['label']})",
+                 value=scen["rtf"], limit=RTF_TARGET, unit="x real time", passed=bool(scen["rtf"] >= RTF_TARGET)),
+        ],
+    )
+
+
+def _version(pkg: str) -> str:
+    try:
+        from importlib.metadata import version
+
+        return version(pkg)
+    except Exception:  # noqa: BLE001
+        return "?"
+
+
+# ---------------------------------------------------------------------- report
+def _us(s: float) -> str:
+    return f"{s * 1e6:8.2f} us"
+
+
+def format_report(res: dict) -> str:
+    c, u, m, r, rt = res["mujoco_model"], res["uvms"], res["mujoco"], res["ratios"], res["realtime"]
+    v = res["versions"]
+    lines = [
+        f"uvms bench: model {res['model']!r} ({res['bodies']} bodies, nq={res['nq']}, nv={res['nv']}), "
+        f"medians of {res['repeats']} repeats",
+        f"  uvms {v['uvms']}, numba {v['numba']}, MuJoCo {v['mujoco']}, numpy {v['numpy']}, Python {v['python']}; "
+        f"{res['machine']['processor']}, {res['machine']['cpus']} CPUs",
+        "",
+        f"MuJoCo model (MjSpec from model.to_urdf() + free joint + fluid geoms): nq={c['nq']} "
+        f"(expected {c['expected_nq']}), nv={c['nv']} (expected {c['expected_nv']}), "
+        f"total mass {c['total_mass_kg']:.3f} kg (uvms {c['expected_total_mass_kg']:.3f} kg), "
+        f"per-body masses {'match' if c['per_body_masses_match'] else 'DIFFER'}: {'OK' if c['ok'] else 'MISMATCH'}",
+        f"  {c['integrator']}, timestep {c['timestep_s'] * 1e3:g} ms, ellipsoid fluid model on "
+        f"{c['fluid_ellipsoid_geoms']} geoms, density {c['density']:g}, viscosity {c['viscosity']:g}",
+        "",
+        f"{'':40s}{'uvms':>12s}{'MuJoCo':>12s}   ratio uvms/MuJoCo",
+        f"{'forward dynamics, compiled loop':40s}{_us(u['forward_dynamics_kernel_s']):>12s}"
+        f"{_us(m['mj_forward_compiled_s']):>12s}   {r['forward_dynamics_compiled']:.2f}",
+        f"{'forward dynamics, Python call':40s}{_us(u['forward_dynamics_python_s']):>12s}"
+        f"{_us(m['mj_forward_python_s']):>12s}   {r['forward_dynamics_python']:.2f}",
+        f"{'RK4 step, dt = 1 ms':40s}{_us(u['rk4_step_s']):>12s}{_us(m['mj_step_rk4_s']):>12s}   {r['rk4_step']:.2f}",
+        "  (uvms: kernels.forward_dynamics in a numba loop, uvms.forward_dynamics, kernels.rk4_steps per step;",
+        f"   MuJoCo: mj_forward from a {m['mj_forward_compiled_how']}, mj_forward from Python, "
+        "mj_step(nstep=N) with the RK4 integrator)",
+        "",
+        "real-time factor at dt = 1 ms (simulated s per wall s):",
+        f"  {'plant alone (physics only)':38s}{rt['plant_rtf']:10.0f}x   (MuJoCo RK4: {rt['mujoco_rtf']:.0f}x)",
+        f"  {rt['scenario']['label'] + ', ' + format(rt['scenario']['duration_s'], 'g') + ' s':38s}"
+        f"{rt['scenario']['rtf']:10.0f}x   (wall {rt['scenario']['wall_s']:.2f} s)",
+        "",
+        "targets:",
+    ]
+    for t in res["targets"]:
+        val = f"{t['value']:.2f} x" if t["unit"] == "x" else f"{t['value']:.0f}x"
+        lines.append(f"  {t['name']:70s}{val:>10s}   {'PASS' if t['passed'] else 'MISS'}")
+    return "\n".join(lines)

@@ -1,0 +1,1052 @@
+"""Parameter sweeps: expand a YAML specification into runs, execute them in parallel, keep the results.
+
+Specification (YAML, validated; an unknown key is an error)::
+
+    name: gain-robustness          # required
+    runner: scenario               # "scenario" (default: uvms.experiments.scenario) or "settle"
+    base:                          # the scenario every run starts from
+      strategy: hybrid
+      goal: [1.0, 0.0, 0.5]
+      duration: 20.0
+    grid:                          # cartesian product, in the order written (last key fastest)
+      gains.c2: [0.5, 1.0, 2.0]    # dotted path into nested mappings
+      goal.0: [0.8, 1.0]           # one element of a list
+      goal: [[1, 0, 0.5], [2, 0, 0.5]]   # or the whole list
+    random:                        # Monte-Carlo draws, combined with every grid point
+      samples: 20
+      seed: 1
+      parameters:
+        mismatch.damping_scale: {uniform: [0.7, 1.3]}
+        current_W.0: {normal: [0.0, 0.05]}
+        threshold: {loguniform: [0.1, 10.0]}
+        strategy: {choice: [hybrid, impedance]}
+
+Random draws use ``numpy.random.default_rng(seed)``: sample by sample, and inside a sample one
+draw per parameter in sorted path order, so the first N samples never change when ``samples``
+grows. With both ``grid`` and ``random`` the runs are grid-major: every grid point gets the same
+``samples`` draws (common random numbers).
+
+Each run is keyed by :func:`run_key`, a hash of its full expanded configuration. Output::
+
+    DIR/sweep.json                     name, runner and the run keys in expansion order
+    DIR/runs/<key>/config.json         the expanded configuration
+    DIR/runs/<key>/timeseries.parquet  the run's time series (when the runner returned one)
+    DIR/runs/<key>/summary.json        the runner's summary + run_key, status ("ok" | "error"),
+                                       error, error_type, wall_time_s -- written last
+    DIR/summary.csv                    one row per run in expansion order, rewritten at the end
+
+Every file is written to a temporary name and moved into place with ``os.replace``, so a killed
+sweep never leaves a half-written file. A rerun skips runs whose ``summary.json`` exists:
+finished runs (status ok) always, failed runs unless ``retry_failed``. A run that raises is
+recorded as an error and the sweep goes on; a worker process that dies (segfault, ``os._exit``,
+out-of-memory kill) costs only the run it was executing ("worker died"), the other runs are
+resubmitted on a fresh pool.
+
+Runners are top-level functions ``runner(config: dict) -> (summary: dict, timeseries)`` where
+``timeseries`` is a :class:`pandas.DataFrame`, an object with ``to_pandas()`` or ``None``.
+"""
+from __future__ import annotations
+
+import argparse
+import copy
+import hashlib
+import importlib.util
+import itertools
+import json
+import math
+import multiprocessing
+import os
+import re
+import sys
+import threading
+import time
+import uuid
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from pathlib import Path
+from typing import Annotated, Any, Callable, Literal
+
+import numpy as np
+import yaml
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, PrivateAttr, ValidationError, field_validator, model_validator
+
+from uvms.errors import ConfigError
+
+__all__ = [
+    "SweepSpec", "RandomSpec", "Distribution", "load_spec", "parse_spec", "expand", "run_key",
+    "run_sweep", "summary_table", "flatten_config", "default_runner", "settle_runner", "RUNNERS",
+    "resolve_runner", "add_sweep_parser", "main", "EXECUTION_LOG_ENV",
+]
+
+#: Environment variable: when set, :func:`settle_runner` appends the run key of every run it
+#: starts to this file (one line each). A testing aid to count executions across processes.
+EXECUTION_LOG_ENV = "UVMS_SWEEP_EXECUTION_LOG"
+
+WORKER_DIED = "WorkerDied"
+_KEY_LEN = 16
+
+
+# ============================================================================ YAML
+class _SpecLoader(yaml.SafeLoader):
+    """Safe YAML with two fixes: ``1e-3`` is a float (YAML 1.1 wants ``1.0e-3``), and a key that
+    appears twice in one mapping is an error instead of silently keeping the last value."""
+
+
+_SpecLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float", re.compile(r"^[-+]?[0-9][0-9_]*[eE][-+]?[0-9]+$"), list("-+0123456789")
+)
+
+
+def _construct_mapping(loader, node):
+    loader.flatten_mapping(node)
+    seen = set()
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=True)
+        try:
+            dup = key in seen
+            seen.add(key)
+        except TypeError:
+            continue
+        if dup:
+            raise yaml.constructor.ConstructorError(
+                "while constructing a mapping", node.start_mark, f"found duplicate key {key!r}", key_node.start_mark
+            )
+    return loader.construct_mapping(node, deep=True)
+
+
+_SpecLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
+
+
+# ============================================================================ spec
+_DISTRIBUTIONS = {
+    "uniform": "{uniform: [lo, hi]}",
+    "normal": "{normal: [mean, std]}",
+    "choice": "{choice: [a, b, ...]}",
+    "loguniform": "{loguniform: [lo, hi]} with 0 < lo",
+}
+_PATH_RE = re.compile(r"^[^.\s]+(\.[^.\s]+)*$")
+
+
+def _check_path(path: Any) -> str:
+    if not isinstance(path, str) or not _PATH_RE.match(path):
+        raise ValueError(f"parameter path {path!r}: expected dotted keys such as 'gains.c2' or 'goal.0'")
+    return path
+
+
+def _check_values(v: Any) -> list:
+    if not isinstance(v, list):
+        raise ValueError(f"expected a list of values, got {v!r}")
+    if not v:
+        raise ValueError("expected a non-empty list of values")
+    return v
+
+
+ParamPath = Annotated[str, BeforeValidator(_check_path)]
+GridValues = Annotated[list[Any], BeforeValidator(_check_values)]
+
+
+def _is_number(x: Any) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+
+
+class Distribution(BaseModel):
+    """One random parameter: ``{uniform: [lo, hi]}``, ``{normal: [mean, std]}``,
+    ``{choice: [a, b, ...]}`` or ``{loguniform: [lo, hi]}``."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    kind: Literal["uniform", "normal", "choice", "loguniform"]
+    args: tuple[Any, ...]
+
+    @model_validator(mode="before")
+    @classmethod
+    def _one_key(cls, data):
+        if isinstance(data, Distribution):
+            return data
+        expected = "expected one of " + ", ".join(_DISTRIBUTIONS.values())
+        if not isinstance(data, dict) or len(data) != 1:
+            raise ValueError(f"{expected}; got {data!r}")
+        (kind, args), = data.items()
+        if kind not in _DISTRIBUTIONS:
+            raise ValueError(f"unknown distribution {kind!r}: {expected}")
+        if not isinstance(args, list):
+            raise ValueError(f"{kind}: expected {_DISTRIBUTIONS[kind]}, got {args!r}")
+        if kind == "choice":
+            if not args:
+                raise ValueError("choice: expected a non-empty list of values")
+        else:
+            if len(args) != 2 or not all(_is_number(a) for a in args):
+                raise ValueError(f"{kind}: expected {_DISTRIBUTIONS[kind]} with two finite numbers, got {args!r}")
+            a, b = args
+            if kind in ("uniform", "loguniform") and a > b:
+                raise ValueError(f"{kind}: expected lo <= hi, got [{a}, {b}]")
+            if kind == "loguniform" and a <= 0:
+                raise ValueError(f"loguniform: expected 0 < lo, got lo = {a}")
+            if kind == "normal" and b < 0:
+                raise ValueError(f"normal: expected std >= 0, got {b}")
+        return {"kind": kind, "args": tuple(args)}
+
+    def draw(self, rng: np.random.Generator) -> Any:
+        a = self.args
+        if self.kind == "uniform":
+            return float(rng.uniform(a[0], a[1]))
+        if self.kind == "normal":
+            return float(rng.normal(a[0], a[1]))
+        if self.kind == "loguniform":
+            return float(math.exp(rng.uniform(math.log(a[0]), math.log(a[1]))))
+        return copy.deepcopy(a[int(rng.integers(len(a)))])
+
+
+class RandomSpec(BaseModel):
+    """``random:`` block: ``samples`` draws with ``numpy.random.default_rng(seed)``."""
+
+    model_config = ConfigDict(extra="forbid")
+    samples: int = Field(strict=True, ge=1)
+    seed: int = Field(strict=True, ge=0)
+    parameters: dict[ParamPath, Distribution]
+
+    @field_validator("parameters", mode="before")
+    @classmethod
+    def _params(cls, v):
+        if not isinstance(v, dict) or not v:
+            raise ValueError(f"expected a non-empty mapping of parameter paths to distributions, got {v!r}")
+        return v
+
+
+class SweepSpec(BaseModel):
+    """A sweep specification (see the module docstring). ``source`` is the file it came from."""
+
+    model_config = ConfigDict(extra="forbid")
+    name: str = Field(strict=True, min_length=1)
+    runner: str = "scenario"
+    base: dict[str, Any] = Field(default_factory=dict)
+    grid: dict[ParamPath, GridValues] = Field(default_factory=dict)
+    random: RandomSpec | None = None
+    _source: str = PrivateAttr(default="<spec>")
+
+    @property
+    def source(self) -> str:
+        return self._source
+
+    @field_validator("runner")
+    @classmethod
+    def _runner(cls, v):
+        if v not in RUNNERS:
+            raise ValueError(f"unknown runner {v!r}: expected one of {', '.join(sorted(RUNNERS))}")
+        return v
+
+    @field_validator("base", mode="before")
+    @classmethod
+    def _base(cls, v):
+        if v is None:
+            return {}
+        if not isinstance(v, dict):
+            raise ValueError(f"expected a mapping (the scenario every run starts from), got {v!r}")
+        return v
+
+    @field_validator("grid", mode="before")
+    @classmethod
+    def _grid(cls, v):
+        if v is None:
+            return {}
+        if not isinstance(v, dict):
+            raise ValueError(f"expected a mapping of parameter paths to lists of values, got {v!r}")
+        return v
+
+    @model_validator(mode="after")
+    def _no_overlap(self):
+        paths = list(self.grid) + (list(self.random.parameters) if self.random else [])
+        seen: dict[str, str] = {}
+        for p in paths:
+            if p in seen:
+                raise ValueError(f"parameter {p!r} is varied both in grid and in random")
+            seen[p] = p
+        for a in paths:
+            for b in paths:
+                if a != b and b.startswith(a + "."):
+                    raise ValueError(f"parameters {a!r} and {b!r} overlap: vary the whole value or its parts, not both")
+        return self
+
+
+def _fmt_loc(loc: tuple) -> str:
+    out = []
+    for i, seg in enumerate(loc):
+        if i > 0 and (loc[i - 1] == "grid" or (loc[i - 1] == "parameters" and loc[:1] == ("random",))):
+            out.append(f"[{seg!r}]")
+        elif seg == "[key]":
+            continue
+        else:
+            out.append(("." if out else "") + str(seg))
+    return "".join(out)
+
+
+def _fmt_validation(source: str, exc: ValidationError) -> str:
+    msgs = []
+    for e in exc.errors():
+        loc = _fmt_loc(tuple(e["loc"]))
+        msg = e["msg"].removeprefix("Value error, ")
+        if e["type"] == "missing":
+            msgs.append(f"{source}: key '{loc}' is missing")
+        elif e["type"] == "extra_forbidden":
+            allowed = ", ".join(SweepSpec.model_fields) if "." not in loc else ""
+            msgs.append(f"{source}: unknown key '{loc}'" + (f" (expected one of: {allowed})" if allowed else ""))
+        elif loc:
+            msgs.append(f"{source}: key '{loc}': {msg}")
+        else:
+            msgs.append(f"{source}: {msg}")
+    return "; ".join(msgs)
+
+
+def parse_spec(data: Any, source: str = "<spec>") -> SweepSpec:
+    """Validate a specification already loaded as Python data; errors name ``source``."""
+    if not isinstance(data, dict):
+        raise ConfigError(f"{source}: expected a mapping at the top level (name, base, grid, random), got {data!r}")
+    try:
+        spec = SweepSpec.model_validate(data)
+    except ValidationError as exc:
+        raise ConfigError(_fmt_validation(source, exc)) from None
+    spec._source = source
+    return spec
+
+
+def load_spec(path: str | Path) -> SweepSpec:
+    """Read and validate a sweep specification YAML file.
+
+    Raises :class:`uvms.ConfigError` naming the file, the key and what was expected.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot read the sweep specification: {exc.strerror or exc}") from None
+    try:
+        data = yaml.load(text, Loader=_SpecLoader)
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{path}: not valid YAML: {exc}") from None
+    return parse_spec(data, source=str(path))
+
+
+# ============================================================================ expansion
+def _set_path(config: dict, path: str, value: Any, where: str) -> None:
+    """Set ``config[<dotted path>] = value``, creating missing mappings; list elements by index."""
+    parts = path.split(".")
+    node: Any = config
+    for depth, part in enumerate(parts):
+        last = depth == len(parts) - 1
+        here = ".".join(parts[: depth + 1])
+        if isinstance(node, dict):
+            if last:
+                node[part] = copy.deepcopy(value)
+            else:
+                if node.get(part) is None:
+                    node[part] = {}
+                node = node[part]
+        elif isinstance(node, list):
+            if not part.isdigit() or int(part) >= len(node):
+                raise ConfigError(
+                    f"{where}: parameter '{path}': '{here}' indexes a list of {len(node)} elements; "
+                    f"expected an index 0..{len(node) - 1}"
+                )
+            if last:
+                node[int(part)] = copy.deepcopy(value)
+            else:
+                node = node[int(part)]
+        else:
+            parent = ".".join(parts[:depth])
+            raise ConfigError(
+                f"{where}: parameter '{path}': '{parent}' is {node!r} in the base scenario, "
+                f"not a mapping or a list, so '{here}' cannot be set"
+            )
+
+
+def expand(spec: SweepSpec, validate: bool = True) -> list[dict]:
+    """All run configurations of ``spec`` in deterministic order (grid-major, then samples).
+
+    With ``validate`` every configuration is checked against the runner's configuration model
+    (``ScenarioConfig`` for the scenario runner when that layer is installed) so that an unknown
+    parameter path fails here, naming the file and the key, before anything runs.
+    """
+    src = spec.source
+    grid_keys = list(spec.grid)
+    grid_points = list(itertools.product(*(spec.grid[k] for k in grid_keys))) if grid_keys else [()]
+    draws: list[dict] = [{}]
+    if spec.random is not None:
+        rng = np.random.default_rng(spec.random.seed)
+        keys = sorted(spec.random.parameters)
+        draws = [{k: spec.random.parameters[k].draw(rng) for k in keys} for _ in range(spec.random.samples)]
+    configs = []
+    for point in grid_points:
+        for draw in draws:
+            cfg = copy.deepcopy(spec.base)
+            for k, v in zip(grid_keys, point):
+                _set_path(cfg, k, v, src)
+            for k, v in draw.items():
+                _set_path(cfg, k, v, src)
+            configs.append(cfg)
+    if validate:
+        validate_configs(configs, spec.runner, source=src)
+    return configs
+
+
+# ============================================================================ keys
+def _jsonable(x: Any) -> Any:
+    if isinstance(x, dict):
+        return {str(k): _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return _jsonable(x.tolist())
+    if isinstance(x, np.generic):
+        return x.item()
+    if isinstance(x, Path):
+        return str(x)
+    return x
+
+
+def _json_default(x: Any):
+    if isinstance(x, np.ndarray):
+        return x.tolist()
+    if isinstance(x, np.generic):
+        return x.item()
+    if isinstance(x, Path):
+        return str(x)
+    if isinstance(x, BaseModel):
+        return x.model_dump(mode="json")
+    raise TypeError(f"{type(x).__name__} is not JSON serialisable")
+
+
+def canonical_json(config: dict) -> str:
+    """Sorted-key, compact JSON of ``config`` (tuples as lists, numpy scalars as Python numbers)."""
+    try:
+        return json.dumps(_jsonable(config), sort_keys=True, separators=(",", ":"), ensure_ascii=False,
+                          default=_json_default)
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(f"run configuration is not JSON serialisable: {exc}") from None
+
+
+def run_key(config: dict) -> str:
+    """First 16 hex characters of the sha256 of the canonical JSON of ``config``."""
+    return hashlib.sha256(canonical_json(config).encode("utf-8")).hexdigest()[:_KEY_LEN]
+
+
+# ============================================================================ runners
+def _scenario_available() -> bool:
+    try:
+        return importlib.util.find_spec("uvms.experiments.scenario") is not None
+    except (ImportError, ValueError):
+        return False
+
+
+def _validate_scenario(config: dict):
+    if not _scenario_available():
+        return None  # scenario layer not installed yet: nothing to validate against
+    from uvms.experiments.scenario import ScenarioConfig
+
+    return ScenarioConfig.model_validate(config)
+
+
+def default_runner(config: dict):
+    """Run one scenario: validate ``config`` into ``ScenarioConfig``, call ``run_scenario``.
+
+    Returns ``(summary, timeseries)`` with ``summary = output.summary`` and the time series of
+    ``output.result`` as a DataFrame.
+    """
+    from uvms.experiments.scenario import ScenarioConfig, run_scenario
+
+    cfg = config if isinstance(config, ScenarioConfig) else ScenarioConfig.model_validate(config)
+    out = run_scenario(cfg)
+    result = getattr(out, "result", None)
+    ts = result.to_pandas() if result is not None else None
+    return dict(out.summary), ts
+
+
+default_runner.validate_config = _validate_scenario  # type: ignore[attr-defined]
+
+
+class SettleConfig(BaseModel):
+    """Configuration of :func:`settle_runner`.
+
+    ``fail`` is a testing aid: ``"raise"`` makes the run raise ``RuntimeError("requested
+    failure")``; ``"exit"`` kills the process executing it with ``os._exit(3)`` (like a segfault);
+    do not use ``"exit"`` with ``workers=1``, which runs in the calling process.
+    """
+
+    model_config = ConfigDict(extra="forbid")
+    model: str = "nessie-hdt"
+    duration: float = Field(gt=0, allow_inf_nan=False)
+    dt: float = Field(default=1e-3, gt=0, allow_inf_nan=False)
+    current_W: tuple[float, float, float] | None = None
+    fail: Literal["raise", "exit"] | None = None
+
+
+def _validate_settle(config: dict) -> SettleConfig:
+    return SettleConfig.model_validate(config)
+
+
+def _log_execution(config: dict) -> None:
+    path = os.environ.get(EXECUTION_LOG_ENV)
+    if not path:
+        return
+    fd = os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+    try:
+        os.write(fd, f"{run_key(config)} {os.getpid()}\n".encode())  # one small O_APPEND write: atomic
+    finally:
+        os.close(fd)
+
+
+def settle_runner(config: dict):
+    """A real, light run: the uncontrolled UVMS settling under its restoring forces.
+
+    Loads ``config["model"]`` (default ``nessie-hdt``), optionally in a constant current
+    ``current_W`` (m/s, NED), and simulates ``duration`` s at physics step ``dt`` (default 1 ms)
+    with :class:`uvms.ZeroController`. Summary: final depth, roll, pitch, the vehicle's final
+    speed and the wall time of the simulation. Honours ``fail`` (see :class:`SettleConfig`).
+    If ``$UVMS_SWEEP_EXECUTION_LOG`` is set, appends ``<run key> <pid>`` to that file first.
+    """
+    import uvms
+
+    cfg = _validate_settle(config)
+    _log_execution(config)
+    if cfg.fail == "raise":
+        raise RuntimeError("requested failure")
+    if cfg.fail == "exit":
+        os._exit(3)
+    model = uvms.load_model(cfg.model)
+    if cfg.current_W is not None:
+        model = model.with_current(cfg.current_W)
+    sim = uvms.Simulator(model, dt=cfg.dt)
+    t0 = time.perf_counter()
+    result = sim.run(uvms.ZeroController(model.nv), cfg.duration)
+    wall = time.perf_counter() - t0
+    rpy = result.rpy()[-1]
+    summary = {
+        "final_depth_m": float(result.q[-1, 2]),
+        "final_roll_rad": float(rpy[0]),
+        "final_pitch_rad": float(rpy[1]),
+        "final_speed_m_s": float(np.linalg.norm(result.v[-1, :3])),
+        "n_samples": int(len(result.t)),
+        "sim_wall_time_s": wall,
+    }
+    return summary, result.to_pandas()
+
+
+settle_runner.validate_config = _validate_settle  # type: ignore[attr-defined]
+
+#: Runners by name, as written in a specification's ``runner:`` key.
+RUNNERS: dict[str, Callable] = {"scenario": default_runner, "settle": settle_runner}
+
+
+def resolve_runner(runner: str | Callable | None) -> Callable:
+    """A runner callable from a name in :data:`RUNNERS`, ``"package.module:function"``, a
+    callable (returned as is) or ``None`` (the scenario runner)."""
+    if runner is None:
+        return default_runner
+    if callable(runner):
+        return runner
+    if isinstance(runner, str):
+        if runner in RUNNERS:
+            return RUNNERS[runner]
+        if ":" in runner:
+            mod, _, attr = runner.partition(":")
+            try:
+                fn = getattr(importlib.import_module(mod), attr)
+            except (ImportError, AttributeError) as exc:
+                raise ConfigError(f"runner {runner!r}: cannot import it: {exc}") from None
+            if callable(fn):
+                return fn
+    raise ConfigError(
+        f"runner {runner!r}: expected one of {', '.join(sorted(RUNNERS))}, 'package.module:function' or a callable"
+    )
+
+
+def _runner_name(fn: Callable) -> str:
+    for name, f in RUNNERS.items():
+        if f is fn:
+            return name
+    return f"{getattr(fn, '__module__', '?')}:{getattr(fn, '__qualname__', repr(fn))}"
+
+
+def validate_configs(configs: list[dict], runner: str | Callable | None, source: str = "sweep") -> None:
+    """Check every configuration with the runner's ``validate_config`` (if it has one).
+
+    Raises :class:`uvms.ConfigError` naming ``source``, the run index and the offending key.
+    """
+    fn = resolve_runner(runner)
+    validator = getattr(fn, "validate_config", None)
+    for i, cfg in enumerate(configs):
+        if not isinstance(cfg, dict):
+            raise ConfigError(f"{source}: run {i}: expected a configuration mapping, got {type(cfg).__name__}")
+        canonical_json(cfg)
+        if validator is None:
+            continue
+        try:
+            validator(cfg)
+        except ValidationError as exc:
+            msgs = []
+            for e in exc.errors():
+                loc = ".".join(str(x) for x in e["loc"])
+                if e["type"] == "extra_forbidden":
+                    msgs.append(f"unknown parameter '{loc}'")
+                elif e["type"] == "missing":
+                    msgs.append(f"parameter '{loc}' is missing")
+                else:
+                    msgs.append(f"parameter '{loc}': {e['msg'].removeprefix('Value error, ')}"
+                                + (f" (got {e['input']!r})" if "input" in e and not isinstance(e["input"], dict) else ""))
+            raise ConfigError(f"{source}: run {i}: " + "; ".join(msgs)) from None
+        except ConfigError as exc:
+            raise ConfigError(f"{source}: run {i}: {exc}") from None
+
+
+# ============================================================================ execution
+def _execute(runner: Callable, config: dict) -> dict:
+    """Run one configuration (in a worker); an exception becomes an error outcome."""
+    t0 = time.perf_counter()
+    try:
+        summary, ts = runner(config)
+    except (Exception, SystemExit) as exc:  # noqa: BLE001 -- recorded, the sweep goes on
+        return {"summary": {}, "timeseries": None, "status": "error",
+                "error": str(exc) or type(exc).__name__, "error_type": type(exc).__name__,
+                "wall_time_s": time.perf_counter() - t0}
+    wall = time.perf_counter() - t0
+    if ts is not None and not hasattr(ts, "to_parquet") and hasattr(ts, "to_pandas"):
+        ts = ts.to_pandas()
+    summary = dict(summary or {})
+    status, error, error_type = "ok", None, None
+    if summary.get("diverged"):
+        status = "error"
+        err = summary.get("error")
+        error = err if isinstance(err, str) and err else "simulation diverged"
+        error_type = summary.get("error_type") if isinstance(summary.get("error_type"), str) else "SimulationError"
+    return {"summary": summary, "timeseries": ts, "status": status, "error": error, "error_type": error_type,
+            "wall_time_s": wall}
+
+
+def _died_outcome(detail: str) -> dict:
+    return {"summary": {}, "timeseries": None, "status": "error", "error": f"worker died: {detail}",
+            "error_type": WORKER_DIED, "wall_time_s": None}
+
+
+_RESERVED = ("run_key", "status", "error", "error_type", "wall_time_s")
+
+
+def _atomic_write(path: Path, write: Callable[[Path], None]) -> None:
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+def _write_text(path: Path, text: str) -> None:
+    _atomic_write(path, lambda p: p.write_text(text))
+
+
+def _dump_json(obj: Any) -> str:
+    return json.dumps(obj, indent=2, default=_json_default) + "\n"
+
+
+class _Store:
+    """The on-disk layout of one sweep directory."""
+
+    def __init__(self, out_dir: str | Path):
+        self.root = Path(out_dir)
+        self.runs = self.root / "runs"
+        self.runs.mkdir(parents=True, exist_ok=True)
+
+    def run_dir(self, key: str) -> Path:
+        return self.runs / key
+
+    def read_summary(self, key: str) -> dict | None:
+        try:
+            rec = json.loads((self.run_dir(key) / "summary.json").read_text())
+        except (OSError, ValueError):
+            return None
+        return rec if isinstance(rec, dict) else None
+
+    def write_run(self, key: str, config: dict, outcome: dict) -> dict:
+        d = self.run_dir(key)
+        d.mkdir(parents=True, exist_ok=True)
+        for stale in d.glob(".*.tmp"):  # left by a kill between write and replace
+            stale.unlink(missing_ok=True)
+        _write_text(d / "config.json", _dump_json(_jsonable(config)))
+        ts = outcome.get("timeseries")
+        if ts is not None:
+            _atomic_write(d / "timeseries.parquet", lambda p: ts.to_parquet(p, index=False))
+        rec: dict = {"run_key": key, "status": outcome["status"], "error": outcome["error"],
+                     "error_type": outcome["error_type"], "wall_time_s": outcome["wall_time_s"]}
+        for k, v in outcome["summary"].items():
+            rec[f"runner_{k}" if k in _RESERVED else k] = _jsonable(v)
+        _write_text(d / "summary.json", _dump_json(rec))  # last: its presence means the run is done
+        return rec
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    try:  # a killed parent not yet reaped by its own parent is a zombie: dead for our purpose
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except (OSError, IndexError):
+        return True
+
+
+def _worker_init(sweep_pid: int) -> None:
+    """Pool worker setup: leave Ctrl-C to the sweep process, and exit when it disappears (a
+    forkserver worker is the forkserver's child, so its parent pid says nothing)."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+    def watchdog():
+        while _pid_alive(sweep_pid):
+            time.sleep(0.5)
+        os._exit(1)
+
+    threading.Thread(target=watchdog, name="uvms-sweep-watchdog", daemon=True).start()
+
+
+def _pool(workers: int) -> ProcessPoolExecutor:
+    # forkserver: no fork of a process that holds threads (tqdm, dask, numba), cheaper than spawn
+    if "forkserver" in multiprocessing.get_all_start_methods():
+        ctx = multiprocessing.get_context("forkserver")
+        ctx.set_forkserver_preload(["uvms", "pandas"])
+    else:  # Windows
+        ctx = multiprocessing.get_context("spawn")
+    return ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_worker_init,
+                               initargs=(os.getpid(),))
+
+
+def _kill_pool(pool: ProcessPoolExecutor) -> None:
+    procs = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for p in procs:
+        try:
+            p.terminate()
+        except Exception:  # noqa: BLE001
+            pass
+
+
+def _run_local_pool(todo: list, runner: Callable, workers: int, done: Callable) -> None:
+    """Process pool with at most ``workers`` runs in flight. When the pool breaks, the runs in
+    flight are suspects: one suspect is the culprit; several are re-run each in its own pool."""
+    queue = list(reversed(todo))
+    while queue:
+        suspects: list = []
+        n = min(workers, len(queue))
+        pool = _pool(n)
+        try:
+            inflight: dict = {}
+            broken = False
+            while (queue or inflight) and not broken:
+                while queue and len(inflight) < n:
+                    key, cfg = queue.pop()
+                    inflight[pool.submit(_execute, runner, cfg)] = (key, cfg)
+                finished, _ = wait(inflight, return_when=FIRST_COMPLETED)
+                if any(isinstance(f.exception(), BrokenProcessPool) for f in finished):
+                    broken = True
+                    wait(inflight)  # the rest of the in-flight runs resolve promptly
+                    finished = set(inflight)
+                for fut in [f for f in inflight if f in finished]:
+                    key, cfg = inflight.pop(fut)
+                    exc = fut.exception()
+                    if isinstance(exc, BrokenProcessPool):
+                        suspects.append((key, cfg))
+                    elif exc is not None:
+                        raise exc
+                    else:
+                        done(key, cfg, fut.result())
+        except BaseException:
+            _kill_pool(pool)
+            raise
+        pool.shutdown(wait=True)
+        if len(suspects) == 1:
+            done(*suspects[0], _died_outcome("the process running this configuration exited abruptly"))
+        elif suspects:
+            _isolate(suspects, runner, done)
+
+
+def _isolate(suspects: list, runner: Callable, done: Callable) -> None:
+    """Re-run each suspect of a broken pool in a pool of its own: only the culprit dies again."""
+    pools = [_pool(1) for _ in suspects]
+    try:
+        futs = {p.submit(_execute, runner, cfg): (key, cfg) for p, (key, cfg) in zip(pools, suspects)}
+        pending = set(futs)
+        while pending:
+            finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for fut in sorted(finished, key=lambda f: futs[f][0]):
+                key, cfg = futs[fut]
+                exc = fut.exception()
+                if isinstance(exc, BrokenProcessPool):
+                    done(key, cfg, _died_outcome("the process running this configuration exited abruptly"))
+                elif exc is not None:
+                    raise exc
+                else:
+                    done(key, cfg, fut.result())
+    except BaseException:
+        for p in pools:
+            _kill_pool(p)
+        raise
+    for p in pools:
+        p.shutdown(wait=True)
+
+
+def _run_dask(todo: list, runner: Callable, scheduler: Any, done: Callable) -> None:
+    try:
+        from distributed import Client, as_completed
+    except ImportError as exc:  # pragma: no cover
+        raise ConfigError(f"--scheduler needs dask.distributed: {exc}") from None
+    own = None
+    if isinstance(scheduler, Client):
+        client = scheduler
+    elif isinstance(scheduler, str) or hasattr(scheduler, "scheduler_address"):
+        try:
+            client = own = Client(scheduler)
+        except (OSError, TimeoutError, ValueError) as exc:
+            raise ConfigError(f"--scheduler {scheduler!r}: cannot connect to the Dask scheduler: {exc}") from None
+    else:
+        raise ConfigError(
+            f"scheduler: expected an address such as 'tcp://host:8786', a distributed.Client or a cluster, "
+            f"got {scheduler!r}"
+        )
+    futures: dict = {}
+    try:
+        token = uuid.uuid4().hex[:8]
+        for key, cfg in todo:
+            futures[client.submit(_execute, runner, cfg, key=f"uvms-run-{key}-{token}", pure=False)] = (key, cfg)
+        for fut in as_completed(list(futures)):
+            key, cfg = futures.pop(fut)
+            try:
+                outcome = fut.result()
+            except Exception as exc:  # noqa: BLE001
+                if type(exc).__name__ != "KilledWorker":
+                    raise
+                outcome = _died_outcome(f"every Dask worker that ran this configuration died ({type(exc).__name__})")
+            fut.release()
+            done(key, cfg, outcome)
+    except BaseException:
+        if futures:
+            try:
+                client.cancel(list(futures))
+            except Exception:  # noqa: BLE001
+                pass
+        raise
+    finally:
+        if own is not None:
+            own.close()
+
+
+# ============================================================================ table
+def flatten_config(config: dict, prefix: str = "") -> dict:
+    """Flat columns of a configuration: nested keys dotted (``gains.c2``), a list of 3 numbers
+    as ``<name>_x, <name>_y, <name>_z`` (``goal_x``), other lists by index (``waypoints.0``)."""
+    out: dict = {}
+    for k, v in config.items():
+        name = f"{prefix}{k}"
+        if isinstance(v, dict):
+            out.update(flatten_config(v, prefix=f"{name}."))
+        elif isinstance(v, (list, tuple)) and len(v) == 3 and all(_is_number(x) or isinstance(x, float) for x in v):
+            for c, x in zip("xyz", v):
+                out[f"{name}_{c}"] = x
+        elif isinstance(v, (list, tuple)):
+            out.update(flatten_config({str(i): x for i, x in enumerate(v)}, prefix=f"{name}."))
+        else:
+            out[name] = v
+    return out
+
+
+def summary_table(configs: list[dict], out_dir: str | Path):
+    """The summary DataFrame of ``configs`` from ``out_dir/runs/*/summary.json``: one row per
+    configuration in the given order: ``run_index, run_key, status``, the flattened configuration,
+    the runner's summary keys, then ``error, error_type, wall_time_s``."""
+    import pandas as pd
+
+    store = _Store(out_dir)
+    heads, cfg_rows, sum_rows, tails = [], [], [], []
+    for i, cfg in enumerate(configs):
+        key = run_key(cfg)
+        rec = store.read_summary(key) or {"run_key": key, "status": "missing", "error": None, "error_type": None,
+                                          "wall_time_s": None}
+        heads.append({"run_index": i, "run_key": key, "status": rec.get("status")})
+        cfg_rows.append(flatten_config(_jsonable(cfg)))
+        sum_rows.append(flatten_config({k: v for k, v in rec.items() if k not in _RESERVED}))
+        tails.append({k: rec.get(k) for k in ("error", "error_type", "wall_time_s")})
+    cfg_cols = list(dict.fromkeys(k for r in cfg_rows for k in r))
+    taken = set(cfg_cols) | {"run_index", "run_key", "status", "error", "error_type", "wall_time_s"}
+    sum_cols = list(dict.fromkeys(k for r in sum_rows for k in r))
+    rename = {k: f"summary.{k}" for k in sum_cols if k in taken}
+    rows = [{**h, **c, **{rename.get(k, k): v for k, v in s_.items()}, **t}
+            for h, c, s_, t in zip(heads, cfg_rows, sum_rows, tails)]
+    order = ["run_index", "run_key", "status", *cfg_cols, *(rename.get(k, k) for k in sum_cols),
+             "error", "error_type", "wall_time_s"]
+    return pd.DataFrame(rows, columns=order)
+
+
+# ============================================================================ run_sweep
+def run_sweep(
+    configs: list[dict],
+    out_dir: str | Path,
+    runner: str | Callable | None = None,
+    workers: int | None = None,
+    scheduler: Any = None,
+    progress: bool = True,
+    retry_failed: bool = False,
+    name: str | None = None,
+):
+    """Run ``configs`` (e.g. from :func:`expand`) and return the summary table.
+
+    Parameters
+    ----------
+    runner : name (``"scenario"``, ``"settle"``, ``"pkg.module:function"``), callable or None
+        ``runner(config) -> (summary, timeseries)``, a top-level function (it is pickled).
+        ``None`` runs scenarios (:func:`default_runner`).
+    workers : int, optional
+        Size of the local process pool (default ``os.cpu_count()``); ``1`` runs in this process.
+    scheduler : str, distributed.Client or cluster, optional
+        Run on Dask distributed instead (``"tcp://host:8786"``, a ``Client`` or a ``LocalCluster``);
+        ``workers`` is then ignored.
+    retry_failed : bool
+        Re-run configurations recorded as errors (finished runs are always skipped).
+
+    Files are written under ``out_dir`` as described in the module docstring; the returned
+    DataFrame is also written to ``out_dir/summary.csv``.
+    """
+    fn = resolve_runner(runner)
+    if fn is default_runner and not _scenario_available():
+        raise ConfigError("runner 'scenario' needs uvms.experiments.scenario, which is not available; "
+                          "use runner 'settle' or give a runner callable")
+    if workers is None:
+        workers = os.cpu_count() or 1
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ConfigError(f"workers: expected a positive integer, got {workers!r}")
+    configs = [_jsonable(c) for c in configs]
+    validate_configs(configs, fn, source=name or "sweep")
+    store = _Store(out_dir)
+    keys = [run_key(c) for c in configs]
+    _write_text(store.root / "sweep.json",
+                _dump_json({"name": name, "runner": _runner_name(fn), "n_runs": len(keys), "runs": keys}))
+
+    todo, seen = [], set()
+    for key, cfg in zip(keys, configs):
+        if key in seen:
+            continue
+        seen.add(key)
+        rec = store.read_summary(key)
+        if rec is not None and (rec.get("status") == "ok" or (rec.get("status") == "error" and not retry_failed)):
+            continue
+        todo.append((key, cfg))
+
+    from tqdm import tqdm
+
+    bar = tqdm(total=len(seen), initial=len(seen) - len(todo), desc=name or "sweep", unit="run",
+               disable=not progress, file=sys.stderr, dynamic_ncols=True)
+    failed = 0
+
+    def done(key: str, cfg: dict, outcome: dict) -> None:
+        nonlocal failed
+        store.write_run(key, cfg, outcome)
+        if outcome["status"] != "ok":
+            failed += 1
+            bar.set_postfix(failed=failed)
+        bar.update(1)
+
+    try:
+        if not todo:
+            pass
+        elif scheduler is not None:
+            _run_dask(todo, fn, scheduler, done)
+        elif workers == 1:
+            for key, cfg in todo:
+                done(key, cfg, _execute(fn, cfg))
+        else:
+            _run_local_pool(todo, fn, workers, done)
+    finally:
+        bar.close()
+
+    table = summary_table(configs, store.root)
+    _atomic_write(store.root / "summary.csv", lambda p: table.to_csv(p, index=False))
+    return table
+
+
+# ============================================================================ CLI
+def _positive_int(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        n = 0
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
+    return n
+
+
+def _add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("spec", metavar="SPEC", help="sweep specification (YAML)")
+    p.add_argument("--out", metavar="DIR", default=None, help="output directory (default: sweeps/<name>)")
+    p.add_argument("--workers", metavar="N", type=_positive_int, default=None,
+                   help="local worker processes (default: number of CPUs; 1 runs in-process)")
+    p.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                   help="run on a Dask distributed scheduler, e.g. tcp://host:8786")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--retry-failed", action="store_true", help="re-run runs recorded as errors")
+    p.set_defaults(func=_cmd_sweep)
+
+
+def add_sweep_parser(subparsers) -> argparse.ArgumentParser:
+    """Register ``sweep SPEC [--out DIR] [--workers N] [--scheduler ADDRESS] [--no-progress]
+    [--retry-failed]`` on an ``argparse`` subparsers object; the handler returns the exit code
+    (0: every run ok, 1: some runs failed, 130: interrupted)."""
+    p = subparsers.add_parser(
+        "sweep", help="run a parameter sweep from a YAML specification",
+        description="Expand a sweep specification into runs and execute them in parallel. "
+                    "Rerunning the same command resumes: finished runs are skipped.",
+    )
+    _add_arguments(p)
+    return p
+
+
+def _cmd_sweep(args) -> int:
+    spec = load_spec(args.spec)
+    configs = expand(spec)
+    out = Path(args.out) if args.out else Path("sweeps") / spec.name
+    out.mkdir(parents=True, exist_ok=True)
+    _write_text(out / "spec.yaml", Path(args.spec).read_text())
+    try:
+        table = run_sweep(configs, out, runner=spec.runner, workers=args.workers, scheduler=args.scheduler,
+                          progress=not args.no_progress, retry_failed=args.retry_failed, name=spec.name)
+    except KeyboardInterrupt:
+        print(f"uvms sweep: interrupted; finished runs are kept in {out}, rerun the same command to resume",
+              file=sys.stderr)
+        return 130
+    n_err = int((table["status"] != "ok").sum())
+    print(f"{spec.name}: {len(table)} runs, {len(table) - n_err} ok, {n_err} failed -> {out / 'summary.csv'}",
+          file=sys.stderr)
+    return 1 if n_err else 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m uvms.experiments.sweep SPEC [options]``: the ``uvms sweep`` subcommand alone."""
+    from uvms.errors import UVMSError
+
+    parser = argparse.ArgumentParser(prog="python -m uvms.experiments.sweep",
+                                     description="Run a parameter sweep from a YAML specification.")
+    _add_arguments(parser)
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except UVMSError as exc:
+        print(f"uvms: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("uvms: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    # run the functions of the importable module, not of __main__, so workers unpickle them
+    from uvms.experiments import sweep as _sweep
+
+    sys.exit(_sweep.main())

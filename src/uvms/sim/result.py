@@ -1,0 +1,80 @@
+"""The log of one simulation run, sampled at the control rate."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+STATE_COLUMNS_Q = ["x", "y", "z", "qx", "qy", "qz", "qw"]
+STATE_COLUMNS_V = ["u", "v", "w", "p", "q", "r"]
+TAU_COLUMNS = ["X", "Y", "Z", "K", "M", "N"]
+
+
+@dataclass
+class Result:
+    """Time series of a run. Columns of :meth:`to_pandas` (SI units):
+
+    ``t``; vehicle pose ``x, y, z`` (p_WB, NED, m) and ``qx, qy, qz, qw``; ``roll, pitch, yaw``
+    (rad, ZYX); body velocities ``u, v, w, p, q, r``; joints ``q_<joint>``, ``qd_<joint>``;
+    commands ``tau_X .. tau_N`` (vehicle, body frame) and ``tau_<joint>``; contact force on
+    the end-effector ``fx, fy, fz`` (world); end-effector position ``ee_x, ee_y, ee_z`` (world);
+    then whatever the controller logged.
+    """
+
+    model_name: str
+    joint_names: tuple[str, ...]
+    t: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    tau: np.ndarray
+    f_contact_W: np.ndarray
+    p_WE: np.ndarray
+    extra: dict[str, np.ndarray] = field(default_factory=dict)
+    dt: float = 1e-3
+    control_rate: float = 10.0
+
+    def rpy(self) -> np.ndarray:
+        """Vehicle roll, pitch, yaw (ZYX Euler angles, rad) at each sample."""
+        x, y, z, w = self.q[:, 3], self.q[:, 4], self.q[:, 5], self.q[:, 6]
+        roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+        pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))
+        yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+        return np.column_stack([roll, pitch, yaw])
+
+    def to_pandas(self):
+        import pandas as pd
+
+        cols: dict[str, np.ndarray] = {"t": self.t}
+        for i, c in enumerate(STATE_COLUMNS_Q):
+            cols[c] = self.q[:, i]
+        rpy = self.rpy()
+        for i, c in enumerate(["roll", "pitch", "yaw"]):
+            cols[c] = rpy[:, i]
+        for i, c in enumerate(STATE_COLUMNS_V):
+            cols[c] = self.v[:, i]
+        for j, name in enumerate(self.joint_names):
+            cols[f"q_{name}"] = self.q[:, 7 + j]
+        for j, name in enumerate(self.joint_names):
+            cols[f"qd_{name}"] = self.v[:, 6 + j]
+        for i, c in enumerate(TAU_COLUMNS):
+            cols[f"tau_{c}"] = self.tau[:, i]
+        for j, name in enumerate(self.joint_names):
+            cols[f"tau_{name}"] = self.tau[:, 6 + j]
+        for i, c in enumerate("xyz"):
+            cols[f"f{c}"] = self.f_contact_W[:, i]
+        for i, c in enumerate("xyz"):
+            cols[f"ee_{c}"] = self.p_WE[:, i]
+        for k, a in self.extra.items():
+            cols[k] = a
+        return pd.DataFrame(cols)
+
+    def to_csv(self, path: str | Path) -> Path:
+        path = Path(path)
+        self.to_pandas().to_csv(path, index=False)
+        return path
+
+    def to_parquet(self, path: str | Path) -> Path:
+        path = Path(path)
+        self.to_pandas().to_parquet(path, index=False)
+        return path
