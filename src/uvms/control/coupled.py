@@ -76,7 +76,7 @@ class CoupledController:
         acc[3:6] = -g.attitude_kp * (euler_rate_to_body(s.rpy) @ err) - g.attitude_kd * v[3:6]
         return acc
 
-    def _posture_torque(self, meas) -> np.ndarray:
+    def _posture_torque(self, meas, contact: bool = False) -> np.ndarray:
         """Arm posture and joint-limit avoidance as a joint-space impedance (N m), before projection.
 
         It is a torque, not an acceleration: an acceleration would be scaled by the tiny inertia of
@@ -85,7 +85,7 @@ class CoupledController:
         m = self.model
         q = meas.q[7:]
         q_ref, qd_ref, _ = self.posture_traj(meas.t)
-        kp = np.asarray(g.posture_kp)
+        kp = np.asarray(g.posture_kp) * (g.posture_contact_scale if contact else 1.0)
         tau = np.zeros(m.nv)
         tau[6:] = -kp * (q - q_ref) - np.asarray(g.posture_kd) * (meas.v[6:] - qd_ref)
         lo, hi = m.lower + g.limit_margin, m.upper - g.limit_margin
@@ -118,15 +118,22 @@ class CoupledController:
         if self.smc.force_on:  # damping of the contact resonance along the normal
             T_f -= m_n * self.gains.smc.force_damping * (n @ s.v_WE) * n
         JtF = s.J.T @ T_f
-        A = np.vstack([s.J, s.M[3:4, :]])
-        c = np.concatenate([a_x - s.Jdot_v, [-s.b[3] - JtF[3]]])
+        if self.smc.force_on:
+            # in contact the normal direction is force-controlled: keep only the two tangent
+            # rows in the motion task, so that no motion is planned against the object
+            Tb = _tangent_basis(n)
+            A = np.vstack([Tb @ s.J, s.M[3:4, :]])
+            c = np.concatenate([Tb @ (a_x - s.Jdot_v), [-s.b[3] - JtF[3]]])
+        else:
+            A = np.vstack([s.J, s.M[3:4, :]])
+            c = np.concatenate([a_x - s.Jdot_v, [-s.b[3] - JtF[3]]])
         a0 = self._secondary(meas, s)
         Winv_At = Winv[:, None] * A.T
         lam = np.linalg.solve(A @ Winv_At, c - A @ a0)
         nu_dot = a0 + Winv_At @ lam
         # posture torque projected so that it exerts no force at the end-effector:
         # N^T = I - J^T J#^T  (J#^T J^T = I)
-        tau_post = self._posture_torque(meas)
+        tau_post = self._posture_torque(meas, contact=self.smc.force_on)
         tau_post = tau_post - s.J.T @ (J_pinv.T @ tau_post)
         tau = s.M @ nu_dot + s.b + JtF + tau_post
         tau[3] = 0.0  # no roll actuation (the constraint makes this ~0 already)
@@ -143,6 +150,15 @@ class CoupledController:
 
     def log(self) -> dict[str, float]:
         return self._log
+
+
+def _tangent_basis(n: np.ndarray) -> np.ndarray:
+    """2 x 3 orthonormal basis of the plane normal to n."""
+    n = n / np.linalg.norm(n)
+    a = np.array([0.0, 0.0, 1.0]) if abs(n[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
+    t1 = np.cross(n, a)
+    t1 /= np.linalg.norm(t1)
+    return np.vstack([t1, np.cross(n, t1)])
 
 
 def _wrap(a: float) -> float:

@@ -48,6 +48,8 @@ class NullSpaceGains(_Strict):
     attitude_kd: float = Field(4.0, ge=0, description="vehicle angular rate damping, 1/s")
     vehicle_kd: float = Field(0.5, ge=0, description="vehicle linear velocity damping, 1/s")
     posture_kp: tuple[float, ...] = Field((40.0, 40.0, 30.0, 10.0, 10.0, 5.0), description="arm posture stiffness per joint, N m/rad")
+    posture_contact_scale: float = Field(0.0, ge=0, description="posture stiffness factor once in contact; "
+                                         "the drives' friction alone damps the null space there (docs/control.md)")
     posture_kd: tuple[float, ...] = Field((0.0, 0.0, 0.0, 0.0, 0.0, 0.0), description="added joint damping, N m s/rad (the drives' friction already damps)")
     limit_margin: float = Field(0.15, ge=0, description="distance to a joint limit where the repulsion starts, rad")
     limit_kp: float = Field(3.0, ge=0, description="joint-limit repulsion, in units of the posture stiffness")
@@ -60,11 +62,22 @@ class CoupledWeights(_Strict):
     vehicle_linear_weight: float = Field(1.0, gt=0, description="surge, sway, heave")
     vehicle_angular_weight: float = Field(50.0, gt=0, description="roll, pitch, yaw: expensive, so the "
                                           "end-effector is not steered by tilting the vehicle")
-    joint_weight: float = Field(20.0, gt=0, description="arm joints")
+    joint_weight: float = Field(200.0, gt=0, description="arm joints")
+
+
+class DecoupledArmGains(_Strict):
+    """Decoupled strategy, manipulator side. The arm alone has an operational-space inertia of
+    1-7 kg, 10 to 100 times less than the whole UVMS that Appendix B's k was designed with; with
+    k unchanged, k M(x)^-1 would place the arm's poles at 12-120 rad/s, beyond a 10 Hz loop.
+    ``k_scale`` scales Appendix B's k for the arm (docs/control.md)."""
+
+    k_scale: float = Field(0.05, gt=0)
+    posture_kp: tuple[float, ...] = Field((10.0, 10.0, 8.0, 3.0, 3.0, 2.0), description="null-space posture stiffness, N m/rad")
 
 
 class Gains(_Strict):
     smc: SMCGains = SMCGains()
     coupled: CoupledWeights = CoupledWeights()
+    arm: DecoupledArmGains = DecoupledArmGains()
     pilim: PILIMGains = PILIMGains()
     null: NullSpaceGains = NullSpaceGains()

@@ -75,7 +75,8 @@ from uvms.errors import ConfigError
 __all__ = [
     "SweepSpec", "RandomSpec", "Distribution", "load_spec", "parse_spec", "expand", "run_key",
     "run_sweep", "summary_table", "flatten_config", "default_runner", "settle_runner", "RUNNERS",
-    "resolve_runner", "add_sweep_parser", "main", "EXECUTION_LOG_ENV",
+    "resolve_runner", "validate_configs", "canonical_json", "SettleConfig", "add_sweep_parser", "main",
+    "EXECUTION_LOG_ENV",
 ]
 
 #: Environment variable: when set, :func:`settle_runner` appends the run key of every run it
@@ -625,6 +626,20 @@ def _died_outcome(detail: str) -> dict:
             "error_type": WORKER_DIED, "wall_time_s": None}
 
 
+def _outcome_of(fut) -> dict:
+    """The outcome of a finished future; an exception that escaped :func:`_execute` (the result
+    could not be sent back, e.g. not picklable) is an error of that run."""
+    from concurrent.futures import CancelledError
+
+    try:
+        return fut.result()
+    except CancelledError:
+        raise
+    except Exception as exc:  # noqa: BLE001
+        return {"summary": {}, "timeseries": None, "status": "error", "error": str(exc) or type(exc).__name__,
+                "error_type": type(exc).__name__, "wall_time_s": None}
+
+
 _RESERVED = ("run_key", "status", "error", "error_type", "wall_time_s")
 
 
@@ -669,10 +684,13 @@ class _Store:
         d.mkdir(parents=True, exist_ok=True)
         for stale in d.glob(".*.tmp"):  # left by a kill between write and replace
             stale.unlink(missing_ok=True)
+        (d / "summary.json").unlink(missing_ok=True)  # a retried run is pending until rewritten
         _write_text(d / "config.json", _dump_json(_jsonable(config)))
         ts = outcome.get("timeseries")
         if ts is not None:
             _atomic_write(d / "timeseries.parquet", lambda p: ts.to_parquet(p, index=False))
+        else:
+            (d / "timeseries.parquet").unlink(missing_ok=True)
         rec: dict = {"run_key": key, "status": outcome["status"], "error": outcome["error"],
                      "error_type": outcome["error_type"], "wall_time_s": outcome["wall_time_s"]}
         for k, v in outcome["summary"].items():
@@ -756,10 +774,8 @@ def _run_local_pool(todo: list, runner: Callable, workers: int, done: Callable) 
                     exc = fut.exception()
                     if isinstance(exc, BrokenProcessPool):
                         suspects.append((key, cfg))
-                    elif exc is not None:
-                        raise exc
                     else:
-                        done(key, cfg, fut.result())
+                        done(key, cfg, _outcome_of(fut))
         except BaseException:
             _kill_pool(pool)
             raise
@@ -783,10 +799,8 @@ def _isolate(suspects: list, runner: Callable, done: Callable) -> None:
                 exc = fut.exception()
                 if isinstance(exc, BrokenProcessPool):
                     done(key, cfg, _died_outcome("the process running this configuration exited abruptly"))
-                elif exc is not None:
-                    raise exc
                 else:
-                    done(key, cfg, fut.result())
+                    done(key, cfg, _outcome_of(fut))
     except BaseException:
         for p in pools:
             _kill_pool(p)
@@ -823,9 +837,10 @@ def _run_dask(todo: list, runner: Callable, scheduler: Any, done: Callable) -> N
             try:
                 outcome = fut.result()
             except Exception as exc:  # noqa: BLE001
-                if type(exc).__name__ != "KilledWorker":
-                    raise
-                outcome = _died_outcome(f"every Dask worker that ran this configuration died ({type(exc).__name__})")
+                if type(exc).__name__ == "KilledWorker":
+                    outcome = _died_outcome(f"every Dask worker that ran this configuration died ({type(exc).__name__})")
+                else:
+                    outcome = _outcome_of(fut)  # cancellations propagate, other failures are the run's
             fut.release()
             done(key, cfg, outcome)
     except BaseException:
