@@ -39,11 +39,11 @@ def build_parser() -> argparse.ArgumentParser:
     e.set_defaults(func=_export_urdf)
 
     from uvms import bench, demo
-    from uvms.experiments import cli as exp_cli
+    from uvms.viz import commands
 
     demo.add_parser(sub)
     bench.add_parser(sub)
-    exp_cli.add_parsers(sub)
+    commands.add_parsers(sub)
     return p
 
 

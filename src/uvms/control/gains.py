@@ -48,6 +48,8 @@ class NullSpaceGains(_Strict):
     attitude_kd: float = Field(4.0, ge=0, description="vehicle angular rate damping, 1/s")
     vehicle_kd: float = Field(0.5, ge=0, description="vehicle linear velocity damping, 1/s")
     posture_kp: tuple[float, ...] = Field((40.0, 40.0, 30.0, 10.0, 10.0, 5.0), description="arm posture stiffness per joint, N m/rad")
+    posture_kp_acc: float = Field(0.5, ge=0, description="decoupled arm: null-space posture, 1/s^2")
+    posture_kd_acc: float = Field(1.0, ge=0, description="decoupled arm: null-space joint damping, 1/s")
     posture_contact_scale: float = Field(0.0, ge=0, description="posture stiffness factor once in contact; "
                                          "the drives' friction alone damps the null space there (docs/control.md)")
     posture_kd: tuple[float, ...] = Field((0.0, 0.0, 0.0, 0.0, 0.0, 0.0), description="added joint damping, N m s/rad (the drives' friction already damps)")
@@ -72,7 +74,7 @@ class DecoupledArmGains(_Strict):
     ``k_scale`` scales Appendix B's k for the arm (docs/control.md)."""
 
     k_scale: float = Field(0.05, gt=0)
-    posture_kp: tuple[float, ...] = Field((10.0, 10.0, 8.0, 3.0, 3.0, 2.0), description="null-space posture stiffness, N m/rad")
+    posture_kp: tuple[float, ...] = Field((10.0, 10.0, 8.0, 3.0, 3.0, 2.0), description="joint-limit repulsion scale, N m/rad")
 
 
 class Gains(_Strict):

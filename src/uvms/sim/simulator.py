@@ -193,7 +193,11 @@ class Simulator:
             log.record(k, t, q, v, tau, f_W, self._data, controller.log())
             if k == n_ticks:
                 break
-            f_W = self.step(q, v, tau, t)
+            try:
+                f_W = self.step(q, v, tau, t)
+            except SimulationError as exc:
+                exc.result = log.result(self.dt, self.control_rate)  # the log up to the failure
+                raise
             meas = self.sense(t + period, q, v, f_W)
             if progress is not None:
                 progress(t + period, duration)

@@ -1,0 +1,192 @@
+"""The paper's experiments (Sec. 4-5): Table 1, the figure cases and the threshold study.
+
+Everything runs through :func:`uvms.experiments.sweep.run_sweep`, so runs are cached by the hash
+of their configuration, resumable, and can go to a Dask cluster.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+
+# The paper names two goals; the other eight are ours: spread over directions (ahead, above,
+# below, port, starboard) and distances 3.0-5.4 m, all beyond the arm's 0.8 m reach, all ahead of
+# the start (+x) so that the end-effector meets the object's face, whose normal is world x.
+GOALS: list[tuple[float, float, float]] = [
+    (4.0, 2.0, -3.0),   # paper, flexible case
+    (2.0, 0.0, -2.0),   # paper, stiff case
+    (3.0, 0.0, 0.0),
+    (3.0, 1.0, -1.0),
+    (2.5, -1.5, -1.0),
+    (4.0, -1.0, -2.0),
+    (3.5, 2.0, 0.5),
+    (3.0, -1.0, 1.0),
+    (5.0, 0.0, -1.0),
+    (2.5, 1.0, 1.5),
+]
+TABLE1_STIFFNESS = [1e3, 5e3, 1e4, 5e4]
+STRATEGIES = ["decoupled", "coupled"]
+FLEXIBLE = dict(goal=(4.0, 2.0, -3.0), stiffness=1e3)
+STIFF = dict(goal=(2.0, 0.0, -2.0), stiffness=1e5)
+STIFFEST = dict(goal=(2.0, 0.0, -2.0), stiffness=5e5)
+
+# Table 1 of the paper (via ../shared/reference/PARAMETERS.md); relative errors in percent
+PAPER_TABLE1 = pd.DataFrame(
+    [
+        ("decoupled", 1e3, 0.13, 4.6, 1.98, 1.32), ("decoupled", 5e3, 0.13, 4.6, 10.25, 6.68),
+        ("decoupled", 1e4, 0.13, 4.6, 13.48, 8.66), ("decoupled", 5e4, 0.13, 4.6, 47.74, 31.8),
+        ("coupled", 1e3, 0.10, 3.54, 2.80, 1.38), ("coupled", 5e3, 0.10, 3.54, 4.07, 2.71),
+        ("coupled", 1e4, 0.10, 3.54, 8.89, 5.92), ("coupled", 5e4, 0.10, 3.54, 39.97, 26.64),
+    ],
+    columns=["strategy", "stiffness", "position_grms_m", "relative_position_error", "force_grms_n",
+             "relative_force_error"],
+)
+
+
+def experiment_configs(quick: bool = False, base: dict | None = None) -> list[dict]:
+    """The scenario configurations of ``uvms reproduce`` (``quick``: the two paper cases only).
+
+    Each has an ``experiment`` tag outside the scenario keys, removed before running.
+    """
+    base = dict(base or {})
+    runs: list[dict] = []
+
+    def add(experiment, **kw):
+        runs.append({"experiment": experiment, "config": {**base, **kw}})
+
+    if quick:
+        for s in STRATEGIES:
+            add("flexible", strategy=s, **FLEXIBLE)
+            add("stiff", strategy=s, **STIFF)
+        return runs
+    for s in STRATEGIES:
+        for ke in TABLE1_STIFFNESS:
+            for g in GOALS:
+                add("table1", strategy=s, goal=g, stiffness=ke)
+    for s in STRATEGIES:
+        add("stiff", strategy=s, **STIFF)
+        add("stiffest", strategy=s, **STIFFEST)
+    add("threshold", strategy="decoupled", threshold=0.4, **STIFF)
+    return runs
+
+
+def table1(runs: pd.DataFrame) -> pd.DataFrame:
+    """Our Table 1: per strategy and stiffness, the mean over goals of the per-run metrics.
+
+    Relative errors are in percent, as in the paper. Runs that diverged are counted in ``runs``
+    but not in the means."""
+    rows = []
+    t1 = runs[runs["experiment"] == "table1"]
+    for s in STRATEGIES:
+        for ke in sorted(t1["stiffness"].unique()):
+            g = t1[(t1["strategy"] == s) & (t1["stiffness"] == ke)]
+            ok = g[~g["diverged"].astype(bool)] if "diverged" in g else g
+            rows.append({
+                "strategy": s, "stiffness": float(ke),
+                "position_grms_m": float(ok["position_grms_m"].mean()),
+                "relative_position_error": 100.0 * float(ok["relative_position_error"].mean()),
+                "force_grms_n": float(ok["force_grms_n"].mean()),
+                "relative_force_error": 100.0 * float(ok["relative_force_error"].mean()),
+                "runs": int(len(g)), "contact_runs": int(g["contact"].astype(bool).sum()),
+            })
+    return pd.DataFrame(rows)
+
+
+def _case(runs: pd.DataFrame, experiment: str, strategy: str):
+    r = runs[(runs["experiment"] == experiment) & (runs["strategy"] == strategy)]
+    return None if r.empty else r.iloc[0]
+
+
+def findings(runs: pd.DataFrame) -> list[dict]:
+    """The paper's findings, each checked on our runs: ``holds`` True/False/None (not run)."""
+    out = []
+    have_t1 = (runs["experiment"] == "table1").any()
+    if have_t1:
+        t = table1(runs)
+        # 1. position error independent of stiffness
+        spreads = {}
+        for s in STRATEGIES:
+            p = t[t["strategy"] == s]["position_grms_m"].to_numpy()
+            spreads[s] = float((p.max() - p.min()) / p.mean()) if len(p) and p.mean() > 0 else math.nan
+        holds = all(v <= 0.25 for v in spreads.values())
+        out.append(dict(key="position_independent_of_stiffness", holds=holds,
+                        text="Position error is independent of the environment stiffness",
+                        evidence=", ".join(f"{s}: spread {100 * v:.0f}% of the mean" for s, v in spreads.items()),
+                        tolerance="max - min of the position GRMS over Ke within 25% of its mean"))
+        # 2. coupled better in position
+        pc = t[t["strategy"] == "coupled"]["position_grms_m"].mean()
+        pd_ = t[t["strategy"] == "decoupled"]["position_grms_m"].mean()
+        out.append(dict(key="coupled_better_position", holds=bool(pc < pd_),
+                        text="The coupled strategy tracks position better",
+                        evidence=f"mean position GRMS coupled {pc:.3f} m, decoupled {pd_:.3f} m",
+                        tolerance="coupled < decoupled"))
+        # 3. force error grows with stiffness
+        ev, ok = [], True
+        for s in STRATEGIES:
+            f = t[t["strategy"] == s].sort_values("stiffness")["force_grms_n"].to_numpy()
+            ok &= bool(f[-1] > f[0])
+            ev.append(f"{s}: {f[0]:.2f} N at {t['stiffness'].min():g} to {f[-1]:.2f} N at {t['stiffness'].max():g} N/m")
+        out.append(dict(key="force_error_grows_with_stiffness", holds=ok,
+                        text="Force error grows with stiffness", evidence="; ".join(ev),
+                        tolerance="force GRMS at the stiffest Table 1 object > at the softest"))
+        # 4. coupled better in force except at the softest object
+        ev, ok = [], True
+        for ke in sorted(t["stiffness"].unique()):
+            fc = float(t[(t.strategy == "coupled") & (t.stiffness == ke)]["force_grms_n"].iloc[0])
+            fd = float(t[(t.strategy == "decoupled") & (t.stiffness == ke)]["force_grms_n"].iloc[0])
+            want = fd <= fc if ke == min(t["stiffness"]) else fc < fd
+            ok &= bool(want)
+            ev.append(f"Ke {ke:g}: coupled {fc:.2f} N, decoupled {fd:.2f} N")
+        out.append(dict(key="coupled_better_force_except_softest", holds=ok,
+                        text="The coupled strategy regulates force better, except on the softest object",
+                        evidence="; ".join(ev), tolerance="per stiffness, as stated"))
+    else:  # quick set: the two paper cases
+        ev, ok = [], True
+        for s in STRATEGIES:
+            a, b = _case(runs, "flexible", s), _case(runs, "stiff", s)
+            if a is None or b is None:
+                ok = None
+                continue
+            ok = ok and bool(b["force_grms_n"] > a["force_grms_n"])
+            ev.append(f"{s}: {a['force_grms_n']:.2f} N at 1e3, {b['force_grms_n']:.2f} N at 1e5 N/m")
+        out.append(dict(key="force_error_grows_with_stiffness", holds=ok, text="Force error grows with stiffness",
+                        evidence="; ".join(ev), tolerance="force GRMS at Ke = 1e5 > at Ke = 1e3"))
+        ev, ok = [], True
+        for exp in ("flexible", "stiff"):
+            c, d = _case(runs, exp, "coupled"), _case(runs, exp, "decoupled")
+            if c is None or d is None:
+                continue
+            ok = ok and bool(c["position_grms_m"] < d["position_grms_m"])
+            ev.append(f"{exp}: coupled {c['position_grms_m']:.3f} m, decoupled {d['position_grms_m']:.3f} m")
+        out.append(dict(key="coupled_better_position", holds=ok, text="The coupled strategy tracks position better",
+                        evidence="; ".join(ev), tolerance="coupled < decoupled in each case"))
+    thr = _case(runs, "threshold", "decoupled")
+    ref = _case(runs, "stiff", "decoupled")
+    if thr is not None and ref is not None:
+        holds = bool((not thr["contact"]) and len(thr["joint_limit_hits"]) > 0 and ref["contact"])
+        out.append(dict(key="threshold_half_arm_fails", holds=holds,
+                        text="With L = half the arm's length the decoupled UVMS drives joints to their limits "
+                             "and never touches the object; the default L does",
+                        evidence=f"L = 0.4 m: contact {bool(thr['contact'])}, joints at limits "
+                                 f"{list(thr['joint_limit_hits'])}; default L: contact {bool(ref['contact'])}",
+                        tolerance="exact (booleans)"))
+    return out
+
+
+def table1_markdown(ours: pd.DataFrame) -> str:
+    """Our Table 1 beside the paper's, one row per metric as in the paper."""
+    cols = [(s, ke) for s in STRATEGIES for ke in TABLE1_STIFFNESS]
+    head = "| Metric | " + " | ".join(f"{s[:3]}. {ke:g}" for s, ke in cols) + " |"
+    sep = "|---" * (len(cols) + 1) + "|"
+    lines = [head, sep]
+    metrics = [("position_grms_m", "Position error (m)", "{:.3f}"), ("relative_position_error", "Relative position error (%)", "{:.2f}"),
+               ("force_grms_n", "Force error (N)", "{:.2f}"), ("relative_force_error", "Relative force error (%)", "{:.2f}")]
+    for key, label, fmt in metrics:
+        for who, df in (("ours", ours), ("paper", PAPER_TABLE1)):
+            vals = []
+            for s, ke in cols:
+                r = df[(df["strategy"] == s) & (np.isclose(df["stiffness"], ke))]
+                vals.append(fmt.format(float(r[key].iloc[0])) if len(r) and not pd.isna(r[key].iloc[0]) else "-")
+            lines.append(f"| {label}, {who} | " + " | ".join(vals) + " |")
+    return "\n".join(lines) + "\n"

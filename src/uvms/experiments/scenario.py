@@ -1,0 +1,230 @@
+"""One reach-and-push scenario of the paper's Section 4: configuration, run and metrics.
+
+The world frame is NED with its origin at the arm base at t = 0 (the paper: "the world
+coordinates are represented at the point of contact between the base of the manipulator and
+the vehicle"). The end-effector's reference starts where the end-effector actually is at t = 0,
+which is neither of the paper's two inconsistent start points (docs/scenario.md).
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from typing import Callable, Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+
+from uvms.control.coupled import CoupledController
+from uvms.control.decoupled import DecoupledController
+from uvms.control.gains import Gains
+from uvms.control.task import ContactTask
+from uvms.errors import ConfigError, SimulationError
+from uvms.model import load_model
+from uvms.sim import PlaneContact, Result, Simulator
+
+Vec3 = tuple[float, float, float]
+Vec6 = tuple[float, float, float, float, float, float]
+
+# Nessie VII hull envelope used to reject goals inside the vehicle (lab model: r 0.15 m, L 1.7 m)
+HULL_RADIUS = 0.15
+HULL_LENGTH = 1.7
+
+
+class Mismatch(BaseModel):
+    """Errors of the controller's estimated model relative to the plant (scale factors).
+
+    The paper says only that the estimate "does not match exactly" the simulated model. Ours: a
+    3% weighing error on every mass and inertia, 1% on displaced volumes, added masses from strip
+    theory 20% low, damping and lift 25% high (typical spread between strip-theory/empirical
+    coefficients and tank tests, Fossen 2011 Ch. 6)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    mass_scale: float = Field(1.03, gt=0)
+    added_mass_scale: float = Field(0.8, gt=0)
+    damping_scale: float = Field(1.25, gt=0)
+    lift_scale: float = Field(1.25, gt=0)
+    volume_scale: float = Field(1.01, gt=0)
+
+
+class ScenarioConfig(BaseModel):
+    """A scenario, validated. All values SI (m, N, N/m, s)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    strategy: Literal["coupled", "decoupled"] = "coupled"
+    goal: Vec3 = Field((2.0, 0.0, -2.0), description="object centre, world NED, m")
+    stiffness: float = Field(1e3, gt=0, description="environment stiffness Ke, N/m")
+    force_des: float = Field(50.0, gt=0, description="desired contact force, N (paper: 100 N; docs/scenario.md)")
+    threshold: float | None = Field(None, gt=0, description="task-decomposition threshold L, m (default: arm length)")
+    duration: float = Field(150.0, gt=0)
+    model: str = "nessie-hdt"
+    trajectory_time: float = Field(60.0, gt=0, description="cycloid duration t_f, s")
+    arm_trajectory_time: float = Field(20.0, gt=0, description="arm cycloid after the switch (decoupled), s")
+    force_start_radius: float = Field(0.01, gt=0, description="force control starts within this distance of the goal, m")
+    dt: float = Field(1e-3, gt=0, description="physics step, s")
+    control_rate: float = Field(10.0, gt=0, description="controller rate, Hz")
+    current_W: Vec3 = (0.0, 0.0, 0.0)
+    contact_damping: float = Field(0.0, ge=0, description="contact damping, N s/m (paper: none)")
+    normal_priority: Literal["force", "position"] = "force"
+    start_posture: Vec6 = (0.0, -1.4, 0.0, 0.0, 1.4, 0.0)
+    working_posture: Vec6 = (0.0, -0.6, 1.1, 0.0, -0.5, 0.0)
+    mismatch: Mismatch = Mismatch()
+    gains: Gains = Gains()
+
+    @field_validator("goal", "current_W")
+    @classmethod
+    def _finite(cls, v):
+        if not all(math.isfinite(x) for x in v):
+            raise ValueError(f"expected 3 finite numbers, got {list(v)}")
+        return v
+
+
+def _check_goal(cfg: ScenarioConfig, model) -> None:
+    p_WB0 = -model.arm_base_B
+    r = np.asarray(cfg.goal) - p_WB0
+    if abs(r[0]) <= HULL_LENGTH / 2 and math.hypot(r[1], r[2]) <= HULL_RADIUS:
+        raise ConfigError(
+            f"goal: {list(cfg.goal)} lies inside the vehicle's hull at t = 0 "
+            f"(cylinder r = {HULL_RADIUS} m, L = {HULL_LENGTH} m around {list(np.round(p_WB0, 3))})"
+        )
+
+
+def parse_config(data: dict | ScenarioConfig) -> ScenarioConfig:
+    if isinstance(data, ScenarioConfig):
+        return data
+    try:
+        return ScenarioConfig.model_validate(data)
+    except ValidationError as exc:
+        msgs = []
+        for e in exc.errors():
+            loc = ".".join(str(x) for x in e["loc"])
+            msgs.append(f"unknown key '{loc}'" if e["type"] == "extra_forbidden" else f"key '{loc}': {e['msg']}")
+        raise ConfigError("scenario: " + "; ".join(msgs)) from None
+
+
+@dataclass
+class ScenarioOutput:
+    config: ScenarioConfig
+    summary: dict
+    result: Result | None
+
+
+def build(cfg: ScenarioConfig):
+    """Plant model, estimated model, simulator, controller and initial state of a scenario."""
+    plant = load_model(cfg.model)
+    _check_goal(cfg, plant)
+    if any(cfg.current_W):
+        plant = plant.with_current(cfg.current_W)
+    mm = cfg.mismatch
+    est = plant.perturbed(mass_scale=mm.mass_scale, added_mass_scale=mm.added_mass_scale,
+                          damping_scale=mm.damping_scale, lift_scale=mm.lift_scale,
+                          volume_scale=mm.volume_scale)
+    task = ContactTask(goal_W=tuple(cfg.goal), force_des=cfg.force_des, trajectory_time=cfg.trajectory_time,
+                       force_start_radius=cfg.force_start_radius, arm_trajectory_time=cfg.arm_trajectory_time)
+    period = 1.0 / cfg.control_rate
+    if cfg.strategy == "coupled":
+        ctrl = CoupledController(est, task, cfg.gains, period, normal_priority=cfg.normal_priority,
+                                 posture=cfg.working_posture)
+    else:
+        ctrl = DecoupledController(est, task, cfg.gains, period, threshold=cfg.threshold,
+                                   normal_priority=cfg.normal_priority, posture=cfg.working_posture)
+    contact = PlaneContact(tuple(cfg.goal), task.normal_W, cfg.stiffness, cfg.contact_damping)
+    try:
+        sim = Simulator(plant, dt=cfg.dt, control_rate=cfg.control_rate, contact=contact)
+    except ConfigError as exc:
+        raise ConfigError(f"scenario: {exc}") from None
+    q0 = plant.neutral()
+    q0[:3] = -plant.arm_base_B
+    q0[7:] = cfg.start_posture
+    return plant, est, sim, ctrl, q0
+
+
+def run_scenario(cfg: ScenarioConfig | dict, progress: Callable[[float, float], None] | None = None) -> ScenarioOutput:
+    """Run one scenario; a diverged run returns its partial log with ``summary['diverged']``."""
+    cfg = parse_config(cfg)
+    plant, est, sim, ctrl, q0 = build(cfg)
+    t0 = time.perf_counter()
+    error = None
+    try:
+        result = sim.run(ctrl, cfg.duration, q0=q0, progress=progress)
+    except SimulationError as exc:
+        result = getattr(exc, "result", None)
+        error = exc
+    wall = time.perf_counter() - t0
+    summary = summarize(cfg, plant, result, wall)
+    if error is not None:
+        summary["diverged"] = True
+        summary["error"] = str(error)
+        summary["error_type"] = type(error).__name__
+    return ScenarioOutput(config=cfg, summary=summary, result=result)
+
+
+def grms(e: np.ndarray) -> float:
+    """Generalised root-mean-square error, paper Eq. 22: sqrt(1/N sum |e_k|^2)."""
+    e = np.asarray(e, dtype=float)
+    if e.size == 0:
+        return float("nan")
+    if e.ndim == 1:
+        return float(np.sqrt(np.mean(e ** 2)))
+    return float(np.sqrt(np.mean(np.sum(e ** 2, axis=1))))
+
+
+def summarize(cfg: ScenarioConfig, plant, result: Result | None, wall_time: float) -> dict:
+    """Metrics of a run (keys documented in docs/scenario.md).
+
+    * position GRMS over the whole run, end-effector against its reference trajectory;
+      relative to the distance from the start of the arm base (the world origin) to the goal,
+      the normaliser that reproduces the paper's Table 1 (0.13 m / 2.83 m = 4.6%);
+    * force GRMS over the contact phase (from the start of force control), F_des - F;
+      relative to F_des.
+    """
+    goal = np.asarray(cfg.goal, dtype=float)
+    out = {
+        "strategy": cfg.strategy, "goal": list(cfg.goal), "stiffness": cfg.stiffness,
+        "force_des": cfg.force_des, "duration_s": cfg.duration,
+        "threshold_m": cfg.threshold if cfg.threshold is not None else plant.arm_length,
+        "position_grms_m": float("nan"), "relative_position_error": float("nan"),
+        "force_grms_n": float("nan"), "relative_force_error": float("nan"),
+        "contact": False, "contact_time_s": None, "force_start_time_s": None, "steady_force_n": float("nan"),
+        "joint_limit_hits": [], "max_roll_deg": float("nan"), "max_pitch_deg": float("nan"),
+        "max_joint_speed": float("nan"), "max_vehicle_force_ratio": float("nan"), "switch_time_s": None,
+        "diverged": False, "wall_time_s": wall_time,
+    }
+    if result is None or len(result.t) == 0:
+        return out
+    df = result.to_pandas()
+    t = df["t"].to_numpy()
+    ee = df[["ee_x", "ee_y", "ee_z"]].to_numpy()
+    ref = df[["ref_x", "ref_y", "ref_z"]].to_numpy()
+    out["position_grms_m"] = grms(ref - ee)
+    out["relative_position_error"] = out["position_grms_m"] / float(np.linalg.norm(goal))
+    f_n = df["f_n"].to_numpy()
+    active = df["force_active"].to_numpy() > 0.5
+    if active.any():
+        out["force_grms_n"] = grms(cfg.force_des - f_n[active])
+        out["relative_force_error"] = out["force_grms_n"] / cfg.force_des
+        out["force_start_time_s"] = float(t[np.argmax(active)])
+    touched = f_n > 0.0
+    out["contact"] = bool(touched.any())
+    if touched.any():
+        out["contact_time_s"] = float(t[np.argmax(touched)])
+    last = t >= t[-1] - 10.0
+    out["steady_force_n"] = float(np.mean(f_n[last]))
+    q = result.q[:, 7:]
+    tol = 0.01
+    hits = [name for j, name in enumerate(plant.joint_names)
+            if (q[:, j] >= plant.upper[j] - tol).any() or (q[:, j] <= plant.lower[j] + tol).any()]
+    out["joint_limit_hits"] = hits
+    rpy = result.rpy()
+    out["max_roll_deg"] = float(np.degrees(np.max(np.abs(rpy[:, 0]))))
+    out["max_pitch_deg"] = float(np.degrees(np.max(np.abs(rpy[:, 1]))))
+    out["max_joint_speed"] = float(np.max(np.abs(result.v[:, 6:])))
+    lim = plant.vehicle_force_limits
+    act = lim > 0
+    out["max_vehicle_force_ratio"] = float(np.max(np.abs(result.tau[:, :6][:, act]) / lim[act]))
+    if "phase" in df and cfg.strategy == "decoupled":
+        ph = df["phase"].to_numpy()
+        if (ph > 0.5).any():
+            out["switch_time_s"] = float(t[np.argmax(ph > 0.5)])
+    return out

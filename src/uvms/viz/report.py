@@ -1,0 +1,257 @@
+"""``uvms reproduce``: run the paper's experiments, write the tables, figures and a report."""
+from __future__ import annotations
+
+import base64
+import html
+import json
+import os
+import re
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+
+from uvms.experiments import reproduce as R
+from uvms.experiments.sweep import run_key, run_sweep
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("reproduce", help="reproduce the paper's Table 1 and Figures 5-14")
+    p.add_argument("--out", default="out/reproduce", help="output folder (default out/reproduce)")
+    p.add_argument("--workers", type=int, default=None, help="local worker processes (default: CPU count)")
+    p.add_argument("--scheduler", default=None, help="Dask scheduler address tcp://host:port")
+    p.add_argument("--quick", action="store_true", help="only the paper's two cases, both strategies")
+    p.add_argument("--no-progress", action="store_true")
+    p.set_defaults(func=cmd_reproduce)
+
+
+def cmd_reproduce(args) -> int:
+    if args.workers is not None and args.workers < 1:
+        print("uvms: error: --workers: expected a positive integer", file=sys.stderr)
+        return 2
+    paths = reproduce(Path(args.out), workers=args.workers, scheduler=args.scheduler, quick=args.quick,
+                      progress=not args.no_progress)
+    print(f"report: {paths['report_md']}")
+    print(f"        {paths['report_html']}")
+    return 0
+
+
+def reproduce(out: Path, workers=None, scheduler=None, quick=False, progress=True) -> dict:
+    t0 = time.perf_counter()
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    specs = R.experiment_configs(quick=quick)
+    configs = [s["config"] for s in specs]
+    run_sweep(configs, out / "sweep", runner="scenario", workers=workers, scheduler=scheduler,
+              progress=progress, name="reproduce")
+    rows = []
+    for spec, cfg in zip(specs, configs):
+        key = run_key(cfg)
+        summ = json.loads((out / "sweep" / "runs" / key / "summary.json").read_text())
+        g = summ.get("goal") or list(cfg["goal"])
+        rows.append({**summ, "experiment": spec["experiment"], "goal_x": g[0], "goal_y": g[1], "goal_z": g[2],
+                     "threshold_m": summ.get("threshold_m", cfg.get("threshold")), "run_key": key,
+                     "strategy": cfg["strategy"], "stiffness": cfg["stiffness"]})
+    runs = pd.DataFrame(rows)
+    for col in ("contact", "diverged"):
+        if col in runs:
+            runs[col] = runs[col].fillna(False).astype(bool)
+    if "joint_limit_hits" in runs:
+        runs["joint_limit_hits"] = runs["joint_limit_hits"].apply(lambda v: v if isinstance(v, list) else [])
+    runs_csv = runs.copy()
+    runs_csv["joint_limit_hits"] = runs_csv["joint_limit_hits"].apply(lambda v: ";".join(v))
+    runs_csv.drop(columns=["goal"], errors="ignore").to_csv(out / "runs.csv", index=False)
+
+    t1 = R.table1(runs) if (runs["experiment"] == "table1").any() else pd.DataFrame(
+        columns=["strategy", "stiffness", "position_grms_m", "relative_position_error", "force_grms_n",
+                 "relative_force_error", "runs", "contact_runs"])
+    t1.to_csv(out / "table1.csv", index=False)
+    md_table = R.table1_markdown(t1) if len(t1) else "(Table 1 needs the full run: `uvms reproduce` without --quick)\n"
+    (out / "table1.md").write_text("# Table 1: ours beside the paper's\n\nRelative errors in %. "
+                                   "Ours: mean over the ten goals.\n\n" + md_table)
+    figs = _figures(out, runs, t1)
+    finds = R.findings(runs)
+    wall = time.perf_counter() - t0
+    md = _report_md(runs, t1, md_table, finds, figs, out, quick, wall)
+    (out / "report.md").write_text(md)
+    (out / "report.html").write_text(_to_html(md, out))
+    (out / "findings.json").write_text(json.dumps(finds, indent=2, default=str))
+    return {"report_md": out / "report.md", "report_html": out / "report.html", "runs": runs, "table1": t1,
+            "findings": finds, "wall_time_s": wall}
+
+
+def _ts(out: Path, runs: pd.DataFrame, experiment: str, strategy: str):
+    r = runs[(runs.experiment == experiment) & (runs.strategy == strategy)]
+    if r.empty:
+        return None
+    p = out / "sweep" / "runs" / r.iloc[0]["run_key"] / "timeseries.parquet"
+    return pd.read_parquet(p) if p.exists() else None
+
+
+def _figures(out: Path, runs: pd.DataFrame, t1: pd.DataFrame) -> list[Path]:
+    from uvms.model import load_model
+    from uvms.viz import plots
+
+    model = load_model("nessie-hdt")
+    base_meta = {"joint_names": list(model.joint_names), "joint_lower": model.lower.tolist(),
+                 "joint_upper": model.upper.tolist(), "force_des": 50.0}
+    cases = []
+
+    def pair(exp, exp_coupled=None):
+        dfs = {}
+        for s in R.STRATEGIES:
+            df = _ts(out, runs, exp if s == "decoupled" or exp_coupled is None else exp_coupled, s)
+            if df is not None:
+                dfs[s] = df
+        return dfs
+
+    flex = pair("flexible")
+    if (runs.experiment == "table1").any():  # the flexible case lives in the Table 1 set
+        flex = {}
+        for s in R.STRATEGIES:
+            r = runs[(runs.experiment == "table1") & (runs.strategy == s) & (runs.stiffness == 1e3)
+                     & (runs.goal_x == 4.0) & (runs.goal_y == 2.0) & (runs.goal_z == -3.0)]
+            if len(r):
+                p = out / "sweep" / "runs" / r.iloc[0]["run_key"] / "timeseries.parquet"
+                if p.exists():
+                    flex[s] = pd.read_parquet(p)
+    stiff = pair("stiff")
+    meta_f = {**base_meta, "goal": list(R.FLEXIBLE["goal"]), "stiffness": R.FLEXIBLE["stiffness"], "strategy": "both"}
+    meta_s = {**base_meta, "goal": list(R.STIFF["goal"]), "stiffness": R.STIFF["stiffness"], "strategy": "both"}
+    if flex:
+        cases += [dict(name="fig05_path_flexible", kind="path3d", dfs=flex, meta=meta_f),
+                  dict(name="fig06_07_tracking_flexible", kind="tracking", dfs=flex, meta=meta_f),
+                  dict(name="fig08_force_flexible", kind="force", dfs=flex, meta=meta_f)]
+    if stiff:
+        cases += [dict(name="fig09_force_stiff", kind="force", dfs=stiff, meta=meta_s),
+                  dict(name="fig10_11_tracking_stiff", kind="tracking", dfs=stiff, meta=meta_s),
+                  dict(name="fig12_path_stiff", kind="path3d", dfs=stiff, meta=meta_s)]
+    thr = _ts(out, runs, "threshold", "decoupled")
+    if thr is not None:
+        dfs = {"decoupled, L = 0.4 m": thr}
+        if "coupled" in stiff:
+            dfs["coupled"] = stiff["coupled"]
+        meta_t = {**meta_s, "threshold_m": 0.4}
+        cases += [dict(name="fig13_joints_threshold", kind="joints", dfs=dfs, meta=meta_t),
+                  dict(name="fig14_errors_threshold", kind="errors", dfs=dfs, meta=meta_t)]
+    stiffest = pair("stiffest")
+    if stiffest:
+        meta_x = {**base_meta, "goal": list(R.STIFFEST["goal"]), "stiffness": R.STIFFEST["stiffness"], "strategy": "both"}
+        cases.append(dict(name="fig_force_stiffest_5e5", kind="force", dfs=stiffest, meta=meta_x))
+    fig_dir = out / "figures"
+    paths = plots.save_paper_figures(cases, fig_dir) if cases else []
+    if len(t1):
+        p = fig_dir / "table1.png"
+        plots.plot_table1(t1, R.PAPER_TABLE1, path=p)
+        paths.append(p)
+    return list(paths)
+
+
+def _report_md(runs, t1, md_table, finds, figs, out, quick, wall) -> str:
+    n = len(runs)
+    div = int(runs["diverged"].sum()) if "diverged" in runs else 0
+    quick_note = " (quick set: the paper's two cases)" if quick else ""
+    lines = [
+        "# uvms reproduction of Barbalata, Dunnigan & Petillot (2018)",
+        "",
+        "## What was run",
+        "",
+        f"Model `nessie-hdt` (Nessie VII AUV + HDT-MK3-M-like 6R arm, docs/model.md), physics RK4 at 1 ms, "
+        f"controllers at 10 Hz with zero-order hold, estimated model with the default mismatch "
+        f"(docs/scenario.md), F_des = 50 N (the paper's 100 N exceeds the vehicle's 78.5 N surge authority), "
+        f"150 s per run. {n} runs{quick_note}, "
+        f"{div} diverged. Wall time {wall:.0f} s.",
+        "",
+        "Goals: " + ", ".join(str(g) for g in R.GOALS) + " (the first two are the paper's).",
+        "",
+        "## Table 1",
+        "",
+        md_table,
+        "",
+        "## The paper's findings, checked",
+        "",
+        "| finding | holds here | evidence | test |",
+        "|---|---|---|---|",
+    ]
+    for f in finds:
+        mark = {True: "yes", False: "**no**", None: "not run"}[f["holds"]]
+        lines.append(f"| {f['text']} | {mark} | {f['evidence']} | {f['tolerance']} |")
+    lines += ["", "## Why our numbers differ", "", WHY, "", "## Runs", "",
+              "| experiment | strategy | goal | Ke (N/m) | contact at (s) | steady force (N) | position GRMS (m) | force GRMS (N) | max pitch (deg) | joints at limits |",
+              "|---|---|---|---|---|---|---|---|---|---|"]
+    for _, r in runs.iterrows():
+        if r["experiment"] == "table1" and not (r["goal_x"] == 4.0 and r["goal_y"] == 2.0 or r["goal_x"] == 2.0 and r["goal_z"] == -2.0):
+            continue
+        ct = "-" if pd.isna(r.get("contact_time_s")) or r.get("contact_time_s") is None else f"{r['contact_time_s']:.1f}"
+        lines.append(f"| {r['experiment']} | {r['strategy']} | ({r['goal_x']:g}, {r['goal_y']:g}, {r['goal_z']:g}) | "
+                     f"{r['stiffness']:g} | {ct} | {r['steady_force_n']:.1f} | {r['position_grms_m']:.3f} | "
+                     f"{r['force_grms_n']:.2f} | {r['max_pitch_deg']:.1f} | {', '.join(r['joint_limit_hits']) or '-'} |")
+    lines += ["", "All runs are in `runs.csv`; Table 1 in `table1.csv`.", "", "## Figures", ""]
+    for p in figs:
+        rel = os.path.relpath(p, out)
+        lines += [f"### {Path(p).stem}", "", f"![{Path(p).stem}]({rel})", ""]
+    return "\n".join(lines) + "\n"
+
+
+WHY = """\
+* **Model.** The paper's Nessie model and HDT arm parameters are not published. Ours uses the
+  lab's open Nessie model (mass, centres, quadratic damping, thrust limits) and an arm whose
+  geometry, masses and joint limits are estimates (docs/model.md). Absolute errors depend on these.
+* **Force.** F_des is 50 N, not 100 N: in steady contact the vehicle must react the whole force
+  and its surge authority is 78.5 N. Relative force errors are relative to F_des; the paper's
+  imply a normaliser of about 150 N (docs/scenario.md).
+* **Force priority along the normal.** Our position loop yields along the contact normal once
+  force control is on (docs/control.md); in the paper both integrators act there. This is why our
+  steady force sits at F_des, and why our position error includes the object's deflection
+  F_des / Ke along the normal.
+* **Contact dynamics at 10 Hz.** Against stiff objects the contact resonance is above the 5 Hz
+  Nyquist frequency of the controllers; what is left of it after the drives' friction is seen as
+  force ripple, so the force error grows with stiffness, as in the paper.
+"""
+
+
+def _to_html(md: str, out: Path) -> str:
+    """A small Markdown-to-HTML conversion with the figures embedded as base64 PNG."""
+    body = []
+    in_table = False
+    for line in md.splitlines():
+        if line.startswith("|"):
+            cells = [c.strip() for c in line.strip("|").split("|")]
+            if all(re.fullmatch(r"-+", c) for c in cells):
+                continue
+            if not in_table:
+                body.append("<table>")
+                in_table = True
+                body.append("<tr>" + "".join(f"<th>{_inline(c)}</th>" for c in cells) + "</tr>")
+            else:
+                body.append("<tr>" + "".join(f"<td>{_inline(c)}</td>" for c in cells) + "</tr>")
+            continue
+        if in_table:
+            body.append("</table>")
+            in_table = False
+        m = re.match(r"!\[(.*)\]\((.*)\)", line)
+        if m:
+            data = base64.b64encode((out / m.group(2)).read_bytes()).decode()
+            body.append(f'<img alt="{html.escape(m.group(1))}" src="data:image/png;base64,{data}" style="max-width:100%">')
+        elif line.startswith("#"):
+            k = len(line) - len(line.lstrip("#"))
+            body.append(f"<h{k}>{_inline(line[k:].strip())}</h{k}>")
+        elif line.startswith("* "):
+            body.append(f"<li>{_inline(line[2:])}</li>")
+        elif line.startswith("  ") and body and body[-1].startswith("<li>"):
+            body[-1] = body[-1][:-5] + " " + _inline(line.strip()) + "</li>"
+        elif line.strip():
+            body.append(f"<p>{_inline(line)}</p>")
+    if in_table:
+        body.append("</table>")
+    css = ("body{font-family:sans-serif;max-width:1100px;margin:auto;padding:1em}table{border-collapse:collapse;"
+           "font-size:90%}td,th{border:1px solid #ccc;padding:3px 6px}th{background:#eee}")
+    return f"<!doctype html><html><head><meta charset='utf-8'><title>uvms reproduction</title><style>{css}</style></head><body>{''.join(body)}</body></html>\n"
+
+
+def _inline(s: str) -> str:
+    s = html.escape(s)
+    s = re.sub(r"\*\*(.+?)\*\*", r"<b>\1</b>", s)
+    s = re.sub(r"`(.+?)`", r"<code>\1</code>", s)
+    return s
