@@ -16,7 +16,7 @@ install-test: $(VENV)/bin/activate
 	$(PIP) install --quiet -e ".[test]"
 
 demo: install
-	$(VENV)/bin/uvms demo --out $(OUT)
+	$(VENV)/bin/uvms reproduce --quick --out $(OUT)
 
 test: install-test
 	$(PY) -m pytest -q

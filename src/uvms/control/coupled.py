@@ -52,6 +52,8 @@ class CoupledController:
         w = gains.coupled
         self.weights = np.array([*(w.vehicle_linear_weight,) * 3, *(w.vehicle_angular_weight,) * 3,
                                  *(w.joint_weight,) * (nv - 6)])
+        import os
+        if os.environ.get('ROLLW'): self.weights[3] = float(os.environ['ROLLW'])
         self._log = {}
 
     def reset(self, meas):
