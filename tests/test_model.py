@@ -112,8 +112,6 @@ def test_to_urdf_round_trips_through_the_loader(nessie, tmp_path):
 
 def test_cli_export_urdf(nessie, tmp_path):
     """``uvms export-urdf nessie-hdt -o FILE`` writes a URDF Pinocchio loads with a free flyer."""
-    for mod in ("uvms.bench", "uvms.demo", "uvms.experiments.cli"):  # the CLI imports these
-        pytest.importorskip(mod, reason=f"{mod} is not written yet; the to_urdf tests cover the export")
     from uvms import cli
 
     out = tmp_path / "nessie.urdf"
@@ -123,8 +121,7 @@ def test_cli_export_urdf(nessie, tmp_path):
 
 
 def test_cli_export_urdf_handler(nessie, tmp_path, capsys):
-    """The export-urdf subcommand's handler, runnable while the other subcommands' modules
-    (imported by ``cli.build_parser``) are still being written."""
+    """The export-urdf subcommand's handler on its own."""
     import argparse
 
     from uvms import cli

@@ -419,3 +419,13 @@ def test_cli_exit_codes_and_parser(tmp_path, capsys):
     assert args.func(args) == 0  # everything already done: resumes to completion instantly
     with pytest.raises(SystemExit):
         parser.parse_args(["sweep", str(good), "--workers", "0"])
+
+
+def test_shipped_example_spec_expands():
+    """examples/sweep_stiffness.yaml is valid against ScenarioConfig and expands to 2 x 3 x 2 runs."""
+    from pathlib import Path
+
+    spec = load_spec(Path(__file__).parent.parent / "examples" / "sweep_stiffness.yaml")
+    configs = expand(spec)
+    assert len(configs) == 12
+    assert {c["strategy"] for c in configs} == {"coupled", "decoupled"}

@@ -1,4 +1,4 @@
-"""Compiled (numba) kernels of the UVMS dynamics: kinematics, RNEA, CRBA, hydrodynamics, RK4.
+"""Compiled (numba) kernels of the UVMS dynamics: kinematics, RNEA, CRBA, ABA, hydrodynamics, RK4.
 
 Spatial algebra in body coordinates, Pinocchio's layout: a motion vector is ``[v (3); w (3)]``
 and a force vector ``[f (3); n (3)]``; a transform from a parent frame P to a child frame C is
@@ -14,14 +14,25 @@ Per body ``i`` the Newton-Euler force balance is (Fossen 2011, Eq. 6.3, applied 
           + D_l,i v_r,i + D_q,i |v_r,i| v_r,i + lift_i - g_i(q) - f_ext,i
 
 with ``v_r = v - v_c`` the velocity relative to a uniform current ``v_c`` and ``a_c`` the rate of
-change of the current's body-frame components. Added mass therefore sits inside the composite
-inertia of the CRBA and is solved implicitly with the rest of ``M``.
+change of the current's body-frame components. Added mass therefore sits inside the inertia
+``I + M_A`` (``IM6`` in ``P``) that the CRBA composes into ``M`` and the ABA articulates, and is
+solved implicitly. Everything but the first term is the body's *bias force*
+(:func:`_body_bias`), shared by the RNEA and the ABA.
+
+The plant (``rk4_steps`` -> ``plant_derivative`` -> ``_aba``) solves the forward dynamics with
+the articulated-body algorithm, O(n), without forming M; ``crba`` + ``cholesky_solve`` give the
+same accelerations (the tests check one against the other and both against Pinocchio).
+
+Implementation notes (speed, measured): the kernels are compiled without NRT reference
+counting (``_RC`` below); they work on scalars and tuples of scalars, which LLVM keeps in
+registers, and index the arrays element by element (no ``Rl[i]`` views). Helpers that take
+arrays are ``inline='always'`` (inlined by numba: no argument marshalling); helpers on scalars
+and tuples are inlined by LLVM where it pays. Inlining ``_aba`` itself made it slower.
 """
 from __future__ import annotations
 
 import math
 
-import numpy as np
 from numba import njit
 
 # indices into the scalar array P[-1]
@@ -32,130 +43,514 @@ C_ON, C_PX, C_PY, C_PZ, C_NX, C_NY, C_NZ, C_KE, C_KD, C_N = range(10)
 
 _CACHE = True
 _FAST = False
+# No NRT reference counting in the kernels: every kernel works on arrays its caller owns and
+# allocates nothing, so the increments and decrements numba would emit for each array taken
+# out of the P and W tuples (atomic, through function calls; ~100 per derivative, because
+# numba's pruning of them gives up on large functions) are pure overhead: ~0.6 us of a 2 us
+# derivative. ``_nrt=False`` is numba's internal switch for this (numba uses it for its own
+# allocation-free helpers); a numba without it gets the default (slower, same results).
+try:
+    from numba.core.options import DefaultOptions as _Opts
+
+    _RC = {"_nrt": False} if hasattr(_Opts, "_nrt") else {}
+except ImportError:  # pragma: no cover - numba internals moved
+    _RC = {}
 
 
-@njit(fastmath=_FAST, cache=_CACHE, inline='always')
-def quat_to_R(qx, qy, qz, qw, R):
+# ============================================================================ scalar helpers
+# 3x3 matrices are 9-tuples in row-major order, vectors are tuples. Symmetric 3x3 blocks are
+# 6-tuples of their upper triangle (00, 01, 02, 11, 12, 22).
+
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def _quat_R(qx, qy, qz, qw):
+    """Rotation matrix (9-tuple) of the quaternion (x, y, z, w), normalised first."""
     n = math.sqrt(qx * qx + qy * qy + qz * qz + qw * qw)
     qx /= n
     qy /= n
     qz /= n
     qw /= n
-    R[0, 0] = 1 - 2 * (qy * qy + qz * qz)
-    R[0, 1] = 2 * (qx * qy - qz * qw)
-    R[0, 2] = 2 * (qx * qz + qy * qw)
-    R[1, 0] = 2 * (qx * qy + qz * qw)
-    R[1, 1] = 1 - 2 * (qx * qx + qz * qz)
-    R[1, 2] = 2 * (qy * qz - qx * qw)
-    R[2, 0] = 2 * (qx * qz - qy * qw)
-    R[2, 1] = 2 * (qy * qz + qx * qw)
-    R[2, 2] = 1 - 2 * (qx * qx + qy * qy)
+    return (1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - qz * qw), 2 * (qx * qz + qy * qw),
+            2 * (qx * qy + qz * qw), 1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz - qx * qw),
+            2 * (qx * qz - qy * qw), 2 * (qy * qz + qx * qw), 1 - 2 * (qx * qx + qy * qy))
 
 
-@njit(fastmath=_FAST, cache=_CACHE, inline='always')
-def axis_angle_R(ax, ang, R):
-    x, y, z = ax[0], ax[1], ax[2]
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def _axis_angle(x, y, z, ang):
+    """Rotation matrix (9-tuple) of the angle ``ang`` about the unit axis (x, y, z)."""
     c = math.cos(ang)
     s = math.sin(ang)
     t = 1.0 - c
-    R[0, 0] = t * x * x + c
-    R[0, 1] = t * x * y - s * z
-    R[0, 2] = t * x * z + s * y
-    R[1, 0] = t * x * y + s * z
-    R[1, 1] = t * y * y + c
-    R[1, 2] = t * y * z - s * x
-    R[2, 0] = t * x * z - s * y
-    R[2, 1] = t * y * z + s * x
-    R[2, 2] = t * z * z + c
+    return (t * x * x + c, t * x * y - s * z, t * x * z + s * y,
+            t * x * y + s * z, t * y * y + c, t * y * z - s * x,
+            t * x * z - s * y, t * y * z + s * x, t * z * z + c)
 
 
-@njit(fastmath=_FAST, cache=_CACHE, inline='always')
-def motion_to_child(R, p, m, out):
-    """out = X m, motion vector m of the parent expressed in the child frame (R, p)."""
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def _mul3(A, B):
+    """A B for 3x3 9-tuples."""
+    a00, a01, a02, a10, a11, a12, a20, a21, a22 = A
+    b00, b01, b02, b10, b11, b12, b20, b21, b22 = B
+    return (a00 * b00 + a01 * b10 + a02 * b20, a00 * b01 + a01 * b11 + a02 * b21,
+            a00 * b02 + a01 * b12 + a02 * b22,
+            a10 * b00 + a11 * b10 + a12 * b20, a10 * b01 + a11 * b11 + a12 * b21,
+            a10 * b02 + a11 * b12 + a12 * b22,
+            a20 * b00 + a21 * b10 + a22 * b20, a20 * b01 + a21 * b11 + a22 * b21,
+            a20 * b02 + a21 * b12 + a22 * b22)
+
+
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def _mulT3(R, x, y, z):
+    """R^T (x, y, z): a parent-frame vector in the child frame."""
+    return (R[0] * x + R[3] * y + R[6] * z,
+            R[1] * x + R[4] * y + R[7] * z,
+            R[2] * x + R[5] * y + R[8] * z)
+
+
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def _motion_to_child(R, p, m):
+    """X m: motion vector m (6-tuple) of the parent in the child frame (R, p) -> 6-tuple."""
     vx = m[0] + m[4] * p[2] - m[5] * p[1]
     vy = m[1] + m[5] * p[0] - m[3] * p[2]
     vz = m[2] + m[3] * p[1] - m[4] * p[0]
-    wx, wy, wz = m[3], m[4], m[5]
-    out[0] = R[0, 0] * vx + R[1, 0] * vy + R[2, 0] * vz
-    out[1] = R[0, 1] * vx + R[1, 1] * vy + R[2, 1] * vz
-    out[2] = R[0, 2] * vx + R[1, 2] * vy + R[2, 2] * vz
-    out[3] = R[0, 0] * wx + R[1, 0] * wy + R[2, 0] * wz
-    out[4] = R[0, 1] * wx + R[1, 1] * wy + R[2, 1] * wz
-    out[5] = R[0, 2] * wx + R[1, 2] * wy + R[2, 2] * wz
+    return (R[0] * vx + R[3] * vy + R[6] * vz,
+            R[1] * vx + R[4] * vy + R[7] * vz,
+            R[2] * vx + R[5] * vy + R[8] * vz,
+            R[0] * m[3] + R[3] * m[4] + R[6] * m[5],
+            R[1] * m[3] + R[4] * m[4] + R[7] * m[5],
+            R[2] * m[3] + R[5] * m[4] + R[8] * m[5])
 
 
-@njit(fastmath=_FAST, cache=_CACHE, inline='always')
-def force_to_parent_add(R, p, f, out):
-    """out += X^T f, force f of the child frame (R, p) expressed in the parent frame."""
-    fx = R[0, 0] * f[0] + R[0, 1] * f[1] + R[0, 2] * f[2]
-    fy = R[1, 0] * f[0] + R[1, 1] * f[1] + R[1, 2] * f[2]
-    fz = R[2, 0] * f[0] + R[2, 1] * f[1] + R[2, 2] * f[2]
-    nx = R[0, 0] * f[3] + R[0, 1] * f[4] + R[0, 2] * f[5]
-    ny = R[1, 0] * f[3] + R[1, 1] * f[4] + R[1, 2] * f[5]
-    nz = R[2, 0] * f[3] + R[2, 1] * f[4] + R[2, 2] * f[5]
-    out[0] += fx
-    out[1] += fy
-    out[2] += fz
-    out[3] += nx + p[1] * fz - p[2] * fy
-    out[4] += ny + p[2] * fx - p[0] * fz
-    out[5] += nz + p[0] * fy - p[1] * fx
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def _force_to_parent(R, p, f):
+    """X^T f: force f (6-tuple) of the child frame (R, p) in the parent frame -> 6-tuple."""
+    fx = R[0] * f[0] + R[1] * f[1] + R[2] * f[2]
+    fy = R[3] * f[0] + R[4] * f[1] + R[5] * f[2]
+    fz = R[6] * f[0] + R[7] * f[1] + R[8] * f[2]
+    nx = R[0] * f[3] + R[1] * f[4] + R[2] * f[5]
+    ny = R[3] * f[3] + R[4] * f[4] + R[5] * f[5]
+    nz = R[6] * f[3] + R[7] * f[4] + R[8] * f[5]
+    return (fx, fy, fz,
+            nx + p[1] * fz - p[2] * fy,
+            ny + p[2] * fx - p[0] * fz,
+            nz + p[0] * fy - p[1] * fx)
 
 
-@njit(fastmath=_FAST, cache=_CACHE, inline='always')
-def mat6_vec(A, x, out):
-    for r in range(6):
-        s = 0.0
-        for c in range(6):
-            s += A[r, c] * x[c]
-        out[r] = s
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def _cross_force(v, f):
+    """v x* f (spatial force cross product) of 6-tuples."""
+    vx, vy, vz, wx, wy, wz = v
+    return (wy * f[2] - wz * f[1],
+            wz * f[0] - wx * f[2],
+            wx * f[1] - wy * f[0],
+            vy * f[2] - vz * f[1] + wy * f[5] - wz * f[4],
+            vz * f[0] - vx * f[2] + wz * f[3] - wx * f[5],
+            vx * f[1] - vy * f[0] + wx * f[4] - wy * f[3])
 
 
-@njit(fastmath=_FAST, cache=_CACHE, inline='always')
-def cross_force_add(v, f, out):
-    """out += v x* f (spatial force cross product)."""
-    vx, vy, vz, wx, wy, wz = v[0], v[1], v[2], v[3], v[4], v[5]
-    out[0] += wy * f[2] - wz * f[1]
-    out[1] += wz * f[0] - wx * f[2]
-    out[2] += wx * f[1] - wy * f[0]
-    out[3] += vy * f[2] - vz * f[1] + wy * f[5] - wz * f[4]
-    out[4] += vz * f[0] - vx * f[2] + wz * f[3] - wx * f[5]
-    out[5] += vx * f[1] - vy * f[0] + wx * f[4] - wy * f[3]
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def _add6(a, b):
+    return (a[0] + b[0], a[1] + b[1], a[2] + b[2], a[3] + b[3], a[4] + b[4], a[5] + b[5])
 
 
-@njit(fastmath=_FAST, cache=_CACHE)
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def _sym_blocks_mv(A, B, D, x):
+    """[[A, B], [B^T, D]] x for symmetric A, D (6-tuples) and B (9-tuple); x a 6-tuple."""
+    a00, a01, a02, a11, a12, a22 = A
+    b00, b01, b02, b10, b11, b12, b20, b21, b22 = B
+    d00, d01, d02, d11, d12, d22 = D
+    x0, x1, x2, x3, x4, x5 = x
+    return (a00 * x0 + a01 * x1 + a02 * x2 + b00 * x3 + b01 * x4 + b02 * x5,
+            a01 * x0 + a11 * x1 + a12 * x2 + b10 * x3 + b11 * x4 + b12 * x5,
+            a02 * x0 + a12 * x1 + a22 * x2 + b20 * x3 + b21 * x4 + b22 * x5,
+            b00 * x0 + b10 * x1 + b20 * x2 + d00 * x3 + d01 * x4 + d02 * x5,
+            b01 * x0 + b11 * x1 + b21 * x2 + d01 * x3 + d11 * x4 + d12 * x5,
+            b02 * x0 + b12 * x1 + b22 * x2 + d02 * x3 + d12 * x4 + d22 * x5)
+
+
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def _rot_sym(R, A):
+    """R A R^T for a symmetric A (6-tuple, upper triangle) -> 6-tuple."""
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = R
+    a00, a01, a02, a11, a12, a22 = A
+    # T = A R^T
+    t00 = a00 * r00 + a01 * r01 + a02 * r02
+    t01 = a00 * r10 + a01 * r11 + a02 * r12
+    t02 = a00 * r20 + a01 * r21 + a02 * r22
+    t10 = a01 * r00 + a11 * r01 + a12 * r02
+    t11 = a01 * r10 + a11 * r11 + a12 * r12
+    t12 = a01 * r20 + a11 * r21 + a12 * r22
+    t20 = a02 * r00 + a12 * r01 + a22 * r02
+    t21 = a02 * r10 + a12 * r11 + a22 * r12
+    t22 = a02 * r20 + a12 * r21 + a22 * r22
+    # R T, upper triangle only
+    return (r00 * t00 + r01 * t10 + r02 * t20,
+            r00 * t01 + r01 * t11 + r02 * t21,
+            r00 * t02 + r01 * t12 + r02 * t22,
+            r10 * t01 + r11 * t11 + r12 * t21,
+            r10 * t02 + r11 * t12 + r12 * t22,
+            r20 * t02 + r21 * t12 + r22 * t22)
+
+
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def _rot_gen(R, B):
+    """R B R^T for a general 3x3 B (9-tuple) -> 9-tuple."""
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = R
+    b00, b01, b02, b10, b11, b12, b20, b21, b22 = B
+    # T = B R^T
+    t00 = b00 * r00 + b01 * r01 + b02 * r02
+    t01 = b00 * r10 + b01 * r11 + b02 * r12
+    t02 = b00 * r20 + b01 * r21 + b02 * r22
+    t10 = b10 * r00 + b11 * r01 + b12 * r02
+    t11 = b10 * r10 + b11 * r11 + b12 * r12
+    t12 = b10 * r20 + b11 * r21 + b12 * r22
+    t20 = b20 * r00 + b21 * r01 + b22 * r02
+    t21 = b20 * r10 + b21 * r11 + b22 * r12
+    t22 = b20 * r20 + b21 * r21 + b22 * r22
+    return (r00 * t00 + r01 * t10 + r02 * t20, r00 * t01 + r01 * t11 + r02 * t21,
+            r00 * t02 + r01 * t12 + r02 * t22,
+            r10 * t00 + r11 * t10 + r12 * t20, r10 * t01 + r11 * t11 + r12 * t21,
+            r10 * t02 + r11 * t12 + r12 * t22,
+            r20 * t00 + r21 * t10 + r22 * t20, r20 * t01 + r21 * t11 + r22 * t21,
+            r20 * t02 + r21 * t12 + r22 * t22)
+
+
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def _inertia_to_parent(R, p, A, B, D):
+    """X^T I X for a symmetric 6x6 I = [[A, B], [B^T, D]] of the child frame (R, p).
+
+    With A', B', D' the blocks rotated into the parent (R . R^T) and P = [p]x:
+    X^T I X = [[A', B' - A' P], [., D' + P B' - B'^T P - P A' P]] (symmetric), where
+    A' P has rows a'_r x p, P B' columns p x b'_c, B'^T P = -(P B')^T and P A' P = P (A' P).
+    Returns (A'' 6-tuple, top-right block 9-tuple, D'' 6-tuple).
+    """
+    px, py, pz = p
+    a00, a01, a02, a11, a12, a22 = _rot_sym(R, A)
+    b00, b01, b02, b10, b11, b12, b20, b21, b22 = _rot_gen(R, B)
+    d00, d01, d02, d11, d12, d22 = _rot_sym(R, D)
+    # C = A' P, row r = a'_r x p
+    c00 = a01 * pz - a02 * py
+    c01 = a02 * px - a00 * pz
+    c02 = a00 * py - a01 * px
+    c10 = a11 * pz - a12 * py
+    c11 = a12 * px - a01 * pz
+    c12 = a01 * py - a11 * px
+    c20 = a12 * pz - a22 * py
+    c21 = a22 * px - a02 * pz
+    c22 = a02 * py - a12 * px
+    # E = P B', column c = p x b'_c
+    e00 = py * b20 - pz * b10
+    e10 = pz * b00 - px * b20
+    e20 = px * b10 - py * b00
+    e01 = py * b21 - pz * b11
+    e11 = pz * b01 - px * b21
+    e21 = px * b11 - py * b01
+    e02 = py * b22 - pz * b12
+    e12 = pz * b02 - px * b22
+    e22 = px * b12 - py * b02
+    # F = P C (upper triangle; symmetric), column c = p x c_c
+    f00 = py * c20 - pz * c10
+    f01 = py * c21 - pz * c11
+    f02 = py * c22 - pz * c12
+    f11 = pz * c01 - px * c21
+    f12 = pz * c02 - px * c22
+    f22 = px * c12 - py * c02
+    top = (b00 - c00, b01 - c01, b02 - c02, b10 - c10, b11 - c11, b12 - c12,
+           b20 - c20, b21 - c21, b22 - c22)
+    bot = (d00 + 2.0 * e00 - f00, d01 + e01 + e10 - f01, d02 + e02 + e20 - f02,
+           d11 + 2.0 * e11 - f11, d12 + e12 + e21 - f12, d22 + 2.0 * e22 - f22)
+    return (a00, a01, a02, a11, a12, a22), top, bot
+
+
+# ============================================================================ array helpers
+# (inline='always': numba inlines them, so the arrays are never passed as arguments)
+
+@njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
+def _get3x3(X, i):
+    return (X[i, 0, 0], X[i, 0, 1], X[i, 0, 2], X[i, 1, 0], X[i, 1, 1], X[i, 1, 2],
+            X[i, 2, 0], X[i, 2, 1], X[i, 2, 2])
+
+
+@njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
+def _set3x3(X, i, R):
+    X[i, 0, 0] = R[0]
+    X[i, 0, 1] = R[1]
+    X[i, 0, 2] = R[2]
+    X[i, 1, 0] = R[3]
+    X[i, 1, 1] = R[4]
+    X[i, 1, 2] = R[5]
+    X[i, 2, 0] = R[6]
+    X[i, 2, 1] = R[7]
+    X[i, 2, 2] = R[8]
+
+
+@njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
+def _get6(X, i):
+    return (X[i, 0], X[i, 1], X[i, 2], X[i, 3], X[i, 4], X[i, 5])
+
+
+@njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
+def _set6(X, i, f):
+    X[i, 0] = f[0]
+    X[i, 1] = f[1]
+    X[i, 2] = f[2]
+    X[i, 3] = f[3]
+    X[i, 4] = f[4]
+    X[i, 5] = f[5]
+
+
+@njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
+def _add_to6(X, i, f):
+    X[i, 0] += f[0]
+    X[i, 1] += f[1]
+    X[i, 2] += f[2]
+    X[i, 3] += f[3]
+    X[i, 4] += f[4]
+    X[i, 5] += f[5]
+
+
+@njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
+def _get_inertia(X, i):
+    """Blocks (A, B, D) of the symmetric 6x6 X[i], read from its upper triangle."""
+    A = (X[i, 0, 0], X[i, 0, 1], X[i, 0, 2], X[i, 1, 1], X[i, 1, 2], X[i, 2, 2])
+    B = (X[i, 0, 3], X[i, 0, 4], X[i, 0, 5], X[i, 1, 3], X[i, 1, 4], X[i, 1, 5],
+         X[i, 2, 3], X[i, 2, 4], X[i, 2, 5])
+    D = (X[i, 3, 3], X[i, 3, 4], X[i, 3, 5], X[i, 4, 4], X[i, 4, 5], X[i, 5, 5])
+    return A, B, D
+
+
+@njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
+def _copy_inertia(src, dst, i):
+    """dst[i] = src[i] on the upper triangle (the part the kernels read)."""
+    A, B, D = _get_inertia(src, i)
+    dst[i, 0, 0] = A[0]
+    dst[i, 0, 1] = A[1]
+    dst[i, 0, 2] = A[2]
+    dst[i, 1, 1] = A[3]
+    dst[i, 1, 2] = A[4]
+    dst[i, 2, 2] = A[5]
+    dst[i, 0, 3] = B[0]
+    dst[i, 0, 4] = B[1]
+    dst[i, 0, 5] = B[2]
+    dst[i, 1, 3] = B[3]
+    dst[i, 1, 4] = B[4]
+    dst[i, 1, 5] = B[5]
+    dst[i, 2, 3] = B[6]
+    dst[i, 2, 4] = B[7]
+    dst[i, 2, 5] = B[8]
+    dst[i, 3, 3] = D[0]
+    dst[i, 3, 4] = D[1]
+    dst[i, 3, 5] = D[2]
+    dst[i, 4, 4] = D[3]
+    dst[i, 4, 5] = D[4]
+    dst[i, 5, 5] = D[5]
+
+
+@njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
+def _add_inertia(X, i, A, B, D):
+    """Upper triangle of X[i] += [[A, B], [B^T, D]]."""
+    X[i, 0, 0] += A[0]
+    X[i, 0, 1] += A[1]
+    X[i, 0, 2] += A[2]
+    X[i, 1, 1] += A[3]
+    X[i, 1, 2] += A[4]
+    X[i, 2, 2] += A[5]
+    X[i, 0, 3] += B[0]
+    X[i, 0, 4] += B[1]
+    X[i, 0, 5] += B[2]
+    X[i, 1, 3] += B[3]
+    X[i, 1, 4] += B[4]
+    X[i, 1, 5] += B[5]
+    X[i, 2, 3] += B[6]
+    X[i, 2, 4] += B[7]
+    X[i, 2, 5] += B[8]
+    X[i, 3, 3] += D[0]
+    X[i, 3, 4] += D[1]
+    X[i, 3, 5] += D[2]
+    X[i, 4, 4] += D[3]
+    X[i, 4, 5] += D[4]
+    X[i, 5, 5] += D[5]
+
+
+@njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
+def _sym_mv(X, i, x):
+    """X[i] x for the symmetric 6x6 X[i] (upper triangle read)."""
+    A, B, D = _get_inertia(X, i)
+    return _sym_blocks_mv(A, B, D, x)
+
+
+@njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
+def _local_R(Rp, ax, i, ang):
+    """Rotation of body i in its parent: R_parent,i Rot(axis_i, ang)."""
+    return _mul3(_get3x3(Rp, i), _axis_angle(ax[i, 0], ax[i, 1], ax[i, 2], ang))
+
+
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def _bias_current(I6, MA6, i, V, cb, added):
+    """Inertial bias of body i in a current: v x* (I v) - M_A a_c + v_r x* (M_A v_r)."""
+    f = _cross_force(V, _sym_mv(I6, i, V))
+    if added:
+        # a_c = [-w x v_cB; 0], the rate of change of the current's body-frame components
+        wx, wy, wz = V[3], V[4], V[5]
+        ac = (wy * cb[2] - wz * cb[1], wz * cb[0] - wx * cb[2], wx * cb[1] - wy * cb[0], 0.0, 0.0, 0.0)
+        Vr = (V[0] - cb[0], V[1] - cb[1], V[2] - cb[2], V[3], V[4], V[5])
+        f = _add6(f, _sym_mv(MA6, i, ac))
+        f = _add6(f, _cross_force(Vr, _sym_mv(MA6, i, Vr)))
+    return f
+
+
+@njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
+def _body_bias(P, i, V, cb, z, cur, added, rest_on, damp, lift_on):
+    """Bias force of body i, body frame: every term of f_i but (I + M_A) a_i (module docstring).
+
+    ``V`` body velocity (6-tuple), ``cb`` the current's velocity in the body frame, ``z`` the
+    world z axis (down) in the body frame; the flags are the model's switches (``cur``: a
+    non-zero current). Every array is read before the first branch, so that numba's
+    reference-count pruning removes the references this inlined code takes.
+    """
+    (parent, Rp, pp, ax, I6, MA6, mass, com, vol, cob, Rh, ph, Dl, Dq, cl, cp,
+     Ree, pee, jfric, lower, upper, vlim, govb, IM6, rest, sc) = P
+    # no current: v x* (I v) + v x* (M_A v) = v x* ((I + M_A) v), IM6 = I6 + MA6
+    f = _cross_force(V, _sym_mv(IM6, i, V))
+    w = rest[i, 0]
+    gx, gy, gz = rest[i, 1], rest[i, 2], rest[i, 3]
+    Rhi = _get3x3(Rh, i)
+    phi = (ph[i, 0], ph[i, 1], ph[i, 2])
+    dl = _get6(Dl, i)
+    dq = _get6(Dq, i)
+    c = cl[i]
+    cpx, cpy, cpz = cp[i, 0], cp[i, 1], cp[i, 2]
+    Vr = V
+    if cur:
+        # rigid part on v, added mass on the velocity relative to the water v_r = v - v_c
+        f = _bias_current(I6, MA6, i, V, cb, added)
+        Vr = (V[0] - cb[0], V[1] - cb[1], V[2] - cb[2], V[3], V[4], V[5])
+    # applied hydrostatic, damping and lift wrench (body frame), subtracted from f
+    e0 = 0.0
+    e1 = 0.0
+    e2 = 0.0
+    e3 = 0.0
+    e4 = 0.0
+    e5 = 0.0
+    if rest_on:
+        # weight - buoyancy along z, moments r_g x (wg z) - r_b x (wb z); rest = [wg - wb, r_g wg - r_b wb]
+        zx, zy, zz = z
+        e0 = w * zx
+        e1 = w * zy
+        e2 = w * zz
+        e3 = gy * zz - gz * zy
+        e4 = gz * zx - gx * zz
+        e5 = gx * zy - gy * zx
+    lift = lift_on and c != 0.0
+    if damp or lift:
+        vh = _motion_to_child(Rhi, phi, Vr)
+        fh0 = 0.0
+        fh1 = 0.0
+        fh2 = 0.0
+        fh3 = 0.0
+        fh4 = 0.0
+        fh5 = 0.0
+        if damp:
+            fh0 = -(dl[0] + dq[0] * abs(vh[0])) * vh[0]
+            fh1 = -(dl[1] + dq[1] * abs(vh[1])) * vh[1]
+            fh2 = -(dl[2] + dq[2] * abs(vh[2])) * vh[2]
+            fh3 = -(dl[3] + dq[3] * abs(vh[3])) * vh[3]
+            fh4 = -(dl[4] + dq[4] * abs(vh[4])) * vh[4]
+            fh5 = -(dl[5] + dq[5] * abs(vh[5])) * vh[5]
+        if lift:
+            ly = -c * vh[0] * vh[1]
+            lz = -c * vh[0] * vh[2]
+            fh1 += ly
+            fh2 += lz
+            # moment of the lift about the hydro origin: r_cp x [0, ly, lz]
+            fh3 += cpy * lz - cpz * ly
+            fh4 += -cpx * lz
+            fh5 += cpx * ly
+        h = _force_to_parent(Rhi, phi, (fh0, fh1, fh2, fh3, fh4, fh5))
+        e0 += h[0]
+        e1 += h[1]
+        e2 += h[2]
+        e3 += h[3]
+        e4 += h[4]
+        e5 += h[5]
+    return (f[0] - e0, f[1] - e1, f[2] - e2, f[3] - e3, f[4] - e4, f[5] - e5)
+
+
+@njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
+def _flags(sc):
+    """(current non-zero, added mass, restoring, damping, lift) switches of the model."""
+    cur = sc[S_CX] != 0.0 or sc[S_CY] != 0.0 or sc[S_CZ] != 0.0
+    return cur, sc[S_ADDED] > 0.5, sc[S_REST] > 0.5, sc[S_DAMP] > 0.5, sc[S_LIFT] > 0.5
+
+
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def _plane_contact(C, px, py, pz, vx, vy, vz):
+    """Contact force (3) and penetration of the point (p, v) on the plane ``C`` (on or off)."""
+    if C[C_ON] < 0.5:
+        return 0.0, 0.0, 0.0, 0.0
+    d = (px - C[C_PX]) * C[C_NX] + (py - C[C_PY]) * C[C_NY] + (pz - C[C_PZ]) * C[C_NZ]
+    if d <= 0.0:
+        return 0.0, 0.0, 0.0, d
+    dd = vx * C[C_NX] + vy * C[C_NY] + vz * C[C_NZ]
+    mag = C[C_KE] * d + C[C_KD] * dd
+    if mag < 0.0:
+        mag = 0.0
+    return -mag * C[C_NX], -mag * C[C_NY], -mag * C[C_NZ], d
+
+
+# ============================================================================ public kernels
+@njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
+def quat_to_R(qx, qy, qz, qw, R):
+    r = _quat_R(qx, qy, qz, qw)
+    R[0, 0] = r[0]
+    R[0, 1] = r[1]
+    R[0, 2] = r[2]
+    R[1, 0] = r[3]
+    R[1, 1] = r[4]
+    R[1, 2] = r[5]
+    R[2, 0] = r[6]
+    R[2, 1] = r[7]
+    R[2, 2] = r[8]
+
+
+@njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
+def axis_angle_R(ax, ang, R):
+    r = _axis_angle(ax[0], ax[1], ax[2], ang)
+    R[0, 0] = r[0]
+    R[0, 1] = r[1]
+    R[0, 2] = r[2]
+    R[1, 0] = r[3]
+    R[1, 1] = r[4]
+    R[1, 2] = r[5]
+    R[2, 0] = r[6]
+    R[2, 1] = r[7]
+    R[2, 2] = r[8]
+
+
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
 def kinematics(P, W, q):
     """Poses of every body: local transform (R_l, p_l) in its parent and world pose (R_w, p_w)."""
     (parent, Rp, pp, ax, I6, MA6, mass, com, vol, cob, Rh, ph, Dl, Dq, cl, cp,
-     Ree, pee, jfric, lower, upper, vlim, govb, sc) = P
-    (Rl, Rw, pw, vb, ab, fb, Ic, M, b, L, Rj, scr, scrn, Icb, Rj2) = W
+     Ree, pee, jfric, lower, upper, vlim, govb, IM6, rest, sc) = P
+    (Rl, Rw, pw, vb, ab, fb, Ic, M, L, scr, zc, Ub, Du, tq, rkq, rkv) = W
     nb = parent.shape[0]
-    quat_to_R(q[3], q[4], q[5], q[6], Rw[0])
+    R0 = _quat_R(q[3], q[4], q[5], q[6])
+    _set3x3(Rl, 0, R0)
+    _set3x3(Rw, 0, R0)
     for k in range(3):
         pw[0, k] = q[k]
-        for c in range(3):
-            Rl[0, k, c] = Rw[0, k, c]
     for i in range(1, nb):
-        axis_angle_R(ax[i], q[6 + i], Rj)
         pi = parent[i]
-        for r in range(3):
-            for c in range(3):
-                s = 0.0
-                for k in range(3):
-                    s += Rp[i, r, k] * Rj[k, c]
-                Rl[i, r, c] = s
-        for r in range(3):
-            for c in range(3):
-                s = 0.0
-                for k in range(3):
-                    s += Rw[pi, r, k] * Rl[i, k, c]
-                Rw[i, r, c] = s
-            s = pw[pi, r]
-            for k in range(3):
-                s += Rw[pi, r, k] * pp[i, k]
-            pw[i, r] = s
+        R = _local_R(Rp, ax, i, q[6 + i])
+        _set3x3(Rl, i, R)
+        Rpw = _get3x3(Rw, pi)
+        _set3x3(Rw, i, _mul3(Rpw, R))
+        x, y, z = pp[i, 0], pp[i, 1], pp[i, 2]
+        pw[i, 0] = pw[pi, 0] + Rpw[0] * x + Rpw[1] * y + Rpw[2] * z
+        pw[i, 1] = pw[pi, 1] + Rpw[3] * x + Rpw[4] * y + Rpw[5] * z
+        pw[i, 2] = pw[pi, 2] + Rpw[6] * x + Rpw[7] * y + Rpw[8] * z
 
 
-@njit(fastmath=_FAST, cache=_CACHE)
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
 def rnea(P, W, q, v, a, fext_ee, tau):
     """Inverse dynamics tau = M(q) a + b(q, v) - J_ee^T fext_ee, all enabled terms included.
 
@@ -163,138 +558,57 @@ def rnea(P, W, q, v, a, fext_ee, tau):
     expressed in the world frame (force only is used: [f (3), n (3)]). Call ``kinematics`` first.
     """
     (parent, Rp, pp, ax, I6, MA6, mass, com, vol, cob, Rh, ph, Dl, Dq, cl, cp,
-     Ree, pee, jfric, lower, upper, vlim, govb, sc) = P
-    (Rl, Rw, pw, vb, ab, fb, Ic, M, b, L, Rj, scr, scrn, Icb, Rj2) = W
+     Ree, pee, jfric, lower, upper, vlim, govb, IM6, rest, sc) = P
+    (Rl, Rw, pw, vb, ab, fb, Ic, M, L, scr, zc, Ub, Du, tq, rkq, rkv) = W
     nb = parent.shape[0]
     nj = nb - 1
-    added = sc[S_ADDED] > 0.5
-    damp = sc[S_DAMP] > 0.5
-    cur = sc[S_CX] != 0.0 or sc[S_CY] != 0.0 or sc[S_CZ] != 0.0
-    vr = scr[0]
-    t1 = scr[1]
-    t2 = scr[2]
-    fe = scr[3]
+    cx, cy, cz = sc[S_CX], sc[S_CY], sc[S_CZ]
+    cur, added, rest_on, damp, lift_on = _flags(sc)
     for i in range(nb):
         if i == 0:
-            for k in range(6):
-                vb[0, k] = v[k]
-                ab[0, k] = a[k]
+            V = (v[0], v[1], v[2], v[3], v[4], v[5])
+            Ac = (a[0], a[1], a[2], a[3], a[4], a[5])
         else:
             pi = parent[i]
-            motion_to_child(Rl[i], pp[i], vb[pi], t1)
-            motion_to_child(Rl[i], pp[i], ab[pi], t2)
+            R = _get3x3(Rl, i)
+            p = (pp[i, 0], pp[i, 1], pp[i, 2])
+            m = _motion_to_child(R, p, _get6(vb, pi))
+            n = _motion_to_child(R, p, _get6(ab, pi))
+            sx, sy, sz = ax[i, 0], ax[i, 1], ax[i, 2]
             qd = v[5 + i]
             qdd = a[5 + i]
-            for k in range(3):
-                vb[i, k] = t1[k]
-                vb[i, 3 + k] = t1[3 + k] + ax[i, k] * qd
+            V = (m[0], m[1], m[2], m[3] + sx * qd, m[4] + sy * qd, m[5] + sz * qd)
             # a = X a_p + S qdd + v x (S qd); v x [0; s qd] = [v_lin x s qd; w x s qd]
-            sx, sy, sz = ax[i, 0] * qd, ax[i, 1] * qd, ax[i, 2] * qd
-            vx, vy, vz, wx, wy, wz = vb[i, 0], vb[i, 1], vb[i, 2], vb[i, 3], vb[i, 4], vb[i, 5]
-            ab[i, 0] = t2[0] + vy * sz - vz * sy
-            ab[i, 1] = t2[1] + vz * sx - vx * sz
-            ab[i, 2] = t2[2] + vx * sy - vy * sx
-            ab[i, 3] = t2[3] + ax[i, 0] * qdd + wy * sz - wz * sy
-            ab[i, 4] = t2[4] + ax[i, 1] * qdd + wz * sx - wx * sz
-            ab[i, 5] = t2[5] + ax[i, 2] * qdd + wx * sy - wy * sx
-        # rigid body: I a + v x* I v
-        mat6_vec(I6[i], ab[i], fb[i])
-        mat6_vec(I6[i], vb[i], t1)
-        cross_force_add(vb[i], t1, fb[i])
-        # relative velocity to the current
-        for k in range(6):
-            vr[k] = vb[i, k]
-        if cur:
-            for k in range(3):
-                vr[k] -= Rw[i, 0, k] * sc[S_CX] + Rw[i, 1, k] * sc[S_CY] + Rw[i, 2, k] * sc[S_CZ]
-        if added:
-            # M_A (a - a_c) + v_r x* (M_A v_r), a_c = [-w x v_cB; 0]
-            for k in range(6):
-                t2[k] = ab[i, k]
-            if cur:
-                cx, cy, cz = vb[i, 0] - vr[0], vb[i, 1] - vr[1], vb[i, 2] - vr[2]
-                wx, wy, wz = vb[i, 3], vb[i, 4], vb[i, 5]
-                t2[0] += wy * cz - wz * cy
-                t2[1] += wz * cx - wx * cz
-                t2[2] += wx * cy - wy * cx
-            mat6_vec(MA6[i], t2, t1)
-            for k in range(6):
-                fb[i, k] += t1[k]
-            mat6_vec(MA6[i], vr, t1)
-            cross_force_add(vr, t1, fb[i])
-        # hydrodynamic damping, lift and restoring wrench (applied force, body frame) into t1
-        for k in range(6):
-            t1[k] = 0.0
-        if sc[S_REST] > 0.5:
-            g = sc[S_G]
-            # world z (down) expressed in the body frame: third row of R_WB
-            zx, zy, zz = Rw[i, 2, 0], Rw[i, 2, 1], Rw[i, 2, 2]
-            wg = mass[i] * g
-            wb = sc[S_RHO] * vol[i] * g
-            fx = (wg - wb) * zx
-            fy = (wg - wb) * zy
-            fz = (wg - wb) * zz
-            t1[0] += fx
-            t1[1] += fy
-            t1[2] += fz
-            # moments: r_g x (wg z) - r_b x (wb z)
-            gx, gy, gz = com[i, 0] * wg - cob[i, 0] * wb, com[i, 1] * wg - cob[i, 1] * wb, com[i, 2] * wg - cob[i, 2] * wb
-            t1[3] += gy * zz - gz * zy
-            t1[4] += gz * zx - gx * zz
-            t1[5] += gx * zy - gy * zx
-        lift = sc[S_LIFT] > 0.5 and cl[i] != 0.0
-        if damp or lift:
-            vh = scr[12]
-            motion_to_child(Rh[i], ph[i], vr, vh)
-            fh0 = 0.0
-            fh1 = 0.0
-            fh2 = 0.0
-            fh3 = 0.0
-            fh4 = 0.0
-            fh5 = 0.0
-            if damp:
-                fh0 = -(Dl[i, 0] + Dq[i, 0] * abs(vh[0])) * vh[0]
-                fh1 = -(Dl[i, 1] + Dq[i, 1] * abs(vh[1])) * vh[1]
-                fh2 = -(Dl[i, 2] + Dq[i, 2] * abs(vh[2])) * vh[2]
-                fh3 = -(Dl[i, 3] + Dq[i, 3] * abs(vh[3])) * vh[3]
-                fh4 = -(Dl[i, 4] + Dq[i, 4] * abs(vh[4])) * vh[4]
-                fh5 = -(Dl[i, 5] + Dq[i, 5] * abs(vh[5])) * vh[5]
-            if lift:
-                ly = -cl[i] * vh[0] * vh[1]
-                lz = -cl[i] * vh[0] * vh[2]
-                fh1 += ly
-                fh2 += lz
-                # moment of the lift about the hydro origin: r_cp x [0, ly, lz]
-                fh3 += cp[i, 1] * lz - cp[i, 2] * ly
-                fh4 += -cp[i, 0] * lz
-                fh5 += cp[i, 0] * ly
-            fh = scr[13]
-            fh[0] = fh0
-            fh[1] = fh1
-            fh[2] = fh2
-            fh[3] = fh3
-            fh[4] = fh4
-            fh[5] = fh5
-            force_to_parent_add(Rh[i], ph[i], fh, t1)
-        for k in range(6):
-            fb[i, k] -= t1[k]
+            sx *= qd
+            sy *= qd
+            sz *= qd
+            Ac = (n[0] + V[1] * sz - V[2] * sy,
+                  n[1] + V[2] * sx - V[0] * sz,
+                  n[2] + V[0] * sy - V[1] * sx,
+                  n[3] + ax[i, 0] * qdd + V[4] * sz - V[5] * sy,
+                  n[4] + ax[i, 1] * qdd + V[5] * sx - V[3] * sz,
+                  n[5] + ax[i, 2] * qdd + V[3] * sy - V[4] * sx)
+        _set6(vb, i, V)
+        _set6(ab, i, Ac)
+        Rwi = _get3x3(Rw, i)
+        z = (Rwi[6], Rwi[7], Rwi[8])  # world z in the body frame: third row of R_WB
+        cb = _mulT3(Rwi, cx, cy, cz)
+        _set6(fb, i, _add6(_sym_mv(IM6, i, Ac), _body_bias(P, i, V, cb, z, cur, added, rest_on, damp, lift_on)))
     # external wrench at the end-effector point (world frame) -> end-effector body frame
     ie = nb - 1
     if fext_ee[0] != 0.0 or fext_ee[1] != 0.0 or fext_ee[2] != 0.0:
-        for k in range(3):
-            fe[k] = Rw[ie, 0, k] * fext_ee[0] + Rw[ie, 1, k] * fext_ee[1] + Rw[ie, 2, k] * fext_ee[2]
-        fe[3] = pee[1] * fe[2] - pee[2] * fe[1]
-        fe[4] = pee[2] * fe[0] - pee[0] * fe[2]
-        fe[5] = pee[0] * fe[1] - pee[1] * fe[0]
-        for k in range(6):
-            fb[ie, k] -= fe[k]
+        fx, fy, fz = _mulT3(_get3x3(Rw, ie), fext_ee[0], fext_ee[1], fext_ee[2])
+        fb[ie, 0] -= fx
+        fb[ie, 1] -= fy
+        fb[ie, 2] -= fz
+        fb[ie, 3] -= pee[1] * fz - pee[2] * fy
+        fb[ie, 4] -= pee[2] * fx - pee[0] * fz
+        fb[ie, 5] -= pee[0] * fy - pee[1] * fx
     # backward pass
     for i in range(nb - 1, 0, -1):
-        s = 0.0
-        for k in range(3):
-            s += ax[i, k] * fb[i, 3 + k]
-        tau[5 + i] = s
-        force_to_parent_add(Rl[i], pp[i], fb[i], fb[parent[i]])
+        tau[5 + i] = ax[i, 0] * fb[i, 3] + ax[i, 1] * fb[i, 4] + ax[i, 2] * fb[i, 5]
+        p = (pp[i, 0], pp[i, 1], pp[i, 2])
+        _add_to6(fb, parent[i], _force_to_parent(_get3x3(Rl, i), p, _get6(fb, i)))
     for k in range(6):
         tau[k] = fb[0, k]
     if sc[S_JFRIC] > 0.5:
@@ -302,118 +616,47 @@ def rnea(P, W, q, v, a, fext_ee, tau):
             tau[6 + j] += jfric[j] * v[6 + j]
 
 
-@njit(fastmath=_FAST, cache=_CACHE)
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
 def crba(P, W):
     """Joint-space inertia M (rigid + added mass when on) into W's M. Call ``kinematics`` first."""
     (parent, Rp, pp, ax, I6, MA6, mass, com, vol, cob, Rh, ph, Dl, Dq, cl, cp,
-     Ree, pee, jfric, lower, upper, vlim, govb, sc) = P
-    (Rl, Rw, pw, vb, ab, fb, Ic, M, b, L, Rj, scr, scrn, Icb, Rj2) = W
+     Ree, pee, jfric, lower, upper, vlim, govb, IM6, rest, sc) = P
+    (Rl, Rw, pw, vb, ab, fb, Ic, M, L, scr, zc, Ub, Du, tq, rkq, rkv) = W
     nb = parent.shape[0]
-    added = sc[S_ADDED] > 0.5
+    # composite inertias (upper triangles): Ic_parent += X^T Ic_i X
     for i in range(nb):
-        for r in range(6):
-            for c in range(6):
-                Ic[i, r, c] = I6[i, r, c] + (MA6[i, r, c] if added else 0.0)
-    F = scr[4]
-    G = scr[5]
-    tmpb = Icb
-    Pm = Rj2
+        _copy_inertia(IM6, Ic, i)
     for i in range(nb - 1, 0, -1):
-        # Ic_parent += X^T Ic_i X, by blocks: with A, B, D the blocks of Ic_i rotated into the
-        # parent (R . R^T) and P = [p]x, X^T I X = [[A, B - A P], [P A + B^T, D + P B - B^T P - P A P]]
-        R = Rl[i]
-        p = pp[i]
-        ip = parent[i]
-        A = Rj  # 3x3 scratch, reused: A, B, D kept in scalars below
-        for blk in range(3):
-            r0 = 0 if blk == 0 else (0 if blk == 1 else 3)
-            c0 = 0 if blk == 0 else 3
-            # T = Ic_blk R^T, then out = R T
-            for r in range(3):
-                for c in range(3):
-                    s = 0.0
-                    for k in range(3):
-                        s += Ic[i, r0 + r, c0 + k] * R[c, k]
-                    A[r, c] = s
-            for r in range(3):
-                for c in range(3):
-                    s = 0.0
-                    for k in range(3):
-                        s += R[r, k] * A[k, c]
-                    tmpb[blk, r, c] = s
-        px, py, pz = p[0], p[1], p[2]
-        # AP = A P, PA = P A, etc. with P = [[0,-pz,py],[pz,0,-px],[-py,px,0]]
-        for r in range(3):
-            for c in range(3):
-                Pm[r, c] = 0.0
-        Pm[0, 1] = -pz
-        Pm[0, 2] = py
-        Pm[1, 0] = pz
-        Pm[1, 2] = -px
-        Pm[2, 0] = -py
-        Pm[2, 1] = px
-        for r in range(3):
-            for c in range(3):
-                ap = 0.0  # (A P)[r, c]
-                pa = 0.0  # (P A)[r, c]
-                pb = 0.0  # (P B)[r, c]
-                btp = 0.0  # (B^T P)[r, c]
-                for k in range(3):
-                    ap += tmpb[0, r, k] * Pm[k, c]
-                    pa += Pm[r, k] * tmpb[0, k, c]
-                    pb += Pm[r, k] * tmpb[1, k, c]
-                    btp += tmpb[1, k, r] * Pm[k, c]
-                tmpb[3, r, c] = ap
-                tmpb[4, r, c] = pa
-                tmpb[5, r, c] = pb - btp
-        for r in range(3):
-            for c in range(3):
-                pap = 0.0
-                for k in range(3):
-                    pap += tmpb[4, r, k] * Pm[k, c]
-                Ic[ip, r, c] += tmpb[0, r, c]
-                Ic[ip, r, 3 + c] += tmpb[1, r, c] - tmpb[3, r, c]
-                Ic[ip, 3 + r, c] += tmpb[4, r, c] + tmpb[1, c, r]
-                Ic[ip, 3 + r, 3 + c] += tmpb[2, r, c] + tmpb[5, r, c] - pap
-    # columns
+        A, B, D = _get_inertia(Ic, i)
+        p = (pp[i, 0], pp[i, 1], pp[i, 2])
+        A2, B2, D2 = _inertia_to_parent(_get3x3(Rl, i), p, A, B, D)
+        _add_inertia(Ic, parent[i], A2, B2, D2)
+    # columns: F = Ic_i S_i, S_i = [0; s], carried to the root
     for i in range(nb - 1, 0, -1):
-        # F = Ic_i S_i, S_i = [0; s]
-        for r in range(6):
-            s = 0.0
-            for k in range(3):
-                s += Ic[i, r, 3 + k] * ax[i, k]
-            F[r] = s
+        sx, sy, sz = ax[i, 0], ax[i, 1], ax[i, 2]
+        A, B, D = _get_inertia(Ic, i)
+        F = _sym_blocks_mv(A, B, D, (0.0, 0.0, 0.0, sx, sy, sz))
         ci = 5 + i
-        s = 0.0
-        for k in range(3):
-            s += ax[i, k] * F[3 + k]
-        M[ci, ci] = s
+        M[ci, ci] = sx * F[3] + sy * F[4] + sz * F[5]
         j = i
         while parent[j] > 0:
-            for r in range(6):
-                G[r] = 0.0
-            force_to_parent_add(Rl[j], pp[j], F, G)
-            for r in range(6):
-                F[r] = G[r]
+            F = _force_to_parent(_get3x3(Rl, j), (pp[j, 0], pp[j, 1], pp[j, 2]), F)
             j = parent[j]
-            s = 0.0
-            for k in range(3):
-                s += ax[j, k] * F[3 + k]
+            s = ax[j, 0] * F[3] + ax[j, 1] * F[4] + ax[j, 2] * F[5]
             M[5 + j, ci] = s
             M[ci, 5 + j] = s
         # to the vehicle (S = identity)
+        F = _force_to_parent(_get3x3(Rl, j), (pp[j, 0], pp[j, 1], pp[j, 2]), F)
         for r in range(6):
-            G[r] = 0.0
-        force_to_parent_add(Rl[j], pp[j], F, G)
-        for r in range(6):
-            M[r, ci] = G[r]
-            M[ci, r] = G[r]
+            M[r, ci] = F[r]
+            M[ci, r] = F[r]
     for r in range(6):
-        for c in range(6):
+        for c in range(r, 6):
             M[r, c] = Ic[0, r, c]
+            M[c, r] = Ic[0, r, c]
 
 
-@njit(fastmath=_FAST, cache=_CACHE)
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
 def cholesky_solve(M, L, rhs, out):
     """Solve M x = rhs for symmetric positive-definite M; L is scratch. Returns False if not PD."""
     n = M.shape[0]
@@ -443,12 +686,12 @@ def cholesky_solve(M, L, rhs, out):
     return True
 
 
-@njit(fastmath=_FAST, cache=_CACHE)
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
 def ee_state(P, W, v, p_out, v_out):
     """World position of the end-effector point and its world-frame linear velocity."""
     (parent, Rp, pp, ax, I6, MA6, mass, com, vol, cob, Rh, ph, Dl, Dq, cl, cp,
-     Ree, pee, jfric, lower, upper, vlim, govb, sc) = P
-    (Rl, Rw, pw, vb, ab, fb, Ic, M, b, L, Rj, scr, scrn, Icb, Rj2) = W
+     Ree, pee, jfric, lower, upper, vlim, govb, IM6, rest, sc) = P
+    (Rl, Rw, pw, vb, ab, fb, Ic, M, L, scr, zc, Ub, Du, tq, rkq, rkv) = W
     ie = parent.shape[0] - 1
     for r in range(3):
         s = pw[ie, r]
@@ -463,50 +706,37 @@ def ee_state(P, W, v, p_out, v_out):
         v_out[r] = Rw[ie, r, 0] * lx + Rw[ie, r, 1] * ly + Rw[ie, r, 2] * lz
 
 
-@njit(fastmath=_FAST, cache=_CACHE)
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
 def velocities(P, W, v):
     """Body velocities only (the first half of the RNEA forward pass)."""
     (parent, Rp, pp, ax, I6, MA6, mass, com, vol, cob, Rh, ph, Dl, Dq, cl, cp,
-     Ree, pee, jfric, lower, upper, vlim, govb, sc) = P
-    (Rl, Rw, pw, vb, ab, fb, Ic, M, b, L, Rj, scr, scrn, Icb, Rj2) = W
-    t1 = scr[1]
+     Ree, pee, jfric, lower, upper, vlim, govb, IM6, rest, sc) = P
+    (Rl, Rw, pw, vb, ab, fb, Ic, M, L, scr, zc, Ub, Du, tq, rkq, rkv) = W
     for k in range(6):
         vb[0, k] = v[k]
     for i in range(1, parent.shape[0]):
-        motion_to_child(Rl[i], pp[i], vb[parent[i]], t1)
-        for k in range(3):
-            vb[i, k] = t1[k]
-            vb[i, 3 + k] = t1[3 + k] + ax[i, k] * v[5 + i]
+        p = (pp[i, 0], pp[i, 1], pp[i, 2])
+        m = _motion_to_child(_get3x3(Rl, i), p, _get6(vb, parent[i]))
+        qd = v[5 + i]
+        _set6(vb, i, (m[0], m[1], m[2], m[3] + ax[i, 0] * qd, m[4] + ax[i, 1] * qd, m[5] + ax[i, 2] * qd))
 
 
-@njit(fastmath=_FAST, cache=_CACHE)
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
 def contact_force(C, p_ee, v_ee, f_out):
     """Compliant frictionless plane contact, paper Eq. 3: F = Ke * penetration along the normal.
 
     ``C`` holds [on, point (3), normal (3, into the object), Ke, Kd]. The force on the
     end-effector is -(Ke d + Kd d_dot) n for penetration d > 0, never pulling (no adhesion).
-    Returns the penetration d (m).
+    Returns the penetration d (m) (0 when the contact is off).
     """
-    for k in range(3):
-        f_out[k] = 0.0
-    if C[C_ON] < 0.5:
-        return 0.0
-    d = 0.0
-    dd = 0.0
-    for k in range(3):
-        d += (p_ee[k] - C[C_PX + k]) * C[C_NX + k]
-        dd += v_ee[k] * C[C_NX + k]
-    if d <= 0.0:
-        return d
-    mag = C[C_KE] * d + C[C_KD] * dd
-    if mag < 0.0:
-        mag = 0.0
-    for k in range(3):
-        f_out[k] = -mag * C[C_NX + k]
+    fx, fy, fz, d = _plane_contact(C, p_ee[0], p_ee[1], p_ee[2], v_ee[0], v_ee[1], v_ee[2])
+    f_out[0] = fx
+    f_out[1] = fy
+    f_out[2] = fz
     return d
 
 
-@njit(fastmath=_FAST, cache=_CACHE)
+@njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
 def actuator_torque(P, v, tau_cmd, tau_out):
     """Generalised force the actuators deliver for the command ``tau_cmd``.
 
@@ -517,7 +747,7 @@ def actuator_torque(P, v, tau_cmd, tau_out):
     ``joint_stop_torque``).
     """
     (parent, Rp, pp, ax, I6, MA6, mass, com, vol, cob, Rh, ph, Dl, Dq, cl, cp,
-     Ree, pee, jfric, lower, upper, vlim, govb, sc) = P
+     Ree, pee, jfric, lower, upper, vlim, govb, IM6, rest, sc) = P
     nj = parent.shape[0] - 1
     for k in range(6):
         tau_out[k] = tau_cmd[k]
@@ -530,11 +760,11 @@ def actuator_torque(P, v, tau_cmd, tau_out):
         tau_out[6 + j] = t
 
 
-@njit(fastmath=_FAST, cache=_CACHE)
+@njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
 def joint_stop_torque(P, q, v, tau):
     """tau += end-stop spring-damper torques for joints beyond their position limits."""
     (parent, Rp, pp, ax, I6, MA6, mass, com, vol, cob, Rh, ph, Dl, Dq, cl, cp,
-     Ree, pee, jfric, lower, upper, vlim, govb, sc) = P
+     Ree, pee, jfric, lower, upper, vlim, govb, IM6, rest, sc) = P
     nj = parent.shape[0] - 1
     K = sc[S_STOPK]
     D = sc[S_STOPD]
@@ -548,58 +778,215 @@ def joint_stop_torque(P, q, v, tau):
             tau[6 + j] += t if t > 0.0 else 0.0
 
 
-@njit(fastmath=_FAST, cache=_CACHE)
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def _aba(P, W, q, v, tau, fx, fy, fz, C, contact, f_contact, dv):
+    """Forward dynamics by the articulated-body algorithm (Featherstone 2008, Table 7.1).
+
+    dv = M^{-1} (tau - b(q, v) + J^T f) with f = (fx, fy, fz) + the plane contact force of
+    ``C`` when ``contact`` (world frame, at the end-effector point; the contact force goes to
+    ``f_contact``). The same M and b as ``crba`` and ``rnea``: the ABA eliminates the joints
+    from the tip to the vehicle, which is a block LDL^T factorisation of M, so M is positive
+    definite exactly when every joint pivot D_i and the vehicle's articulated inertia are.
+    Returns False when one is not. Fills W's Rl (local rotations, Rl[0] = R_WB), vb (body
+    velocities); the world poses Rw, pw only when an end-effector force or contact needs them.
+    """
+    (parent, Rp, pp, ax, I6, MA6, mass, com, vol, cob, Rh, ph, Dl, Dq, cl, cp,
+     Ree, pee, jfric, lower, upper, vlim, govb, IM6, rest, sc) = P
+    (Rl, Rw, pw, vb, ab, fb, Ic, M, L, scr, zc, Ub, Du, tq, rkq, rkv) = W
+    nb = parent.shape[0]
+    ie = nb - 1
+    cx, cy, cz = sc[S_CX], sc[S_CY], sc[S_CZ]
+    cur, added, rest_on, damp, lift_on = _flags(sc)
+    world = contact or fx != 0.0 or fy != 0.0 or fz != 0.0
+    # ---- pass 1, root to tip: poses, velocities v_i, velocity-product accelerations
+    # c_i = v_i x S_i qd_i (in ab), bias forces p_i (in fb), articulated inertias = I + M_A (in Ic).
+    # zc[i] = world z axis (gravity, down) and current velocity in the body frame.
+    for i in range(nb):
+        if i == 0:
+            R = _quat_R(q[3], q[4], q[5], q[6])
+            z = (R[6], R[7], R[8])
+            cb = _mulT3(R, cx, cy, cz)
+            V = (v[0], v[1], v[2], v[3], v[4], v[5])
+            c = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+            if world:
+                _set3x3(Rw, 0, R)
+                pw[0, 0] = q[0]
+                pw[0, 1] = q[1]
+                pw[0, 2] = q[2]
+        else:
+            pi = parent[i]
+            R = _local_R(Rp, ax, i, q[6 + i])
+            z = _mulT3(R, zc[pi, 0], zc[pi, 1], zc[pi, 2])
+            cb = _mulT3(R, zc[pi, 3], zc[pi, 4], zc[pi, 5])
+            p = (pp[i, 0], pp[i, 1], pp[i, 2])
+            m = _motion_to_child(R, p, _get6(vb, pi))
+            qd = v[5 + i]
+            sx, sy, sz = ax[i, 0] * qd, ax[i, 1] * qd, ax[i, 2] * qd
+            V = (m[0], m[1], m[2], m[3] + sx, m[4] + sy, m[5] + sz)
+            c = (V[1] * sz - V[2] * sy, V[2] * sx - V[0] * sz, V[0] * sy - V[1] * sx,
+                 V[4] * sz - V[5] * sy, V[5] * sx - V[3] * sz, V[3] * sy - V[4] * sx)
+            if world:
+                Rpw = _get3x3(Rw, pi)
+                _set3x3(Rw, i, _mul3(Rpw, R))
+                pw[i, 0] = pw[pi, 0] + Rpw[0] * p[0] + Rpw[1] * p[1] + Rpw[2] * p[2]
+                pw[i, 1] = pw[pi, 1] + Rpw[3] * p[0] + Rpw[4] * p[1] + Rpw[5] * p[2]
+                pw[i, 2] = pw[pi, 2] + Rpw[6] * p[0] + Rpw[7] * p[1] + Rpw[8] * p[2]
+        _set3x3(Rl, i, R)
+        zc[i, 0] = z[0]
+        zc[i, 1] = z[1]
+        zc[i, 2] = z[2]
+        zc[i, 3] = cb[0]
+        zc[i, 4] = cb[1]
+        zc[i, 5] = cb[2]
+        _set6(vb, i, V)
+        _set6(ab, i, c)
+        _set6(fb, i, _body_bias(P, i, V, cb, z, cur, added, rest_on, damp, lift_on))
+        _copy_inertia(IM6, Ic, i)
+    # ---- end-effector force: contact (needs the end-effector state) plus the given force
+    if world:
+        Re = _get3x3(Rw, ie)
+        if contact:
+            ex = pw[ie, 0] + Re[0] * pee[0] + Re[1] * pee[1] + Re[2] * pee[2]
+            ey = pw[ie, 1] + Re[3] * pee[0] + Re[4] * pee[1] + Re[5] * pee[2]
+            ez = pw[ie, 2] + Re[6] * pee[0] + Re[7] * pee[1] + Re[8] * pee[2]
+            # velocity of the point: R (v + w x p_ee)
+            lx = vb[ie, 0] + vb[ie, 4] * pee[2] - vb[ie, 5] * pee[1]
+            ly = vb[ie, 1] + vb[ie, 5] * pee[0] - vb[ie, 3] * pee[2]
+            lz = vb[ie, 2] + vb[ie, 3] * pee[1] - vb[ie, 4] * pee[0]
+            gx, gy, gz, d = _plane_contact(C, ex, ey, ez,
+                                           Re[0] * lx + Re[1] * ly + Re[2] * lz,
+                                           Re[3] * lx + Re[4] * ly + Re[5] * lz,
+                                           Re[6] * lx + Re[7] * ly + Re[8] * lz)
+            f_contact[0] = gx
+            f_contact[1] = gy
+            f_contact[2] = gz
+            fx += gx
+            fy += gy
+            fz += gz
+        if fx != 0.0 or fy != 0.0 or fz != 0.0:
+            bx, by, bz = _mulT3(Re, fx, fy, fz)
+            fb[ie, 0] -= bx
+            fb[ie, 1] -= by
+            fb[ie, 2] -= bz
+            fb[ie, 3] -= pee[1] * bz - pee[2] * by
+            fb[ie, 4] -= pee[2] * bx - pee[0] * bz
+            fb[ie, 5] -= pee[0] * by - pee[1] * bx
+    # ---- pass 2, tip to root: articulated inertias IA_i (Ic) and bias forces pA_i (fb)
+    jf = sc[S_JFRIC] > 0.5
+    for i in range(nb - 1, 0, -1):
+        pi = parent[i]
+        sx, sy, sz = ax[i, 0], ax[i, 1], ax[i, 2]
+        A, B, D = _get_inertia(Ic, i)
+        # U = IA S = [B s; D s], pivot D_i = S^T U, u_i = tau_i - S^T pA_i
+        u0 = B[0] * sx + B[1] * sy + B[2] * sz
+        u1 = B[3] * sx + B[4] * sy + B[5] * sz
+        u2 = B[6] * sx + B[7] * sy + B[8] * sz
+        u3 = D[0] * sx + D[1] * sy + D[2] * sz
+        u4 = D[1] * sx + D[3] * sy + D[4] * sz
+        u5 = D[2] * sx + D[4] * sy + D[5] * sz
+        dj = sx * u3 + sy * u4 + sz * u5
+        if dj <= 0.0:
+            return False
+        dinv = 1.0 / dj
+        uj = tau[5 + i] - (sx * fb[i, 3] + sy * fb[i, 4] + sz * fb[i, 5])
+        if jf:
+            uj -= jfric[i - 1] * v[5 + i]
+        Ub[i, 0] = u0
+        Ub[i, 1] = u1
+        Ub[i, 2] = u2
+        Ub[i, 3] = u3
+        Ub[i, 4] = u4
+        Ub[i, 5] = u5
+        Du[i, 0] = dinv
+        Du[i, 1] = uj
+        # Ia = IA - U U^T / D_i
+        k0, k1, k2, k3, k4, k5 = u0 * dinv, u1 * dinv, u2 * dinv, u3 * dinv, u4 * dinv, u5 * dinv
+        A = (A[0] - k0 * u0, A[1] - k0 * u1, A[2] - k0 * u2, A[3] - k1 * u1, A[4] - k1 * u2, A[5] - k2 * u2)
+        B = (B[0] - k0 * u3, B[1] - k0 * u4, B[2] - k0 * u5, B[3] - k1 * u3, B[4] - k1 * u4,
+             B[5] - k1 * u5, B[6] - k2 * u3, B[7] - k2 * u4, B[8] - k2 * u5)
+        D = (D[0] - k3 * u3, D[1] - k3 * u4, D[2] - k3 * u5, D[3] - k4 * u4, D[4] - k4 * u5, D[5] - k5 * u5)
+        # pa = pA + Ia c + U u / D_i
+        g = _sym_blocks_mv(A, B, D, _get6(ab, i))
+        ud = uj * dinv
+        pa = (fb[i, 0] + g[0] + u0 * ud, fb[i, 1] + g[1] + u1 * ud, fb[i, 2] + g[2] + u2 * ud,
+              fb[i, 3] + g[3] + u3 * ud, fb[i, 4] + g[4] + u4 * ud, fb[i, 5] + g[5] + u5 * ud)
+        # into the parent: IA_p += X^T Ia X, pA_p += X^T pa
+        R = _get3x3(Rl, i)
+        p = (pp[i, 0], pp[i, 1], pp[i, 2])
+        A2, B2, D2 = _inertia_to_parent(R, p, A, B, D)
+        _add_inertia(Ic, pi, A2, B2, D2)
+        _add_to6(fb, pi, _force_to_parent(R, p, pa))
+    # ---- vehicle: IA_0 a_0 = tau_0 - pA_0 (6x6 Cholesky, L lower, on Ic[0]'s upper triangle)
+    for j in range(6):
+        s = Ic[0, j, j]
+        for k in range(j):
+            s -= L[j, k] * L[j, k]
+        if s <= 0.0:
+            return False
+        d = math.sqrt(s)
+        L[j, j] = d
+        for r in range(j + 1, 6):
+            s = Ic[0, j, r]
+            for k in range(j):
+                s -= L[r, k] * L[j, k]
+            L[r, j] = s / d
+    for r in range(6):
+        s = tau[r] - fb[0, r]
+        for k in range(r):
+            s -= L[r, k] * dv[k]
+        dv[r] = s / L[r, r]
+    for r in range(5, -1, -1):
+        s = dv[r]
+        for k in range(r + 1, 6):
+            s -= L[k, r] * dv[k]
+        dv[r] = s / L[r, r]
+    for k in range(6):
+        ab[0, k] = dv[k]
+    # ---- pass 3, root to tip: a_i = X a_p + c_i, qdd_i = (u_i - U_i^T a_i) / D_i, a_i += S qdd_i
+    for i in range(1, nb):
+        p = (pp[i, 0], pp[i, 1], pp[i, 2])
+        m = _motion_to_child(_get3x3(Rl, i), p, _get6(ab, parent[i]))
+        a0, a1, a2 = m[0] + ab[i, 0], m[1] + ab[i, 1], m[2] + ab[i, 2]
+        a3, a4, a5 = m[3] + ab[i, 3], m[4] + ab[i, 4], m[5] + ab[i, 5]
+        qdd = (Du[i, 1] - (Ub[i, 0] * a0 + Ub[i, 1] * a1 + Ub[i, 2] * a2
+                           + Ub[i, 3] * a3 + Ub[i, 4] * a4 + Ub[i, 5] * a5)) * Du[i, 0]
+        dv[5 + i] = qdd
+        _set6(ab, i, (a0, a1, a2, a3 + ax[i, 0] * qdd, a4 + ax[i, 1] * qdd, a5 + ax[i, 2] * qdd))
+    return True
+
+
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
 def forward_dynamics(P, W, q, v, tau, fext_ee, dv):
-    """dv = M^{-1} (tau - b(q, v) + J^T fext_ee). Returns False when M is not positive definite."""
-    (Rl, Rw, pw, vb, ab, fb, Ic, M, b, L, Rj, scr, scrn, Icb, Rj2) = W
-    n = v.shape[0]
-    zero = scrn[0]
-    for k in range(n):
-        zero[k] = 0.0
-    kinematics(P, W, q)
-    rnea(P, W, q, v, zero, fext_ee, b)
-    crba(P, W)
-    rhs = scrn[1]
-    for k in range(n):
-        rhs[k] = tau[k] - b[k]
-    return cholesky_solve(M, L, rhs, dv)
+    """dv = M^{-1} (tau - b(q, v) + J^T fext_ee). Returns False when M is not positive definite.
+
+    By the ABA (``_aba``); W's world poses are left valid only for a non-zero ``fext_ee``
+    (call ``kinematics`` for them).
+    """
+    return _aba(P, W, q, v, tau, fext_ee[0], fext_ee[1], fext_ee[2], fext_ee, False, fext_ee, dv)
 
 
-@njit(fastmath=_FAST, cache=_CACHE)
+@njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
 def plant_derivative(P, W, C, q, v, tau_cmd, dq, dv, f_contact):
     """State derivative of the simulated plant: actuators, end stops, contact, dynamics.
 
     ``dq`` is [p_W dot (3), quaternion dot (4), joint rates (6)]. Returns False on a
-    non-positive-definite mass matrix.
+    non-positive-definite mass matrix. Forward dynamics by ``_aba`` (see there for what it
+    leaves in W). ``inline='always'``: ``rk4_steps`` calls it from one site; as a separate
+    function (a call with ~450 flattened array arguments) it measured ~0.6 us slower per stage.
     """
-    (Rl, Rw, pw, vb, ab, fb, Ic, M, b, L, Rj, scr, scrn, Icb, Rj2) = W
+    (Rl, Rw, pw, vb, ab, fb, Ic, M, L, scr, zc, Ub, Du, tq, rkq, rkv) = W
     n = v.shape[0]
-    tau = scrn[2]
-    actuator_torque(P, v, tau_cmd, tau)
-    joint_stop_torque(P, q, v, tau)
-    kinematics(P, W, q)
-    velocities(P, W, v)
-    pe = scr[9]
-    ve = scr[10]
-    ee_state(P, W, v, pe, ve)
-    contact_force(C, pe, ve, f_contact)
-    fext = scr[11]
-    for k in range(3):
-        fext[k] = f_contact[k]
-        fext[3 + k] = 0.0
-    zero = scrn[0]
-    for k in range(n):
-        zero[k] = 0.0
-    rnea(P, W, q, v, zero, fext, b)
-    crba(P, W)
-    rhs = scrn[1]
-    for k in range(n):
-        rhs[k] = tau[k] - b[k]
-    ok = cholesky_solve(M, L, rhs, dv)
+    actuator_torque(P, v, tau_cmd, tq)
+    joint_stop_torque(P, q, v, tq)
+    contact = C[C_ON] >= 0.5
+    if not contact:
+        f_contact[0] = 0.0
+        f_contact[1] = 0.0
+        f_contact[2] = 0.0
+    ok = _aba(P, W, q, v, tq, 0.0, 0.0, 0.0, C, contact, f_contact, dv)
     # configuration rates: p_W dot = R_WB v_B, quaternion dot = 1/2 q (x) [w, 0]
-    R = Rw[0]
     for r in range(3):
-        dq[r] = R[r, 0] * v[0] + R[r, 1] * v[1] + R[r, 2] * v[2]
+        dq[r] = Rl[0, r, 0] * v[0] + Rl[0, r, 1] * v[1] + Rl[0, r, 2] * v[2]
     qx, qy, qz, qw = q[3], q[4], q[5], q[6]
     wx, wy, wz = v[3], v[4], v[5]
     dq[3] = 0.5 * (qw * wx + qy * wz - qz * wy)
@@ -611,7 +998,7 @@ def plant_derivative(P, W, C, q, v, tau_cmd, dq, dv, f_contact):
     return ok
 
 
-@njit(fastmath=_FAST, cache=_CACHE)
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
 def rk4_steps(P, W, C, q, v, tau_cmd, dt, nsteps, f_contact_out, max_speed):
     """Advance (q, v) in place by ``nsteps`` RK4 steps of ``dt`` with a constant command.
 
@@ -619,46 +1006,57 @@ def rk4_steps(P, W, C, q, v, tau_cmd, dt, nsteps, f_contact_out, max_speed):
     renormalisation is O(dt^5), so the scheme keeps its fourth order on the unit sphere).
     Returns 0 on success, 1 + k if the state became non-finite or exceeded ``max_speed`` at
     step k, -(1 + k) if the mass matrix stopped being positive definite at step k.
-    ``f_contact_out`` receives the contact force (world frame) at the end of the last step.
+    ``f_contact_out`` receives the contact force (world frame) at the end of the last step;
+    W holds the kinematics (``kinematics``) of the final state.
     """
+    (Rl, Rw, pw, vb, ab, fb, Ic, M, L, scr, zc, Ub, Du, tq, rkq, rkv) = W
     nq = q.shape[0]
     nv = v.shape[0]
-    k1q = np.empty(nq)
-    k2q = np.empty(nq)
-    k3q = np.empty(nq)
-    k4q = np.empty(nq)
-    k1v = np.empty(nv)
-    k2v = np.empty(nv)
-    k3v = np.empty(nv)
-    k4v = np.empty(nv)
-    qs = np.empty(nq)
-    vs = np.empty(nv)
-    fc = np.empty(3)
+    kq = rkq[0]  # sum of the weighted stage derivatives
+    kv = rkv[0]
+    dq = rkq[1]  # derivative of the current stage
+    dvs = rkv[1]
+    qs = rkq[2]  # state of the current stage
+    vs = rkv[2]
+    fc = scr[2]
     h2 = 0.5 * dt
+    s6 = dt / 6.0
     for step in range(nsteps):
-        ok = plant_derivative(P, W, C, q, v, tau_cmd, k1q, k1v, fc)
+        ok = True
         for k in range(nq):
-            qs[k] = q[k] + h2 * k1q[k]
+            qs[k] = q[k]
         for k in range(nv):
-            vs[k] = v[k] + h2 * k1v[k]
-        ok &= plant_derivative(P, W, C, qs, vs, tau_cmd, k2q, k2v, fc)
-        for k in range(nq):
-            qs[k] = q[k] + h2 * k2q[k]
-        for k in range(nv):
-            vs[k] = v[k] + h2 * k2v[k]
-        ok &= plant_derivative(P, W, C, qs, vs, tau_cmd, k3q, k3v, fc)
-        for k in range(nq):
-            qs[k] = q[k] + dt * k3q[k]
-        for k in range(nv):
-            vs[k] = v[k] + dt * k3v[k]
-        ok &= plant_derivative(P, W, C, qs, vs, tau_cmd, k4q, k4v, fc)
+            vs[k] = v[k]
+        # the four stages share one call site, so the inlined derivative is compiled once
+        for stage in range(4):
+            ok &= plant_derivative(P, W, C, qs, vs, tau_cmd, dq, dvs, fc)
+            if stage == 0:
+                for k in range(nq):
+                    kq[k] = dq[k]
+                for k in range(nv):
+                    kv[k] = dvs[k]
+            elif stage < 3:
+                for k in range(nq):
+                    kq[k] += 2.0 * dq[k]
+                for k in range(nv):
+                    kv[k] += 2.0 * dvs[k]
+            else:
+                for k in range(nq):
+                    kq[k] += dq[k]
+                for k in range(nv):
+                    kv[k] += dvs[k]
+            if stage < 3:
+                h = h2 if stage < 2 else dt
+                for k in range(nq):
+                    qs[k] = q[k] + h * dq[k]
+                for k in range(nv):
+                    vs[k] = v[k] + h * dvs[k]
         if not ok:
             return -(1 + step)
-        s6 = dt / 6.0
         for k in range(nq):
-            q[k] += s6 * (k1q[k] + 2.0 * k2q[k] + 2.0 * k3q[k] + k4q[k])
+            q[k] += s6 * kq[k]
         for k in range(nv):
-            v[k] += s6 * (k1v[k] + 2.0 * k2v[k] + 2.0 * k3v[k] + k4v[k])
+            v[k] += s6 * kv[k]
         n = math.sqrt(q[3] * q[3] + q[4] * q[4] + q[5] * q[5] + q[6] * q[6])
         bad = not (n > 0.0 and n < 1e300)
         if not bad:
@@ -672,10 +1070,9 @@ def rk4_steps(P, W, C, q, v, tau_cmd, dt, nsteps, f_contact_out, max_speed):
                 bad = True
         if bad:
             return 1 + step
-    # contact force at the final state, for the force sensor
-    (Rl, Rw, pw, vb, ab, fb, Ic, M, b, L, Rj, scr, scrn, Icb, Rj2) = W
-    pe = scr[9]
-    ve = scr[10]
+    # kinematics, velocities and contact force at the final state, for the force sensor
+    pe = scr[0]
+    ve = scr[1]
     kinematics(P, W, q)
     velocities(P, W, v)
     ee_state(P, W, v, pe, ve)
@@ -683,18 +1080,18 @@ def rk4_steps(P, W, C, q, v, tau_cmd, dt, nsteps, f_contact_out, max_speed):
     return 0
 
 
-@njit(fastmath=_FAST, cache=_CACHE)
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
 def ee_jacobian(P, W, J):
     """6 x nv Jacobian of the end-effector point, world-aligned, [linear; angular].
 
     Call ``kinematics`` first.
     """
     (parent, Rp, pp, ax, I6, MA6, mass, com, vol, cob, Rh, ph, Dl, Dq, cl, cp,
-     Ree, pee, jfric, lower, upper, vlim, govb, sc) = P
-    (Rl, Rw, pw, vb, ab, fb, Ic, M, b, L, Rj, scr, scrn, Icb, Rj2) = W
+     Ree, pee, jfric, lower, upper, vlim, govb, IM6, rest, sc) = P
+    (Rl, Rw, pw, vb, ab, fb, Ic, M, L, scr, zc, Ub, Du, tq, rkq, rkv) = W
     nb = parent.shape[0]
     ie = nb - 1
-    pe = scr[9]
+    pe = scr[0]
     for r in range(3):
         s = pw[ie, r]
         for k in range(3):

@@ -31,9 +31,11 @@ def spatial_inertia(m, c, I_c) -> np.ndarray:
 
 
 def added_mass_body(model, i: int) -> np.ndarray:
-    """Added mass of body i about its body-frame origin: X^T M_A,h X."""
+    """Added mass of body i about its body-frame origin: X^T M_A,h X (symmetrised: the
+    product is symmetric only to rounding, and the kernels read the upper triangle)."""
     X = motion_transform(model.R_hydro[i], model.p_hydro[i])
-    return X.T @ model.added_mass_h[i] @ X
+    MA = X.T @ model.added_mass_h[i] @ X
+    return 0.5 * (MA + MA.T)
 
 
 def kernel_params(model, govb: np.ndarray | None = None) -> tuple:
@@ -41,6 +43,15 @@ def kernel_params(model, govb: np.ndarray | None = None) -> tuple:
     I6 = np.array([spatial_inertia(model.mass[i], model.com[i], model.inertia_com[i]) for i in range(nb)])
     MA6 = np.array([added_mass_body(model, i) for i in range(nb)])
     f = model.flags
+    # the inertia that multiplies the acceleration: rigid + added mass when on
+    IM6 = I6 + MA6 if f.added_mass else I6.copy()
+    # restoring constants per body: [weight - buoyancy, r_g weight - r_b buoyancy] (N, N m)
+    g = model.gravity
+    wg = np.asarray(model.mass, dtype=float) * g
+    wb = model.water_density * np.asarray(model.volume, dtype=float) * g
+    rest = np.zeros((nb, 4))
+    rest[:, 0] = wg - wb
+    rest[:, 1:] = np.asarray(model.com) * wg[:, None] - np.asarray(model.cob) * wb[:, None]
     sc = np.zeros(K.S_NSCAL)
     sc[K.S_G] = model.gravity
     sc[K.S_RHO] = model.water_density
@@ -61,14 +72,27 @@ def kernel_params(model, govb: np.ndarray | None = None) -> tuple:
         c(model.R_hydro), c(model.p_hydro), c(model.linear_damping), c(model.quadratic_damping),
         c(model.lift_coefficient), c(model.center_of_pressure), c(model.R_ee), c(model.p_ee),
         c(model.joint_friction), c(model.lower), c(model.upper), c(model.velocity_limit),
-        c(govb, dtype=float), sc,
+        c(govb, dtype=float), c(IM6), rest, sc,
     )
 
 
 def new_workspace(nb: int, nv: int) -> tuple:
+    """Workspace W of the kernels. Positions 1 (Rw), 2 (pw) and 7 (M) are read outside them."""
     return (
-        np.zeros((nb, 3, 3)), np.zeros((nb, 3, 3)), np.zeros((nb, 3)), np.zeros((nb, 6)),
-        np.zeros((nb, 6)), np.zeros((nb, 6)), np.zeros((nb, 6, 6)), np.zeros((nv, nv)),
-        np.zeros(nv), np.zeros((nv, nv)), np.zeros((3, 3)), np.zeros((16, 6)), np.zeros((4, nv)),
-        np.zeros((6, 3, 3)), np.zeros((3, 3)),
+        np.zeros((nb, 3, 3)),  # 0 Rl: rotation of each body in its parent (body 0: R_WB)
+        np.zeros((nb, 3, 3)),  # 1 Rw: world rotations
+        np.zeros((nb, 3)),  # 2 pw: world positions
+        np.zeros((nb, 6)),  # 3 vb: body velocities
+        np.zeros((nb, 6)),  # 4 ab: body accelerations (ABA: c_i, then a_i)
+        np.zeros((nb, 6)),  # 5 fb: body forces (ABA: articulated bias forces pA_i)
+        np.zeros((nb, 6, 6)),  # 6 Ic: composite / articulated inertias (upper triangles)
+        np.zeros((nv, nv)),  # 7 M: joint-space inertia (crba)
+        np.zeros((nv, nv)),  # 8 L: Cholesky factor (ABA: of the vehicle's 6x6 block)
+        np.zeros((3, 6)),  # 9 scr: end-effector position, velocity; contact force (RK4 stages)
+        np.zeros((nb, 6)),  # 10 zc: world z axis and current velocity in each body frame
+        np.zeros((nb, 6)),  # 11 Ub: ABA U_i = IA_i S_i
+        np.zeros((nb, 2)),  # 12 Du: ABA [1 / D_i, u_i]
+        np.zeros(nv),  # 13 tq: generalised force applied by the plant
+        np.zeros((3, nv + 1)),  # 14 rkq: RK4 scratch, configuration (nq = nv + 1)
+        np.zeros((3, nv)),  # 15 rkv: RK4 scratch, velocity
     )
