@@ -333,3 +333,25 @@ def test_blow_up_raises_simulation_error(nessie):
     assert f"t = {err.time_s:.3f} s" in msg
     assert "v[0]" in msg and "blow-up" in msg
     assert err.what.startswith("state v[0]")
+
+
+def test_speed_limit_impulse_keeps_momentum_and_removes_energy():
+    """A joint driven above its 0.75 rad/s limit is brought back to it by an internal impulse:
+    the system's momentum (the vehicle rows of M v, at fixed q) is unchanged, kinetic energy drops."""
+    from uvms.dynamics import kernels as K
+
+    model = uvms.load_model("nessie-hdt")
+    data = model.create_data()
+    rng = np.random.default_rng(11)
+    q = model.neutral()
+    q[7:] = [0.2, -0.6, 1.1, 0.3, -0.5, 0.1]
+    v = rng.normal(scale=0.1, size=model.nv)
+    v[8] = 2.0  # elbow well above its limit
+    v[10] = -1.5  # wrist pitch too
+    M = uvms.mass_matrix(model, data, q)
+    h0, e0 = (M @ v)[:6].copy(), 0.5 * v @ M @ v
+    assert K.speed_limit_impulse(data.P, data.W, q, v)
+    # two Gauss-Seidel sweeps: the coupling between the two joints leaves a residual ~1e-3 rad/s
+    assert np.all(np.abs(v[6:]) <= model.velocity_limit + 2e-3)
+    np.testing.assert_allclose((M @ v)[:6], h0, rtol=0, atol=1e-10)  # internal impulses only
+    assert 0.5 * v @ M @ v < e0

@@ -999,6 +999,42 @@ def plant_derivative(P, W, C, q, v, tau_cmd, dq, dv, f_contact):
 
 
 @njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def speed_limit_impulse(P, W, q, v):
+    """Bring arm joints above their speed limit back to it with internal joint impulses.
+
+    A geared drive at its speed limit does not let its joint go faster, whatever drives it
+    (the governor in ``actuator_torque`` only stops the motor from pushing). For each joint over
+    its limit, an impulse lambda acts between the joint's two bodies: dv = M^-1 e_j lambda with
+    lambda chosen so the joint rate lands on the limit. Momentum of the whole UVMS is kept; the
+    impulse only removes kinetic energy. Two Gauss-Seidel sweeps over the joints.
+    """
+    (parent, Rp, pp, ax, I6, MA6, mass, com, vol, cob, Rh, ph, Dl, Dq, cl, cp,
+     Ree, pee, jfric, lower, upper, vlim, govb, IM6, rest, sc) = P
+    (Rl, Rw, pw, vb, ab, fb, Ic, M, L, scr, zc, Ub, Du, tq, rkq, rkv) = W
+    nv = v.shape[0]
+    nj = nv - 6
+    kinematics(P, W, q)
+    crba(P, W)
+    rhs = rkv[3]
+    x = rkv[4]
+    for sweep in range(2):
+        for j in range(nj):
+            qd = v[6 + j]
+            if abs(qd) <= vlim[j]:
+                continue
+            target = vlim[j] if qd > 0 else -vlim[j]
+            for k in range(nv):
+                rhs[k] = 0.0
+            rhs[6 + j] = 1.0
+            if not cholesky_solve(M, L, rhs, x):
+                return False
+            lam = (target - qd) / x[6 + j]
+            for k in range(nv):
+                v[k] += lam * x[k]
+    return True
+
+
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
 def rk4_steps(P, W, C, q, v, tau_cmd, dt, nsteps, f_contact_out, max_speed):
     """Advance (q, v) in place by ``nsteps`` RK4 steps of ``dt`` with a constant command.
 
@@ -1057,6 +1093,12 @@ def rk4_steps(P, W, C, q, v, tau_cmd, dt, nsteps, f_contact_out, max_speed):
             q[k] += s6 * kq[k]
         for k in range(nv):
             v[k] += s6 * kv[k]
+        over = False
+        for j in range(nv - 6):
+            if abs(v[6 + j]) > P[21][j]:
+                over = True
+        if over and not speed_limit_impulse(P, W, q, v):
+            return -(1 + step)
         n = math.sqrt(q[3] * q[3] + q[4] * q[4] + q[5] * q[5] + q[6] * q[6])
         bad = not (n > 0.0 and n < 1e300)
         if not bad:

@@ -94,5 +94,5 @@ def new_workspace(nb: int, nv: int) -> tuple:
         np.zeros((nb, 2)),  # 12 Du: ABA [1 / D_i, u_i]
         np.zeros(nv),  # 13 tq: generalised force applied by the plant
         np.zeros((3, nv + 1)),  # 14 rkq: RK4 scratch, configuration (nq = nv + 1)
-        np.zeros((3, nv)),  # 15 rkv: RK4 scratch, velocity
+        np.zeros((5, nv)),  # 15 rkv: RK4 scratch, velocity; rows 3-4: speed-limit impulse
     )
