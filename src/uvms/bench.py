@@ -379,6 +379,29 @@ def scenario_realtime_factor(model_name: str = "nessie-hdt", repeats: int = 1,
                 samples_wall_s=walls)
 
 
+def full_scenario_times(repeats: int = 1, duration: float = SCENARIO_DURATION) -> list[dict]:
+    """Wall time of a full reach-and-push scenario (controllers included) per strategy.
+
+    The paper's stiff case, goal (2, 0, -2) m, Ke = 1e5 N/m; median over ``repeats`` after a
+    warm-up run that compiles everything. Target: under 2 s for 150 s (75x real time).
+    """
+    from uvms.experiments.scenario import run_scenario
+
+    out = []
+    for strategy in ("coupled", "decoupled"):
+        cfg = dict(strategy=strategy, goal=(2.0, 0.0, -2.0), stiffness=1e5, duration=duration)
+        run_scenario({**cfg, "duration": 1.0})  # warm-up
+        walls = []
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            run_scenario(cfg)
+            walls.append(time.perf_counter() - t0)
+        wall = statistics.median(walls)
+        out.append(dict(label=f"full scenario, {strategy}", duration_s=duration, wall_s=wall, rtf=duration / wall,
+                        samples_wall_s=walls))
+    return out
+
+
 def run_bench(model_name: str = "nessie-hdt", repeats: int = 5, log=None) -> dict:
     """Every figure of ``uvms bench`` as a dict (seconds, ratios, PASS/MISS flags)."""
     import uvms
@@ -403,6 +426,8 @@ def run_bench(model_name: str = "nessie-hdt", repeats: int = 5, log=None) -> dic
     theirs = time_mujoco(model, mjm, repeats)
     say(f"timing a {SCENARIO_DURATION:g} s scenario ...")
     scen = scenario_realtime_factor(model_name, repeats)
+    say(f"timing full {SCENARIO_DURATION:g} s scenarios with the controllers ...")
+    full = full_scenario_times(max(1, min(repeats, 3)))
 
     step_ratio = ours["rk4_step_s"] / theirs["mj_step_rk4_s"]
     plant_rtf = DT / ours["rk4_step_s"]
@@ -425,6 +450,7 @@ def run_bench(model_name: str = "nessie-hdt", repeats: int = 5, log=None) -> dic
             plant_rtf=plant_rtf,
             mujoco_rtf=DT / theirs["mj_step_rk4_s"],
             scenario=scen,
+            full_scenarios=full,
         ),
         targets=[
             dict(name=f"RK4 step <= {STEP_RATIO_TARGET:g} x MuJoCo's RK4 step", value=step_ratio,
@@ -433,6 +459,8 @@ def run_bench(model_name: str = "nessie-hdt", repeats: int = 5, log=None) -> dic
                  limit=RTF_TARGET, unit="x real time", passed=bool(plant_rtf >= RTF_TARGET)),
             dict(name=f">= {RTF_TARGET:g}x real time, {scen['duration_s']:g} s scenario ({scen['label']})",
                  value=scen["rtf"], limit=RTF_TARGET, unit="x real time", passed=bool(scen["rtf"] >= RTF_TARGET)),
+            *[dict(name=f">= 75x real time, {f['label']} (150 s under 2 s)", value=f["rtf"], limit=75.0,
+                   unit="x real time", passed=bool(f["rtf"] >= 75.0)) for f in full],
         ],
     )
 
@@ -481,6 +509,8 @@ def format_report(res: dict) -> str:
         f"  {'plant alone (physics only)':38s}{rt['plant_rtf']:10.0f}x   (MuJoCo RK4: {rt['mujoco_rtf']:.0f}x)",
         f"  {rt['scenario']['label'] + ', ' + format(rt['scenario']['duration_s'], 'g') + ' s':38s}"
         f"{rt['scenario']['rtf']:10.0f}x   (wall {rt['scenario']['wall_s']:.2f} s)",
+        *[f"  {f['label'] + ', ' + format(f['duration_s'], 'g') + ' s':38s}{f['rtf']:10.0f}x   (wall {f['wall_s']:.2f} s)"
+          for f in rt.get("full_scenarios", [])],
         "",
         "targets:",
     ]
