@@ -2,22 +2,37 @@
 
 Per control tick, with the controller's estimated model (tilde quantities in the paper):
 
-1. The parallel sliding-mode law gives the task acceleration
-   ``a_x = p_ddot_des + u_p + u_f`` (Eqs. 15, 16, 13).
-2. Feedback linearisation (Eq. 17) and the weighted-Jacobian mapping (Eqs. 18, 19) are done
-   together at acceleration level: find the generalised acceleration ``nu_dot`` that
-   (a) gives the end-effector acceleration ``J nu_dot + J_dot nu = a_x`` and
+1. The parallel sliding-mode law (``ParallelSMC``, Appendix B gains) gives the task
+   acceleration ``a_x = p_ddot_des + u_p + u_f`` (Eqs. 15, 16, 13, 19), with the gain law's
+   M(x) the whole UVMS's inertia along the task (weights ``CoupledWeights``), as before. In
+   contact the desired force is fed forward as a pure end-effector force ``J^T F_des n``.
+2. Feedback linearisation (Eq. 17) and the generalised inverse (Eqs. 18, 19) are done together
+   at acceleration level: find the generalised acceleration ``nu_dot`` that
+   (a) gives the end-effector acceleration ``J nu_dot + J_dot nu = a_x``,
    (b) needs no roll moment from the vehicle, which has no roll actuation
-       (row 3 of ``M nu_dot + b`` is zero),
-   and is the closest, in the metric ``W``, to a secondary acceleration ``nu_dot_0``. Then
-   ``tau = M nu_dot + b``. With ``W = M`` this is the dynamically consistent inverse
-   ``J_bar = M^-1 J^T Lambda`` and the task part equals ``J^T [Lambda (a_x - J_dot nu) + alpha]``
-   of Eq. 19, Lambda = M(x) the operational-space inertia of the whole UVMS.
-3. ``nu_dot_0`` uses the 9 redundant degrees of freedom: the vehicle is levelled (roll and pitch
-   to zero, yaw held at its initial value), its drift damped, and the arm pulled toward a
-   nominal posture and pushed away from its joint limits.
+       (row 3 of ``M nu_dot + b + J^T T_f`` is zero),
+   (c) keeps the joints off their limits and within their speed limits (active set),
+   and is the closest, in the metric of the inertia M, to a secondary acceleration
+   ``nu_dot_0``. Then ``tau = M nu_dot + b + J^T T_f``. This is the dynamically consistent
+   inverse ``J_bar = M^-1 J^T Lambda``: the task part equals ``J^T [Lambda (a_x - J_dot nu) +
+   alpha]`` of Eq. 19 and the light arm takes the task's fast corrections.
+3. ``nu_dot_0`` moves the heavy vehicle slowly: it follows the end-effector's reference to where
+   the arm, at its working posture, reaches it (PID on that point). Pitch is levelled, yaw held,
+   roll left to its own restoring moment, and the arm held at its posture by a joint stiffness.
+4. The vehicle's generalised force is kept inside the thrust limits by scaling the dynamic part
+   of the whole command, and the integral sliding mode is told what was really applied (safety
+   nets: with 1-3 the paper's scenarios never saturate).
+
+Choices needed at 10 Hz on the mismatched plant, each explained where it is coded: the
+zero-order-hold inertia of the friction-damped joints (``_zoh_inertia``), the inertia metric
+and the joint limits (``_solve``), the vehicle's reference-following and passive roll
+(``_secondary``), the posture stiffness (``_posture_acc``), the force damping and feed-forward
+rise (``__call__``), the command scaling (``_limit``) and the ISM anti-windup
+(``ParallelSMC.applied``).
 """
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -52,8 +67,7 @@ class CoupledController:
         w = gains.coupled
         self.weights = np.array([*(w.vehicle_linear_weight,) * 3, *(w.vehicle_angular_weight,) * 3,
                                  *(w.joint_weight,) * (nv - 6)])
-        import os
-        if os.environ.get('ROLLW'): self.weights[3] = float(os.environ['ROLLW'])
+        self.friction = np.asarray(est_model.joint_friction, dtype=float)
         self._log = {}
 
     def reset(self, meas):
@@ -62,37 +76,94 @@ class CoupledController:
         self.t0 = meas.t
         self.traj = Cycloid(s.p_WE.copy(), np.asarray(self.task.goal_W, dtype=float), self.task.trajectory_time, meas.t)
         self.yaw0 = s.rpy[2]
+        self.int_ev = np.zeros(3)
+        self._t_force = None
+        self._integrate = True
         q_arm0 = meas.q[7:].copy()
         target = q_arm0 if self.posture is None else self.posture
         # move the arm to its working posture smoothly, over the task's arm trajectory time
         self.posture_traj = Cycloid(q_arm0, target, self.task.arm_trajectory_time, meas.t)
 
-    def _secondary(self, meas, s) -> np.ndarray:
-        """nu_dot_0: attitude levelling, vehicle drift damping, arm posture and limit avoidance."""
+    def _zoh_inertia(self, M: np.ndarray) -> np.ndarray:
+        """M plus the extra inertia a friction-damped joint shows to a command held for a period.
+
+        The joint drives' viscous friction b (est. model) is part of b(q, v), so feedback
+        linearisation cancels it with the velocity of the tick. But the wrist joints have
+        I / b of 1-5 ms, far below the 100 ms control period: under a held torque their rate
+        settles on (tau - g) / b within a few ms instead of accelerating for the whole period, and
+        cancelling b v with a stale v turns each such joint into a pure integrator (the null space
+        then oscillates and the vehicle thrusters saturate chasing it). For one joint of inertia
+        I and friction b, a torque held over h gives the mean acceleration a when
+        tau - g - b v0 = b h / (1 - exp(-b h / I)) a, i.e. an inertia I_h = b h / (1 - e^(-bh/I)):
+        ~I + b h / 2 for a heavy joint, ~b h for a friction-dominated one. Using I_h on the
+        diagonal makes the acceleration-level inverse consistent with what a 10 Hz zero-order
+        hold actually achieves."""
+        h = self.period
+        Mh = M.copy()
+        for j, b in enumerate(self.friction):
+            i = 6 + j
+            I = M[i, i]
+            x = b * h / I
+            Mh[i, i] = b * h / (-math.expm1(-x)) if x > 1e-9 else I
+        return Mh
+
+    def _secondary(self, meas, s, ref, M) -> np.ndarray:
+        """nu_dot_0: the vehicle follows the end-effector's reference with the arm at its posture,
+        pitch levelled, yaw held, the arm pulled to its posture and away from its joint limits."""
         g = self.gains.null
         m = self.model
         v = meas.v
+        p_ref, v_ref, a_ref = ref
         acc = np.zeros(m.nv)
-        acc[:3] = -g.vehicle_kd * v[:3]
-        err = np.array([s.rpy[0], s.rpy[1], _wrap(s.rpy[2] - self.yaw0)])
+        q_ref, qd_ref, _ = self.posture_traj(meas.t)
+        J_a = s.J[:, 6:]
+        # where the vehicle must be for the arm, at its posture, to put the end-effector on its
+        # reference: p_v* - p_v = (p_ref - p_E) - J_a (q_ref - q), to first order
+        e_E = p_ref - s.p_WE
+        if self.smc.force_on:
+            # force priority along the normal (as in ParallelSMC): where the end-effector stops
+            # against the object is the force loop's business, not an error for the vehicle
+            n = self.smc.n
+            e_E = e_E - n * (n @ e_E)
+        e_v = e_E - J_a @ (q_ref - meas.q[7:])
+        e_v_dot = v_ref - J_a @ qd_ref - s.R_WB @ v[:3]
+        # integral: the arm takes the fast corrections (the metric, below), so without it the
+        # buoyancy error (~13 N) would be held by a deflected arm (0.3 m, 0.9 rad of elbow)
+        if self._integrate:
+            self.int_ev = self.int_ev + e_v * self.period
+        acc[:3] = s.R_WB.T @ (a_ref + g.vehicle_kp * e_v + g.vehicle_kd * e_v_dot + g.vehicle_ki * self.int_ev)
+        err = np.array([0.0, s.rpy[1], _wrap(s.rpy[2] - self.yaw0)])
         acc[3:6] = -g.attitude_kp * (euler_rate_to_body(s.rpy) @ err) - g.attitude_kd * v[3:6]
+        # Roll is not actuated and is left to its own restoring moment and damping: acc[3] is set
+        # by the caller to the roll acceleration the other accelerations produce (row 3 of the
+        # dynamics with no roll moment). With the inertia metric this is automatic (the roll
+        # row's correction M^-1 M[:, 3] moves the roll acceleration only); with the weights it
+        # keeps the projection from levelling roll with sway accelerations of ~1 m/s^2 (the
+        # vehicle is a pendulum with 0.02 m metacentric height), far beyond the thrusters.
+        acc[6:] = self._posture_acc(meas, M)
         return acc
 
-    def _posture_torque(self, meas, contact: bool = False) -> np.ndarray:
-        """Arm posture and joint-limit avoidance as a joint-space impedance (N m), before projection.
+    def _posture_acc(self, meas, M) -> np.ndarray:
+        """Arm posture (cycloid to the working posture) and joint-limit repulsion, rad/s^2.
 
-        It is a torque, not an acceleration: an acceleration would be scaled by the tiny inertia of
-        the wrist and give it no stiffness against a pushed contact between two control ticks."""
+        A joint-space impedance (posture_kp in N m/rad, posture_kd in N m s/rad) turned into an
+        acceleration through the (zero-order-hold) joint inertia, so that the projection keeps
+        the end-effector task and the roll constraint exact. It must be a stiffness, not an
+        acceleration gain: pushing on the object with F compresses the arm and gives its
+        self-motion a negative stiffness of about F x (wrist-to-tip distance), ~10 N m/rad at
+        the wrist; an acceleration gain of 0.5 1/s^2 on the wrist's 0.2 kg m^2 is 0.1 N m/rad
+        and the wrist folds to and fro in contact (+-1 rad every 10 s). posture_kd stands for
+        the drives' friction, which feedback linearisation cancels."""
         g = self.gains.null
         m = self.model
         q = meas.q[7:]
-        q_ref, qd_ref, _ = self.posture_traj(meas.t)
-        kp = np.asarray(g.posture_kp) * (g.posture_contact_scale if contact else 1.0)
-        tau = np.zeros(m.nv)
-        tau[6:] = -kp * (q - q_ref) - np.asarray(g.posture_kd) * (meas.v[6:] - qd_ref)
+        qd = meas.v[6:]
+        q_ref, qd_ref, qdd_ref = self.posture_traj(meas.t)
+        kp = np.asarray(g.posture_kp) * (g.posture_contact_scale if self.smc.force_on else 1.0)
+        tau = -kp * (q - q_ref) - np.asarray(g.posture_kd) * (qd - qd_ref)
         lo, hi = m.lower + g.limit_margin, m.upper - g.limit_margin
-        tau[6:] += g.limit_kp * kp * (np.maximum(lo - q, 0.0) - np.maximum(q - hi, 0.0))
-        return tau
+        tau += g.limit_kp * np.asarray(g.posture_kp) * (np.maximum(lo - q, 0.0) - np.maximum(q - hi, 0.0))
+        return qdd_ref + tau / np.diag(M)[6:]
 
     def __call__(self, meas) -> np.ndarray:
         m = self.model
@@ -102,65 +173,141 @@ class CoupledController:
         f_n = max(0.0, -float(n @ s.f_W))
         if np.linalg.norm(s.p_WE - self.task.goal_W) <= self.task.force_start_radius:
             self.smc.start_force()
-        # weighted generalised inverse of the task Jacobian and the task-space inertia it implies
+        M = self._zoh_inertia(s.M)
+        # weighted generalised inverse of the task Jacobian and the task-space inertia it implies:
+        # M(x) of the gain law k M(x)^-1 sigma, the whole UVMS's (~80-200 kg), for which Appendix B's
+        # k gives poles of 0.3-0.7 1/s (the arm's own Lambda, 2-20 kg, would give 12-120 rad/s)
         Winv = 1.0 / self.weights
         JWJ = (s.J * Winv) @ s.J.T
         J_pinv = (Winv[:, None] * s.J.T) @ np.linalg.inv(JWJ)  # J# = W^-1 J^T (J W^-1 J^T)^-1
-        M_x = J_pinv.T @ s.M @ J_pinv  # M(x) of Eqs. 8, 17: inertia seen along the task directions
+        M_x = J_pinv.T @ M @ J_pinv  # M(x) of Eqs. 8, 17: inertia seen along the task directions
         B = np.linalg.inv(M_x)
         u_p = self.smc.position(p_ref - s.p_WE, v_ref - s.v_WE, B, np.eye(3))
         u_f = self.smc.force(self.task.force_des, f_n)
-        # motion part, resolved at acceleration level (Eqs. 17-19) with the roll constraint;
-        # force part, applied as a pure end-effector force J^T T_f so that pushing on the
-        # object does not leak into null-space motion while the end-effector is constrained
-        a_x = a_ref + u_p
-        f_ff = self.task.force_des * n if self.smc.force_on else np.zeros(3)
-        m_n = float(n @ M_x @ n)  # task inertia along the normal
-        T_f = f_ff + m_n * u_f
-        if self.smc.force_on:  # damping of the contact resonance along the normal
-            T_f -= m_n * self.gains.smc.force_damping * (n @ s.v_WE) * n
-        JtF = s.J.T @ T_f
+        # Eq. 19: the position and force laws are both task accelerations, resolved together
+        # (u_f inside M(x)[...]); the desired force itself is applied as a pure end-effector force
+        # J^T F_des n (feed-forward: what holds the push against the object in steady state)
+        a_x = a_ref + u_p + u_f
+        m_n = float(n @ M_x @ n)  # the gain law's task inertia along the normal (log)
         if self.smc.force_on:
-            # in contact the normal direction is force-controlled: keep only the two tangent
-            # rows in the motion task, so that no motion is planned against the object
-            Tb = _tangent_basis(n)
-            A = np.vstack([Tb @ s.J, s.M[3:4, :]])
-            c = np.concatenate([Tb @ (a_x - s.Jdot_v), [-s.b[3] - JtF[3]]])
+            # damping of the contact along the normal, as an acceleration (1/s): applied as a
+            # force m_n c v_n through J^T, it acted on the light arm (the metric gives it the
+            # fast corrections) with c h m_n / Lambda_n > 2 and the force oscillated at 5 Hz
+            a_x = a_x - self.gains.smc.force_damping * (n @ s.v_WE) * n
+            # the feed-forward rises along a cycloid step over force_rise_time: applied at once,
+            # 50 N on the light arm throws the end-effector at the object and the elbow reaches
+            # the drives' speed limit (0.75 rad/s against Ke = 1e3; 0.42 rad/s with a 1 s rise)
+            T_f = self.task.force_des * self._rise(meas.t) * n
         else:
-            A = np.vstack([s.J, s.M[3:4, :]])
-            c = np.concatenate([a_x - s.Jdot_v, [-s.b[3] - JtF[3]]])
-        a0 = self._secondary(meas, s)
-        Winv_At = Winv[:, None] * A.T
-        lam = np.linalg.solve(A @ Winv_At, c - A @ a0)
-        nu_dot = a0 + Winv_At @ lam
-        # posture torque projected so that it exerts no force at the end-effector:
-        # N^T = I - J^T J#^T  (J#^T J^T = I)
-        tau_post = self._posture_torque(meas, contact=self.smc.force_on)
-        tau_post = tau_post - s.J.T @ (J_pinv.T @ tau_post)
-        tau = s.M @ nu_dot + s.b + JtF + tau_post
+            T_f = np.zeros(3)
+        JtF = s.J.T @ T_f
+        A = np.vstack([s.J, M[3:4, :]])
+        c = np.concatenate([a_x - s.Jdot_v, [-s.b[3] - JtF[3]]])
+        a0 = self._secondary(meas, s, (p_ref, v_ref, a_ref), M)
+        a0[3] = 0.0
+        a0[3] = (c[3] - M[3] @ a0) / M[3, 3]  # passive roll (see _secondary)
+        nu_dot = self._solve(A, c, a0, M, Winv, meas)
+        bias = s.b + JtF
+        tau = M @ nu_dot + bias
         tau[3] = 0.0  # no roll actuation (the constraint makes this ~0 already)
-        lim = m.vehicle_force_limits
-        tau[:6] = np.clip(tau[:6], -lim, lim)
-        tau[6:] = np.clip(tau[6:], -m.effort_limit, m.effort_limit)
+        # restoring forces (weight, buoyancy) and the force feed-forward: the part of the
+        # command that is not scaled when the thrusters saturate
+        g_q = self.view.snapshot(meas.q, np.zeros(m.nv), meas.wrench_E).b
+        tau, scale = self._limit(tau, g_q + JtF)
+        self._integrate = scale >= 1.0  # conditional integration of the vehicle's integral
+        # what the model says the command achieves at the end-effector, for the ISM anti-windup
+        nu_dot_app = np.linalg.solve(M, tau - bias)
+        a_app = s.J @ nu_dot_app + s.Jdot_v
+        self.smc.applied(a_app - a_ref, saturated=scale < 1.0)
         self._log = {
             "ref_x": p_ref[0], "ref_y": p_ref[1], "ref_z": p_ref[2],
             "f_n": f_n, "f_des": self.task.force_des if self.smc.force_on else 0.0,
             "force_active": float(self.smc.force_on), "phase": 2.0,
-            "delta": float(self.smc.last.get("delta", 0.0)), "m_x_n": float(n @ M_x @ n),
+            "delta": float(self.smc.last.get("delta", 0.0)), "m_x_n": m_n, "cmd_scale": scale,
+            "limited_joints": float(self._limited_joints),
         }
         return tau
 
+    def _solve(self, A, c, a0, M, Winv, meas) -> np.ndarray:
+        """nu_dot closest to a0 in the metric with A nu_dot = c, and the joints kept off their
+        limits and within their speed limits.
+
+        The metric is the inertia M by default (the dynamically consistent inverse): the
+        light arm takes the task's fast corrections and the heavy vehicle keeps the slow
+        acceleration of nu_dot_0, which moves it after the end-effector's reference and brings
+        the arm back to its posture. With the weights instead (the vehicle carrying the task),
+        a roll of 0.05 rad already asks 46 N of sway (the vehicle must follow the end-effector's
+        roll motion, ~1 m below the centre of buoyancy) and the thrusters saturate.
+
+        Joint limits (active set, at most a few passes): a joint that would end the period
+        faster than qd_max = k (q - q_stop) toward its stop, or faster than its drive's
+        speed limit, gets an extra row fixing its acceleration to that bound."""
+        g = self.gains.null
+        m = self.model
+        h = self.period
+        q, qd = meas.q[7:], meas.v[6:]
+        vmax = g.speed_ratio * np.asarray(m.velocity_limit, dtype=float)
+        lo, hi = m.lower + g.stop_margin, m.upper - g.stop_margin
+        up = np.minimum(vmax, np.maximum(g.stop_rate * (hi - q), 0.0))   # qd <= up
+        dn = np.maximum(-vmax, np.minimum(g.stop_rate * (lo - q), 0.0))  # qd >= dn
+        rows, vals = [], []
+        for _ in range(4):
+            AA = np.vstack([A] + [np.eye(m.nv)[6 + j][None] for j in rows]) if rows else A
+            cc = np.concatenate([c, vals]) if rows else c
+            if self.gains.coupled.metric == "inertia":
+                Winv_At = np.linalg.solve(M, AA.T)
+            else:
+                Winv_At = Winv[:, None] * AA.T
+            lam = np.linalg.lstsq(AA @ Winv_At, cc - AA @ a0, rcond=1e-10)[0]
+            nu_dot = a0 + Winv_At @ lam
+            qd_next = qd + h * nu_dot[6:]
+            new = [j for j in range(m.nv - 6) if j not in rows and (qd_next[j] > up[j] + 1e-9 or qd_next[j] < dn[j] - 1e-9)]
+            if not new:
+                break
+            for j in new:
+                rows.append(j)
+                vals.append(((up[j] if qd_next[j] > up[j] else dn[j]) - qd[j]) / h)
+        self._limited_joints = len(rows)
+        return nu_dot
+
+    def _rise(self, t: float) -> float:
+        """0 -> 1 along a cycloid over force_rise_time from the start of force control."""
+        if self._t_force is None:
+            self._t_force = t
+        T = self.gains.smc.force_rise_time
+        x = (t - self._t_force) / T if T > 0 else 1.0
+        return 1.0 if x >= 1.0 else x - math.sin(2.0 * math.pi * x) / (2.0 * math.pi)
+
+    def _limit(self, tau: np.ndarray, static: np.ndarray) -> tuple[np.ndarray, float]:
+        """Keep the vehicle's generalised force inside the thrust limits.
+
+        Clipping each axis separately breaks the feedback linearisation (a clipped heave with
+        an unclipped pitch moment tilts the vehicle, the arm then swings, ...). Instead the
+        dynamic part (M nu_dot and the velocity terms C v + D v) is scaled by the largest factor
+        in [0, 1] that fits, which keeps the direction of the whole-body acceleration, so the
+        task, the roll constraint and the null space stay consistent, only slower. The static
+        part (restoring forces, force feed-forward) is not scaled; the damping compensation is,
+        since at scale 0 it alone would keep the vehicle moving. Whatever still exceeds the
+        limits is clipped."""
+        m = self.model
+        lim = np.asarray(m.vehicle_force_limits, dtype=float)
+        dyn = tau[:6] - static[:6]
+        scale = 1.0
+        for i in range(6):
+            if i == 3 or dyn[i] == 0.0:
+                continue
+            room = (lim[i] if dyn[i] > 0 else -lim[i]) - static[i]
+            f = room / dyn[i]
+            scale = min(scale, max(f, 0.0))
+        if scale < 1.0:
+            tau = static + scale * (tau - static)
+            tau[3] = 0.0
+        tau[:6] = np.clip(tau[:6], -lim, lim)
+        tau[6:] = np.clip(tau[6:], -m.effort_limit, m.effort_limit)
+        return tau, scale
+
     def log(self) -> dict[str, float]:
         return self._log
-
-
-def _tangent_basis(n: np.ndarray) -> np.ndarray:
-    """2 x 3 orthonormal basis of the plane normal to n."""
-    n = n / np.linalg.norm(n)
-    a = np.array([0.0, 0.0, 1.0]) if abs(n[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
-    t1 = np.cross(n, a)
-    t1 /= np.linalg.norm(t1)
-    return np.vstack([t1, np.cross(n, t1)])
 
 
 def _wrap(a: float) -> float:

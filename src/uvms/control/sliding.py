@@ -51,6 +51,7 @@ class ParallelSMC:
         self.int_ef = 0.0
         self.force_on = False
         self.last = {}
+        self._step = None
 
     def start_force(self):
         """Switch force control on (the end-effector reached the object)."""
@@ -84,7 +85,31 @@ class ParallelSMC:
         if yield_normal:  # keep s_n = 0 so nothing accumulates along n
             self.z = self.z - n * (n @ (self.z - sigma))
         self.last = {"sigma": sigma, "s": s}
+        self._step = dict(e=e, u=u1 + u2, sigma=sigma, yield_normal=yield_normal)
         return u1 + u2
+
+    def applied(self, u_applied, saturated: bool = False):
+        """Optional anti-windup: tell the law the task acceleration u really applied this tick.
+
+        ``position`` integrates z with the nominal rate of sigma under u1 + u2. When the
+        actuators cannot deliver u1 + u2 (thrust limits), the shortfall would otherwise be read
+        by s as a disturbance and u2 would wind up to rho1 (a limit cycle on the saturated
+        axis). z is re-integrated with the applied command instead, so s only sees the model
+        mismatch:  z_dot = -(u_applied - u2) + c1 e_dot + c2 e. The integral of e in sigma is
+        frozen while saturated (conditional integration). Without this call the law is
+        Utkin's ISM unchanged. u_applied is everything applied on top of p_ddot_des (u_p and
+        any other known task acceleration, e.g. u_f), as the model predicts it."""
+        st = getattr(self, "_step", None)
+        if st is None or self.z is None:
+            return
+        du = np.asarray(u_applied, dtype=float) - st["u"]
+        self.z = self.z - du * self.dt
+        if saturated:
+            self.int_e = self.int_e - st["e"] * self.dt
+        if st["yield_normal"]:
+            n = self.n
+            self.z = self.z - n * (n @ (self.z - st["sigma"]))
+        self._step = None
 
     def force(self, f_des: float, f_meas: float) -> np.ndarray:
         """u_f along the normal; zero until force control is on."""

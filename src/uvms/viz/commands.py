@@ -58,12 +58,13 @@ def add_parsers(sub) -> None:
 def cmd_run(args) -> int:
     from tqdm import tqdm
 
-    from uvms.experiments.scenario import parse_config, run_scenario
+    from uvms.experiments.scenario import build, parse_config, run_scenario
     from uvms.viz.outputs import write_run
 
     cfg = parse_config(dict(strategy=args.strategy, goal=tuple(args.goal), stiffness=args.stiffness,
                             force_des=args.force, threshold=args.threshold, duration=args.duration,
                             model=args.model))
+    build(cfg)  # configuration errors (a goal inside the vehicle...) before any output
     out = Path(args.out or f"out/run-{args.strategy}")
     bar = tqdm(total=round(cfg.duration, 1), unit="s sim", desc=f"{cfg.strategy}", file=sys.stderr,
                disable=args.json and not sys.stderr.isatty(), bar_format="{l_bar}{bar}| {n:.1f}/{total:.0f} s [{elapsed}]")
