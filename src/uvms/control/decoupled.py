@@ -13,11 +13,22 @@ parallel force/position sliding-mode controller for the arm alone.
   as the coupled strategy, in operational space with the arm's own estimated operational-space
   inertia and feedback linearisation (Appendix B: "designed ... assuming a decoupled system as a
   consequence of using a feedback-linearisation technique"); the vehicle is treated as a fixed
-  base and its motion as a disturbance.
+  base and its motion as a disturbance: nothing of the arm's reaction is fed to the vehicle
+  controller, and nothing of the vehicle's motion but what the arm's sensors see is fed to the arm.
+
+Ours, each explained where it is done: PILIM feeds the reference velocity forward and, at the
+switch, brakes to rest instead of stopping dead (_vehicle_ref); the arm's feedback
+linearisation is exact over the 0.1 s hold of the command, with the drives' friction
+(_discrete_inertia); its gains are scaled to the arm's own inertia (DecoupledArmGains); its joint
+rates are kept within the drives' speed limit, the joint limits and, until force control, off
+the object away from the goal (_limit_rates), with anti-windup of the sliding-mode integrators
+(ArmSMC); the force reference ramps up (_force_ref); an arm that cannot follow its reference
+holds where it is (_check_stall).
 """
 from __future__ import annotations
 
 import numpy as np
+from scipy.optimize import lsq_linear
 
 from uvms.control.estimate import ModelView, euler_rate_to_body
 from uvms.control.sliding import ParallelSMC
@@ -25,7 +36,11 @@ from uvms.control.trajectory import Cycloid
 
 
 class PILIM:
-    """Proportional-Integral LIMited vehicle controller (paper Eq. 5), body frame, per axis."""
+    """Proportional-Integral LIMited vehicle controller (paper Eq. 5), body frame, per axis.
+
+    ``v_ff_W`` (optional) is the reference velocity of the vehicle, world frame: it is added to
+    the position loop's output u (a velocity demand), so that the vehicle tracks a moving
+    reference without a lag of v / kpp (ours; Eq. 5 has a set point only)."""
 
     def __init__(self, gains, limits, period: float):
         self.kpp = np.array(gains.kpp)
@@ -36,12 +51,15 @@ class PILIM:
         self.dt = period
         self.integral = np.zeros(6)
 
-    def __call__(self, p_des_W, att_des, p_WB, R_WB, rpy, nu) -> np.ndarray:
+    def __call__(self, p_des_W, att_des, p_WB, R_WB, rpy, nu, v_ff_W=None) -> np.ndarray:
         e = np.zeros(6)
         e[:3] = R_WB.T @ (np.asarray(p_des_W) - p_WB)  # J_v^+ (x_des - x), linear part
         d_att = np.array([0.0, att_des[1] - rpy[1], _wrap(att_des[2] - rpy[2])])  # roll not controlled
         e[3:] = euler_rate_to_body(rpy) @ d_att
-        u = np.clip(self.kpp * e, -self.vmax, self.vmax)
+        u = self.kpp * e
+        if v_ff_W is not None:
+            u[:3] += R_WB.T @ np.asarray(v_ff_W)
+        u = np.clip(u, -self.vmax, self.vmax)
         e_v = u - nu
         tau = self.kpv * e_v + self.kiv * self.integral
         sat = np.clip(tau, -self.lim, self.lim)
@@ -50,6 +68,40 @@ class PILIM:
         self.integral = self.integral + np.where(free, e_v * self.dt, 0.0)
         sat[3] = 0.0  # roll is not actuated
         return sat
+
+
+class ArmSMC(ParallelSMC):
+    """ParallelSMC for the arm, with its integrators told what was actually commanded.
+
+    When the arm's command is limited (joint-speed limit, joint-limit damper, approach bound;
+    DecoupledController._limit_rates), the part a_lim (asked - applied) of the task
+    acceleration is not applied. Anti-windup (ours):
+
+    * z integrates the nominal rate of sigma, -u1 + c1 e_dot + c2 e, assuming the acceleration
+      asked for is applied; a command short by a_lim leaves e_ddot, hence sigma_dot, larger by
+      a_lim, which would accumulate in s = sigma - z and wind u2 up to rho1 for tens of seconds
+      after the limit is released: z += a_lim T;
+    * the integral of e is not integrated, along an axis, while the command is limited in the
+      direction in which the error asks (conditional integration): an arm held at its joint
+      limits would otherwise push ever harder."""
+
+    def position(self, e, e_dot, B, G):
+        before = self.int_e.copy()
+        u = super().position(e, e_dot, B, G)
+        self._int_step = self.int_e - before
+        return u
+
+    def limited(self, a_lim):
+        """a_lim: task acceleration asked for but not applied (asked - applied), 3."""
+        if self.z is None:
+            return
+        a = np.asarray(a_lim, dtype=float)
+        if self.force_on and self.normal_priority == "force":
+            a = a - self.n * (self.n @ a)
+        self.z = self.z + a * self.dt
+        step = getattr(self, "_int_step", None)
+        if step is not None:
+            self.int_e = self.int_e - np.where(a * step > 0.0, step, 0.0)
 
 
 class DecoupledController:
@@ -75,8 +127,14 @@ class DecoupledController:
         self.gains = gains
         self.period = period
         self.L = est_model.arm_length if threshold is None else float(threshold)
-        k = tuple(np.array(gains.smc.k) * gains.arm.k_scale)
-        self.smc = ParallelSMC(gains.smc.model_copy(update={"k": k}), period, task.normal_W, normal_priority)
+        ga = gains.arm
+        # the arm's own sliding-mode gains: Appendix B's k and rho1 scaled to the arm alone
+        # (DecoupledArmGains); c1, c2, rho2, c3 are Appendix B's
+        upd = {"k": tuple(np.array(gains.smc.k) * ga.k_scale),
+               "rho1": tuple(np.array(gains.smc.rho1) * ga.rho1_scale)}
+        if ga.phi_s is not None:
+            upd["phi_s"] = ga.phi_s
+        self.smc = ArmSMC(gains.smc.model_copy(update=upd), period, task.normal_W, normal_priority)
         self.posture = None if posture is None else np.asarray(posture, dtype=float)
         self._log = {}
 
@@ -98,39 +156,189 @@ class DecoupledController:
         self.q_hold = meas.q[7:].copy()
         self.arm_traj = None
         self.hold = None
+        self.v_stop = np.zeros(3)
+        self.t_force = None
+        self.stall = None
+        self.t_stall = None
+
+    # ------------------------------------------------------------------ vehicle
+    def _vehicle_ref(self, t):
+        """Vehicle reference: the cycloid in phase 0; in phase 1 the station-keeping point.
+
+        At the switch the vehicle is still moving along its cycloid (at up to 2 |Delta| / t_f).
+        Rather than a step of the reference to the position at the switch (a hard stop that the
+        thrusters cannot follow and that rocks the vehicle while the arm starts), the reference
+        brakes to rest along its current direction at the constant deceleration
+        ``pilim.stop_decel``: the short overlap after the switch. It also brings the arm base
+        v^2 / (2 a) closer to the goal than the switch point, which at L = arm length is the
+        arm's full reach (ours; stop_decel = 0 is the literal Algorithm 1, x_des_v = x_v at the
+        switch)."""
+        if self.phase == 0:
+            return self.vehicle_traj(t)
+        a = self.gains.pilim.stop_decel
+        speed = float(np.linalg.norm(self.v_stop))
+        if a <= 0.0 or speed == 0.0:
+            return self.hold, np.zeros(3), np.zeros(3)
+        u = self.v_stop / speed
+        t_stop = speed / a
+        tau = min(t - self.t_switch, t_stop)
+        p = self.hold + u * (speed * tau - 0.5 * a * tau ** 2)
+        if tau >= t_stop:
+            return p, np.zeros(3), np.zeros(3)
+        return p, u * (speed - a * tau), -u * a
+
+    def _check_stall(self, t, meas, s, p_ref):
+        """Stall detection (ours): when the end-effector has been farther than stall_error from
+        its reference for stall_time, the arm cannot follow it (its joints are at their limits,
+        or the approach bound holds it: a threshold L too small for the goal, paper Sec. 5,
+        Figs. 13-14). The arm then holds where it is, joints and end-effector, and the task has
+        failed. Without this, an arm held at its limits with a large error sits on an unstable
+        equilibrium: after tens of seconds it swings out sideways on the shoulder yaw, at a time
+        set by round-off."""
+        ga = self.gains.arm
+        if self.stall is not None or ga.stall_time <= 0.0:
+            return
+        if np.linalg.norm(p_ref - s.p_WE) <= ga.stall_error:
+            self.t_stall = None
+            return
+        if self.t_stall is None:
+            self.t_stall = t
+        elif t - self.t_stall >= ga.stall_time:
+            self.stall = (s.p_WE.copy(), meas.q[7:].copy())
+            self.smc.reset()
+
+    def _force_ref(self, t):
+        """Force reference: F_des, reached along a ramp of force_ramp s from the start of force
+        control. A step of F_des on the arm's joints would spring the arm into the object, and
+        its reaction push the vehicle back faster than PILIM's integral can build up the
+        thrust; the arm, following the receding vehicle, would then exceed its joint-speed limit
+        on soft objects (ours)."""
+        if not self.smc.force_on:
+            return 0.0
+        T = self.gains.arm.force_ramp
+        x = 1.0 if T <= 0.0 else min(1.0, (t - self.t_force) / T)
+        return self.task.force_des * x
+
+    def _stop_displacement(self):
+        a = self.gains.pilim.stop_decel
+        speed = float(np.linalg.norm(self.v_stop))
+        return np.zeros(3) if a <= 0.0 or speed == 0.0 else self.v_stop * speed / (2.0 * a)
 
     # ------------------------------------------------------------------ arm
-    def _arm(self, meas, s, e, e_dot, a_ref, posture_ref, f_n):
+    def _arm(self, meas, s, e, e_dot, a_ref, q_ref, f_n, approach=False):
         m = self.model
+        ga = self.gains.arm
+        T = self.period
         n = np.asarray(self.task.normal_W, dtype=float)
         Jm = s.J[:, 6:]
         Mm = s.M[6:, 6:]
-        # joint-weighted generalised inverse of the arm Jacobian (equal weights: the proximal joints,
-        # with their long levers, carry the motion rather than the light wrist), and the task-space
-        # inertia M(x) = J#^T M J# it implies (Eqs. 8, 17 for the arm alone)
-        J_pinv = Jm.T @ np.linalg.inv(Jm @ Jm.T)
+        q, qd = meas.q[7:], meas.v[6:]
+        # damped least-squares inverse of the arm Jacobian (equal joint weights): close to the
+        # fully stretched arm, the goal of a threshold L = arm length, the plain pseudo-inverse
+        # would ask for unbounded joint rates (Nakamura-Hanafusa damping, ramped in below
+        # sigma_min = dls_sigma up to dls_lambda)
+        U, sv, Vt = np.linalg.svd(Jm, full_matrices=False)
+        smin = sv[-1]
+        lam2 = ga.dls_lambda ** 2 * max(0.0, 1.0 - (smin / ga.dls_sigma) ** 2)
+        J_pinv = Vt.T @ np.diag(sv / (sv ** 2 + lam2)) @ U.T
+        # the task-space inertia M(x) = J#^T M J# it implies (Eqs. 8, 17 for the arm alone)
         Lam = J_pinv.T @ Mm @ J_pinv
-        B = np.linalg.inv(Lam)
+        # the inertia the gain law k M(x)^-1 sees, bounded below by m_min: the arm's M(x) falls to
+        # 2 kg in the folded postures, where k M^-1 would exceed the sampled loop's 1/T
+        w, V = np.linalg.eigh(Lam)
+        B = (V / np.maximum(w, ga.m_min)) @ V.T
         u_p = self.smc.position(e, e_dot, B, np.eye(3))
-        u_f = self.smc.force(self.task.force_des, f_n)
-        # resolved-acceleration feedback linearisation with the arm's estimated model:
-        # qdd = J# (a - Jdot qdot) + (I - J# J) qdd_0, tau = M qdd + b
-        kp = np.asarray(self.gains.arm.posture_kp)
-        g = self.gains.null
-        q = meas.q[7:]
-        qdd0 = -g.posture_kp_acc * (q - posture_ref) - g.posture_kd_acc * meas.v[6:]
+        f_ref = self._force_ref(meas.t)
+        u_f = self.smc.force(f_ref, f_n)
+        # resolved acceleration: qdd = J# (a - Jdot qdot) + (I - J# J) qdd_0, the null space pulled
+        # to the working posture and damped
+        qdd0 = -ga.posture_kp_acc * (q - q_ref) - ga.posture_kd_acc * qd
+        # joint-limit avoidance in the null space: a repulsion inside limit_margin of a stop,
+        # where the task leaves the freedom (the straight reach from the stowed posture passes
+        # within the arm's inner workspace boundary, so that the shoulder still touches its
+        # lower stop on the way for most goals)
+        lo, hi = m.lower + ga.limit_margin, m.upper - ga.limit_margin
+        qdd0 += ga.limit_kp_acc * (np.maximum(lo - q, 0.0) - np.maximum(q - hi, 0.0))
         a_x = a_ref + u_p - s.Jdot_v
         qdd = J_pinv @ a_x + qdd0 - J_pinv @ (Jm @ qdd0)
-        tau_m = Mm @ qdd + s.b[6:]
+        # the joint rates this asks for at the next tick, within the arm's rate limits
+        v_cmd = self._limit_rates(s, Jm, q, qd, qd + T * qdd, approach)
+        qdd_lim = (v_cmd - qd) / T
+        self.smc.limited(Jm @ (qdd - qdd_lim))  # the part of the task acceleration not applied
+        qdd = qdd_lim
+        # feedback linearisation with the arm's estimated model, exact over the control period:
+        # the drives' viscous friction F (part of the estimate) makes the wrist a first-order
+        # system with a 1-3 ms time constant, so that tau = M qdd + b held for 0.1 s would give
+        # the wrist a rate change M qdd / F instead of T qdd. With M qdot' + F qdot = tau - b_0
+        # and tau held, qdot(T) = qdot + Phi M^-1 (tau - b), Phi = int_0^T exp(-M^-1 F s) ds, so
+        # tau = b + M (T Phi^-1) qdd gives qdot(T) = qdot + T qdd (-> M qdd + b without friction)
+        tau_m = s.b[6:] + self._discrete_inertia(Mm) @ qdd
         if self.smc.force_on:
             m_n = float(n @ Lam @ n)
-            T_f = self.task.force_des * n + m_n * u_f - m_n * self.gains.smc.force_damping * (n @ s.v_WE) * n
+            T_f = f_ref * n + m_n * u_f - m_n * self.gains.smc.force_damping * (n @ s.v_WE) * n
             tau_m += Jm.T @ T_f
-        # joint limits: a repulsive torque inside the margin, projected off the task
-        lo, hi = m.lower + g.limit_margin, m.upper - g.limit_margin
-        tau0 = g.limit_kp * kp * (np.maximum(lo - q, 0.0) - np.maximum(q - hi, 0.0))
-        tau_m += tau0 - Jm.T @ (J_pinv.T @ tau0)
+        self._arm_log = {"sigma_min": smin, "m_x_n": float(n @ Lam @ n),
+                         "delta": float(self.smc.last.get("delta", 0.0))}
         return np.clip(tau_m, -m.effort_limit, m.effort_limit)
+
+    def _limit_rates(self, s, Jm, q, qd, v_cmd, approach):
+        """Joint rates for the next tick within the arm's limits:
+
+        * the drives' speed limit: the rates are scaled as a whole (the end-effector keeps its
+          direction) to within speed_ratio of it, so that the drives' governor never acts;
+        * the joint limits: a velocity damper, qdot >= -k (q - q_min), qdot <= k (q_max - q), so
+          that a joint may come to rest at its limit but never hits the stop;
+        * until force control is on (``approach``), the object: away from the goal (farther than
+          approach_radius along the object's surface) the end-effector's velocity toward the
+          surface is bounded, n . v <= k_a (d - approach_margin), d its distance to the surface:
+          the arm touches the object at the goal only. On a reach the arm cannot follow (joints
+          at their limits), the end-effector would otherwise slide along the object (ours).
+        The last two are enforced together: the normal-velocity excess is removed by the
+        smallest change of the rates, within the joints' bounds, that moves the end-effector as
+        little as possible along the surface (a bounded least-squares problem)."""
+        m = self.model
+        ga = self.gains.arm
+        vmax = ga.speed_ratio * m.velocity_limit
+        r = float(np.max(np.abs(v_cmd) / vmax))
+        if r > 1.0:
+            v_cmd = v_cmd / r
+        lo = np.maximum(ga.limit_rate * (m.lower - q), -vmax)
+        hi = np.minimum(ga.limit_rate * (m.upper - q), vmax)
+        lo = np.minimum(lo, hi)  # beyond a limit: back at most at the limit rate
+        v = np.clip(v_cmd, lo, hi)
+        if not (approach and ga.approach_margin > 0.0):
+            return v
+        n = np.asarray(self.task.normal_W, dtype=float)
+        r_goal = np.asarray(self.task.goal_W, dtype=float) - s.p_WE
+        d = float(n @ r_goal)
+        if np.linalg.norm(r_goal - n * d) <= ga.approach_radius:
+            return v
+        v_vehicle = float(n @ (s.v_WE - Jm @ qd))  # the vehicle's part of the end-effector's velocity
+        bound = ga.approach_rate * (d - ga.approach_margin) - v_vehicle
+        excess = float(n @ (Jm @ v)) - bound
+        if excess <= 0.0:
+            return v
+        # the correction dv, within the joints' bounds, that best removes the excess along n while
+        # moving the end-effector as little as possible along the surface (which would let it
+        # creep around the object) and the joints as little as possible: a bounded least-squares
+        # problem, the normal row weighted above the tangential ones
+        Tb = _tangent_basis(n)
+        A = np.vstack([(n @ Jm)[None, :], 0.1 * (Tb @ Jm), 0.01 * np.eye(6)])
+        rhs = np.concatenate([[-excess], np.zeros(2), np.zeros(6)])
+        lb, ub = lo - v, hi - v
+        res = lsq_linear(A, rhs, bounds=(np.minimum(lb, 0.0), np.maximum(ub, 0.0)), method="bvls")
+        return np.clip(v + res.x, lo, hi)
+
+    def _discrete_inertia(self, Mm):
+        """M (T Phi^-1) for the arm's joint-space model M qdd + F qdot (see _arm)."""
+        T = self.period
+        f = np.sqrt(np.asarray(self.model.joint_friction, dtype=float))
+        S = f[:, None] * np.linalg.inv(Mm) * f[None, :]  # F^1/2 M^-1 F^1/2, symmetric
+        lam, V = np.linalg.eigh(0.5 * (S + S.T))
+        x = np.maximum(lam, 0.0) * T
+        g = np.where(x > 1e-6, x / -np.expm1(-np.maximum(x, 1e-12)), 1.0 + 0.5 * x)  # x / (1 - e^-x)
+        TPhi_inv = (1.0 / f)[:, None] * ((V * g) @ V.T) * f[None, :]
+        return Mm @ TPhi_inv
 
     # ------------------------------------------------------------------ tick
     def __call__(self, meas) -> np.ndarray:
@@ -145,13 +353,21 @@ class DecoupledController:
             self.phase = 1
             self.t_switch = t
             self.hold = meas.q[:3].copy()
-            self.arm_traj = Cycloid(s.p_WE.copy(), goal, self.task.arm_trajectory_time, t)
+            self.v_stop = self.vehicle_traj(t)[1]
+            # the arm's reference: its own cycloid to the goal, on top of the end-effector being
+            # carried by the vehicle's reference while it comes to rest (_vehicle_ref): it starts
+            # with the end-effector's position and velocity at the switch, so the arm is not asked
+            # to brake the vehicle's motion (a step in e_dot), and it ends at the goal
+            d_stop = self._stop_displacement()
+            self.arm_traj = Cycloid(s.p_WE.copy(), goal - d_stop, self.task.arm_trajectory_time, t)
+            # a new task for the arm: its sliding-mode states restart (z(0) = sigma(0))
+            self.smc.reset()
             q_target = self.q_hold if self.posture is None else self.posture
             self.posture_traj = Cycloid(meas.q[7:].copy(), q_target, self.task.arm_trajectory_time, t)
         tau = np.zeros(m.nv)
+        p_ref_v, v_ref_v, a_ref_v = self._vehicle_ref(t)
+        tau[:6] = self.pilim(p_ref_v, self.att_des, meas.q[:3], s.R_WB, s.rpy, meas.v[:6], v_ref_v)
         if self.phase == 0:
-            p_ref_v, v_ref_v, _ = self.vehicle_traj(t)
-            tau[:6] = self.pilim(p_ref_v, self.att_des, meas.q[:3], s.R_WB, s.rpy, meas.v[:6])
             # arm station keeping: hold the end-effector where it is in the vehicle frame
             r_BE = s.R_WB.T @ (s.p_WE - meas.q[:3])
             e = s.R_WB @ (self.r_BE_hold - r_BE)
@@ -159,17 +375,28 @@ class DecoupledController:
             tau[6:] = self._arm(meas, s, e, e_dot, np.zeros(3), self.q_hold, f_n)
             p_ref = p_ref_v + self.r_WE0
         else:
-            tau[:6] = self.pilim(self.hold, self.att_des, meas.q[:3], s.R_WB, s.rpy, meas.v[:6])
+            # the arm's cycloid plus the vehicle reference's displacement since the switch
             p_ref, v_ref, a_ref = self.arm_traj(t)
+            p_ref, v_ref, a_ref = p_ref + (p_ref_v - self.hold), v_ref + v_ref_v, a_ref + a_ref_v
             if np.linalg.norm(s.p_WE - goal) <= self.task.force_start_radius:
+                if not self.smc.force_on:
+                    self.t_force = t
                 self.smc.start_force()
             q_ref, _, _ = self.posture_traj(t)
-            tau[6:] = self._arm(meas, s, p_ref - s.p_WE, v_ref - s.v_WE, a_ref, q_ref, f_n)
+            if not self.smc.force_on:
+                self._check_stall(t, meas, s, p_ref)
+            if self.stall is not None:  # the arm cannot reach: it holds where it got stuck
+                p_arm, q_ref = self.stall
+                v_arm, a_arm = np.zeros(3), np.zeros(3)
+            else:
+                p_arm, v_arm, a_arm = p_ref, v_ref, a_ref
+            tau[6:] = self._arm(meas, s, p_arm - s.p_WE, v_arm - s.v_WE, a_arm, q_ref, f_n,
+                                approach=not self.smc.force_on)
         self._log = {
             "ref_x": p_ref[0], "ref_y": p_ref[1], "ref_z": p_ref[2],
-            "f_n": f_n, "f_des": self.task.force_des if self.smc.force_on else 0.0,
+            "f_n": f_n, "f_des": self._force_ref(t) if self.smc.force_on else 0.0,
             "force_active": float(self.smc.force_on), "phase": float(self.phase),
-            "distance_to_goal": d,
+            "distance_to_goal": d, "arm_stalled": float(self.stall is not None), **self._arm_log,
         }
         return tau
 
@@ -184,3 +411,12 @@ def _yaw(psi: float) -> np.ndarray:
 
 def _wrap(a: float) -> float:
     return (a + np.pi) % (2 * np.pi) - np.pi
+
+
+def _tangent_basis(n: np.ndarray) -> np.ndarray:
+    """2 x 3 orthonormal basis of the plane normal to n."""
+    n = n / np.linalg.norm(n)
+    a = np.array([0.0, 0.0, 1.0]) if abs(n[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
+    t1 = np.cross(n, a)
+    t1 /= np.linalg.norm(t1)
+    return np.vstack([t1, np.cross(n, t1)])

@@ -1,0 +1,197 @@
+"""Controllers and the reach-and-push task (issue 3).
+
+The scenario runs are 150 s of simulated time each (about 3 s of wall time) and are shared by
+the tests through module-scoped fixtures.
+"""
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import uvms
+from uvms.control.trajectory import Cycloid
+from uvms.experiments.scenario import grms, parse_config, run_scenario
+
+F_DES = 50.0
+FLEXIBLE = dict(goal=(4.0, 2.0, -3.0), stiffness=1e3)
+STIFF = dict(goal=(2.0, 0.0, -2.0), stiffness=1e5)
+
+
+@pytest.fixture(scope="module")
+def runs():
+    out = {}
+    for strategy in ("coupled", "decoupled"):
+        for name, case in (("flexible", FLEXIBLE), ("stiff", STIFF)):
+            out[(strategy, name)] = run_scenario(dict(strategy=strategy, force_des=F_DES, **case))
+    out[("decoupled", "threshold")] = run_scenario(dict(strategy="decoupled", force_des=F_DES, threshold=0.4, **STIFF))
+    return out
+
+
+# ---------------------------------------------------------------------- building blocks
+def test_cycloid_endpoints_speed_and_derivatives():
+    p0, p1, T = np.array([0.1, -0.2, 0.3]), np.array([4.0, 2.0, -3.0]), 60.0
+    c = Cycloid(p0, p1, T, t0=5.0)
+    assert np.allclose(c(5.0)[0], p0) and np.allclose(c(65.0)[0], p1)
+    assert np.allclose(c(0.0)[1], 0) and np.allclose(c(80.0)[1], 0)
+    # peak speed 2 |Delta| / T at mid-time (Eq. 21 differentiated)
+    assert np.linalg.norm(c(35.0)[1]) == pytest.approx(2 * np.linalg.norm(p1 - p0) / T, rel=1e-12)
+    # velocity and acceleration are the derivatives of position (central differences, h = 1e-4 s:
+    # truncation error ~ h^2 |p'''| ~ 1e-10)
+    for t in (7.3, 20.0, 41.7, 63.1):
+        h = 1e-4
+        dp = (c(t + h)[0] - c(t - h)[0]) / (2 * h)
+        dv = (c(t + h)[1] - c(t - h)[1]) / (2 * h)
+        assert np.allclose(dp, c(t)[1], atol=1e-8)
+        assert np.allclose(dv, c(t)[2], atol=1e-8)
+
+
+def test_grms_matches_definition():
+    rng = np.random.default_rng(7)
+    e = rng.normal(size=(50, 3))
+    assert grms(e) == pytest.approx(math.sqrt(np.mean(np.sum(e ** 2, axis=1))), rel=1e-14)
+    assert grms(np.full(10, 2.0)) == pytest.approx(2.0)
+
+
+def test_pilim_pushes_toward_the_setpoint():
+    """Eq. 5 with the sign fixed: a vehicle behind its setpoint is pushed forward, never back."""
+    from uvms.control.decoupled import PILIM
+    from uvms.control.gains import PILIMGains
+
+    lim = np.array([78.48, 63.21, 61.33, 0.0, 41.40, 51.97])
+    c = PILIM(PILIMGains(), lim, 0.1)
+    tau = c(np.array([1.0, -1.0, 0.5]), np.zeros(3), np.zeros(3), np.eye(3), np.zeros(3), np.zeros(6))
+    assert tau[0] > 0 and tau[1] < 0 and tau[2] > 0 and tau[3] == 0.0
+    for _ in range(200):  # saturated, and the integral does not wind up beyond the limit
+        tau = c(np.array([50.0, 0, 0]), np.zeros(3), np.zeros(3), np.eye(3), np.zeros(3), np.zeros(6))
+    assert tau[0] == pytest.approx(lim[0])
+    assert abs(c.kiv[0] * c.integral[0]) <= lim[0] + c.kpv[0] * c.vmax[0]
+
+
+def test_controllers_use_only_their_estimate():
+    """A controller built on a perturbed estimate holds no reference to the plant model."""
+    cfg = parse_config(dict(strategy="coupled", **STIFF))
+    from uvms.experiments.scenario import build
+
+    plant, est, sim, ctrl, q0 = build(cfg)
+    assert ctrl.model is est and ctrl.model is not plant
+    assert not np.allclose(est.mass, plant.mass)
+    assert all(v is not plant for v in vars(ctrl).values())
+
+
+# ---------------------------------------------------------------------- the paper's cases
+@pytest.mark.parametrize("strategy", ["coupled", "decoupled"])
+@pytest.mark.parametrize("case", ["flexible", "stiff"])
+def test_reaches_contact_and_holds_force(runs, strategy, case):
+    s = runs[(strategy, case)].summary
+    assert not s["diverged"]
+    assert s["contact"], f"{strategy}/{case}: no contact"
+    # steady force = mean over the last 10 s; within 5% of F_des (issue 3)
+    assert abs(s["steady_force_n"] - F_DES) <= 0.05 * F_DES, s["steady_force_n"]
+
+
+def test_threshold_half_arm_fails_default_succeeds(runs):
+    bad = runs[("decoupled", "threshold")].summary
+    good = runs[("decoupled", "stiff")].summary
+    assert not bad["contact"]
+    assert len(bad["joint_limit_hits"]) > 0
+    assert good["contact"]
+
+
+def test_decoupled_moves_one_subsystem_at_a_time(runs):
+    """Before the switch the arm holds its station in the vehicle frame; well after it the vehicle
+    holds its station. The short overlap (the vehicle settling) is the first 15 s of the arm phase."""
+    for case in ("flexible", "stiff"):
+        out = runs[("decoupled", case)]
+        df = out.result.to_pandas()
+        ts = out.summary["switch_time_s"]
+        assert ts is not None
+        goal = np.asarray(out.config.goal)
+        veh = df[["x", "y", "z"]].to_numpy()
+        ee = df[["ee_x", "ee_y", "ee_z"]].to_numpy()
+        t = df["t"].to_numpy()
+        dt = np.gradient(t)
+        u = (goal - veh) / np.linalg.norm(goal - veh, axis=1, keepdims=True)
+        v_veh = np.gradient(veh, axis=0) / dt[:, None]
+        v_rel = np.gradient(ee - veh, axis=0) / dt[:, None]  # arm's own motion, world axes
+        before = (t > 5.0) & (t < ts - 1.0)
+        after = t > ts + 15.0
+        # arm toward the goal while the vehicle travels: a few cm/s at most (vehicle accelerations
+        # disturb the held arm); vehicle toward the goal after the overlap: likewise
+        assert np.max(np.sum(v_rel[before] * u[before], axis=1)) < 0.05
+        assert np.max(np.sum(v_veh[after] * u[after], axis=1)) < 0.05
+
+
+def test_coupled_keeps_the_vehicle_level(runs):
+    for case in ("flexible", "stiff"):
+        s = runs[("coupled", case)].summary
+        assert s["max_roll_deg"] < 5.0 and s["max_pitch_deg"] < 5.0, (case, s["max_roll_deg"], s["max_pitch_deg"])
+
+
+def test_commands_within_limits(runs):
+    model = uvms.load_model("nessie-hdt")
+    for key, out in runs.items():
+        r = out.result
+        # vehicle generalised forces within the thrusters' limits (roll: none)
+        assert np.all(np.abs(r.tau[:, :6]) <= model.vehicle_force_limits + 1e-9), key
+        # joint speeds within 0.75 rad/s (the drives' limit)
+        assert np.max(np.abs(r.v[:, 6:])) <= model.velocity_limit.max() * 1.02, (key, np.max(np.abs(r.v[:, 6:])))
+
+
+def test_scenario_is_deterministic():
+    cfg = dict(strategy="coupled", duration=20.0, **STIFF)
+    a, b = run_scenario(cfg), run_scenario(cfg)
+    assert np.array_equal(a.result.to_pandas().to_numpy(), b.result.to_pandas().to_numpy())
+
+
+# ---------------------------------------------------------------------- configuration and CLI
+@pytest.mark.parametrize("bad, key", [
+    (dict(strategy="fancy"), "strategy"),
+    (dict(stiffness=-1.0), "stiffness"),
+    (dict(goal=(float("nan"), 0.0, 0.0)), "goal"),
+    (dict(gains={"smc": {"c9": 1.0}}), "gains.smc.c9"),
+    (dict(mismatch={"mass_scale": 0.0}), "mismatch.mass_scale"),
+])
+def test_bad_scenario_names_the_key(bad, key):
+    with pytest.raises(uvms.ConfigError, match=key.replace(".", r"\.")):
+        parse_config(bad)
+
+
+def test_goal_inside_vehicle_is_rejected():
+    from uvms.experiments.scenario import build
+
+    with pytest.raises(uvms.ConfigError, match="inside the vehicle"):
+        build(parse_config(dict(goal=(-0.3, 0.0, -0.15))))
+
+
+def _cli(*args):
+    return subprocess.run([sys.executable, "-m", "uvms.cli", *args], capture_output=True, text=True)
+
+
+@pytest.mark.parametrize("args, word", [
+    (["--strategy", "fancy", "--goal", "2", "0", "-2", "--stiffness", "1e3", "--force", "50"], "strategy"),
+    (["--strategy", "coupled", "--goal", "2", "0", "-2", "--stiffness", "-5", "--force", "50"], "stiffness"),
+    (["--strategy", "coupled", "--goal", "nan", "0", "-2", "--stiffness", "1e3", "--force", "50"], "goal"),
+    (["--strategy", "coupled", "--goal", "-0.3", "0", "-0.15", "--stiffness", "1e3", "--force", "50"], "inside the vehicle"),
+])
+def test_cli_run_bad_arguments_exit_2(args, word):
+    p = _cli("run", *args, "--duration", "1")
+    assert p.returncode == 2, p.stderr
+    assert word in p.stderr and p.stderr.count("\n") == 1, p.stderr
+
+
+def test_cli_run_json_and_files(tmp_path):
+    p = _cli("run", "--strategy", "decoupled", "--goal", "2", "0", "-2", "--stiffness", "1e4", "--force", "50",
+             "--duration", "20", "--out", str(tmp_path), "--json")
+    assert p.returncode == 0, p.stderr
+    s = json.loads(p.stdout)
+    for k in ("strategy", "goal", "stiffness", "force_des", "duration_s", "position_grms_m", "relative_position_error",
+              "force_grms_n", "relative_force_error", "contact", "contact_time_s", "steady_force_n",
+              "joint_limit_hits", "diverged", "wall_time_s"):
+        assert k in s
+    for f in ("timeseries.csv", "summary.json", "path3d.png", "tracking.png", "force.png", "joints.png", "vehicle.png"):
+        assert (tmp_path / f).stat().st_size > 0
