@@ -19,7 +19,7 @@ def quick(tmp_path_factory):
 def test_files_exist_and_parse(quick):
     out, _ = quick
     runs = pd.read_csv(out / "runs.csv")
-    assert len(runs) == 4
+    assert len(runs) == 8
     for col in ("strategy", "stiffness", "position_grms_m", "relative_position_error", "force_grms_n",
                 "relative_force_error", "contact", "steady_force_n", "experiment", "goal_x", "goal_y", "goal_z",
                 "threshold_m"):
@@ -54,8 +54,36 @@ def test_findings_agree_with_runs_csv(quick):
     assert finds["coupled_better_position"]["holds"] == better
 
 
-def test_paper_findings_hold_on_the_quick_set(quick):
-    """Of the paper's findings, those the quick set can show (tolerances: strict inequalities)."""
+# Regression figures of the quick set, measured on 2026-12-12 with this code (runs are
+# bit-identical on one machine; 5% relative tolerance leaves room for other BLAS/CPU rounding).
+QUICK_FIGURES = {
+    ("flexible", "decoupled"): (0.041373, 5.624471, 49.999059, 60.1),
+    ("stiff", "decoupled"): (0.014631, 5.505116, 49.998777, 55.0),
+    ("flexible", "coupled"): (0.040183, 3.731920, 50.001308, 56.4),
+    ("stiff", "coupled"): (0.007160, 3.423977, 50.001059, 55.6),
+    ("flexible_position_priority", "decoupled"): (0.033497, 13.403623, 39.253355, 60.0),
+    ("stiff_position_priority", "decoupled"): (0.014638, 12.251016, 38.076107, 54.9),
+    ("flexible_position_priority", "coupled"): (0.034145, 11.237624, 24.228141, 56.5),
+    ("stiff_position_priority", "coupled"): (0.146697, 5.291534, 49.858106, 55.6),
+}
+
+
+def test_quick_set_regression(quick):
+    out, _ = quick
+    runs = pd.read_csv(out / "runs.csv")
+    for (exp, strategy), (pos, force, steady, t_contact) in QUICK_FIGURES.items():
+        r = runs[(runs.experiment == exp) & (runs.strategy == strategy)].iloc[0]
+        assert r.position_grms_m == pytest.approx(pos, rel=0.05), (exp, strategy)
+        assert r.force_grms_n == pytest.approx(force, rel=0.05), (exp, strategy)
+        assert r.steady_force_n == pytest.approx(steady, rel=0.05), (exp, strategy)
+        assert r.contact_time_s == pytest.approx(t_contact, abs=1.0), (exp, strategy)
+
+
+def test_paper_findings_on_the_quick_set(quick):
+    """The paper's findings the quick set can show, as they come out here (docs: report.md
+    explains each): coupled tracks position better (holds); the force error does not grow with
+    stiffness once force has priority along the normal (does not hold, explained); with the
+    paper's position priority the force is held off F_des (our finding)."""
     out, _ = quick
     runs = pd.read_csv(out / "runs.csv")
     assert runs["contact"].all()
@@ -63,7 +91,14 @@ def test_paper_findings_hold_on_the_quick_set(quick):
     def case(exp, s):
         return runs[(runs.experiment == exp) & (runs.strategy == s)].iloc[0]
 
-    for s in ("coupled", "decoupled"):  # force error grows with stiffness
-        assert case("stiff", s).force_grms_n > case("flexible", s).force_grms_n
-    for e in ("flexible", "stiff"):  # coupled better in position
+    for e in ("flexible", "stiff"):  # coupled better in position (strict inequality)
         assert case(e, "coupled").position_grms_m < case(e, "decoupled").position_grms_m
+    for s in ("coupled", "decoupled"):  # force priority: the steady force within 5% of F_des
+        for e in ("flexible", "stiff"):
+            assert abs(case(e, s).steady_force_n - 50.0) <= 2.5
+    # the paper's position priority: at least one case held more than 5% off F_des
+    assert any(abs(case(e + "_position_priority", s).steady_force_n - 50.0) > 2.5
+               for e in ("flexible", "stiff") for s in ("coupled", "decoupled"))
+    finds = {f["key"]: f for f in json.loads((out / "findings.json").read_text())}
+    assert finds["force_priority_needed"]["holds"] is True
+    assert finds["force_error_grows_with_stiffness"]["holds"] is False

@@ -121,6 +121,8 @@ class DecoupledArmGains(_Strict):
     m_min: float = Field(6.0, ge=0, description="lower bound of the arm's M(x) in the gain law k M(x)^-1, kg")
     rho1_scale: float = Field(1.0, gt=0, description="factor on Appendix B's rho1 for the arm")
     phi_s: float | None = Field(None, gt=0, description="sigmoid width of s for the arm (None: SMCGains.phi_s)")
+    posture_kp_acc: float = Field(0.5, ge=0, description="null-space pull toward the working posture, 1/s^2")
+    posture_kd_acc: float = Field(1.0, ge=0, description="null-space joint damping, 1/s")
     limit_margin: float = Field(0.2, ge=0, description="distance to a joint limit where the null-space repulsion starts, rad")
     limit_kp_acc: float = Field(20.0, ge=0, description="null-space joint-limit repulsion, 1/s^2")
     speed_ratio: float = Field(0.9, gt=0, le=1, description="commanded joint rates within this fraction of the drives' limit")

@@ -55,10 +55,17 @@ def experiment_configs(quick: bool = False, base: dict | None = None) -> list[di
     def add(experiment, **kw):
         runs.append({"experiment": experiment, "config": {**base, **kw}})
 
+    def paper_literal():
+        # the paper's own arrangement along the contact normal: position and force both integrate
+        for s in STRATEGIES:
+            add("flexible_position_priority", strategy=s, normal_priority="position", **FLEXIBLE)
+            add("stiff_position_priority", strategy=s, normal_priority="position", **STIFF)
+
     if quick:
         for s in STRATEGIES:
             add("flexible", strategy=s, **FLEXIBLE)
             add("stiff", strategy=s, **STIFF)
+        paper_literal()
         return runs
     for s in STRATEGIES:
         for ke in TABLE1_STIFFNESS:
@@ -68,6 +75,7 @@ def experiment_configs(quick: bool = False, base: dict | None = None) -> list[di
         add("stiff", strategy=s, **STIFF)
         add("stiffest", strategy=s, **STIFFEST)
     add("threshold", strategy="decoupled", threshold=0.4, **STIFF)
+    paper_literal()
     return runs
 
 
@@ -95,6 +103,11 @@ def table1(runs: pd.DataFrame) -> pd.DataFrame:
 
 def _case(runs: pd.DataFrame, experiment: str, strategy: str):
     r = runs[(runs["experiment"] == experiment) & (runs["strategy"] == strategy)]
+    if r.empty and experiment == "flexible":  # in the full set the flexible case is a Table 1 run
+        g = FLEXIBLE["goal"]
+        r = runs[(runs["experiment"] == "table1") & (runs["strategy"] == strategy)
+                 & (runs["stiffness"] == FLEXIBLE["stiffness"]) & (runs["goal_x"] == g[0])
+                 & (runs["goal_y"] == g[1]) & (runs["goal_z"] == g[2])]
     return None if r.empty else r.iloc[0]
 
 
@@ -161,6 +174,24 @@ def findings(runs: pd.DataFrame) -> list[dict]:
             ev.append(f"{exp}: coupled {c['position_grms_m']:.3f} m, decoupled {d['position_grms_m']:.3f} m")
         out.append(dict(key="coupled_better_position", holds=ok, text="The coupled strategy tracks position better",
                         evidence="; ".join(ev), tolerance="coupled < decoupled in each case"))
+    ev, held, missed = [], [], []
+    for exp in ("flexible", "stiff"):
+        for s in STRATEGIES:
+            a, b = _case(runs, exp, s), _case(runs, exp + "_position_priority", s)
+            if a is None or b is None:
+                continue
+            fd = float(a["force_des"])
+            held.append(abs(a["steady_force_n"] - fd) <= 0.05 * fd)
+            missed.append(abs(b["steady_force_n"] - fd) > 0.05 * fd)
+            ev.append(f"{exp} {s}: {a['steady_force_n']:.1f} N with force priority, "
+                      f"{b['steady_force_n']:.1f} N with the paper's position priority")
+    if ev:
+        out.append(dict(key="force_priority_needed", holds=bool(all(held) and any(missed)),
+                        text="(ours) Along the contact normal the force must have priority for F_des to be "
+                             "reached; with the paper's arrangement the position integrators hold the force off",
+                        evidence="; ".join(ev),
+                        tolerance="steady force within 5% of F_des in every case with force priority, "
+                                  "off by more than 5% in at least one with position priority"))
     thr = _case(runs, "threshold", "decoupled")
     ref = _case(runs, "stiff", "decoupled")
     if thr is not None and ref is not None:

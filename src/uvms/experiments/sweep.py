@@ -763,7 +763,13 @@ def _run_local_pool(todo: list, runner: Callable, workers: int, done: Callable) 
             while (queue or inflight) and not broken:
                 while queue and len(inflight) < n:
                     key, cfg = queue.pop()
-                    inflight[pool.submit(_execute, runner, cfg)] = (key, cfg)
+                    try:
+                        inflight[pool.submit(_execute, runner, cfg)] = (key, cfg)
+                    except BrokenProcessPool:  # a worker died since the last wait: not this run
+                        queue.append((key, cfg))
+                        break
+                if not inflight:
+                    break
                 finished, _ = wait(inflight, return_when=FIRST_COMPLETED)
                 if any(isinstance(f.exception(), BrokenProcessPool) for f in finished):
                     broken = True

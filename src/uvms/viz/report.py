@@ -205,6 +205,13 @@ WHY = """\
   force control is on (docs/control.md); in the paper both integrators act there. This is why our
   steady force sits at F_des, and why our position error includes the object's deflection
   F_des / Ke along the normal.
+* **Force error against stiffness.** The paper's force error grows with stiffness because of the
+  overshoot at contact, which it attributes to the position loop's priority along the normal.
+  With force priority and the F_des feed-forward our steady force is within 0.01 N of F_des at
+  every stiffness, and the force GRMS is dominated by the ramp from 0 to F_des at the start of
+  contact (1 s coupled, 3 s decoupled), which does not depend on the stiffness: the finding does
+  not hold here, and the runs with the paper's position priority (`*_position_priority`) show
+  the other side of the trade: the force is held off F_des instead.
 * **Contact dynamics at 10 Hz.** Against stiff objects the contact resonance is above the 5 Hz
   Nyquist frequency of the controllers; what is left of it after the drives' friction is seen as
   force ripple, so the force error grows with stiffness, as in the paper.
