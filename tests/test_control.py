@@ -195,3 +195,34 @@ def test_cli_run_json_and_files(tmp_path):
         assert k in s
     for f in ("timeseries.csv", "summary.json", "path3d.png", "tracking.png", "force.png", "joints.png", "vehicle.png"):
         assert (tmp_path / f).stat().st_size > 0
+
+
+# ---------------------------------------------------------------------- beyond the paper
+def test_arm_ik_reaches_reachable_points_and_refuses_far_ones():
+    from uvms.control.estimate import ModelView
+    from uvms.control.reach import arm_ik
+
+    model = uvms.load_model("nessie-hdt")
+    view = ModelView(model)
+    q = model.neutral()
+    q[7:] = [0.0, -0.6, 1.1, 0.0, -0.5, 0.0]
+    data = model.create_data()
+    # a point the arm reaches at another posture inside its limits
+    q2 = q.copy()
+    q2[7:] = [0.3, -0.2, 0.8, 0.0, 0.2, 0.0]
+    target = uvms.end_effector_pose(model, data, q2)[:3, 3]
+    ok, q_arm, err = arm_ik(view, q, target, margin=0.05)
+    assert ok and err < 0.005
+    q3 = q.copy()
+    q3[7:] = q_arm
+    assert np.linalg.norm(uvms.end_effector_pose(model, data, q3)[:3, 3] - target) < 0.005
+    assert np.all(q_arm >= model.lower + 0.05 - 1e-12) and np.all(q_arm <= model.upper - 0.05 + 1e-12)
+    # 1.5 m from the arm base: beyond the 0.8 m arm
+    far = uvms.end_effector_pose(model, data, q)[:3, 3] + np.array([1.5, 0.0, 0.0])
+    assert not arm_ik(view, q, far)[0]
+
+
+def test_reachability_switch_needs_no_threshold():
+    """Where L = 0.4 m fails (test above), switching when the goal is reachable succeeds."""
+    s = run_scenario(dict(strategy="decoupled", force_des=F_DES, decomposition="reachable", **STIFF)).summary
+    assert s["contact"] and abs(s["steady_force_n"] - F_DES) <= 0.05 * F_DES

@@ -31,6 +31,7 @@ import numpy as np
 from scipy.optimize import lsq_linear
 
 from uvms.control.estimate import ModelView, euler_rate_to_body
+from uvms.control.reach import arm_ik
 from uvms.control.sliding import ParallelSMC
 from uvms.control.trajectory import Cycloid
 
@@ -114,13 +115,19 @@ class DecoupledController:
     gains : :class:`uvms.control.gains.Gains`.
     period : control period, s.
     threshold : task-decomposition threshold L, m (default: the arm's length).
+    decomposition : ``"distance"`` (Algorithm 1: distance to the goal below L) or ``"reachable"``
+        (ours: the arm can reach the goal from where the vehicle is, see ``uvms.control.reach``).
     posture : arm working posture for the null space of the arm's task (rad).
     """
 
     strategy = "decoupled"
 
     def __init__(self, est_model, task, gains, period: float, threshold: float | None = None,
-                 normal_priority: str = "force", posture=None):
+                 normal_priority: str = "force", posture=None, decomposition: str = "distance"):
+        if decomposition not in ("distance", "reachable"):
+            raise ValueError(f"decomposition: expected 'distance' or 'reachable', got {decomposition!r}")
+        self.decomposition = decomposition
+        self._reach_checked = -np.inf
         self.view = ModelView(est_model)
         self.model = est_model
         self.task = task
@@ -340,6 +347,20 @@ class DecoupledController:
         TPhi_inv = (1.0 / f)[:, None] * ((V * g) @ V.T) * f[None, :]
         return Mm @ TPhi_inv
 
+    def _switch(self, meas, d: float, goal, t: float) -> bool:
+        """Algorithm 1's test, or (``decomposition="reachable"``) a reachability test: inverse
+        kinematics of the arm alone from the vehicle's current pose, inside the joint limits with
+        a margin, and the goal no farther than 95% of the arm's length (away from the stretched,
+        singular arm). Checked twice a second once the goal is within the arm's length + 0.3 m."""
+        if self.decomposition == "distance":
+            return d < self.L
+        m = self.model
+        if d > m.arm_length + 0.3 or d > 0.95 * m.arm_length or t - self._reach_checked < 0.5:
+            return False
+        self._reach_checked = t
+        reached, _, _ = arm_ik(self.view, meas.q, goal, margin=0.15)
+        return reached
+
     # ------------------------------------------------------------------ tick
     def __call__(self, meas) -> np.ndarray:
         m = self.model
@@ -349,7 +370,7 @@ class DecoupledController:
         goal = np.asarray(self.task.goal_W, dtype=float)
         f_n = max(0.0, -float(n @ s.f_W))
         d = float(np.linalg.norm(goal - s.p_WA))
-        if self.phase == 0 and d < self.L:  # Algorithm 1, one-way
+        if self.phase == 0 and self._switch(meas, d, goal, t):  # Algorithm 1, one-way
             self.phase = 1
             self.t_switch = t
             self.hold = meas.q[:3].copy()

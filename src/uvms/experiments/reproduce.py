@@ -26,6 +26,7 @@ GOALS: list[tuple[float, float, float]] = [
     (2.5, 1.0, 1.5),
 ]
 TABLE1_STIFFNESS = [1e3, 5e3, 1e4, 5e4]
+THRESHOLDS = [0.4, 0.5, 0.6, 0.7, 0.9, 1.0]  # with the default 0.8 m (the "stiff" run) and 0.4 m
 STRATEGIES = ["decoupled", "coupled"]
 FLEXIBLE = dict(goal=(4.0, 2.0, -3.0), stiffness=1e3)
 STIFF = dict(goal=(2.0, 0.0, -2.0), stiffness=1e5)
@@ -75,6 +76,9 @@ def experiment_configs(quick: bool = False, base: dict | None = None) -> list[di
         add("stiff", strategy=s, **STIFF)
         add("stiffest", strategy=s, **STIFFEST)
     add("threshold", strategy="decoupled", threshold=0.4, **STIFF)
+    for L in THRESHOLDS:  # the threshold study, beyond Figs. 13-14: success against L
+        add("threshold_sweep", strategy="decoupled", threshold=L, **STIFF)
+    add("threshold_sweep", strategy="decoupled", decomposition="reachable", **STIFF)
     paper_literal()
     return runs
 
@@ -118,14 +122,20 @@ def findings(runs: pd.DataFrame) -> list[dict]:
     if have_t1:
         t = table1(runs)
         # 1. position error independent of stiffness
-        spreads = {}
-        for s in STRATEGIES:
-            p = t[t["strategy"] == s]["position_grms_m"].to_numpy()
-            spreads[s] = float((p.max() - p.min()) / p.mean()) if len(p) and p.mean() > 0 else math.nan
+        def spread(col):
+            res = {}
+            t1 = runs[runs["experiment"] == "table1"]
+            for s in STRATEGIES:
+                p = t1[t1["strategy"] == s].groupby("stiffness")[col].mean().to_numpy()
+                res[s] = float((p.max() - p.min()) / p.mean()) if len(p) and p.mean() > 0 else math.nan
+            return res
+
+        spreads, free = spread("position_grms_m"), spread("position_grms_free_m")
         holds = all(v <= 0.25 for v in spreads.values())
         out.append(dict(key="position_independent_of_stiffness", holds=holds,
                         text="Position error is independent of the environment stiffness",
-                        evidence=", ".join(f"{s}: spread {100 * v:.0f}% of the mean" for s, v in spreads.items()),
+                        evidence=", ".join(f"{s}: spread {100 * v:.0f}% of the mean" for s, v in spreads.items())
+                        + "; before contact only: " + ", ".join(f"{s} {100 * v:.0f}%" for s, v in free.items()),
                         tolerance="max - min of the position GRMS over Ke within 25% of its mean"))
         # 2. coupled better in position
         pc = t[t["strategy"] == "coupled"]["position_grms_m"].mean()

@@ -57,6 +57,8 @@ class ScenarioConfig(BaseModel):
     stiffness: float = Field(1e3, gt=0, description="environment stiffness Ke, N/m")
     force_des: float = Field(50.0, gt=0, description="desired contact force, N (paper: 100 N; docs/scenario.md)")
     threshold: float | None = Field(None, gt=0, description="task-decomposition threshold L, m (default: arm length)")
+    decomposition: Literal["distance", "reachable"] = Field(
+        "distance", description="decoupled switch: Algorithm 1's distance test, or ours: the goal is reachable")
     duration: float = Field(150.0, gt=0)
     model: str = "nessie-hdt"
     trajectory_time: float = Field(60.0, gt=0, description="cycloid duration t_f, s")
@@ -128,7 +130,8 @@ def build(cfg: ScenarioConfig):
                                  posture=cfg.working_posture)
     else:
         ctrl = DecoupledController(est, task, cfg.gains, period, threshold=cfg.threshold,
-                                   normal_priority=cfg.normal_priority, posture=cfg.working_posture)
+                                   normal_priority=cfg.normal_priority, posture=cfg.working_posture,
+                                   decomposition=cfg.decomposition)
     contact = PlaneContact(tuple(cfg.goal), task.normal_W, cfg.stiffness, cfg.contact_damping)
     try:
         sim = Simulator(plant, dt=cfg.dt, control_rate=cfg.control_rate, contact=contact)
@@ -184,7 +187,7 @@ def summarize(cfg: ScenarioConfig, plant, result: Result | None, wall_time: floa
         "strategy": cfg.strategy, "goal": list(cfg.goal), "stiffness": cfg.stiffness,
         "force_des": cfg.force_des, "duration_s": cfg.duration,
         "threshold_m": cfg.threshold if cfg.threshold is not None else plant.arm_length,
-        "position_grms_m": float("nan"), "relative_position_error": float("nan"),
+        "position_grms_m": float("nan"), "relative_position_error": float("nan"), "position_grms_free_m": float("nan"),
         "force_grms_n": float("nan"), "relative_force_error": float("nan"),
         "contact": False, "contact_time_s": None, "force_start_time_s": None, "steady_force_n": float("nan"),
         "joint_limit_hits": [], "max_roll_deg": float("nan"), "max_pitch_deg": float("nan"),
@@ -201,6 +204,10 @@ def summarize(cfg: ScenarioConfig, plant, result: Result | None, wall_time: floa
     out["relative_position_error"] = out["position_grms_m"] / float(np.linalg.norm(goal))
     f_n = df["f_n"].to_numpy()
     active = df["force_active"].to_numpy() > 0.5
+    free = ~active if active.any() else np.ones_like(active)
+    if active.any():
+        free = np.arange(len(t)) < np.argmax(active)
+    out["position_grms_free_m"] = grms((ref - ee)[free])
     if active.any():
         out["force_grms_n"] = grms(cfg.force_des - f_n[active])
         out["relative_force_error"] = out["force_grms_n"] / cfg.force_des

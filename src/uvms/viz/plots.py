@@ -898,3 +898,41 @@ def plot_table1(ours, paper=None, *, relative_unit: str = "%", title: str | None
     _fig_legend(fig, hs, ncols=min(len(hs), 4))
     fig.suptitle(title or "Table 1: tracking errors against environment stiffness (ours vs paper)")
     return fig
+
+
+@_styled
+def plot_threshold_study(study) -> Figure:
+    """The decoupled strategy's success against the task-decomposition threshold L.
+
+    ``study``: one row per run with ``threshold_m`` (NaN for the reachability switch),
+    ``steady_force_n``, ``force_des``, ``contact`` and ``position_grms_m``. Bars: the steady force
+    per L; a hatched bar: the reachability-based switch (no threshold).
+    """
+    _check_df(study, ["threshold_m", "steady_force_n", "contact", "position_grms_m"], what="study")
+    df = study.copy()
+    fixed = df[df["threshold_m"].notna()].sort_values("threshold_m")
+    auto = df[df["threshold_m"].isna()]
+    labels = [f"{L:.1f}" for L in fixed["threshold_m"]] + (["reachable"] if len(auto) else [])
+    force = list(fixed["steady_force_n"]) + list(auto["steady_force_n"])
+    contact = list(fixed["contact"].astype(bool)) + list(auto["contact"].astype(bool))
+    pos = list(fixed["position_grms_m"]) + list(auto["position_grms_m"])
+    fig = _figure((8.4, 3.6))
+    ax1, ax2 = fig.subplots(1, 2)
+    x = np.arange(len(labels))
+    colors = [strategy_color("decoupled") if c else "#bbbbbb" for c in contact]
+    bars = ax1.bar(x, force, color=colors)
+    if len(auto):
+        bars[-1].set_hatch("//")
+    if "force_des" in df:
+        ax1.axhline(float(df["force_des"].iloc[0]), color="k", ls="--", lw=1, label=r"$F_{des}$")
+    ax1.set_xticks(x, labels)
+    ax1.set_xlabel("threshold L (m)")
+    ax1.set_ylabel("steady contact force (N)")
+    ax1.set_title("(a) force over the last 10 s (grey: no contact)", loc="left")
+    ax2.bar(x, pos, color=colors)
+    ax2.set_xticks(x, labels)
+    ax2.set_xlabel("threshold L (m)")
+    ax2.set_ylabel("position GRMS (m)")
+    ax2.set_title("(b) end-effector position error", loc="left")
+    fig.suptitle("Decoupled strategy: threshold study at goal (2, 0, -2) m, Ke = 1e5 N/m")
+    return fig

@@ -52,7 +52,9 @@ def reproduce(out: Path, workers=None, scheduler=None, quick=False, progress=Tru
         g = summ.get("goal") or list(cfg["goal"])
         rows.append({**summ, "experiment": spec["experiment"], "goal_x": g[0], "goal_y": g[1], "goal_z": g[2],
                      "threshold_m": summ.get("threshold_m", cfg.get("threshold")), "run_key": key,
-                     "strategy": cfg["strategy"], "stiffness": cfg["stiffness"]})
+                     "strategy": cfg["strategy"], "stiffness": cfg["stiffness"],
+                     "decomposition": cfg.get("decomposition", "distance"),
+                     "normal_priority": cfg.get("normal_priority", "force")})
     runs = pd.DataFrame(rows)
     for col in ("contact", "diverged"):
         if col in runs:
@@ -141,6 +143,13 @@ def _figures(out: Path, runs: pd.DataFrame, t1: pd.DataFrame) -> list[Path]:
         cases.append(dict(name="fig_force_stiffest_5e5", kind="force", dfs=stiffest, meta=meta_x))
     fig_dir = out / "figures"
     paths = plots.save_paper_figures(cases, fig_dir) if cases else []
+    study = runs[(runs.experiment.isin(["threshold_sweep", "threshold"]))
+                 | ((runs.experiment == "stiff") & (runs.strategy == "decoupled"))].drop_duplicates("run_key").copy()
+    if (runs.experiment == "threshold_sweep").any():
+        study.loc[study["decomposition"] == "reachable", "threshold_m"] = float("nan")
+        p = fig_dir / "threshold_study.png"
+        plots.plot_threshold_study(study, path=p)
+        paths.append(p)
     if len(t1):
         p = fig_dir / "table1.png"
         plots.plot_table1(t1, R.PAPER_TABLE1, path=p)
@@ -178,14 +187,14 @@ def _report_md(runs, t1, md_table, finds, figs, out, quick, wall) -> str:
         mark = {True: "yes", False: "**no**", None: "not run"}[f["holds"]]
         lines.append(f"| {f['text']} | {mark} | {f['evidence']} | {f['tolerance']} |")
     lines += ["", "## Why our numbers differ", "", WHY, "", "## Runs", "",
-              "| experiment | strategy | goal | Ke (N/m) | contact at (s) | steady force (N) | position GRMS (m) | force GRMS (N) | max pitch (deg) | joints at limits |",
-              "|---|---|---|---|---|---|---|---|---|---|"]
+              "| experiment | strategy | goal | Ke (N/m) | L (m) | contact at (s) | steady force (N) | position GRMS (m) | force GRMS (N) | max pitch (deg) | joints at limits |",
+              "|---|---|---|---|---|---|---|---|---|---|---|"]
     for _, r in runs.iterrows():
         if r["experiment"] == "table1" and not (r["goal_x"] == 4.0 and r["goal_y"] == 2.0 or r["goal_x"] == 2.0 and r["goal_z"] == -2.0):
             continue
         ct = "-" if pd.isna(r.get("contact_time_s")) or r.get("contact_time_s") is None else f"{r['contact_time_s']:.1f}"
         lines.append(f"| {r['experiment']} | {r['strategy']} | ({r['goal_x']:g}, {r['goal_y']:g}, {r['goal_z']:g}) | "
-                     f"{r['stiffness']:g} | {ct} | {r['steady_force_n']:.1f} | {r['position_grms_m']:.3f} | "
+                     f"{r['stiffness']:g} | {_L(r)} | {ct} | {r['steady_force_n']:.1f} | {r['position_grms_m']:.3f} | "
                      f"{r['force_grms_n']:.2f} | {r['max_pitch_deg']:.1f} | {', '.join(r['joint_limit_hits']) or '-'} |")
     lines += ["", "All runs are in `runs.csv`; Table 1 in `table1.csv`.", "", "## Figures", ""]
     for p in figs:
@@ -212,10 +221,30 @@ WHY = """\
   contact (1 s coupled, 3 s decoupled), which does not depend on the stiffness: the finding does
   not hold here, and the runs with the paper's position priority (`*_position_priority`) show
   the other side of the trade: the force is held off F_des instead.
-* **Contact dynamics at 10 Hz.** Against stiff objects the contact resonance is above the 5 Hz
-  Nyquist frequency of the controllers; what is left of it after the drives' friction is seen as
-  force ripple, so the force error grows with stiffness, as in the paper.
+* **Position error against stiffness.** Our position GRMS runs over the whole run against the
+  reference, which ends on the object's surface; in contact the end-effector sits F_des / Ke
+  inside the surface (5 cm at 1e3 N/m, 1 mm at 5e4), for the last ~90 s of the run. That
+  deflection, not tracking, makes our position error depend on stiffness; before contact it does
+  not (see the "before contact only" spread above). The paper's position error (0.10-0.13 m)
+  is 3-10 times ours: its cycloid and its decoupled switch (a jump in the requested trajectory,
+  its Fig. 6c) are not reproduced exactly; ours starts the arm's reference where the end-effector
+  is at the switch, so no step is ever requested.
+* **Coupled against decoupled in force.** Our coupled strategy has the lower force error at every
+  stiffness, the softest included, because the decoupled strategy ramps its force reference over
+  3 s against 1 s (the arm alone, pushed back with the vehicle, needs the slower rise to stay
+  under its drives' speed limit) and the ramp dominates the force GRMS.
+* **Contact times.** Both strategies touch the object at 55-65 s; the paper's decoupled UVMS
+  touches at about 90 s, after settling its overshoot. Our PILIM feeds the reference velocity
+  forward and brakes at the switch, so it hardly overshoots.
 """
+
+
+def _L(r) -> str:
+    if r.get("strategy") != "decoupled":
+        return "-"
+    if r.get("decomposition") == "reachable":
+        return "reachable"
+    return f"{r['threshold_m']:.2f}"
 
 
 def _to_html(md: str, out: Path) -> str:
