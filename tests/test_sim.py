@@ -355,3 +355,37 @@ def test_speed_limit_impulse_keeps_momentum_and_removes_energy():
     assert np.all(np.abs(v[6:]) <= model.velocity_limit + 2e-3)
     np.testing.assert_allclose((M @ v)[:6], h0, rtol=0, atol=1e-10)  # internal impulses only
     assert 0.5 * v @ M @ v < e0
+
+
+class _ConstSurge:
+    def __init__(self, nv, force):
+        self.tau = np.zeros(nv)
+        self.tau[0] = force
+
+    def reset(self, meas):
+        pass
+
+    def __call__(self, meas):
+        return self.tau
+
+    def log(self):
+        return {}
+
+
+def test_thruster_lag_delays_and_filters_the_vehicle_force():
+    """With a one-sample delay nothing moves in the first period; in the second, the surge impulse
+    is (1 - a) F T with a = exp(-2 pi f_c T) (first-order hold of the filter, per period)."""
+    import math
+
+    model = uvms.load_model("nessie-hdt").with_hydrodynamics(
+        added_mass=True, damping=False, lift=False, restoring=False, joint_friction=False)
+    F, T = 40.0, 0.1
+    sim = uvms.Simulator(model, thrusters=uvms.ThrusterLag(cutoff_hz=0.55, delay_ticks=1))
+    r = sim.run(_ConstSurge(model.nv, F), 0.2)
+    assert np.all(r.v[1] == 0.0)  # t = 0.1 s: the command has not arrived
+    a = math.exp(-2 * math.pi * 0.55 * T)
+    Minv = np.linalg.inv(uvms.mass_matrix(model, model.create_data(), model.neutral()))
+    expected = Minv[0, 0] * (1 - a) * F * T  # at rest, from the neutral pose: M is constant to O(v)
+    assert r.v[2, 0] == pytest.approx(expected, rel=1e-3)
+    with pytest.raises(uvms.ConfigError, match="cutoff_hz"):
+        uvms.ThrusterLag(cutoff_hz=-1.0)

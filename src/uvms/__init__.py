@@ -21,7 +21,7 @@ from uvms.dynamics import (
 )
 from uvms.errors import ConfigError, ModelError, SimulationError, UVMSError
 from uvms.model import HydroFlags, Model, load_model
-from uvms.sim import Measurement, PlaneContact, Result, Simulator, ZeroController
+from uvms.sim import Measurement, PlaneContact, Result, Simulator, ThrusterLag, ZeroController
 
 __version__ = "0.1.0"
 
@@ -29,6 +29,6 @@ __all__ = [
     "load_model", "Model", "HydroFlags", "Data",
     "mass_matrix", "bias_forces", "inverse_dynamics", "forward_dynamics",
     "end_effector_pose", "end_effector_jacobian", "body_poses", "kinetic_energy",
-    "Simulator", "PlaneContact", "Measurement", "Result", "ZeroController",
+    "Simulator", "PlaneContact", "ThrusterLag", "Measurement", "Result", "ZeroController",
     "UVMSError", "ModelError", "ConfigError", "SimulationError",
 ]

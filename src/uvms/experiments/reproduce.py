@@ -79,6 +79,9 @@ def experiment_configs(quick: bool = False, base: dict | None = None) -> list[di
     for L in THRESHOLDS:  # the threshold study, beyond Figs. 13-14: success against L
         add("threshold_sweep", strategy="decoupled", threshold=L, **STIFF)
     add("threshold_sweep", strategy="decoupled", decomposition="reachable", **STIFF)
+    for s in STRATEGIES:  # the paper leaves the thrusters out (its Sec. 5): what they change
+        add("flexible_thruster_lag", strategy=s, thruster_lag=True, **FLEXIBLE)
+        add("stiff_thruster_lag", strategy=s, thruster_lag=True, **STIFF)
     paper_literal()
     return runs
 
@@ -202,6 +205,23 @@ def findings(runs: pd.DataFrame) -> list[dict]:
                         evidence="; ".join(ev),
                         tolerance="steady force within 5% of F_des in every case with force priority, "
                                   "off by more than 5% in at least one with position priority"))
+    ev, ok = [], None
+    for exp in ("flexible", "stiff"):
+        for s in STRATEGIES:
+            a, b = _case(runs, exp, s), _case(runs, exp + "_thruster_lag", s)
+            if a is None or b is None:
+                continue
+            ok = True if ok is None else ok
+            fd = float(a["force_des"])
+            ok = ok and bool(abs(b["steady_force_n"] - fd) <= 0.05 * fd and b["max_pitch_deg"] <= 10.0)
+            ev.append(f"{exp} {s}: steady force {b['steady_force_n']:.1f} N, max pitch {b['max_pitch_deg']:.0f} deg "
+                      f"(without lag: {a['steady_force_n']:.1f} N, {a['max_pitch_deg']:.0f} deg)")
+    if ev:
+        out.append(dict(key="thruster_model_negligible", holds=ok,
+                        text="(paper, Sec. 5) Leaving the thruster model out is a valid simplification",
+                        evidence="; ".join(ev),
+                        tolerance="with a 0.55 Hz, one-sample-delay thruster response: steady force within 5% "
+                                  "and pitch under 10 degrees, both strategies, both cases"))
     thr = _case(runs, "threshold", "decoupled")
     ref = _case(runs, "stiff", "decoupled")
     if thr is not None and ref is not None:

@@ -21,7 +21,7 @@ from uvms.control.gains import Gains
 from uvms.control.task import ContactTask
 from uvms.errors import ConfigError, SimulationError
 from uvms.model import load_model
-from uvms.sim import PlaneContact, Result, Simulator
+from uvms.sim import PlaneContact, Result, Simulator, ThrusterLag
 
 Vec3 = tuple[float, float, float]
 Vec6 = tuple[float, float, float, float, float, float]
@@ -68,6 +68,8 @@ class ScenarioConfig(BaseModel):
     control_rate: float = Field(10.0, gt=0, description="controller rate, Hz")
     current_W: Vec3 = (0.0, 0.0, 0.0)
     contact_damping: float = Field(0.0, ge=0, description="contact damping, N s/m (paper: none)")
+    thruster_lag: bool = Field(False, description="thruster response: 0.55 Hz first order after one sample "
+                               "(Nessie's, seen at 10 Hz); the paper leaves it out")
     normal_priority: Literal["force", "position"] = "force"
     start_posture: Vec6 = (0.0, -1.4, 0.0, 0.0, 1.4, 0.0)
     working_posture: Vec6 = (0.0, -0.6, 1.1, 0.0, -0.5, 0.0)
@@ -134,7 +136,8 @@ def build(cfg: ScenarioConfig):
                                    decomposition=cfg.decomposition)
     contact = PlaneContact(tuple(cfg.goal), task.normal_W, cfg.stiffness, cfg.contact_damping)
     try:
-        sim = Simulator(plant, dt=cfg.dt, control_rate=cfg.control_rate, contact=contact)
+        sim = Simulator(plant, dt=cfg.dt, control_rate=cfg.control_rate, contact=contact,
+                        thrusters=ThrusterLag() if cfg.thruster_lag else None)
     except ConfigError as exc:
         raise ConfigError(f"scenario: {exc}") from None
     q0 = plant.neutral()

@@ -57,6 +57,26 @@ class PlaneContact:
 
 
 @dataclass(frozen=True)
+class ThrusterLag:
+    """Thruster response of the vehicle's generalised force, at the control rate.
+
+    Nessie's thrusters, seen at 10 Hz, behave like a first-order low-pass at 0.55 Hz after a
+    one-sample delay (the lab's vehicle stack; ../shared/reference/PARAMETERS.md). The paper
+    leaves the thruster model out (its Sec. 5); this is an option to test that simplification.
+    Applied per control period: tau_k = a tau_{k-1} + (1 - a) u_{k-d}, a = exp(-2 pi f_c T).
+    """
+
+    cutoff_hz: float = 0.55
+    delay_ticks: int = 1
+
+    def __post_init__(self):
+        if not (np.isfinite(self.cutoff_hz) and self.cutoff_hz > 0):
+            raise ConfigError(f"thruster cutoff_hz: expected a positive frequency in Hz, got {self.cutoff_hz!r}")
+        if not (isinstance(self.delay_ticks, int) and self.delay_ticks >= 0):
+            raise ConfigError(f"thruster delay_ticks: expected a whole number >= 0, got {self.delay_ticks!r}")
+
+
+@dataclass(frozen=True)
 class Measurement:
     """What the controller sees at a control tick (all SI).
 
@@ -111,6 +131,7 @@ class Simulator:
     control_rate: float = 10.0
     contact: PlaneContact | None = None
     max_speed: float = 100.0
+    thrusters: ThrusterLag | None = None
     _data: object = field(default=None, init=False, repr=False)
 
     def __post_init__(self):
@@ -180,6 +201,10 @@ class Simulator:
         f_W = _initial_contact(self, q, v)
         meas = self.sense(0.0, q, v, f_W)
         controller.reset(meas)
+        if self.thrusters is not None:
+            a = math.exp(-2.0 * math.pi * self.thrusters.cutoff_hz * period)
+            pending = [np.zeros(6) for _ in range(self.thrusters.delay_ticks)]
+            applied = np.zeros(6)
         for k in range(n_ticks + 1):
             t = k * period
             tau = np.asarray(controller(meas), dtype=float)
@@ -193,6 +218,11 @@ class Simulator:
             log.record(k, t, q, v, tau, f_W, self._data, controller.log())
             if k == n_ticks:
                 break
+            if self.thrusters is not None:  # the vehicle gets the lagged, delayed command
+                pending.append(tau[:6].copy())
+                applied = a * applied + (1.0 - a) * pending.pop(0)
+                tau = tau.copy()
+                tau[:6] = applied
             try:
                 f_W = self.step(q, v, tau, t)
             except SimulationError as exc:

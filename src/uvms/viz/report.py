@@ -233,6 +233,11 @@ WHY = """\
   stiffness, the softest included, because the decoupled strategy ramps its force reference over
   3 s against 1 s (the arm alone, pushed back with the vehicle, needs the slower rise to stay
   under its drives' speed limit) and the ramp dominates the force GRMS.
+* **Thrusters.** The paper leaves the thruster model out as valid at low speed. With Nessie's
+  thruster response (0.55 Hz low-pass after one sample, `*_thruster_lag` runs) the decoupled
+  strategy, whose PILIM has no model to be wrong about, still holds the force; the coupled one,
+  which linearises the vehicle's dynamics assuming its force is applied at once, loses the
+  vehicle's attitude. The coupled strategy's advantage rests on that assumption.
 * **Contact times.** Both strategies touch the object at 55-65 s; the paper's decoupled UVMS
   touches at about 90 s, after settling its overshoot. Our PILIM feeds the reference velocity
   forward and brakes at the switch, so it hardly overshoots.
