@@ -26,6 +26,8 @@ GOALS: list[tuple[float, float, float]] = [
     (2.5, 1.0, 1.5),
 ]
 TABLE1_STIFFNESS = [1e3, 5e3, 1e4, 5e4]
+SENSITIVITY_GAINS = ["k", "c1", "c2", "rho1"]  # Appendix B's position gains, each x0.5 and x2
+SENSITIVITY_FACTORS = [0.5, 2.0]
 THRESHOLDS = [0.4, 0.5, 0.6, 0.7, 0.9, 1.0]  # with the default 0.8 m (the "stiff" run) and 0.4 m
 STRATEGIES = ["decoupled", "coupled"]
 FLEXIBLE = dict(goal=(4.0, 2.0, -3.0), stiffness=1e3)
@@ -79,6 +81,14 @@ def experiment_configs(quick: bool = False, base: dict | None = None) -> list[di
     for L in THRESHOLDS:  # the threshold study, beyond Figs. 13-14: success against L
         add("threshold_sweep", strategy="decoupled", threshold=L, **STIFF)
     add("threshold_sweep", strategy="decoupled", decomposition="reachable", **STIFF)
+    from uvms.control.gains import SMCGains
+
+    nominal = SMCGains()
+    for s in STRATEGIES:  # gain sensitivity (paper Sec. 5: c2 is the most sensitive gain)
+        for g in SENSITIVITY_GAINS:
+            for f in SENSITIVITY_FACTORS:
+                val = [float(x) * f for x in getattr(nominal, g)]
+                add(f"sensitivity_{g}_x{f:g}", strategy=s, gains={"smc": {g: val}}, **STIFF)
     for s in STRATEGIES:  # the paper leaves the thrusters out (its Sec. 5): what they change
         add("flexible_thruster_lag", strategy=s, thruster_lag=True, **FLEXIBLE)
         add("stiff_thruster_lag", strategy=s, thruster_lag=True, **STIFF)
@@ -222,6 +232,15 @@ def findings(runs: pd.DataFrame) -> list[dict]:
                         evidence="; ".join(ev),
                         tolerance="with a 0.55 Hz, one-sample-delay thruster response: steady force within 5% "
                                   "and pitch under 10 degrees, both strategies, both cases"))
+    sens = sensitivity(runs)
+    if len(sens):
+        worst = sens.groupby("gain")["relative_change"].max()
+        top = str(worst.idxmax())
+        out.append(dict(key="c2_most_sensitive", holds=bool(top == "c2"),
+                        text="(paper, Sec. 5) c2, the integral gain of the sliding surface, is the most sensitive gain",
+                        evidence="largest relative change of position or force GRMS when halved or doubled: "
+                                 + ", ".join(f"{g} {100 * v:.0f}%" for g, v in worst.items()),
+                        tolerance="c2's is the largest, at the stiff case, both strategies"))
     thr = _case(runs, "threshold", "decoupled")
     ref = _case(runs, "stiff", "decoupled")
     if thr is not None and ref is not None:
@@ -233,6 +252,29 @@ def findings(runs: pd.DataFrame) -> list[dict]:
                                  f"{list(thr['joint_limit_hits'])}; default L: contact {bool(ref['contact'])}",
                         tolerance="exact (booleans)"))
     return out
+
+
+def sensitivity(runs: pd.DataFrame) -> pd.DataFrame:
+    """Relative change of the position and force GRMS when one position gain is halved or doubled,
+    against the nominal stiff case, per strategy."""
+    rows = []
+    for s in STRATEGIES:
+        base = _case(runs, "stiff", s)
+        if base is None:
+            continue
+        for g in SENSITIVITY_GAINS:
+            for f in SENSITIVITY_FACTORS:
+                r = _case(runs, f"sensitivity_{g}_x{f:g}", s)
+                if r is None:
+                    continue
+                bad = bool(r.get("diverged")) or not bool(r["contact"])
+                dp = abs(r["position_grms_m"] - base["position_grms_m"]) / base["position_grms_m"]
+                df_ = abs(r["force_grms_n"] - base["force_grms_n"]) / base["force_grms_n"]
+                rows.append(dict(strategy=s, gain=g, factor=f, position_grms_m=r["position_grms_m"],
+                                 force_grms_n=r["force_grms_n"], steady_force_n=r["steady_force_n"],
+                                 contact=bool(r["contact"]),
+                                 relative_change=float("inf") if bad else float(max(dp, df_))))
+    return pd.DataFrame(rows)
 
 
 def table1_markdown(ours: pd.DataFrame) -> str:

@@ -186,6 +186,14 @@ def _report_md(runs, t1, md_table, finds, figs, out, quick, wall) -> str:
     for f in finds:
         mark = {True: "yes", False: "**no**", None: "not run"}[f["holds"]]
         lines.append(f"| {f['text']} | {mark} | {f['evidence']} | {f['tolerance']} |")
+    sens = R.sensitivity(runs)
+    if len(sens):
+        lines += ["", "## Gain sensitivity (stiff case)", "",
+                  "| strategy | gain | factor | position GRMS (m) | force GRMS (N) | steady force (N) | change |",
+                  "|---|---|---|---|---|---|---|"]
+        for _, r in sens.iterrows():
+            lines.append(f"| {r['strategy']} | {r['gain']} | x{r['factor']:g} | {r['position_grms_m']:.4f} | "
+                         f"{r['force_grms_n']:.2f} | {r['steady_force_n']:.1f} | {100 * r['relative_change']:.0f}% |")
     lines += ["", "## Why our numbers differ", "", WHY, "", "## Runs", "",
               "| experiment | strategy | goal | Ke (N/m) | L (m) | contact at (s) | steady force (N) | position GRMS (m) | force GRMS (N) | max pitch (deg) | joints at limits |",
               "|---|---|---|---|---|---|---|---|---|---|---|"]
@@ -238,6 +246,13 @@ WHY = """\
   strategy, whose PILIM has no model to be wrong about, still holds the force; the coupled one,
   which linearises the vehicle's dynamics assuming its force is applied at once, loses the
   vehicle's attitude. The coupled strategy's advantage rests on that assumption.
+* **Gain sensitivity.** The paper finds c2 the most sensitive gain: small changes gave
+  oscillation and loss of stability, with its position integrators acting through the contact.
+  Here, with force priority along the normal and anti-windup of the sliding-mode integrators, c2
+  only shapes free-space tracking, and the coupled strategy is most sensitive to k and rho1
+  (halving either lets the estimate's buoyancy error pull the end-effector off its reference by
+  decimetres). The same table is a tuning hint: doubling k improves the coupled position error
+  fourfold at this case; `uvms sweep` over `gains.smc.*` explores that further.
 * **Contact times.** Both strategies touch the object at 55-65 s; the paper's decoupled UVMS
   touches at about 90 s, after settling its overshoot. Our PILIM feeds the reference velocity
   forward and brakes at the switch, so it hardly overshoots.
