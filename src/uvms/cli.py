@@ -8,7 +8,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from uvms.errors import UVMSError
+from uvms.errors import run_handler
 
 
 class _Parser(argparse.ArgumentParser):
@@ -50,14 +50,7 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    try:
-        return int(args.func(args) or 0)
-    except UVMSError as exc:
-        print(f"uvms: error: {exc}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print("uvms: interrupted", file=sys.stderr)
-        return 130
+    return run_handler(args.func, args)
 
 
 if __name__ == "__main__":

@@ -28,3 +28,17 @@ class SimulationError(UVMSError, RuntimeError):
         super().__init__(message)
         self.time_s = time_s
         self.what = what
+
+
+def run_handler(func, args) -> int:
+    """Run a command-line handler: a uvms error becomes one line on stderr and exit status 2."""
+    import sys
+
+    try:
+        return int(func(args) or 0)
+    except UVMSError as exc:
+        print(f"uvms: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("uvms: interrupted", file=sys.stderr)
+        return 130

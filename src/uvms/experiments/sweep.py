@@ -1050,20 +1050,13 @@ def _cmd_sweep(args) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     """``python -m uvms.experiments.sweep SPEC [options]``: the ``uvms sweep`` subcommand alone."""
-    from uvms.errors import UVMSError
+    from uvms.errors import run_handler
 
     parser = argparse.ArgumentParser(prog="python -m uvms.experiments.sweep",
                                      description="Run a parameter sweep from a YAML specification.")
     _add_arguments(parser)
     args = parser.parse_args(argv)
-    try:
-        return int(args.func(args) or 0)
-    except UVMSError as exc:
-        print(f"uvms: error: {exc}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print("uvms: interrupted", file=sys.stderr)
-        return 130
+    return run_handler(args.func, args)
 
 
 if __name__ == "__main__":
