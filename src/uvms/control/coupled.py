@@ -212,7 +212,7 @@ class CoupledController:
         tau[3] = 0.0  # no roll actuation (the constraint makes this ~0 already)
         # restoring forces (weight, buoyancy) and the force feed-forward: the part of the
         # command that is not scaled when the thrusters saturate
-        g_q = self.view.snapshot(meas.q, np.zeros(m.nv), meas.wrench_E).b
+        g_q = self.view.restoring(meas.q)
         tau, scale = self._limit(tau, g_q + JtF)
         self._integrate = scale >= 1.0  # conditional integration of the vehicle's integral
         # what the model says the command achieves at the end-effector, for the ISM anti-windup

@@ -85,6 +85,15 @@ class ModelView:
         out[7:] += h * v[6:]
         return out
 
+    def restoring(self, q: np.ndarray) -> np.ndarray:
+        """g(q): the generalised weight and buoyancy (bias forces at rest)."""
+        m = self.model
+        P, W = self.data.P, self.data.W
+        g = np.zeros(m.nv)
+        K.kinematics(P, W, q)
+        K.rnea(P, W, q, np.zeros(m.nv), np.zeros(m.nv), np.zeros(6), g)
+        return g
+
     def snapshot(self, q: np.ndarray, v: np.ndarray, wrench_E: np.ndarray) -> Snapshot:
         m = self.model
         P, W = self.data.P, self.data.W
