@@ -26,11 +26,11 @@ PNG_NAME = "settle.png"
 def add_parser(subparsers) -> None:
     d = subparsers.add_parser(
         "demo",
-        help="run a short demonstration and write its CSV and plot",
+        help="a short simulation of the UVMS settling in water, with no control (CSV and plot)",
         description="Let the nessie-hdt UVMS settle in still water with no control (arm at "
         "q = [0, -0.4, 1.2, 0, -0.8, 0] rad); write the time series (CSV) and a plot (PNG).",
     )
-    d.add_argument("--out", default="out/demo", metavar="DIR", help="output directory (default: out/demo)")
+    d.add_argument("--out", default="out/settle", metavar="DIR", help="output directory (default: out/settle)")
     d.add_argument("--duration", type=_positive_float, default=30.0, metavar="S",
                    help="simulated time in s (default: 30)")
     d.set_defaults(func=_main)
