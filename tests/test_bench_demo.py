@@ -63,7 +63,7 @@ def test_demo_parser_defaults():
     p, sub = _sub()
     demo.add_parser(sub)
     a = p.parse_args(["demo"])
-    assert (a.out, a.duration) == ("out/demo", 30.0)
+    assert (a.out, a.duration) == ("out/settle", 30.0)
 
 
 def test_settle_writes_csv_and_png(tmp_path):

@@ -62,7 +62,7 @@ def _make_dir(out_dir) -> Path:
     return out
 
 
-def settle(out_dir="out/demo", duration: float = 30.0, progress: bool = True, verbose: bool = True) -> dict:
+def settle(out_dir="out/settle", duration: float = 30.0, progress: bool = True, verbose: bool = True) -> dict:
     """Simulate the UVMS settling in water with :class:`uvms.ZeroController`.
 
     Writes ``settle.csv`` (columns of :meth:`uvms.Result.to_pandas`) and ``settle.png``
