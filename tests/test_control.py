@@ -226,3 +226,23 @@ def test_reachability_switch_needs_no_threshold():
     """Where L = 0.4 m fails (test above), switching when the goal is reachable succeeds."""
     s = run_scenario(dict(strategy="decoupled", force_des=F_DES, decomposition="reachable", **STIFF)).summary
     assert s["contact"] and abs(s["steady_force_n"] - F_DES) <= 0.05 * F_DES
+
+
+def test_joint_space_arm_path_avoids_the_shoulder_limit(runs):
+    """arm_path="joint": the arm follows a joint-space cycloid to an IK solution for the goal
+    instead of the straight Cartesian line through its inner region; at both paper cases it
+    reaches contact, holds F_des and stays off every joint limit, where the Cartesian path
+    touches the shoulder pitch's lower stop."""
+    for name, case in (("flexible", FLEXIBLE), ("stiff", STIFF)):
+        assert "shoulder_pitch" in runs[("decoupled", name)].summary["joint_limit_hits"]
+        s = run_scenario(dict(strategy="decoupled", force_des=F_DES, arm_path="joint", **case)).summary
+        assert s["contact"] and not s["diverged"], name
+        assert abs(s["steady_force_n"] - F_DES) <= 0.05 * F_DES, (name, s["steady_force_n"])
+        assert s["joint_limit_hits"] == [], (name, s["joint_limit_hits"])
+
+
+def test_arm_path_is_validated():
+    from uvms.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="arm_path"):
+        parse_config(dict(strategy="decoupled", arm_path="spline"))

@@ -23,7 +23,9 @@ linearisation is exact over the 0.1 s hold of the command, with the drives' fric
 rates are kept within the drives' speed limit, the joint limits and, until force control, off
 the object away from the goal (_limit_rates), with anti-windup of the sliding-mode integrators
 (ArmSMC); the force reference ramps up (_force_ref); an arm that cannot follow its reference
-holds where it is (_check_stall).
+holds where it is (_check_stall). Optionally (``arm_path="joint"``) the arm's reference after
+the switch is a joint-space cycloid to an inverse-kinematics solution for the goal rather than
+a straight Cartesian line (_plan_joint_path, _joint_ref).
 """
 from __future__ import annotations
 
@@ -118,12 +120,20 @@ class DecoupledController:
     decomposition : ``"distance"`` (Algorithm 1: distance to the goal below L) or ``"reachable"``
         (ours: the arm can reach the goal from where the vehicle is, see ``uvms.control.reach``).
     posture : arm working posture for the null space of the arm's task (rad).
+    arm_path : the arm's reference after the switch: ``"cartesian"`` (a straight cycloid of the
+        end-effector to the goal) or ``"joint"`` (ours: a cycloid in joint space to an inverse
+        kinematics solution for the goal, see _joint_ref; falls back to ``"cartesian"`` when the
+        inverse kinematics fails).
     """
 
     strategy = "decoupled"
 
     def __init__(self, est_model, task, gains, period: float, threshold: float | None = None,
-                 normal_priority: str = "force", posture=None, decomposition: str = "distance"):
+                 normal_priority: str = "force", posture=None, decomposition: str = "distance",
+                 arm_path: str = "cartesian"):
+        if arm_path not in ("cartesian", "joint"):
+            raise ValueError(f"arm_path: expected 'cartesian' or 'joint', got {arm_path!r}")
+        self.arm_path = arm_path
         if decomposition not in ("distance", "reachable"):
             raise ValueError(f"decomposition: expected 'distance' or 'reachable', got {decomposition!r}")
         self.decomposition = decomposition
@@ -162,6 +172,8 @@ class DecoupledController:
         self.r_BE_hold = s.R_WB.T @ (s.p_WE - p_WB0)  # arm station: end-effector in the vehicle frame
         self.q_hold = meas.q[7:].copy()
         self.arm_traj = None
+        self.joint_traj = None
+        self.q_ik = None
         self.hold = None
         self.v_stop = np.zeros(3)
         self.t_force = None
@@ -361,6 +373,44 @@ class DecoupledController:
         reached, _, _ = arm_ik(self.view, meas.q, goal, margin=0.15)
         return reached
 
+    # ------------------------------------------------------------------ joint-space path
+    def _plan_joint_path(self, meas, target, t):
+        """``arm_path="joint"`` (ours; the paper's future work, trajectory generation). From the
+        stowed posture, the straight Cartesian line to the goal passes through the arm's
+        unreachable inner region, and the shoulder pitch touches its lower stop on the way.
+        Instead: inverse kinematics of the arm alone for ``target`` (the goal less the vehicle's
+        braking displacement, as for the Cartesian cycloid) from the vehicle's pose at the switch,
+        within the joint limits less 0.15 rad, and a cycloid in joint space from the measured
+        posture to that solution. Both ends are inside the (convex) joint box, so is the whole
+        path. If the inverse kinematics fails, the Cartesian cycloid is kept."""
+        ok, q_goal, _ = arm_ik(self.view, meas.q, target, margin=0.15)
+        if not ok:
+            return
+        self.q_ik = q_goal
+        self.q_vehicle_switch = meas.q[:7].copy()
+        self.joint_traj = Cycloid(meas.q[7:].copy(), q_goal, self.task.arm_trajectory_time, t)
+
+    def _joint_ref(self, t):
+        """End-effector reference of the joint-space path: the forward kinematics of the joint
+        reference q_r with the vehicle held at its pose at the switch, p = FK(q_r),
+        v = J q_r', a = J q_r'' + Jdot q_r' (Jdot q_r' by a forward difference along q_r');
+        and q_r itself, the null-space posture target. The vehicle reference's displacement since
+        the switch is added by the caller, as for the Cartesian cycloid."""
+        q_r, qd_r, qdd_r = self.joint_traj(t)
+        m = self.model
+        q = np.concatenate([self.q_vehicle_switch, q_r])
+        h = 1e-4
+        q_next = q.copy()
+        q_next[7:] += h * qd_r
+        J_next = self.view._jac(q_next)[:, 6:]
+        J = self.view._jac(q)[:, 6:]  # leaves the kinematics at q
+        W = self.view.data.W
+        ie = m.ee_body
+        p = W[2][ie] + W[1][ie] @ m.p_ee
+        v = J @ qd_r
+        a = J @ qdd_r + (J_next - J) @ qd_r / h
+        return p, v, a, q_r
+
     # ------------------------------------------------------------------ tick
     def __call__(self, meas) -> np.ndarray:
         m = self.model
@@ -385,6 +435,9 @@ class DecoupledController:
             self.smc.reset()
             q_target = self.q_hold if self.posture is None else self.posture
             self.posture_traj = Cycloid(meas.q[7:].copy(), q_target, self.task.arm_trajectory_time, t)
+            self.joint_traj = None
+            if self.arm_path == "joint":
+                self._plan_joint_path(meas, goal - d_stop, t)
         tau = np.zeros(m.nv)
         p_ref_v, v_ref_v, a_ref_v = self._vehicle_ref(t)
         tau[:6] = self.pilim(p_ref_v, self.att_des, meas.q[:3], s.R_WB, s.rpy, meas.v[:6], v_ref_v)
@@ -397,13 +450,16 @@ class DecoupledController:
             p_ref = p_ref_v + self.r_WE0
         else:
             # the arm's cycloid plus the vehicle reference's displacement since the switch
-            p_ref, v_ref, a_ref = self.arm_traj(t)
+            if self.joint_traj is not None:
+                p_ref, v_ref, a_ref, q_ref = self._joint_ref(t)
+            else:
+                p_ref, v_ref, a_ref = self.arm_traj(t)
+                q_ref, _, _ = self.posture_traj(t)
             p_ref, v_ref, a_ref = p_ref + (p_ref_v - self.hold), v_ref + v_ref_v, a_ref + a_ref_v
             if np.linalg.norm(s.p_WE - goal) <= self.task.force_start_radius:
                 if not self.smc.force_on:
                     self.t_force = t
                 self.smc.start_force()
-            q_ref, _, _ = self.posture_traj(t)
             if not self.smc.force_on:
                 self._check_stall(t, meas, s, p_ref)
             if self.stall is not None:  # the arm cannot reach: it holds where it got stuck

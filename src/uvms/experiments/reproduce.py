@@ -81,6 +81,9 @@ def experiment_configs(quick: bool = False, base: dict | None = None) -> list[di
     for L in THRESHOLDS:  # the threshold study, beyond Figs. 13-14: success against L
         add("threshold_sweep", strategy="decoupled", threshold=L, **STIFF)
     add("threshold_sweep", strategy="decoupled", decomposition="reachable", **STIFF)
+    # the arm's reference after the switch as a joint-space cycloid to an IK solution (ours)
+    add("flexible_joint_path", strategy="decoupled", arm_path="joint", **FLEXIBLE)
+    add("stiff_joint_path", strategy="decoupled", arm_path="joint", **STIFF)
     from uvms.control.gains import SMCGains
 
     nominal = SMCGains()

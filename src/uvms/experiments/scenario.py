@@ -59,6 +59,9 @@ class ScenarioConfig(BaseModel):
     threshold: float | None = Field(None, gt=0, description="task-decomposition threshold L, m (default: arm length)")
     decomposition: Literal["distance", "reachable"] = Field(
         "distance", description="decoupled switch: Algorithm 1's distance test, or ours: the goal is reachable")
+    arm_path: Literal["cartesian", "joint"] = Field(
+        "cartesian", description="decoupled arm reference after the switch: a straight Cartesian cycloid, "
+        "or ours: a joint-space cycloid to an inverse-kinematics solution for the goal")
     duration: float = Field(150.0, gt=0)
     model: str = "nessie-hdt"
     trajectory_time: float = Field(60.0, gt=0, description="cycloid duration t_f, s")
@@ -133,7 +136,7 @@ def build(cfg: ScenarioConfig):
     else:
         ctrl = DecoupledController(est, task, cfg.gains, period, threshold=cfg.threshold,
                                    normal_priority=cfg.normal_priority, posture=cfg.working_posture,
-                                   decomposition=cfg.decomposition)
+                                   decomposition=cfg.decomposition, arm_path=cfg.arm_path)
     contact = PlaneContact(tuple(cfg.goal), task.normal_W, cfg.stiffness, cfg.contact_damping)
     try:
         sim = Simulator(plant, dt=cfg.dt, control_rate=cfg.control_rate, contact=contact,
