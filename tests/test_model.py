@@ -124,10 +124,10 @@ def test_cli_export_urdf_handler(nessie, tmp_path, capsys):
     """The export-urdf subcommand's handler on its own."""
     import argparse
 
-    from uvms import cli
+    from uvms.cli import export_urdf
 
     out = tmp_path / "nessie.urdf"
-    assert cli._export_urdf(argparse.Namespace(model="nessie-hdt", output=str(out))) == 0
+    assert export_urdf.run(argparse.Namespace(model="nessie-hdt", output=str(out))) == 0
     assert str(out) in capsys.readouterr().err
     _check_pinocchio_urdf(out, nessie, from_file=True)
 

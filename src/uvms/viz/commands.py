@@ -33,7 +33,7 @@ def _positive(name):
     return pos
 
 
-def add_parsers(sub) -> None:
+def add_parser(sub) -> None:
     r = sub.add_parser("run", help="run one reach-and-push scenario and plot it")
     r.add_argument("--strategy", required=True, choices=["coupled", "decoupled"])
     r.add_argument("--goal", nargs=3, required=True, type=_finite_float("--goal"), metavar=("X", "Y", "Z"),
@@ -47,12 +47,6 @@ def add_parsers(sub) -> None:
     r.add_argument("--json", action="store_true", help="print the summary as JSON on stdout")
     r.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     r.set_defaults(func=cmd_run)
-
-    from uvms.experiments import sweep
-    from uvms.viz import report
-
-    report.add_parser(sub)
-    sweep.add_sweep_parser(sub)
 
 
 def cmd_run(args) -> int:
