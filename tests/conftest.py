@@ -25,12 +25,17 @@ def single_body():
 
 def random_q(model, rng: np.random.Generator, margin: float = 0.1) -> np.ndarray:
     """Random configuration: position in a 4 m box, uniform random unit quaternion, joints
-    uniformly inside their limits (``margin`` rad away from the stops)."""
+    uniformly inside their limits (``margin`` away from the stops; continuous joints in
+    [-pi, pi])."""
     q = np.empty(model.nq)
     q[:3] = rng.uniform(-2.0, 2.0, 3)
     quat = rng.normal(size=4)
     q[3:7] = quat / np.linalg.norm(quat)
-    q[7:] = rng.uniform(model.lower + margin, model.upper - margin)
+    span = model.upper - model.lower
+    m = np.minimum(margin, 0.25 * span)  # short (prismatic) ranges keep a quarter each side
+    lo = np.where(np.isfinite(model.lower), model.lower + m, -np.pi)  # continuous joints
+    hi = np.where(np.isfinite(model.upper), model.upper - m, np.pi)
+    q[7:] = rng.uniform(lo, hi)
     return q
 
 

@@ -33,7 +33,7 @@ def test_shipped_model_layout(nessie):
     assert np.all(nessie.lower < nessie.upper)
     # every physical value carries its source
     for body in nessie.body_names:
-        assert all(isinstance(s, str) and s for s in nessie.sources[body].values())
+        assert all(isinstance(s, str) and s for s in nessie.sources["links"][body].values())
 
 
 def test_model_is_frozen(nessie):
@@ -188,7 +188,7 @@ def test_negative_mass_in_urdf(bad_copy):
 
 def test_non_positive_definite_inertia_in_urdf(bad_copy):
     y, u = bad_copy(urdf_edit=_sub_once(r'(<link name="link3">.*?<inertia )ixx="[^"]*"', r'\1ixx="-0.01"'))
-    _assert_mentions(_load_error(y), str(u), "link 'link3'", "inertia", "positive-definite")
+    _assert_mentions(_load_error(y), str(u), "link 'link3'", "inertia", "positive semi-definite", "-0.01")
 
 
 def test_inertia_violating_triangle_inequality(bad_copy):
@@ -230,30 +230,30 @@ def _drop(keys):
 @pytest.mark.parametrize(
     "edit, parts",
     [
-        pytest.param(_set(["bodies", "link2", "added_mass", "value"], [0.5, 5.0, 5.0, 1e-3, -0.05, 0.05]),
-                     ["bodies.link2.added_mass", "positive semi-definite", "-0.05"], id="non-PD added mass"),
-        pytest.param(_set(["bodies", "link2", "added_mass", "value"], [[1.0, 2.0], [2.0, 1.0]]),
-                     ["bodies.link2.added_mass", "6x6"], id="added mass wrong shape"),
-        pytest.param(_set(["bodies", "vehicle", "quadratic_damping", "value"], [1.0, 2.0, -3.0, 0.0, 1.0, 1.0]),
-                     ["bodies.vehicle.quadratic_damping", ">= 0", "-3.0"], id="negative damping"),
-        pytest.param(_set(["bodies", "vehicle", "linear_damping", "value"], [1.0, 2.0, 3.0, 4.0, 5.0]),
-                     ["bodies.vehicle.linear_damping", "expected a list of 6 numbers, got 5"], id="damping wrong length"),
-        pytest.param(_set(["bodies", "vehicle", "center_of_buoyancy", "value"], [0.0, 0.0, 0.0, 0.0]),
-                     ["bodies.vehicle.center_of_buoyancy", "at most 3"], id="cob too long"),
-        pytest.param(_set(["actuation", "joint_friction", "value"], [0.5, 0.5]),
-                     ["actuation.joint_friction", "expected 6 values", "got 2"], id="joint friction count"),
-        pytest.param(_set(["bodies", "vehicle", "volume", "value"], -0.01),
-                     ["bodies.vehicle.volume", "volume >= 0"], id="negative volume"),
+        pytest.param(_set(["links", "link2", "added_mass", "value"], [0.5, 5.0, 5.0, 1e-3, -0.05, 0.05]),
+                     ["links.link2.added_mass", "positive semi-definite", "-0.05"], id="non-PD added mass"),
+        pytest.param(_set(["links", "link2", "added_mass", "value"], [[1.0, 2.0], [2.0, 1.0]]),
+                     ["links.link2.added_mass", "6x6"], id="added mass wrong shape"),
+        pytest.param(_set(["links", "vehicle", "quadratic_damping", "value"], [1.0, 2.0, -3.0, 0.0, 1.0, 1.0]),
+                     ["links.vehicle.quadratic_damping", ">= 0", "-3.0"], id="negative damping"),
+        pytest.param(_set(["links", "vehicle", "linear_damping", "value"], [1.0, 2.0, 3.0, 4.0, 5.0]),
+                     ["links.vehicle.linear_damping", "expected a list of 6 numbers, got 5"], id="damping wrong length"),
+        pytest.param(_set(["links", "vehicle", "center_of_buoyancy", "value"], [0.0, 0.0, 0.0, 0.0]),
+                     ["links.vehicle.center_of_buoyancy", "at most 3"], id="cob too long"),
+        pytest.param(_set(["actuation", "joint_friction", "value"], {"shoulder_yaw": 0.5, "elbow": 0.5}),
+                     ["actuation.joint_friction", "unknown joint", "elbow", "shoulder_yaw"], id="joint friction name"),
+        pytest.param(_set(["links", "vehicle", "volume", "value"], -0.01),
+                     ["links.vehicle.volume", "volume >= 0"], id="negative volume"),
         pytest.param(_drop(["environment", "water_density"]),
                      ["key 'environment.water_density' is missing"], id="missing key"),
-        pytest.param(_drop(["bodies", "vehicle", "lift", "source"]),
-                     ["key 'bodies.vehicle.lift.source' is missing"], id="missing source"),
-        pytest.param(_set(["bodies", "vehicle", "drag_coefficient"], {"value": 1.0, "source": "x"}),
-                     ["unknown key 'bodies.vehicle.drag_coefficient'"], id="unknown key"),
-        pytest.param(_drop(["bodies", "link6"]),
-                     ["key 'bodies'", "missing hydrodynamics", "link6"], id="body missing"),
-        pytest.param(_set(["bodies", "link7"], None),
-                     ["bodies.link7"], id="unknown body"),
+        pytest.param(_drop(["links", "vehicle", "lift", "source"]),
+                     ["key 'links.vehicle.lift.source' is missing"], id="missing source"),
+        pytest.param(_set(["links", "vehicle", "drag_coefficient"], {"value": 1.0, "source": "x"}),
+                     ["unknown key 'links.vehicle.drag_coefficient'"], id="unknown key"),
+        pytest.param(_set(["links", "link7"], None),
+                     ["links.link7"], id="unknown link (null)"),
+        pytest.param(_set(["links", "link7"], {}),
+                     ["links.link7", "missing"], id="unknown link (empty)"),
         pytest.param(_set(["urdf"], "nowhere.urdf"),
                      ["key 'urdf'", "nowhere.urdf", "does not exist"], id="urdf missing"),
     ],
@@ -267,7 +267,22 @@ def test_end_effector_frame_not_in_urdf(bad_copy):
     """The mismatch is found while walking the URDF: the error names the URDF, the joint and
     the frame the YAML asked for."""
     y, u = bad_copy(yaml_edit=_set(["end_effector_frame"], "gripper"))
-    _assert_mentions(_load_error(y), str(u), "end_effector_joint", "'gripper'")
+    _assert_mentions(_load_error(y), str(y), str(u), "end_effector_frame", "'gripper'", "link6")
+
+
+def test_unknown_link_names_the_urdf_links(bad_copy):
+    y, u = bad_copy(yaml_edit=lambda raw: raw["links"].__setitem__("link7", raw["links"]["link6"]))
+    _assert_mentions(_load_error(y), str(y), "key 'links'", "link7", "link6")
+
+
+def test_link_without_hydrodynamics_is_dry_and_described(bad_copy):
+    """A link with no entry in the model file has no hydrodynamics, and describe() says so."""
+    y, _ = bad_copy(yaml_edit=_drop(["links", "link6"]))
+    m = uvms.load_model(y)
+    full = uvms.load_model(SHIPPED)
+    assert m.volume[6] == 0.0 and full.volume[6] > 0.0
+    assert "link6" not in m.element_link and "link6" in full.element_link
+    assert "without hydrodynamics" in m.describe() and "link6" in m.describe()
 
 
 def test_yaml_not_a_mapping(tmp_path):

@@ -15,9 +15,12 @@ from uvms.dynamics import (
     end_effector_jacobian,
     end_effector_pose,
     forward_dynamics,
+    frame_jacobian,
+    frame_pose,
     inverse_dynamics,
     kinetic_energy,
     mass_matrix,
+    simulate_prescribed,
 )
 from uvms.errors import ConfigError, ModelError, SimulationError, UVMSError
 from uvms.model import HydroFlags, Model, load_model
@@ -28,7 +31,8 @@ __version__ = "0.1.0"
 __all__ = [
     "load_model", "Model", "HydroFlags", "Data",
     "mass_matrix", "bias_forces", "inverse_dynamics", "forward_dynamics",
-    "end_effector_pose", "end_effector_jacobian", "body_poses", "kinetic_energy",
+    "end_effector_pose", "end_effector_jacobian", "frame_pose", "frame_jacobian", "body_poses",
+    "kinetic_energy", "simulate_prescribed",
     "Simulator", "PlaneContact", "ThrusterLag", "Measurement", "Result", "ZeroController",
     "UVMSError", "ModelError", "ConfigError", "SimulationError",
 ]

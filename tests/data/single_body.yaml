@@ -8,7 +8,7 @@ environment:
   gravity: {value: 9.81, source: "test fixture"}
   water_density: {value: 1000.0, source: "test fixture (fresh water)"}
   current_W: {value: [0.0, 0.0, 0.0], source: "test fixture"}
-bodies:
+links:
   vehicle:
     volume: {value: 0.05, source: "test fixture: neutral buoyancy, 50 kg / 1000 kg/m^3"}
     center_of_buoyancy: {value: [0.0, 0.0, -0.05], source: "test fixture: 5 cm above the CoG"}
@@ -19,7 +19,7 @@ bodies:
     lift: {value: {coefficient: 10.0, center_of_pressure: [-0.3, 0.0, 0.0]}, source: "test fixture"}
 actuation:
   vehicle_force_limits: {value: [100.0, 100.0, 100.0, 0.0, 50.0, 50.0], source: "test fixture"}
-  joint_friction: {value: [], source: "test fixture: no arm joints"}
+  joint_friction: {value: {}, source: "test fixture: no arm joints"}
   joint_stop_stiffness: {value: 2000.0, source: "test fixture"}
   joint_stop_damping: {value: 20.0, source: "test fixture"}
   speed_governor_time_constant: {value: 0.005, source: "test fixture"}

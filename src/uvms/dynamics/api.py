@@ -1,8 +1,10 @@
 """Public dynamics functions, ``f(model, data, q, v, ...)`` in Pinocchio's style.
 
-All quantities are SI. ``q`` (13): vehicle position p_WB (NED world), vehicle attitude quaternion
-(x, y, z, w), 6 joint angles. ``v`` (12): v_B and omega_B (vehicle body frame, FRD), 6 joint
-rates. ``tau`` (12): generalised forces in the layout of ``v``.
+All quantities are SI. ``q`` (nq = 7 + nj): vehicle position p_WB (NED world), vehicle attitude
+quaternion (x, y, z, w), one coordinate per joint (Pinocchio's joint order). ``v`` (nv = 6 + nj):
+v_B and omega_B (vehicle body frame, FRD), one rate per joint. ``tau`` (nv): generalised forces
+in the layout of ``v``. Every input is checked: a wrong shape or a NaN/Inf raises ValueError
+naming the argument and the index.
 """
 from __future__ import annotations
 
@@ -11,10 +13,21 @@ import numpy as np
 from uvms.dynamics import kernels as K
 
 
-def _arr(name: str, x, n: int) -> np.ndarray:
-    a = np.ascontiguousarray(x, dtype=float)
-    if a.shape != (n,):
-        raise ValueError(f"{name}: expected a vector of length {n}, got shape {a.shape}")
+def _arr(name: str, x, shape) -> np.ndarray:
+    try:
+        a = np.ascontiguousarray(x, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected an array of numbers of shape {shape}, got {type(x).__name__}") from None
+    shape = (shape,) if isinstance(shape, int) else tuple(shape)
+    if a.shape != shape:
+        what = f"a vector of length {shape[0]}" if len(shape) == 1 else f"an array of shape {shape}"
+        raise ValueError(f"{name}: expected {what}, got shape {a.shape}")
+    bad = np.flatnonzero(~np.isfinite(a.reshape(-1)))
+    if bad.size:
+        idx = np.unravel_index(bad[0], a.shape)
+        where = idx[0] if len(idx) == 1 else tuple(int(i) for i in idx)
+        raise ValueError(f"{name}[{where}]: expected a finite number, got {a[idx]}"
+                         + (f" ({bad.size} non-finite entries)" if bad.size > 1 else ""))
     return a
 
 
@@ -26,21 +39,33 @@ def _q(model, q) -> np.ndarray:
     return q
 
 
+def _check(model, data) -> None:
+    from uvms.model import Model
+
+    if not isinstance(model, Model):
+        raise TypeError(f"model: expected a uvms Model (uvms.load_model), got {type(model).__name__}")
+    if data is None or not hasattr(data, "check"):
+        raise TypeError(f"data: expected the Data of this model (model.create_data()), got {type(data).__name__}")
+    data.check(model)
+
+
 def mass_matrix(model, data, q) -> np.ndarray:
     """Generalised inertia M(q), nv x nv: rigid body plus added mass when the model has it."""
-    data.check(model)
+    _check(model, data)
     K.kinematics(data.P, data.W, _q(model, q))
     K.crba(data.P, data.W)
-    return data.W[7].copy()
+    return data.W.M.copy()
 
 
 def inverse_dynamics(model, data, q, v, a) -> np.ndarray:
     """tau = M(q) a + C(v) v + D(v) v + g(q) (RNEA with all enabled terms)."""
-    data.check(model)
+    _check(model, data)
     q = _q(model, q)
+    v = _arr("v", v, model.nv)
+    a = _arr("a", a, model.nv)
     tau = np.zeros(model.nv)
     K.kinematics(data.P, data.W, q)
-    K.rnea(data.P, data.W, q, _arr("v", v, model.nv), _arr("a", a, model.nv), data.zero6, tau)
+    K.rnea(data.P, data.W, q, v, a, data.zero6, tau)
     return tau
 
 
@@ -54,43 +79,59 @@ def forward_dynamics(model, data, q, v, tau, f_ee_W=None) -> np.ndarray:
 
     ``f_ee_W`` is an optional force (3) applied at the end-effector point, world frame.
     """
-    data.check(model)
+    _check(model, data)
     q = _q(model, q)
+    v = _arr("v", v, model.nv)
+    tau = _arr("tau", tau, model.nv)
     fe = np.zeros(6)
     if f_ee_W is not None:
         fe[:3] = _arr("f_ee_W", f_ee_W, 3)
     dv = np.zeros(model.nv)
-    ok = K.forward_dynamics(data.P, data.W, q, _arr("v", v, model.nv), _arr("tau", tau, model.nv), fe, dv)
+    ok = K.forward_dynamics(data.P, data.W, q, v, tau, fe, dv)
     if not ok:
-        raise ValueError("forward_dynamics: the mass matrix is not positive definite at this q")
+        raise ValueError("q: the mass matrix is not positive definite at this configuration")
     return dv
+
+
+def frame_pose(model, data, q, name: str) -> np.ndarray:
+    """4x4 homogeneous pose T_WF of the frame ``name`` (any of ``model.frame_names``), world frame."""
+    _check(model, data)
+    k = model._frame_index(name)
+    K.kinematics(data.P, data.W, _q(model, q))
+    b = int(model.frame_body[k])
+    Rw, pw = data.W.Rw[b], data.W.pw[b]
+    T = np.eye(4)
+    T[:3, :3] = Rw @ model.frame_R[k]
+    T[:3, 3] = pw + Rw @ model.frame_p[k]
+    return T
+
+
+def frame_jacobian(model, data, q, name: str) -> np.ndarray:
+    """6 x nv Jacobian J_WF of the frame ``name``: [linear; angular] velocity of its origin,
+    world-aligned (Pinocchio's LOCAL_WORLD_ALIGNED), with ``v`` in uvms' layout."""
+    _check(model, data)
+    k = model._frame_index(name)
+    K.kinematics(data.P, data.W, _q(model, q))
+    p = model.frame_p[k]
+    K.point_jacobian(data.P, data.W, int(model.frame_body[k]), p[0], p[1], p[2], data.W.J)
+    return data.W.J.copy()
 
 
 def end_effector_pose(model, data, q) -> np.ndarray:
     """4x4 homogeneous pose T_WE of the end-effector frame in the world frame."""
-    data.check(model)
-    K.kinematics(data.P, data.W, _q(model, q))
-    Rw, pw = data.W[1], data.W[2]
-    ie = model.ee_body
-    T = np.eye(4)
-    T[:3, :3] = Rw[ie] @ model.R_ee
-    T[:3, 3] = pw[ie] + Rw[ie] @ model.p_ee
-    return T
+    return frame_pose(model, data, q, model.ee_frame)
 
 
 def end_effector_jacobian(model, data, q) -> np.ndarray:
     """6 x nv Jacobian J_WE: [linear; angular] velocity of the end-effector point, world-aligned."""
-    data.check(model)
-    K.kinematics(data.P, data.W, _q(model, q))
-    K.ee_jacobian(data.P, data.W, data.J)
-    return data.J.copy()
+    return frame_jacobian(model, data, q, model.ee_frame)
 
 
 def body_poses(model, data, q) -> tuple[np.ndarray, np.ndarray]:
     """World rotations (nb, 3, 3) and positions (nb, 3) of every body frame."""
-    data.check(model)
+    _check(model, data)
     K.kinematics(data.P, data.W, _q(model, q))
-    return data.W[1].copy(), data.W[2].copy()
+    return data.W.Rw.copy(), data.W.pw.copy()
 
 
 def kinetic_energy(model, data, q, v) -> float:
@@ -98,3 +139,39 @@ def kinetic_energy(model, data, q, v) -> float:
     M = mass_matrix(model, data, q)
     v = _arr("v", v, model.nv)
     return 0.5 * float(v @ M @ v)
+
+
+def simulate_prescribed(model, data, q0, v0, dt: float, qj, qdj, qddj, max_speed: float = 1e3):
+    """The vehicle moving freely while the joints follow a prescribed trajectory.
+
+    The joints' positions ``qj``, rates ``qdj`` and accelerations ``qddj`` are sampled every
+    ``dt / 2`` (arrays (2 n + 1, nj)); the vehicle, unactuated, moves under the coupled
+    dynamics (hybrid forward dynamics in the compiled ABA), integrated by RK4 with step ``dt``
+    from the vehicle state of ``q0`` (nq) and ``v0`` (nv; their joint entries are taken from
+    the first samples). Returns ``(q, v)``: (n + 1, nq) and (n + 1, nv), every ``dt``.
+
+    Raises ValueError naming the argument for bad inputs, and ``uvms.SimulationError`` when
+    the state becomes non-finite or faster than ``max_speed``.
+    """
+    _check(model, data)
+    if not (np.isfinite(dt) and dt > 0):
+        raise ValueError(f"dt: expected a positive step in s, got {dt!r}")
+    qj = np.asarray(qj, dtype=float)
+    if qj.ndim != 2 or qj.shape[1] != model.nj or qj.shape[0] < 3 or qj.shape[0] % 2 != 1:
+        raise ValueError(f"qj: expected an array (2 n + 1, {model.nj}) with n >= 1, got shape {qj.shape}")
+    qj = _arr("qj", qj, qj.shape)
+    qdj = _arr("qdj", qdj, qj.shape)
+    qddj = _arr("qddj", qddj, qj.shape)
+    q = _q(model, q0).copy()
+    v = _arr("v0", v0, model.nv).copy()
+    n = (qj.shape[0] - 1) // 2
+    q_out = np.zeros((n + 1, model.nq))
+    v_out = np.zeros((n + 1, model.nv))
+    code = K.rk4_prescribed(data.P, data.W, q, v, qj, qdj, qddj, float(dt), n, q_out, v_out, float(max_speed))
+    if code != 0:
+        from uvms.errors import SimulationError
+
+        k = abs(code) - 1
+        why = "the mass matrix stopped being positive definite" if code < 0 else "the state became non-finite or too fast"
+        raise SimulationError(f"simulate_prescribed: {why} at step {k} (t = {k * dt:.3f} s)")
+    return q_out, v_out

@@ -4,9 +4,15 @@ Spatial algebra in body coordinates, Pinocchio's layout: a motion vector is ``[v
 and a force vector ``[f (3); n (3)]``; a transform from a parent frame P to a child frame C is
 stored as ``(R_PC, p_PC)``. Every kernel here is checked against Pinocchio in ``tests/``.
 
-The argument ``P`` is the parameter tuple built by :func:`uvms.dynamics.params.kernel_params`,
-``W`` the workspace tuple of :class:`uvms.dynamics.data.Data`. Nothing here allocates on the
-hot path.
+The argument ``P`` is the named tuple :class:`uvms.dynamics.params.KernelModel` of a model
+(``model.kernel``), ``W`` the named tuple :class:`uvms.dynamics.params.Workspace` of a
+:class:`uvms.dynamics.data.Data`. Nothing here allocates on the hot path.
+
+Topology: body 0 is the vehicle (free-flyer root); body i >= 1 hangs from ``P.parent[i] < i``
+by one joint, revolute or prismatic (``P.jtype``), whose coordinate is ``q[6 + i]`` and rate
+``v[5 + i]`` (Pinocchio's order for the URDF: depth first, so any tree, branches included).
+Fixed joints were merged into their parent body when the model was loaded. The joint's motion
+subspace is ``S_i = [0; axis_i]`` (revolute) or ``[axis_i; 0]`` (prismatic) in body i's frame.
 
 Per body ``i`` the Newton-Euler force balance is (Fossen 2011, Eq. 6.3, applied link by link):
 
@@ -40,6 +46,8 @@ S_G, S_RHO, S_ADDED, S_DAMP, S_LIFT, S_REST, S_JFRIC, S_CX, S_CY, S_CZ = range(1
 S_STOPK, S_STOPD, S_NSCAL = 10, 11, 12
 # indices into the contact array
 C_ON, C_PX, C_PY, C_PZ, C_NX, C_NY, C_NZ, C_KE, C_KD, C_N = range(10)
+# joint types of ``P.jtype`` (a continuous joint is a revolute one without limits)
+J_REVOLUTE, J_PRISMATIC = 0, 1
 
 _CACHE = True
 _FAST = False
@@ -378,24 +386,100 @@ def _sym_mv(X, i, x):
     return _sym_blocks_mv(A, B, D, x)
 
 
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def _cross_motion(V, m):
+    """V x m (spatial motion cross product) of 6-tuples: [w x m_v + v x m_w; w x m_w]."""
+    vx, vy, vz, wx, wy, wz = V
+    return (wy * m[2] - wz * m[1] + vy * m[5] - vz * m[4],
+            wz * m[0] - wx * m[2] + vz * m[3] - vx * m[5],
+            wx * m[1] - wy * m[0] + vx * m[4] - vy * m[3],
+            wy * m[5] - wz * m[4],
+            wz * m[3] - wx * m[5],
+            wx * m[4] - wy * m[3])
+
+
 @njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
-def _local_R(Rp, ax, i, ang):
-    """Rotation of body i in its parent: R_parent,i Rot(axis_i, ang)."""
-    return _mul3(_get3x3(Rp, i), _axis_angle(ax[i, 0], ax[i, 1], ax[i, 2], ang))
+def _motion_subspace(P, i):
+    """S_i (6-tuple) of the joint of body i: [0; axis] revolute, [axis; 0] prismatic."""
+    a0, a1, a2 = P.axis[i, 0], P.axis[i, 1], P.axis[i, 2]
+    if P.jtype[i] == J_PRISMATIC:
+        return (a0, a1, a2, 0.0, 0.0, 0.0)
+    return (0.0, 0.0, 0.0, a0, a1, a2)
+
+
+@njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
+def _local(P, i, x):
+    """Pose (R 9-tuple, p 3-tuple) of body i in its parent at joint coordinate ``x``."""
+    Rp = _get3x3(P.R_parent, i)
+    a0, a1, a2 = P.axis[i, 0], P.axis[i, 1], P.axis[i, 2]
+    px, py, pz = P.p_parent[i, 0], P.p_parent[i, 1], P.p_parent[i, 2]
+    if P.jtype[i] == J_PRISMATIC:
+        tx, ty, tz = a0 * x, a1 * x, a2 * x
+        return Rp, (px + Rp[0] * tx + Rp[1] * ty + Rp[2] * tz,
+                    py + Rp[3] * tx + Rp[4] * ty + Rp[5] * tz,
+                    pz + Rp[6] * tx + Rp[7] * ty + Rp[8] * tz)
+    return _mul3(Rp, _axis_angle(a0, a1, a2, x)), (px, py, pz)
+
+
+@njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
+def _dot6(a, b):
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3] + a[4] * b[4] + a[5] * b[5]
+
+
+@njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
+def _axpy6(s, x, y):
+    """s x + y for 6-tuples."""
+    return (s * x[0] + y[0], s * x[1] + y[1], s * x[2] + y[2],
+            s * x[3] + y[3], s * x[4] + y[4], s * x[5] + y[5])
 
 
 @njit(fastmath=_FAST, cache=_CACHE, **_RC)
-def _bias_current(I6, MA6, i, V, cb, added):
+def _bias_current(P, i, V, cb, added):
     """Inertial bias of body i in a current: v x* (I v) - M_A a_c + v_r x* (M_A v_r)."""
-    f = _cross_force(V, _sym_mv(I6, i, V))
+    f = _cross_force(V, _sym_mv(P.I6, i, V))
     if added:
         # a_c = [-w x v_cB; 0], the rate of change of the current's body-frame components
         wx, wy, wz = V[3], V[4], V[5]
         ac = (wy * cb[2] - wz * cb[1], wz * cb[0] - wx * cb[2], wx * cb[1] - wy * cb[0], 0.0, 0.0, 0.0)
         Vr = (V[0] - cb[0], V[1] - cb[1], V[2] - cb[2], V[3], V[4], V[5])
-        f = _add6(f, _sym_mv(MA6, i, ac))
-        f = _add6(f, _cross_force(Vr, _sym_mv(MA6, i, Vr)))
+        f = _add6(f, _sym_mv(P.MA6, i, ac))
+        f = _add6(f, _cross_force(Vr, _sym_mv(P.MA6, i, Vr)))
     return f
+
+
+@njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
+def _element_wrench(P, e, Vr, damp, lift_on):
+    """Damping and lift wrench of hydrodynamic element e on its body (body frame, applied)."""
+    Rhe = _get3x3(P.R_hydro, e)
+    phe = (P.p_hydro[e, 0], P.p_hydro[e, 1], P.p_hydro[e, 2])
+    vh = _motion_to_child(Rhe, phe, Vr)
+    fh0 = 0.0
+    fh1 = 0.0
+    fh2 = 0.0
+    fh3 = 0.0
+    fh4 = 0.0
+    fh5 = 0.0
+    if damp:
+        Dl = P.linear_damping
+        Dq = P.quadratic_damping
+        fh0 = -(Dl[e, 0] + Dq[e, 0] * abs(vh[0])) * vh[0]
+        fh1 = -(Dl[e, 1] + Dq[e, 1] * abs(vh[1])) * vh[1]
+        fh2 = -(Dl[e, 2] + Dq[e, 2] * abs(vh[2])) * vh[2]
+        fh3 = -(Dl[e, 3] + Dq[e, 3] * abs(vh[3])) * vh[3]
+        fh4 = -(Dl[e, 4] + Dq[e, 4] * abs(vh[4])) * vh[4]
+        fh5 = -(Dl[e, 5] + Dq[e, 5] * abs(vh[5])) * vh[5]
+    c = P.lift_coefficient[e]
+    if lift_on and c != 0.0:
+        cpx, cpy, cpz = P.center_of_pressure[e, 0], P.center_of_pressure[e, 1], P.center_of_pressure[e, 2]
+        ly = -c * vh[0] * vh[1]
+        lz = -c * vh[0] * vh[2]
+        fh1 += ly
+        fh2 += lz
+        # moment of the lift about the hydro origin: r_cp x [0, ly, lz]
+        fh3 += cpy * lz - cpz * ly
+        fh4 += -cpx * lz
+        fh5 += cpx * ly
+    return _force_to_parent(Rhe, phe, (fh0, fh1, fh2, fh3, fh4, fh5))
 
 
 @njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
@@ -404,26 +488,17 @@ def _body_bias(P, i, V, cb, z, cur, added, rest_on, damp, lift_on):
 
     ``V`` body velocity (6-tuple), ``cb`` the current's velocity in the body frame, ``z`` the
     world z axis (down) in the body frame; the flags are the model's switches (``cur``: a
-    non-zero current). Every array is read before the first branch, so that numba's
-    reference-count pruning removes the references this inlined code takes.
+    non-zero current). Damping and lift sum over the body's hydrodynamic elements (one per
+    URDF link with hydrodynamics merged into the body).
     """
-    (parent, Rp, pp, ax, I6, MA6, mass, com, vol, cob, Rh, ph, Dl, Dq, cl, cp,
-     Ree, pee, jfric, lower, upper, vlim, govb, IM6, rest, sc) = P
     # no current: v x* (I v) + v x* (M_A v) = v x* ((I + M_A) v), IM6 = I6 + MA6
-    f = _cross_force(V, _sym_mv(IM6, i, V))
-    w = rest[i, 0]
-    gx, gy, gz = rest[i, 1], rest[i, 2], rest[i, 3]
-    Rhi = _get3x3(Rh, i)
-    phi = (ph[i, 0], ph[i, 1], ph[i, 2])
-    dl = _get6(Dl, i)
-    dq = _get6(Dq, i)
-    c = cl[i]
-    cpx, cpy, cpz = cp[i, 0], cp[i, 1], cp[i, 2]
     Vr = V
     if cur:
         # rigid part on v, added mass on the velocity relative to the water v_r = v - v_c
-        f = _bias_current(I6, MA6, i, V, cb, added)
+        f = _bias_current(P, i, V, cb, added)
         Vr = (V[0] - cb[0], V[1] - cb[1], V[2] - cb[2], V[3], V[4], V[5])
+    else:
+        f = _cross_force(V, _sym_mv(P.IM6, i, V))
     # applied hydrostatic, damping and lift wrench (body frame), subtracted from f
     e0 = 0.0
     e1 = 0.0
@@ -433,6 +508,8 @@ def _body_bias(P, i, V, cb, z, cur, added, rest_on, damp, lift_on):
     e5 = 0.0
     if rest_on:
         # weight - buoyancy along z, moments r_g x (wg z) - r_b x (wb z); rest = [wg - wb, r_g wg - r_b wb]
+        w = P.rest[i, 0]
+        gx, gy, gz = P.rest[i, 1], P.rest[i, 2], P.rest[i, 3]
         zx, zy, zz = z
         e0 = w * zx
         e1 = w * zy
@@ -440,38 +517,15 @@ def _body_bias(P, i, V, cb, z, cur, added, rest_on, damp, lift_on):
         e3 = gy * zz - gz * zy
         e4 = gz * zx - gx * zz
         e5 = gx * zy - gy * zx
-    lift = lift_on and c != 0.0
-    if damp or lift:
-        vh = _motion_to_child(Rhi, phi, Vr)
-        fh0 = 0.0
-        fh1 = 0.0
-        fh2 = 0.0
-        fh3 = 0.0
-        fh4 = 0.0
-        fh5 = 0.0
-        if damp:
-            fh0 = -(dl[0] + dq[0] * abs(vh[0])) * vh[0]
-            fh1 = -(dl[1] + dq[1] * abs(vh[1])) * vh[1]
-            fh2 = -(dl[2] + dq[2] * abs(vh[2])) * vh[2]
-            fh3 = -(dl[3] + dq[3] * abs(vh[3])) * vh[3]
-            fh4 = -(dl[4] + dq[4] * abs(vh[4])) * vh[4]
-            fh5 = -(dl[5] + dq[5] * abs(vh[5])) * vh[5]
-        if lift:
-            ly = -c * vh[0] * vh[1]
-            lz = -c * vh[0] * vh[2]
-            fh1 += ly
-            fh2 += lz
-            # moment of the lift about the hydro origin: r_cp x [0, ly, lz]
-            fh3 += cpy * lz - cpz * ly
-            fh4 += -cpx * lz
-            fh5 += cpx * ly
-        h = _force_to_parent(Rhi, phi, (fh0, fh1, fh2, fh3, fh4, fh5))
-        e0 += h[0]
-        e1 += h[1]
-        e2 += h[2]
-        e3 += h[3]
-        e4 += h[4]
-        e5 += h[5]
+    if damp or lift_on:
+        for e in range(P.elem_start[i], P.elem_start[i + 1]):
+            h = _element_wrench(P, e, Vr, damp, lift_on)
+            e0 += h[0]
+            e1 += h[1]
+            e2 += h[2]
+            e3 += h[3]
+            e4 += h[4]
+            e5 += h[5]
     return (f[0] - e0, f[1] - e1, f[2] - e2, f[3] - e3, f[4] - e4, f[5] - e5)
 
 
@@ -497,54 +551,69 @@ def _plane_contact(C, px, py, pz, vx, vy, vz):
     return -mag * C[C_NX], -mag * C[C_NY], -mag * C[C_NZ], d
 
 
+@njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
+def _ee_point(P, W):
+    """World position of the end-effector point (from W's world poses)."""
+    ie = P.ee_body
+    Re = _get3x3(W.Rw, ie)
+    pee = P.p_ee
+    return (W.pw[ie, 0] + Re[0] * pee[0] + Re[1] * pee[1] + Re[2] * pee[2],
+            W.pw[ie, 1] + Re[3] * pee[0] + Re[4] * pee[1] + Re[5] * pee[2],
+            W.pw[ie, 2] + Re[6] * pee[0] + Re[7] * pee[1] + Re[8] * pee[2])
+
+
+@njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
+def _ee_velocity(P, W):
+    """World-frame linear velocity of the end-effector point (needs W's vb and Rw)."""
+    ie = P.ee_body
+    vb = W.vb
+    pee = P.p_ee
+    Re = _get3x3(W.Rw, ie)
+    lx = vb[ie, 0] + vb[ie, 4] * pee[2] - vb[ie, 5] * pee[1]
+    ly = vb[ie, 1] + vb[ie, 5] * pee[0] - vb[ie, 3] * pee[2]
+    lz = vb[ie, 2] + vb[ie, 3] * pee[1] - vb[ie, 4] * pee[0]
+    return (Re[0] * lx + Re[1] * ly + Re[2] * lz,
+            Re[3] * lx + Re[4] * ly + Re[5] * lz,
+            Re[6] * lx + Re[7] * ly + Re[8] * lz)
+
+
+@njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
+def _apply_ee_force(P, W, fx, fy, fz):
+    """fb[ee] -= wrench of a world-frame force applied at the end-effector point."""
+    ie = P.ee_body
+    pee = P.p_ee
+    fb = W.fb
+    bx, by, bz = _mulT3(_get3x3(W.Rw, ie), fx, fy, fz)
+    fb[ie, 0] -= bx
+    fb[ie, 1] -= by
+    fb[ie, 2] -= bz
+    fb[ie, 3] -= pee[1] * bz - pee[2] * by
+    fb[ie, 4] -= pee[2] * bx - pee[0] * bz
+    fb[ie, 5] -= pee[0] * by - pee[1] * bx
+
+
 # ============================================================================ public kernels
-@njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
-def quat_to_R(qx, qy, qz, qw, R):
-    r = _quat_R(qx, qy, qz, qw)
-    R[0, 0] = r[0]
-    R[0, 1] = r[1]
-    R[0, 2] = r[2]
-    R[1, 0] = r[3]
-    R[1, 1] = r[4]
-    R[1, 2] = r[5]
-    R[2, 0] = r[6]
-    R[2, 1] = r[7]
-    R[2, 2] = r[8]
-
-
-@njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
-def axis_angle_R(ax, ang, R):
-    r = _axis_angle(ax[0], ax[1], ax[2], ang)
-    R[0, 0] = r[0]
-    R[0, 1] = r[1]
-    R[0, 2] = r[2]
-    R[1, 0] = r[3]
-    R[1, 1] = r[4]
-    R[1, 2] = r[5]
-    R[2, 0] = r[6]
-    R[2, 1] = r[7]
-    R[2, 2] = r[8]
-
-
 @njit(fastmath=_FAST, cache=_CACHE, **_RC)
 def kinematics(P, W, q):
     """Poses of every body: local transform (R_l, p_l) in its parent and world pose (R_w, p_w)."""
-    (parent, Rp, pp, ax, I6, MA6, mass, com, vol, cob, Rh, ph, Dl, Dq, cl, cp,
-     Ree, pee, jfric, lower, upper, vlim, govb, IM6, rest, sc) = P
-    (Rl, Rw, pw, vb, ab, fb, Ic, M, L, scr, zc, Ub, Du, tq, rkq, rkv) = W
-    nb = parent.shape[0]
+    Rl, pl, Rw, pw = W.Rl, W.pl, W.Rw, W.pw
+    nb = P.parent.shape[0]
     R0 = _quat_R(q[3], q[4], q[5], q[6])
     _set3x3(Rl, 0, R0)
     _set3x3(Rw, 0, R0)
     for k in range(3):
         pw[0, k] = q[k]
+        pl[0, k] = q[k]
     for i in range(1, nb):
-        pi = parent[i]
-        R = _local_R(Rp, ax, i, q[6 + i])
+        pi = P.parent[i]
+        R, p = _local(P, i, q[6 + i])
         _set3x3(Rl, i, R)
+        x, y, z = p
+        pl[i, 0] = x
+        pl[i, 1] = y
+        pl[i, 2] = z
         Rpw = _get3x3(Rw, pi)
         _set3x3(Rw, i, _mul3(Rpw, R))
-        x, y, z = pp[i, 0], pp[i, 1], pp[i, 2]
         pw[i, 0] = pw[pi, 0] + Rpw[0] * x + Rpw[1] * y + Rpw[2] * z
         pw[i, 1] = pw[pi, 1] + Rpw[3] * x + Rpw[4] * y + Rpw[5] * z
         pw[i, 2] = pw[pi, 2] + Rpw[6] * x + Rpw[7] * y + Rpw[8] * z
@@ -554,14 +623,13 @@ def kinematics(P, W, q):
 def rnea(P, W, q, v, a, fext_ee, tau):
     """Inverse dynamics tau = M(q) a + b(q, v) - J_ee^T fext_ee, all enabled terms included.
 
-    ``fext_ee`` is a wrench applied on the end-effector's body at the end-effector point,
-    expressed in the world frame (force only is used: [f (3), n (3)]). Call ``kinematics`` first.
+    ``fext_ee`` is a force applied on the end-effector's body at the end-effector point,
+    expressed in the world frame (the first three entries are used). Call ``kinematics`` first.
     """
-    (parent, Rp, pp, ax, I6, MA6, mass, com, vol, cob, Rh, ph, Dl, Dq, cl, cp,
-     Ree, pee, jfric, lower, upper, vlim, govb, IM6, rest, sc) = P
-    (Rl, Rw, pw, vb, ab, fb, Ic, M, L, scr, zc, Ub, Du, tq, rkq, rkv) = W
-    nb = parent.shape[0]
+    Rl, pl, Rw, vb, ab, fb = W.Rl, W.pl, W.Rw, W.vb, W.ab, W.fb
+    nb = P.parent.shape[0]
     nj = nb - 1
+    sc = P.scalars
     cx, cy, cz = sc[S_CX], sc[S_CY], sc[S_CZ]
     cur, added, rest_on, damp, lift_on = _flags(sc)
     for i in range(nb):
@@ -569,84 +637,69 @@ def rnea(P, W, q, v, a, fext_ee, tau):
             V = (v[0], v[1], v[2], v[3], v[4], v[5])
             Ac = (a[0], a[1], a[2], a[3], a[4], a[5])
         else:
-            pi = parent[i]
+            pi = P.parent[i]
             R = _get3x3(Rl, i)
-            p = (pp[i, 0], pp[i, 1], pp[i, 2])
-            m = _motion_to_child(R, p, _get6(vb, pi))
-            n = _motion_to_child(R, p, _get6(ab, pi))
-            sx, sy, sz = ax[i, 0], ax[i, 1], ax[i, 2]
+            p = (pl[i, 0], pl[i, 1], pl[i, 2])
+            S = _motion_subspace(P, i)
             qd = v[5 + i]
-            qdd = a[5 + i]
-            V = (m[0], m[1], m[2], m[3] + sx * qd, m[4] + sy * qd, m[5] + sz * qd)
-            # a = X a_p + S qdd + v x (S qd); v x [0; s qd] = [v_lin x s qd; w x s qd]
-            sx *= qd
-            sy *= qd
-            sz *= qd
-            Ac = (n[0] + V[1] * sz - V[2] * sy,
-                  n[1] + V[2] * sx - V[0] * sz,
-                  n[2] + V[0] * sy - V[1] * sx,
-                  n[3] + ax[i, 0] * qdd + V[4] * sz - V[5] * sy,
-                  n[4] + ax[i, 1] * qdd + V[5] * sx - V[3] * sz,
-                  n[5] + ax[i, 2] * qdd + V[3] * sy - V[4] * sx)
+            Sqd = (S[0] * qd, S[1] * qd, S[2] * qd, S[3] * qd, S[4] * qd, S[5] * qd)
+            V = _add6(_motion_to_child(R, p, _get6(vb, pi)), Sqd)
+            # a = X a_p + S qdd + v x (S qd)
+            Ac = _add6(_axpy6(a[5 + i], S, _motion_to_child(R, p, _get6(ab, pi))), _cross_motion(V, Sqd))
         _set6(vb, i, V)
         _set6(ab, i, Ac)
         Rwi = _get3x3(Rw, i)
         z = (Rwi[6], Rwi[7], Rwi[8])  # world z in the body frame: third row of R_WB
         cb = _mulT3(Rwi, cx, cy, cz)
-        _set6(fb, i, _add6(_sym_mv(IM6, i, Ac), _body_bias(P, i, V, cb, z, cur, added, rest_on, damp, lift_on)))
-    # external wrench at the end-effector point (world frame) -> end-effector body frame
-    ie = nb - 1
+        _set6(fb, i, _add6(_sym_mv(P.IM6, i, Ac), _body_bias(P, i, V, cb, z, cur, added, rest_on, damp, lift_on)))
     if fext_ee[0] != 0.0 or fext_ee[1] != 0.0 or fext_ee[2] != 0.0:
-        fx, fy, fz = _mulT3(_get3x3(Rw, ie), fext_ee[0], fext_ee[1], fext_ee[2])
-        fb[ie, 0] -= fx
-        fb[ie, 1] -= fy
-        fb[ie, 2] -= fz
-        fb[ie, 3] -= pee[1] * fz - pee[2] * fy
-        fb[ie, 4] -= pee[2] * fx - pee[0] * fz
-        fb[ie, 5] -= pee[0] * fy - pee[1] * fx
+        _apply_ee_force(P, W, fext_ee[0], fext_ee[1], fext_ee[2])
     # backward pass
     for i in range(nb - 1, 0, -1):
-        tau[5 + i] = ax[i, 0] * fb[i, 3] + ax[i, 1] * fb[i, 4] + ax[i, 2] * fb[i, 5]
-        p = (pp[i, 0], pp[i, 1], pp[i, 2])
-        _add_to6(fb, parent[i], _force_to_parent(_get3x3(Rl, i), p, _get6(fb, i)))
+        tau[5 + i] = _dot6(_motion_subspace(P, i), _get6(fb, i))
+        p = (pl[i, 0], pl[i, 1], pl[i, 2])
+        _add_to6(fb, P.parent[i], _force_to_parent(_get3x3(Rl, i), p, _get6(fb, i)))
     for k in range(6):
         tau[k] = fb[0, k]
     if sc[S_JFRIC] > 0.5:
         for j in range(nj):
-            tau[6 + j] += jfric[j] * v[6 + j]
+            tau[6 + j] += P.joint_friction[j] * v[6 + j]
 
 
 @njit(fastmath=_FAST, cache=_CACHE, **_RC)
 def crba(P, W):
     """Joint-space inertia M (rigid + added mass when on) into W's M. Call ``kinematics`` first."""
-    (parent, Rp, pp, ax, I6, MA6, mass, com, vol, cob, Rh, ph, Dl, Dq, cl, cp,
-     Ree, pee, jfric, lower, upper, vlim, govb, IM6, rest, sc) = P
-    (Rl, Rw, pw, vb, ab, fb, Ic, M, L, scr, zc, Ub, Du, tq, rkq, rkv) = W
+    Rl, pl, Ic, M = W.Rl, W.pl, W.Ic, W.M
+    parent = P.parent
     nb = parent.shape[0]
     # composite inertias (upper triangles): Ic_parent += X^T Ic_i X
     for i in range(nb):
-        _copy_inertia(IM6, Ic, i)
+        _copy_inertia(P.IM6, Ic, i)
     for i in range(nb - 1, 0, -1):
         A, B, D = _get_inertia(Ic, i)
-        p = (pp[i, 0], pp[i, 1], pp[i, 2])
+        p = (pl[i, 0], pl[i, 1], pl[i, 2])
         A2, B2, D2 = _inertia_to_parent(_get3x3(Rl, i), p, A, B, D)
         _add_inertia(Ic, parent[i], A2, B2, D2)
-    # columns: F = Ic_i S_i, S_i = [0; s], carried to the root
+    # columns: F = Ic_i S_i, carried to the root through the ancestors
     for i in range(nb - 1, 0, -1):
-        sx, sy, sz = ax[i, 0], ax[i, 1], ax[i, 2]
+        S = _motion_subspace(P, i)
         A, B, D = _get_inertia(Ic, i)
-        F = _sym_blocks_mv(A, B, D, (0.0, 0.0, 0.0, sx, sy, sz))
+        F = _sym_blocks_mv(A, B, D, S)
         ci = 5 + i
-        M[ci, ci] = sx * F[3] + sy * F[4] + sz * F[5]
+        M[ci, ci] = _dot6(S, F)
+        # zero the entries of the bodies that are not ancestors (branches)
+        for k in range(6, ci):
+            M[k, ci] = 0.0
+            M[ci, k] = 0.0
         j = i
         while parent[j] > 0:
-            F = _force_to_parent(_get3x3(Rl, j), (pp[j, 0], pp[j, 1], pp[j, 2]), F)
+            F = _force_to_parent(_get3x3(Rl, j), (pl[j, 0], pl[j, 1], pl[j, 2]), F)
             j = parent[j]
-            s = ax[j, 0] * F[3] + ax[j, 1] * F[4] + ax[j, 2] * F[5]
+            s = _dot6(_motion_subspace(P, j), F)
             M[5 + j, ci] = s
             M[ci, 5 + j] = s
         # to the vehicle (S = identity)
-        F = _force_to_parent(_get3x3(Rl, j), (pp[j, 0], pp[j, 1], pp[j, 2]), F)
+        F = _force_to_parent(_get3x3(Rl, j), (pl[j, 0], pl[j, 1], pl[j, 2]), F)
         for r in range(6):
             M[r, ci] = F[r]
             M[ci, r] = F[r]
@@ -688,37 +741,27 @@ def cholesky_solve(M, L, rhs, out):
 
 @njit(fastmath=_FAST, cache=_CACHE, **_RC)
 def ee_state(P, W, v, p_out, v_out):
-    """World position of the end-effector point and its world-frame linear velocity."""
-    (parent, Rp, pp, ax, I6, MA6, mass, com, vol, cob, Rh, ph, Dl, Dq, cl, cp,
-     Ree, pee, jfric, lower, upper, vlim, govb, IM6, rest, sc) = P
-    (Rl, Rw, pw, vb, ab, fb, Ic, M, L, scr, zc, Ub, Du, tq, rkq, rkv) = W
-    ie = parent.shape[0] - 1
+    """World position of the end-effector point and its world-frame linear velocity.
+
+    Needs W's world poses (``kinematics``) and body velocities (``velocities`` or ``rnea``).
+    """
+    p = _ee_point(P, W)
+    u = _ee_velocity(P, W)
     for r in range(3):
-        s = pw[ie, r]
-        for k in range(3):
-            s += Rw[ie, r, k] * pee[k]
-        p_out[r] = s
-    # body velocity (needs vb from rnea); velocity of the point: v + w x p_ee
-    lx = vb[ie, 0] + vb[ie, 4] * pee[2] - vb[ie, 5] * pee[1]
-    ly = vb[ie, 1] + vb[ie, 5] * pee[0] - vb[ie, 3] * pee[2]
-    lz = vb[ie, 2] + vb[ie, 3] * pee[1] - vb[ie, 4] * pee[0]
-    for r in range(3):
-        v_out[r] = Rw[ie, r, 0] * lx + Rw[ie, r, 1] * ly + Rw[ie, r, 2] * lz
+        p_out[r] = p[r]
+        v_out[r] = u[r]
 
 
 @njit(fastmath=_FAST, cache=_CACHE, **_RC)
 def velocities(P, W, v):
     """Body velocities only (the first half of the RNEA forward pass)."""
-    (parent, Rp, pp, ax, I6, MA6, mass, com, vol, cob, Rh, ph, Dl, Dq, cl, cp,
-     Ree, pee, jfric, lower, upper, vlim, govb, IM6, rest, sc) = P
-    (Rl, Rw, pw, vb, ab, fb, Ic, M, L, scr, zc, Ub, Du, tq, rkq, rkv) = W
+    vb, Rl, pl = W.vb, W.Rl, W.pl
     for k in range(6):
         vb[0, k] = v[k]
-    for i in range(1, parent.shape[0]):
-        p = (pp[i, 0], pp[i, 1], pp[i, 2])
-        m = _motion_to_child(_get3x3(Rl, i), p, _get6(vb, parent[i]))
-        qd = v[5 + i]
-        _set6(vb, i, (m[0], m[1], m[2], m[3] + ax[i, 0] * qd, m[4] + ax[i, 1] * qd, m[5] + ax[i, 2] * qd))
+    for i in range(1, P.parent.shape[0]):
+        p = (pl[i, 0], pl[i, 1], pl[i, 2])
+        m = _motion_to_child(_get3x3(Rl, i), p, _get6(vb, P.parent[i]))
+        _set6(vb, i, _axpy6(v[5 + i], _motion_subspace(P, i), m))
 
 
 @njit(fastmath=_FAST, cache=_CACHE, **_RC)
@@ -746,9 +789,8 @@ def actuator_torque(P, v, tau_cmd, tau_out):
     Joint end stops add a stiff spring-damper beyond the position limits (needs q: see
     ``joint_stop_torque``).
     """
-    (parent, Rp, pp, ax, I6, MA6, mass, com, vol, cob, Rh, ph, Dl, Dq, cl, cp,
-     Ree, pee, jfric, lower, upper, vlim, govb, IM6, rest, sc) = P
-    nj = parent.shape[0] - 1
+    nj = P.parent.shape[0] - 1
+    vlim = P.velocity_limit
     for k in range(6):
         tau_out[k] = tau_cmd[k]
     for j in range(nj):
@@ -756,18 +798,17 @@ def actuator_torque(P, v, tau_cmd, tau_out):
         t = tau_cmd[6 + j]
         if abs(qd) > vlim[j] and t * qd > 0.0:
             sgn = 1.0 if qd > 0 else -1.0
-            t = -govb[j] * (qd - vlim[j] * sgn)
+            t = -P.governor_gain[j] * (qd - vlim[j] * sgn)
         tau_out[6 + j] = t
 
 
 @njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
 def joint_stop_torque(P, q, v, tau):
-    """tau += end-stop spring-damper torques for joints beyond their position limits."""
-    (parent, Rp, pp, ax, I6, MA6, mass, com, vol, cob, Rh, ph, Dl, Dq, cl, cp,
-     Ree, pee, jfric, lower, upper, vlim, govb, IM6, rest, sc) = P
-    nj = parent.shape[0] - 1
-    K = sc[S_STOPK]
-    D = sc[S_STOPD]
+    """tau += end-stop spring-damper torques (forces) for joints beyond their position limits."""
+    nj = P.parent.shape[0] - 1
+    K = P.scalars[S_STOPK]
+    D = P.scalars[S_STOPD]
+    lower, upper = P.lower, P.upper
     for j in range(nj):
         x = q[7 + j]
         if x > upper[j]:
@@ -779,7 +820,7 @@ def joint_stop_torque(P, q, v, tau):
 
 
 @njit(fastmath=_FAST, cache=_CACHE, **_RC)
-def _aba(P, W, q, v, tau, fx, fy, fz, C, contact, f_contact, dv):
+def _aba(P, W, q, v, tau, fx, fy, fz, C, contact, f_contact, prescribed, qdd_p, dv):
     """Forward dynamics by the articulated-body algorithm (Featherstone 2008, Table 7.1).
 
     dv = M^{-1} (tau - b(q, v) + J^T f) with f = (fx, fy, fz) + the plane contact force of
@@ -787,14 +828,20 @@ def _aba(P, W, q, v, tau, fx, fy, fz, C, contact, f_contact, dv):
     ``f_contact``). The same M and b as ``crba`` and ``rnea``: the ABA eliminates the joints
     from the tip to the vehicle, which is a block LDL^T factorisation of M, so M is positive
     definite exactly when every joint pivot D_i and the vehicle's articulated inertia are.
-    Returns False when one is not. Fills W's Rl (local rotations, Rl[0] = R_WB), vb (body
-    velocities); the world poses Rw, pw only when an end-effector force or contact needs them.
+    Returns False when one is not.
+
+    ``prescribed``: the joints follow the accelerations ``qdd_p`` (nj) instead of ``tau``
+    (hybrid dynamics, Featherstone 2008 Sec. 9.2): a prescribed joint passes its whole
+    articulated inertia to its parent, and only the vehicle's acceleration is solved for;
+    ``tau``'s vehicle part is still applied. Fills W's Rl, pl (local poses, Rl[0] = R_WB)
+    and vb (body velocities); the world poses Rw, pw only when an end-effector force or
+    contact needs them.
     """
-    (parent, Rp, pp, ax, I6, MA6, mass, com, vol, cob, Rh, ph, Dl, Dq, cl, cp,
-     Ree, pee, jfric, lower, upper, vlim, govb, IM6, rest, sc) = P
-    (Rl, Rw, pw, vb, ab, fb, Ic, M, L, scr, zc, Ub, Du, tq, rkq, rkv) = W
+    Rl, pl, Rw, pw, vb, ab, fb, Ic, L, zc, Ub, Du = (W.Rl, W.pl, W.Rw, W.pw, W.vb, W.ab, W.fb,
+                                                     W.Ic, W.L, W.zc, W.Ub, W.Du)
+    parent = P.parent
     nb = parent.shape[0]
-    ie = nb - 1
+    sc = P.scalars
     cx, cy, cz = sc[S_CX], sc[S_CY], sc[S_CZ]
     cur, added, rest_on, damp, lift_on = _flags(sc)
     world = contact or fx != 0.0 or fy != 0.0 or fz != 0.0
@@ -815,16 +862,19 @@ def _aba(P, W, q, v, tau, fx, fy, fz, C, contact, f_contact, dv):
                 pw[0, 2] = q[2]
         else:
             pi = parent[i]
-            R = _local_R(Rp, ax, i, q[6 + i])
+            R, p = _local(P, i, q[6 + i])
             z = _mulT3(R, zc[pi, 0], zc[pi, 1], zc[pi, 2])
             cb = _mulT3(R, zc[pi, 3], zc[pi, 4], zc[pi, 5])
-            p = (pp[i, 0], pp[i, 1], pp[i, 2])
-            m = _motion_to_child(R, p, _get6(vb, pi))
+            S = _motion_subspace(P, i)
             qd = v[5 + i]
-            sx, sy, sz = ax[i, 0] * qd, ax[i, 1] * qd, ax[i, 2] * qd
-            V = (m[0], m[1], m[2], m[3] + sx, m[4] + sy, m[5] + sz)
-            c = (V[1] * sz - V[2] * sy, V[2] * sx - V[0] * sz, V[0] * sy - V[1] * sx,
-                 V[4] * sz - V[5] * sy, V[5] * sx - V[3] * sz, V[3] * sy - V[4] * sx)
+            Sqd = (S[0] * qd, S[1] * qd, S[2] * qd, S[3] * qd, S[4] * qd, S[5] * qd)
+            V = _add6(_motion_to_child(R, p, _get6(vb, pi)), Sqd)
+            c = _cross_motion(V, Sqd)
+            if prescribed:
+                c = _axpy6(qdd_p[i - 1], S, c)
+            pl[i, 0] = p[0]
+            pl[i, 1] = p[1]
+            pl[i, 2] = p[2]
             if world:
                 Rpw = _get3x3(Rw, pi)
                 _set3x3(Rw, i, _mul3(Rpw, R))
@@ -841,22 +891,13 @@ def _aba(P, W, q, v, tau, fx, fy, fz, C, contact, f_contact, dv):
         _set6(vb, i, V)
         _set6(ab, i, c)
         _set6(fb, i, _body_bias(P, i, V, cb, z, cur, added, rest_on, damp, lift_on))
-        _copy_inertia(IM6, Ic, i)
+        _copy_inertia(P.IM6, Ic, i)
     # ---- end-effector force: contact (needs the end-effector state) plus the given force
     if world:
-        Re = _get3x3(Rw, ie)
         if contact:
-            ex = pw[ie, 0] + Re[0] * pee[0] + Re[1] * pee[1] + Re[2] * pee[2]
-            ey = pw[ie, 1] + Re[3] * pee[0] + Re[4] * pee[1] + Re[5] * pee[2]
-            ez = pw[ie, 2] + Re[6] * pee[0] + Re[7] * pee[1] + Re[8] * pee[2]
-            # velocity of the point: R (v + w x p_ee)
-            lx = vb[ie, 0] + vb[ie, 4] * pee[2] - vb[ie, 5] * pee[1]
-            ly = vb[ie, 1] + vb[ie, 5] * pee[0] - vb[ie, 3] * pee[2]
-            lz = vb[ie, 2] + vb[ie, 3] * pee[1] - vb[ie, 4] * pee[0]
-            gx, gy, gz, d = _plane_contact(C, ex, ey, ez,
-                                           Re[0] * lx + Re[1] * ly + Re[2] * lz,
-                                           Re[3] * lx + Re[4] * ly + Re[5] * lz,
-                                           Re[6] * lx + Re[7] * ly + Re[8] * lz)
+            ex, ey, ez = _ee_point(P, W)
+            ux, uy, uz = _ee_velocity(P, W)
+            gx, gy, gz, d = _plane_contact(C, ex, ey, ez, ux, uy, uz)
             f_contact[0] = gx
             f_contact[1] = gy
             f_contact[2] = gz
@@ -864,55 +905,49 @@ def _aba(P, W, q, v, tau, fx, fy, fz, C, contact, f_contact, dv):
             fy += gy
             fz += gz
         if fx != 0.0 or fy != 0.0 or fz != 0.0:
-            bx, by, bz = _mulT3(Re, fx, fy, fz)
-            fb[ie, 0] -= bx
-            fb[ie, 1] -= by
-            fb[ie, 2] -= bz
-            fb[ie, 3] -= pee[1] * bz - pee[2] * by
-            fb[ie, 4] -= pee[2] * bx - pee[0] * bz
-            fb[ie, 5] -= pee[0] * by - pee[1] * bx
+            _apply_ee_force(P, W, fx, fy, fz)
     # ---- pass 2, tip to root: articulated inertias IA_i (Ic) and bias forces pA_i (fb)
     jf = sc[S_JFRIC] > 0.5
     for i in range(nb - 1, 0, -1):
         pi = parent[i]
-        sx, sy, sz = ax[i, 0], ax[i, 1], ax[i, 2]
         A, B, D = _get_inertia(Ic, i)
-        # U = IA S = [B s; D s], pivot D_i = S^T U, u_i = tau_i - S^T pA_i
-        u0 = B[0] * sx + B[1] * sy + B[2] * sz
-        u1 = B[3] * sx + B[4] * sy + B[5] * sz
-        u2 = B[6] * sx + B[7] * sy + B[8] * sz
-        u3 = D[0] * sx + D[1] * sy + D[2] * sz
-        u4 = D[1] * sx + D[3] * sy + D[4] * sz
-        u5 = D[2] * sx + D[4] * sy + D[5] * sz
-        dj = sx * u3 + sy * u4 + sz * u5
-        if dj <= 0.0:
-            return False
-        dinv = 1.0 / dj
-        uj = tau[5 + i] - (sx * fb[i, 3] + sy * fb[i, 4] + sz * fb[i, 5])
-        if jf:
-            uj -= jfric[i - 1] * v[5 + i]
-        Ub[i, 0] = u0
-        Ub[i, 1] = u1
-        Ub[i, 2] = u2
-        Ub[i, 3] = u3
-        Ub[i, 4] = u4
-        Ub[i, 5] = u5
-        Du[i, 0] = dinv
-        Du[i, 1] = uj
-        # Ia = IA - U U^T / D_i
-        k0, k1, k2, k3, k4, k5 = u0 * dinv, u1 * dinv, u2 * dinv, u3 * dinv, u4 * dinv, u5 * dinv
-        A = (A[0] - k0 * u0, A[1] - k0 * u1, A[2] - k0 * u2, A[3] - k1 * u1, A[4] - k1 * u2, A[5] - k2 * u2)
-        B = (B[0] - k0 * u3, B[1] - k0 * u4, B[2] - k0 * u5, B[3] - k1 * u3, B[4] - k1 * u4,
-             B[5] - k1 * u5, B[6] - k2 * u3, B[7] - k2 * u4, B[8] - k2 * u5)
-        D = (D[0] - k3 * u3, D[1] - k3 * u4, D[2] - k3 * u5, D[3] - k4 * u4, D[4] - k4 * u5, D[5] - k5 * u5)
-        # pa = pA + Ia c + U u / D_i
-        g = _sym_blocks_mv(A, B, D, _get6(ab, i))
-        ud = uj * dinv
-        pa = (fb[i, 0] + g[0] + u0 * ud, fb[i, 1] + g[1] + u1 * ud, fb[i, 2] + g[2] + u2 * ud,
-              fb[i, 3] + g[3] + u3 * ud, fb[i, 4] + g[4] + u4 * ud, fb[i, 5] + g[5] + u5 * ud)
+        if prescribed:
+            # known acceleration: pa = pA + IA c (c includes S qdd), Ia = IA
+            g = _sym_blocks_mv(A, B, D, _get6(ab, i))
+            pa = _add6(_get6(fb, i), g)
+        else:
+            S = _motion_subspace(P, i)
+            # U = IA S, pivot D_i = S^T U, u_i = tau_i - S^T pA_i
+            u0, u1, u2, u3, u4, u5 = _sym_blocks_mv(A, B, D, S)
+            dj = S[0] * u0 + S[1] * u1 + S[2] * u2 + S[3] * u3 + S[4] * u4 + S[5] * u5
+            if dj <= 0.0:
+                return False
+            dinv = 1.0 / dj
+            uj = tau[5 + i] - _dot6(S, _get6(fb, i))
+            if jf:
+                uj -= P.joint_friction[i - 1] * v[5 + i]
+            Ub[i, 0] = u0
+            Ub[i, 1] = u1
+            Ub[i, 2] = u2
+            Ub[i, 3] = u3
+            Ub[i, 4] = u4
+            Ub[i, 5] = u5
+            Du[i, 0] = dinv
+            Du[i, 1] = uj
+            # Ia = IA - U U^T / D_i
+            k0, k1, k2, k3, k4, k5 = u0 * dinv, u1 * dinv, u2 * dinv, u3 * dinv, u4 * dinv, u5 * dinv
+            A = (A[0] - k0 * u0, A[1] - k0 * u1, A[2] - k0 * u2, A[3] - k1 * u1, A[4] - k1 * u2, A[5] - k2 * u2)
+            B = (B[0] - k0 * u3, B[1] - k0 * u4, B[2] - k0 * u5, B[3] - k1 * u3, B[4] - k1 * u4,
+                 B[5] - k1 * u5, B[6] - k2 * u3, B[7] - k2 * u4, B[8] - k2 * u5)
+            D = (D[0] - k3 * u3, D[1] - k3 * u4, D[2] - k3 * u5, D[3] - k4 * u4, D[4] - k4 * u5, D[5] - k5 * u5)
+            # pa = pA + Ia c + U u / D_i
+            g = _sym_blocks_mv(A, B, D, _get6(ab, i))
+            ud = uj * dinv
+            pa = (fb[i, 0] + g[0] + u0 * ud, fb[i, 1] + g[1] + u1 * ud, fb[i, 2] + g[2] + u2 * ud,
+                  fb[i, 3] + g[3] + u3 * ud, fb[i, 4] + g[4] + u4 * ud, fb[i, 5] + g[5] + u5 * ud)
         # into the parent: IA_p += X^T Ia X, pA_p += X^T pa
         R = _get3x3(Rl, i)
-        p = (pp[i, 0], pp[i, 1], pp[i, 2])
+        p = (pl[i, 0], pl[i, 1], pl[i, 2])
         A2, B2, D2 = _inertia_to_parent(R, p, A, B, D)
         _add_inertia(Ic, pi, A2, B2, D2)
         _add_to6(fb, pi, _force_to_parent(R, p, pa))
@@ -944,14 +979,15 @@ def _aba(P, W, q, v, tau, fx, fy, fz, C, contact, f_contact, dv):
         ab[0, k] = dv[k]
     # ---- pass 3, root to tip: a_i = X a_p + c_i, qdd_i = (u_i - U_i^T a_i) / D_i, a_i += S qdd_i
     for i in range(1, nb):
-        p = (pp[i, 0], pp[i, 1], pp[i, 2])
-        m = _motion_to_child(_get3x3(Rl, i), p, _get6(ab, parent[i]))
-        a0, a1, a2 = m[0] + ab[i, 0], m[1] + ab[i, 1], m[2] + ab[i, 2]
-        a3, a4, a5 = m[3] + ab[i, 3], m[4] + ab[i, 4], m[5] + ab[i, 5]
-        qdd = (Du[i, 1] - (Ub[i, 0] * a0 + Ub[i, 1] * a1 + Ub[i, 2] * a2
-                           + Ub[i, 3] * a3 + Ub[i, 4] * a4 + Ub[i, 5] * a5)) * Du[i, 0]
-        dv[5 + i] = qdd
-        _set6(ab, i, (a0, a1, a2, a3 + ax[i, 0] * qdd, a4 + ax[i, 1] * qdd, a5 + ax[i, 2] * qdd))
+        p = (pl[i, 0], pl[i, 1], pl[i, 2])
+        m = _add6(_motion_to_child(_get3x3(Rl, i), p, _get6(ab, parent[i])), _get6(ab, i))
+        if prescribed:
+            dv[5 + i] = qdd_p[i - 1]
+            _set6(ab, i, m)
+        else:
+            qdd = (Du[i, 1] - _dot6(_get6(Ub, i), m)) * Du[i, 0]
+            dv[5 + i] = qdd
+            _set6(ab, i, _axpy6(qdd, _motion_subspace(P, i), m))
     return True
 
 
@@ -962,29 +998,14 @@ def forward_dynamics(P, W, q, v, tau, fext_ee, dv):
     By the ABA (``_aba``); W's world poses are left valid only for a non-zero ``fext_ee``
     (call ``kinematics`` for them).
     """
-    return _aba(P, W, q, v, tau, fext_ee[0], fext_ee[1], fext_ee[2], fext_ee, False, fext_ee, dv)
+    return _aba(P, W, q, v, tau, fext_ee[0], fext_ee[1], fext_ee[2], fext_ee, False, fext_ee,
+                False, fext_ee, dv)
 
 
 @njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
-def plant_derivative(P, W, C, q, v, tau_cmd, dq, dv, f_contact):
-    """State derivative of the simulated plant: actuators, end stops, contact, dynamics.
-
-    ``dq`` is [p_W dot (3), quaternion dot (4), joint rates (6)]. Returns False on a
-    non-positive-definite mass matrix. Forward dynamics by ``_aba`` (see there for what it
-    leaves in W). ``inline='always'``: ``rk4_steps`` calls it from one site; as a separate
-    function (a call with ~450 flattened array arguments) it measured ~0.6 us slower per stage.
-    """
-    (Rl, Rw, pw, vb, ab, fb, Ic, M, L, scr, zc, Ub, Du, tq, rkq, rkv) = W
-    n = v.shape[0]
-    actuator_torque(P, v, tau_cmd, tq)
-    joint_stop_torque(P, q, v, tq)
-    contact = C[C_ON] >= 0.5
-    if not contact:
-        f_contact[0] = 0.0
-        f_contact[1] = 0.0
-        f_contact[2] = 0.0
-    ok = _aba(P, W, q, v, tq, 0.0, 0.0, 0.0, C, contact, f_contact, dv)
-    # configuration rates: p_W dot = R_WB v_B, quaternion dot = 1/2 q (x) [w, 0]
+def _config_rates(W, q, v, dq):
+    """dq = [p_W dot = R_WB v_B, quaternion dot = 1/2 q (x) [w, 0], joint rates] (W.Rl[0] = R_WB)."""
+    Rl = W.Rl
     for r in range(3):
         dq[r] = Rl[0, r, 0] * v[0] + Rl[0, r, 1] * v[1] + Rl[0, r, 2] * v[2]
     qx, qy, qz, qw = q[3], q[4], q[5], q[6]
@@ -993,8 +1014,29 @@ def plant_derivative(P, W, C, q, v, tau_cmd, dq, dv, f_contact):
     dq[4] = 0.5 * (qw * wy + qz * wx - qx * wz)
     dq[5] = 0.5 * (qw * wz + qx * wy - qy * wx)
     dq[6] = 0.5 * (-qx * wx - qy * wy - qz * wz)
-    for j in range(n - 6):
+    for j in range(v.shape[0] - 6):
         dq[7 + j] = v[6 + j]
+
+
+@njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
+def plant_derivative(P, W, C, q, v, tau_cmd, dq, dv, f_contact):
+    """State derivative of the simulated plant: actuators, end stops, contact, dynamics.
+
+    ``dq`` is [p_W dot (3), quaternion dot (4), joint rates]. Returns False on a
+    non-positive-definite mass matrix. Forward dynamics by ``_aba`` (see there for what it
+    leaves in W). ``inline='always'``: ``rk4_steps`` calls it from one site; as a separate
+    function it measured ~0.6 us slower per stage.
+    """
+    tq = W.tq
+    actuator_torque(P, v, tau_cmd, tq)
+    joint_stop_torque(P, q, v, tq)
+    contact = C[C_ON] >= 0.5
+    if not contact:
+        f_contact[0] = 0.0
+        f_contact[1] = 0.0
+        f_contact[2] = 0.0
+    ok = _aba(P, W, q, v, tq, 0.0, 0.0, 0.0, C, contact, f_contact, False, tq, dv)
+    _config_rates(W, q, v, dq)
     return ok
 
 
@@ -1008,9 +1050,8 @@ def speed_limit_impulse(P, W, q, v):
     lambda chosen so the joint rate lands on the limit. Momentum of the whole UVMS is kept; the
     impulse only removes kinetic energy. Two Gauss-Seidel sweeps over the joints.
     """
-    (parent, Rp, pp, ax, I6, MA6, mass, com, vol, cob, Rh, ph, Dl, Dq, cl, cp,
-     Ree, pee, jfric, lower, upper, vlim, govb, IM6, rest, sc) = P
-    (Rl, Rw, pw, vb, ab, fb, Ic, M, L, scr, zc, Ub, Du, tq, rkq, rkv) = W
+    M, L, rkv = W.M, W.L, W.rkv
+    vlim = P.velocity_limit
     nv = v.shape[0]
     nj = nv - 6
     kinematics(P, W, q)
@@ -1034,6 +1075,23 @@ def speed_limit_impulse(P, W, q, v):
     return True
 
 
+@njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
+def _renormalise_and_check(q, v, max_speed):
+    """Renormalise the quaternion; True when the state is non-finite or too fast."""
+    n = math.sqrt(q[3] * q[3] + q[4] * q[4] + q[5] * q[5] + q[6] * q[6])
+    bad = not (n > 0.0 and n < 1e300)
+    if not bad:
+        for k in range(3, 7):
+            q[k] /= n
+    for k in range(q.shape[0]):
+        if not math.isfinite(q[k]):
+            bad = True
+    for k in range(v.shape[0]):
+        if not (abs(v[k]) <= max_speed):
+            bad = True
+    return bad
+
+
 @njit(fastmath=_FAST, cache=_CACHE, **_RC)
 def rk4_steps(P, W, C, q, v, tau_cmd, dt, nsteps, f_contact_out, max_speed):
     """Advance (q, v) in place by ``nsteps`` RK4 steps of ``dt`` with a constant command.
@@ -1045,9 +1103,10 @@ def rk4_steps(P, W, C, q, v, tau_cmd, dt, nsteps, f_contact_out, max_speed):
     ``f_contact_out`` receives the contact force (world frame) at the end of the last step;
     W holds the kinematics (``kinematics``) of the final state.
     """
-    (Rl, Rw, pw, vb, ab, fb, Ic, M, L, scr, zc, Ub, Du, tq, rkq, rkv) = W
+    rkq, rkv, scr = W.rkq, W.rkv, W.scr
     nq = q.shape[0]
     nv = v.shape[0]
+    vlim = P.velocity_limit
     kq = rkq[0]  # sum of the weighted stage derivatives
     kv = rkv[0]
     dq = rkq[1]  # derivative of the current stage
@@ -1066,21 +1125,17 @@ def rk4_steps(P, W, C, q, v, tau_cmd, dt, nsteps, f_contact_out, max_speed):
         # the four stages share one call site, so the inlined derivative is compiled once
         for stage in range(4):
             ok &= plant_derivative(P, W, C, qs, vs, tau_cmd, dq, dvs, fc)
+            w = 1.0 if (stage == 0 or stage == 3) else 2.0
             if stage == 0:
                 for k in range(nq):
                     kq[k] = dq[k]
                 for k in range(nv):
                     kv[k] = dvs[k]
-            elif stage < 3:
-                for k in range(nq):
-                    kq[k] += 2.0 * dq[k]
-                for k in range(nv):
-                    kv[k] += 2.0 * dvs[k]
             else:
                 for k in range(nq):
-                    kq[k] += dq[k]
+                    kq[k] += w * dq[k]
                 for k in range(nv):
-                    kv[k] += dvs[k]
+                    kv[k] += w * dvs[k]
             if stage < 3:
                 h = h2 if stage < 2 else dt
                 for k in range(nq):
@@ -1095,22 +1150,11 @@ def rk4_steps(P, W, C, q, v, tau_cmd, dt, nsteps, f_contact_out, max_speed):
             v[k] += s6 * kv[k]
         over = False
         for j in range(nv - 6):
-            if abs(v[6 + j]) > P[21][j]:
+            if abs(v[6 + j]) > vlim[j]:
                 over = True
         if over and not speed_limit_impulse(P, W, q, v):
             return -(1 + step)
-        n = math.sqrt(q[3] * q[3] + q[4] * q[4] + q[5] * q[5] + q[6] * q[6])
-        bad = not (n > 0.0 and n < 1e300)
-        if not bad:
-            for k in range(3, 7):
-                q[k] /= n
-        for k in range(nq):
-            if not math.isfinite(q[k]):
-                bad = True
-        for k in range(nv):
-            if not (abs(v[k]) <= max_speed):
-                bad = True
-        if bad:
+        if _renormalise_and_check(q, v, max_speed):
             return 1 + step
     # kinematics, velocities and contact force at the final state, for the force sensor
     pe = scr[0]
@@ -1123,51 +1167,144 @@ def rk4_steps(P, W, C, q, v, tau_cmd, dt, nsteps, f_contact_out, max_speed):
 
 
 @njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def rk4_prescribed(P, W, q, v, qj, qdj, qddj, dt, nsteps, q_out, v_out, max_speed):
+    """Vehicle motion with prescribed joints: RK4 on the vehicle's state, joints from samples.
+
+    ``qj``, ``qdj``, ``qddj`` (2 nsteps + 1, nj) sample the joints' positions, rates and
+    accelerations every dt / 2, so that the RK4 stages of step k read rows 2k, 2k + 1, 2k + 2.
+    The vehicle is unactuated (no thrust) and moves under the coupled dynamics (``_aba`` with
+    ``prescribed``). ``q``, ``v`` hold the initial state (their joint entries are overwritten
+    from row 0); ``q_out`` (nsteps + 1, nq) and ``v_out`` (nsteps + 1, nv) receive the states
+    every dt. Returns 0, or as ``rk4_steps`` 1 + k / -(1 + k) for a failure at step k.
+    """
+    rkq, rkv, scr = W.rkq, W.rkv, W.scr
+    nq = q.shape[0]
+    nv = v.shape[0]
+    nj = nv - 6
+    kq = rkq[0]
+    kv = rkv[0]
+    dq = rkq[1]
+    dvs = rkv[1]
+    qs = rkq[2]
+    vs = rkv[2]
+    tau0 = rkv[3]
+    for k in range(nv):
+        tau0[k] = 0.0
+    h2 = 0.5 * dt
+    s6 = dt / 6.0
+    for j in range(nj):
+        q[7 + j] = qj[0, j]
+        v[6 + j] = qdj[0, j]
+    for k in range(nq):
+        q_out[0, k] = q[k]
+    for k in range(nv):
+        v_out[0, k] = v[k]
+    for step in range(nsteps):
+        ok = True
+        for k in range(7):
+            qs[k] = q[k]
+        for k in range(6):
+            vs[k] = v[k]
+        for stage in range(4):
+            g = 2 * step + (0 if stage == 0 else (1 if stage < 3 else 2))
+            for j in range(nj):
+                qs[7 + j] = qj[g, j]
+                vs[6 + j] = qdj[g, j]
+            ok &= _aba(P, W, qs, vs, tau0, 0.0, 0.0, 0.0, scr[0], False, scr[1], True, qddj[g], dvs)
+            _config_rates(W, qs, vs, dq)
+            w = 1.0 if (stage == 0 or stage == 3) else 2.0
+            for k in range(7):
+                kq[k] = dq[k] if stage == 0 else kq[k] + w * dq[k]
+            for k in range(6):
+                kv[k] = dvs[k] if stage == 0 else kv[k] + w * dvs[k]
+            if stage < 3:
+                h = h2 if stage < 2 else dt
+                for k in range(7):
+                    qs[k] = q[k] + h * dq[k]
+                for k in range(6):
+                    vs[k] = v[k] + h * dvs[k]
+        if not ok:
+            return -(1 + step)
+        for k in range(7):
+            q[k] += s6 * kq[k]
+        for k in range(6):
+            v[k] += s6 * kv[k]
+        g = 2 * step + 2
+        for j in range(nj):
+            q[7 + j] = qj[g, j]
+            v[6 + j] = qdj[g, j]
+        if _renormalise_and_check(q, v, max_speed):
+            return 1 + step
+        for k in range(nq):
+            q_out[step + 1, k] = q[k]
+        for k in range(nv):
+            v_out[step + 1, k] = v[k]
+    return 0
+
+
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def point_jacobian(P, W, body, px, py, pz, J):
+    """6 x nv Jacobian of the point (px, py, pz) of ``body`` (body frame), world-aligned,
+    [linear; angular]. Columns of joints that do not carry the body are zero.
+
+    Call ``kinematics`` first.
+    """
+    Rw, pw = W.Rw, W.pw
+    nv = J.shape[1]
+    Rb = _get3x3(Rw, body)
+    e0 = pw[body, 0] + Rb[0] * px + Rb[1] * py + Rb[2] * pz
+    e1 = pw[body, 1] + Rb[3] * px + Rb[4] * py + Rb[5] * pz
+    e2 = pw[body, 2] + Rb[6] * px + Rb[7] * py + Rb[8] * pz
+    for r in range(6):
+        for c in range(nv):
+            J[r, c] = 0.0
+    # vehicle: world linear = R0 v_B; angular (body) -> world w = R0 w, point term w_W x (pe - p0)
+    d0 = e0 - pw[0, 0]
+    d1 = e1 - pw[0, 1]
+    d2 = e2 - pw[0, 2]
+    for c in range(3):
+        wx, wy, wz = Rw[0, 0, c], Rw[0, 1, c], Rw[0, 2, c]
+        for r in range(3):
+            J[r, c] = Rw[0, r, c]
+            J[3 + r, 3 + c] = Rw[0, r, c]
+        J[0, 3 + c] = wy * d2 - wz * d1
+        J[1, 3 + c] = wz * d0 - wx * d2
+        J[2, 3 + c] = wx * d1 - wy * d0
+    i = body
+    while i > 0:
+        S = _motion_subspace(P, i)
+        R = _get3x3(Rw, i)
+        lx = R[0] * S[0] + R[1] * S[1] + R[2] * S[2]
+        ly = R[3] * S[0] + R[4] * S[1] + R[5] * S[2]
+        lz = R[6] * S[0] + R[7] * S[1] + R[8] * S[2]
+        sx = R[0] * S[3] + R[1] * S[4] + R[2] * S[5]
+        sy = R[3] * S[3] + R[4] * S[4] + R[5] * S[5]
+        sz = R[6] * S[3] + R[7] * S[4] + R[8] * S[5]
+        d0 = e0 - pw[i, 0]
+        d1 = e1 - pw[i, 1]
+        d2 = e2 - pw[i, 2]
+        c = 5 + i
+        J[0, c] = lx + sy * d2 - sz * d1
+        J[1, c] = ly + sz * d0 - sx * d2
+        J[2, c] = lz + sx * d1 - sy * d0
+        J[3, c] = sx
+        J[4, c] = sy
+        J[5, c] = sz
+        i = P.parent[i]
+
+
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
 def ee_jacobian(P, W, J):
     """6 x nv Jacobian of the end-effector point, world-aligned, [linear; angular].
 
     Call ``kinematics`` first.
     """
-    (parent, Rp, pp, ax, I6, MA6, mass, com, vol, cob, Rh, ph, Dl, Dq, cl, cp,
-     Ree, pee, jfric, lower, upper, vlim, govb, IM6, rest, sc) = P
-    (Rl, Rw, pw, vb, ab, fb, Ic, M, L, scr, zc, Ub, Du, tq, rkq, rkv) = W
-    nb = parent.shape[0]
-    ie = nb - 1
-    pe = scr[0]
-    for r in range(3):
-        s = pw[ie, r]
-        for k in range(3):
-            s += Rw[ie, r, k] * pee[k]
-        pe[r] = s
-    R0 = Rw[0]
-    # vehicle linear velocity (body): world linear = R0 v
-    # vehicle angular (body): world w = R0 w; point velocity contribution w_W x (pe - p0)
-    for c in range(3):
-        for r in range(3):
-            J[r, c] = R0[r, c]
-            J[3 + r, c] = 0.0
-            J[r, 3 + c] = 0.0
-            J[3 + r, 3 + c] = R0[r, c]
-    d0 = pe[0] - pw[0, 0]
-    d1 = pe[1] - pw[0, 1]
-    d2 = pe[2] - pw[0, 2]
-    for c in range(3):
-        wx, wy, wz = R0[0, c], R0[1, c], R0[2, c]
-        J[0, 3 + c] = wy * d2 - wz * d1
-        J[1, 3 + c] = wz * d0 - wx * d2
-        J[2, 3 + c] = wx * d1 - wy * d0
-    for i in range(1, nb):
-        # joint axis in world: R_w[i] s ; origin pw[i]
-        sx = Rw[i, 0, 0] * ax[i, 0] + Rw[i, 0, 1] * ax[i, 1] + Rw[i, 0, 2] * ax[i, 2]
-        sy = Rw[i, 1, 0] * ax[i, 0] + Rw[i, 1, 1] * ax[i, 1] + Rw[i, 1, 2] * ax[i, 2]
-        sz = Rw[i, 2, 0] * ax[i, 0] + Rw[i, 2, 1] * ax[i, 1] + Rw[i, 2, 2] * ax[i, 2]
-        d0 = pe[0] - pw[i, 0]
-        d1 = pe[1] - pw[i, 1]
-        d2 = pe[2] - pw[i, 2]
-        c = 5 + i
-        J[0, c] = sy * d2 - sz * d1
-        J[1, c] = sz * d0 - sx * d2
-        J[2, c] = sx * d1 - sy * d0
-        J[3, c] = sx
-        J[4, c] = sy
-        J[5, c] = sz
+    point_jacobian(P, W, P.ee_body, P.p_ee[0], P.p_ee[1], P.p_ee[2], J)
+
+
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def quat_to_R(qx, qy, qz, qw, R):
+    """R (3x3 array) = rotation matrix of the quaternion (x, y, z, w), normalised first."""
+    r = _quat_R(qx, qy, qz, qw)
+    for k in range(9):
+        R[k // 3, k % 3] = r[k]

@@ -1,9 +1,70 @@
-"""Flatten a :class:`~uvms.model.Model` into the array tuple the compiled kernels take."""
+"""The named structures the compiled kernels take: a model's parameters and a workspace.
+
+:class:`KernelModel` is built once per :class:`~uvms.model.Model` (``model.kernel``) and holds
+model quantities only; :class:`Workspace` (in :class:`~uvms.dynamics.Data`) holds scratch
+space only. Both are named tuples, which numba compiles as structures: kernels read
+``P.parent``, ``W.Rw``, so a swap of two same-shaped arrays cannot go unnoticed.
+"""
 from __future__ import annotations
+
+from typing import NamedTuple
 
 import numpy as np
 
 from uvms.dynamics import kernels as K
+
+
+class KernelModel(NamedTuple):
+    """Parameters of the kernels (SI; per body ``nb``, per hydrodynamic element ``ne``, per joint ``nj``)."""
+
+    parent: np.ndarray  # (nb,) int64, -1 for the vehicle; parent[i] < i
+    jtype: np.ndarray  # (nb,) int64, K.J_REVOLUTE or K.J_PRISMATIC (row 0 unused)
+    R_parent: np.ndarray  # (nb, 3, 3) joint frame in the parent body frame at q = 0
+    p_parent: np.ndarray  # (nb, 3)
+    axis: np.ndarray  # (nb, 3) unit joint axis in the joint frame
+    I6: np.ndarray  # (nb, 6, 6) rigid spatial inertia about the body origin
+    MA6: np.ndarray  # (nb, 6, 6) added mass about the body origin (sum of the body's elements)
+    IM6: np.ndarray  # (nb, 6, 6) inertia that multiplies the acceleration: I6 (+ MA6 when on)
+    rest: np.ndarray  # (nb, 4) [weight - buoyancy (N), r_g weight - r_b buoyancy (N m)]
+    elem_start: np.ndarray  # (nb + 1,) int64: elements of body i are elem_start[i]:elem_start[i + 1]
+    R_hydro: np.ndarray  # (ne, 3, 3) hydrodynamic frame of each element in its body frame
+    p_hydro: np.ndarray  # (ne, 3)
+    linear_damping: np.ndarray  # (ne, 6)
+    quadratic_damping: np.ndarray  # (ne, 6)
+    lift_coefficient: np.ndarray  # (ne,)
+    center_of_pressure: np.ndarray  # (ne, 3) in the hydrodynamic frame
+    ee_body: int  # body carrying the end-effector frame
+    R_ee: np.ndarray  # (3, 3) end-effector frame in its body frame
+    p_ee: np.ndarray  # (3,)
+    joint_friction: np.ndarray  # (nj,) N m s/rad (N s/m for prismatic joints)
+    lower: np.ndarray  # (nj,) position limits (-inf/inf for continuous joints)
+    upper: np.ndarray
+    velocity_limit: np.ndarray  # (nj,)
+    governor_gain: np.ndarray  # (nj,) b_j = M_jj(neutral) / speed-governor time constant
+    scalars: np.ndarray  # (K.S_NSCAL,) gravity, density, switches, current, end-stop constants
+
+
+class Workspace(NamedTuple):
+    """Scratch space of the kernels. ``Rw``, ``pw`` (world poses) and ``M`` are read outside them."""
+
+    Rl: np.ndarray  # (nb, 3, 3) rotation of each body in its parent (body 0: R_WB)
+    Rw: np.ndarray  # (nb, 3, 3) world rotations
+    pw: np.ndarray  # (nb, 3) world positions
+    vb: np.ndarray  # (nb, 6) body velocities
+    ab: np.ndarray  # (nb, 6) body accelerations (ABA: c_i, then a_i)
+    fb: np.ndarray  # (nb, 6) body forces (ABA: articulated bias forces pA_i)
+    Ic: np.ndarray  # (nb, 6, 6) composite / articulated inertias (upper triangles)
+    M: np.ndarray  # (nv, nv) joint-space inertia (crba)
+    L: np.ndarray  # (nv, nv) Cholesky factor (ABA: of the vehicle's 6x6 block)
+    scr: np.ndarray  # (3, 6) end-effector position, velocity; contact force (RK4 stages)
+    zc: np.ndarray  # (nb, 6) world z axis and current velocity in each body frame
+    Ub: np.ndarray  # (nb, 6) ABA U_i = IA_i S_i
+    Du: np.ndarray  # (nb, 2) ABA [1 / D_i, u_i]
+    tq: np.ndarray  # (nv,) generalised force applied by the plant
+    rkq: np.ndarray  # (3, nq) RK4 scratch, configuration
+    rkv: np.ndarray  # (5, nv) RK4 scratch, velocity; rows 3-4: speed-limit impulse
+    pl: np.ndarray  # (nb, 3) position of each body in its parent (prismatic joints move it)
+    J: np.ndarray  # (6, nv) Jacobian
 
 
 def skew(p) -> np.ndarray:
@@ -31,21 +92,31 @@ def spatial_inertia(m, c, I_c) -> np.ndarray:
 
 
 def added_mass_body(model, i: int) -> np.ndarray:
-    """Added mass of body i about its body-frame origin: X^T M_A,h X (symmetrised: the
-    product is symmetric only to rounding, and the kernels read the upper triangle)."""
-    X = motion_transform(model.R_hydro[i], model.p_hydro[i])
-    MA = X.T @ model.added_mass_h[i] @ X
+    """Added mass of body i about its body-frame origin: sum over its elements of X^T M_A,h X
+    (symmetrised: the product is symmetric only to rounding, and the kernels read the upper
+    triangle)."""
+    MA = np.zeros((6, 6))
+    for e in np.flatnonzero(np.asarray(model.element_body) == i):
+        X = motion_transform(model.R_hydro[e], model.p_hydro[e])
+        MA += X.T @ model.added_mass_h[e] @ X
     return 0.5 * (MA + MA.T)
 
 
-def kernel_params(model, govb: np.ndarray | None = None) -> tuple:
-    nb = model.nb
+def _c(a, dtype=float) -> np.ndarray:
+    return np.ascontiguousarray(a, dtype=dtype)
+
+
+def kernel_model(model, governor_gain: np.ndarray | None = None) -> KernelModel:
+    """The kernels' parameters of ``model`` (see :class:`KernelModel`).
+
+    ``governor_gain`` is computed from the model's mass matrix at its neutral configuration
+    when not given.
+    """
+    nb, nj = model.nb, model.nj
     I6 = np.array([spatial_inertia(model.mass[i], model.com[i], model.inertia_com[i]) for i in range(nb)])
     MA6 = np.array([added_mass_body(model, i) for i in range(nb)])
     f = model.flags
-    # the inertia that multiplies the acceleration: rigid + added mass when on
     IM6 = I6 + MA6 if f.added_mass else I6.copy()
-    # restoring constants per body: [weight - buoyancy, r_g weight - r_b buoyancy] (N, N m)
     g = model.gravity
     wg = np.asarray(model.mass, dtype=float) * g
     wb = model.water_density * np.asarray(model.volume, dtype=float) * g
@@ -53,7 +124,7 @@ def kernel_params(model, govb: np.ndarray | None = None) -> tuple:
     rest[:, 0] = wg - wb
     rest[:, 1:] = np.asarray(model.com) * wg[:, None] - np.asarray(model.cob) * wb[:, None]
     sc = np.zeros(K.S_NSCAL)
-    sc[K.S_G] = model.gravity
+    sc[K.S_G] = g
     sc[K.S_RHO] = model.water_density
     sc[K.S_ADDED] = float(f.added_mass)
     sc[K.S_DAMP] = float(f.damping)
@@ -63,36 +134,36 @@ def kernel_params(model, govb: np.ndarray | None = None) -> tuple:
     sc[K.S_CX:K.S_CZ + 1] = model.current_W
     sc[K.S_STOPK] = model.joint_stop_stiffness
     sc[K.S_STOPD] = model.joint_stop_damping
-    if govb is None:
-        govb = np.zeros(model.nj)
-    c = np.ascontiguousarray
-    return (
-        c(model.parent, dtype=np.int64), c(model.R_parent), c(model.p_parent), c(model.axis),
-        c(I6), c(MA6), c(model.mass), c(model.com), c(model.volume), c(model.cob),
-        c(model.R_hydro), c(model.p_hydro), c(model.linear_damping), c(model.quadratic_damping),
-        c(model.lift_coefficient), c(model.center_of_pressure), c(model.R_ee), c(model.p_ee),
-        c(model.joint_friction), c(model.lower), c(model.upper), c(model.velocity_limit),
-        c(govb, dtype=float), c(IM6), rest, sc,
+    eb = np.asarray(model.element_body, dtype=np.int64)
+    start = np.searchsorted(eb, np.arange(nb + 1)).astype(np.int64)
+    P = KernelModel(
+        parent=_c(model.parent, np.int64), jtype=_c(model.jtype, np.int64),
+        R_parent=_c(model.R_parent), p_parent=_c(model.p_parent), axis=_c(model.axis),
+        I6=_c(I6), MA6=_c(MA6), IM6=_c(IM6), rest=rest, elem_start=start,
+        R_hydro=_c(model.R_hydro).reshape(-1, 3, 3), p_hydro=_c(model.p_hydro).reshape(-1, 3),
+        linear_damping=_c(model.linear_damping).reshape(-1, 6),
+        quadratic_damping=_c(model.quadratic_damping).reshape(-1, 6),
+        lift_coefficient=_c(model.lift_coefficient).reshape(-1),
+        center_of_pressure=_c(model.center_of_pressure).reshape(-1, 3),
+        ee_body=int(model.ee_body), R_ee=_c(model.R_ee), p_ee=_c(model.p_ee),
+        joint_friction=_c(model.joint_friction).reshape(nj), lower=_c(model.lower).reshape(nj),
+        upper=_c(model.upper).reshape(nj), velocity_limit=_c(model.velocity_limit).reshape(nj),
+        governor_gain=np.zeros(nj) if governor_gain is None else _c(governor_gain), scalars=sc,
     )
+    if governor_gain is None and nj:
+        W = new_workspace(nb, model.nv)
+        K.kinematics(P, W, model.neutral())
+        K.crba(P, W)
+        b = np.diag(W.M)[6:] / model.speed_governor_time_constant
+        P = P._replace(governor_gain=_c(b))
+    return P
 
 
-def new_workspace(nb: int, nv: int) -> tuple:
-    """Workspace W of the kernels. Positions 1 (Rw), 2 (pw) and 7 (M) are read outside them."""
-    return (
-        np.zeros((nb, 3, 3)),  # 0 Rl: rotation of each body in its parent (body 0: R_WB)
-        np.zeros((nb, 3, 3)),  # 1 Rw: world rotations
-        np.zeros((nb, 3)),  # 2 pw: world positions
-        np.zeros((nb, 6)),  # 3 vb: body velocities
-        np.zeros((nb, 6)),  # 4 ab: body accelerations (ABA: c_i, then a_i)
-        np.zeros((nb, 6)),  # 5 fb: body forces (ABA: articulated bias forces pA_i)
-        np.zeros((nb, 6, 6)),  # 6 Ic: composite / articulated inertias (upper triangles)
-        np.zeros((nv, nv)),  # 7 M: joint-space inertia (crba)
-        np.zeros((nv, nv)),  # 8 L: Cholesky factor (ABA: of the vehicle's 6x6 block)
-        np.zeros((3, 6)),  # 9 scr: end-effector position, velocity; contact force (RK4 stages)
-        np.zeros((nb, 6)),  # 10 zc: world z axis and current velocity in each body frame
-        np.zeros((nb, 6)),  # 11 Ub: ABA U_i = IA_i S_i
-        np.zeros((nb, 2)),  # 12 Du: ABA [1 / D_i, u_i]
-        np.zeros(nv),  # 13 tq: generalised force applied by the plant
-        np.zeros((3, nv + 1)),  # 14 rkq: RK4 scratch, configuration (nq = nv + 1)
-        np.zeros((5, nv)),  # 15 rkv: RK4 scratch, velocity; rows 3-4: speed-limit impulse
+def new_workspace(nb: int, nv: int) -> Workspace:
+    return Workspace(
+        Rl=np.zeros((nb, 3, 3)), Rw=np.zeros((nb, 3, 3)), pw=np.zeros((nb, 3)), vb=np.zeros((nb, 6)),
+        ab=np.zeros((nb, 6)), fb=np.zeros((nb, 6)), Ic=np.zeros((nb, 6, 6)), M=np.zeros((nv, nv)),
+        L=np.zeros((nv, nv)), scr=np.zeros((3, 6)), zc=np.zeros((nb, 6)), Ub=np.zeros((nb, 6)),
+        Du=np.zeros((nb, 2)), tq=np.zeros(nv), rkq=np.zeros((3, nv + 1)), rkv=np.zeros((5, nv)),
+        pl=np.zeros((nb, 3)), J=np.zeros((6, nv)),
     )

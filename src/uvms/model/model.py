@@ -4,19 +4,25 @@ A :class:`Model` is immutable, like Pinocchio's ``Model``; scratch space lives i
 :class:`~uvms.dynamics.Data` made by :meth:`Model.create_data`. Variants (hydrodynamic terms
 switched off, a perturbed estimate for a controller, an ambient current) are new models.
 
-Layout (Pinocchio free-flyer convention):
+The rigid-body tree comes from a URDF, parsed by Pinocchio with a free-flyer root: the root
+link is the vehicle; revolute, continuous and prismatic joints make bodies; fixed joints are
+merged into their parent body (inertia lumped) and their child links stay as named frames;
+any tree (branches such as two jaws) is allowed. Layout (Pinocchio's free-flyer convention):
 
-* ``q = [p_WB (3, NED), quaternion of R_WB (x, y, z, w), 6 joint angles]``, ``nq = 13``;
-* ``v = [v_B (3), omega_B (3), 6 joint rates]`` in the vehicle body frame B (FRD), ``nv = 12``;
-* ``tau`` has the layout of ``v``.
+* ``q = [p_WB (3, NED), quaternion of R_WB (x, y, z, w), one coordinate per joint]``,
+  ``nq = 7 + nj`` (a continuous joint has one angle here; Pinocchio stores cos and sin);
+* ``v = [v_B (3), omega_B (3), one rate per joint]`` in the vehicle body frame B (FRD),
+  ``nv = 6 + nj``; ``tau`` has the layout of ``v``.
 
-Body 0 is the vehicle; bodies 1..6 are the arm links, each carried by one revolute joint.
+Joints are in Pinocchio's order for the URDF (``model.joint_names``); body ``i >= 1`` is
+carried by joint ``i - 1``. A model file (YAML) adds the water to a URDF: per-link
+hydrodynamics keyed by link name, ballast, the vehicle's actuation, the end-effector frame.
 """
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
-import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -30,30 +36,21 @@ from uvms.errors import ModelError
 from uvms.model.schema import ModelFile
 
 BUILTIN_MODELS = {"nessie-hdt": "nessie_hdt.yaml"}
+JOINT_TYPES = ("revolute", "continuous", "prismatic")
 
 
 def rpy_to_matrix(rpy) -> np.ndarray:
-    """URDF roll-pitch-yaw (fixed axes x, y, z) to a rotation matrix."""
-    r, p, y = rpy
-    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
-    return np.array(
-        [
-            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-            [-sp, cp * sr, cp * cr],
-        ]
-    )
+    """URDF roll-pitch-yaw (fixed axes x, y, z) to a rotation matrix (Pinocchio's rpy)."""
+    import pinocchio as pin
+
+    return np.array(pin.rpy.rpyToMatrix(np.asarray(rpy, dtype=float)))
 
 
 def matrix_to_rpy(R: np.ndarray) -> tuple[float, float, float]:
-    p = math.asin(max(-1.0, min(1.0, -R[2, 0])))
-    if abs(math.cos(p)) > 1e-9:
-        r = math.atan2(R[2, 1], R[2, 2])
-        y = math.atan2(R[1, 0], R[0, 0])
-    else:  # gimbal lock: put everything in yaw
-        r = 0.0
-        y = math.atan2(-R[0, 1], R[1, 1])
-    return r, p, y
+    import pinocchio as pin
+
+    r = pin.rpy.matrixToRpy(np.asarray(R, dtype=float))
+    return float(r[0]), float(r[1]), float(r[2])
 
 
 def _ro(a, dtype=float) -> np.ndarray:
@@ -75,45 +72,60 @@ class HydroFlags:
 
 @dataclass(frozen=True, eq=False)
 class Model:
-    """Frozen UVMS description. Build it with :func:`uvms.load_model`."""
+    """Frozen UVMS description. Build it with :func:`uvms.load_model`.
+
+    Per body (``nb``): the rigid-body tree and restoring terms; per hydrodynamic element
+    (``ne``, one per URDF link that has hydrodynamics, attached to the body the link was
+    merged into): added mass, damping and lift in the element's hydrodynamic frame; per joint
+    (``nj``): limits and friction; per frame (every URDF link): its body and placement.
+    """
 
     name: str
     source_path: str
-    body_names: tuple[str, ...]
-    joint_names: tuple[str, ...]
+    urdf_path: str
+    body_names: tuple[str, ...]  # the URDF link of each body (body 0: the vehicle)
+    joint_names: tuple[str, ...]  # Pinocchio's order; joint j carries body j + 1
+    joint_types: tuple[str, ...]  # 'revolute' | 'continuous' | 'prismatic'
     parent: np.ndarray  # (nb,) int, -1 for the vehicle
+    jtype: np.ndarray  # (nb,) int, kernels' code: 0 rotation, 1 translation (row 0 unused)
     R_parent: np.ndarray  # (nb, 3, 3) joint frame in parent body frame (at q = 0)
     p_parent: np.ndarray  # (nb, 3)
-    axis: np.ndarray  # (nb, 3) joint axis in the joint frame (row 0 unused)
-    mass: np.ndarray  # (nb,)
+    axis: np.ndarray  # (nb, 3) unit joint axis in the joint frame (row 0 unused)
+    mass: np.ndarray  # (nb,) merged links and ballast included
     com: np.ndarray  # (nb, 3) centre of gravity in the body frame
     inertia_com: np.ndarray  # (nb, 3, 3) rotational inertia about the centre of gravity
-    volume: np.ndarray  # (nb,) displaced volume, m^3
+    volume: np.ndarray  # (nb,) displaced volume, m^3 (links and ballast)
     cob: np.ndarray  # (nb, 3) centre of buoyancy in the body frame
-    R_hydro: np.ndarray  # (nb, 3, 3) hydrodynamic frame in the body frame
-    p_hydro: np.ndarray  # (nb, 3)
-    added_mass_h: np.ndarray  # (nb, 6, 6) M_A in the hydrodynamic frame
-    linear_damping: np.ndarray  # (nb, 6), in the hydrodynamic frame
-    quadratic_damping: np.ndarray  # (nb, 6)
-    lift_coefficient: np.ndarray  # (nb,)
-    center_of_pressure: np.ndarray  # (nb, 3) in the hydrodynamic frame
-    ee_body: int
-    R_ee: np.ndarray  # end-effector frame in its body frame
-    p_ee: np.ndarray
-    lower: np.ndarray  # (6,) arm joint position limits, rad
+    element_body: np.ndarray  # (ne,) int, body of each hydrodynamic element (sorted)
+    element_link: tuple[str, ...]  # (ne,) URDF link of each element
+    R_hydro: np.ndarray  # (ne, 3, 3) hydrodynamic frame in the body frame
+    p_hydro: np.ndarray  # (ne, 3)
+    added_mass_h: np.ndarray  # (ne, 6, 6) M_A in the hydrodynamic frame
+    linear_damping: np.ndarray  # (ne, 6), in the hydrodynamic frame
+    quadratic_damping: np.ndarray  # (ne, 6)
+    lift_coefficient: np.ndarray  # (ne,)
+    center_of_pressure: np.ndarray  # (ne, 3) in the hydrodynamic frame
+    frame_names: tuple[str, ...]  # every URDF link, in Pinocchio's order
+    frame_body: np.ndarray  # (nf,) int
+    frame_R: np.ndarray  # (nf, 3, 3) frame in its body frame
+    frame_p: np.ndarray  # (nf, 3)
+    ee_frame: str
+    lower: np.ndarray  # (nj,) joint position limits, rad or m (-inf, inf: continuous)
     upper: np.ndarray
-    velocity_limit: np.ndarray  # (6,) rad/s
-    effort_limit: np.ndarray  # (6,) N m
+    velocity_limit: np.ndarray  # (nj,) rad/s or m/s (inf where the URDF gives none)
+    effort_limit: np.ndarray  # (nj,) N m or N (inf where the URDF gives none)
     vehicle_force_limits: np.ndarray  # (6,) N, N m
-    joint_friction: np.ndarray  # (6,) N m s/rad
+    joint_friction: np.ndarray  # (nj,) N m s/rad or N s/m
     joint_stop_stiffness: float
     joint_stop_damping: float
     speed_governor_time_constant: float
     gravity: float
     water_density: float
     current_W: np.ndarray  # (3,) m/s, NED
+    thrusters: tuple = ()  # schema.Thruster entries (body frame), empty when not modelled
     flags: HydroFlags = field(default_factory=HydroFlags)
     sources: dict = field(default_factory=dict, repr=False)
+    notes: tuple[str, ...] = ()  # what the loader assumed (links without hydrodynamics, ...)
 
     # ------------------------------------------------------------------ sizes
     @property
@@ -133,25 +145,67 @@ class Model:
         return len(self.joint_names)
 
     @property
+    def ee_body(self) -> int:
+        """Body that carries the end-effector frame."""
+        return int(self.frame_body[self.frame_names.index(self.ee_frame)])
+
+    @property
+    def R_ee(self) -> np.ndarray:
+        """Orientation of the end-effector frame in its body frame."""
+        return self.frame_R[self.frame_names.index(self.ee_frame)]
+
+    @property
+    def p_ee(self) -> np.ndarray:
+        """Position of the end-effector frame in its body frame, m."""
+        return self.frame_p[self.frame_names.index(self.ee_frame)]
+
+    @property
     def joint_limits(self) -> tuple[np.ndarray, np.ndarray]:
-        """Arm joint position limits ``(lower, upper)`` in rad."""
+        """Arm joint position limits ``(lower, upper)`` in rad (m for prismatic joints)."""
         return self.lower.copy(), self.upper.copy()
+
+    def chain(self, frame: str | None = None) -> list[int]:
+        """Bodies from the vehicle's first child down to the body of ``frame`` (default: the
+        end-effector), in order."""
+        b = int(self.frame_body[self._frame_index(frame or self.ee_frame)])
+        out = []
+        while b > 0:
+            out.append(b)
+            b = int(self.parent[b])
+        return out[::-1]
 
     @property
     def arm_length(self) -> float:
         """Extended length of the arm: sum of the link lengths from the base to the tool point, m."""
-        return float(sum(np.linalg.norm(self.p_parent[i]) for i in range(2, self.nb)) + np.linalg.norm(self.p_ee))
+        ch = self.chain()
+        return float(sum(np.linalg.norm(self.p_parent[i]) for i in ch[1:]) + np.linalg.norm(self.p_ee))
 
     @property
     def arm_base_B(self) -> np.ndarray:
-        """Position of the arm base (first joint) in the vehicle frame, m."""
-        return self.p_parent[1].copy()
+        """Position of the arm base (first joint towards the end-effector) in the vehicle frame, m."""
+        ch = self.chain()
+        return self.p_parent[ch[0]].copy() if ch else np.zeros(3)
+
+    def _frame_index(self, name: str) -> int:
+        try:
+            return self.frame_names.index(name)
+        except ValueError:
+            raise ValueError(f"name: no frame {name!r} in model {self.name!r}; frames: "
+                             f"{', '.join(self.frame_names)}") from None
+
+    @functools.cached_property
+    def kernel(self):
+        """The compiled kernels' parameters (:class:`uvms.dynamics.params.KernelModel`), built once."""
+        from uvms.dynamics.params import kernel_model
+
+        return kernel_model(self)
 
     # ------------------------------------------------------------------ states
     def neutral(self) -> np.ndarray:
-        """Vehicle at the world origin, level, arm joints at zero."""
+        """Vehicle at the world origin, level, joints at zero (clipped into their limits)."""
         q = np.zeros(self.nq)
         q[6] = 1.0
+        q[7:] = np.clip(0.0, self.lower, self.upper)
         return q
 
     def create_data(self):
@@ -173,7 +227,7 @@ class Model:
     ) -> "Model":
         """A copy with some hydrodynamic or dissipative terms switched off (or back on).
 
-        ``restoring=False`` removes gravity and buoyancy both.
+        ``restoring=False`` removes gravity and buoyancy both. :meth:`rigid` switches all off.
         """
         f = self.flags
         new = HydroFlags(
@@ -184,6 +238,12 @@ class Model:
             joint_friction=f.joint_friction if joint_friction is None else bool(joint_friction),
         )
         return self.replace(flags=new)
+
+    def rigid(self) -> "Model":
+        """A copy with every water and dissipative term off: no added mass, damping, lift,
+        gravity, buoyancy or joint friction; the rigid-body tree alone (Pinocchio's model)."""
+        return self.with_hydrodynamics(added_mass=False, damping=False, lift=False, restoring=False,
+                                       joint_friction=False)
 
     def with_current(self, current_W) -> "Model":
         """A copy in a constant ambient current ``current_W`` (m/s, NED world frame)."""
@@ -218,15 +278,18 @@ class Model:
 
     # ------------------------------------------------------------------ export
     def to_urdf(self) -> str:
-        """URDF of the rigid-body tree: root link = vehicle, tool link named ``end_effector``."""
+        """URDF of the merged rigid-body tree: one link per body, the end-effector frame as a
+        fixed link named ``end_effector``."""
         lines = ['<?xml version="1.0"?>', f'<robot name="{self.name.replace("-", "_")}">']
+
+        def g(x) -> str:
+            return " ".join(f"{float(v):.17g}" for v in x)
 
         def inertial(i: int) -> list[str]:
             I = self.inertia_com[i]
-            c = self.com[i]
             return [
                 "    <inertial>",
-                f'      <origin xyz="{c[0]:.17g} {c[1]:.17g} {c[2]:.17g}" rpy="0 0 0"/>',
+                f'      <origin xyz="{g(self.com[i])}" rpy="0 0 0"/>',
                 f'      <mass value="{self.mass[i]:.17g}"/>',
                 f'      <inertia ixx="{I[0,0]:.17g}" ixy="{I[0,1]:.17g}" ixz="{I[0,2]:.17g}" '
                 f'iyy="{I[1,1]:.17g}" iyz="{I[1,2]:.17g}" izz="{I[2,2]:.17g}"/>',
@@ -236,28 +299,28 @@ class Model:
         lines += [f'  <link name="{self.body_names[0]}">', *inertial(0), "  </link>"]
         for i in range(1, self.nb):
             j = i - 1
-            p = self.p_parent[i]
-            r = matrix_to_rpy(self.R_parent[i])
-            a = self.axis[i]
+            kind = self.joint_types[j]
+            lim = (f'    <limit effort="{_urdf_num(self.effort_limit[j])}" velocity="{_urdf_num(self.velocity_limit[j])}"/>'
+                   if kind == "continuous" else
+                   f'    <limit lower="{self.lower[j]:.17g}" upper="{self.upper[j]:.17g}" '
+                   f'effort="{_urdf_num(self.effort_limit[j])}" velocity="{_urdf_num(self.velocity_limit[j])}"/>')
             lines += [
-                f'  <joint name="{self.joint_names[j]}" type="revolute">',
+                f'  <joint name="{self.joint_names[j]}" type="{kind}">',
                 f'    <parent link="{self.body_names[int(self.parent[i])]}"/>',
                 f'    <child link="{self.body_names[i]}"/>',
-                f'    <origin xyz="{p[0]:.17g} {p[1]:.17g} {p[2]:.17g}" rpy="{r[0]:.17g} {r[1]:.17g} {r[2]:.17g}"/>',
-                f'    <axis xyz="{a[0]:.17g} {a[1]:.17g} {a[2]:.17g}"/>',
-                f'    <limit lower="{self.lower[j]:.17g}" upper="{self.upper[j]:.17g}" '
-                f'effort="{self.effort_limit[j]:.17g}" velocity="{self.velocity_limit[j]:.17g}"/>',
+                f'    <origin xyz="{g(self.p_parent[i])}" rpy="{g(matrix_to_rpy(self.R_parent[i]))}"/>',
+                f'    <axis xyz="{g(self.axis[i])}"/>',
+                lim,
                 "  </joint>",
                 f'  <link name="{self.body_names[i]}">',
                 *inertial(i),
                 "  </link>",
             ]
-        p, r = self.p_ee, matrix_to_rpy(self.R_ee)
         lines += [
             '  <joint name="end_effector_joint" type="fixed">',
             f'    <parent link="{self.body_names[self.ee_body]}"/>',
             '    <child link="end_effector"/>',
-            f'    <origin xyz="{p[0]:.17g} {p[1]:.17g} {p[2]:.17g}" rpy="{r[0]:.17g} {r[1]:.17g} {r[2]:.17g}"/>',
+            f'    <origin xyz="{g(self.p_ee)}" rpy="{g(matrix_to_rpy(self.R_ee))}"/>',
             "  </joint>",
             '  <link name="end_effector"/>',
             "</robot>",
@@ -265,11 +328,21 @@ class Model:
         return "\n".join(lines) + "\n"
 
     def describe(self) -> str:
-        return (
-            f"model {self.name!r}: {self.nb} bodies, nq={self.nq}, nv={self.nv}, "
-            f"dry mass {self.mass.sum():.1f} kg, displaced {self.water_density * self.volume.sum():.1f} kg, "
-            f"arm length {self.arm_length:.2f} m"
-        )
+        """A few lines on the model: sizes, joints, masses, and what the loader assumed."""
+        joints = ", ".join(f"{n} ({t})" for n, t in zip(self.joint_names, self.joint_types)) or "none"
+        lines = [
+            f"model {self.name!r}: {self.nb} bodies, {len(self.frame_names)} frames, nq={self.nq}, nv={self.nv}, "
+            f"dry mass {self.mass.sum():.2f} kg, displaced {self.water_density * self.volume.sum():.2f} kg, "
+            f"arm length {self.arm_length:.2f} m, end-effector frame {self.ee_frame!r}",
+            f"joints: {joints}",
+        ]
+        lines += [f"note: {n}" for n in self.notes]
+        return "\n".join(lines)
+
+
+def _urdf_num(x: float) -> str:
+    """A URDF limit value; 'no limit' (inf) is written as a very large number."""
+    return f"{float(x):.17g}" if math.isfinite(x) else "1e300"
 
 
 # ---------------------------------------------------------------------- loading
@@ -278,6 +351,8 @@ def _resolve(name_or_path: str | Path) -> Path:
     if s in BUILTIN_MODELS:
         return Path(str(resources.files("uvms.model") / "data" / BUILTIN_MODELS[s]))
     p = Path(s)
+    if p.is_dir():
+        raise ModelError(f"{s}: is a directory; expected a model file (.yaml) or a URDF (.urdf)")
     if not p.exists():
         raise ModelError(
             f"{s}: no such model file, and not a built-in model (built-in: {', '.join(BUILTIN_MODELS)})"
@@ -307,70 +382,213 @@ def _fmt_pydantic(path: Path, err: ValidationError) -> str:
     return "; ".join(msgs)
 
 
-def _floats(urdf_path: Path, where: str, text, n: int, finite: bool = True) -> list[float]:
-    """``n`` numbers of a URDF attribute, or a ModelError naming the file and the element."""
-    try:
-        vals = [float(x) for x in text.split()]
-    except (AttributeError, ValueError):
-        vals = []
-    if len(vals) != n or (finite and not all(math.isfinite(x) for x in vals)):
-        raise ModelError(f"{urdf_path}: {where}: expected {n} finite number{'s' if n > 1 else ''}, got {text!r}")
-    return vals
+@dataclass
+class _Tree:
+    """The rigid-body tree of a URDF as Pinocchio reads it (fixed joints merged)."""
+
+    robot: str
+    body_names: list
+    joint_names: list
+    joint_types: list
+    parent: np.ndarray
+    R_parent: np.ndarray
+    p_parent: np.ndarray
+    axis: np.ndarray
+    mass: np.ndarray
+    com: np.ndarray
+    inertia_com: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+    velocity: np.ndarray
+    effort: np.ndarray
+    frame_names: list
+    frame_body: np.ndarray
+    frame_R: np.ndarray
+    frame_p: np.ndarray
+    notes: list
 
 
-def _parse_urdf(urdf_path: Path):
+# Pinocchio joint models -> (uvms joint type, axis or None for the model's own)
+_PIN_JOINTS = {
+    "JointModelRX": ("revolute", (1.0, 0.0, 0.0)), "JointModelRY": ("revolute", (0.0, 1.0, 0.0)),
+    "JointModelRZ": ("revolute", (0.0, 0.0, 1.0)), "JointModelRevoluteUnaligned": ("revolute", None),
+    "JointModelRUBX": ("continuous", (1.0, 0.0, 0.0)), "JointModelRUBY": ("continuous", (0.0, 1.0, 0.0)),
+    "JointModelRUBZ": ("continuous", (0.0, 0.0, 1.0)),
+    "JointModelRevoluteUnboundedUnaligned": ("continuous", None),
+    "JointModelPX": ("prismatic", (1.0, 0.0, 0.0)), "JointModelPY": ("prismatic", (0.0, 1.0, 0.0)),
+    "JointModelPZ": ("prismatic", (0.0, 0.0, 1.0)), "JointModelPrismaticUnaligned": ("prismatic", None),
+}
+
+
+def read_urdf(urdf_path: str | Path) -> _Tree:
+    """Parse a URDF with Pinocchio (free-flyer root) into the merged body tree.
+
+    Raises ModelError naming the file and the joint or link for what uvms cannot simulate.
+    """
+    import pinocchio as pin
+
+    urdf_path = Path(urdf_path)
+    if not urdf_path.is_file():
+        raise ModelError(f"{urdf_path}: no such URDF file")
+    _check_urdf_numbers(urdf_path)
     try:
-        tree = ET.parse(urdf_path)
+        pm = pin.buildModelFromUrdf(str(urdf_path), pin.JointModelFreeFlyer())
+    except Exception as exc:  # Pinocchio raises ValueError / RuntimeError with urdfdom's text
+        msg = " ".join(str(exc).split()) or type(exc).__name__
+        raise ModelError(f"{urdf_path}: cannot parse URDF: {msg}") from None
+    nb = pm.njoints - 1  # joint 0 is the universe
+    names, jnames, jtypes, parent = [], [], [], np.full(nb, -1, dtype=np.int64)
+    Rp, pp, ax = np.zeros((nb, 3, 3)), np.zeros((nb, 3)), np.zeros((nb, 3))
+    mass, com, Ic = np.zeros(nb), np.zeros((nb, 3)), np.zeros((nb, 3, 3))
+    lower, upper, vel, eff = (np.zeros(nb - 1) for _ in range(4))
+    notes = []
+    # the link of each joint: the BODY frame attached to it with an identity placement
+    body_link = {}
+    for f in pm.frames:
+        if f.type == pin.FrameType.BODY and f.parentJoint >= 1 and f.parentJoint not in body_link:
+            if np.allclose(f.placement.homogeneous, np.eye(4), atol=1e-12):
+                body_link[f.parentJoint] = f.name
+    for b in range(nb):
+        jid = b + 1
+        jm = pm.joints[jid]
+        names.append(body_link.get(jid, pm.names[jid]))
+        M = pm.jointPlacements[jid]
+        Rp[b], pp[b] = M.rotation, M.translation
+        inert = pm.inertias[jid]
+        mass[b], com[b], Ic[b] = inert.mass, inert.lever, inert.inertia
+        if b == 0:
+            Rp[b], pp[b] = np.eye(3), np.zeros(3)
+            continue
+        parent[b] = pm.parents[jid] - 1
+        short = jm.shortname()
+        if short not in _PIN_JOINTS:
+            raise ModelError(f"{urdf_path}: joint '{pm.names[jid]}': type {short.replace('JointModel', '')} "
+                             f"is not supported (revolute, continuous, prismatic and fixed are)")
+        kind, a = _PIN_JOINTS[short]
+        if a is None:
+            a = np.array(jm.extract().axis, dtype=float)
+        a = np.asarray(a, dtype=float)
+        ax[b] = a / np.linalg.norm(a)
+        jnames.append(pm.names[jid])
+        jtypes.append(kind)
+        j = b - 1
+        iq, iv = jm.idx_q, jm.idx_v
+        if kind == "continuous":
+            lower[j], upper[j] = -np.inf, np.inf
+        else:
+            lower[j], upper[j] = pm.lowerPositionLimit[iq], pm.upperPositionLimit[iq]
+            if not (np.isfinite(lower[j]) and np.isfinite(upper[j]) and abs(lower[j]) < 1e300
+                    and abs(upper[j]) < 1e300 and lower[j] < upper[j]):
+                raise ModelError(f"{urdf_path}: joint '{pm.names[jid]}': expected <limit lower upper> "
+                                 f"with lower < upper, got {lower[j]:.6g}, {upper[j]:.6g}")
+        vel[j], eff[j] = pm.velocityLimit[iv], pm.effortLimit[iv]
+        if not (0.0 < vel[j] < 1e300):
+            vel[j] = np.inf
+            notes.append(f"joint '{pm.names[jid]}' has no velocity limit in the URDF: none is applied")
+        if not (0.0 < eff[j] < 1e300):
+            eff[j] = np.inf
+            notes.append(f"joint '{pm.names[jid]}' has no effort limit in the URDF: none is applied")
+    for b, n in enumerate(names):
+        if not mass[b] > 0:
+            raise ModelError(f"{urdf_path}: link '{n}': mass: expected a positive mass in kg "
+                             f"(fixed links merged), got {mass[b]}")
+        w = np.linalg.eigvalsh(Ic[b])
+        if w.min() < -1e-12 * max(1.0, w.max()):
+            raise ModelError(f"{urdf_path}: link '{n}': inertia: expected a positive semi-definite "
+                             f"inertia matrix, smallest eigenvalue {w.min():.4g}")
+        if w.max() > w.sum() - w.max() + 1e-12:
+            raise ModelError(f"{urdf_path}: link '{n}': inertia: violates the triangle inequality")
+    fr = [f for f in pm.frames if f.type == pin.FrameType.BODY]
+    return _Tree(
+        robot=pm.name, body_names=names, joint_names=jnames, joint_types=jtypes, parent=parent,
+        R_parent=Rp, p_parent=pp, axis=ax, mass=mass, com=com, inertia_com=Ic, lower=lower,
+        upper=upper, velocity=vel, effort=eff, frame_names=[f.name for f in fr],
+        frame_body=np.array([f.parentJoint - 1 for f in fr], dtype=np.int64),
+        frame_R=np.array([f.placement.rotation for f in fr]),
+        frame_p=np.array([f.placement.translation for f in fr]), notes=notes,
+    )
+
+
+def _check_urdf_numbers(urdf_path: Path) -> None:
+    """Every number of the URDF is well formed and finite, or a ModelError naming the element.
+
+    urdfdom (inside Pinocchio) reads a malformed number as 0 without a word (a mass "abc"
+    becomes a massless link), so the numbers are checked here first; the model itself is
+    built by Pinocchio.
+    """
+    import xml.etree.ElementTree as ET
+
+    try:
+        root = ET.parse(urdf_path).getroot()
     except (ET.ParseError, OSError) as exc:
         raise ModelError(f"{urdf_path}: cannot parse URDF: {exc}") from None
-    root = tree.getroot()
-    links = {}
-    for link in root.findall("link"):
-        name = link.get("name")
+
+    def nums(where: str, text, n: int, finite: bool = True) -> None:
+        try:
+            vals = [float(x) for x in str(text).split()]
+        except ValueError:
+            vals = []
+        if len(vals) != n or (finite and not all(math.isfinite(x) for x in vals)):
+            raise ModelError(f"{urdf_path}: {where}: expected {n} finite number{'s' if n > 1 else ''}, got {text!r}")
+
+    def origin(where: str, el) -> None:
+        if el is not None:
+            for k in ("xyz", "rpy"):
+                if el.get(k) is not None:
+                    nums(f"{where} origin {k}", el.get(k), 3)
+
+    for link in root.iter("link"):
+        ln = f"link '{link.get('name')}'"
         inertial = link.find("inertial")
         if inertial is None:
-            links[name] = None
             continue
-        org = inertial.find("origin")
-        xyz = _floats(urdf_path, f"link '{name}': inertial origin xyz", org.get("xyz", "0 0 0") if org is not None else "0 0 0", 3)
-        rpy = _floats(urdf_path, f"link '{name}': inertial origin rpy", org.get("rpy", "0 0 0") if org is not None else "0 0 0", 3)
-        m_el = inertial.find("mass")
-        i_el = inertial.find("inertia")
-        if m_el is None or i_el is None:
-            raise ModelError(f"{urdf_path}: link '{name}': <inertial> needs <mass> and <inertia>")
-        m = _floats(urdf_path, f"link '{name}': mass value (kg)", m_el.get("value"), 1)[0]
-        g = {k: _floats(urdf_path, f"link '{name}': inertia {k}", i_el.get(k, "0"), 1)[0]
-             for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")}
-        I = np.array([[g["ixx"], g["ixy"], g["ixz"]], [g["ixy"], g["iyy"], g["iyz"]], [g["ixz"], g["iyz"], g["izz"]]])
-        R = rpy_to_matrix(rpy)
-        links[name] = (m, np.array(xyz), R @ I @ R.T)
-    joints = []
-    for j in root.findall("joint"):
-        org = j.find("origin")
+        origin(f"{ln}: inertial", inertial.find("origin"))
+        m = inertial.find("mass")
+        if m is not None:
+            nums(f"{ln}: mass value (kg)", m.get("value"), 1)
+        i = inertial.find("inertia")
+        if i is not None:
+            for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"):
+                nums(f"{ln}: inertia {k}", i.get(k, "0"), 1)
+    for j in root.iter("joint"):
         jn = f"joint '{j.get('name')}'"
-        xyz = _floats(urdf_path, f"{jn}: origin xyz", org.get("xyz", "0 0 0") if org is not None else "0 0 0", 3)
-        rpy = _floats(urdf_path, f"{jn}: origin rpy", org.get("rpy", "0 0 0") if org is not None else "0 0 0", 3)
-        ax = j.find("axis")
-        axis = _floats(urdf_path, f"{jn}: axis xyz", ax.get("xyz", "1 0 0") if ax is not None else "1 0 0", 3)
+        origin(jn + ":", j.find("origin"))
+        a = j.find("axis")
+        if a is not None:
+            nums(f"{jn}: axis xyz", a.get("xyz", "1 0 0"), 3)
+            if not any(float(x) != 0.0 for x in a.get("xyz", "1 0 0").split()):
+                raise ModelError(f"{urdf_path}: {jn}: axis xyz: expected a non-zero axis")
         lim = j.find("limit")
-        joints.append(
-            dict(
-                name=j.get("name"),
-                type=j.get("type"),
-                parent=j.find("parent").get("link"),
-                child=j.find("child").get("link"),
-                xyz=np.array(xyz),
-                R=rpy_to_matrix(rpy),
-                axis=np.array(axis),
-                limit=None if lim is None else {k: _floats(urdf_path, f"{jn}: limit {k}", lim.get(k, "nan"), 1, finite=False)[0]
-                                                for k in ("lower", "upper", "velocity", "effort")},
-            )
-        )
-    return root.get("name"), links, joints
+        if lim is not None:
+            for k in ("lower", "upper", "effort", "velocity"):
+                if lim.get(k) is not None:
+                    nums(f"{jn}: limit {k}", lim.get(k), 1)
+
+
+def _lump_point_masses(mass, com, Ic, points):
+    """Mass, centre and rotational inertia of a body plus point masses [(m, p), ...]."""
+    mt = mass + sum(m for m, _ in points)
+    if not points or mt == mass:
+        return mass, com, Ic
+    c = (mass * com + sum(m * np.asarray(p) for m, p in points)) / mt
+    I = Ic + mass * _parallel(com - c)
+    for m, p in points:
+        I = I + m * _parallel(np.asarray(p) - c)
+    return mt, c, I
+
+
+def _parallel(d) -> np.ndarray:
+    """Steiner term (|d|^2 1 - d d^T) for a unit mass displaced by d."""
+    d = np.asarray(d, dtype=float)
+    return float(d @ d) * np.eye(3) - np.outer(d, d)
 
 
 def load_model(name_or_path: str | Path = "nessie-hdt") -> Model:
-    """Load a built-in model by name (``"nessie-hdt"``) or a model YAML file by path.
+    """Load a built-in model by name (``"nessie-hdt"``), a model YAML file, or a bare URDF.
+
+    A bare URDF (``.urdf``) loads as a dry model: gravity, no water, no joint friction,
+    unlimited vehicle actuation, the end-effector at the URDF's last link. A model file names
+    its URDF and adds the water (see ``docs/model.md``).
 
     Raises
     ------
@@ -378,12 +596,17 @@ def load_model(name_or_path: str | Path = "nessie-hdt") -> Model:
         Naming the file, the key and what was expected.
     """
     path = _resolve(name_or_path)
+    if path.suffix.lower() == ".urdf":
+        return _dry_model(path)
     try:
         raw = yaml.safe_load(path.read_text())
+    except UnicodeDecodeError:
+        raise ModelError(f"{path}: not a text file; expected a model file (.yaml) or a URDF (.urdf)") from None
     except yaml.YAMLError as exc:
-        raise ModelError(f"{path}: not valid YAML: {exc}") from None
+        first = " ".join(str(exc).split())[:160]
+        raise ModelError(f"{path}: not valid YAML ({first}); expected a model file (.yaml) or a URDF (.urdf)") from None
     if not isinstance(raw, dict):
-        raise ModelError(f"{path}: expected a mapping at the top level, got {type(raw).__name__}")
+        raise ModelError(f"{path}: expected a mapping at the top level of a model file, got {type(raw).__name__}")
     try:
         mf = ModelFile.model_validate(raw)
     except ValidationError as exc:
@@ -392,144 +615,120 @@ def load_model(name_or_path: str | Path = "nessie-hdt") -> Model:
     urdf_path = (path.parent / mf.urdf).resolve()
     if not urdf_path.exists():
         raise ModelError(f"{path}: key 'urdf': file {urdf_path} does not exist")
-    _, links, joints = _parse_urdf(urdf_path)
-
-    # walk the chain from the root link
-    children = {j["parent"]: [] for j in joints}
-    for j in joints:
-        children.setdefault(j["parent"], []).append(j)
-    child_links = {j["child"] for j in joints}
-    roots = [n for n in links if n not in child_links]
-    if len(roots) != 1:
-        raise ModelError(f"{urdf_path}: expected one root link (the vehicle), found {roots}")
-    root = roots[0]
-    body_names, joint_names, parent, Rp, pp, axis = [root], [], [-1], [np.eye(3)], [np.zeros(3)], [np.zeros(3)]
-    limits = []
-    ee = None
-    stack = [(root, 0)]
-    while stack:
-        lname, idx = stack.pop()
-        for j in children.get(lname, []):
-            if j["type"] == "revolute":
-                a = j["axis"]
-                n = np.linalg.norm(a)
-                if n == 0:
-                    raise ModelError(f"{urdf_path}: joint '{j['name']}': axis must be non-zero")
-                body_names.append(j["child"])
-                joint_names.append(j["name"])
-                parent.append(idx)
-                Rp.append(j["R"])
-                pp.append(j["xyz"])
-                axis.append(a / n)
-                lim = j["limit"]
-                if lim is None or not all(np.isfinite([lim["lower"], lim["upper"], lim["velocity"]])):
-                    raise ModelError(
-                        f"{urdf_path}: joint '{j['name']}': expected <limit lower upper velocity effort>"
-                    )
-                if not lim["lower"] < lim["upper"]:
-                    raise ModelError(f"{urdf_path}: joint '{j['name']}': expected lower < upper limit")
-                if not lim["velocity"] > 0:
-                    raise ModelError(f"{urdf_path}: joint '{j['name']}': expected a positive velocity limit")
-                limits.append(lim)
-                stack.append((j["child"], len(body_names) - 1))
-            elif j["type"] == "fixed" and j["child"] == mf.end_effector_frame:
-                ee = (idx, j["R"], j["xyz"])
-            else:
-                raise ModelError(
-                    f"{urdf_path}: joint '{j['name']}': only revolute joints and the fixed "
-                    f"'{mf.end_effector_frame}' joint are supported, got type '{j['type']}'"
-                )
-    if ee is None:
-        raise ModelError(f"{path}: key 'end_effector_frame': no fixed joint to a link named '{mf.end_effector_frame}' in {urdf_path}")
-    if sorted(parent[1:]) != list(range(len(body_names) - 1)):
-        raise ModelError(f"{urdf_path}: expected a serial chain from the vehicle to the end-effector")
-
-    nb = len(body_names)
-    mass, com, Icom = np.zeros(nb), np.zeros((nb, 3)), np.zeros((nb, 3, 3))
-    for i, n in enumerate(body_names):
-        li = links.get(n)
-        if li is None:
-            raise ModelError(f"{urdf_path}: link '{n}': expected an <inertial> block")
-        m, c, I = li
-        if not m > 0:
-            raise ModelError(f"{urdf_path}: link '{n}': mass: expected a positive mass in kg, got {m}")
-        w = np.linalg.eigvalsh(I)
-        if w.min() <= 0:
-            raise ModelError(
-                f"{urdf_path}: link '{n}': inertia: expected a positive-definite inertia matrix, "
-                f"smallest eigenvalue {w.min():.4g}"
-            )
-        if w.max() > w.sum() - w.max() + 1e-12:
-            raise ModelError(f"{urdf_path}: link '{n}': inertia: violates the triangle inequality")
-        mass[i], com[i], Icom[i] = m, c, I
-
-    missing = [n for n in body_names if n not in mf.bodies]
-    unknown = [n for n in mf.bodies if n not in body_names]
-    if missing:
-        raise ModelError(f"{path}: key 'bodies': missing hydrodynamics for link(s) {missing}")
+    t = read_urdf(urdf_path)
+    nb, nj = len(t.body_names), len(t.joint_names)
+    unknown = [n for n in mf.links if n not in t.frame_names]
     if unknown:
-        raise ModelError(f"{path}: key 'bodies': unknown link(s) {unknown}; the URDF has {body_names}")
-    nj = nb - 1
+        raise ModelError(f"{path}: key 'links': unknown link(s) {unknown}; the URDF has {t.frame_names}")
+    if mf.end_effector_frame not in t.frame_names:
+        raise ModelError(f"{path}: key 'end_effector_frame': no link named '{mf.end_effector_frame}' in "
+                         f"{urdf_path}; links: {', '.join(t.frame_names)}")
     act = mf.actuation
-    if len(act.joint_friction.value) != nj:
-        raise ModelError(
-            f"{path}: key 'actuation.joint_friction': expected {nj} values (one per arm joint), "
-            f"got {len(act.joint_friction.value)}"
-        )
+    bad = [n for n in act.joint_friction.value if n not in t.joint_names]
+    if bad:
+        raise ModelError(f"{path}: key 'actuation.joint_friction': unknown joint(s) {bad}; "
+                         f"the URDF's joints are {t.joint_names}")
+    friction = np.array([act.joint_friction.value.get(n, 0.0) for n in t.joint_names])
 
-    vol, cob, Rh, ph, MA, Dl, Dq, cl, cp = (np.zeros(nb), np.zeros((nb, 3)), np.zeros((nb, 3, 3)), np.zeros((nb, 3)),
-                                            np.zeros((nb, 6, 6)), np.zeros((nb, 6)), np.zeros((nb, 6)), np.zeros(nb),
-                                            np.zeros((nb, 3)))
-    sources = {}
-    for i, n in enumerate(body_names):
-        b = mf.bodies[n]
-        vol[i] = b.volume.value
-        cob[i] = b.center_of_buoyancy.value
-        Rh[i] = rpy_to_matrix(b.hydro_frame.value.rpy)
-        ph[i] = b.hydro_frame.value.xyz
-        a = np.asarray(b.added_mass.value, dtype=float)
-        MA[i] = np.diag(a) if a.shape == (6,) else a
-        Dl[i] = b.linear_damping.value
-        Dq[i] = b.quadratic_damping.value
-        cl[i] = b.lift.value.coefficient
-        cp[i] = b.lift.value.center_of_pressure
-        sources[n] = {k: getattr(b, k).source for k in type(b).model_fields}
-
+    fidx = {n: k for k, n in enumerate(t.frame_names)}
+    mass, com, Ic = t.mass.copy(), t.com.copy(), t.inertia_com.copy()
+    vol, vc = np.zeros(nb), np.zeros((nb, 3))  # volume and first moment of volume per body
+    points: dict[int, list] = {}
+    elems = []
+    sources: dict[str, dict] = {}
+    for link, h in mf.links.items():
+        k = fidx[link]
+        b, R, p = int(t.frame_body[k]), t.frame_R[k], t.frame_p[k]
+        vol[b] += h.volume.value
+        vc[b] += h.volume.value * (p + R @ np.asarray(h.center_of_buoyancy.value))
+        for bl in (h.ballast.value if h.ballast is not None else []):
+            pb = p + R @ np.asarray(bl.xyz)
+            points.setdefault(b, []).append((bl.mass, pb))
+            vol[b] += bl.volume
+            vc[b] += bl.volume * pb
+        Rh = rpy_to_matrix(h.hydro_frame.value.rpy)
+        a = np.asarray(h.added_mass.value, dtype=float)
+        elems.append(dict(body=b, link=link, R=R @ Rh, p=p + R @ np.asarray(h.hydro_frame.value.xyz),
+                          MA=np.diag(a) if a.shape == (6,) else a, Dl=h.linear_damping.value,
+                          Dq=h.quadratic_damping.value, cl=h.lift.value.coefficient,
+                          cp=h.lift.value.center_of_pressure))
+        sources[link] = {k2: getattr(h, k2).source for k2 in type(h).model_fields if getattr(h, k2) is not None}
+    for b, pts in points.items():
+        mass[b], com[b], Ic[b] = _lump_point_masses(mass[b], com[b], Ic[b], pts)
+    cob = np.where(vol[:, None] > 0, vc / np.where(vol > 0, vol, 1.0)[:, None], 0.0)
+    elems.sort(key=lambda e: e["body"])  # stable: URDF order within a body
+    dry = [n for n in t.frame_names if n not in mf.links]
+    notes = list(t.notes)
+    if dry:
+        notes.append(f"links without hydrodynamics (no entry in {path.name}): {', '.join(dry)}")
+    env = mf.environment
     return Model(
-        name=mf.name,
-        source_path=str(path),
-        body_names=tuple(body_names),
-        joint_names=tuple(joint_names),
-        parent=_ro(parent, dtype=np.int64),
-        R_parent=_ro(np.array(Rp)),
-        p_parent=_ro(np.array(pp)),
-        axis=_ro(np.array(axis)),
-        mass=_ro(mass),
-        com=_ro(com),
-        inertia_com=_ro(Icom),
-        volume=_ro(vol),
-        cob=_ro(cob),
-        R_hydro=_ro(Rh),
-        p_hydro=_ro(ph),
-        added_mass_h=_ro(MA),
-        linear_damping=_ro(Dl),
-        quadratic_damping=_ro(Dq),
-        lift_coefficient=_ro(cl),
-        center_of_pressure=_ro(cp),
-        ee_body=int(ee[0]),
-        R_ee=_ro(ee[1]),
-        p_ee=_ro(ee[2]),
-        lower=_ro([l["lower"] for l in limits]),
-        upper=_ro([l["upper"] for l in limits]),
-        velocity_limit=_ro([l["velocity"] for l in limits]),
-        effort_limit=_ro([l["effort"] for l in limits]),
+        name=mf.name, source_path=str(path), urdf_path=str(urdf_path),
+        **_tree_fields(t),
+        mass=_ro(mass), com=_ro(com), inertia_com=_ro(Ic), volume=_ro(vol), cob=_ro(cob),
+        **_element_fields(elems),
+        ee_frame=mf.end_effector_frame,
         vehicle_force_limits=_ro(act.vehicle_force_limits.value),
-        joint_friction=_ro(act.joint_friction.value),
+        joint_friction=_ro(friction),
         joint_stop_stiffness=float(act.joint_stop_stiffness.value),
         joint_stop_damping=float(act.joint_stop_damping.value),
         speed_governor_time_constant=float(act.speed_governor_time_constant.value),
-        gravity=float(mf.environment.gravity.value),
-        water_density=float(mf.environment.water_density.value),
-        current_W=_ro(mf.environment.current_W.value),
-        sources=sources,
+        gravity=float(env.gravity.value), water_density=float(env.water_density.value),
+        current_W=_ro(env.current_W.value),
+        thrusters=tuple(act.thrusters.value) if act.thrusters is not None else (),
+        sources={"links": sources, "actuation": {k: getattr(act, k).source for k in type(act).model_fields
+                                                 if getattr(act, k) is not None},
+                 "environment": {k: getattr(env, k).source for k in type(env).model_fields}},
+        notes=tuple(notes),
+    )
+
+
+def _tree_fields(t: _Tree) -> dict:
+    jt = np.array([0] + [1 if k == "prismatic" else 0 for k in t.joint_types], dtype=np.int64)
+    return dict(
+        body_names=tuple(t.body_names), joint_names=tuple(t.joint_names), joint_types=tuple(t.joint_types),
+        parent=_ro(t.parent, dtype=np.int64), jtype=_ro(jt), R_parent=_ro(t.R_parent), p_parent=_ro(t.p_parent),
+        axis=_ro(t.axis), frame_names=tuple(t.frame_names), frame_body=_ro(t.frame_body, dtype=np.int64),
+        frame_R=_ro(t.frame_R), frame_p=_ro(t.frame_p), lower=_ro(t.lower), upper=_ro(t.upper),
+        velocity_limit=_ro(t.velocity), effort_limit=_ro(t.effort),
+    )
+
+
+def _element_fields(elems: list[dict]) -> dict:
+    ne = len(elems)
+
+    def arr(key, shape):
+        return _ro(np.array([e[key] for e in elems], dtype=float).reshape((ne, *shape)))
+
+    return dict(
+        element_body=_ro([e["body"] for e in elems], dtype=np.int64), element_link=tuple(e["link"] for e in elems),
+        R_hydro=arr("R", (3, 3)), p_hydro=arr("p", (3,)), added_mass_h=arr("MA", (6, 6)),
+        linear_damping=arr("Dl", (6,)), quadratic_damping=arr("Dq", (6,)), lift_coefficient=arr("cl", ()),
+        center_of_pressure=arr("cp", (3,)),
+    )
+
+
+def _dry_model(urdf_path: Path) -> Model:
+    """A bare URDF as a model in air: gravity on, no water, no friction, no actuation limits."""
+    t = read_urdf(urdf_path)
+    ee = t.frame_names[-1]
+    notes = list(t.notes) + [
+        "loaded from a bare URDF: a dry model (gravity, no water: no buoyancy, added mass, damping or lift)",
+        f"end-effector frame: the URDF's last link '{ee}' (give a model file to choose another)",
+        "vehicle actuation unlimited; no joint friction",
+    ]
+    nj = len(t.joint_names)
+    src = "bare URDF default"
+    return Model(
+        name=t.robot or urdf_path.stem, source_path=str(urdf_path), urdf_path=str(urdf_path.resolve()),
+        **_tree_fields(t),
+        mass=_ro(t.mass), com=_ro(t.com), inertia_com=_ro(t.inertia_com),
+        volume=_ro(np.zeros(len(t.body_names))), cob=_ro(np.zeros((len(t.body_names), 3))),
+        **_element_fields([]),
+        ee_frame=ee, vehicle_force_limits=_ro(np.full(6, np.inf)), joint_friction=_ro(np.zeros(nj)),
+        joint_stop_stiffness=2000.0, joint_stop_damping=2.0, speed_governor_time_constant=0.005,
+        gravity=9.81, water_density=0.0, current_W=_ro(np.zeros(3)),
+        sources={"defaults": {k: src for k in ("joint_stop_stiffness", "joint_stop_damping",
+                                               "speed_governor_time_constant", "gravity")}},
+        notes=tuple(notes),
     )

@@ -45,7 +45,16 @@ def _vec(n: int):
     return check
 
 
-class BodyHydro(_Strict):
+class Ballast(_Strict):
+    """A point mass and/or a point buoyancy fixed to a link: lead ballast, foam, a sensor."""
+
+    name: str = Field(min_length=1)
+    mass: float = Field(ge=0.0, description="kg")
+    volume: float = Field(ge=0.0, description="displaced volume, m^3")
+    xyz: tuple[float, float, float]
+
+
+class LinkHydro(_Strict):
     volume: Sourced[float]
     center_of_buoyancy: Sourced[tuple[float, float, float]]
     hydro_frame: Sourced[Placement]
@@ -53,6 +62,7 @@ class BodyHydro(_Strict):
     linear_damping: Sourced[tuple[float, float, float, float, float, float]]
     quadratic_damping: Sourced[tuple[float, float, float, float, float, float]]
     lift: Sourced[Lift]
+    ballast: Sourced[list[Ballast]] | None = None
 
     @field_validator("volume")
     @classmethod
@@ -102,9 +112,28 @@ class Environment(_Strict):
         return v
 
 
+class Thruster(_Strict):
+    """A thruster fixed to the vehicle: position and unit thrust direction in the body frame."""
+
+    name: str = Field(min_length=1)
+    xyz: tuple[float, float, float]
+    direction: tuple[float, float, float]
+    max_forward: float = Field(gt=0.0, description="N")
+    max_reverse: float = Field(gt=0.0, description="N, magnitude")
+
+    @field_validator("direction")
+    @classmethod
+    def _unit(cls, d):
+        n = float(np.linalg.norm(d))
+        if not n > 0.0:
+            raise ValueError("expected a non-zero thrust direction")
+        return tuple(float(x) / n for x in d)
+
+
 class Actuation(_Strict):
     vehicle_force_limits: Sourced[tuple[float, float, float, float, float, float]]
-    joint_friction: Sourced[list[float]]
+    thrusters: Sourced[list[Thruster]] | None = None
+    joint_friction: Sourced[dict[str, float]]
     joint_stop_stiffness: Sourced[float]
     joint_stop_damping: Sourced[float]
     speed_governor_time_constant: Sourced[float]
@@ -112,8 +141,9 @@ class Actuation(_Strict):
     @field_validator("vehicle_force_limits", "joint_friction")
     @classmethod
     def _nonneg(cls, v: Sourced) -> Sourced:
-        if min(v.value, default=0.0) < 0.0:  # joint_friction is [] for a lone vehicle
-            raise ValueError(f"expected values >= 0, got {list(v.value)}")
+        vals = list(v.value.values()) if isinstance(v.value, dict) else list(v.value)
+        if min(vals, default=0.0) < 0.0:  # joint_friction is {} for a lone vehicle
+            raise ValueError(f"expected values >= 0, got {vals}")
         return v
 
     @field_validator("joint_stop_stiffness", "joint_stop_damping", "speed_governor_time_constant")
@@ -129,5 +159,5 @@ class ModelFile(_Strict):
     urdf: str = Field(min_length=1)
     end_effector_frame: str = Field(min_length=1)
     environment: Environment
-    bodies: dict[str, BodyHydro]
+    links: dict[str, LinkHydro]
     actuation: Actuation

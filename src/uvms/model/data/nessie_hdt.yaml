@@ -17,7 +17,7 @@ environment:
   gravity: {value: 9.81, source: "standard gravity, as in the lab's vehicle_model.yaml (weight 588.6 N = 60 kg x 9.81)"}
   water_density: {value: 1025.0, source: "lab vehicle_model.yaml (sea water)"}
   current_W: {value: [0.0, 0.0, 0.0], source: "no current (paper, Sec. 5: currents are not simulated)"}
-bodies:
+links:
   vehicle:
     volume: {value: 0.058637, source: "lab vehicle_model.yaml: buoyancy 589.6 N / (1025 kg/m^3 x 9.81 m/s^2). The paper's 1.1 m x 0.15 m would displace only 19 kg, impossible for a 60 kg vehicle that floats."}
     center_of_buoyancy: {value: [0.0, 0.0, 0.0], source: "lab vehicle_model.yaml"}
@@ -76,7 +76,7 @@ bodies:
     lift: {value: {coefficient: 0.0, center_of_pressure: [0.0, 0.0, 0.0]}, source: "a circular cylinder in cross-flow has no mean lift"}
 actuation:
   vehicle_force_limits: {value: [78.48, 63.21, 61.33, 0.0, 41.40, 51.97], source: "lab thrusters_config.py, max generalised force [X, Y, Z, K, M, N] in N and N m; roll has no authority"}
-  joint_friction: {value: [5.0, 5.0, 4.0, 2.0, 2.0, 1.0], source: "estimate: viscous friction of high-ratio (harmonic) joint drives, N m s/rad, which makes the distal joints of the real arm nearly non-backdrivable; with frictionless joints the 0.1 kg m^2-class wrist buckles against a pushed contact in about 30 ms, faster than any 10 Hz controller (docs/model.md)"}
+  joint_friction: {value: {shoulder_yaw: 5.0, shoulder_pitch: 5.0, elbow_pitch: 4.0, wrist_roll: 2.0, wrist_pitch: 2.0, tool_roll: 1.0}, source: "estimate: viscous friction of high-ratio (harmonic) joint drives, N m s/rad, which makes the distal joints of the real arm nearly non-backdrivable; with frictionless joints the 0.1 kg m^2-class wrist buckles against a pushed contact in about 30 ms, faster than any 10 Hz controller (docs/model.md)"}
   joint_stop_stiffness: {value: 2000.0, source: "estimate: stiff rubber end stop, N m/rad"}
   joint_stop_damping: {value: 2.0, source: "estimate, N m s/rad, bounded by the explicit RK4 step: D dt / I_j must stay below ~2 for the lightest joint (tool roll, I = 1.3e-3 kg m^2, dt = 1 ms); 20 made a wrist hitting its stop rebound with 28x the kinetic energy"}
   speed_governor_time_constant: {value: 0.005, source: "estimate: a joint drive at its 0.75 rad/s limit (paper) brakes back to the limit within about 5 ms"}
