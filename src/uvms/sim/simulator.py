@@ -102,6 +102,37 @@ class Controller(Protocol):
         """Scalars to record at this tick (references, phase, sliding variables...)."""
 
 
+class _FunctionController:
+    """A plain function ``f(meas) -> tau`` (or an object with ``__call__`` only) as a Controller:
+    the missing ``reset`` and ``log`` do nothing."""
+
+    def __init__(self, f):
+        self.f = f
+        self._reset = getattr(f, "reset", None)
+        self._log = getattr(f, "log", None)
+
+    def reset(self, meas: Measurement) -> None:
+        if self._reset is not None:
+            self._reset(meas)
+
+    def __call__(self, meas: Measurement) -> np.ndarray:
+        return self.f(meas)
+
+    def log(self) -> dict[str, float]:
+        return self._log() if self._log is not None else {}
+
+
+def as_controller(controller) -> Controller:
+    """``controller`` as a :class:`Controller`: a full one unchanged, a function ``f(meas) -> tau``
+    wrapped with no-op ``reset`` and ``log``; anything else is a ``TypeError`` naming the argument."""
+    if all(callable(getattr(controller, m, None)) for m in ("reset", "__call__", "log")):
+        return controller
+    if callable(controller):
+        return _FunctionController(controller)
+    raise TypeError(f"controller: expected a Controller (reset, __call__, log) or a function f(meas) -> tau, "
+                    f"got {type(controller).__name__}")
+
+
 class ZeroController:
     """Commands nothing: the UVMS drifts under its own restoring and hydrodynamic forces."""
 
@@ -188,6 +219,7 @@ class Simulator:
     ) -> Result:
         """Simulate ``duration`` seconds and return the log sampled at the control rate."""
         model = self.model
+        controller = as_controller(controller)
         if not (np.isfinite(duration) and duration > 0):
             raise ConfigError(f"duration: expected a positive time in s, got {duration!r}")
         q = model.neutral() if q0 is None else np.array(q0, dtype=float)
