@@ -246,3 +246,51 @@ def test_arm_path_is_validated():
 
     with pytest.raises(ConfigError, match="arm_path"):
         parse_config(dict(strategy="decoupled", arm_path="spline"))
+
+
+# ---------------------------------------------------------------------- success and holding still (issue 8)
+def test_summary_says_success_and_holds_still(runs):
+    for key, out in runs.items():
+        s = out.summary
+        for k in ("success", "reason", "tangential_p2p_m", "force_ripple_n", "saturated_fraction"):
+            assert k in s, (key, k)
+        if key[1] in ("flexible", "stiff"):
+            assert s["success"] and s["reason"] == "", (key, s["reason"])
+            assert s["tangential_p2p_m"] <= 0.01 and s["force_ripple_n"] <= 0.05 * F_DES, key
+    bad = runs[("decoupled", "threshold")].summary
+    assert not bad["success"] and "no contact" in bad["reason"]
+
+
+def test_hold_metrics_against_a_constructed_log():
+    """The metrics of a synthetic log: a 2 cm sine along world z (the contact plane) and a 1 N
+    force ripple over the last 30 s are measured exactly and fail the 1 cm criterion."""
+    from uvms.experiments.scenario import hold_metrics
+    from uvms.sim import Result
+
+    model = uvms.load_model("nessie-hdt")
+    cfg = parse_config(dict(force_des=50.0))
+    t = np.arange(0.0, 100.05, 0.1)
+    n = len(t)
+    q = np.tile(model.neutral(), (n, 1))
+    q[:, 7:] = 0.5 * (model.lower + model.upper)
+    ee = np.zeros((n, 3))
+    ee[:, 2] = 0.01 * np.sin(2 * np.pi * t / 7.0)
+    f_n = 50.0 + 0.5 * np.sin(2 * np.pi * t / 3.0)
+    active = t >= 40.0
+    tau = np.zeros((n, model.nv))
+    tau[t >= 90.0, 0] = model.vehicle_force_limits[0]  # surge saturated for the last 10 s of 30
+    r = Result(model.name, model.joint_names, t, q, np.zeros((n, model.nv)), tau, np.zeros((n, 3)), ee)
+    m = hold_metrics(cfg, model, r, t, ee, f_n, active)
+    win = t >= 70.0
+    assert m["tangential_p2p_m"] == pytest.approx(np.ptp(ee[win, 2]), rel=1e-12)
+    assert m["force_ripple_n"] == pytest.approx(np.ptp(f_n[win]), rel=1e-12)
+    assert m["saturated_fraction"] == pytest.approx(np.mean(t[win] >= 90.0), abs=1e-12)
+    assert not m["success"] and "tangential excursion 2.0 cm" in m["reason"] and "ripple" not in m["reason"]
+
+
+def test_goal_100m_away_fails_with_its_reason():
+    s = run_scenario(dict(strategy="coupled", goal=(100.0, 0.0, -2.0), stiffness=1e4, force_des=F_DES,
+                          duration=60.0)).summary
+    assert not s["diverged"]
+    assert not s["success"]
+    assert "no contact" in s["reason"]

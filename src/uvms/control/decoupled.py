@@ -35,6 +35,7 @@ from scipy.optimize import lsq_linear
 from uvms.control.estimate import ModelView, euler_rate_to_body
 from uvms.control.reach import arm_ik
 from uvms.control.sliding import ParallelSMC
+from uvms.control.task import tangent_basis
 from uvms.control.trajectory import Cycloid
 
 
@@ -341,7 +342,7 @@ class DecoupledController:
         # moving the end-effector as little as possible along the surface (which would let it
         # creep around the object) and the joints as little as possible: a bounded least-squares
         # problem, the normal row weighted above the tangential ones
-        Tb = _tangent_basis(n)
+        Tb = tangent_basis(n)
         A = np.vstack([(n @ Jm)[None, :], 0.1 * (Tb @ Jm), 0.01 * np.eye(6)])
         rhs = np.concatenate([[-excess], np.zeros(2), np.zeros(6)])
         lb, ub = lo - v, hi - v
@@ -488,12 +489,3 @@ def _yaw(psi: float) -> np.ndarray:
 
 def _wrap(a: float) -> float:
     return (a + np.pi) % (2 * np.pi) - np.pi
-
-
-def _tangent_basis(n: np.ndarray) -> np.ndarray:
-    """2 x 3 orthonormal basis of the plane normal to n."""
-    n = n / np.linalg.norm(n)
-    a = np.array([0.0, 0.0, 1.0]) if abs(n[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
-    t1 = np.cross(n, a)
-    t1 /= np.linalg.norm(t1)
-    return np.vstack([t1, np.cross(n, t1)])

@@ -3,6 +3,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 
 @dataclass(frozen=True)
 class ContactTask:
@@ -19,3 +21,13 @@ class ContactTask:
     normal_W: tuple[float, float, float] = (1.0, 0.0, 0.0)
     force_start_radius: float = 0.01
     arm_trajectory_time: float = 20.0
+
+
+def tangent_basis(n) -> np.ndarray:
+    """2 x 3 orthonormal basis of the plane normal to n (the contact plane's axes)."""
+    n = np.asarray(n, dtype=float)
+    n = n / np.linalg.norm(n)
+    a = np.array([0.0, 0.0, 1.0]) if abs(n[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
+    t1 = np.cross(n, a)
+    t1 /= np.linalg.norm(t1)
+    return np.vstack([t1, np.cross(n, t1)])

@@ -257,6 +257,26 @@ def findings(runs: pd.DataFrame) -> list[dict]:
     return out
 
 
+def failure_lines(runs: pd.DataFrame) -> list[str]:
+    """Markdown lines flagging every run that failed or does not hold still (summary ``success``
+    and ``reason``, uvms.experiments.scenario.hold_metrics)."""
+    if "success" not in runs:
+        return []
+    ok = runs["success"].fillna(False).astype(bool)
+    lines = ["## Runs that failed or do not hold still", ""]
+    if ok.all():
+        return lines + [f"None: all {len(runs)} runs reach contact, hold F_des and hold still over the last "
+                        "30 s (tangential excursion <= 1 cm p2p, force ripple <= 5% F_des).", ""]
+    lines += [f"**{int((~ok).sum())} of {len(runs)} runs** (criteria in docs/scenario.md):", "",
+              "| experiment | strategy | goal | Ke (N/m) | F_des (N) | tangential p2p (cm) | ripple (N) | reason |",
+              "|---|---|---|---|---|---|---|---|"]
+    for _, r in runs[~ok].iterrows():
+        lines.append(f"| {r['experiment']} | {r['strategy']} | ({r['goal_x']:g}, {r['goal_y']:g}, {r['goal_z']:g}) | "
+                     f"{r['stiffness']:g} | {r['force_des']:g} | {100 * r['tangential_p2p_m']:.1f} | "
+                     f"{r['force_ripple_n']:.1f} | {r['reason']} |")
+    return lines + [""]
+
+
 def sensitivity(runs: pd.DataFrame) -> pd.DataFrame:
     """Relative change of the position and force GRMS when one position gain is halved or doubled,
     against the nominal stiff case, per strategy."""

@@ -18,7 +18,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 from uvms.control.coupled import CoupledController
 from uvms.control.decoupled import DecoupledController
 from uvms.control.gains import Gains
-from uvms.control.task import ContactTask
+from uvms.control.task import ContactTask, tangent_basis
 from uvms.errors import ConfigError, SimulationError
 from uvms.model import load_model
 from uvms.sim import PlaneContact, Result, Simulator, ThrusterLag
@@ -29,6 +29,26 @@ Vec6 = tuple[float, float, float, float, float, float]
 # Nessie VII hull envelope used to reject goals inside the vehicle (lab model: r 0.15 m, L 1.7 m)
 HULL_RADIUS = 0.15
 HULL_LENGTH = 1.7
+
+
+@dataclass(frozen=True)
+class SuccessCriteria:
+    """When a run counts as a success (docs/scenario.md): contact, the vehicle upright, no joint
+    pinned at a limit, F_des held, not diverged, and holding still over the last ``window_s`` of
+    contact (issue 8: tangential excursion <= 1 cm peak-to-peak, force ripple <= 5% of F_des)."""
+
+    window_s: float = 30.0  # judged over the last 30 s of contact
+    max_tilt_deg: float = 20.0  # tilt of the vehicle's z axis from the vertical, whole run (ours: 3x the
+    # worst roll of the 80 Table 1 runs, 6.3 deg)
+    force_tolerance: float = 0.05  # |steady force - F_des| <= 5% F_des
+    tangential_p2p_m: float = 0.01  # end-effector excursion along the contact plane, peak-to-peak
+    ripple_ratio: float = 0.05  # force ripple, peak-to-peak, relative to F_des
+    pinned_tolerance_rad: float = 0.01  # a joint this close to a limit ...
+    pinned_fraction: float = 0.1  # ... for more than this fraction of the window is pinned
+    saturation_ratio: float = 0.999  # an actuator at this fraction of its limit is saturated
+
+
+CRITERIA = SuccessCriteria()
 
 
 class Mismatch(BaseModel):
@@ -166,6 +186,8 @@ def run_scenario(cfg: ScenarioConfig | dict, progress: Callable[[float, float], 
         summary["diverged"] = True
         summary["error"] = str(error)
         summary["error_type"] = type(error).__name__
+        summary["success"] = False
+        summary["reason"] = "; ".join(x for x in (f"diverged: {error}", summary.get("reason", "")) if x)
     return ScenarioOutput(config=cfg, summary=summary, result=result)
 
 
@@ -199,6 +221,8 @@ def summarize(cfg: ScenarioConfig, plant, result: Result | None, wall_time: floa
         "joint_limit_hits": [], "max_roll_deg": float("nan"), "max_pitch_deg": float("nan"),
         "max_joint_speed": float("nan"), "max_vehicle_force_ratio": float("nan"), "switch_time_s": None,
         "diverged": False, "wall_time_s": wall_time,
+        "tangential_p2p_m": float("nan"), "force_ripple_n": float("nan"), "saturated_fraction": float("nan"),
+        "window_s": float("nan"), "success": False, "reason": "no samples",
     }
     if result is None or len(result.t) == 0:
         return out
@@ -240,4 +264,70 @@ def summarize(cfg: ScenarioConfig, plant, result: Result | None, wall_time: floa
         ph = df["phase"].to_numpy()
         if (ph > 0.5).any():
             out["switch_time_s"] = float(t[np.argmax(ph > 0.5)])
+    out.update(hold_metrics(cfg, plant, result, t, ee, f_n, active))
+    return out
+
+
+def hold_metrics(cfg: ScenarioConfig, plant, result: Result, t, ee, f_n, active,
+                 criteria: SuccessCriteria = CRITERIA) -> dict:
+    """Holding-still metrics over the last ``criteria.window_s`` of contact and the run's verdict.
+
+    * ``tangential_p2p_m``: the largest peak-to-peak excursion of the end-effector along the two
+      axes of the contact plane;
+    * ``force_ripple_n``: peak-to-peak of the normal force;
+    * ``saturated_fraction``: fraction of control ticks at which a vehicle axis or a joint
+      command is at its limit (``criteria.saturation_ratio``);
+    * ``success`` and ``reason`` (every failed criterion, "; "-separated; "" on success).
+    The window starts at the later of (end - window_s) and the start of force control; a run whose
+    contact phase is shorter than the window is judged over what there is and says so."""
+    c = criteria
+    out = {}
+    if active.any():
+        t_on = float(t[np.argmax(active)])
+        win = (t >= max(t[-1] - c.window_s, t_on))
+    else:
+        win = t >= t[-1] - c.window_s
+    out["window_s"] = float(t[win][-1] - t[win][0]) if win.any() else 0.0
+    T = tangent_basis(ContactTask.__dataclass_fields__["normal_W"].default)
+    tang = ee[win] @ T.T
+    out["tangential_p2p_m"] = float(np.max(np.ptp(tang, axis=0))) if win.any() else float("nan")
+    out["force_ripple_n"] = float(np.ptp(f_n[win])) if win.any() else float("nan")
+    lim = np.asarray(plant.vehicle_force_limits, dtype=float)
+    act = lim > 0
+    tau = result.tau[win]
+    sat_v = np.abs(tau[:, :6][:, act]) >= c.saturation_ratio * lim[act]
+    eff = np.asarray(plant.effort_limit, dtype=float)
+    sat_j = np.abs(tau[:, 6:]) >= c.saturation_ratio * eff
+    out["saturated_fraction"] = float(np.mean(sat_v.any(axis=1) | sat_j.any(axis=1))) if win.any() else float("nan")
+    q = result.q[win, 7:]
+    near = (q >= plant.upper - c.pinned_tolerance_rad) | (q <= plant.lower + c.pinned_tolerance_rad)
+    pinned = [name for j, name in enumerate(plant.joint_names) if near[:, j].mean() > c.pinned_fraction]
+    qx, qy = result.q[:, 3], result.q[:, 4]
+    tilt = float(np.degrees(np.max(np.arccos(np.clip(1.0 - 2.0 * (qx ** 2 + qy ** 2), -1.0, 1.0)))))
+    reasons = []
+    if not active.any() and not (f_n > 0).any():
+        reasons.append("no contact")
+    elif not active.any():
+        reasons.append("touched the object away from the goal (force control never started)")
+    if tilt > c.max_tilt_deg:
+        reasons.append(f"attitude beyond {c.max_tilt_deg:g} deg (the vehicle tilted {tilt:.0f} deg)")
+    if pinned:
+        reasons.append("joints pinned at limits: " + ", ".join(pinned))
+    if active.any():
+        steady = float(np.mean(f_n[t >= t[-1] - 10.0]))
+        if abs(steady - cfg.force_des) > c.force_tolerance * cfg.force_des:
+            reasons.append(f"force not held ({steady:.1f} N against F_des {cfg.force_des:g} N)")
+        short = out["window_s"] < c.window_s - 1e-6
+        not_still = []
+        if out["tangential_p2p_m"] > c.tangential_p2p_m:
+            not_still.append(f"tangential excursion {100 * out['tangential_p2p_m']:.1f} cm p2p "
+                             f"> {100 * c.tangential_p2p_m:g} cm")
+        if out["force_ripple_n"] > c.ripple_ratio * cfg.force_des:
+            not_still.append(f"force ripple {out['force_ripple_n']:.1f} N p2p > {100 * c.ripple_ratio:g}% F_des")
+        if not_still:
+            reasons.append("not holding still: " + ", ".join(not_still))
+        if short:
+            reasons.append(f"contact too short to judge holding still ({out['window_s']:.0f} s < {c.window_s:g} s)")
+    out["success"] = not reasons
+    out["reason"] = "; ".join(reasons)
     return out

@@ -78,7 +78,7 @@ def cmd_run(args) -> int:
         print(f"{s['strategy']}: contact {s['contact']} at {s['contact_time_s']} s, steady force "
               f"{s['steady_force_n']:.1f} N (F_des {s['force_des']} N), position GRMS {s['position_grms_m']:.3f} m, "
               f"force GRMS {s['force_grms_n']:.2f} N, joint limits hit: {s['joint_limit_hits'] or 'none'}, "
-              f"wall {s['wall_time_s']:.2f} s")
+              f"wall {s['wall_time_s']:.2f} s; " + ("success" if s.get("success") else f"FAILED: {s.get('reason')}"))
         print(f"wrote {len(files)} files to {out}")
     return 1 if res.summary.get("diverged") else 0
 

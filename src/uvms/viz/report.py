@@ -174,6 +174,7 @@ def _report_md(runs, t1, md_table, finds, figs, out, quick, wall) -> str:
         "",
         "Goals: " + ", ".join(str(g) for g in R.GOALS) + " (the first two are the paper's).",
         "",
+    ] + R.failure_lines(runs) + [
         "## Table 1",
         "",
         md_table,
