@@ -17,6 +17,7 @@ COMMANDS = (
     "uvms.viz.commands",  # run
     "uvms.viz.report",  # reproduce
     "uvms.experiments.sweep:add_sweep_parser",  # sweep
+    "uvms.cli.animate",
     "uvms.cli.export_urdf",
     "uvms.demo",
     "uvms.bench",

@@ -144,7 +144,7 @@ def _shapes_of(o) -> list[dict]:
         return out
     if hasattr(g, "vertices") and hasattr(g, "tri_indices"):  # a mesh (BVH or convex), already scaled
         V = np.asarray(g.vertices(), dtype=np.float32).reshape(-1, 3)
-        F = np.array([list(g.tri_indices(i)) for i in range(g.num_tris)], dtype=np.uint32).reshape(-1, 3)
+        F = np.array([[tr[0], tr[1], tr[2]] for tr in map(g.tri_indices, range(g.num_tris))], dtype=np.uint32).reshape(-1, 3)
         return [dict(base, kind="mesh", vertices=_b64(V), faces=_b64(F), ntris=int(len(F)))]
     raise ModelError(f"model: visual '{o.name}': geometry type {type(g).__name__} is not drawable")
 

@@ -6,7 +6,8 @@
  *
  * The page's URL hash controls every view on the page, for deterministic screenshots:
  *   #t=5            seek to t = 5 s and pause
- *   #hide=robot,... hide parts: robot, ghost, trail, ref, plane, force, grid, overlay, ui
+ *   #hide=robot,... hide parts: robot, vehicle (the root body alone), ghost, trail, ref, plane,
+ *                   force, grid, overlay, ui
  *   #empty          the same as #hide=robot,ghost
  * window.uvmsReady counts the views that have drawn their first frame.
  */
@@ -66,10 +67,10 @@
     return g;
   }
 
-  function makeBodies(D, root, ghost) {
+  function makeBodies(D, root, ghost, hideVehicle) {
     const groups = D.bodies.map(() => { const g = new T.Group(); g.matrixAutoUpdate = true; root.add(g); return g; });
     for (const s of D.shapes) {
-      if (ghost && !D.ghost.bodies.includes(s.body)) continue;
+      if ((ghost && !D.ghost.bodies.includes(s.body)) || (hideVehicle && s.body === 0)) continue;
       const mesh = new T.Mesh(shapeGeometry(s), material(s.color, ghost));
       mesh.position.set(s.pos[0], s.pos[1], s.pos[2]);
       mesh.quaternion.set(s.quat[0], s.quat[1], s.quat[2], s.quat[3]);
@@ -78,12 +79,15 @@
     return groups;
   }
 
-  function polyline(points, n, color, opacity) {
+  function polyline(points, n, color, opacity, order) {
     const g = new T.BufferGeometry();
     g.setAttribute("position", new T.BufferAttribute(points, 3));
     g.setDrawRange(0, n);
-    const m = new T.LineBasicMaterial({ color: color, transparent: opacity < 1, opacity: opacity });
-    return new T.Line(g, m);
+    // the reference writes no depth, so the trail drawn after it wins where the two coincide
+    const m = new T.LineBasicMaterial({ color: color, transparent: opacity < 1, opacity: opacity, depthWrite: order > 0 });
+    const line = new T.Line(g, m);
+    line.renderOrder = order;
+    return line;
   }
 
   function arrow(color) {
@@ -141,8 +145,8 @@
     }
     if (D.plane && !hidden("plane")) {
       const s = D.plane.size;
-      const pm = new T.Mesh(new T.PlaneGeometry(s, s), new T.MeshStandardMaterial({ color: 0xc98b4a, transparent: true,
-        opacity: 0.45, side: T.DoubleSide, depthWrite: false }));
+      const pm = new T.Mesh(new T.PlaneGeometry(s, s), new T.MeshStandardMaterial({ color: 0xd9a066, emissive: 0x3a2610, transparent: true,
+        opacity: 0.5, side: T.DoubleSide, depthWrite: false }));
       const n = new T.Vector3(D.plane.normal[0], D.plane.normal[1], D.plane.normal[2]).normalize();
       pm.quaternion.setFromUnitVectors(new T.Vector3(0, 0, 1), n);
       pm.position.set(D.plane.point[0], D.plane.point[1], D.plane.point[2]);
@@ -154,15 +158,15 @@
       dot.position.copy(pm.position);
       scene.add(dot);
     }
-    if (ref && !hidden("ref")) scene.add(polyline(ref, ref.length / 3, 0x9fe870, 0.9));
+    if (ref && !hidden("ref")) scene.add(polyline(ref, ref.length / 3, 0x9fe870, 0.9, 0));
     let trail = null;
-    if (ee && !hidden("trail")) { trail = polyline(ee, 1, 0xff66cc, 1.0); scene.add(trail); }
+    if (ee && !hidden("trail")) { trail = polyline(ee, 1, 0xff66cc, 1.0, 1); scene.add(trail); }
     let farrow = null;
     if (force && !hidden("force")) { farrow = arrow(0xff3b30); scene.add(farrow.grp); }
 
-    const robot = makeBodies(D, scene, false);
+    const robot = makeBodies(D, scene, false, hidden("vehicle"));
     let ghost = null;
-    if (D.ghost && !hidden("ghost")) ghost = makeBodies(D, scene, true);
+    if (D.ghost && !hidden("ghost")) ghost = makeBodies(D, scene, true, false);
 
     // ---- UI
     const ov = document.createElement("div");

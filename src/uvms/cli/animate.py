@@ -1,0 +1,30 @@
+"""``uvms animate RUN_DIR [-o FILE.html]``: a self-contained 3D animation of a run (docs/animation.md)."""
+from __future__ import annotations
+
+import sys
+import time
+
+
+def add_parser(sub) -> None:
+    a = sub.add_parser(
+        "animate", help="write a 3D animation of a run folder as one HTML file (offline, no server)",
+        description="Write a self-contained HTML file that plays a run of `uvms run`, `uvms sweep` "
+                    "(DIR/sweep/runs/<key>) or `uvms replay` in the browser: vehicle and arm, contact "
+                    "plane and force, reference path and end-effector trail, a replay's recorded pose "
+                    "as a ghost. Open it from disk; it needs no network.")
+    a.add_argument("run_dir", metavar="RUN_DIR", help="a run folder (timeseries.csv or .parquet, config.json)")
+    a.add_argument("-o", "--output", metavar="FILE.html", default=None,
+                   help="output file (default RUN_DIR/animation.html)")
+    a.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from uvms.errors import ConfigError
+    from uvms.viz.animate import write_animation
+
+    if args.output is not None and not args.output.lower().endswith((".html", ".htm")):
+        raise ConfigError(f"-o: expected a file name ending in .html, got {args.output!r}")
+    t0 = time.perf_counter()
+    path, size = write_animation(args.run_dir, args.output)
+    print(f"wrote {path} ({size / 1e6:.2f} MB, {time.perf_counter() - t0:.1f} s)", file=sys.stderr)
+    return 0
