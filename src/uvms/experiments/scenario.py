@@ -20,6 +20,7 @@ from uvms.control.decoupled import DecoupledController
 from uvms.control.gains import Gains
 from uvms.control.task import ContactTask, tangent_basis
 from uvms.errors import ConfigError, SimulationError
+from uvms.experiments.feasibility import check_force, scenario_feasible_force
 from uvms.model import load_model
 from uvms.sim import PlaneContact, Result, Simulator, ThrusterLag
 
@@ -94,6 +95,8 @@ class ScenarioConfig(BaseModel):
     thruster_lag: bool = Field(False, description="thruster response: 0.55 Hz first order after one sample "
                                "(Nessie's, seen at 10 Hz); the paper leaves it out")
     normal_priority: Literal["force", "position"] = "force"
+    strict_force: bool = Field(False, description="F_des above the strategy's feasible force at the goal is an error "
+                               "(default: a warning; uvms.experiments.feasibility)")
     start_posture: Vec6 = (0.0, -1.4, 0.0, 0.0, 1.4, 0.0)
     working_posture: Vec6 = (0.0, -0.6, 1.1, 0.0, -0.5, 0.0)
     mismatch: Mismatch = Mismatch()
@@ -141,6 +144,7 @@ def build(cfg: ScenarioConfig):
     """Plant model, estimated model, simulator, controller and initial state of a scenario."""
     plant = load_model(cfg.model)
     _check_goal(cfg, plant)
+    check_force(cfg, strict=cfg.strict_force)
     if any(cfg.current_W):
         plant = plant.with_current(cfg.current_W)
     mm = cfg.mismatch
@@ -223,7 +227,12 @@ def summarize(cfg: ScenarioConfig, plant, result: Result | None, wall_time: floa
         "diverged": False, "wall_time_s": wall_time,
         "tangential_p2p_m": float("nan"), "force_ripple_n": float("nan"), "saturated_fraction": float("nan"),
         "window_s": float("nan"), "success": False, "reason": "no samples",
+        "max_feasible_force_n": float("nan"), "force_feasible": None,
     }
+    if cfg.strategy in ("coupled", "decoupled"):
+        cap = scenario_feasible_force(cfg)
+        out["max_feasible_force_n"] = cap.force_n
+        out["force_feasible"] = bool(cfg.force_des <= cap.force_n + 1e-6)
     if result is None or len(result.t) == 0:
         return out
     df = result.to_pandas()

@@ -1,0 +1,67 @@
+"""``uvms feasible``: the largest contact force a strategy can hold at a goal (issue 8).
+
+Prints the force, the posture and attitude that hold it and the limit that binds
+(uvms.experiments.feasibility, docs/scenario.md "Feasible force").
+"""
+from __future__ import annotations
+
+import json
+import math
+
+from uvms.errors import ConfigError
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("feasible", help="largest normal force a strategy can hold in steady contact at a goal")
+    p.add_argument("--goal", nargs=3, type=float, required=True, metavar=("X", "Y", "Z"),
+                   help="contact point, world NED, m")
+    p.add_argument("--normal", nargs=3, type=float, default=(1.0, 0.0, 0.0), metavar=("NX", "NY", "NZ"),
+                   help="direction of the push, into the object, world NED (default 1 0 0)")
+    p.add_argument("--model", default="nessie-hdt", help="built-in model name or model YAML (default nessie-hdt)")
+    p.add_argument("--strategy", default="coupled", choices=["coupled", "decoupled", "free"],
+                   help="what the configuration may be: coupled (posture and position free, level), decoupled "
+                        "(the vehicle where Algorithm 1 stops it), free (attitude free too, tilt <= 20 deg)")
+    p.add_argument("--threshold", type=float, default=None, help="decoupled threshold L, m (default: arm length)")
+    p.add_argument("--reserve", type=float, default=None,
+                   help="fraction of every actuator limit kept back (default 0.1)")
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.set_defaults(func=cmd_feasible)
+
+
+def _check(name, values, positive=False):
+    for v in values:
+        if not math.isfinite(v) or (positive and v <= 0):
+            raise ConfigError(f"{name}: expected {'positive' if positive else 'finite'} numbers, got "
+                              f"{' '.join(f'{x:g}' for x in values)}")
+
+
+def cmd_feasible(args) -> int:
+    from uvms.experiments import feasibility as F
+    from uvms.model import load_model
+
+    _check("--goal", args.goal)
+    _check("--normal", args.normal)
+    if not any(args.normal):
+        raise ConfigError("--normal: expected a non-zero direction, got 0 0 0")
+    if args.threshold is not None:
+        _check("--threshold", [args.threshold], positive=True)
+    reserve = F.DEFAULT_RESERVE if args.reserve is None else args.reserve
+    if not (math.isfinite(reserve) and 0.0 <= reserve < 1.0):
+        raise ConfigError(f"--reserve: expected a fraction in [0, 1), got {args.reserve:g}")
+    try:
+        model = load_model(args.model)
+    except (OSError, ValueError) as exc:
+        raise ConfigError(f"--model {args.model}: {str(exc).splitlines()[0]}") from None
+    kw = dict(threshold=args.threshold)
+    cap = F.feasible_force(model, args.goal, args.normal, args.strategy, reserve=reserve, **kw)
+    phys = F.feasible_force(model, args.goal, args.normal, args.strategy, reserve=0.0, **kw) if reserve > 0 else None
+    if args.json:
+        out = {"force_n": cap.force_n, "physical_max_n": (phys or cap).force_n, "reserve": cap.reserve,
+               "strategy": args.strategy, "model": model.name, "goal": list(args.goal), "normal": list(args.normal),
+               "posture": dict(zip(cap.joint_names, cap.posture.tolist())), "q": cap.q.tolist(),
+               "rpy_deg": [math.degrees(a) for a in cap.rpy], "tau": cap.tau.tolist(), "binding": list(cap.binding),
+               "free": list(cap.free)}
+        print(json.dumps(out, indent=2))
+    else:
+        print(F.describe(cap, args.strategy, phys))
+    return 0

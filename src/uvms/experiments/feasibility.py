@@ -1,0 +1,128 @@
+"""Which contact forces a strategy can hold at a goal (issue 8): ``uvms feasible`` and the check
+``uvms run`` and sweeps make before simulating.
+
+The wrench balance and its maximisation are :func:`uvms.control.capacity.max_contact_force`;
+this module says what each strategy is free to choose (docs/scenario.md, "Feasible force"):
+
+* ``coupled``: the arm's posture and the vehicle's position (the whole UVMS moves); the vehicle's
+  pitch is levelled and its yaw held by the controller; roll, unactuated, settles where it balances;
+* ``decoupled``: the vehicle stops where Algorithm 1 switches (the arm base at the threshold L from
+  the goal along the straight approach, plus the braking distance of its reference), level, yaw
+  held, roll settling; the arm's posture is free among those that reach the goal from there;
+* ``free``: the physical bound when the attitude is the controller's to choose too: roll and pitch
+  within the success criterion's tilt (20 deg), yaw free; posture and position free.
+
+The feasible force keeps back ``reserve`` (default 10%) of every actuator's limit: the authority
+a controller needs to reject disturbances and its estimate's errors (the default estimate's
+buoyancy is off by 13 N, 2% of the weight). ``reserve=0`` gives the physical maximum.
+"""
+from __future__ import annotations
+
+import math
+import warnings
+from functools import lru_cache
+
+import numpy as np
+from scipy.optimize import brentq
+
+from uvms.control.capacity import Capacity, max_contact_force
+from uvms.errors import ConfigError
+
+STRATEGIES = ("coupled", "decoupled", "free")
+DEFAULT_RESERVE = 0.1
+
+
+class FeasibilityWarning(UserWarning):
+    """F_des is above the largest force the strategy can hold at the goal."""
+
+
+def hull_points_B(length: float) -> tuple[tuple[float, float, float], ...]:
+    """Nose and tail of a hull of the given length along the body x axis, body frame."""
+    return ((length / 2, 0.0, 0.0), (-length / 2, 0.0, 0.0))
+
+
+def decoupled_stop_point(model, goal_W, threshold: float, trajectory_time: float, stop_decel: float,
+                         p_A0_W=(0.0, 0.0, 0.0)) -> np.ndarray:
+    """Where the decoupled strategy's vehicle comes to rest (p_WB, level, yaw 0), predicted from its
+    reference: the arm base travels the cycloid from ``p_A0_W`` straight to the goal and the switch
+    happens at distance ``threshold``; the reference then brakes at ``stop_decel`` along the same line
+    (uvms.control.decoupled.DecoupledController._vehicle_ref)."""
+    goal = np.asarray(goal_W, dtype=float)
+    d = goal - np.asarray(p_A0_W, dtype=float)
+    D = float(np.linalg.norm(d))
+    if D <= threshold or D == 0.0:
+        return np.asarray(p_A0_W, dtype=float) - model.arm_base_B
+    u = d / D
+    s_star = 1.0 - threshold / D  # fraction of the path travelled at the switch
+    w = 2.0 * math.pi / trajectory_time
+    tau = brentq(lambda t: (w * t - math.sin(w * t)) / (2.0 * math.pi) - s_star, 0.0, trajectory_time)
+    v = D / trajectory_time * (1.0 - math.cos(w * tau))
+    brake = v * v / (2.0 * stop_decel) if stop_decel > 0 else 0.0
+    p_A = goal - u * max(threshold - brake, 0.0)
+    return p_A - model.arm_base_B
+
+
+def feasible_force(model, goal_W, normal_W=(1.0, 0.0, 0.0), strategy: str = "coupled",
+                   reserve: float = DEFAULT_RESERVE, threshold: float | None = None, trajectory_time: float = 60.0,
+                   stop_decel: float = 0.03, hull_length: float = 1.7, max_tilt_deg: float = 20.0) -> Capacity:
+    """Largest normal force ``strategy`` can hold at ``goal_W`` with ``model`` (module docstring)."""
+    if strategy not in STRATEGIES:
+        raise ConfigError(f"strategy: expected one of {', '.join(STRATEGIES)}, got {strategy!r}")
+    kw = dict(reserve=reserve, clearance_points_B=hull_points_B(hull_length))
+    if strategy == "free":
+        return max_contact_force(model, goal_W, normal_W, free_attitude=("roll", "pitch", "yaw"),
+                                 max_tilt=math.radians(max_tilt_deg), **kw)
+    if strategy == "coupled":
+        return max_contact_force(model, goal_W, normal_W, free_attitude=("roll",),
+                                 max_tilt=math.radians(max_tilt_deg), **kw)
+    L = model.arm_length if threshold is None else float(threshold)
+    p_WB = decoupled_stop_point(model, goal_W, L, trajectory_time, stop_decel)
+    return max_contact_force(model, goal_W, normal_W, free_attitude=("roll",), vehicle_position=p_WB,
+                             max_tilt=math.radians(max_tilt_deg), **kw)
+
+
+@lru_cache(maxsize=256)
+def _cached(model_name, goal, normal, strategy, reserve, threshold, trajectory_time, stop_decel, current):
+    from uvms.model import load_model
+
+    model = load_model(model_name)
+    if any(current):
+        model = model.with_current(current)
+    return feasible_force(model, goal, normal, strategy, reserve, threshold, trajectory_time, stop_decel)
+
+
+def scenario_feasible_force(cfg) -> Capacity:
+    """The feasible force of a scenario's goal and strategy on its (nominal) model, cached per process."""
+    return _cached(cfg.model, tuple(cfg.goal), (1.0, 0.0, 0.0), cfg.strategy, DEFAULT_RESERVE, cfg.threshold,
+                   cfg.trajectory_time, cfg.gains.pilim.stop_decel, tuple(cfg.current_W))
+
+
+def check_force(cfg, strict: bool = False) -> tuple[Capacity, str | None]:
+    """Compare a scenario's F_des with its feasible force: (capacity, one-line warning or None).
+    ``strict``: above it is a :class:`uvms.errors.ConfigError` instead of a warning."""
+    cap = scenario_feasible_force(cfg)
+    if cfg.force_des <= cap.force_n + 1e-6:
+        return cap, None
+    why = "; ".join(cap.binding) or "no binding limit found"
+    msg = (f"force_des: {cfg.force_des:g} N is above the largest force the {cfg.strategy} strategy can hold at "
+           f"goal {list(cfg.goal)}, {cap.force_n:.1f} N ({100 * cap.reserve:.0f}% actuator reserve; binding: {why}); "
+           f"see `uvms feasible`")
+    if strict:
+        raise ConfigError(msg)
+    warnings.warn(msg, FeasibilityWarning, stacklevel=2)
+    return cap, msg
+
+
+def describe(cap: Capacity, strategy: str, physical: Capacity | None = None) -> str:
+    """Human-readable lines for ``uvms feasible``."""
+    lines = [f"feasible force: {cap.force_n:.1f} N (strategy {strategy}, {100 * cap.reserve:.0f}% of every "
+             "actuator limit kept in reserve)"]
+    if physical is not None:
+        lines.append(f"physical maximum (no reserve): {physical.force_n:.1f} N")
+    lines.append("posture: " + ", ".join(f"{n} {v:+.3f}" for n, v in zip(cap.joint_names, cap.posture)) + " rad")
+    r, p, y = np.degrees(cap.rpy)
+    lines.append(f"vehicle: position {np.round(cap.q[:3], 3).tolist()} m, roll {r:+.1f}, pitch {p:+.1f}, "
+                 f"yaw {y:+.1f} deg (free: {', '.join(cap.free)})")
+    lines.append(f"vehicle command: {np.round(cap.tau[:6], 1).tolist()} (X, Y, Z N; K, M, N N m)")
+    lines.append("binding: " + ("; ".join(cap.binding) or "none"))
+    return "\n".join(lines)

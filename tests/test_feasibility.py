@@ -1,0 +1,166 @@
+"""Feasible contact force (issue 8): the wrench balance against hand calculations, the strategies'
+freedoms, and the check ``uvms run`` and sweeps make before simulating."""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import warnings
+
+import numpy as np
+import pytest
+
+import uvms
+from uvms.control.capacity import max_contact_force
+from uvms.experiments import feasibility as F
+from uvms.experiments.scenario import build, parse_config
+
+LIM = np.array([78.48, 63.21, 61.33, 0.0, 41.40, 51.97])  # Nessie's, PARAMETERS.md
+
+
+@pytest.fixture(scope="module")
+def model():
+    return uvms.load_model("nessie-hdt")
+
+
+def _hand_force(model, q, n):
+    """Largest F for a fixed configuration, by hand: the push F n at the tip p_E is reacted by the
+    vehicle as a force F n and a moment F (p_E - p_B) x n about its origin (body axes), and by
+    joint j as the torque F a_j . ((p_E - o_j) x n) about its axis a_j through o_j."""
+    data = model.create_data()
+    R, p = uvms.body_poses(model, data, q)
+    p_E = uvms.end_effector_pose(model, data, q)[:3, 3]
+    R_WB = R[0]
+    per_unit = np.concatenate([R_WB.T @ n, R_WB.T @ np.cross(p_E - p[0], n)])
+    bounds = [LIM[i] / abs(per_unit[i]) for i in range(6) if LIM[i] > 0 and abs(per_unit[i]) > 1e-12]
+    for j in range(model.nj):
+        b = j + 1  # body of joint j
+        a_W = R[b] @ model.axis[b]
+        t = a_W @ np.cross(p_E - p[b], n)
+        if abs(t) > 1e-12:
+            bounds.append(model.effort_limit[j] / abs(t))
+    assert abs(per_unit[3]) < 1e-12  # no roll moment in this plane: the unactuated roll balances
+    return min(bounds)
+
+
+def test_fixed_configuration_matches_hand_calculation(model):
+    """Arm hanging forward and down (shoulder pitch 1.2 rad), no weight or buoyancy: the contact
+    force's pitch moment about the vehicle's centre binds (41.4 N m over a ~0.9 m lever) before
+    the surge limit does."""
+    m0 = model.with_hydrodynamics(restoring=False)
+    q = m0.neutral()
+    q[7:] = [0.0, 1.2, 0.0, 0.0, 0.0, 0.0]
+    p_E = uvms.end_effector_pose(m0, m0.create_data(), q)[:3, 3]
+    n = np.array([1.0, 0.0, 0.0])
+    hand = _hand_force(m0, q, n)
+    cap = max_contact_force(m0, p_E, n, free_attitude=(), posture=q[7:], vehicle_position=q[:3], reserve=0.0)
+    assert cap.force_n == pytest.approx(hand, rel=1e-6)
+    assert hand < LIM[0]  # the pitch moment, not surge, limits this posture
+    assert any(b.startswith("pitch M") for b in cap.binding), cap.binding
+    # the same with a 10% reserve on every limit: exactly 90% of it
+    cap10 = max_contact_force(m0, p_E, n, free_attitude=(), posture=q[7:], vehicle_position=q[:3], reserve=0.1)
+    assert cap10.force_n == pytest.approx(0.9 * hand, rel=1e-6)
+
+
+def test_level_vehicle_is_surge_bound(model):
+    """With the posture and position free and the vehicle level, gravity and buoyancy have no
+    surge component, so the bound is the surge limit (78.48 N) and the optimiser finds a posture
+    whose line of force passes near the vehicle's centre (small pitch and yaw moments)."""
+    cap = F.feasible_force(model, (2.0, 0.0, -2.0), strategy="coupled", reserve=0.0)
+    assert cap.force_n == pytest.approx(LIM[0], rel=1e-6)
+    assert cap.binding[0].startswith("surge X")
+    assert abs(cap.tau[4]) < 0.2 * LIM[4] and abs(cap.tau[5]) < 0.1 * LIM[5]
+    assert np.all(np.abs(cap.tau[:6]) <= LIM + 1e-6) and abs(cap.tau[3]) < 1e-6
+    # the configuration really holds it: the static balance at cap.q with F along n
+    data = model.create_data()
+    z = np.zeros(model.nv)
+    J = uvms.end_effector_jacobian(model, data, cap.q)[:3]
+    tau = uvms.inverse_dynamics(model, data, cap.q, z, z) + cap.force_n * J.T @ np.array([1.0, 0.0, 0.0])
+    assert np.allclose(tau, cap.tau, atol=1e-9)
+    assert np.allclose(uvms.end_effector_pose(model, data, cap.q)[:3, 3], (2.0, 0.0, -2.0), atol=1e-9)
+
+
+def test_free_attitude_adds_the_other_thrusters(model):
+    """Tilting and turning the vehicle lets sway and heave push along the normal too: the free
+    strategy reaches |(X, Y, Z)| = 117.7 N at 20 deg of tilt, above the paper's 100 N, which a
+    level vehicle (coupled, decoupled) cannot hold."""
+    free = F.feasible_force(model, (2.0, 0.0, -2.0), strategy="free", reserve=0.0)
+    coupled = F.feasible_force(model, (2.0, 0.0, -2.0), strategy="coupled", reserve=0.0)
+    assert free.force_n > 100.0 > coupled.force_n
+    assert free.force_n <= np.linalg.norm(LIM[:3]) + 1e-6
+    tilt = np.degrees(np.arccos(np.clip(1 - 2 * (free.q[3] ** 2 + free.q[4] ** 2), -1, 1)))
+    assert tilt <= 20.0 * np.sqrt(2) + 1e-6
+
+
+def test_decoupled_stop_point_follows_algorithm_1(model):
+    """The arm base stops L less the braking distance from the goal, on the straight approach."""
+    goal = np.array([2.0, 0.0, -2.0])
+    p_WB = F.decoupled_stop_point(model, goal, 0.8, 60.0, 0.03)
+    p_A = p_WB + model.arm_base_B
+    d = goal - p_A
+    assert np.allclose(np.cross(d, goal), 0.0, atol=1e-12)  # on the line from the start to the goal
+    # speed at the switch from the cycloid: s* = 1 - L/D, v = D/T (1 - cos w tau)
+    D, T = np.linalg.norm(goal), 60.0
+    from scipy.optimize import brentq
+
+    w = 2 * np.pi / T
+    tau = brentq(lambda t: (w * t - np.sin(w * t)) / (2 * np.pi) - (1 - 0.8 / D), 0, T)
+    v = D / T * (1 - np.cos(w * tau))
+    assert np.linalg.norm(d) == pytest.approx(0.8 - v * v / 0.06, rel=1e-9)
+
+
+def test_run_checks_force_des_first():
+    cfg = parse_config(dict(strategy="coupled", goal=(2.0, 0.0, -2.0), force_des=90.0))
+    with warnings.catch_warnings(record=True) as w:
+        warnings.simplefilter("always")
+        build(cfg)
+    msgs = [str(x.message) for x in w if issubclass(x.category, F.FeasibilityWarning)]
+    assert len(msgs) == 1 and "90 N is above" in msgs[0] and "\n" not in msgs[0]
+    with pytest.raises(uvms.ConfigError, match="force_des: 90 N is above"):
+        build(parse_config(dict(strategy="coupled", goal=(2.0, 0.0, -2.0), force_des=90.0, strict_force=True)))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", F.FeasibilityWarning)
+        build(parse_config(dict(strategy="coupled", goal=(2.0, 0.0, -2.0), force_des=50.0, strict_force=True)))
+
+
+# the subcommand's own parser and handler, through the CLI's one-line error handler (independent of
+# where uvms.cli registers it)
+_RUN = """
+import argparse, sys
+from uvms.cli import feasible
+from uvms.errors import run_handler
+class P(argparse.ArgumentParser):
+    def error(self, message):
+        self.exit(2, f"uvms: error: {message}\\n")
+p = P(prog="uvms")
+feasible.add_parser(p.add_subparsers(dest="command", parser_class=P))
+args = p.parse_args(sys.argv[1:])
+sys.exit(run_handler(args.func, args))
+"""
+
+
+def _cli(*args):
+    return subprocess.run([sys.executable, "-c", _RUN, "feasible", *args], capture_output=True, text=True)
+
+
+def test_cli_feasible_prints_force_posture_and_binding():
+    p = _cli("--goal", "2", "0", "-2", "--json", "--reserve", "0")
+    assert p.returncode == 0, p.stderr
+    out = json.loads(p.stdout)
+    assert out["force_n"] == pytest.approx(LIM[0], rel=1e-6)
+    assert set(out["posture"]) == set(uvms.load_model("nessie-hdt").joint_names)
+    assert out["binding"][0].startswith("surge X")
+    p = _cli("--goal", "2", "0", "-2")
+    assert p.returncode == 0 and "feasible force: 70.6 N" in p.stdout and "binding: surge X" in p.stdout
+
+
+@pytest.mark.parametrize("args, word", [
+    (["--goal", "nan", "0", "0"], "--goal"),
+    (["--goal", "2", "0", "-2", "--normal", "0", "0", "0"], "--normal"),
+    (["--goal", "2", "0", "-2", "--reserve", "1.5"], "--reserve"),
+    (["--goal", "2", "0", "-2", "--model", "no-such-model"], "--model"),
+    (["--goal", "2", "0", "-2", "--strategy", "fancy"], "strategy"),
+])
+def test_cli_feasible_bad_arguments_exit_2(args, word):
+    p = _cli(*args)
+    assert p.returncode == 2 and word in p.stderr and p.stderr.count("\n") == 1, p.stderr
