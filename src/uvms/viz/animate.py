@@ -423,6 +423,8 @@ CSS = """\
 .uvms-canvas{position:absolute;inset:0 0 38px 0}
 .uvms-overlay{position:absolute;top:8px;left:10px;white-space:pre;font-family:monospace;font-size:14px;
  background:rgba(0,0,0,.35);padding:6px 9px;border-radius:4px;pointer-events:none}
+.uvms-legend{position:absolute;bottom:46px;left:10px;font-size:12px;background:rgba(0,0,0,.35);padding:5px 8px;
+ border-radius:4px;pointer-events:none}
 .uvms-title{position:absolute;top:8px;right:10px;max-width:55%;text-align:right;opacity:.85}
 .uvms-bar{position:absolute;left:0;right:0;bottom:0;height:38px;display:flex;align-items:center;gap:8px;
  padding:0 10px;background:#06192a}

@@ -158,7 +158,7 @@
       dot.position.copy(pm.position);
       scene.add(dot);
     }
-    if (ref && !hidden("ref")) scene.add(polyline(ref, ref.length / 3, 0x9fe870, 0.9, 0));
+    if (ref && !hidden("ref")) scene.add(polyline(ref, ref.length / 3, 0x8fd860, 1.0, 0));
     let trail = null;
     if (ee && !hidden("trail")) { trail = polyline(ee, 1, 0xff66cc, 1.0, 1); scene.add(trail); }
     let farrow = null;
@@ -185,6 +185,22 @@
     const clock = document.createElement("span");
     bar.append(play, speed, slider, clock);
     container.appendChild(bar);
+    const legend = document.createElement("div");
+    legend.className = "uvms-legend";
+    const items = [];
+    if (ref && !hidden("ref")) items.push(["#8fd860", "reference path"]);
+    if (trail) items.push(["#ff66cc", "end-effector trail"]);
+    if (farrow) items.push(["#ff3b30", `force on the object (${D.forceLength} m = ${D.forceDes} N)`]);
+    if (ghost) items.push(["#4dd9ff", "recorded pose (ghost)"]);
+    for (const [c, txt] of items) {
+      const row = document.createElement("div");
+      const sw = document.createElement("span");
+      sw.style.cssText = `display:inline-block;width:14px;height:3px;margin:0 6px 3px 0;background:${c}`;
+      row.append(sw, txt);
+      legend.appendChild(row);
+    }
+    if (!items.length || hidden("overlay")) legend.style.display = "none";
+    container.appendChild(legend);
     if (D.title) { const h = document.createElement("div"); h.className = "uvms-title"; h.textContent = D.title;
       container.appendChild(h); }
 
