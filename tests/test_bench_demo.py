@@ -9,6 +9,8 @@ import pytest
 
 import uvms
 from uvms import bench, demo
+from uvms.cli import bench as bench_cli
+from uvms.cli import demo as demo_cli
 
 
 def _sub():
@@ -46,7 +48,7 @@ def test_mujoco_model_steps_from_the_bench_state():
 
 def test_bench_parser_defaults():
     p, sub = _sub()
-    bench.add_parser(sub)
+    bench_cli.add_parser(sub)
     a = p.parse_args(["bench"])
     assert (a.model, a.repeats, a.json) == ("nessie-hdt", 5, False)
     a = p.parse_args(["bench", "--repeats", "2", "--json", "--model", "x.yaml"])
@@ -61,7 +63,7 @@ def test_scenario_hook_returns_a_realtime_factor():
 
 def test_demo_parser_defaults():
     p, sub = _sub()
-    demo.add_parser(sub)
+    demo_cli.add_parser(sub)
     a = p.parse_args(["demo"])
     assert (a.out, a.duration) == ("out/settle", 30.0)
 

@@ -334,7 +334,7 @@ def _done_keys(out: Path) -> set:
 
 
 def _sweep_cmd(spec: Path, out: Path) -> list[str]:
-    return [sys.executable, "-m", "uvms.experiments.sweep", str(spec), "--out", str(out), "--workers", "2",
+    return [sys.executable, "-m", "uvms", "sweep", str(spec), "--out", str(out), "--workers", "2",
             "--no-progress"]
 
 
@@ -392,29 +392,27 @@ def test_resume_after_kill_runs_nothing_twice(tmp_path, sig):
 
 
 def test_cli_exit_codes_and_parser(tmp_path, capsys):
-    import argparse
+    from uvms.cli import build_parser, main
 
     good = write_spec(tmp_path, "name: ok\nrunner: settle\nbase: {duration: 1.0}\ngrid: {dt: [1e-3, 2e-3]}\n")
     failing = write_spec(tmp_path, "name: f\nrunner: settle\nbase: {duration: 1.0}\ngrid: {fail: [null, raise]}\n",
                          name="f.yaml")
     bad = write_spec(tmp_path, "name: b\nrunner: settle\nbase: {duration: 1.0}\nextra: 1\n", name="b.yaml")
 
-    assert sweep.main([str(good), "--out", str(tmp_path / "g"), "--workers", "1", "--no-progress"]) == 0
+    assert main(["sweep", str(good), "--out", str(tmp_path / "g"), "--workers", "1", "--no-progress"]) == 0
     assert len(pd.read_csv(tmp_path / "g" / "summary.csv")) == 2
     assert (tmp_path / "g" / "spec.yaml").read_text() == good.read_text()
     assert json.loads((tmp_path / "g" / "sweep.json").read_text())["runs"] == \
         [run_key(c) for c in expand(load_spec(good))]
-    assert sweep.main([str(failing), "--out", str(tmp_path / "f"), "--workers", "1", "--no-progress"]) == 1
-    assert sweep.main([str(bad), "--out", str(tmp_path / "b"), "--no-progress"]) == 2
+    assert main(["sweep", str(failing), "--out", str(tmp_path / "f"), "--workers", "1", "--no-progress"]) == 1
+    assert main(["sweep", str(bad), "--out", str(tmp_path / "b"), "--no-progress"]) == 2
     assert "b.yaml" in capsys.readouterr().err
 
-    # the subcommand the lead wires into `uvms`
-    parser = argparse.ArgumentParser(prog="uvms")
-    sweep.add_sweep_parser(parser.add_subparsers(dest="command", required=True))
+    parser = build_parser()
     args = parser.parse_args(["sweep", str(good), "--out", str(tmp_path / "g"), "--workers", "2",
                               "--scheduler", "tcp://127.0.0.1:1", "--no-progress", "--retry-failed"])
-    assert (args.spec, args.workers, args.scheduler, args.no_progress, args.retry_failed) == \
-        (str(good), 2, "tcp://127.0.0.1:1", True, True)
+    assert (args.spec, args.workers, args.scheduler, args.no_progress, args.retry_failed, args.force) == \
+        (str(good), 2, "tcp://127.0.0.1:1", True, True, False)
     args = parser.parse_args(["sweep", str(good), "--out", str(tmp_path / "g"), "--no-progress"])
     assert args.func(args) == 0  # everything already done: resumes to completion instantly
     with pytest.raises(SystemExit):
@@ -429,3 +427,119 @@ def test_shipped_example_spec_expands():
     configs = expand(spec)
     assert len(configs) == 12
     assert {c["strategy"] for c in configs} == {"coupled", "decoupled"}
+
+
+# ---------------------------------------------------------------------------- issue 9: cache, folders, paths
+SMALL = [{"duration": 0.5}, {"duration": 0.6}]
+
+
+def test_cache_is_used_only_when_every_file_verifies(tmp_path, capsys, monkeypatch):
+    """A corrupt parquet, a deleted config.json and another package version are run again and
+    reported; an intact run is not run again (its timeseries file is the same file)."""
+    out = tmp_path / "s"
+    run_sweep(SMALL, out, runner="settle", workers=1, progress=False)
+    k0, k1 = (run_key(c) for c in SMALL)
+    intact = (out / "runs" / k1 / "timeseries.parquet").stat().st_mtime_ns
+    p = out / "runs" / k0 / "timeseries.parquet"
+    p.write_bytes(p.read_bytes()[:100])  # truncated: not a parquet any more
+    capsys.readouterr()
+    table = run_sweep(SMALL, out, runner="settle", workers=1, progress=False)
+    err = capsys.readouterr().err
+    assert f"{k0} (timeseries.parquet does not match its recorded sha256)" in err and k1 not in err
+    assert (table["status"] == "ok").all()
+    pd.read_parquet(p)  # recomputed: readable again
+    assert (out / "runs" / k1 / "timeseries.parquet").stat().st_mtime_ns == intact
+
+    (out / "runs" / k1 / "config.json").unlink()
+    run_sweep(SMALL, out, runner="settle", workers=1, progress=False)
+    assert f"{k1} (config.json is missing)" in capsys.readouterr().err
+    assert json.loads((out / "runs" / k1 / "config.json").read_text()) == SMALL[1]
+
+    monkeypatch.setattr(uvms, "__version__", "999.0")
+    run_sweep(SMALL, out, runner="settle", workers=1, progress=False)
+    err = capsys.readouterr().err
+    assert "2 cached runs do not verify" in err and "made by uvms 0." in err
+    assert json.loads((out / "runs" / k0 / "run.json").read_text())["uvms_version"] == "999.0"
+
+
+def test_another_sweep_into_the_same_folder_needs_force(tmp_path, capsys):
+    out = tmp_path / "s"
+    run_sweep(SMALL, out, runner="settle", workers=1, progress=False, name="first")
+    before = (out / "sweep.json").read_text()
+    other = [SMALL[1], {"duration": 0.7}]
+    with pytest.raises(uvms.ConfigError, match="holds sweep 'first' .*--force"):
+        run_sweep(other, out, runner="settle", workers=1, progress=False, name="second")
+    assert (out / "sweep.json").read_text() == before  # nothing touched
+    run_sweep(SMALL, out, runner="settle", workers=1, progress=False, name="first")  # the same: a resume
+    shared = (out / "runs" / run_key(SMALL[1]) / "timeseries.parquet").stat().st_mtime_ns
+    table = run_sweep(other, out, runner="settle", workers=1, progress=False, name="second", force=True)
+    assert sorted(d.name for d in (out / "runs").iterdir()) == sorted(run_key(c) for c in other)  # no orphans
+    assert (out / "runs" / run_key(SMALL[1]) / "timeseries.parquet").stat().st_mtime_ns == shared  # kept
+    assert list(table["run_key"]) == [run_key(c) for c in other]
+    assert "removed 1 runs" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("make, word", [
+    (lambda p: p.write_text("x"), "is a file"),
+    (lambda p: (p.mkdir(), (p / "notes.txt").write_text("mine")), "not a sweep folder"),
+])
+def test_bad_output_folders_are_refused_before_any_run(tmp_path, make, word):
+    out = tmp_path / "out"
+    make(out)
+    log = tmp_path / "exec.log"
+    os.environ[sweep.EXECUTION_LOG_ENV] = str(log)
+    try:
+        with pytest.raises(uvms.ConfigError, match=word):
+            run_sweep(SMALL, out, runner="settle", workers=1, progress=False)
+    finally:
+        del os.environ[sweep.EXECUTION_LOG_ENV]
+    assert not log.exists()  # nothing ran
+
+
+def test_summary_json_is_strict_json(tmp_path):
+    out = tmp_path / "s"
+    run_sweep([{"x": 1}], out, runner=_nan_runner, workers=1, progress=False)
+    text = (out / "runs" / run_key({"x": 1}) / "summary.json").read_text()
+    rec = json.loads(text, parse_constant=lambda c: pytest.fail(f"bare {c} in summary.json"))
+    assert rec["nan"] is None and rec["inf"] is None and rec["vec"] == [1.0, None]
+
+
+def _nan_runner(config):
+    import numpy as np
+
+    return {"nan": float("nan"), "inf": np.float64("inf"), "vec": np.array([1.0, np.nan])}, None
+
+
+def test_list_element_paths_start_from_the_defaults(tmp_path):
+    from uvms.experiments.scenario import ScenarioConfig
+
+    spec = write_spec(tmp_path, "name: e\nbase: {duration: 1.0}\ngrid:\n  gains.smc.c2.0: [0.25, 1.0]\n"
+                                "  current_W.1: [0.1]\n")
+    configs = expand(load_spec(spec))
+    c2 = ScenarioConfig().gains.smc.c2
+    assert [c["gains"]["smc"]["c2"] for c in configs] == [[0.25, *c2[1:]], [1.0, *c2[1:]]]
+    assert configs[0]["current_W"] == [0.0, 0.1, 0.0]
+    scalar = write_spec(tmp_path, "name: s\ngrid: {gains.smc.c2: [0.5]}\n", name="s.yaml")
+    with pytest.raises(uvms.ConfigError, match=r"parameter 'gains\.smc\.c2'.*tuple"):
+        expand(load_spec(scalar))
+
+
+def test_readme_sweep_example_is_true(tmp_path):
+    """The YAML block of the README's command-line section, literally."""
+    import re
+
+    from uvms.experiments.sweep import parse_spec, yaml_loader
+    import yaml
+
+    readme = (Path(__file__).parent.parent / "README.md").read_text()
+    blocks = re.findall(r"```yaml\n(.*?)```", readme, re.S)
+    assert blocks, "README has no yaml block"
+    for text in blocks:
+        spec = parse_spec(yaml.load(text, Loader=yaml_loader()), source="README.md")
+        configs = expand(spec)
+        paths = list(spec.grid) + (list(spec.random.parameters) if spec.random else [])
+        assert any(p.count(".") >= 3 for p in paths), "the example shows a list element path"
+        n = 1
+        for v in spec.grid.values():
+            n *= len(v)
+        assert len(configs) == n * (spec.random.samples if spec.random else 1)

@@ -8,27 +8,41 @@ Quick start::
     q = model.neutral()
     M = uvms.mass_matrix(model, data, q)
 """
-from uvms.dynamics import (
-    Data,
-    bias_forces,
-    body_poses,
-    end_effector_jacobian,
-    end_effector_pose,
-    forward_dynamics,
-    inverse_dynamics,
-    kinetic_energy,
-    mass_matrix,
-)
 from uvms.errors import ConfigError, ModelError, SimulationError, UVMSError
-from uvms.model import HydroFlags, Model, load_model
-from uvms.sim import Measurement, PlaneContact, Result, Simulator, ThrusterLag, ZeroController
 
 __version__ = "0.1.0"
+
+# The public names, imported on first use (PEP 562): ``import uvms`` and ``uvms --help`` do not
+# load NumPy, numba or the kernels until something needs them.
+_LAZY = {
+    "uvms.dynamics": ("Data", "bias_forces", "body_poses", "end_effector_jacobian", "end_effector_pose",
+                      "forward_dynamics", "inverse_dynamics", "kinetic_energy", "mass_matrix"),
+    "uvms.model": ("HydroFlags", "Model", "load_model"),
+    "uvms.sim": ("Measurement", "PlaneContact", "Result", "Simulator", "ThrusterLag", "ZeroController"),
+    "uvms.sim.simulator": ("Controller", "as_controller"),
+}
+_WHERE = {name: mod for mod, names in _LAZY.items() for name in names}
 
 __all__ = [
     "load_model", "Model", "HydroFlags", "Data",
     "mass_matrix", "bias_forces", "inverse_dynamics", "forward_dynamics",
     "end_effector_pose", "end_effector_jacobian", "body_poses", "kinetic_energy",
-    "Simulator", "PlaneContact", "ThrusterLag", "Measurement", "Result", "ZeroController",
+    "Simulator", "PlaneContact", "ThrusterLag", "Measurement", "Result", "Controller", "ZeroController",
+    "as_controller",
     "UVMSError", "ModelError", "ConfigError", "SimulationError",
 ]
+
+
+def __getattr__(name: str):
+    mod = _WHERE.get(name)
+    if mod is None:
+        raise AttributeError(f"module 'uvms' has no attribute {name!r}")
+    import importlib
+
+    value = getattr(importlib.import_module(mod), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

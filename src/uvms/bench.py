@@ -26,11 +26,9 @@ from __future__ import annotations
 
 import ctypes
 import glob
-import json
 import os
 import platform
 import statistics
-import sys
 import time
 
 import numpy as np
@@ -50,45 +48,6 @@ VEHICLE_HALF_LENGTH = 0.85
 LINK_RADIUS = 0.07
 MJ_DENSITY = 1025.0
 MJ_VISCOSITY = 1e-3
-
-
-def add_parser(subparsers) -> None:
-    b = subparsers.add_parser(
-        "bench",
-        help="time the uvms dynamics and RK4 step next to MuJoCo on the same body tree",
-        description="Time one forward-dynamics evaluation and one RK4 step (dt = 1 ms) of the "
-        "uvms plant next to MuJoCo's mj_forward and RK4 mj_step on the same body tree, and the "
-        "real-time factor. Medians over repeats. Targets are reported as PASS/MISS, never enforced.",
-    )
-    b.add_argument("--model", default="nessie-hdt", help="built-in model name or model YAML path (default: nessie-hdt)")
-    b.add_argument("--repeats", type=_positive_int, default=5, help="timed repeats per figure; medians are reported (default: 5)")
-    b.add_argument("--json", action="store_true", help="print the results as JSON instead of a table")
-    b.set_defaults(func=_main)
-
-
-def _positive_int(s: str) -> int:
-    import argparse
-
-    try:
-        n = int(s)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive whole number, got {s!r}") from None
-    if n < 1:
-        raise argparse.ArgumentTypeError(f"expected a positive whole number, got {s!r}")
-    return n
-
-
-def _main(args) -> int:
-    res = run_bench(args.model, args.repeats, log=None if args.json else _stderr)
-    if args.json:
-        print(json.dumps(res, indent=2))
-    else:
-        print(format_report(res))
-    return 0
-
-
-def _stderr(msg: str) -> None:
-    print(msg, file=sys.stderr, flush=True)
 
 
 # ---------------------------------------------------------------------- states

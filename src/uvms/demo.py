@@ -8,7 +8,6 @@ plot (PNG) into the output directory.
 """
 from __future__ import annotations
 
-import math
 import sys
 import time
 from pathlib import Path
@@ -21,36 +20,6 @@ MODEL = "nessie-hdt"
 Q_ARM = (0.0, -0.4, 1.2, 0.0, -0.8, 0.0)
 CSV_NAME = "settle.csv"
 PNG_NAME = "settle.png"
-
-
-def add_parser(subparsers) -> None:
-    d = subparsers.add_parser(
-        "demo",
-        help="a short simulation of the UVMS settling in water, with no control (CSV and plot)",
-        description="Let the nessie-hdt UVMS settle in still water with no control (arm at "
-        "q = [0, -0.4, 1.2, 0, -0.8, 0] rad); write the time series (CSV) and a plot (PNG).",
-    )
-    d.add_argument("--out", default="out/settle", metavar="DIR", help="output directory (default: out/settle)")
-    d.add_argument("--duration", type=_positive_float, default=30.0, metavar="S",
-                   help="simulated time in s (default: 30)")
-    d.set_defaults(func=_main)
-
-
-def _positive_float(s: str) -> float:
-    import argparse
-
-    try:
-        x = float(s)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive time in s, got {s!r}") from None
-    if not (math.isfinite(x) and x > 0):
-        raise argparse.ArgumentTypeError(f"expected a positive time in s, got {s!r}")
-    return x
-
-
-def _main(args) -> int:
-    settle(args.out, args.duration)
-    return 0
 
 
 def _make_dir(out_dir) -> Path:

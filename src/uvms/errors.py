@@ -30,6 +30,52 @@ class SimulationError(UVMSError, RuntimeError):
         self.what = what
 
 
+def _loc(loc, keyed=()) -> str:
+    out = ""
+    for i, seg in enumerate(loc):
+        if seg == "[key]":
+            continue
+        if isinstance(seg, str) and ("." in seg or not seg or (i > 0 and loc[i - 1] in keyed)):
+            out += f"[{seg!r}]"  # a dotted mapping key (a sweep's parameter path)
+        else:
+            out += ("." if out else "") + str(seg)
+    return out
+
+
+def format_validation_error(source: str, exc, noun: str = "key", allowed=None, keyed=()) -> str:
+    """One line for a :class:`pydantic.ValidationError`: ``source: key 'a.b': what was expected
+    (got X); key 'c' is missing; unknown key 'd' (expected one of: ...)``.
+
+    ``noun`` names the entries (``key``, ``parameter``); ``allowed`` lists the valid top-level
+    keys to name beside an unknown one; the keys of the mappings named in ``keyed`` are free-form
+    and shown as ``grid['gains.c2']``. A fixed-length list that is too short is one message
+    ("expected a list of 3 numbers, got 2"), not one per missing index.
+    """
+    errs = exc.errors()
+    msgs = []
+    short: dict = {}
+    for e in errs:
+        if e["type"] == "missing" and e["loc"] and isinstance(e["loc"][-1], int):
+            short.setdefault(_loc(e["loc"][:-1], keyed), []).append(e["loc"][-1])
+    for loc, idx in short.items():
+        msgs.append(f"{noun} '{loc}': expected a list of {max(idx) + 1} numbers, got {min(idx)}")
+    for e in errs:
+        loc, kind = _loc(e["loc"], keyed), e["type"]
+        msg = str(e["msg"]).removeprefix("Value error, ").replace("\n", " ")
+        if kind == "missing" and e["loc"] and isinstance(e["loc"][-1], int):
+            continue
+        if kind == "missing":
+            msgs.append(f"{noun} '{loc}' is missing")
+        elif kind == "extra_forbidden":
+            hint = f" (expected one of: {', '.join(allowed)})" if allowed and len(e["loc"]) == 1 else ""
+            msgs.append(f"unknown {noun} '{loc}'{hint}")
+        else:
+            got = e.get("input")
+            shown = "" if isinstance(got, (dict, list, tuple)) or "input" not in e or repr(got) in msg else f" (got {got!r})"
+            msgs.append(f"{noun} '{loc}': {msg}{shown}" if loc else msg)
+    return f"{source}: " + "; ".join(msgs)
+
+
 def run_handler(func, args) -> int:
     """Run a command-line handler: a uvms error becomes one line on stderr and exit status 2."""
     import sys
@@ -37,7 +83,8 @@ def run_handler(func, args) -> int:
     try:
         return int(func(args) or 0)
     except UVMSError as exc:
-        print(f"uvms: error: {exc}", file=sys.stderr)
+        msg = " ".join(ln.strip() for ln in str(exc).splitlines() if ln.strip())  # always one line
+        print(f"uvms: error: {msg}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("uvms: interrupted", file=sys.stderr)

@@ -2,36 +2,45 @@
 
 Each subcommand lives in its own module, listed in :data:`COMMANDS`; a module provides
 ``add_parser(subparsers)``, which registers the subcommand and sets ``func`` to its handler.
-A bad argument exits with status 2 and one clear message on stderr.
+A bad argument exits with status 2 and one clear message on stderr. Only argparse and the
+modules of :data:`COMMANDS` are imported to build the parser: NumPy, pandas, matplotlib,
+SciPy and Dask are imported by the handlers that need them, so ``uvms --help`` is quick.
 """
 from __future__ import annotations
 
-import argparse
 import importlib
 import sys
 
+from uvms.cli.types import Parser
 from uvms.errors import run_handler
 
 # one module per subcommand (or group of subcommands), in the order of ``uvms --help``
 COMMANDS = (
-    "uvms.viz.commands",  # run
-    "uvms.viz.report",  # reproduce
-    "uvms.experiments.sweep:add_sweep_parser",  # sweep
+    "uvms.cli.run",
+    "uvms.cli.feasible",
+    "uvms.cli.reproduce",
+    "uvms.cli.sweep",
     "uvms.cli.animate",
     "uvms.cli.export_urdf",
-    "uvms.demo",
-    "uvms.bench",
+    "uvms.cli.demo",
+    "uvms.cli.bench",
+    "uvms.cli.replay",
 )
 
 
-class _Parser(argparse.ArgumentParser):
-    def error(self, message):  # one clear line, status 2
-        self.exit(2, f"uvms: error: {message}\n")
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("uvms")
+    except PackageNotFoundError:  # a source tree without an install
+        return "unknown"
 
 
-def build_parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="uvms", description="Underwater vehicle-manipulator simulation and control")
-    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+def build_parser() -> Parser:
+    p = Parser(prog="uvms", description="Underwater vehicle-manipulator simulation and control")
+    p.add_argument("--version", action="version", version=f"uvms {_version()}")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=Parser)
     for entry in COMMANDS:
         mod, _, fn = entry.partition(":")
         getattr(importlib.import_module(mod), fn or "add_parser")(sub)

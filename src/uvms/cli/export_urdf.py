@@ -8,17 +8,21 @@ def add_parser(sub) -> None:
     e = sub.add_parser("export-urdf", help="write the rigid-body tree of a model as URDF")
     e.add_argument("model", nargs="?", default="nessie-hdt", help="built-in model name or model YAML path")
     e.add_argument("-o", "--output", default=None, help="output file (default: stdout)")
+    e.add_argument("--overwrite", action="store_true", help="replace an existing output file")
     e.set_defaults(func=run)
 
 
 def run(args) -> int:
-    from uvms.model import load_model
+    from uvms.cli.common import check_model_arg
+    from uvms.files import atomic_write_text, check_output_file
 
-    text = load_model(args.model).to_urdf()
-    if args.output in (None, "-"):
-        sys.stdout.write(text)
-    else:
-        with open(args.output, "w") as fh:
-            fh.write(text)
+    to_file = args.output not in (None, "-")
+    if to_file:
+        check_output_file(args.output, "-o", overwrite=getattr(args, "overwrite", False))
+    text = check_model_arg(args.model, "model").to_urdf()
+    if to_file:
+        atomic_write_text(args.output, text)
         print(f"wrote {args.output}", file=sys.stderr)
+    else:
+        sys.stdout.write(text)
     return 0

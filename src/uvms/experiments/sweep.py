@@ -4,22 +4,27 @@ Specification (YAML, validated; an unknown key is an error)::
 
     name: gain-robustness          # required
     runner: scenario               # "scenario" (default: uvms.experiments.scenario) or "settle"
-    base:                          # the scenario every run starts from
-      strategy: hybrid
-      goal: [1.0, 0.0, 0.5]
-      duration: 20.0
+    base:                          # the scenario every run starts from (ScenarioConfig keys)
+      strategy: coupled
+      goal: [2.0, 0.0, -2.0]
+      duration: 150.0
     grid:                          # cartesian product, in the order written (last key fastest)
-      gains.c2: [0.5, 1.0, 2.0]    # dotted path into nested mappings
-      goal.0: [0.8, 1.0]           # one element of a list
-      goal: [[1, 0, 0.5], [2, 0, 0.5]]   # or the whole list
+      gains.smc.c2.0: [0.25, 0.5, 1.0]       # one element of a list, even one not in base
+      goal: [[2, 0, -2], [4, 2, -3]]         # or the whole list
+      stiffness: [1.0e3, 1.0e5]              # dotted path into nested mappings
     random:                        # Monte-Carlo draws, combined with every grid point
       samples: 20
       seed: 1
       parameters:
         mismatch.damping_scale: {uniform: [0.7, 1.3]}
         current_W.0: {normal: [0.0, 0.05]}
-        threshold: {loguniform: [0.1, 10.0]}
-        strategy: {choice: [hybrid, impedance]}
+        gains.smc.k.2: {loguniform: [60.0, 260.0]}
+        normal_priority: {choice: [force, position]}
+
+A path names a key of the runner's configuration (``ScenarioConfig`` for the scenario runner,
+docs/scenario.md); a list element (``gains.smc.c2.0``) that the base leaves out starts from the
+configuration's default list, so only that element changes. A 3-vector such as
+``gains.smc.c2`` takes three numbers, not one.
 
 Random draws use ``numpy.random.default_rng(seed)``: sample by sample, and inside a sample one
 draw per parameter in sorted path order, so the first N samples never change when ``samples``
@@ -29,15 +34,21 @@ grows. With both ``grid`` and ``random`` the runs are grid-major: every grid poi
 Each run is keyed by :func:`run_key`, a hash of its full expanded configuration. Output::
 
     DIR/sweep.json                     name, runner and the run keys in expansion order
+    DIR/spec.yaml                      the specification (``uvms sweep``)
     DIR/runs/<key>/config.json         the expanded configuration
     DIR/runs/<key>/timeseries.parquet  the run's time series (when the runner returned one)
+    DIR/runs/<key>/run.json            package version and sha256 of every file of the run
     DIR/runs/<key>/summary.json        the runner's summary + run_key, status ("ok" | "error"),
-                                       error, error_type, wall_time_s -- written last
+                                       error, error_type, wall_time_s -- moved in last
     DIR/summary.csv                    one row per run in expansion order, rewritten at the end
 
 Every file is written to a temporary name and moved into place with ``os.replace``, so a killed
-sweep never leaves a half-written file. A rerun skips runs whose ``summary.json`` exists:
-finished runs (status ok) always, failed runs unless ``retry_failed``. A run that raises is
+sweep never leaves a half-written file. A rerun skips runs that are cached: ``summary.json``
+present and every file matching the sha256 in ``run.json``, written by the same package version
+(``uvms.__version__``); finished runs (status ok) always, failed runs unless ``retry_failed``.
+A cached run that fails this check (a corrupt parquet, a deleted config.json, older code) is
+run again and reported. A folder that holds another sweep (other run keys) is refused unless
+``force``, which removes the runs the new sweep does not share. A run that raises is
 recorded as an error and the sweep goes on; a worker process that dies (segfault, ``os._exit``,
 out-of-memory kill) costs only the run it was executing ("worker died"), the other runs are
 resubmitted on a fresh pool.
@@ -47,7 +58,6 @@ Runners are top-level functions ``runner(config: dict) -> (summary: dict, timese
 """
 from __future__ import annotations
 
-import argparse
 import copy
 import hashlib
 import importlib.util
@@ -70,13 +80,13 @@ import numpy as np
 import yaml
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, PrivateAttr, ValidationError, field_validator, model_validator
 
-from uvms.errors import ConfigError
+from uvms.errors import ConfigError, format_validation_error
+from uvms.files import MANIFEST, atomic_write, check_output_dir, is_empty_dir, sha256, verify_manifest
 
 __all__ = [
     "SweepSpec", "RandomSpec", "Distribution", "load_spec", "parse_spec", "expand", "run_key",
     "run_sweep", "summary_table", "flatten_config", "default_runner", "settle_runner", "RUNNERS",
-    "resolve_runner", "validate_configs", "canonical_json", "SettleConfig", "add_sweep_parser", "main",
-    "EXECUTION_LOG_ENV",
+    "resolve_runner", "validate_configs", "canonical_json", "SettleConfig", "yaml_loader", "EXECUTION_LOG_ENV",
 ]
 
 #: Environment variable: when set, :func:`settle_runner` appends the run key of every run it
@@ -116,6 +126,11 @@ def _construct_mapping(loader, node):
 
 
 _SpecLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
+
+
+def yaml_loader() -> type:
+    """The YAML loader of specifications and scenario files: safe, ``1e-3`` a float, no repeated keys."""
+    return _SpecLoader
 
 
 # ============================================================================ spec
@@ -268,35 +283,6 @@ class SweepSpec(BaseModel):
         return self
 
 
-def _fmt_loc(loc: tuple) -> str:
-    out = []
-    for i, seg in enumerate(loc):
-        if i > 0 and (loc[i - 1] == "grid" or (loc[i - 1] == "parameters" and loc[:1] == ("random",))):
-            out.append(f"[{seg!r}]")
-        elif seg == "[key]":
-            continue
-        else:
-            out.append(("." if out else "") + str(seg))
-    return "".join(out)
-
-
-def _fmt_validation(source: str, exc: ValidationError) -> str:
-    msgs = []
-    for e in exc.errors():
-        loc = _fmt_loc(tuple(e["loc"]))
-        msg = e["msg"].removeprefix("Value error, ")
-        if e["type"] == "missing":
-            msgs.append(f"{source}: key '{loc}' is missing")
-        elif e["type"] == "extra_forbidden":
-            allowed = ", ".join(SweepSpec.model_fields) if "." not in loc else ""
-            msgs.append(f"{source}: unknown key '{loc}'" + (f" (expected one of: {allowed})" if allowed else ""))
-        elif loc:
-            msgs.append(f"{source}: key '{loc}': {msg}")
-        else:
-            msgs.append(f"{source}: {msg}")
-    return "; ".join(msgs)
-
-
 def parse_spec(data: Any, source: str = "<spec>") -> SweepSpec:
     """Validate a specification already loaded as Python data; errors name ``source``."""
     if not isinstance(data, dict):
@@ -304,7 +290,8 @@ def parse_spec(data: Any, source: str = "<spec>") -> SweepSpec:
     try:
         spec = SweepSpec.model_validate(data)
     except ValidationError as exc:
-        raise ConfigError(_fmt_validation(source, exc)) from None
+        raise ConfigError(format_validation_error(source, exc, allowed=list(SweepSpec.model_fields),
+                                                 keyed=("grid", "parameters"))) from None
     spec._source = source
     return spec
 
@@ -327,8 +314,21 @@ def load_spec(path: str | Path) -> SweepSpec:
 
 
 # ============================================================================ expansion
-def _set_path(config: dict, path: str, value: Any, where: str) -> None:
-    """Set ``config[<dotted path>] = value``, creating missing mappings; list elements by index."""
+def _get_path(tree: Any, parts: list[str]) -> Any:
+    for part in parts:
+        if isinstance(tree, dict):
+            tree = tree.get(part)
+        elif isinstance(tree, list) and part.isdigit() and int(part) < len(tree):
+            tree = tree[int(part)]
+        else:
+            return None
+    return tree
+
+
+def _set_path(config: dict, path: str, value: Any, where: str, defaults: dict | None = None) -> None:
+    """Set ``config[<dotted path>] = value``, creating missing mappings; list elements by index.
+    A list the path indexes into that ``config`` leaves out starts as a copy of the one in
+    ``defaults`` (the runner's default configuration), so only the named element changes."""
     parts = path.split(".")
     node: Any = config
     for depth, part in enumerate(parts):
@@ -339,7 +339,10 @@ def _set_path(config: dict, path: str, value: Any, where: str) -> None:
                 node[part] = copy.deepcopy(value)
             else:
                 if node.get(part) is None:
-                    node[part] = {}
+                    default = _get_path(defaults, parts[: depth + 1]) if defaults is not None else None
+                    node[part] = copy.deepcopy(default) if isinstance(default, list) else {}
+                elif isinstance(node[part], tuple):
+                    node[part] = list(node[part])
                 node = node[part]
         elif isinstance(node, list):
             if not part.isdigit() or int(part) >= len(node):
@@ -374,14 +377,15 @@ def expand(spec: SweepSpec, validate: bool = True) -> list[dict]:
         rng = np.random.default_rng(spec.random.seed)
         keys = sorted(spec.random.parameters)
         draws = [{k: spec.random.parameters[k].draw(rng) for k in keys} for _ in range(spec.random.samples)]
+    defaults = _default_config(spec.runner)
     configs = []
     for point in grid_points:
         for draw in draws:
             cfg = copy.deepcopy(spec.base)
             for k, v in zip(grid_keys, point):
-                _set_path(cfg, k, v, src)
+                _set_path(cfg, k, v, src, defaults)
             for k, v in draw.items():
-                _set_path(cfg, k, v, src)
+                _set_path(cfg, k, v, src, defaults)
             configs.append(cfg)
     if validate:
         validate_configs(configs, spec.runner, source=src)
@@ -445,6 +449,21 @@ def _validate_scenario(config: dict):
     return ScenarioConfig.model_validate(config)
 
 
+def _default_config(runner: str | Callable | None) -> dict | None:
+    """The runner's default configuration as JSON data (``default_config`` of the runner), or None."""
+    fn = resolve_runner(runner)
+    make = getattr(fn, "default_config", None)
+    return make() if make is not None else None
+
+
+def _scenario_defaults() -> dict | None:
+    if not _scenario_available():
+        return None
+    from uvms.experiments.scenario import ScenarioConfig
+
+    return ScenarioConfig().model_dump(mode="json")
+
+
 def default_runner(config: dict):
     """Run one scenario: validate ``config`` into ``ScenarioConfig``, call ``run_scenario``.
 
@@ -461,6 +480,7 @@ def default_runner(config: dict):
 
 
 default_runner.validate_config = _validate_scenario  # type: ignore[attr-defined]
+default_runner.default_config = _scenario_defaults  # type: ignore[attr-defined]
 
 
 class SettleConfig(BaseModel):
@@ -582,17 +602,7 @@ def validate_configs(configs: list[dict], runner: str | Callable | None, source:
         try:
             validator(cfg)
         except ValidationError as exc:
-            msgs = []
-            for e in exc.errors():
-                loc = ".".join(str(x) for x in e["loc"])
-                if e["type"] == "extra_forbidden":
-                    msgs.append(f"unknown parameter '{loc}'")
-                elif e["type"] == "missing":
-                    msgs.append(f"parameter '{loc}' is missing")
-                else:
-                    msgs.append(f"parameter '{loc}': {e['msg'].removeprefix('Value error, ')}"
-                                + (f" (got {e['input']!r})" if "input" in e and not isinstance(e["input"], dict) else ""))
-            raise ConfigError(f"{source}: run {i}: " + "; ".join(msgs)) from None
+            raise ConfigError(format_validation_error(f"{source}: run {i}", exc, noun="parameter")) from None
         except ConfigError as exc:
             raise ConfigError(f"{source}: run {i}: {exc}") from None
 
@@ -643,22 +653,20 @@ def _outcome_of(fut) -> dict:
 _RESERVED = ("run_key", "status", "error", "error_type", "wall_time_s")
 
 
-def _atomic_write(path: Path, write: Callable[[Path], None]) -> None:
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
-
-
 def _write_text(path: Path, text: str) -> None:
-    _atomic_write(path, lambda p: p.write_text(text))
+    atomic_write(path, lambda p: p.write_text(text))
 
 
 def _dump_json(obj: Any) -> str:
-    return json.dumps(obj, indent=2, default=_json_default) + "\n"
+    from uvms.files import dumps
+
+    return dumps(obj) + "\n"  # strict JSON: NaN and Inf are null
+
+
+def _version() -> str:
+    import uvms
+
+    return uvms.__version__
 
 
 class _Store:
@@ -679,6 +687,21 @@ class _Store:
             return None
         return rec if isinstance(rec, dict) else None
 
+    def cached(self, key: str) -> tuple[dict | None, str | None]:
+        """``(summary, None)`` for a run whose files all verify against its ``run.json`` and that
+        was made by this package version; ``(None, reason)`` for a run folder that does not
+        verify; ``(None, None)`` when there is nothing (or only an unfinished run)."""
+        d = self.run_dir(key)
+        if not (d / "summary.json").exists():  # never finished (or never started)
+            return None, None
+        ok, reason = verify_manifest(d, _version())
+        if not ok:
+            return None, reason
+        rec = self.read_summary(key)
+        if rec is None:
+            return None, "summary.json is not valid JSON"
+        return rec, None
+
     def write_run(self, key: str, config: dict, outcome: dict) -> dict:
         d = self.run_dir(key)
         d.mkdir(parents=True, exist_ok=True)
@@ -686,16 +709,28 @@ class _Store:
             stale.unlink(missing_ok=True)
         (d / "summary.json").unlink(missing_ok=True)  # a retried run is pending until rewritten
         _write_text(d / "config.json", _dump_json(_jsonable(config)))
+        files = [d / "config.json"]
         ts = outcome.get("timeseries")
         if ts is not None:
-            _atomic_write(d / "timeseries.parquet", lambda p: ts.to_parquet(p, index=False))
+            atomic_write(d / "timeseries.parquet", lambda p: ts.to_parquet(p, index=False))
+            files.append(d / "timeseries.parquet")
         else:
             (d / "timeseries.parquet").unlink(missing_ok=True)
         rec: dict = {"run_key": key, "status": outcome["status"], "error": outcome["error"],
                      "error_type": outcome["error_type"], "wall_time_s": outcome["wall_time_s"]}
         for k, v in outcome["summary"].items():
             rec[f"runner_{k}" if k in _RESERVED else k] = _jsonable(v)
-        _write_text(d / "summary.json", _dump_json(rec))  # last: its presence means the run is done
+        # summary.json last: the manifest is written with its hash first, so a summary present
+        # always has its manifest
+        tmp = d / f".summary.json.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp"
+        try:
+            tmp.write_text(_dump_json(rec))
+            digests = {f.name: sha256(f) for f in files}
+            digests["summary.json"] = sha256(tmp)
+            _write_text(d / MANIFEST, _dump_json({"uvms_version": _version(), "run_key": key, "files": digests}))
+            os.replace(tmp, d / "summary.json")
+        finally:
+            tmp.unlink(missing_ok=True)
         return rec
 
 
@@ -818,8 +853,8 @@ def _isolate(suspects: list, runner: Callable, done: Callable) -> None:
 def _run_dask(todo: list, runner: Callable, scheduler: Any, done: Callable) -> None:
     try:
         from distributed import Client, as_completed
-    except ImportError as exc:  # pragma: no cover
-        raise ConfigError(f"--scheduler needs dask.distributed: {exc}") from None
+    except ImportError:
+        raise ConfigError("--scheduler: Dask is not installed; pip install 'uvms[dask]'") from None
     own = None
     if isinstance(scheduler, Client):
         client = scheduler
@@ -908,6 +943,40 @@ def summary_table(configs: list[dict], out_dir: str | Path):
 
 
 # ============================================================================ run_sweep
+def _claim(root: Path, keys: list[str], name: str | None, runner: str, force: bool) -> list[str]:
+    """Check, before anything is written, that ``root`` may hold this sweep: missing, empty, or
+    a sweep folder with the same run keys (a resume). Another sweep's folder is refused unless
+    ``force``, which removes its runs that this sweep does not share (returned)."""
+    check_output_dir(root, "--out")
+    if not root.exists() or is_empty_dir(root):
+        return []
+    try:
+        old = json.loads((root / "sweep.json").read_text())
+    except OSError:
+        raise ConfigError(f"--out {root}: the folder is not empty and is not a sweep folder (no sweep.json); "
+                          f"choose a new or empty folder") from None
+    except ValueError:
+        old = {}
+    if isinstance(old, dict) and old.get("runs") == keys and old.get("runner") == runner:
+        return []
+    if not force:
+        what = f"sweep {old.get('name')!r} ({old.get('n_runs')} runs)" if isinstance(old, dict) else "another sweep"
+        raise ConfigError(f"--out {root}: holds {what}, not this specification's runs; use --force to replace it "
+                          f"(runs both share are kept) or choose another --out")
+    import shutil
+
+    keep = set(keys)
+    removed = []
+    runs = root / "runs"
+    for d in sorted(runs.iterdir()) if runs.is_dir() else []:
+        if d.is_dir() and d.name not in keep:
+            shutil.rmtree(d)
+            removed.append(d.name)
+    for f in ("summary.csv", "spec.yaml", "sweep.json"):
+        (root / f).unlink(missing_ok=True)
+    return removed
+
+
 def run_sweep(
     configs: list[dict],
     out_dir: str | Path,
@@ -917,6 +986,8 @@ def run_sweep(
     progress: bool = True,
     retry_failed: bool = False,
     name: str | None = None,
+    force: bool = False,
+    spec_text: str | None = None,
 ):
     """Run ``configs`` (e.g. from :func:`expand`) and return the summary table.
 
@@ -932,6 +1003,11 @@ def run_sweep(
         ``workers`` is then ignored.
     retry_failed : bool
         Re-run configurations recorded as errors (finished runs are always skipped).
+    force : bool
+        Replace a sweep of other run keys in ``out_dir`` (without it: :class:`uvms.ConfigError`);
+        the runs both share are kept, the others are removed.
+    spec_text : str, optional
+        Written to ``out_dir/spec.yaml`` once the folder is claimed.
 
     Files are written under ``out_dir`` as described in the module docstring; the returned
     DataFrame is also written to ``out_dir/summary.csv``.
@@ -946,20 +1022,30 @@ def run_sweep(
         raise ConfigError(f"workers: expected a positive integer, got {workers!r}")
     configs = [_jsonable(c) for c in configs]
     validate_configs(configs, fn, source=name or "sweep")
-    store = _Store(out_dir)
     keys = [run_key(c) for c in configs]
+    removed = _claim(Path(out_dir), keys, name, _runner_name(fn), force)
+    if removed:
+        print(f"uvms sweep: --force: removed {len(removed)} runs of the previous sweep in {out_dir}", file=sys.stderr)
+    store = _Store(out_dir)
     _write_text(store.root / "sweep.json",
                 _dump_json({"name": name, "runner": _runner_name(fn), "n_runs": len(keys), "runs": keys}))
+    if spec_text is not None:
+        _write_text(store.root / "spec.yaml", spec_text)
 
-    todo, seen = [], set()
+    todo, seen, recomputed = [], set(), []
     for key, cfg in zip(keys, configs):
         if key in seen:
             continue
         seen.add(key)
-        rec = store.read_summary(key)
+        rec, reason = store.cached(key)
+        if reason is not None:
+            recomputed.append(f"{key} ({reason})")
         if rec is not None and (rec.get("status") == "ok" or (rec.get("status") == "error" and not retry_failed)):
             continue
         todo.append((key, cfg))
+    if recomputed:
+        print(f"uvms sweep: {len(recomputed)} cached runs do not verify and are run again: " + "; ".join(recomputed),
+              file=sys.stderr)
 
     from tqdm import tqdm
 
@@ -989,78 +1075,6 @@ def run_sweep(
         bar.close()
 
     table = summary_table(configs, store.root)
-    _atomic_write(store.root / "summary.csv", lambda p: table.to_csv(p, index=False))
+    atomic_write(store.root / "summary.csv", lambda p: table.to_csv(p, index=False))
+    table.attrs["recomputed"] = recomputed
     return table
-
-
-# ============================================================================ CLI
-def _positive_int(text: str) -> int:
-    try:
-        n = int(text)
-    except ValueError:
-        n = 0
-    if n < 1:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
-    return n
-
-
-def _add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("spec", metavar="SPEC", help="sweep specification (YAML)")
-    p.add_argument("--out", metavar="DIR", default=None, help="output directory (default: sweeps/<name>)")
-    p.add_argument("--workers", metavar="N", type=_positive_int, default=None,
-                   help="local worker processes (default: number of CPUs; 1 runs in-process)")
-    p.add_argument("--scheduler", metavar="ADDRESS", default=None,
-                   help="run on a Dask distributed scheduler, e.g. tcp://host:8786")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.add_argument("--retry-failed", action="store_true", help="re-run runs recorded as errors")
-    p.set_defaults(func=_cmd_sweep)
-
-
-def add_sweep_parser(subparsers) -> argparse.ArgumentParser:
-    """Register ``sweep SPEC [--out DIR] [--workers N] [--scheduler ADDRESS] [--no-progress]
-    [--retry-failed]`` on an ``argparse`` subparsers object; the handler returns the exit code
-    (0: every run ok, 1: some runs failed, 130: interrupted)."""
-    p = subparsers.add_parser(
-        "sweep", help="run a parameter sweep from a YAML specification",
-        description="Expand a sweep specification into runs and execute them in parallel. "
-                    "Rerunning the same command resumes: finished runs are skipped.",
-    )
-    _add_arguments(p)
-    return p
-
-
-def _cmd_sweep(args) -> int:
-    spec = load_spec(args.spec)
-    configs = expand(spec)
-    out = Path(args.out) if args.out else Path("sweeps") / spec.name
-    out.mkdir(parents=True, exist_ok=True)
-    _write_text(out / "spec.yaml", Path(args.spec).read_text())
-    try:
-        table = run_sweep(configs, out, runner=spec.runner, workers=args.workers, scheduler=args.scheduler,
-                          progress=not args.no_progress, retry_failed=args.retry_failed, name=spec.name)
-    except KeyboardInterrupt:
-        print(f"uvms sweep: interrupted; finished runs are kept in {out}, rerun the same command to resume",
-              file=sys.stderr)
-        return 130
-    n_err = int((table["status"] != "ok").sum())
-    print(f"{spec.name}: {len(table)} runs, {len(table) - n_err} ok, {n_err} failed -> {out / 'summary.csv'}",
-          file=sys.stderr)
-    return 1 if n_err else 0
-
-
-def main(argv: list[str] | None = None) -> int:
-    """``python -m uvms.experiments.sweep SPEC [options]``: the ``uvms sweep`` subcommand alone."""
-    from uvms.errors import run_handler
-
-    parser = argparse.ArgumentParser(prog="python -m uvms.experiments.sweep",
-                                     description="Run a parameter sweep from a YAML specification.")
-    _add_arguments(parser)
-    args = parser.parse_args(argv)
-    return run_handler(args.func, args)
-
-
-if __name__ == "__main__":
-    # run the functions of the importable module, not of __main__, so workers unpickle them
-    from uvms.experiments import sweep as _sweep
-
-    sys.exit(_sweep.main())

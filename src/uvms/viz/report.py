@@ -6,7 +6,6 @@ import html
 import json
 import os
 import re
-import sys
 import time
 from pathlib import Path
 
@@ -16,35 +15,14 @@ from uvms.experiments import reproduce as R
 from uvms.experiments.sweep import run_key, run_sweep
 
 
-def add_parser(sub) -> None:
-    p = sub.add_parser("reproduce", help="reproduce the paper's Table 1 and Figures 5-14")
-    p.add_argument("--out", default="out/reproduce", help="output folder (default out/reproduce)")
-    p.add_argument("--workers", type=int, default=None, help="local worker processes (default: CPU count)")
-    p.add_argument("--scheduler", default=None, help="Dask scheduler address tcp://host:port")
-    p.add_argument("--quick", action="store_true", help="only the paper's two cases, both strategies")
-    p.add_argument("--no-progress", action="store_true")
-    p.set_defaults(func=cmd_reproduce)
-
-
-def cmd_reproduce(args) -> int:
-    if args.workers is not None and args.workers < 1:
-        print("uvms: error: --workers: expected a positive integer", file=sys.stderr)
-        return 2
-    paths = reproduce(Path(args.out), workers=args.workers, scheduler=args.scheduler, quick=args.quick,
-                      progress=not args.no_progress)
-    print(f"report: {paths['report_md']}")
-    print(f"        {paths['report_html']}")
-    return 0
-
-
-def reproduce(out: Path, workers=None, scheduler=None, quick=False, progress=True) -> dict:
+def reproduce(out: Path, workers=None, scheduler=None, quick=False, progress=True, force=False) -> dict:
     t0 = time.perf_counter()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     specs = R.experiment_configs(quick=quick)
     configs = [s["config"] for s in specs]
     run_sweep(configs, out / "sweep", runner="scenario", workers=workers, scheduler=scheduler,
-              progress=progress, name="reproduce")
+              progress=progress, name="reproduce", force=force)
     rows = []
     for spec, cfg in zip(specs, configs):
         key = run_key(cfg)

@@ -1,0 +1,121 @@
+"""Pieces the subcommands share: model arguments, YAML files, user controllers, the compile notice."""
+from __future__ import annotations
+
+import importlib
+import importlib.util
+import sys
+from pathlib import Path
+
+from uvms.errors import ConfigError, ModelError
+
+
+def _one_line(exc: Exception) -> str:
+    lines = [ln.strip() for ln in str(exc).strip().splitlines() if ln.strip()]
+    return lines[0] if lines else type(exc).__name__
+
+
+def check_model_arg(name: str, arg: str = "--model"):
+    """Load the model named by a command-line argument, or raise one clear line naming ``arg``."""
+    from uvms.model import load_model
+
+    p = Path(name)
+    if p.is_dir():
+        raise ConfigError(f"{arg} {name}: is a folder; expected a built-in model name (nessie-hdt) or a model YAML file")
+    try:
+        return load_model(name)
+    except ModelError as exc:
+        msg = _one_line(exc)
+        if p.suffix.lower() in (".urdf", ".xml") and "mapping" in msg:
+            raise ConfigError(f"{arg} {name}: a URDF alone is not a uvms model here; give a model YAML whose "
+                              f"'urdf' key names it (docs/model.md)") from None
+        raise ConfigError(f"{arg}: {msg}") from None
+    except OSError as exc:
+        raise ConfigError(f"{arg} {name}: cannot read it: {exc.strerror or exc}") from None
+
+
+def load_yaml_mapping(path: str | Path, arg: str) -> dict:
+    """A YAML file holding one mapping (``1e-3`` read as a number, a repeated key an error)."""
+    import yaml
+
+    from uvms.experiments.sweep import yaml_loader
+
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except IsADirectoryError:
+        raise ConfigError(f"{arg} {path}: is a folder, expected a YAML file") from None
+    except OSError as exc:
+        raise ConfigError(f"{arg} {path}: cannot read it: {exc.strerror or exc}") from None
+    try:
+        data = yaml.load(text, Loader=yaml_loader())
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{arg} {path}: not valid YAML: {_one_line(exc)}") from None
+    if data is None:
+        data = {}
+    if not isinstance(data, dict):
+        raise ConfigError(f"{arg} {path}: expected a mapping of scenario keys, got {type(data).__name__}")
+    return data
+
+
+def import_object(module: str, name: str, arg: str):
+    """``module:name`` where ``module`` is an importable module or a ``.py`` file path."""
+    try:
+        if module.endswith(".py") or "/" in module or "\\" in module:
+            path = Path(module)
+            if not path.is_file():
+                raise ConfigError(f"{arg} {module}:{name}: no such file {path}")
+            spec = importlib.util.spec_from_file_location(f"uvms_user_{path.stem}", path)
+            mod = importlib.util.module_from_spec(spec)
+            sys.modules[spec.name] = mod
+            spec.loader.exec_module(mod)
+        else:
+            mod = importlib.import_module(module)
+    except ConfigError:
+        raise
+    except Exception as exc:  # noqa: BLE001 -- any failure to import the user's code is one line
+        raise ConfigError(f"{arg} {module}:{name}: cannot import {module}: {type(exc).__name__}: {_one_line(exc)}") from None
+    try:
+        return getattr(mod, name)
+    except AttributeError:
+        raise ConfigError(f"{arg} {module}:{name}: {module} has no attribute {name!r}") from None
+
+
+def compile_notice() -> None:
+    """One line on stderr when some compiled kernel of uvms has no valid numba cache: the next
+    call compiles it (about 20 s once after an install or a kernel change)."""
+    import uvms.dynamics.kernels  # noqa: F401 -- importing compiles nothing; the first call does
+    import uvms.experiments.scenario  # noqa: F401 -- and the controllers' modules
+
+    if cold_kernels():
+        print("uvms: compiling dynamics kernels, once (~20 s)...", file=sys.stderr, flush=True)
+
+
+def cold_kernels() -> list[str]:
+    """Names of the cached numba functions of loaded ``uvms`` modules that the next call compiles:
+    those whose cache index exists but is stale (the source changed), and every function of a
+    module none of whose functions has a valid cache (a fresh install). Helpers that are only
+    ever inlined into other kernels have no cache of their own and are not counted alone."""
+    import os
+
+    cold = []
+    for modname, mod in list(sys.modules.items()):
+        if not modname.startswith("uvms.") or mod is None:
+            continue
+        names, valid, stale = [], 0, []
+        for attr, obj in list(vars(mod).items()):
+            cache = getattr(obj, "_cache", None)
+            if getattr(obj, "__module__", None) != modname or not hasattr(cache, "_cache_file"):
+                continue
+            try:
+                if obj.signatures:  # compiled in this process already
+                    valid += 1
+                    continue
+                names.append(f"{modname}.{attr}")
+                if cache._cache_file._load_index():  # empty when missing or stale (source changed)
+                    valid += 1
+                elif os.path.exists(cache._cache_file._index_path):
+                    stale.append(names[-1])
+            except Exception:  # noqa: BLE001 -- numba internals: a notice is not worth a failure
+                continue
+        cold += stale if valid else names
+    return cold

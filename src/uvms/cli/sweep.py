@@ -1,0 +1,52 @@
+"""``uvms sweep SPEC``: run a parameter sweep from a YAML specification (uvms.experiments.sweep).
+
+Exit status: 0 every run ok, 1 some runs failed, 2 a bad argument or specification, 130
+interrupted (finished runs are kept; the same command resumes).
+"""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from uvms.cli import types as T
+
+
+def add_parser(sub):
+    p = sub.add_parser(
+        "sweep", help="run a parameter sweep from a YAML specification",
+        description="Expand a sweep specification into runs and execute them in parallel. Rerunning the "
+                    "same command resumes: cached runs that verify are skipped, the others run again.")
+    p.add_argument("spec", metavar="SPEC", help="sweep specification (YAML)")
+    p.add_argument("--out", metavar="DIR", default=None, help="output directory (default: sweeps/<name>)")
+    p.add_argument("--workers", metavar="N", type=T.positive_int, default=None,
+                   help="local worker processes (default: number of CPUs; 1 runs in-process)")
+    p.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                   help="run on a Dask distributed scheduler, e.g. tcp://host:8786 (pip install 'uvms[dask]')")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--retry-failed", action="store_true", help="re-run runs recorded as errors")
+    p.add_argument("--force", "--overwrite", dest="force", action="store_true",
+                   help="replace a sweep of another specification in --out (the runs both share are kept)")
+    p.set_defaults(func=cmd_sweep)
+    return p
+
+
+def cmd_sweep(args) -> int:
+    from uvms.experiments.sweep import expand, load_spec, run_sweep
+    from uvms.files import check_output_dir
+
+    spec = load_spec(args.spec)
+    configs = expand(spec)
+    out = Path(args.out) if args.out else Path("sweeps") / spec.name
+    check_output_dir(out, "--out")
+    try:
+        table = run_sweep(configs, out, runner=spec.runner, workers=args.workers, scheduler=args.scheduler,
+                          progress=not args.no_progress, retry_failed=args.retry_failed, name=spec.name,
+                          force=args.force, spec_text=Path(args.spec).read_text())
+    except KeyboardInterrupt:
+        print(f"uvms sweep: interrupted; finished runs are kept in {out}, rerun the same command to resume",
+              file=sys.stderr)
+        return 130
+    n_err = int((table["status"] != "ok").sum())
+    print(f"{spec.name}: {len(table)} runs, {len(table) - n_err} ok, {n_err} failed -> {out / 'summary.csv'}",
+          file=sys.stderr)
+    return 1 if n_err else 0
