@@ -32,7 +32,7 @@ import numpy as np
 import yaml
 from pydantic import ValidationError
 
-from uvms.errors import ModelError
+from uvms.errors import ModelError, format_validation_error
 from uvms.model.schema import ModelFile
 
 BUILTIN_MODELS = {"nessie-hdt": "nessie_hdt.yaml"}
@@ -360,28 +360,6 @@ def _resolve(name_or_path: str | Path) -> Path:
     return p
 
 
-def _fmt_pydantic(path: Path, err: ValidationError) -> str:
-    msgs = []
-    short: dict[str, list[int]] = {}  # a too-short fixed-length list reports each missing index
-    for e in err.errors():
-        if e["type"] == "missing" and e["loc"] and isinstance(e["loc"][-1], int):
-            short.setdefault(".".join(str(x) for x in e["loc"][:-1]), []).append(e["loc"][-1])
-    for loc, idx in short.items():
-        msgs.append(f"{path}: key '{loc}': expected a list of {max(idx) + 1} numbers, got {min(idx)}")
-    for e in err.errors():
-        loc = ".".join(str(x) for x in e["loc"])
-        kind = e["type"]
-        if kind == "missing" and e["loc"] and isinstance(e["loc"][-1], int):
-            continue
-        if kind == "missing":
-            msgs.append(f"{path}: key '{loc}' is missing")
-        elif kind == "extra_forbidden":
-            msgs.append(f"{path}: unknown key '{loc}'")
-        else:
-            msgs.append(f"{path}: key '{loc}': {e['msg']}")
-    return "; ".join(msgs)
-
-
 @dataclass
 class _Tree:
     """The rigid-body tree of a URDF as Pinocchio reads it (fixed joints merged)."""
@@ -610,7 +588,7 @@ def load_model(name_or_path: str | Path = "nessie-hdt") -> Model:
     try:
         mf = ModelFile.model_validate(raw)
     except ValidationError as exc:
-        raise ModelError(_fmt_pydantic(path, exc)) from None
+        raise ModelError(format_validation_error(str(path), exc)) from None
 
     urdf_path = (path.parent / mf.urdf).resolve()
     if not urdf_path.exists():
