@@ -2,21 +2,27 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 PIP := $(VENV)/bin/pip
 OUT ?= out/demo
+# the exact versions this repository is tested with (pyproject.toml gives the ranges)
+CONSTRAINTS := -c constraints.txt
 
-.PHONY: demo test bench install install-test clean
+.PHONY: demo test bench install install-test lock clean
 
 $(VENV)/bin/activate:
 	python3 -m venv $(VENV)
 	$(PIP) install --quiet --upgrade pip
 
 install: $(VENV)/bin/activate
-	$(PIP) install --quiet -e .
+	$(PIP) install --quiet $(CONSTRAINTS) -e .
 
 install-test: $(VENV)/bin/activate
-	$(PIP) install --quiet -e ".[test]"
+	$(PIP) install --quiet $(CONSTRAINTS) -e ".[test]"
+
+# after upgrading a package in the .venv (and testing it): write the exact set it now holds
+lock:
+	$(PIP) freeze --exclude-editable | grep -vi '^uvms' > constraints.txt
 
 demo: install
-	$(VENV)/bin/uvms reproduce --quick --out $(OUT)
+	$(VENV)/bin/uvms reproduce --quick --out $(OUT) --force
 
 test: install-test
 	$(PY) -m pytest -q
