@@ -117,3 +117,34 @@ def test_find_runs_and_names(tmp_path):
     assert H.read_run(tmp_path / "traj_alt_001-0").start_time == pytest.approx(0.55)  # metadata__alt_001-0.yml
     with pytest.raises(ConfigError, match="no such folder"):
         H.find_runs(tmp_path / "nope")
+
+
+def test_shipped_urdf_is_the_rigs_kinematics_in_frd():
+    """Pinocchio, built independently from the source's URDF and from ours: with the raw joint
+    readings in ours and the source's offsets applied in theirs, every arm frame agrees once the
+    vehicle frame is turned FLU -> FRD (pi about x); masses are the actual ones."""
+    from importlib import resources
+
+    import pinocchio as pin
+
+    ours = pin.buildModelFromUrdf(str(resources.files("uvms.model") / "data" / "bluerov2_alpha5.urdf"), pin.JointModelFreeFlyer())
+    src = pin.buildModelFromUrdf(str(EXCERPT.parent / "blue_rov_hardware_fixedjaw.urdf"), pin.JointModelFreeFlyer())
+    offsets = {"r5m_joint5": 3.07, "r5m_joint2": 2.879}
+    names = [ours.names[i] for i in range(2, ours.njoints)]
+    assert names == [src.names[i] for i in range(2, src.njoints)] == ["r5m_joint5", "r5m_joint4", "r5m_joint3", "r5m_joint2"]
+    do, ds = ours.createData(), src.createData()
+    C = H.C_FLU_FRD
+    rng = np.random.default_rng(7)
+    for _ in range(5):
+        raw = rng.uniform(0.0, 3.0, 4)
+        qo, qs = pin.neutral(ours), pin.neutral(src)
+        qo[7:] = raw
+        qs[7:] = [r - offsets.get(n, 0.0) for r, n in zip(raw, names)]
+        pin.framesForwardKinematics(ours, do, qo)
+        pin.framesForwardKinematics(src, ds, qs)
+        for f in ("r5m_base_link", "r5m_upper_arm_link", "r5m_wrist_link", "r5m_jaw", "r5m_jaw1"):
+            To, Ts = do.oMf[ours.getFrameId(f)], ds.oMf[src.getFrameId(f)]
+            np.testing.assert_allclose(To.translation, C @ Ts.translation, atol=1e-12)
+            np.testing.assert_allclose(To.rotation, C @ Ts.rotation, atol=1e-12)
+    arm = sum(ours.inertias[i].mass for i in range(2, ours.njoints))
+    assert arm + 0.341 == pytest.approx(0.341 + 0.194 + 0.429 + 0.115 + 0.333 + 0.05)  # base merged into the vehicle

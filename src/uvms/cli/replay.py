@@ -1,0 +1,205 @@
+"""``uvms replay PREFIX... [--model M] [--out DIR] [--workers N]``: replay recorded pool runs.
+
+Each PREFIX is a run's path prefix (``DATA/traj005-1`` reads ``traj005-1_mocap.csv``,
+``_imu.csv``, ``_joint_states.csv`` and ``metadata_005-1.yml``); a folder stands for every
+run in it. The arm follows the recording, the vehicle moves freely from the mocap's first
+pose and velocity (uvms.experiments.replay, docs/validation.md). Output folder::
+
+    DIR/RUN.csv          time_secs, x_pose, y_pose, z_pose, x_ori, y_ori, z_ori, w_ori: the
+                         simulated pose of the tracked body at every mocap time stamp, in the
+                         mocap's world frame and conventions
+    DIR/summary.csv      per run: RMSE of roll, pitch, yaw (deg) and x, y, z (m) against the mocap,
+                         the same for a vehicle that never moves, status and error of failed runs
+    DIR/figures/RUN.png  measured against simulated roll, pitch and depth
+    DIR/report.md, report.html, run.json
+
+A run that cannot be read or simulated is reported (one line on stderr, status "error" in the
+summary) and the others go on; the exit status is then 1.
+"""
+from __future__ import annotations
+
+import os
+import sys
+import time
+from pathlib import Path
+
+from uvms.cli import types as T
+from uvms.errors import ConfigError
+
+SUMMARY_COLS = [
+    "run", "status", "error", "duration_s", "samples", "samples_touched",
+    "rmse_roll_deg", "rmse_pitch_deg", "rmse_yaw_deg", "rmse_x_m", "rmse_y_m", "rmse_z_m",
+    "still_rmse_roll_deg", "still_rmse_pitch_deg", "still_rmse_yaw_deg", "still_rmse_x_m", "still_rmse_y_m",
+    "still_rmse_z_m", "max_roll_deg", "max_pitch_deg", "max_yaw_deg", "max_x_m", "max_y_m", "max_z_m",
+    "joint_fit_rms_deg_max", "wall_s", "real_time_factor", "cleaning",
+]
+
+
+def add_common(p, default_out: str) -> None:
+    p.add_argument("runs", nargs="+", metavar="PREFIX",
+                   help="run path prefixes (DATA/traj005-1 ...) or folders holding runs")
+    p.add_argument("--model", default="bluerov2-alpha5", help="built-in model name or model YAML (default bluerov2-alpha5)")
+    p.add_argument("--out", default=default_out, help=f"output folder (default {default_out})")
+    p.add_argument("--workers", type=T.int_range(1, 256), default=min(2, os.cpu_count() or 1),
+                   help="worker processes (default: 2 or the CPU count if smaller)")
+    p.add_argument("--overwrite", action="store_true", help="replace a folder that holds another configuration's output")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def add_parser(sub) -> None:
+    r = sub.add_parser(
+        "replay", help="replay recorded pool runs (arm prescribed, vehicle free) and score them against the mocap",
+        description="Replay Hinsdale pool runs: the arm follows the recorded joint angles, the vehicle moves "
+                    "under the model's dynamics with its thrusters off; writes the simulated mocap pose per "
+                    "run, summary.csv, figures and report.md/html.")
+    add_common(r, "out/replay")
+    r.add_argument("--replay-config", default=None, metavar="YAML",
+                   help="replay parameters (p_BM, rpy_BM, clock_offset, dt, ...; identify writes DIR/replay.yaml); "
+                        "default: the rig's identified values (uvms.experiments.replay.RIG)")
+    r.add_argument("--dt", type=T.positive_float, default=None, help="RK4 step, s (default 0.02)")
+    r.set_defaults(func=cmd_replay)
+
+
+def expand_runs(items) -> list[Path]:
+    """Prefixes as given; a folder expands to every run in it. Duplicates are an error."""
+    from uvms.experiments.hinsdale import find_runs
+
+    out = []
+    for s in items:
+        p = Path(s)
+        if p.is_dir():
+            found = find_runs(p)
+            if not found:
+                raise ConfigError(f"{s}: the folder holds no run (no *_mocap.csv)")
+            out += found
+        else:
+            out.append(p)
+    names = [p.name for p in out]
+    dup = sorted({n for n in names if names.count(n) > 1})
+    if dup:
+        raise ConfigError(f"runs: {', '.join(dup)} given more than once (each run's output is named after it)")
+    return out
+
+
+def replay_config(path: str | None, dt: float | None):
+    from uvms.cli.common import load_yaml_mapping
+    from uvms.experiments.replay import RIG, ReplayConfig
+
+    cfg = RIG if path is None else ReplayConfig.from_dict(load_yaml_mapping(path, "--replay-config"), f"--replay-config {path}")
+    if dt is not None:
+        from dataclasses import replace
+
+        try:
+            cfg = replace(cfg, dt=dt)
+        except ConfigError as exc:
+            raise ConfigError(f"--dt: {exc}") from None
+    return cfg
+
+
+def write_replay_outputs(folder: Path, results: list[dict], title: str, settings: dict) -> list[Path]:
+    """RUN.csv, summary.csv, figures and the report of replay ``results`` into ``folder``."""
+    import pandas as pd
+
+    from uvms.files import write_csv
+    from uvms.viz import replay_plots as V
+
+    files = []
+    (folder / "figures").mkdir(exist_ok=True)
+    rows = []
+    for r in results:
+        m = dict(r["metrics"])
+        m["cleaning"] = ";".join(f"{k}={v}" for k, v in (m.get("cleaning") or {}).items())
+        rows.append(m)
+        if m["status"] != "ok":
+            continue
+        files.append(write_csv(r["csv"], folder / f"{m['run']}.csv"))
+        files.append(V.plot_run(r["series"], folder / "figures" / f"{m['run']}.png",
+                                f"{m['run']}: RMSE roll {m['rmse_roll_deg']:.2f} deg, pitch {m['rmse_pitch_deg']:.2f} deg, "
+                                f"z {m['rmse_z_m']:.3f} m (never-moving: {m['still_rmse_roll_deg']:.2f}, "
+                                f"{m['still_rmse_pitch_deg']:.2f} deg, {m['still_rmse_z_m']:.3f} m)"))
+    summ = pd.DataFrame(rows)
+    for c in SUMMARY_COLS:
+        if c not in summ:
+            summ[c] = None
+    summ = summ[SUMMARY_COLS]
+    summ.to_csv(folder / "summary.csv", index=False)
+    files.append(folder / "summary.csv")
+    ok = [r for r in rows if r["status"] == "ok"]
+    if ok:
+        files.append(V.plot_summary(ok, folder / "figures" / "summary.png", title))
+    md = replay_markdown(rows, title, settings)
+    files += list(V.write_report(md, folder, title))
+    return files
+
+
+def replay_markdown(rows: list[dict], title: str, settings: dict) -> str:
+    from uvms.viz import replay_plots as V
+
+    ok = [r for r in rows if r["status"] == "ok"]
+    bad = [r for r in rows if r["status"] != "ok"]
+    keys = ["rmse_roll_deg", "rmse_pitch_deg", "rmse_yaw_deg", "rmse_x_m", "rmse_y_m", "rmse_z_m"]
+    med = V.median_row(ok, keys + ["still_" + k for k in keys])
+    lines = [f"# {title}", "",
+             f"{len(ok)} of {len(rows)} runs replayed" + (f"; **{len(bad)} failed** (listed below)." if bad else "."), ""]
+    lines += ["| median RMSE | roll (deg) | pitch (deg) | yaw (deg) | x (m) | y (m) | z (m) |", "|---|---|---|---|---|---|---|",
+              "| replay | " + " | ".join(f"{med[k]:.3g}" for k in keys) + " |",
+              "| vehicle that never moves | " + " | ".join(f"{med['still_' + k]:.3g}" for k in keys) + " |", ""]
+    if ok:
+        sim_s = sum(r["duration_s"] for r in ok)
+        wall = sum(r["wall_s"] for r in ok)
+        lines += [f"Speed: {sim_s:.0f} s of recordings replayed in {wall:.1f} s of worker time "
+                  f"({sim_s / wall:.0f}x real time per worker; slowest run "
+                  f"{min(r['real_time_factor'] for r in ok):.0f}x). Recorded joint angles reproduced to "
+                  f"{max(r['joint_fit_rms_deg_max'] for r in ok):.3f} deg RMS at worst (limit 0.5).", ""]
+    lines += ["Settings: " + ", ".join(f"{k} = `{v}`" for k, v in settings.items()), ""]
+    if ok:
+        lines += ["![summary](figures/summary.png)", ""]
+    if bad:
+        lines += ["## Failed runs", ""] + [f"* `{r['run']}`: {r.get('error', '')}" for r in bad] + [""]
+    lines += ["## Per run", "", "RMSE against the mocap over the samples the reader trusted; `still`: a vehicle "
+              "that never moves; `touched`: samples the reader removed, filled or held (`cleaning` column of "
+              "summary.csv says which).", ""]
+    cols = [("run", "run"), ("duration_s", "s"), ("samples_touched", "touched"), ("rmse_roll_deg", "roll"),
+            ("still_rmse_roll_deg", "still roll"), ("rmse_pitch_deg", "pitch"), ("still_rmse_pitch_deg", "still pitch"),
+            ("rmse_yaw_deg", "yaw"), ("rmse_z_m", "z (m)"), ("still_rmse_z_m", "still z"),
+            ("max_roll_deg", "max roll"), ("max_pitch_deg", "max pitch"), ("real_time_factor", "x real time")]
+    lines += [V.markdown_table(ok, cols)]
+    lines += ["## Figures", ""] + [f"![{r['run']}](figures/{r['run']}.png)" for r in ok] + [""]
+    return "\n".join(lines)
+
+
+def cmd_replay(args) -> int:
+    from uvms.cli.common import check_model_arg
+    from uvms.experiments import replay as RP
+    from uvms.files import RunFolder
+
+    t0 = time.perf_counter()
+    runs = expand_runs(args.runs)
+    args.model = RP.model_ref(args.model)
+    check_model_arg(args.model)
+    cfg = replay_config(args.replay_config, args.dt)
+    folder = RunFolder(args.out, {"command": "replay", "runs": [str(p) for p in runs], "model": args.model,
+                                  "replay": cfg.as_dict()}, "--out", args.overwrite)
+    try:
+        results = RP.run_replay(runs, args.model, cfg, workers=args.workers, progress=not args.no_progress)
+        settings = {"model": args.model, **{k: v for k, v in cfg.as_dict().items()}, "workers": args.workers}
+        files = write_replay_outputs(folder.tmp, results, f"uvms replay: {len(runs)} runs, model {args.model}", settings)
+        folder.commit(files)
+    except BaseException:
+        folder.discard()
+        raise
+    bad = [r["metrics"] for r in results if r["metrics"]["status"] != "ok"]
+    for m in bad:
+        print(f"uvms replay: {m['run']}: {m['error']}", file=sys.stderr)
+    ok = [r["metrics"] for r in results if r["metrics"]["status"] == "ok"]
+    if ok:
+        import numpy as np
+
+        med = {k: float(np.median([m[k] for m in ok])) for k in ("rmse_roll_deg", "rmse_pitch_deg", "rmse_z_m",
+                                                                 "still_rmse_roll_deg", "still_rmse_pitch_deg", "still_rmse_z_m")}
+        print(f"replayed {len(ok)} of {len(results)} runs in {time.perf_counter() - t0:.1f} s: median RMSE roll "
+              f"{med['rmse_roll_deg']:.2f} deg, pitch {med['rmse_pitch_deg']:.2f} deg, depth {med['rmse_z_m']:.3f} m "
+              f"(never-moving vehicle: {med['still_rmse_roll_deg']:.2f} deg, {med['still_rmse_pitch_deg']:.2f} deg, "
+              f"{med['still_rmse_z_m']:.3f} m)")
+    print(f"report: {Path(args.out) / 'report.html'}")
+    return 1 if bad else 0

@@ -1,0 +1,488 @@
+"""Replay a recorded pool run: the arm follows the recording, the vehicle moves freely.
+
+For one run (:func:`replay_run`):
+
+1. The recorded joint angles are fitted with a cubic smoothing spline
+   (:func:`scipy.interpolate.make_smoothing_spline`, penalty ``lam`` on the integrated squared
+   second derivative): per joint the smoothest of ``lam`` = :data:`JOINT_SMOOTHING`,
+   ``JOINT_SMOOTHING / 3``, ... (down to 1e-8 s^3) whose RMS misfit to the recording is at most
+   :data:`JOINT_FIT_TARGET_DEG`, half the 0.5 deg the issue allows
+   (:data:`JOINT_FIT_LIMIT_DEG`). Positions, rates and accelerations come from the spline,
+   held constant (rates and accelerations zero) outside the record; the jaw is fixed in the model.
+2. The vehicle starts from the mocap pose at the run's first sample and from the velocity of a
+   straight-line fit of the first :attr:`ReplayConfig.velocity_window` seconds of mocap
+   position and attitude. The mocap tracks a body M whose pose in the vehicle frame,
+   ``T_BM = (p_BM, rpy_BM)``, is a replay parameter (identified by ``uvms identify``).
+3. The vehicle's motion is integrated with RK4 (step ``dt``) under the model's dynamics with
+   the thrusters off and the joints prescribed (:func:`simulate_prescribed_reference`, or the
+   compiled ``uvms.dynamics.simulate_prescribed`` when it exists).
+4. The simulated pose of M is sampled at every mocap time stamp (linear in position, slerp in
+   attitude between RK4 steps) and compared with the mocap: RMSE of roll, pitch, yaw (deg,
+   ZYX Euler as in the mocap file) and of x, y, z (m), over the samples the reader trusted,
+   beside the same errors of a vehicle that never moves (held at its first pose).
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+from scipy.interpolate import make_smoothing_spline
+from scipy.spatial.transform import Rotation, Slerp
+
+import uvms
+from uvms.errors import ConfigError, SimulationError
+from uvms.experiments import hinsdale as H
+
+__all__ = [
+    "ReplayConfig", "JointFit", "fit_joints", "simulate_prescribed_reference", "simulate_prescribed",
+    "initial_state", "replay_run", "ReplayResult", "metrics", "JOINT_SMOOTHING", "JOINT_FIT_LIMIT_DEG",
+    "CHANNELS", "mocap_csv_frame", "model_ref", "DEFAULT_MODEL", "JOINT_FIT_TARGET_DEG", "RIG", "run_replay", "parallel_map",
+]
+
+JOINT_SMOOTHING = 1.0e-4  # s^3, the smoothest spline tried (accelerations <= ~20 rad/s^2)
+JOINT_FIT_TARGET_DEG = 0.25  # RMS misfit aimed at per joint
+JOINT_FIT_LIMIT_DEG = 0.5  # issue 7: the recorded angles are reproduced to 0.5 deg RMS or better
+CHANNELS = ("roll", "pitch", "yaw", "x", "y", "z")
+
+
+@dataclass(frozen=True)
+class ReplayConfig:
+    """Named replay parameters (not properties of the robot model)."""
+
+    dt: float = 0.02  # s, RK4 step; the joints are sampled every dt/2
+    p_BM: tuple[float, float, float] = (0.0, 0.0, 0.0)  # m, mocap body origin in the vehicle frame (FRD)
+    rpy_BM: tuple[float, float, float] = (0.0, 0.0, 0.0)  # rad, mocap body orientation in the vehicle frame
+    clock_offset: float = 0.0  # s, added to the joint recorder's time stamps
+    joint_smoothing: float = JOINT_SMOOTHING
+    velocity_window: float = 0.5  # s of mocap fitted for the initial velocity
+
+    def __post_init__(self):
+        if not (math.isfinite(self.dt) and 0.0 < self.dt <= 0.1):
+            raise ConfigError(f"dt: expected a step in (0, 0.1] s, got {self.dt!r}")
+        for k in ("p_BM", "rpy_BM"):
+            v = getattr(self, k)
+            if len(v) != 3 or not all(math.isfinite(float(x)) for x in v):
+                raise ConfigError(f"{k}: expected 3 finite numbers, got {v!r}")
+        for k in ("clock_offset", "joint_smoothing", "velocity_window"):
+            if not math.isfinite(float(getattr(self, k))):
+                raise ConfigError(f"{k}: expected a finite number, got {getattr(self, k)!r}")
+        if not self.joint_smoothing > 0 or not self.velocity_window > 0:
+            raise ConfigError("joint_smoothing and velocity_window: expected positive numbers")
+
+    @property
+    def T_BM(self) -> np.ndarray:
+        T = np.eye(4)
+        T[:3, :3] = Rotation.from_euler("xyz", self.rpy_BM).as_matrix()
+        T[:3, 3] = self.p_BM
+        return T
+
+    def as_dict(self) -> dict:
+        d = asdict(self)
+        return {k: (list(v) if isinstance(v, tuple) else v) for k, v in d.items()}
+
+    @classmethod
+    def from_dict(cls, d: dict, where: str = "replay") -> "ReplayConfig":
+        unknown = set(d) - set(cls.__dataclass_fields__)
+        if unknown:
+            raise ConfigError(f"{where}: unknown key(s) {sorted(unknown)}; expected {sorted(cls.__dataclass_fields__)}")
+        try:
+            kw = {k: (tuple(float(x) for x in v) if k in ("p_BM", "rpy_BM") else float(v)) for k, v in d.items()}
+        except (TypeError, ValueError) as exc:
+            raise ConfigError(f"{where}: {exc}") from None
+        return cls(**kw)
+
+
+# ---------------------------------------------------------------------- joints
+@dataclass(frozen=True)
+class JointFit:
+    """Smoothing-spline fit of the recorded joint angles, in the model's joint order."""
+
+    names: tuple[str, ...]
+    splines: tuple
+    t0: float
+    t1: float
+    rms_deg: np.ndarray  # (nj,) RMS of fit minus recording
+
+    def __call__(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(q, qd, qdd) at times ``t`` (n,), each (n, nj); held outside the record."""
+        t = np.asarray(t, dtype=float)
+        tc = np.clip(t, self.t0, self.t1)
+        inside = ((t >= self.t0) & (t <= self.t1))[:, None]
+        q = np.column_stack([s(tc) for s in self.splines])
+        qd = np.column_stack([s(tc, 1) for s in self.splines]) * inside
+        qdd = np.column_stack([s(tc, 2) for s in self.splines]) * inside
+        return q, qd, qdd
+
+
+def fit_joints(run: H.Run, joint_names, lam: float = JOINT_SMOOTHING, clock_offset: float = 0.0) -> JointFit:
+    """Fit every model joint's recorded angle (see the module docstring)."""
+    Q = run.joint_matrix(joint_names)
+    t = run.t_joint + clock_offset
+    splines, rms = [], []
+    for k in range(Q.shape[1]):
+        lk = lam
+        while True:
+            s = make_smoothing_spline(t, Q[:, k], lam=lk)
+            e = math.degrees(float(np.sqrt(np.mean((s(t) - Q[:, k]) ** 2))))
+            if e <= JOINT_FIT_TARGET_DEG or lk < 1e-8:
+                break
+            lk /= 3.0
+        splines.append(s)
+        rms.append(e)
+    return JointFit(tuple(joint_names), tuple(splines), float(t[0]), float(t[-1]), np.array(rms))
+
+
+# ---------------------------------------------------------------------- dynamics
+def _quat_mul(a, b):
+    ax, ay, az, aw = a
+    bx, by, bz, bw = b
+    return np.array([aw * bx + ax * bw + ay * bz - az * by,
+                     aw * by - ax * bz + ay * bw + az * bx,
+                     aw * bz + ax * by - ay * bx + az * bw,
+                     aw * bw - ax * bx - ay * by - az * bz])
+
+
+def _quat_R(qt):
+    return Rotation.from_quat(qt).as_matrix()
+
+
+def simulate_prescribed_reference(model, data, q0, v0, dt, qj, qdj, qddj):
+    """Reference (pure Python, public API) of ``uvms.dynamics.simulate_prescribed``.
+
+    The arm's joints follow ``qj, qdj, qddj`` sampled every ``dt/2`` (arrays (2n+1, nj)); the
+    vehicle moves freely with no actuation: per RK4 stage, ``M = uvms.mass_matrix`` and
+    ``h = uvms.inverse_dynamics(q, v, [0, qdd_j]) = M[:, j] qdd_j + b``, and the vehicle
+    acceleration solves ``M_vv a_v = -h_v``. Position ``dp_W = R_WB v_B``, attitude
+    ``dquat = quat * (omega_B, 0) / 2`` (normalised after each step). Returns q (n+1, nq) and
+    v (n+1, nv), the joint entries equal to the prescription.
+    """
+    qj, qdj, qddj = (np.asarray(a, dtype=float) for a in (qj, qdj, qddj))
+    nj = model.nj
+    if qj.ndim != 2 or qj.shape[1] != nj or qj.shape[0] % 2 != 1 or qj.shape != qdj.shape or qj.shape != qddj.shape:
+        raise ValueError(f"qj, qdj, qddj: expected arrays of shape (2n+1, {nj}), got {qj.shape}, {qdj.shape}, {qddj.shape}")
+    n = (qj.shape[0] - 1) // 2
+    q = np.zeros((n + 1, model.nq))
+    v = np.zeros((n + 1, model.nv))
+    q[0] = np.asarray(q0, dtype=float)
+    v[0] = np.asarray(v0, dtype=float)
+    q[0, 3:7] /= np.linalg.norm(q[0, 3:7])
+    a_full = np.zeros(model.nv)
+    qs = np.zeros(model.nq)
+    vs = np.zeros(model.nv)
+
+    def deriv(p, quat, nu, k):
+        quat = quat / np.linalg.norm(quat)
+        qs[:3], qs[3:7], qs[7:] = p, quat, qj[k]
+        vs[:6], vs[6:] = nu, qdj[k]
+        a_full[6:] = qddj[k]
+        M = uvms.mass_matrix(model, data, qs)
+        h = uvms.inverse_dynamics(model, data, qs, vs, a_full)
+        av = np.linalg.solve(M[:6, :6], -h[:6])
+        dp = _quat_R(quat) @ nu[:3]
+        dquat = 0.5 * _quat_mul(quat, np.array([nu[3], nu[4], nu[5], 0.0]))
+        return dp, dquat, av
+
+    p, quat, nu = q[0, :3].copy(), q[0, 3:7].copy(), v[0, :6].copy()
+    for i in range(n):
+        k = 2 * i
+        d1 = deriv(p, quat, nu, k)
+        d2 = deriv(p + 0.5 * dt * d1[0], quat + 0.5 * dt * d1[1], nu + 0.5 * dt * d1[2], k + 1)
+        d3 = deriv(p + 0.5 * dt * d2[0], quat + 0.5 * dt * d2[1], nu + 0.5 * dt * d2[2], k + 1)
+        d4 = deriv(p + dt * d3[0], quat + dt * d3[1], nu + dt * d3[2], k + 2)
+        p = p + dt / 6.0 * (d1[0] + 2 * d2[0] + 2 * d3[0] + d4[0])
+        quat = quat + dt / 6.0 * (d1[1] + 2 * d2[1] + 2 * d3[1] + d4[1])
+        quat /= np.linalg.norm(quat)
+        nu = nu + dt / 6.0 * (d1[2] + 2 * d2[2] + 2 * d3[2] + d4[2])
+        if not (np.all(np.isfinite(nu)) and np.all(np.isfinite(p))):
+            raise SimulationError(f"replay diverged at step {i + 1} (t = {(i + 1) * dt:.3f} s): vehicle state not finite",
+                                  time_s=(i + 1) * dt, what="vehicle state")
+        q[i + 1, :3], q[i + 1, 3:7], v[i + 1, :6] = p, quat, nu
+    q[:, 7:] = qj[::2]
+    v[:, 6:] = qdj[::2]
+    return q, v
+
+
+def simulate_prescribed(model, data, q0, v0, dt, qj, qdj, qddj):
+    """The compiled kernel when the installed uvms has it, else the reference."""
+    import uvms.dynamics
+
+    fn = getattr(uvms.dynamics, "simulate_prescribed", None)
+    if fn is None:
+        return simulate_prescribed_reference(model, data, q0, v0, dt, qj, qdj, qddj)
+    return fn(model, data, q0, v0, dt, qj, qdj, qddj)
+
+
+# ---------------------------------------------------------------------- initial state
+def initial_state(run: H.Run, cfg: ReplayConfig):
+    """Vehicle pose (p_WB, quat_WB) and body velocity (v_B, omega_B) at the run's first sample."""
+    T_BM = cfg.T_BM
+    R_BM, p_BM = T_BM[:3, :3], T_BM[:3, 3]
+    t = run.t
+    w = run.valid & (t <= t[0] + cfg.velocity_window)
+    if w.sum() < 3:
+        w = np.zeros(len(t), dtype=bool)
+        w[: min(len(t), 5)] = True
+    tt = t[w] - t[0]
+    # straight-line fits: position in W, rotation vector of R_WM(t0)^T R_WM(t) (body M axes)
+    P = run.p_WM[w]
+    A = np.column_stack([np.ones_like(tt), tt])
+    coef_p = np.linalg.lstsq(A, P, rcond=None)[0]
+    R0 = Rotation.from_quat(run.quat_WM[0])
+    rv = (R0.inv() * Rotation.from_quat(run.quat_WM[w])).as_rotvec()
+    coef_r = np.linalg.lstsq(A, rv, rcond=None)[0]
+    R_WM0 = (R0 * Rotation.from_rotvec(coef_r[0])).as_matrix()
+    p_WM0 = coef_p[0]
+    v_WM = coef_p[1]
+    omega_M = coef_r[1]
+    R_WB = R_WM0 @ R_BM.T
+    p_WB = p_WM0 - R_WB @ p_BM
+    omega_B = R_BM @ omega_M
+    v_B = R_WB.T @ v_WM - np.cross(omega_B, p_BM)
+    return p_WB, Rotation.from_matrix(R_WB).as_quat(), v_B, omega_B
+
+
+# ---------------------------------------------------------------------- one run
+@dataclass
+class ReplayResult:
+    name: str
+    t: np.ndarray  # mocap stamps
+    p_WM: np.ndarray  # simulated pose of the mocap body, uvms conventions
+    quat_WM: np.ndarray
+    joint_fit_rms_deg: np.ndarray
+    joint_names: tuple
+    t_sim: np.ndarray  # RK4 grid
+    q_sim: np.ndarray
+    v_sim: np.ndarray
+    wall_s: float
+    metrics: dict = field(default_factory=dict)
+
+
+def replay_run(run: H.Run, model, cfg: ReplayConfig | None = None, data=None, dynamics=None) -> ReplayResult:
+    """Replay one run (module docstring). ``dynamics`` defaults to :func:`simulate_prescribed`."""
+    cfg = cfg or ReplayConfig()
+    dynamics = dynamics or simulate_prescribed
+    data = data or model.create_data()
+    t_wall = time.perf_counter()
+    fit = fit_joints(run, model.joint_names, cfg.joint_smoothing, cfg.clock_offset)
+    t0, t1 = float(run.t[0]), float(run.t[-1])
+    n = max(1, int(math.ceil((t1 - t0) / cfg.dt - 1e-9)))
+    ts = t0 + 0.5 * cfg.dt * np.arange(2 * n + 1)
+    qj, qdj, qddj = fit(ts)
+    p_WB, quat_WB, v_B, omega_B = initial_state(run, cfg)
+    q0 = np.concatenate([p_WB, quat_WB, qj[0]])
+    v0 = np.concatenate([v_B, omega_B, qdj[0]])
+    q, v = dynamics(model, data, q0, v0, cfg.dt, qj, qdj, qddj)
+    t_sim = ts[::2]
+    # mocap body pose at the mocap stamps
+    k = np.clip(np.searchsorted(t_sim, run.t, side="right") - 1, 0, n - 1)
+    s = np.clip((run.t - t_sim[k]) / cfg.dt, 0.0, 1.0)
+    p_WB_t = q[k, :3] * (1 - s)[:, None] + q[k + 1, :3] * s[:, None]
+    rots = Rotation.from_quat(q[:, 3:7])
+    R_WB_t = Slerp(t_sim, rots)(np.clip(run.t, t_sim[0], t_sim[-1]))
+    T_BM = cfg.T_BM
+    R_BM = Rotation.from_matrix(T_BM[:3, :3])
+    p_WM = p_WB_t + R_WB_t.apply(T_BM[:3, 3])
+    quat_WM = (R_WB_t * R_BM).as_quat()
+    quat_WM, _ = H._continuous_sign(quat_WM)
+    res = ReplayResult(run.name, run.t.copy(), p_WM, quat_WM, fit.rms_deg, tuple(model.joint_names),
+                       t_sim, q, v, time.perf_counter() - t_wall)
+    res.metrics = metrics(run, res)
+    return res
+
+
+# ---------------------------------------------------------------------- metrics
+def _errors(run: H.Run, p_WM, quat_WM) -> np.ndarray:
+    """(n, 6) errors roll, pitch, yaw (deg, wrapped), x, y, z (m) in the mocap's conventions."""
+    pm, qm = H.to_mocap(run.p_WM, run.quat_WM)
+    ps, qs = H.to_mocap(p_WM, quat_WM)
+    e = H.euler_zyx_deg(qs) - H.euler_zyx_deg(qm)
+    e = (e + 180.0) % 360.0 - 180.0
+    return np.column_stack([e, ps - pm])
+
+
+def metrics(run: H.Run, res: ReplayResult) -> dict:
+    """RMSE and max |error| per channel for the replay and for a vehicle that never moves."""
+    ok = run.valid
+    e = _errors(run, res.p_WM, res.quat_WM)[ok]
+    still = _errors(run, np.repeat(run.p_WM[:1], len(run.t), 0), np.repeat(run.quat_WM[:1], len(run.t), 0))[ok]
+    out = {"run": run.name, "status": "ok", "duration_s": run.duration, "samples": int(len(run.t)),
+           "samples_touched": run.touched}
+    for i, c in enumerate(CHANNELS):
+        unit = "deg" if i < 3 else "m"
+        out[f"rmse_{c}_{unit}"] = float(np.sqrt(np.mean(e[:, i] ** 2)))
+        out[f"max_{c}_{unit}"] = float(np.abs(e[:, i]).max())
+        out[f"still_rmse_{c}_{unit}"] = float(np.sqrt(np.mean(still[:, i] ** 2)))
+    out["joint_fit_rms_deg_max"] = float(res.joint_fit_rms_deg.max())
+    out["wall_s"] = res.wall_s
+    out["real_time_factor"] = run.duration / max(res.wall_s, 1e-9)
+    return out
+
+
+def mocap_csv_frame(res: ReplayResult):
+    """The simulated pose as the mocap file's columns (its world frame and conventions)."""
+    import pandas as pd
+
+    p, q = H.to_mocap(res.p_WM, res.quat_WM)
+    cols = dict(zip(H.MOCAP_COLUMNS, [res.t, *p.T, *q.T]))
+    return pd.DataFrame(cols, columns=list(H.MOCAP_COLUMNS))
+
+
+# ---------------------------------------------------------------------- models in workers
+DEFAULT_MODEL = "bluerov2-alpha5"
+
+
+def model_ref(name):
+    """``name`` itself, except the built-in ``bluerov2-alpha5`` while the installed loader does
+    not list it yet: then the shipped file's path."""
+    from uvms.model import model as _m
+
+    if name == DEFAULT_MODEL and name not in getattr(_m, "BUILTIN_MODELS", {name: None}):
+        from importlib import resources
+
+        return str(resources.files("uvms.model") / "data" / "bluerov2_alpha5.yaml")
+    return name
+
+
+_MODELS: dict = {}
+_RUNS: dict = {}
+
+
+def model_from(ref):
+    """A model from a reference a worker can receive: a built-in name, a YAML path, or a YAML
+    mapping (``dict``, written to a private temporary file). Cached per process."""
+    import hashlib
+    import json
+    import tempfile
+
+    if isinstance(ref, dict):
+        key = hashlib.sha256(json.dumps(ref, sort_keys=True, default=str).encode()).hexdigest()
+    else:
+        key = str(ref)
+    m = _MODELS.get(key)
+    if m is None:
+        if isinstance(ref, dict):
+            import yaml
+
+            d = Path(tempfile.mkdtemp(prefix="uvms-model-"))
+            path = d / "model.yaml"
+            path.write_text(yaml.safe_dump(ref, sort_keys=False))
+            m = uvms.load_model(path)
+        else:
+            m = uvms.load_model(ref)
+        if len(_MODELS) > 64:
+            _MODELS.clear()
+        _MODELS[key] = m
+    return m
+
+
+def cached_run(prefix) -> H.Run:
+    key = str(prefix)
+    r = _RUNS.get(key)
+    if r is None:
+        r = _RUNS[key] = H.read_run(prefix)
+    return r
+
+
+# ---------------------------------------------------------------------- parallel map
+def parallel_map(fn, tasks: list, workers: int = 1, scheduler: str | None = None, progress: bool = True,
+                 desc: str = "replay", unit: str = "run"):
+    """Yield ``(index, result)`` of ``fn(*task)`` as they complete, on ``workers`` processes (a
+    forkserver pool; ``workers=1`` runs in this process) or on a Dask cluster (``scheduler``,
+    ``tcp://host:port``), with a progress bar on stderr. ``fn`` catches its own errors; a task
+    whose worker died yields the exception (``BrokenProcessPool``) as its result."""
+    import sys
+
+    from tqdm import tqdm
+
+    bar = tqdm(total=len(tasks), desc=desc, unit=unit, disable=not progress, file=sys.stderr, dynamic_ncols=True)
+    try:
+        if scheduler is None and workers <= 1:
+            for i, task in enumerate(tasks):
+                yield i, fn(*task)
+                bar.update()
+            return
+        from concurrent.futures import as_completed
+
+        if scheduler is not None:
+            try:
+                from distributed import Client
+
+                client = Client(scheduler, timeout=10)
+            except Exception as exc:  # noqa: BLE001 -- any failure to reach the cluster is one line
+                raise ConfigError(f"--scheduler {scheduler}: cannot connect: {str(exc).splitlines()[0]}") from None
+            pool = client.get_executor()
+        else:
+            from uvms.experiments.sweep import _pool
+
+            client = None
+            pool = _pool(min(workers, len(tasks)))
+        try:
+            futs = {pool.submit(fn, *task): i for i, task in enumerate(tasks)}
+            for f in as_completed(futs):
+                exc = f.exception()
+                yield futs[f], (exc if exc is not None else f.result())
+                bar.update()
+        except BaseException:
+            if client is None:
+                from uvms.experiments.sweep import _kill_pool
+
+                _kill_pool(pool)
+            raise
+        finally:
+            if client is not None:
+                client.close()
+            else:
+                pool.shutdown(wait=True, cancel_futures=True)
+    finally:
+        bar.close()
+
+
+# ---------------------------------------------------------------------- many runs
+def _replay_task(prefix: str, model_ref, cfg: dict, keep_series: bool = True) -> dict:
+    """One run in a worker: metrics (status ok/error) and, when asked, the series to write."""
+    name = H.run_name(prefix)
+    try:
+        run = cached_run(prefix)
+        model = model_from(model_ref)
+        res = replay_run(run, model, ReplayConfig.from_dict(cfg))
+    except (ConfigError, SimulationError, uvms.ModelError) as exc:
+        return {"metrics": {"run": name, "status": "error", "error": str(exc).splitlines()[0]}}
+    except Exception as exc:  # noqa: BLE001 -- a failed run says so; the others go on
+        return {"metrics": {"run": name, "status": "error", "error": f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"}}
+    out = {"metrics": {**res.metrics, "cleaning": {k: v for k, v in run.cleaning.items() if v}}}
+    if keep_series:
+        pm, qm = H.to_mocap(run.p_WM, run.quat_WM)
+        out["csv"] = mocap_csv_frame(res)
+        out["series"] = {
+            "t": run.t, "valid": run.valid, "start_time": run.start_time,
+            "measured_rpy_deg": H.euler_zyx_deg(qm), "measured_z": pm[:, 2],
+            "simulated_rpy_deg": H.euler_zyx_deg(H.to_mocap(res.p_WM, res.quat_WM)[1]),
+            "simulated_z": H.to_mocap(res.p_WM, res.quat_WM)[0][:, 2],
+        }
+    return out
+
+
+def run_replay(prefixes, model_ref="bluerov2-alpha5", cfg: ReplayConfig | None = None, workers: int = 1,
+               scheduler: str | None = None, progress: bool = True, on_result=None) -> list[dict]:
+    """Replay every run; ``on_result(index, result)`` is called as each finishes (in this
+    process). Returns the results in the order of ``prefixes`` (see :func:`_replay_task`)."""
+    cfg = cfg or ReplayConfig()
+    tasks = [(str(p), model_ref, cfg.as_dict()) for p in prefixes]
+    results: list = [None] * len(tasks)
+    for i, r in parallel_map(_replay_task, tasks, workers, scheduler, progress):
+        if isinstance(r, BaseException):
+            r = {"metrics": {"run": H.run_name(tasks[i][0]), "status": "error",
+                             "error": f"the worker process died ({type(r).__name__})"}}
+        results[i] = r
+        if on_result is not None:
+            on_result(i, r)
+    return results
+
+
+#: The Hinsdale rig's replay parameters: the mocap body's pose in the vehicle frame and the
+#: joint recorder's clock offset. Zero until identified (docs/validation.md); ``uvms identify``
+#: writes the fitted values to DIR/replay.yaml.
+RIG = ReplayConfig()
