@@ -543,3 +543,9 @@ def test_readme_sweep_example_is_true(tmp_path):
         for v in spec.grid.values():
             n *= len(v)
         assert len(configs) == n * (spec.random.samples if spec.random else 1)
+
+
+def test_scheduler_without_dask_names_the_extra(tmp_path, monkeypatch):
+    monkeypatch.setitem(sys.modules, "distributed", None)  # as if uvms[dask] were not installed
+    with pytest.raises(uvms.ConfigError, match=r"pip install 'uvms\[dask\]'"):
+        run_sweep(SMALL, tmp_path / "s", runner="settle", scheduler="tcp://127.0.0.1:1", progress=False)

@@ -1,0 +1,60 @@
+"""uvms.rotations against independent implementations: the closed forms of Result.rpy and the
+URDF rpy matrix of uvms.model, Pinocchio's rpy, and elementary rotations composed by hand."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from uvms import rotations as Rt
+
+
+def _elementary(r, p, y):
+    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
+    Rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
+    Ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
+    Rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
+    return Rz @ Ry @ Rx
+
+
+@pytest.fixture
+def rpys():
+    rng = np.random.default_rng(7)
+    return np.column_stack([rng.uniform(-np.pi, np.pi, 50), rng.uniform(-1.5, 1.5, 50), rng.uniform(-np.pi, np.pi, 50)])
+
+
+def test_matrix_from_rpy_is_rz_ry_rx(rpys):
+    Rs = Rt.matrix_from_rpy(rpys)
+    for a, R in zip(rpys, Rs):
+        np.testing.assert_allclose(R, _elementary(*a), atol=1e-12)
+    np.testing.assert_allclose(Rt.rpy_from_matrix(Rs), rpys, atol=1e-10)
+    np.testing.assert_allclose(Rt.matrix_from_rpy(rpys[0]), Rs[0])  # one attitude in, one out
+
+
+def test_quaternion_round_trips_and_result_rpy(rpys):
+    from uvms.sim.result import Result
+
+    q = Rt.quat_from_rpy(rpys)
+    np.testing.assert_allclose(np.linalg.norm(q, axis=1), 1.0, atol=1e-12)
+    np.testing.assert_allclose(Rt.rpy_from_quat(q), rpys, atol=1e-10)
+    np.testing.assert_allclose(Rt.matrix_from_quat(q), Rt.matrix_from_rpy(rpys), atol=1e-12)
+    qq = np.zeros((len(q), 13))
+    qq[:, 3:7] = q
+    res = Result(model_name="m", joint_names=[], t=np.zeros(len(q)), q=qq, v=np.zeros((len(q), 12)),
+                 tau=np.zeros((len(q), 12)), f_contact_W=np.zeros((len(q), 3)), p_WE=np.zeros((len(q), 3)),
+                 extra={}, dt=1e-3, control_rate=10.0)
+    np.testing.assert_allclose(res.rpy(), rpys, atol=1e-10)  # the simulator's closed form agrees
+
+
+def test_against_pinocchio_and_the_urdf_reader(rpys):
+    pin = pytest.importorskip("pinocchio")
+    from uvms.model import model as M
+
+    for a in rpys[:10]:
+        np.testing.assert_allclose(Rt.matrix_from_rpy(a), pin.rpy.rpyToMatrix(*a), atol=1e-12)
+        if hasattr(M, "rpy_to_matrix"):
+            np.testing.assert_allclose(Rt.matrix_from_rpy(a), M.rpy_to_matrix(a), atol=1e-12)
+
+
+def test_tilt():
+    assert Rt.tilt(Rt.quat_from_rpy([0.3, 0.0, 1.0])) == pytest.approx(0.3)
+    assert Rt.tilt(Rt.quat_from_rpy([0.0, -0.2, -2.0])) == pytest.approx(0.2)
