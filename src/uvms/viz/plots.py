@@ -102,9 +102,10 @@ def _styled(fn: Callable) -> Callable:
     def wrapper(*args, path: str | Path | None = None, **kwargs):
         with mpl.rc_context(STYLE):
             fig = fn(*args, **kwargs)
-            fig.draw_without_rendering()  # create ticks and texts while the style is active
             if path is not None:
-                _save(fig, path)
+                _save(fig, path)  # draws once, with the style active
+            else:
+                fig.draw_without_rendering()  # create ticks and texts while the style is active
         return fig
 
     return wrapper
