@@ -19,7 +19,7 @@ from uvms.control.coupled import CoupledController
 from uvms.control.decoupled import DecoupledController
 from uvms.control.gains import Gains
 from uvms.control.task import ContactTask, tangent_basis
-from uvms.errors import ConfigError, SimulationError
+from uvms.errors import ConfigError, SimulationError, format_validation_error
 from uvms.experiments.feasibility import check_force, scenario_feasible_force
 from uvms.model import load_model
 from uvms.sim import PlaneContact, Result, Simulator, ThrusterLag
@@ -126,11 +126,7 @@ def parse_config(data: dict | ScenarioConfig) -> ScenarioConfig:
     try:
         return ScenarioConfig.model_validate(data)
     except ValidationError as exc:
-        msgs = []
-        for e in exc.errors():
-            loc = ".".join(str(x) for x in e["loc"])
-            msgs.append(f"unknown key '{loc}'" if e["type"] == "extra_forbidden" else f"key '{loc}': {e['msg']}")
-        raise ConfigError("scenario: " + "; ".join(msgs)) from None
+        raise ConfigError(format_validation_error("scenario", exc)) from None
 
 
 @dataclass
