@@ -311,3 +311,27 @@ def test_cold_kernel_cache_is_detected(tmp_path):
 
     uvms.Simulator(uvms.load_model("nessie-hdt")).run(uvms.ZeroController(12), 0.2)
     assert [k for k in cold_kernels() if k.endswith(".rk4_steps")] == []  # compiled here or cached
+
+
+def test_ctrl_c_leaves_no_half_run(tmp_path):
+    """SIGINT during the simulation: exit status 130, no output folder, no temporary folder left."""
+    import signal
+    import time
+
+    out = tmp_path / "r"
+    p = subprocess.Popen([sys.executable, "-m", "uvms", *RUN, "--duration", "3000", "--out", str(out)],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 60
+        while not [d for d in tmp_path.iterdir() if d.name.startswith(".r.")]:  # the run's hidden folder
+            assert p.poll() is None and time.monotonic() < deadline, p.communicate()
+            time.sleep(0.05)
+        time.sleep(1.0)
+        p.send_signal(signal.SIGINT)
+        _, err = p.communicate(timeout=60)
+    finally:
+        if p.poll() is None:
+            p.kill()
+    assert p.returncode == 130, err
+    assert "interrupted" in err
+    assert list(tmp_path.iterdir()) == []

@@ -70,8 +70,10 @@ def settle(out_dir="out/settle", duration: float = 30.0, progress: bool = True, 
             bar.close()
     wall = time.perf_counter() - t0
 
-    csv_path = res.to_csv(out / CSV_NAME)
-    png_path = plot_settle(res, out / PNG_NAME)
+    from uvms.files import atomic_write
+
+    csv_path = atomic_write(out / CSV_NAME, res.to_csv)  # written beside, then moved into place
+    png_path = atomic_write(out / PNG_NAME, lambda p: plot_settle(res, p))
 
     rpy = np.degrees(res.rpy()[-1])
     q_end = np.degrees(res.q[-1, 7:])
@@ -144,6 +146,6 @@ def plot_settle(res, path) -> Path:
     ax.legend(loc="best", fontsize="small", ncol=2)
     for ax in axes:
         ax.grid(True, alpha=0.3)
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=110, format="png")
     plt.close(fig)
     return path
