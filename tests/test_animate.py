@@ -129,8 +129,8 @@ class Chromium:
         self.send("Page.navigate", {"url": url}, session=s)
         end = time.monotonic() + 60
         while time.monotonic() < end:
-            r = self.eval(s, "[window.uvmsReady || 0, document.querySelectorAll('.uvms-anim').length]")
-            if r and r[0] and r[0] == r[1]:
+            r = self.eval(s, "[document.readyState, window.uvmsReady || 0, document.querySelectorAll('.uvms-anim').length]")
+            if r and r[0] == "complete" and r[1] and r[1] == r[2]:
                 return s, target
             time.sleep(0.1)
         raise TimeoutError(f"{url}: the views did not draw within 60 s")
@@ -444,3 +444,17 @@ def test_several_views_in_one_page(nessie_run, chromium, tmp_path):
     assert chromium.eval(s, "window.uvmsReady") == 2
     chromium.send("Target.closeTarget", {"targetId": target})
     assert chromium.problems() == []
+
+
+def test_uvms_run_writes_the_animation(tmp_path, capsys):
+    """`uvms run` leaves animation.html in its folder (same as `uvms animate` would write);
+    --no-animation leaves it out."""
+    run = ["run", "--strategy", "coupled", "--goal", "2", "0", "-2", "--stiffness", "1e4", "--force", "50",
+           "--duration", "1"]
+    assert main([*run, "--out", str(tmp_path / "a")]) == 0
+    html = (tmp_path / "a" / "animation.html").read_text()
+    out = tmp_path / "b.html"
+    assert main(["animate", str(tmp_path / "a"), "-o", str(out)]) == 0
+    assert out.read_text() == html
+    assert main([*run, "--out", str(tmp_path / "c"), "--no-animation"]) == 0
+    assert not (tmp_path / "c" / "animation.html").exists()

@@ -37,6 +37,7 @@ def test_files_exist_and_parse(quick):
         assert section in md
     html = (out / "report.html").read_text()
     assert html.count("data:image/png;base64,") == len(figs)
+    assert html.count("UVMS.view(document") == 4  # 3D views of the two cases, both strategies (uvms.viz.animate)
 
 
 def test_findings_agree_with_runs_csv(quick):

@@ -6,7 +6,8 @@ command line overrides the file's key. Without ``--config``, ``--strategy``, ``-
 ``--stiffness`` and ``--force`` are required.
 
 Output folder (``--out``, default ``out/run-<strategy>``): ``summary.json`` (strict JSON: NaN
-and Inf are ``null``), ``config.json``, ``timeseries.csv`` and ``run.json`` (package version,
+and Inf are ``null``), ``config.json``, ``timeseries.csv``, ``animation.html`` (the run in 3D, one
+self-contained file; ``--no-animation`` leaves it out) and ``run.json`` (package version,
 configuration, sha256 of every file); with ``--plots`` also the six figures. The figures take
 longer to draw than the 150 s simulation takes to run, so they are drawn only when asked.
 Everything is checked before the simulation starts, written into a hidden folder beside
@@ -68,6 +69,8 @@ def add_parser(sub) -> None:
     r.add_argument("--overwrite", action="store_true",
                    help="replace a folder that holds another configuration's run")
     r.add_argument("--plots", action="store_true", help="also draw the six PNG figures (about 2 s more)")
+    r.add_argument("--no-animation", action="store_true",
+                   help="do not write animation.html (the 3D view of the run, docs/animation.md)")
     r.add_argument("--json", action="store_true", help="print the summary as strict JSON on stdout")
     r.set_defaults(func=cmd_run)
 
@@ -151,7 +154,8 @@ def cmd_run(args) -> int:
         res, summary = _simulate(cfg, plant, sim, ctrl, q0, label, quiet=args.json and not sys.stderr.isatty())
         if spec:
             summary.update(strategy="custom", controller=spec)
-        files = write_run_files(folder.tmp, cfg, res, summary, plots=args.plots)
+        files = write_run_files(folder.tmp, cfg, res, summary, plots=args.plots,
+                                animation=not args.no_animation)
         files = folder.commit(files)
     except BaseException:
         folder.discard()
@@ -210,8 +214,9 @@ def _fill_task_columns(result, ctrl) -> None:
         ex.setdefault(f"ref_{c}", np.full(n, np.nan))
 
 
-def write_run_files(folder: Path, cfg, result, summary: dict, plots: bool = False) -> list[Path]:
-    """``summary.json``, ``config.json``, ``timeseries.csv`` (and the figures) into ``folder``."""
+def write_run_files(folder: Path, cfg, result, summary: dict, plots: bool = False,
+                    animation: bool = False) -> list[Path]:
+    """``summary.json``, ``config.json``, ``timeseries.csv`` (and the figures, the animation) into ``folder``."""
     from uvms.files import dumps
 
     folder = Path(folder)
@@ -223,6 +228,13 @@ def write_run_files(folder: Path, cfg, result, summary: dict, plots: bool = Fals
 
         df = result.to_pandas()
         files.append(write_csv(df, folder / "timeseries.csv"))
+        if animation:
+            from uvms.model import load_model
+            from uvms.viz.animate import animation_html, run_kwargs
+
+            model = load_model(cfg.model)
+            files.append(folder / "animation.html")
+            files[-1].write_text(animation_html(model, **run_kwargs(df, cfg.model_dump(mode="json"), model)))
         if plots:
             from uvms.model import load_model
             from uvms.viz.outputs import run_meta

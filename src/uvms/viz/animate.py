@@ -515,14 +515,26 @@ def load_run(run_dir) -> tuple[object, dict]:
         df = pd.read_parquet(ts) if ts.suffix == ".parquet" else pd.read_csv(ts)
     except Exception as exc:  # noqa: BLE001 - any unreadable file is the same error for the user
         raise ConfigError(f"RUN_DIR: cannot read {ts}: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}") from None
+    kw = run_kwargs(df, cfg, model, where=f"RUN_DIR: {ts}")
+    if (d / GHOST).is_file():
+        kw["q_ghost"] = _ghost(d / GHOST, kw["times"], model)
+    return model, kw
+
+
+def run_kwargs(df, config: dict, model, where: str = "timeseries") -> dict:
+    """Keyword arguments of :func:`animation_data` / :func:`animation_html` for the time series
+    ``df`` of a run (columns of :class:`uvms.Result`) of ``model`` with scenario ``config``
+    (``goal``, ``force_des``, ``strategy``, ``stiffness`` are used where present). A run that
+    diverged is drawn up to its last finite sample. ``where`` names the data in errors."""
+    cfg = config or {}
     qcols = ["x", "y", "z", "qx", "qy", "qz", "qw"] + [f"q_{j}" for j in model.joint_names]
     missing = [c for c in ["t"] + qcols if c not in df.columns]
     if missing:
         have = sorted(c[2:] for c in df.columns if c.startswith("q_"))
-        raise ConfigError(f"RUN_DIR: {ts} lacks columns {missing} of model {model.name!r} "
+        raise ConfigError(f"{where} lacks columns {missing} of model {model.name!r} "
                           f"(joints in the file: {have}); wrong model?")
     if len(df) == 0:
-        raise ConfigError(f"RUN_DIR: {ts} has no rows")
+        raise ConfigError(f"{where} has no rows")
     q = df[qcols].to_numpy(dtype=float)
     t = df["t"].to_numpy(dtype=float)
     bad = ~(np.isfinite(q).all(axis=1) & np.isfinite(t))
@@ -530,7 +542,7 @@ def load_run(run_dir) -> tuple[object, dict]:
     if bad.any():
         k = int(np.argmax(bad))
         if k == 0:
-            raise ConfigError(f"RUN_DIR: {ts}: the first sample is not finite; nothing to draw")
+            raise ConfigError(f"{where}: the first sample is not finite; nothing to draw")
         note = f" (diverged at t = {t[k]:.1f} s; drawn up to there)"
         df, q, t = df.iloc[:k], q[:k], t[:k]
 
@@ -538,7 +550,7 @@ def load_run(run_dir) -> tuple[object, dict]:
         return df[names].to_numpy(dtype=float) if all(c in df.columns for c in names) else None
 
     p_WE = cols(["ee_x", "ee_y", "ee_z"])
-    kw = dict(p_WE=p_WE, ref_W=cols(["ref_x", "ref_y", "ref_z"]),
+    kw = dict(times=t, q_sim=q, p_WE=p_WE, ref_W=cols(["ref_x", "ref_y", "ref_z"]),
               f_W=cols(["fx", "fy", "fz"]) if p_WE is not None else None)
     if kw["f_W"] is not None:
         kw["force_des"] = float(cfg["force_des"]) if cfg.get("force_des") else None
@@ -549,14 +561,12 @@ def load_run(run_dir) -> tuple[object, dict]:
 
         normal = cfg.get("normal_W") or ContactTask.__dataclass_fields__["normal_W"].default
         kw["plane"] = (cfg["goal"], normal)
-    if (d / GHOST).is_file():
-        kw["q_ghost"] = _ghost(d / GHOST, t, model)
     parts = [model.name, cfg.get("strategy"),
              f"goal {list(cfg['goal'])} m" if cfg.get("goal") is not None else None,
              f"Ke {cfg['stiffness']:g} N/m" if cfg.get("stiffness") else None,
              f"F_des {cfg['force_des']:g} N" if cfg.get("force_des") else None]
     kw["title"] = ", ".join(str(p) for p in parts if p) + note
-    return model, dict(times=t, q_sim=q, **kw)
+    return kw
 
 
 def _default_overlay(q, force, label):
@@ -598,7 +608,7 @@ def write_animation(run_dir, out=None) -> tuple[Path, int]:
     and its size in bytes."""
     model, kw = load_run(run_dir)
     out = Path(out) if out is not None else Path(run_dir) / "animation.html"
-    text = animation_html(model, kw.pop("times"), kw.pop("q_sim"), **kw)
+    text = animation_html(model, **kw)
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
         out.write_text(text, encoding="utf-8")

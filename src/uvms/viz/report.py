@@ -55,7 +55,7 @@ def reproduce(out: Path, workers=None, scheduler=None, quick=False, progress=Tru
     wall = time.perf_counter() - t0
     md = _report_md(runs, t1, md_table, finds, figs, out, quick, wall)
     (out / "report.md").write_text(md)
-    (out / "report.html").write_text(_to_html(md, out))
+    (out / "report.html").write_text(_to_html(md, out, _animations(out, runs)))
     (out / "findings.json").write_text(json.dumps(finds, indent=2, default=str))
     return {"report_md": out / "report.md", "report_html": out / "report.html", "runs": runs, "table1": t1,
             "findings": finds, "wall_time_s": wall}
@@ -246,8 +246,34 @@ def _L(r) -> str:
     return f"{r['threshold_m']:.2f}"
 
 
-def _to_html(md: str, out: Path) -> str:
-    """A small Markdown-to-HTML conversion with the figures embedded as base64 PNG."""
+def _animations(out: Path, runs: pd.DataFrame) -> str:
+    """3D views of the paper's two cases, both strategies, for report.html (uvms.viz.animate)."""
+    from uvms.errors import UVMSError
+    from uvms.viz import animate as A
+
+    views = []
+    for exp in ("flexible", "stiff"):
+        for s in R.STRATEGIES:
+            r = R._case(runs, exp, s)
+            if r is None:
+                continue
+            try:
+                model, kw = A.load_run(out / "sweep" / "runs" / r["run_key"])
+            except UVMSError:  # a failed run without a time series has no view
+                continue
+            data = A.animation_data(model, autoplay=False, **kw)
+            views.append(f"<div><h3>{exp} case, {s}</h3>{A.animation_fragment(data, f'anim-{exp}-{s}', '420px')}</div>")
+    if not views:
+        return ""
+    return ("<h2>3D animation</h2><p>The paper's two cases (docs/animation.md): play, drag to orbit, scroll to "
+            "zoom. <code>uvms animate DIR</code> writes the same view of any run as one file.</p>"
+            + A.animation_scripts() + "<div style='display:grid;grid-template-columns:1fr 1fr;gap:10px'>"
+            + "".join(views) + "</div>")
+
+
+def _to_html(md: str, out: Path, animations: str = "") -> str:
+    """A small Markdown-to-HTML conversion with the figures embedded as base64 PNG, and the
+    ``animations`` HTML before the figures."""
     body = []
     in_table = False
     for line in md.splitlines():
@@ -271,6 +297,9 @@ def _to_html(md: str, out: Path) -> str:
             body.append(f'<img alt="{html.escape(m.group(1))}" src="data:image/png;base64,{data}" style="max-width:100%">')
         elif line.startswith("#"):
             k = len(line) - len(line.lstrip("#"))
+            if line == "## Figures" and animations:
+                body.append(animations)
+                animations = ""
             body.append(f"<h{k}>{_inline(line[k:].strip())}</h{k}>")
         elif line.startswith("* "):
             body.append(f"<li>{_inline(line[2:])}</li>")
@@ -280,6 +309,7 @@ def _to_html(md: str, out: Path) -> str:
             body.append(f"<p>{_inline(line)}</p>")
     if in_table:
         body.append("</table>")
+    body.append(animations)
     css = ("body{font-family:sans-serif;max-width:1100px;margin:auto;padding:1em}table{border-collapse:collapse;"
            "font-size:90%}td,th{border:1px solid #ccc;padding:3px 6px}th{background:#eee}")
     return f"<!doctype html><html><head><meta charset='utf-8'><title>uvms reproduction</title><style>{css}</style></head><body>{''.join(body)}</body></html>\n"
