@@ -213,10 +213,11 @@ def test_bad_models_are_one_line_errors(capsys, tmp_path):
     urdf = tmp_path / "m.urdf"
     cli(capsys, "export-urdf", "nessie-hdt", "-o", urdf)
     rc, _, err = cli(capsys, *RUN, "--model", urdf, "--duration", "1", "--out", tmp_path / "r")
-    if rc == 2:  # until the loader takes a bare URDF (a dry model)
-        one_line_error(rc, err, "--model", "m.urdf")
-    else:
-        assert rc == 0 and (tmp_path / "r" / "summary.json").exists(), err
+    assert rc == 0 and (tmp_path / "r" / "summary.json").exists(), err  # a bare URDF is a dry model
+    bad = tmp_path / "bad.urdf"
+    bad.write_text("<robot name='x'><link name='a'/>")
+    rc, _, err = cli(capsys, *RUN, "--model", bad, "--out", tmp_path / "b")
+    one_line_error(rc, err, "--model", "bad.urdf")
 
 
 # ---------------------------------------------------------------------- scenario flags and files
@@ -335,3 +336,14 @@ def test_ctrl_c_leaves_no_half_run(tmp_path):
     assert p.returncode == 130, err
     assert "interrupted" in err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_readme_python_api_block_runs(tmp_path):
+    """The README's Python API example, literally (model.rigid(), a function as controller, a scenario)."""
+    import re
+
+    blocks = re.findall(r"```python\n(.*?)```", (ROOT / "README.md").read_text(), re.S)
+    assert blocks and "model.rigid()" in blocks[0]
+    p = subprocess.run([sys.executable, "-c", blocks[0]], capture_output=True, text=True, cwd=tmp_path, timeout=300)
+    assert p.returncode == 0, p.stderr
+    assert abs(float(p.stdout.split()[-1]) - 50.0) < 2.5  # the scenario holds F_des = 50 N within 5%

@@ -18,17 +18,13 @@ def check_model_arg(name: str, arg: str = "--model"):
     """Load the model named by a command-line argument, or raise one clear line naming ``arg``."""
     from uvms.model import load_model
 
-    p = Path(name)
-    if p.is_dir():
-        raise ConfigError(f"{arg} {name}: is a folder; expected a built-in model name (nessie-hdt) or a model YAML file")
+    if Path(name).is_dir():
+        raise ConfigError(f"{arg} {name}: is a folder; expected a built-in model name (nessie-hdt), a model YAML "
+                          f"or a URDF file")
     try:
         return load_model(name)
     except ModelError as exc:
-        msg = _one_line(exc)
-        if p.suffix.lower() in (".urdf", ".xml") and "mapping" in msg:
-            raise ConfigError(f"{arg} {name}: a URDF alone is not a uvms model here; give a model YAML whose "
-                              f"'urdf' key names it (docs/model.md)") from None
-        raise ConfigError(f"{arg}: {msg}") from None
+        raise ConfigError(f"{arg}: {_one_line(exc)}") from None
     except OSError as exc:
         raise ConfigError(f"{arg} {name}: cannot read it: {exc.strerror or exc}") from None
 
