@@ -347,3 +347,12 @@ def test_readme_python_api_block_runs(tmp_path):
     p = subprocess.run([sys.executable, "-c", blocks[0]], capture_output=True, text=True, cwd=tmp_path, timeout=300)
     assert p.returncode == 0, p.stderr
     assert abs(float(p.stdout.split()[-1]) - 50.0) < 2.5  # the scenario holds F_des = 50 N within 5%
+
+
+def test_shipped_scenario_file_runs(capsys, tmp_path):
+    rc, _, err = cli(capsys, "run", "--config", ROOT / "examples" / "scenario.yaml", "--duration", "1",
+                     "--out", tmp_path / "r")
+    assert rc == 0, err
+    c = json.loads((tmp_path / "r" / "config.json").read_text())
+    assert (c["strategy"], c["decomposition"], c["current_W"], c["gains"]["smc"]["k"], c["duration"]) == \
+        ("decoupled", "reachable", [0.05, 0.0, 0.0], [100.0, 50.0, 130.0], 1.0)
