@@ -836,6 +836,10 @@ def _aba(P, W, q, v, tau, fx, fy, fz, C, contact, f_contact, prescribed, qdd_p, 
     ``tau``'s vehicle part is still applied. Fills W's Rl, pl (local poses, Rl[0] = R_WB)
     and vb (body velocities); the world poses Rw, pw only when an end-effector force or
     contact needs them.
+
+    Call sites pass ``contact`` and ``prescribed`` as run-time booleans, never as the constants
+    True / False: numba types a constant as a literal, and each literal pattern would compile
+    this function once more (~6 s each).
     """
     Rl, pl, Rw, pw, vb, ab, fb, Ic, L, zc, Ub, Du = (W.Rl, W.pl, W.Rw, W.pw, W.vb, W.ab, W.fb,
                                                      W.Ic, W.L, W.zc, W.Ub, W.Du)
@@ -998,8 +1002,8 @@ def forward_dynamics(P, W, q, v, tau, fext_ee, dv):
     By the ABA (``_aba``); W's world poses are left valid only for a non-zero ``fext_ee``
     (call ``kinematics`` for them).
     """
-    return _aba(P, W, q, v, tau, fext_ee[0], fext_ee[1], fext_ee[2], fext_ee, False, fext_ee,
-                False, fext_ee, dv)
+    off = dv.shape[0] < 0  # False, but not a literal: see _aba's note on call sites
+    return _aba(P, W, q, v, tau, fext_ee[0], fext_ee[1], fext_ee[2], fext_ee, off, fext_ee, off, fext_ee, dv)
 
 
 @njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
@@ -1035,7 +1039,7 @@ def plant_derivative(P, W, C, q, v, tau_cmd, dq, dv, f_contact):
         f_contact[0] = 0.0
         f_contact[1] = 0.0
         f_contact[2] = 0.0
-    ok = _aba(P, W, q, v, tq, 0.0, 0.0, 0.0, C, contact, f_contact, False, tq, dv)
+    ok = _aba(P, W, q, v, tq, 0.0, 0.0, 0.0, C, contact, f_contact, dv.shape[0] < 0, tq, dv)
     _config_rates(W, q, v, dq)
     return ok
 
@@ -1210,7 +1214,7 @@ def rk4_prescribed(P, W, q, v, qj, qdj, qddj, dt, nsteps, q_out, v_out, max_spee
             for j in range(nj):
                 qs[7 + j] = qj[g, j]
                 vs[6 + j] = qdj[g, j]
-            ok &= _aba(P, W, qs, vs, tau0, 0.0, 0.0, 0.0, scr[0], False, scr[1], True, qddj[g], dvs)
+            ok &= _aba(P, W, qs, vs, tau0, 0.0, 0.0, 0.0, scr[0], nsteps < 0, scr[1], nsteps >= 0, qddj[g], dvs)
             _config_rates(W, qs, vs, dq)
             w = 1.0 if (stage == 0 or stage == 3) else 2.0
             for k in range(7):

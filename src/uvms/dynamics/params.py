@@ -103,7 +103,9 @@ def added_mass_body(model, i: int) -> np.ndarray:
 
 
 def _c(a, dtype=float) -> np.ndarray:
-    return np.ascontiguousarray(a, dtype=dtype)
+    """A writable C-contiguous copy: every model gives the kernels the same array types (a
+    read-only array is another numba type, and would compile the kernels again)."""
+    return np.array(a, dtype=dtype, order="C", copy=True)
 
 
 def kernel_model(model, governor_gain: np.ndarray | None = None) -> KernelModel:
