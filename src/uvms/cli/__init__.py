@@ -25,6 +25,7 @@ COMMANDS = (
     "uvms.cli.demo",
     "uvms.cli.bench",
     "uvms.cli.replay",
+    "uvms.cli.identify",
 )
 
 
