@@ -202,13 +202,12 @@ def _too_little(path: Path, t: np.ndarray) -> None:
 
 
 def _continuous_sign(q: np.ndarray) -> tuple[np.ndarray, int]:
-    q = q.copy()
-    flips = 0
-    for i in range(1, len(q)):
-        if np.dot(q[i], q[i - 1]) < 0:
-            q[i] = -q[i]
-            flips += 1
-    return q, flips
+    """Quaternions on the hemisphere of their predecessor (q and -q are one rotation)."""
+    if len(q) < 2:
+        return q.copy(), 0
+    flip = np.sum(q[1:] * q[:-1], axis=1) < 0
+    sign = np.concatenate([[1.0], np.where(np.cumsum(flip) % 2 == 1, -1.0, 1.0)])
+    return q * sign[:, None], int(flip.sum())
 
 
 def _segments(t, p, rot) -> list[tuple[int, int]]:

@@ -9,9 +9,9 @@ For one run (:func:`replay_run`):
    :data:`JOINT_FIT_TARGET_DEG`, half the 0.5 deg the issue allows
    (:data:`JOINT_FIT_LIMIT_DEG`). Positions, rates and accelerations come from the spline,
    held constant (rates and accelerations zero) outside the record; the jaw is fixed in the model.
-2. The vehicle starts from the mocap pose at the run's first sample and from the velocity of a
-   straight-line fit of the first :attr:`ReplayConfig.velocity_window` seconds of mocap
-   position and attitude. The mocap tracks a body M whose pose in the vehicle frame,
+2. The vehicle starts from the mocap pose at the run's first sample and its velocity there,
+   both from a quadratic fit (in time) of the first :attr:`ReplayConfig.velocity_window`
+   seconds of mocap position and attitude. The mocap tracks a body M whose pose in the vehicle frame,
    ``T_BM = (p_BM, rpy_BM)``, is a replay parameter (identified by ``uvms identify``).
 3. The vehicle's motion is integrated with RK4 (step ``dt``) under the model's dynamics with
    the thrusters off and the joints prescribed (:func:`simulate_prescribed_reference`, or the
@@ -55,7 +55,7 @@ class ReplayConfig:
     dt: float = 0.02  # s, RK4 step; the joints are sampled every dt/2
     p_BM: tuple[float, float, float] = (0.0, 0.0, 0.0)  # m, mocap body origin in the vehicle frame (FRD)
     rpy_BM: tuple[float, float, float] = (0.0, 0.0, 0.0)  # rad, mocap body orientation in the vehicle frame
-    clock_offset: float = 0.0  # s, added to the joint recorder's time stamps
+    clock_offset: float = 0.0  # s, added to the joint recorder's time stamps (joint time = mocap time - offset)
     joint_smoothing: float = JOINT_SMOOTHING
     velocity_window: float = 0.5  # s of mocap fitted for the initial velocity
 
@@ -117,10 +117,10 @@ class JointFit:
         return q, qd, qdd
 
 
-def fit_joints(run: H.Run, joint_names, lam: float = JOINT_SMOOTHING, clock_offset: float = 0.0) -> JointFit:
-    """Fit every model joint's recorded angle (see the module docstring)."""
+def fit_joints(run: H.Run, joint_names, lam: float = JOINT_SMOOTHING) -> JointFit:
+    """Fit every model joint's recorded angle, on the recorder's clock (module docstring)."""
     Q = run.joint_matrix(joint_names)
-    t = run.t_joint + clock_offset
+    t = run.t_joint
     splines, rms = [], []
     for k in range(Q.shape[1]):
         lk = lam
@@ -133,6 +133,20 @@ def fit_joints(run: H.Run, joint_names, lam: float = JOINT_SMOOTHING, clock_offs
         splines.append(s)
         rms.append(e)
     return JointFit(tuple(joint_names), tuple(splines), float(t[0]), float(t[-1]), np.array(rms))
+
+
+_FITS: dict = {}
+
+
+def cached_fit(run: H.Run, joint_names: tuple, lam: float) -> JointFit:
+    """:func:`fit_joints`, kept per process (the fit costs more than the simulation)."""
+    key = (str(run.prefix), id(run), joint_names, lam)
+    f = _FITS.get(key)
+    if f is None:
+        if len(_FITS) > 256:
+            _FITS.clear()
+        f = _FITS[key] = fit_joints(run, joint_names, lam)
+    return f
 
 
 # ---------------------------------------------------------------------- dynamics
@@ -226,9 +240,10 @@ def initial_state(run: H.Run, cfg: ReplayConfig):
         w = np.zeros(len(t), dtype=bool)
         w[: min(len(t), 5)] = True
     tt = t[w] - t[0]
-    # straight-line fits: position in W, rotation vector of R_WM(t0)^T R_WM(t) (body M axes)
+    # quadratic fits (unbiased rate at t0 under a constant acceleration): position in W,
+    # rotation vector of R_WM(t0)^T R_WM(t) (body M axes)
     P = run.p_WM[w]
-    A = np.column_stack([np.ones_like(tt), tt])
+    A = np.column_stack([np.ones_like(tt), tt, tt**2]) if len(tt) >= 6 else np.column_stack([np.ones_like(tt), tt])
     coef_p = np.linalg.lstsq(A, P, rcond=None)[0]
     R0 = Rotation.from_quat(run.quat_WM[0])
     rv = (R0.inv() * Rotation.from_quat(run.quat_WM[w])).as_rotvec()
@@ -260,43 +275,50 @@ class ReplayResult:
     metrics: dict = field(default_factory=dict)
 
 
-def replay_run(run: H.Run, model, cfg: ReplayConfig | None = None, data=None, dynamics=None) -> ReplayResult:
-    """Replay one run (module docstring). ``dynamics`` defaults to :func:`simulate_prescribed`."""
+def replay_run(run: H.Run, model, cfg: ReplayConfig | None = None, data=None, dynamics=None,
+               at: np.ndarray | None = None) -> ReplayResult:
+    """Replay one run (module docstring). ``dynamics`` defaults to :func:`simulate_prescribed`.
+
+    ``at``: indices of the mocap samples wanted (default all); with ``at`` the result holds the
+    simulated pose only there and no metrics (the identification's fast path)."""
     cfg = cfg or ReplayConfig()
     dynamics = dynamics or simulate_prescribed
     data = data or model.create_data()
     t_wall = time.perf_counter()
-    fit = fit_joints(run, model.joint_names, cfg.joint_smoothing, cfg.clock_offset)
+    fit = cached_fit(run, tuple(model.joint_names), cfg.joint_smoothing)
     t0, t1 = float(run.t[0]), float(run.t[-1])
     n = max(1, int(math.ceil((t1 - t0) / cfg.dt - 1e-9)))
     ts = t0 + 0.5 * cfg.dt * np.arange(2 * n + 1)
-    qj, qdj, qddj = fit(ts)
+    qj, qdj, qddj = fit(ts - cfg.clock_offset)
     p_WB, quat_WB, v_B, omega_B = initial_state(run, cfg)
     q0 = np.concatenate([p_WB, quat_WB, qj[0]])
     v0 = np.concatenate([v_B, omega_B, qdj[0]])
     q, v = dynamics(model, data, q0, v0, cfg.dt, qj, qdj, qddj)
     t_sim = ts[::2]
     # mocap body pose at the mocap stamps
-    k = np.clip(np.searchsorted(t_sim, run.t, side="right") - 1, 0, n - 1)
-    s = np.clip((run.t - t_sim[k]) / cfg.dt, 0.0, 1.0)
+    tq = run.t if at is None else run.t[at]
+    k = np.clip(np.searchsorted(t_sim, tq, side="right") - 1, 0, n - 1)
+    s = np.clip((tq - t_sim[k]) / cfg.dt, 0.0, 1.0)
     p_WB_t = q[k, :3] * (1 - s)[:, None] + q[k + 1, :3] * s[:, None]
     rots = Rotation.from_quat(q[:, 3:7])
-    R_WB_t = Slerp(t_sim, rots)(np.clip(run.t, t_sim[0], t_sim[-1]))
+    R_WB_t = Slerp(t_sim, rots)(np.clip(tq, t_sim[0], t_sim[-1]))
     T_BM = cfg.T_BM
     R_BM = Rotation.from_matrix(T_BM[:3, :3])
     p_WM = p_WB_t + R_WB_t.apply(T_BM[:3, 3])
     quat_WM = (R_WB_t * R_BM).as_quat()
     quat_WM, _ = H._continuous_sign(quat_WM)
-    res = ReplayResult(run.name, run.t.copy(), p_WM, quat_WM, fit.rms_deg, tuple(model.joint_names),
+    res = ReplayResult(run.name, tq.copy(), p_WM, quat_WM, fit.rms_deg, tuple(model.joint_names),
                        t_sim, q, v, time.perf_counter() - t_wall)
-    res.metrics = metrics(run, res)
+    if at is None:
+        res.metrics = metrics(run, res)
     return res
 
 
 # ---------------------------------------------------------------------- metrics
-def _errors(run: H.Run, p_WM, quat_WM) -> np.ndarray:
-    """(n, 6) errors roll, pitch, yaw (deg, wrapped), x, y, z (m) in the mocap's conventions."""
-    pm, qm = H.to_mocap(run.p_WM, run.quat_WM)
+def _errors(run: H.Run, p_WM, quat_WM, at=None) -> np.ndarray:
+    """(n, 6) errors roll, pitch, yaw (deg, wrapped), x, y, z (m) in the mocap's conventions
+    (``at``: the mocap samples the simulated poses are for; default all)."""
+    pm, qm = H.to_mocap(run.p_WM if at is None else run.p_WM[at], run.quat_WM if at is None else run.quat_WM[at])
     ps, qs = H.to_mocap(p_WM, quat_WM)
     e = H.euler_zyx_deg(qs) - H.euler_zyx_deg(qm)
     e = (e + 180.0) % 360.0 - 180.0
