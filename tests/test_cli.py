@@ -356,3 +356,13 @@ def test_shipped_scenario_file_runs(capsys, tmp_path):
     c = json.loads((tmp_path / "r" / "config.json").read_text())
     assert (c["strategy"], c["decomposition"], c["current_W"], c["gains"]["smc"]["k"], c["duration"]) == \
         ("decoupled", "reachable", [0.05, 0.0, 0.0], [100.0, 50.0, 130.0], 1.0)
+
+
+@pytest.mark.parametrize("cmd", [["reproduce", "--quick"], ["sweep", str(ROOT / "examples" / "sweep_stiffness.yaml")],
+                                 ["demo"]])
+def test_out_is_a_file_for_every_command(capsys, tmp_path, cmd):
+    f = tmp_path / "afile"
+    f.write_text("x")
+    rc, _, err = cli(capsys, *cmd, "--out", f)
+    one_line_error(rc, err, "--out", "is a file")
+    assert f.read_text() == "x" and list(tmp_path.iterdir()) == [f]
