@@ -190,10 +190,13 @@ def _diff(a: np.ndarray, b: np.ndarray, tol: float = 0.06) -> np.ndarray:
 
 
 # ------------------------------------------------------------------------------------------- kinematics
-@pytest.mark.parametrize("which", ["nessie", "rig"])
+BLUEROV = Path(uvms.__file__).parent / "model" / "data" / "bluerov2_alpha5.yaml"
+
+
+@pytest.mark.parametrize("which", ["nessie", "rig", "bluerov2-alpha5"])
 def test_link_poses_agree_with_uvms_kinematics(which, nessie, rand_state):
     """Pinocchio's forward kinematics on the URDF (what the page draws) against uvms.body_poses."""
-    model = nessie if which == "nessie" else _rig()
+    model = {"nessie": nessie, "rig": _rig(), "bluerov2-alpha5": uvms.load_model(BLUEROV)}[which]
     qs = np.array([rand_state(model, seed)[0] for seed in range(20)])
     P = A.body_trajectories(model, qs)
     rb = A.robot(model)

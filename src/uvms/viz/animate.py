@@ -171,9 +171,11 @@ def _segments(pm, j: int) -> list[np.ndarray]:
 
 
 def _fallback_shapes(pm, j: int) -> list[dict]:
-    """Shapes for a body without visual geometry. The vehicle (root): a cylinder (when two
-    principal moments agree within 10%) or a box with its mass and inertia about the centre of
-    mass; a link: a cylinder from its joint to each child joint, sized from its inertia."""
+    """Shapes for a body without visual geometry. The vehicle (root): a solid cylinder (when two
+    principal moments agree within 10% and it is at least 2.5 diameters long: a torpedo hull) or
+    else a box, with the body's mass and inertia about its centre of mass; a link: a cylinder from
+    its joint to each child joint (or, with none, through its centre of mass), its radius that of a
+    solid cylinder with the link's inertia about the segment."""
     I = pm.inertias[j]
     m = float(I.mass)
     c = np.asarray(I.lever, dtype=float)
@@ -191,9 +193,11 @@ def _fallback_shapes(pm, j: int) -> list[dict]:
         box = np.sqrt(np.clip(sq, 1e-4, None))
         pairs = [(0, 1, 2), (1, 2, 0), (2, 0, 1)]  # (axis, other, other)
         for a, b, k in pairs:
-            if abs(w[b] - w[k]) <= 0.1 * max(w[b], w[k]) and w[a] < w[b]:  # slender, axisymmetric about a
+            if abs(w[b] - w[k]) <= 0.1 * max(w[b], w[k]) and w[a] < w[b]:  # axisymmetric about a
                 r = math.sqrt(2.0 * w[a] / m)
                 length = math.sqrt(max(12.0 * (w[b] + w[k]) / 2.0 / m - 3.0 * r * r, 1e-4))
+                if length < 2.5 * 2 * r:  # not slender: a box reads better (an ROV frame)
+                    break
                 R = np.column_stack([E[:, b], E[:, k], E[:, a]])  # cylinder axis (z) along a
                 if np.linalg.det(R) < 0:
                     R[:, 0] *= -1

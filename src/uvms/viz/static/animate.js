@@ -137,8 +137,9 @@
 
     const hidden = (k) => opts.hide.has(k);
     if (!hidden("grid")) {
+      const cell = radius < 1 ? 0.25 : radius < 3 ? 0.5 : 1; // m
       const size = Math.max(2, 2 * Math.ceil(radius));
-      const grid = new T.GridHelper(size, size, 0x3f6680, 0x1f4259);
+      const grid = new T.GridHelper(size, Math.round(size / cell), 0x3f6680, 0x1f4259);
       grid.rotation.x = Math.PI / 2; // three's grid lies in x-z; ours in the horizontal x-y plane
       grid.position.set(center.x, center.y, bmax[2] + 0.3); // just below everything (z down)
       scene.add(grid);
