@@ -393,3 +393,13 @@ def test_rigid_switches_every_water_and_dissipative_term_off(nessie):
     data = r.create_data()
     q = random_q(r, np.random.default_rng(0))
     np.testing.assert_array_equal(uvms.bias_forces(r, data, q, np.zeros(r.nv)), 0.0)
+
+
+def test_simulator_initial_state_is_checked(nessie):
+    sim = uvms.Simulator(nessie)
+    q0 = nessie.neutral()
+    q0[9] = np.nan
+    with pytest.raises(ValueError, match=r"^q0\[9\]: expected a finite number"):
+        sim.run(uvms.ZeroController(nessie.nv), duration=0.2, q0=q0)
+    with pytest.raises(ValueError, match=r"^v0: expected a vector of length 12"):
+        sim.run(uvms.ZeroController(nessie.nv), duration=0.2, v0=np.zeros(3))

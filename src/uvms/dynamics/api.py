@@ -31,11 +31,11 @@ def _arr(name: str, x, shape) -> np.ndarray:
     return a
 
 
-def _q(model, q) -> np.ndarray:
-    q = _arr("q", q, model.nq)
+def _q(model, q, name: str = "q") -> np.ndarray:
+    q = _arr(name, q, model.nq)
     n = np.linalg.norm(q[3:7])
     if not n > 0:
-        raise ValueError("q[3:7]: the attitude quaternion (x, y, z, w) must be non-zero")
+        raise ValueError(f"{name}[3:7]: the attitude quaternion (x, y, z, w) must be non-zero")
     return q
 
 
@@ -162,7 +162,7 @@ def simulate_prescribed(model, data, q0, v0, dt: float, qj, qdj, qddj, max_speed
     qj = _arr("qj", qj, qj.shape)
     qdj = _arr("qdj", qdj, qj.shape)
     qddj = _arr("qddj", qddj, qj.shape)
-    q = _q(model, q0).copy()
+    q = _q(model, q0, "q0").copy()
     v = _arr("v0", v0, model.nv).copy()
     n = (qj.shape[0] - 1) // 2
     q_out = np.zeros((n + 1, model.nq))

@@ -222,10 +222,10 @@ class Simulator:
         controller = as_controller(controller)
         if not (np.isfinite(duration) and duration > 0):
             raise ConfigError(f"duration: expected a positive time in s, got {duration!r}")
-        q = model.neutral() if q0 is None else np.array(q0, dtype=float)
-        v = np.zeros(model.nv) if v0 is None else np.array(v0, dtype=float)
-        if q.shape != (model.nq,) or v.shape != (model.nv,):
-            raise ConfigError(f"q0/v0: expected shapes ({model.nq},) and ({model.nv},)")
+        from uvms.dynamics.api import _arr, _q
+
+        q = model.neutral() if q0 is None else _q(model, q0, "q0").copy()  # ValueError naming q0 / v0 and the index
+        v = np.zeros(model.nv) if v0 is None else _arr("v0", v0, model.nv).copy()
         q[3:7] /= np.linalg.norm(q[3:7])
         n_ticks = int(math.floor(duration * self.control_rate + 1e-9))
         period = 1.0 / self.control_rate
