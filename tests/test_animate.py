@@ -193,11 +193,19 @@ def _diff(a: np.ndarray, b: np.ndarray, tol: float = 0.06) -> np.ndarray:
 BLUEROV = Path(uvms.__file__).parent / "model" / "data" / "bluerov2_alpha5.yaml"
 
 
-@pytest.mark.parametrize("which", ["nessie", "rig", "bluerov2-alpha5"])
-def test_link_poses_agree_with_uvms_kinematics(which, nessie, rand_state):
-    """Pinocchio's forward kinematics on the URDF (what the page draws) against uvms.body_poses."""
-    model = {"nessie": nessie, "rig": _rig(), "bluerov2-alpha5": uvms.load_model(BLUEROV)}[which]
-    qs = np.array([rand_state(model, seed)[0] for seed in range(20)])
+@pytest.mark.parametrize("which", ["nessie", "rig", "bluerov2-alpha5", "tree"])
+def test_link_poses_agree_with_uvms_kinematics(which, nessie):
+    """Pinocchio's forward kinematics on the URDF (what the page draws) against uvms.body_poses;
+    "tree" is a bare URDF with a branch and prismatic, revolute and continuous joints (Pinocchio's
+    cos/sin pair for the continuous one), in an order unlike the URDF's."""
+    model = {"nessie": nessie, "rig": _rig(), "bluerov2-alpha5": uvms.load_model(BLUEROV),
+             "tree": uvms.load_model(RIG / "tree.urdf")}[which]
+    rng = np.random.default_rng(7)
+    qs = np.empty((20, model.nq))
+    qs[:, :3] = rng.uniform(-2.0, 2.0, (20, 3))
+    quat = rng.normal(size=(20, 4))
+    qs[:, 3:7] = quat / np.linalg.norm(quat, axis=1, keepdims=True)
+    qs[:, 7:] = rng.uniform(np.maximum(model.lower, -3.0), np.minimum(model.upper, 3.0), (20, model.nj))
     P = A.body_trajectories(model, qs)
     rb = A.robot(model)
     assert rb.body_names == tuple(model.body_names)
