@@ -337,6 +337,8 @@ def test_bad_run_folders(tmp_path, capsys, nessie_run):
     empty = tmp_path / "empty"
     empty.mkdir()
     assert "no time series" in _bad(tmp_path, capsys, [str(empty)])
+    (empty / "sweep" / "runs").mkdir(parents=True)  # the top folder of a sweep or reproduction
+    assert "a sweep's runs are in" in _bad(tmp_path, capsys, [str(empty)])
     # no config: which model ran is unknown
     d = tmp_path / "noconfig"
     d.mkdir()
@@ -372,6 +374,11 @@ def test_diverged_run_drawn_up_to_its_last_finite_sample(nessie_run, tmp_path):
     df.to_csv(d / "timeseries.csv", index=False)
     _, kw = A.load_run(d)
     assert len(kw["times"]) == 50 and "diverged at t = 5.0 s" in kw["title"]
+    df = pd.read_csv(nessie_run / "timeseries.csv")
+    df.loc[70:, "fx"] = np.inf  # a drawn column, not the state, blows up first
+    df.to_csv(d / "timeseries.csv", index=False)
+    _, kw = A.load_run(d)
+    assert len(kw["times"]) == 70 and "diverged at t = 7.0 s" in kw["title"]
 
 
 # ------------------------------------------------------------------------------------------- the browser

@@ -498,7 +498,9 @@ def load_run(run_dir) -> tuple[object, dict]:
         raise ConfigError(f"RUN_DIR: {d} is not a folder")
     ts = next((d / f for f in TIMESERIES if (d / f).is_file()), None)
     if ts is None:
-        raise ConfigError(f"RUN_DIR: {d} has no time series ({' or '.join(TIMESERIES)}); is it a run folder?")
+        hint = next((f"; a sweep's runs are in {p}/<key>" for p in (d / "runs", d / "sweep" / "runs") if p.is_dir()),
+                    "; is it a run folder?")
+        raise ConfigError(f"RUN_DIR: {d} has no time series ({' or '.join(TIMESERIES)}){hint}")
     cfg = {}
     for name in ("config.json", "summary.json"):
         p = d / name
@@ -541,7 +543,8 @@ def run_kwargs(df, config: dict, model, where: str = "timeseries") -> dict:
         raise ConfigError(f"{where} has no rows")
     q = df[qcols].to_numpy(dtype=float)
     t = df["t"].to_numpy(dtype=float)
-    bad = ~(np.isfinite(q).all(axis=1) & np.isfinite(t))
+    drawn = [c for c in ("ee_x", "ee_y", "ee_z", "fx", "fy", "fz") if c in df.columns]
+    bad = ~(np.isfinite(q).all(axis=1) & np.isfinite(t) & np.isfinite(df[drawn].to_numpy(dtype=float)).all(axis=1))
     note = ""
     if bad.any():
         k = int(np.argmax(bad))
