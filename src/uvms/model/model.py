@@ -35,7 +35,7 @@ from pydantic import ValidationError
 from uvms.errors import ModelError, format_validation_error
 from uvms.model.schema import ModelFile
 
-BUILTIN_MODELS = {"nessie-hdt": "nessie_hdt.yaml"}
+BUILTIN_MODELS = {"nessie-hdt": "nessie_hdt.yaml", "bluerov2-alpha5": "bluerov2_alpha5.yaml"}
 JOINT_TYPES = ("revolute", "continuous", "prismatic")
 
 
