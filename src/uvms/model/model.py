@@ -34,23 +34,15 @@ from pydantic import ValidationError
 
 from uvms.errors import ModelError, format_validation_error
 from uvms.model.schema import ModelFile
+from uvms.rotations import matrix_from_rpy, rpy_from_matrix
 
 BUILTIN_MODELS = {"nessie-hdt": "nessie_hdt.yaml", "bluerov2-alpha5": "bluerov2_alpha5.yaml"}
 JOINT_TYPES = ("revolute", "continuous", "prismatic")
 
 
-def rpy_to_matrix(rpy) -> np.ndarray:
-    """URDF roll-pitch-yaw (fixed axes x, y, z) to a rotation matrix (Pinocchio's rpy)."""
-    import pinocchio as pin
-
-    return np.array(pin.rpy.rpyToMatrix(np.asarray(rpy, dtype=float)))
-
-
-def matrix_to_rpy(R: np.ndarray) -> tuple[float, float, float]:
-    import pinocchio as pin
-
-    r = pin.rpy.matrixToRpy(np.asarray(R, dtype=float))
-    return float(r[0]), float(r[1]), float(r[2])
+# URDF rpy <-> rotation matrix: the one attitude module (URDF's rpy is Fossen's R = Rz Ry Rx)
+rpy_to_matrix = matrix_from_rpy
+matrix_to_rpy = rpy_from_matrix
 
 
 def _ro(a, dtype=float) -> np.ndarray:

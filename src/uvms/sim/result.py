@@ -36,11 +36,9 @@ class Result:
 
     def rpy(self) -> np.ndarray:
         """Vehicle roll, pitch, yaw (ZYX Euler angles, rad) at each sample."""
-        x, y, z, w = self.q[:, 3], self.q[:, 4], self.q[:, 5], self.q[:, 6]
-        roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
-        pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))
-        yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
-        return np.column_stack([roll, pitch, yaw])
+        from uvms.rotations import rpy_from_quat
+
+        return rpy_from_quat(self.q[:, 3:7]).reshape(-1, 3)
 
     def to_pandas(self):
         import pandas as pd
