@@ -1,5 +1,6 @@
-"""uvms.rotations against independent implementations: the closed forms of Result.rpy and the
-URDF rpy matrix of uvms.model, Pinocchio's rpy, and elementary rotations composed by hand."""
+"""uvms.rotations against independent implementations: Pinocchio's rpy and elementary rotations
+composed by hand; Result.rpy and the model loader use this module, so they are checked by
+round trips."""
 from __future__ import annotations
 
 import numpy as np
@@ -45,14 +46,12 @@ def test_quaternion_round_trips_and_result_rpy(rpys):
     np.testing.assert_allclose(res.rpy(), rpys, atol=1e-10)  # the simulator's closed form agrees
 
 
-def test_against_pinocchio_and_the_urdf_reader(rpys):
+def test_against_pinocchio(rpys):
     pin = pytest.importorskip("pinocchio")
-    from uvms.model import model as M
-
     for a in rpys[:10]:
         np.testing.assert_allclose(Rt.matrix_from_rpy(a), pin.rpy.rpyToMatrix(*a), atol=1e-12)
-        if hasattr(M, "rpy_to_matrix"):
-            np.testing.assert_allclose(Rt.matrix_from_rpy(a), M.rpy_to_matrix(a), atol=1e-12)
+        np.testing.assert_allclose(Rt.rpy_from_matrix(pin.rpy.rpyToMatrix(*a)), pin.rpy.matrixToRpy(pin.rpy.rpyToMatrix(*a)),
+                                   atol=1e-10)
 
 
 def test_tilt():
