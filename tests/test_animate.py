@@ -319,8 +319,13 @@ def test_animate_command_writes_one_offline_file(nessie_run, tmp_path, capsys):
     err = capsys.readouterr().err
     assert f"wrote {out}" in err and "MB" in err
     text = out.read_text()
+    assert text == A.animation_html(*A.load_run(nessie_run)[:1], **A.load_run(nessie_run)[1])  # deterministic
     assert text.count("<script src") == 0 and "<link" not in text and "importmap" not in text
     assert "THREE" in text and "UVMS.view" in text
+    assert main(["animate", str(nessie_run), "-o", str(out)]) == 2  # an existing -o file is kept ...
+    assert "--overwrite" in capsys.readouterr().err
+    assert main(["animate", str(nessie_run), "-o", str(out), "--overwrite"]) == 0  # ... unless asked
+    assert not list(tmp_path.glob(".*"))  # no temporary file left
     assert main(["animate", str(nessie_run)]) == 0  # default RUN_DIR/animation.html
     assert (nessie_run / "animation.html").stat().st_size == out.stat().st_size
 
@@ -471,8 +476,24 @@ def test_uvms_run_writes_the_animation(tmp_path, capsys):
            "--duration", "1"]
     assert main([*run, "--out", str(tmp_path / "a")]) == 0
     html = (tmp_path / "a" / "animation.html").read_text()
-    out = tmp_path / "b.html"
-    assert main(["animate", str(tmp_path / "a"), "-o", str(out)]) == 0
-    assert out.read_text() == html
+    assert main(["animate", str(tmp_path / "a")]) == 0  # replaces it, identically
+    assert (tmp_path / "a" / "animation.html").read_text() == html
     assert main([*run, "--out", str(tmp_path / "c"), "--no-animation"]) == 0
     assert not (tmp_path / "c" / "animation.html").exists()
+
+
+def test_resample_q_interpolates_poses():
+    """Positions linearly; the quaternion halfway between two yaws is the mean yaw, whichever
+    sign the recording gives it; NaN outside the recording."""
+    from scipy.spatial.transform import Rotation
+
+    t_src = np.array([0.0, 1.0])
+    qa = Rotation.from_euler("z", 0.2).as_quat()
+    qb = -Rotation.from_euler("z", 0.6).as_quat()  # the same rotation as +q
+    Q = np.array([[0, 0, 0, *qa], [1, 2, 3, *qb]])
+    out = A.resample_q(t_src, Q, [0.5, 2.0])
+    np.testing.assert_allclose(out[0, :3], [0.5, 1.0, 1.5])
+    assert Rotation.from_quat(out[0, 3:7]).as_euler("ZYX")[0] == pytest.approx(0.4, abs=1e-9)
+    assert np.isnan(out[1]).all()
+    with pytest.raises(uvms.ConfigError, match="q_src"):
+        A.resample_q(t_src, Q[:, :5], [0.5])

@@ -14,7 +14,8 @@ def add_parser(sub) -> None:
                     "as a ghost. Open it from disk; it needs no network.")
     a.add_argument("run_dir", metavar="RUN_DIR", help="a run folder (timeseries.csv or .parquet, config.json)")
     a.add_argument("-o", "--output", metavar="FILE.html", default=None,
-                   help="output file (default RUN_DIR/animation.html)")
+                   help="output file (default RUN_DIR/animation.html, replaced if it exists)")
+    a.add_argument("--overwrite", action="store_true", help="replace an existing -o file")
     a.set_defaults(func=run)
 
 
@@ -22,8 +23,12 @@ def run(args) -> int:
     from uvms.errors import ConfigError
     from uvms.viz.animate import write_animation
 
-    if args.output is not None and not args.output.lower().endswith((".html", ".htm")):
-        raise ConfigError(f"-o: expected a file name ending in .html, got {args.output!r}")
+    if args.output is not None:
+        from uvms.files import check_output_file
+
+        if not args.output.lower().endswith((".html", ".htm")):
+            raise ConfigError(f"-o: expected a file name ending in .html, got {args.output!r}")
+        check_output_file(args.output, "-o", overwrite=args.overwrite)
     t0 = time.perf_counter()
     path, size = write_animation(args.run_dir, args.output)
     print(f"wrote {path} ({size / 1e6:.2f} MB, {time.perf_counter() - t0:.1f} s)", file=sys.stderr)

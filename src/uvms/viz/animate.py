@@ -584,9 +584,29 @@ def _default_overlay(q, force, label):
             ("pitch", "deg", ypr[:, 1], 1)]
 
 
+def resample_q(t_src, q_src, t) -> np.ndarray:
+    """Poses ``q_src`` (m, 7 or more: ``[p, quaternion x y z w, joints...]``) sampled at ``t_src``,
+    at the times ``t``: positions and joints linearly, quaternions by the same interpolation after
+    aligning their signs, then normalised; NaN outside ``t_src``'s span. For putting a recording
+    (e.g. a replay's mocap, as ``q_ghost``) on a simulation's time grid."""
+    t_src = np.asarray(t_src, dtype=float)
+    Q = np.array(q_src, dtype=float)
+    if Q.ndim != 2 or Q.shape[1] < 7 or len(Q) != len(t_src):
+        raise ConfigError(f"q_src: expected shape ({len(t_src)}, >= 7) matching t_src, got {Q.shape}")
+    if len(t_src) > 1 and not (np.diff(t_src) > 0).all():
+        raise ConfigError("t_src: expected strictly increasing times")
+    qq = Q[:, 3:7]
+    for k in range(1, len(qq)):  # one hemisphere, so the interpolation takes the short way
+        if qq[k] @ qq[k - 1] < 0:
+            qq[k] = -qq[k]
+    t = np.asarray(t, dtype=float)
+    out = np.column_stack([np.interp(t, t_src, Q[:, i], left=np.nan, right=np.nan) for i in range(Q.shape[1])])
+    out[:, 3:7] /= np.linalg.norm(out[:, 3:7], axis=1, keepdims=True)
+    return out
+
+
 def _ghost(path: Path, t: np.ndarray, model) -> np.ndarray:
-    """The ghost pose of ``ghost.csv`` at the run's times: positions and joints interpolated
-    linearly, quaternions normalised after the same (sign-aligned) interpolation; NaN outside."""
+    """The ghost pose of ``ghost.csv`` at the run's times (:func:`resample_q`)."""
     import pandas as pd
 
     try:
@@ -599,26 +619,22 @@ def _ghost(path: Path, t: np.ndarray, model) -> np.ndarray:
         raise ConfigError(f"RUN_DIR: {path} needs columns t, {', '.join(cols)}")
     if all(c in g.columns for c in jcols):
         cols = cols + jcols
-    tg = g["t"].to_numpy(dtype=float)
-    G = g[cols].to_numpy(dtype=float)
-    qq = G[:, 3:7]
-    for k in range(1, len(qq)):  # one hemisphere, so interpolation takes the short way
-        if qq[k] @ qq[k - 1] < 0:
-            qq[k] = -qq[k]
-    out = np.column_stack([np.interp(t, tg, G[:, i], left=np.nan, right=np.nan) for i in range(G.shape[1])])
-    out[:, 3:7] /= np.linalg.norm(out[:, 3:7], axis=1, keepdims=True)
-    return out
+    try:
+        return resample_q(g["t"].to_numpy(dtype=float), g[cols].to_numpy(dtype=float), t)
+    except ConfigError as exc:
+        raise ConfigError(f"RUN_DIR: {path}: {exc}") from None
 
 
 def write_animation(run_dir, out=None) -> tuple[Path, int]:
     """Write the animation of a run folder; returns the path (default ``RUN_DIR/animation.html``)
-    and its size in bytes."""
+    and its size in bytes. The file is written beside its place and moved in complete."""
     model, kw = load_run(run_dir)
     out = Path(out) if out is not None else Path(run_dir) / "animation.html"
     text = animation_html(model, **kw)
     try:
-        out.parent.mkdir(parents=True, exist_ok=True)
-        out.write_text(text, encoding="utf-8")
+        from uvms.files import atomic_write_text
+
+        atomic_write_text(out, text)  # a temporary file beside it, moved in complete
     except OSError as exc:
         raise ConfigError(f"-o: cannot write {out}: {exc.strerror or exc}") from None
     return out, len(text.encode())
