@@ -366,3 +366,14 @@ def test_out_is_a_file_for_every_command(capsys, tmp_path, cmd):
     rc, _, err = cli(capsys, *cmd, "--out", f)
     one_line_error(rc, err, "--out", "is a file")
     assert f.read_text() == "x" and list(tmp_path.iterdir()) == [f]
+
+
+def test_yaml_errors_are_one_line_with_the_place(capsys, tmp_path):
+    dup = tmp_path / "dup.yaml"
+    dup.write_text("strategy: coupled\nstrategy: decoupled\n")
+    rc, _, err = cli(capsys, "run", "--config", dup)
+    one_line_error(rc, err, "dup.yaml", "duplicate key 'strategy'", "line 2")
+    broken = tmp_path / "broken.yaml"
+    broken.write_text("name: x\ngrid: {a: [1\n")
+    rc, _, err = cli(capsys, "sweep", broken, "--out", tmp_path / "o")
+    one_line_error(rc, err, "broken.yaml", "not valid YAML", "line 3")

@@ -33,7 +33,7 @@ def load_yaml_mapping(path: str | Path, arg: str) -> dict:
     """A YAML file holding one mapping (``1e-3`` read as a number, a repeated key an error)."""
     import yaml
 
-    from uvms.experiments.sweep import yaml_loader
+    from uvms.experiments.sweep import yaml_error, yaml_loader
 
     path = Path(path)
     try:
@@ -45,7 +45,7 @@ def load_yaml_mapping(path: str | Path, arg: str) -> dict:
     try:
         data = yaml.load(text, Loader=yaml_loader())
     except yaml.YAMLError as exc:
-        raise ConfigError(f"{arg} {path}: not valid YAML: {_one_line(exc)}") from None
+        raise ConfigError(f"{arg} {path}: not valid YAML: {yaml_error(exc)}") from None
     if data is None:
         data = {}
     if not isinstance(data, dict):

@@ -86,7 +86,8 @@ from uvms.files import MANIFEST, atomic_write, check_output_dir, is_empty_dir, s
 __all__ = [
     "SweepSpec", "RandomSpec", "Distribution", "load_spec", "parse_spec", "expand", "run_key",
     "run_sweep", "summary_table", "flatten_config", "default_runner", "settle_runner", "RUNNERS",
-    "resolve_runner", "validate_configs", "canonical_json", "SettleConfig", "yaml_loader", "EXECUTION_LOG_ENV",
+    "resolve_runner", "validate_configs", "canonical_json", "SettleConfig", "yaml_loader", "yaml_error",
+    "EXECUTION_LOG_ENV",
 ]
 
 #: Environment variable: when set, :func:`settle_runner` appends the run key of every run it
@@ -131,6 +132,13 @@ _SpecLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _con
 def yaml_loader() -> type:
     """The YAML loader of specifications and scenario files: safe, ``1e-3`` a float, no repeated keys."""
     return _SpecLoader
+
+
+def yaml_error(exc: Exception) -> str:
+    """One line for a YAML error: the problem and where (``found duplicate key 'a' at line 2, column 1``)."""
+    mark = getattr(exc, "problem_mark", None)
+    what = getattr(exc, "problem", None) or " ".join(str(exc).split())
+    return what + (f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else "")
 
 
 # ============================================================================ spec
@@ -309,7 +317,7 @@ def load_spec(path: str | Path) -> SweepSpec:
     try:
         data = yaml.load(text, Loader=_SpecLoader)
     except yaml.YAMLError as exc:
-        raise ConfigError(f"{path}: not valid YAML: {exc}") from None
+        raise ConfigError(f"{path}: not valid YAML: {yaml_error(exc)}") from None
     return parse_spec(data, source=str(path))
 
 
