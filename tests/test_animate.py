@@ -370,6 +370,17 @@ def test_bad_run_folders(tmp_path, capsys, nessie_run):
     assert "-o" in _bad(tmp_path, capsys, [str(nessie_run), "-o", str(tmp_path / "x.png")])
 
 
+def test_sweep_run_folder_with_parquet(nessie_run, tmp_path):
+    """A sweep's run folder (timeseries.parquet) gives the same view as the CSV."""
+    d = tmp_path / "key"
+    d.mkdir()
+    shutil.copy(nessie_run / "config.json", d)
+    pd.read_csv(nessie_run / "timeseries.csv").to_parquet(d / "timeseries.parquet", index=False)
+    m1, k1 = A.load_run(nessie_run)
+    m2, k2 = A.load_run(d)
+    assert A.animation_html(m1, **k1) == A.animation_html(m2, **k2)
+
+
 def test_diverged_run_drawn_up_to_its_last_finite_sample(nessie_run, tmp_path):
     d = tmp_path / "div"
     d.mkdir()

@@ -71,7 +71,9 @@
     const groups = D.bodies.map(() => { const g = new T.Group(); g.matrixAutoUpdate = true; root.add(g); return g; });
     for (const s of D.shapes) {
       if ((ghost && !D.ghost.bodies.includes(s.body)) || (hideVehicle && s.body === 0)) continue;
-      const mesh = new T.Mesh(shapeGeometry(s), material(s.color, ghost));
+      const mat = material(s.color, ghost);
+      if (s.kind === "mesh") mat.side = T.DoubleSide; // meshes' triangle winding is not always consistent
+      const mesh = new T.Mesh(shapeGeometry(s), mat);
       mesh.position.set(s.pos[0], s.pos[1], s.pos[2]);
       mesh.quaternion.set(s.quat[0], s.quat[1], s.quat[2], s.quat[3]);
       groups[s.body].add(mesh);
