@@ -342,8 +342,9 @@ def test_readme_python_api_block_runs(tmp_path):
     """The README's Python API example, literally (model.rigid(), a function as controller, a scenario)."""
     import re
 
-    blocks = re.findall(r"```python\n(.*?)```", (ROOT / "README.md").read_text(), re.S)
-    assert blocks and "model.rigid()" in blocks[0]
+    blocks = [b for b in re.findall(r"```python\n(.*?)```", (ROOT / "README.md").read_text(), re.S)
+              if "run_scenario" in b]
+    assert len(blocks) == 1 and "model.rigid()" in blocks[0] and "lambda meas" in blocks[0]
     p = subprocess.run([sys.executable, "-c", blocks[0]], capture_output=True, text=True, cwd=tmp_path, timeout=300)
     assert p.returncode == 0, p.stderr
     assert abs(float(p.stdout.split()[-1]) - 50.0) < 2.5  # the scenario holds F_des = 50 N within 5%

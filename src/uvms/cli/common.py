@@ -76,14 +76,27 @@ def import_object(module: str, name: str, arg: str):
         raise ConfigError(f"{arg} {module}:{name}: {module} has no attribute {name!r}") from None
 
 
-def compile_notice() -> None:
+def compile_notice(warm: bool = False) -> bool:
     """One line on stderr when some compiled kernel of uvms has no valid numba cache: the next
-    call compiles it (about 20 s once after an install or a kernel change)."""
+    call compiles it (about 20 s once after an install or a kernel change). With ``warm``, compile
+    them here at once (a 0.2 s scenario of each strategy), so that the worker processes of a
+    sweep load the cache instead of each compiling the same kernels. Returns whether it was cold."""
     import uvms.dynamics.kernels  # noqa: F401 -- importing compiles nothing; the first call does
     import uvms.experiments.scenario  # noqa: F401 -- and the controllers' modules
 
-    if cold_kernels():
-        print("uvms: compiling dynamics kernels, once (~20 s)...", file=sys.stderr, flush=True)
+    if not cold_kernels():
+        return False
+    print("uvms: compiling dynamics kernels, once (~20 s)...", file=sys.stderr, flush=True)
+    if warm:
+        import warnings
+
+        from uvms.experiments.scenario import run_scenario
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            for strategy in ("coupled", "decoupled"):
+                run_scenario({"strategy": strategy, "duration": 0.2})
+    return True
 
 
 def cold_kernels() -> list[str]:

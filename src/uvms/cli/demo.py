@@ -21,6 +21,9 @@ def cmd_demo(args) -> int:
     from uvms.demo import settle
     from uvms.files import check_output_dir
 
+    from uvms.cli.common import compile_notice
+
     check_output_dir(args.out, "--out")
+    compile_notice()
     settle(args.out, args.duration)
     return 0

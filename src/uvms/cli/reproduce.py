@@ -22,7 +22,10 @@ def cmd_reproduce(args) -> int:
     from uvms.files import check_output_dir
 
     out = check_output_dir(Path(args.out), "--out")
+    from uvms.cli.common import compile_notice
     from uvms.viz.report import reproduce
+
+    compile_notice(warm=args.scheduler is None)  # once here, not once per worker
 
     paths = reproduce(out, workers=args.workers, scheduler=args.scheduler, quick=args.quick,
                       progress=not args.no_progress, force=args.force)

@@ -38,6 +38,10 @@ def cmd_sweep(args) -> int:
     configs = expand(spec)
     out = Path(args.out) if args.out else Path("sweeps") / spec.name
     check_output_dir(out, "--out")
+    if args.scheduler is None and args.workers != 1:
+        from uvms.cli.common import compile_notice
+
+        compile_notice(warm=True)  # once here, not once per worker
     try:
         table = run_sweep(configs, out, runner=spec.runner, workers=args.workers, scheduler=args.scheduler,
                           progress=not args.no_progress, retry_failed=args.retry_failed, name=spec.name,

@@ -968,7 +968,8 @@ def _claim(root: Path, keys: list[str], name: str | None, runner: str, force: bo
     if isinstance(old, dict) and old.get("runs") == keys and old.get("runner") == runner:
         return []
     if not force:
-        what = f"sweep {old.get('name')!r} ({old.get('n_runs')} runs)" if isinstance(old, dict) else "another sweep"
+        what = (f"sweep {old.get('name')!r} ({old.get('n_runs')} runs)" if isinstance(old, dict) and old.get("runs")
+                else "a sweep whose sweep.json is unreadable")
         raise ConfigError(f"--out {root}: holds {what}, not this specification's runs; use --force to replace it "
                           f"(runs both share are kept) or choose another --out")
     import shutil
