@@ -378,3 +378,15 @@ def test_yaml_errors_are_one_line_with_the_place(capsys, tmp_path):
     broken.write_text("name: x\ngrid: {a: [1\n")
     rc, _, err = cli(capsys, "sweep", broken, "--out", tmp_path / "o")
     one_line_error(rc, err, "broken.yaml", "not valid YAML", "line 3")
+
+
+def test_timeseries_csv_reads_back_bit_for_bit(tmp_path):
+    import pandas as pd
+
+    from uvms.files import write_csv
+
+    model = uvms.load_model("nessie-hdt")
+    df = uvms.Simulator(model).run(uvms.ZeroController(model.nv), 1.0).to_pandas()
+    back = pd.read_csv(write_csv(df, tmp_path / "t.csv"))
+    assert list(back.columns) == list(df.columns)
+    np.testing.assert_array_equal(back.to_numpy(dtype=float), df.to_numpy(dtype=float))
