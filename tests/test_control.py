@@ -294,3 +294,44 @@ def test_goal_100m_away_fails_with_its_reason():
     assert not s["diverged"]
     assert not s["success"]
     assert "no contact" in s["reason"]
+
+
+# ---------------------------------------------------------------------- any joint count (issue 7, section 1)
+ARM4 = str(__import__("pathlib").Path(__file__).parent / "data" / "arm4.yaml")
+
+
+@pytest.mark.parametrize("strategy", ["coupled", "decoupled"])
+def test_four_joint_arm_reaches_and_holds_still(strategy):
+    """A 4-joint revolute arm on Nessie's vehicle (tests/data/arm4.*): postures, gains, slices and
+    limits come from the model, and both strategies reach the goal and hold still."""
+    out = run_scenario(dict(strategy=strategy, goal=(2.0, 0.0, -2.0), stiffness=1e4, force_des=F_DES, model=ARM4))
+    s = out.summary
+    assert out.result.q.shape[1] == 7 + 4 and out.result.tau.shape[1] == 6 + 4
+    assert s["success"], s["reason"]
+    assert abs(s["steady_force_n"] - F_DES) <= 0.05 * F_DES
+
+
+def test_posture_of_the_wrong_length_names_the_key():
+    from uvms.experiments.scenario import build
+
+    with pytest.raises(uvms.ConfigError, match=r"working_posture.*4 joint angles.*got 6"):
+        build(parse_config(dict(model=ARM4, working_posture=(0.0, -0.6, 1.1, 0.0, -0.5, 0.0))))
+    with pytest.raises(uvms.ConfigError, match=r"gains\.null\.posture_kp: expected one value or 4 values"):
+        build(parse_config(dict(model=ARM4, gains={"null": {"posture_kp": [2.0, 2.0, 2.0]}})))
+
+
+@pytest.mark.parametrize("strategy", ["coupled", "decoupled"])
+def test_model_without_a_needed_axis_is_one_line_error(tmp_path, strategy):
+    """A vehicle with no sway authority cannot carry the end-effector sideways: one line naming it."""
+    import shutil
+
+    from uvms.experiments.scenario import build
+
+    data = __import__("pathlib").Path(ARM4).parent
+    shutil.copy(data / "arm4.urdf", tmp_path / "arm4.urdf")
+    text = (data / "arm4.yaml").read_text().replace("[78.48, 63.21, 61.33, 0.0, 41.40, 51.97]",
+                                                      "[78.48, 0.0, 61.33, 0.0, 41.40, 51.97]")
+    (tmp_path / "nosway.yaml").write_text(text)
+    with pytest.raises(uvms.ConfigError, match="sway Y") as exc:
+        build(parse_config(dict(strategy=strategy, model=str(tmp_path / "nosway.yaml"))))
+    assert "\n" not in str(exc.value)

@@ -164,3 +164,19 @@ def test_cli_feasible_prints_force_posture_and_binding():
 def test_cli_feasible_bad_arguments_exit_2(args, word):
     p = _cli(*args)
     assert p.returncode == 2 and word in p.stderr and p.stderr.count("\n") == 1, p.stderr
+
+
+def test_cli_run_warns_above_the_feasible_force_and_strict_refuses(tmp_path):
+    args = ["run", "--strategy", "coupled", "--goal", "2", "0", "-2", "--stiffness", "1e4", "--force", "90",
+            "--duration", "1"]
+    p = subprocess.run([sys.executable, "-m", "uvms.cli", *args, "--out", str(tmp_path / "a"), "--json"],
+                       capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    warn = [ln for ln in p.stderr.splitlines() if "warning" in ln]
+    assert len(warn) == 1 and "90 N is above the largest force" in warn[0]
+    s = json.loads(p.stdout)
+    assert s["max_feasible_force_n"] == pytest.approx(0.9 * LIM[0], rel=1e-6) and s["force_feasible"] is False
+    p = subprocess.run([sys.executable, "-m", "uvms.cli", *args, "--out", str(tmp_path / "b"), "--strict"],
+                       capture_output=True, text=True)
+    assert p.returncode == 2 and p.stderr.count("\n") == 1 and "force_des: 90 N is above" in p.stderr, p.stderr
+    assert not (tmp_path / "b").exists()

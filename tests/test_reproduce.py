@@ -19,7 +19,7 @@ def quick(tmp_path_factory):
 def test_files_exist_and_parse(quick):
     out, _ = quick
     runs = pd.read_csv(out / "runs.csv")
-    assert len(runs) == 8
+    assert len(runs) == 14  # the paper's two cases x 2 strategies x 2 priorities, and the force study (6)
     for col in ("strategy", "stiffness", "position_grms_m", "relative_position_error", "force_grms_n",
                 "relative_force_error", "contact", "steady_force_n", "experiment", "goal_x", "goal_y", "goal_z",
                 "threshold_m"):
@@ -55,17 +55,19 @@ def test_findings_agree_with_runs_csv(quick):
     assert finds["coupled_better_position"]["holds"] == better
 
 
-# Regression figures of the quick set, measured on 2026-12-12 with this code (runs are
+# Regression figures of the quick set, measured on 2026-12-15 with this code (runs are
 # bit-identical on one machine; 5% relative tolerance leaves room for other BLAS/CPU rounding).
+# Regenerated for issue 8: the decoupled null space is now a joint stiffness (uvms.control.posture),
+# the coupled arm holds the capacity posture, and contact adds tangential damping (docs/control.md).
 QUICK_FIGURES = {
-    ("flexible", "decoupled"): (0.041373, 5.624471, 49.999059, 60.1),
-    ("stiff", "decoupled"): (0.014631, 5.505116, 49.998777, 55.0),
-    ("flexible", "coupled"): (0.040183, 3.731920, 50.001308, 56.4),
-    ("stiff", "coupled"): (0.007160, 3.423977, 50.001059, 55.6),
-    ("flexible_position_priority", "decoupled"): (0.033497, 13.403623, 39.253355, 60.0),
-    ("stiff_position_priority", "decoupled"): (0.014638, 12.251016, 38.076107, 54.9),
-    ("flexible_position_priority", "coupled"): (0.034145, 11.237624, 24.228141, 56.5),
-    ("stiff_position_priority", "coupled"): (0.146697, 5.291534, 49.858106, 55.6),
+    ("flexible", "decoupled"): (0.045086, 5.624261, 50.001001, 60.1),
+    ("stiff", "decoupled"): (0.023049, 5.513048, 49.999026, 55.0),
+    ("flexible", "coupled"): (0.039711, 3.674373, 50.030147, 56.4),
+    ("stiff", "coupled"): (0.001684, 3.715691, 50.030200, 55.6),
+    ("flexible_position_priority", "decoupled"): (0.038430, 12.741327, 39.912134, 60.0),
+    ("stiff_position_priority", "decoupled"): (0.023049, 11.722775, 39.370214, 54.9),
+    ("flexible_position_priority", "coupled"): (0.036512, 11.347857, 24.378762, 56.5),
+    ("stiff_position_priority", "coupled"): (0.007498, 4.168651, 49.978356, 55.6),
 }
 
 
@@ -103,3 +105,21 @@ def test_paper_findings_on_the_quick_set(quick):
     finds = {f["key"]: f for f in json.loads((out / "findings.json").read_text())}
     assert finds["force_priority_needed"]["holds"] is True
     assert finds["force_error_grows_with_stiffness"]["holds"] is False
+
+
+def test_force_capacity_study_on_the_quick_set(quick):
+    """Both strategies hold still up to the feasible force (70.6 N at the stiff case) and fail, saying
+    so, above it; the figure and the report's section exist."""
+    out, _ = quick
+    runs = pd.read_csv(out / "runs.csv")
+    cap = runs[runs.experiment == "force_capacity"]
+    assert len(cap) == 6
+    for _, r in cap.iterrows():
+        feasible = r.force_des <= r.max_feasible_force_n
+        assert bool(r.success) == feasible, (r.strategy, r.force_des, r.reason)
+        if feasible:
+            assert r.tangential_p2p_m <= 0.01 and r.force_ripple_n <= 0.05 * r.force_des
+    assert (out / "figures" / "force_capacity.png").stat().st_size > 10_000
+    md = (out / "report.md").read_text()
+    assert "## Which forces can be held (the paper's 100 N)" in md
+    assert "## Runs that failed or do not hold still" in md and "force_capacity" in md

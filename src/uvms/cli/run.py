@@ -37,6 +37,7 @@ FLAGS = {
     "strategy": "strategy", "goal": "goal", "stiffness": "stiffness", "force": "force_des",
     "threshold": "threshold", "decomposition": "decomposition", "arm_path": "arm_path",
     "current": "current_W", "thruster_lag": "thruster_lag", "duration": "duration", "model": "model",
+    "strict": "strict_force",
 }
 REQUIRED_WITHOUT_CONFIG = ("strategy", "goal", "stiffness", "force")
 
@@ -58,6 +59,8 @@ def add_parser(sub) -> None:
                    help="decoupled only: switch on distance (Algorithm 1) or once the goal is reachable")
     r.add_argument("--arm-path", dest="arm_path", choices=["cartesian", "joint"], default=None,
                    help="decoupled only: the arm's path after the switch")
+    r.add_argument("--strict", action="store_true", default=None,
+                   help="F_des above the strategy's feasible force at the goal (uvms feasible) is an error, not a warning")
     r.add_argument("--current", **T.VEC3, default=None, help="water current current_W, NED world frame, m/s")
     r.add_argument("--thruster-lag", dest="thruster_lag", action=argparse.BooleanOptionalAction, default=None,
                    help="thruster response (0.55 Hz first order after one sample)")
@@ -139,7 +142,13 @@ def cmd_run(args) -> int:
 
     from uvms.experiments.scenario import build
 
-    plant, est, sim, ctrl, q0 = build(cfg)  # a goal inside the vehicle... before any output
+    import warnings
+
+    with warnings.catch_warnings(record=True) as caught:  # F_des above the feasible force: one line
+        warnings.simplefilter("always")
+        plant, est, sim, ctrl, q0 = build(cfg)  # a goal inside the vehicle... before any output
+    for w in caught:
+        print(f"uvms run: warning: {w.message}", file=sys.stderr)
     spec = f"{args.controller[0]}:{args.controller[1]}" if args.controller else None
     if args.controller:
         ctrl = _user_controller(args.controller, est, ctrl)

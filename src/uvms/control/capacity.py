@@ -76,7 +76,8 @@ def _quat(rpy) -> np.ndarray:
 def max_contact_force(model, goal_W, normal_W=(1.0, 0.0, 0.0), *, free_attitude=("roll",), attitude=(0.0, 0.0, 0.0),
                       posture=None, vehicle_position=None, reserve: float = 0.1, joint_margin: float = 0.15,
                       thrusters=None, clearance_points_B=(), clearance: float = 0.02, max_tilt: float = np.pi / 2,
-                      starts=None, n_random: int = 2, force=None, refine: bool = True, data=None) -> Capacity:
+                      starts=None, n_random: int = 2, force=None, refine: bool = True, dexterity: float = 0.0,
+                      data=None) -> Capacity:
     """Largest normal force holdable in steady contact at ``goal_W`` (see the module docstring).
 
     Parameters
@@ -102,10 +103,14 @@ def max_contact_force(model, goal_W, normal_W=(1.0, 0.0, 0.0), *, free_attitude=
         are many: the bound is often one actuator's, whatever the posture) the one with the most
         margin everywhere else.
 
+    dexterity : weight of the arm's dexterity in the margin (below).
+
     Margin: the configuration minimises the sum of squared utilisations (command / limit) of every
-    actuator, plus 1% of the joints' squared normalised distance from mid-range, at the force: the
-    line of force passes as close to the vehicle's centre as the arm allows, which keeps the pitch
-    and yaw moments, and the joint torques, small.
+    actuator, plus 1% of the joints' squared normalised distance from mid-range, plus ``dexterity``
+    times sum (sigma0 / sigma_i)^2 over the singular values sigma_i of the arm's 3 x nj Jacobian
+    (sigma0 = a quarter of the arm's length), at the force: the line of force passes as close to
+    the vehicle's centre as the arm allows, which keeps the pitch and yaw moments, and the joint
+    torques, small, without stretching the arm to its singular posture.
     """
     n = np.asarray(normal_W, dtype=float)
     if n.shape != (3,) or not np.all(np.isfinite(n)) or np.linalg.norm(n) == 0:
@@ -161,7 +166,8 @@ def max_contact_force(model, goal_W, normal_W=(1.0, 0.0, 0.0), *, free_attitude=
             R, p = body_poses(model, data, q)
             pts = np.vstack([p[:-1], q[:3] + hull @ R[0].T]) if len(hull) else p[:-1]
             cache.clear()
-            cache[key] = (q, tau, pts, end_effector_pose(model, data, q)[:3, 3])
+            sv = np.linalg.svd(J[:, 6:], compute_uv=False)
+            cache[key] = (q, tau, pts, end_effector_pose(model, data, q)[:3, 3], sv)
         return cache[key]
 
     act = lim_v > 0
@@ -187,6 +193,7 @@ def max_contact_force(model, goal_W, normal_W=(1.0, 0.0, 0.0), *, free_attitude=
 
     if fixed_posture and not na and nt == 0 and force is None:
         return _fixed(model, config(np.zeros(1)), n, data, lim_v, eff, goal, clearance, hull, reserve)
+    sigma0 = 0.25 * model.arm_length  # the arm's Jacobian singular values are compared with this, m/rad
     mid_j, half_j = 0.5 * (lo_j + hi_j), np.maximum(0.5 * (hi_j - lo_j), 1e-6)
     lim_all = np.concatenate([np.where(act, lim_v, 1.0), eff])
     use = np.concatenate([act, np.ones(nj, dtype=bool)])
@@ -198,6 +205,7 @@ def max_contact_force(model, goal_W, normal_W=(1.0, 0.0, 0.0), *, free_attitude=
             c += float(np.sum((x[-nt:] / (thrusters.max_thrust * (1.0 - reserve))) ** 2))
         if not fixed_posture:
             c += 0.01 * float(np.sum(((x[1 + na:1 + na + nj] - mid_j) / half_j) ** 2))
+            c += dexterity * float(np.sum((sigma0 / np.maximum(statics(x)[4], 1e-6)) ** 2))
         return c
 
     def solve(x0, objective, jac, F_fixed=None):
@@ -245,7 +253,7 @@ def max_contact_force(model, goal_W, normal_W=(1.0, 0.0, 0.0), *, free_attitude=
                         np.zeros(model.nv), ("no configuration holds any force (goal out of reach "
                                              "or the statics alone exceed a limit)",), free, reserve,
                         joint_names=tuple(model.joint_names))
-    q, tau, pts, _ = statics(best)
+    q, tau, pts, _, _ = statics(best)
     binding = _binding(model, best, tau, lim_v, eff, lo_j, hi_j, fixed_posture, na, thrusters, nt, pts, goal, n,
                        clearance, umax_r=None if not nt else thrusters.max_thrust * (1.0 - reserve))
     free = tuple(free_attitude) + (() if fixed_posture else ("posture",)) + (

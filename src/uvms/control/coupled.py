@@ -19,16 +19,17 @@ Per control tick, with the controller's estimated model (tilde quantities in the
 3. ``nu_dot_0`` moves the heavy vehicle slowly: it follows the end-effector's reference to where
    the arm, at its working posture, reaches it (PID on that point). Pitch is levelled, yaw held,
    roll left to its own restoring moment, and the arm held at its posture by a joint stiffness.
-4. The vehicle's generalised force is kept inside the thrust limits by scaling the dynamic part
-   of the whole command, and the integral sliding mode is told what was really applied (safety
-   nets: with 1-3 the paper's scenarios never saturate).
+4. The vehicle's generalised force is kept inside the thrust limits by priorities (``_limit``:
+   restoring forces and force feed-forward, then attitude, then position), and the integral
+   sliding mode is told what was really applied (``ParallelSMC.account``, the anti-windup both
+   strategies share).
 
 Choices needed at 10 Hz on the mismatched plant, each explained where it is coded: the
 zero-order-hold inertia of the friction-damped joints (``_zoh_inertia``), the inertia metric
 and the joint limits (``_solve``), the vehicle's reference-following and passive roll
-(``_secondary``), the posture stiffness (``_posture_acc``), the force damping and feed-forward
-rise (``__call__``), the command scaling (``_limit``) and the ISM anti-windup
-(``ParallelSMC.applied``).
+(``_secondary``), the posture stiffness (``_posture_acc``), the force and tangential damping and the
+feed-forward rise (``__call__``), the prioritised command scaling (``_limit``) and the ISM
+anti-windup (``ParallelSMC.account``).
 """
 from __future__ import annotations
 
@@ -36,7 +37,9 @@ import math
 
 import numpy as np
 
+from uvms.control.capacity import max_contact_force
 from uvms.control.estimate import ModelView, euler_rate_to_body
+from uvms.control.posture import PostureLaw, require_translation
 from uvms.control.sliding import ParallelSMC
 from uvms.control.trajectory import Cycloid
 
@@ -62,12 +65,23 @@ class CoupledController:
         self.gains = gains
         self.period = period
         self.smc = ParallelSMC(gains.smc, period, task.normal_W, normal_priority)
+        if isinstance(posture, str):
+            if posture != "capacity":
+                raise ValueError(f"posture: expected joint angles, None or 'capacity', got {posture!r}")
+            posture = capacity_posture(est_model, task)
         self.posture = None if posture is None else np.asarray(posture, dtype=float)
         nv = est_model.nv
         w = gains.coupled
         self.weights = np.array([*(w.vehicle_linear_weight,) * 3, *(w.vehicle_angular_weight,) * 3,
                                  *(w.joint_weight,) * (nv - 6)])
         self.friction = np.asarray(est_model.joint_friction, dtype=float)
+        self.posture_law = PostureLaw(est_model, gains.null)
+        require_translation(est_model, "coupled")
+        lim = np.asarray(est_model.vehicle_force_limits, dtype=float)
+        # vehicle axes without actuation (Nessie: roll): a constraint row each, left to their own
+        # restoring moments (see _secondary)
+        self.passive = [i for i in range(6) if not lim[i] > 0.0]
+        self.attitude_axes = [i for i in (3, 4, 5) if lim[i] > 0.0]
         self._log = {}
 
     def reset(self, meas):
@@ -132,7 +146,7 @@ class CoupledController:
         if self._integrate:
             self.int_ev = self.int_ev + e_v * self.period
         acc[:3] = s.R_WB.T @ (a_ref + g.vehicle_kp * e_v + g.vehicle_kd * e_v_dot + g.vehicle_ki * self.int_ev)
-        err = np.array([0.0, s.rpy[1], _wrap(s.rpy[2] - self.yaw0)])
+        err = np.array([s.rpy[0] if 3 not in self.passive else 0.0, s.rpy[1], _wrap(s.rpy[2] - self.yaw0)])
         acc[3:6] = -g.attitude_kp * (euler_rate_to_body(s.rpy) @ err) - g.attitude_kd * v[3:6]
         # Roll is not actuated and is left to its own restoring moment and damping: acc[3] is set
         # by the caller to the roll acceleration the other accelerations produce (row 3 of the
@@ -155,14 +169,9 @@ class CoupledController:
         and the wrist folds to and fro in contact (+-1 rad every 10 s). posture_kd stands for
         the drives' friction, which feedback linearisation cancels."""
         g = self.gains.null
-        m = self.model
-        q = meas.q[7:]
-        qd = meas.v[6:]
         q_ref, qd_ref, qdd_ref = self.posture_traj(meas.t)
-        kp = np.asarray(g.posture_kp) * (g.posture_contact_scale if self.smc.force_on else 1.0)
-        tau = -kp * (q - q_ref) - np.asarray(g.posture_kd) * (qd - qd_ref)
-        lo, hi = m.lower + g.limit_margin, m.upper - g.limit_margin
-        tau += g.limit_kp * np.asarray(g.posture_kp) * (np.maximum(lo - q, 0.0) - np.maximum(q - hi, 0.0))
+        tau = self.posture_law(meas.q[7:], meas.v[6:], q_ref, qd_ref,
+                               g.posture_contact_scale if self.smc.force_on else 1.0)
         return qdd_ref + tau / np.diag(M)[6:]
 
     def __call__(self, meas) -> np.ndarray:
@@ -194,6 +203,8 @@ class CoupledController:
             # force m_n c v_n through J^T, it acted on the light arm (the metric gives it the
             # fast corrections) with c h m_n / Lambda_n > 2 and the force oscillated at 5 Hz
             a_x = a_x - self.gains.smc.force_damping * (n @ s.v_WE) * n
+            v_t = s.v_WE - n * (n @ s.v_WE)
+            a_x = a_x - self.gains.smc.tangent_damping * v_t
             # the feed-forward rises along a cycloid step over force_rise_time: applied at once,
             # 50 N on the light arm throws the end-effector at the object and the elbow reaches
             # the drives' speed limit (0.75 rad/s against Ke = 1e3; 0.42 rad/s with a 1 s rise)
@@ -201,29 +212,38 @@ class CoupledController:
         else:
             T_f = np.zeros(3)
         JtF = s.J.T @ T_f
-        A = np.vstack([s.J, M[3:4, :]])
-        c = np.concatenate([a_x - s.Jdot_v, [-s.b[3] - JtF[3]]])
+        P = self.passive
+        A = np.vstack([s.J, M[P, :]])
+        c = np.concatenate([a_x - s.Jdot_v, -s.b[P] - JtF[P]])
         a0 = self._secondary(meas, s, (p_ref, v_ref, a_ref), M)
-        a0[3] = 0.0
-        a0[3] = (c[3] - M[3] @ a0) / M[3, 3]  # passive roll (see _secondary)
+        a0[P] = 0.0
+        if len(P) == 1:  # passive axis (Nessie's roll, see _secondary)
+            a0[P[0]] = (c[3] - M[P[0]] @ a0) / M[P[0], P[0]]
+        elif P:
+            a0[P] = np.linalg.solve(M[np.ix_(P, P)], c[3:] - M[P] @ a0)
         nu_dot = self._solve(A, c, a0, M, Winv, meas)
         bias = s.b + JtF
         tau = M @ nu_dot + bias
-        tau[3] = 0.0  # no roll actuation (the constraint makes this ~0 already)
-        # restoring forces (weight, buoyancy) and the force feed-forward: the part of the
-        # command that is not scaled when the thrusters saturate
+        tau[P] = 0.0  # no actuation there (the constraint rows make this ~0 already)
+        # saturation-aware priorities (_limit): the restoring forces (weight, buoyancy) and the
+        # force feed-forward first, then the vehicle's attitude, then the rest (the end-effector's
+        # position and the vehicle's reference following)
         g_q = self.view.restoring(meas.q)
-        tau, scale = self._limit(tau, g_q + JtF)
+        a_att = np.zeros(m.nv)
+        a_att[self.attitude_axes] = a0[self.attitude_axes]
+        tau_att = M @ self._project(a_att)
+        tau, scale, scale_att = self._limit(tau, g_q + JtF, tau_att)
         self._integrate = scale >= 1.0  # conditional integration of the vehicle's integral
-        # what the model says the command achieves at the end-effector, for the ISM anti-windup
+        # anti-windup (ParallelSMC.account): what the model says the command achieves at the
+        # end-effector, beyond p_ddot_des; u_f and the contact damping are asked on purpose
         nu_dot_app = np.linalg.solve(M, tau - bias)
         a_app = s.J @ nu_dot_app + s.Jdot_v
-        self.smc.applied(a_app - a_ref, saturated=scale < 1.0)
+        self.smc.account(a_app - a_ref, u_known=a_x - a_ref - u_p)
         self._log = {
             "ref_x": p_ref[0], "ref_y": p_ref[1], "ref_z": p_ref[2],
             "f_n": f_n, "f_des": self.task.force_des if self.smc.force_on else 0.0,
             "force_active": float(self.smc.force_on), "phase": 2.0,
-            "delta": float(self.smc.last.get("delta", 0.0)), "m_x_n": m_n, "cmd_scale": scale,
+            "delta": float(self.smc.last.get("delta", 0.0)), "m_x_n": m_n, "cmd_scale": scale, "cmd_scale_attitude": scale_att,
             "limited_joints": float(self._limited_joints),
         }
         return tau
@@ -258,8 +278,8 @@ class CoupledController:
                 Winv_At = np.linalg.solve(M, AA.T)
             else:
                 Winv_At = Winv[:, None] * AA.T
-            lam = np.linalg.lstsq(AA @ Winv_At, cc - AA @ a0, rcond=1e-10)[0]
-            nu_dot = a0 + Winv_At @ lam
+            G = np.linalg.pinv(AA @ Winv_At, rcond=1e-10)
+            nu_dot = a0 + Winv_At @ (G @ (cc - AA @ a0))
             qd_next = qd + h * nu_dot[6:]
             new = [j for j in range(m.nv - 6) if j not in rows and (qd_next[j] > up[j] + 1e-9 or qd_next[j] < dn[j] - 1e-9)]
             if not new:
@@ -268,7 +288,14 @@ class CoupledController:
                 rows.append(j)
                 vals.append(((up[j] if qd_next[j] > up[j] else dn[j]) - qd[j]) / h)
         self._limited_joints = len(rows)
+        self._proj = (AA, Winv_At, G)
         return nu_dot
+
+    def _project(self, a: np.ndarray) -> np.ndarray:
+        """The part of nu_dot that a secondary acceleration a contributes through the last solve
+        (its projection onto the task's, the roll row's and the active joint rows' null space)."""
+        AA, Winv_At, G = self._proj
+        return a - Winv_At @ (G @ (AA @ a))
 
     def _rise(self, t: float) -> float:
         """0 -> 1 along a cycloid over force_rise_time from the start of force control."""
@@ -278,36 +305,70 @@ class CoupledController:
         x = (t - self._t_force) / T if T > 0 else 1.0
         return 1.0 if x >= 1.0 else x - math.sin(2.0 * math.pi * x) / (2.0 * math.pi)
 
-    def _limit(self, tau: np.ndarray, static: np.ndarray) -> tuple[np.ndarray, float]:
-        """Keep the vehicle's generalised force inside the thrust limits.
+    def _limit(self, tau: np.ndarray, static: np.ndarray, attitude: np.ndarray) -> tuple[np.ndarray, float, float]:
+        """Keep the vehicle's generalised force inside the thrust limits, by priority.
 
-        Clipping each axis separately breaks the feedback linearisation (a clipped heave with
-        an unclipped pitch moment tilts the vehicle, the arm then swings, ...). Instead the
-        dynamic part (M nu_dot and the velocity terms C v + D v) is scaled by the largest factor
-        in [0, 1] that fits, which keeps the direction of the whole-body acceleration, so the
-        task, the roll constraint and the null space stay consistent, only slower. The static
-        part (restoring forces, force feed-forward) is not scaled; the damping compensation is,
-        since at scale 0 it alone would keep the vehicle moving. Whatever still exceeds the
-        limits is clipped."""
+        Clipping each axis separately breaks the feedback linearisation (a clipped heave with an
+        unclipped pitch moment tilts the vehicle, the arm then swings, ...). Instead the command
+        is split into parts that are scaled as a whole, the lowest priority first:
+
+        1. ``static``: restoring forces and the force feed-forward J^T F_des n, never scaled
+           (what holds the push and the vehicle's weight; the feasible force, uvms feasible,
+           keeps it inside the limits with a reserve);
+        2. ``attitude``: the vehicle's pitch levelling and yaw hold, projected through the task
+           (M times its share of nu_dot), scaled by ``s_att`` only if 3 alone does not fit;
+        3. the rest: the end-effector's task (position, force correction, damping), the
+           vehicle's reference following, the arm's posture and the velocity terms, scaled by
+           ``s``, which keeps the direction of that whole-body acceleration: the task, the roll
+           constraint and the null space stay consistent, only slower.
+        Whatever still exceeds the limits is clipped. Returns (tau, s, s_att)."""
         m = self.model
         lim = np.asarray(m.vehicle_force_limits, dtype=float)
-        dyn = tau[:6] - static[:6]
-        scale = 1.0
-        for i in range(6):
-            if i == 3 or dyn[i] == 0.0:
-                continue
-            room = (lim[i] if dyn[i] > 0 else -lim[i]) - static[i]
-            f = room / dyn[i]
-            scale = min(scale, max(f, 0.0))
-        if scale < 1.0:
-            tau = static + scale * (tau - static)
-            tau[3] = 0.0
+        rest = tau - static - attitude
+        s = _fit(static[:6] + attitude[:6], rest[:6], lim)
+        s_att = 1.0
+        if s <= 0.0:
+            s_att = _fit(static[:6], attitude[:6], lim)
+        if s < 1.0 or s_att < 1.0:
+            tau = static + s_att * attitude + s * rest
+            tau[self.passive] = 0.0
         tau[:6] = np.clip(tau[:6], -lim, lim)
         tau[6:] = np.clip(tau[6:], -m.effort_limit, m.effort_limit)
-        return tau, scale
+        return tau, s, s_att
 
     def log(self) -> dict[str, float]:
         return self._log
+
+
+def capacity_posture(est_model, task) -> np.ndarray:
+    """The arm posture that holds the task's F_des at its goal with the most actuator margin
+    (uvms.control.capacity, on the controller's estimate; vehicle level, yaw 0, roll free): the
+    line of force passes as close to the vehicle's centre as the arm allows, so the force's pitch
+    and yaw moments, and the joint torques, are small. The coupled strategy's null space holds the
+    arm there (``posture="capacity"``) instead of at a fixed working posture. ``dexterity`` keeps
+    the arm off its stretched, singular posture (with 0 the margin optimum is an almost straight
+    arm, which cannot take the fast corrections along the normal: at 70.6 N the end-effector then
+    swung 1.2-1.7 cm along the plane). Above the feasible force, the posture that holds the most."""
+    kw = dict(free_attitude=("roll",), dexterity=0.1)
+    cap = max_contact_force(est_model, task.goal_W, task.normal_W, force=task.force_des, **kw)
+    if not cap.force_n > 0.0:  # F_des beyond the feasible force: the posture that holds the most
+        cap = max_contact_force(est_model, task.goal_W, task.normal_W, reserve=0.0, **kw)
+    if not cap.force_n > 0.0:
+        raise ValueError(f"posture: no posture holds any force at the goal {list(task.goal_W)} "
+                         f"({'; '.join(cap.binding)})")
+    return cap.posture
+
+
+def _fit(base: np.ndarray, d: np.ndarray, lim: np.ndarray) -> float:
+    """Largest s in [0, 1] with |base + s d| <= lim on every actuated axis (lim > 0); 0 where the
+    base alone is beyond a limit in the direction d pushes."""
+    s = 1.0
+    for i in range(len(lim)):
+        if lim[i] <= 0.0 or d[i] == 0.0:
+            continue
+        room = (lim[i] if d[i] > 0 else -lim[i]) - base[i]
+        s = min(s, max(room / d[i], 0.0))
+    return s
 
 
 def _wrap(a: float) -> float:

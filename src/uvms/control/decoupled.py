@@ -22,7 +22,7 @@ linearisation is exact over the 0.1 s hold of the command, with the drives' fric
 (_discrete_inertia); its gains are scaled to the arm's own inertia (DecoupledArmGains); its joint
 rates are kept within the drives' speed limit, the joint limits and, until force control, off
 the object away from the goal (_limit_rates), with anti-windup of the sliding-mode integrators
-(ArmSMC); the force reference ramps up (_force_ref); an arm that cannot follow its reference
+(ParallelSMC.account); the force reference ramps up (_force_ref); an arm that cannot follow its reference
 holds where it is (_check_stall). Optionally (``arm_path="joint"``) the arm's reference after
 the switch is a joint-space cycloid to an inverse-kinematics solution for the goal rather than
 a straight Cartesian line (_plan_joint_path, _joint_ref).
@@ -33,6 +33,7 @@ import numpy as np
 from scipy.optimize import lsq_linear
 
 from uvms.control.estimate import ModelView, euler_rate_to_body
+from uvms.control.posture import PostureLaw, require_translation
 from uvms.control.reach import arm_ik
 from uvms.control.sliding import ParallelSMC
 from uvms.control.task import tangent_basis
@@ -70,42 +71,8 @@ class PILIM:
         # anti-windup: integrate only the axes that are not saturated further in the same direction
         free = (sat == tau) | (np.sign(e_v) != np.sign(tau))
         self.integral = self.integral + np.where(free, e_v * self.dt, 0.0)
-        sat[3] = 0.0  # roll is not actuated
+        sat[self.lim <= 0.0] = 0.0  # axes without actuation (Nessie: roll)
         return sat
-
-
-class ArmSMC(ParallelSMC):
-    """ParallelSMC for the arm, with its integrators told what was actually commanded.
-
-    When the arm's command is limited (joint-speed limit, joint-limit damper, approach bound;
-    DecoupledController._limit_rates), the part a_lim (asked - applied) of the task
-    acceleration is not applied. Anti-windup (ours):
-
-    * z integrates the nominal rate of sigma, -u1 + c1 e_dot + c2 e, assuming the acceleration
-      asked for is applied; a command short by a_lim leaves e_ddot, hence sigma_dot, larger by
-      a_lim, which would accumulate in s = sigma - z and wind u2 up to rho1 for tens of seconds
-      after the limit is released: z += a_lim T;
-    * the integral of e is not integrated, along an axis, while the command is limited in the
-      direction in which the error asks (conditional integration): an arm held at its joint
-      limits would otherwise push ever harder."""
-
-    def position(self, e, e_dot, B, G):
-        before = self.int_e.copy()
-        u = super().position(e, e_dot, B, G)
-        self._int_step = self.int_e - before
-        return u
-
-    def limited(self, a_lim):
-        """a_lim: task acceleration asked for but not applied (asked - applied), 3."""
-        if self.z is None:
-            return
-        a = np.asarray(a_lim, dtype=float)
-        if self.force_on and self.normal_priority == "force":
-            a = a - self.n * (self.n @ a)
-        self.z = self.z + a * self.dt
-        step = getattr(self, "_int_step", None)
-        if step is not None:
-            self.int_e = self.int_e - np.where(a * step > 0.0, step, 0.0)
 
 
 class DecoupledController:
@@ -152,8 +119,10 @@ class DecoupledController:
                "rho1": tuple(np.array(gains.smc.rho1) * ga.rho1_scale)}
         if ga.phi_s is not None:
             upd["phi_s"] = ga.phi_s
-        self.smc = ArmSMC(gains.smc.model_copy(update=upd), period, task.normal_W, normal_priority)
+        self.smc = ParallelSMC(gains.smc.model_copy(update=upd), period, task.normal_W, normal_priority)
         self.posture = None if posture is None else np.asarray(posture, dtype=float)
+        self.posture_law = PostureLaw(est_model, gains.null)
+        require_translation(est_model, "decoupled")
         self._log = {}
 
     def reset(self, meas):
@@ -270,21 +239,18 @@ class DecoupledController:
         u_p = self.smc.position(e, e_dot, B, np.eye(3))
         f_ref = self._force_ref(meas.t)
         u_f = self.smc.force(f_ref, f_n)
-        # resolved acceleration: qdd = J# (a - Jdot qdot) + (I - J# J) qdd_0, the null space pulled
-        # to the working posture and damped
-        qdd0 = -ga.posture_kp_acc * (q - q_ref) - ga.posture_kd_acc * qd
-        # joint-limit avoidance in the null space: a repulsion inside limit_margin of a stop,
-        # where the task leaves the freedom (the straight reach from the stowed posture passes
-        # within the arm's inner workspace boundary, so that the shoulder still touches its
-        # lower stop on the way for most goals)
-        lo, hi = m.lower + ga.limit_margin, m.upper - ga.limit_margin
-        qdd0 += ga.limit_kp_acc * (np.maximum(lo - q, 0.0) - np.maximum(q - hi, 0.0))
+        # resolved acceleration: qdd = J# (a - Jdot qdot) + (I - J# J) qdd_0, the null space held at
+        # the working posture by a joint stiffness and damping, and pushed off the joint limits
+        # (uvms.control.posture: a stiffness, since the push makes the self-motion buckle), through
+        # the inertia that the rate-exact linearisation below uses
+        M_T = self._discrete_inertia(Mm)
+        qdd0 = self.posture_law(q, qd, q_ref, np.zeros_like(q)) / np.diag(M_T)
         a_x = a_ref + u_p - s.Jdot_v
         qdd = J_pinv @ a_x + qdd0 - J_pinv @ (Jm @ qdd0)
         # the joint rates this asks for at the next tick, within the arm's rate limits
         v_cmd = self._limit_rates(s, Jm, q, qd, qd + T * qdd, approach)
         qdd_lim = (v_cmd - qd) / T
-        self.smc.limited(Jm @ (qdd - qdd_lim))  # the part of the task acceleration not applied
+        self.smc.account(u_p - Jm @ (qdd - qdd_lim))  # anti-windup: what of u_p the limits left
         qdd = qdd_lim
         # feedback linearisation with the arm's estimated model, exact over the control period:
         # the drives' viscous friction F (part of the estimate) makes the wrist a first-order
@@ -292,7 +258,7 @@ class DecoupledController:
         # the wrist a rate change M qdd / F instead of T qdd. With M qdot' + F qdot = tau - b_0
         # and tau held, qdot(T) = qdot + Phi M^-1 (tau - b), Phi = int_0^T exp(-M^-1 F s) ds, so
         # tau = b + M (T Phi^-1) qdd gives qdot(T) = qdot + T qdd (-> M qdd + b without friction)
-        tau_m = s.b[6:] + self._discrete_inertia(Mm) @ qdd
+        tau_m = s.b[6:] + M_T @ qdd
         if self.smc.force_on:
             m_n = float(n @ Lam @ n)
             T_f = f_ref * n + m_n * u_f - m_n * self.gains.smc.force_damping * (n @ s.v_WE) * n
@@ -343,8 +309,8 @@ class DecoupledController:
         # creep around the object) and the joints as little as possible: a bounded least-squares
         # problem, the normal row weighted above the tangential ones
         Tb = tangent_basis(n)
-        A = np.vstack([(n @ Jm)[None, :], 0.1 * (Tb @ Jm), 0.01 * np.eye(6)])
-        rhs = np.concatenate([[-excess], np.zeros(2), np.zeros(6)])
+        A = np.vstack([(n @ Jm)[None, :], 0.1 * (Tb @ Jm), 0.01 * np.eye(m.nj)])
+        rhs = np.concatenate([[-excess], np.zeros(2), np.zeros(m.nj)])
         lb, ub = lo - v, hi - v
         res = lsq_linear(A, rhs, bounds=(np.minimum(lb, 0.0), np.maximum(ub, 0.0)), method="bvls")
         return np.clip(v + res.x, lo, hi)

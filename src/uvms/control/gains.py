@@ -30,6 +30,9 @@ class SMCGains(_Strict):
     c3: float = Field(0.9, gt=0, description="force sliding weight, s (Appendix B)")
     force_damping: float = Field(3.0, ge=0, description="damping along the contact normal once force control is on, "
                                  "1/s (decoupled: a force M_n c v_n; coupled: an acceleration -c v_n); ours, see docs/control.md")
+    tangent_damping: float = Field(1.0, ge=0, description="damping along the contact plane once force control is "
+                                   "on, an acceleration -c v_t, 1/s (ours, issue 8: the Appendix B law's own damping "
+                                   "k M(x)^-1 is 0.5-0.7 1/s, see docs/control.md)")
     force_rise_time: float = Field(1.0, ge=0, description="coupled: the force feed-forward F_des rises over this time "
                                    "from the start of force control, s (0: a step)")
     phi_s: float = Field(1.0, gt=0, description="sigmoid width of the position sliding variable s (m/s)")
@@ -69,12 +72,12 @@ class NullSpaceGains(_Strict):
                               "reaches the end-effector reference, 1/s^2")
     vehicle_kd: float = Field(1.0, ge=0, description="coupled: vehicle velocity to the end-effector reference's, 1/s")
     vehicle_ki: float = Field(0.03, ge=0, description="coupled: integral of that vehicle position error, 1/s^3")
-    posture_kp: tuple[float, ...] = Field((2.0, 2.0, 2.0, 2.0, 10.0, 2.0), description="arm posture stiffness per joint, "
+    posture_kp: float | tuple[float, ...] = Field((2.0, 2.0, 2.0, 2.0, 10.0, 2.0), description="arm posture stiffness per joint, "
                                           "N m/rad (coupled: the wrist pitch holds the pushed arm against folding, "
                                           "F x 0.15 m ~ 8 N m/rad; the others stay soft, see CoupledController._posture_acc)")
     posture_contact_scale: float = Field(1.0, ge=0, description="posture stiffness factor once in contact (coupled: "
                                          "kept, it holds the pushed arm against folding, see CoupledController._posture_acc)")
-    posture_kd: tuple[float, ...] = Field((5.0, 5.0, 4.0, 2.0, 2.0, 1.0), description="joint damping, N m s/rad: the "
+    posture_kd: float | tuple[float, ...] = Field((5.0, 5.0, 4.0, 2.0, 2.0, 1.0), description="joint damping, N m s/rad: the "
                                           "drives' friction, which feedback linearisation cancels, put back")
     limit_margin: float = Field(0.15, ge=0, description="distance to a joint limit where the repulsion starts, rad")
     limit_kp: float = Field(3.0, ge=0, description="joint-limit repulsion, in units of the posture stiffness")
@@ -121,10 +124,6 @@ class DecoupledArmGains(_Strict):
     m_min: float = Field(6.0, ge=0, description="lower bound of the arm's M(x) in the gain law k M(x)^-1, kg")
     rho1_scale: float = Field(1.0, gt=0, description="factor on Appendix B's rho1 for the arm")
     phi_s: float | None = Field(None, gt=0, description="sigmoid width of s for the arm (None: SMCGains.phi_s)")
-    posture_kp_acc: float = Field(0.5, ge=0, description="null-space pull toward the working posture, 1/s^2")
-    posture_kd_acc: float = Field(1.0, ge=0, description="null-space joint damping, 1/s")
-    limit_margin: float = Field(0.2, ge=0, description="distance to a joint limit where the null-space repulsion starts, rad")
-    limit_kp_acc: float = Field(20.0, ge=0, description="null-space joint-limit repulsion, 1/s^2")
     speed_ratio: float = Field(0.9, gt=0, le=1, description="commanded joint rates within this fraction of the drives' limit")
     limit_rate: float = Field(2.0, gt=0, description="joint-limit velocity damper, qdot >= -k (q - q_min), 1/s")
     approach_margin: float = Field(0.03, ge=0, description="the end-effector keeps this distance from the object's "

@@ -88,27 +88,37 @@ class ParallelSMC:
         self._step = dict(e=e, u=u1 + u2, sigma=sigma, yield_normal=yield_normal)
         return u1 + u2
 
-    def applied(self, u_applied, saturated: bool = False):
-        """Optional anti-windup: tell the law the task acceleration u really applied this tick.
+    def account(self, u_applied, u_known=None):
+        """Anti-windup, the one mechanism of both strategies: tell the law what the actuators
+        really applied this tick.
 
-        ``position`` integrates z with the nominal rate of sigma under u1 + u2. When the
-        actuators cannot deliver u1 + u2 (thrust limits), the shortfall would otherwise be read
-        by s as a disturbance and u2 would wind up to rho1 (a limit cycle on the saturated
-        axis). z is re-integrated with the applied command instead, so s only sees the model
-        mismatch:  z_dot = -(u_applied - u2) + c1 e_dot + c2 e. The integral of e in sigma is
-        frozen while saturated (conditional integration). Without this call the law is
-        Utkin's ISM unchanged. u_applied is everything applied on top of p_ddot_des (u_p and
-        any other known task acceleration, e.g. u_f), as the model predicts it."""
-        st = getattr(self, "_step", None)
+        ``u_applied`` is the task acceleration applied on top of p_ddot_des as the controller's
+        model predicts it (after its limits: thrust, joint speed and position, approach bound),
+        ``u_known`` any task acceleration the controller added on purpose beyond u1 + u2 (the
+        force law's u_f, contact damping). ``position`` integrated z with the nominal rate of sigma
+        under u1 + u2; a command that falls short would otherwise be read by s as a disturbance
+        and u2 would wind up to rho1 for tens of seconds after the limit is released. So
+
+        * z is integrated with what was applied: z_dot = -(u_applied - u2) + c1 e_dot + c2 e, and s
+          only sees the model's mismatch;
+        * the integral of e is not integrated, along an axis, while the command falls short in the
+          direction the error asks (conditional integration): a UVMS held at a limit would
+          otherwise push ever harder.
+
+        Without this call the law is Utkin's ISM unchanged."""
+        st = self._step
         if st is None or self.z is None:
             return
-        du = np.asarray(u_applied, dtype=float) - st["u"]
-        self.z = self.z - du * self.dt
-        if saturated:
-            self.int_e = self.int_e - st["e"] * self.dt
+        u_applied = np.asarray(u_applied, dtype=float)
+        known = np.zeros(3) if u_known is None else np.asarray(u_known, dtype=float)
+        self.z = self.z - (u_applied - st["u"]) * self.dt
+        short = st["u"] + known - u_applied
         if st["yield_normal"]:
             n = self.n
+            short = short - n * (n @ short)
             self.z = self.z - n * (n @ (self.z - st["sigma"]))
+        step = st["e"] * self.dt
+        self.int_e = self.int_e - np.where((short * step > 0.0) & (np.abs(short) > 1e-9), step, 0.0)
         self._step = None
 
     def force(self, f_des: float, f_meas: float) -> np.ndarray:

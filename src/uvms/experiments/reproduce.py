@@ -33,6 +33,9 @@ STRATEGIES = ["decoupled", "coupled"]
 FLEXIBLE = dict(goal=(4.0, 2.0, -3.0), stiffness=1e3)
 STIFF = dict(goal=(2.0, 0.0, -2.0), stiffness=1e5)
 STIFFEST = dict(goal=(2.0, 0.0, -2.0), stiffness=5e5)
+# F_des levels of the force-capacity study (issue 8) at the stiff case: up to the paper's 100 N
+FORCE_LEVELS = [30.0, 50.0, 60.0, 70.0, 80.0, 90.0, 100.0]
+FORCE_LEVELS_QUICK = [50.0, 70.0, 90.0]
 
 # Table 1 of the paper (via ../shared/reference/PARAMETERS.md); relative errors in percent
 PAPER_TABLE1 = pd.DataFrame(
@@ -64,11 +67,18 @@ def experiment_configs(quick: bool = False, base: dict | None = None) -> list[di
             add("flexible_position_priority", strategy=s, normal_priority="position", **FLEXIBLE)
             add("stiff_position_priority", strategy=s, normal_priority="position", **STIFF)
 
+    def force_capacity(levels):
+        # the force each strategy holds still against F_des (the 50 N run is the "stiff" case's)
+        for s in STRATEGIES:
+            for f in levels:
+                add("force_capacity", strategy=s, force_des=f, **STIFF)
+
     if quick:
         for s in STRATEGIES:
             add("flexible", strategy=s, **FLEXIBLE)
             add("stiff", strategy=s, **STIFF)
         paper_literal()
+        force_capacity(FORCE_LEVELS_QUICK)
         return runs
     for s in STRATEGIES:
         for ke in TABLE1_STIFFNESS:
@@ -96,6 +106,7 @@ def experiment_configs(quick: bool = False, base: dict | None = None) -> list[di
         add("flexible_thruster_lag", strategy=s, thruster_lag=True, **FLEXIBLE)
         add("stiff_thruster_lag", strategy=s, thruster_lag=True, **STIFF)
     paper_literal()
+    force_capacity(FORCE_LEVELS)
     return runs
 
 
@@ -255,6 +266,53 @@ def findings(runs: pd.DataFrame) -> list[dict]:
                                  f"{list(thr['joint_limit_hits'])}; default L: contact {bool(ref['contact'])}",
                         tolerance="exact (booleans)"))
     return out
+
+
+def force_capacity(runs: pd.DataFrame) -> pd.DataFrame:
+    """The force-capacity study: per strategy and F_des, the force held (mean of the last 10 s),
+    whether the run holds still (``success``), its excursion and ripple, and the feasible force."""
+    cols = ["strategy", "force_des", "steady_force_n", "success", "tangential_p2p_m", "force_ripple_n",
+            "max_feasible_force_n", "reason"]
+    r = runs[runs["experiment"] == "force_capacity"]
+    if r.empty or "success" not in r:
+        return pd.DataFrame(columns=cols)
+    out = r[[c for c in cols if c in r]].copy()
+    out["success"] = out["success"].fillna(False).astype(bool)
+    return out.sort_values(["strategy", "force_des"]).reset_index(drop=True)
+
+
+def capacity_limits(strategy: str = "coupled") -> tuple[float, float]:
+    """(feasible force with the default reserve, physical maximum) at the stiff case's goal, N."""
+    from uvms.experiments.feasibility import DEFAULT_RESERVE, feasible_force
+    from uvms.model import load_model
+
+    m = load_model("nessie-hdt")
+    return (feasible_force(m, STIFF["goal"], strategy=strategy, reserve=DEFAULT_RESERVE).force_n,
+            feasible_force(m, STIFF["goal"], strategy=strategy, reserve=0.0).force_n)
+
+
+def force_capacity_lines(table: pd.DataFrame) -> list[str]:
+    """Markdown: the force-capacity figure's finding and the paper's 100 N."""
+    if table.empty:
+        return []
+    feas, physical_n = capacity_limits()
+    lines = ["## Which forces can be held (the paper's 100 N)", "",
+             f"Both strategies at goal (2, 0, -2) m, Ke = 1e5 N/m, F_des from {table.force_des.min():g} to "
+             f"{table.force_des.max():g} N (figures/force_capacity.png). The feasible force there is "
+             f"**{feas:.1f} N** (`uvms feasible --goal 2 0 -2`: the vehicle, kept level by both strategies, must "
+             f"react the whole push in surge; 10% of every actuator limit is kept in reserve)"
+             + f", {physical_n:.1f} N with no reserve.", ""]
+    for s, g in table.groupby("strategy"):
+        held = g[g["success"]]
+        top = f"{held.force_des.max():g} N" if len(held) else "none"
+        bad = g[~g["success"]]
+        lines.append(f"* {s}: holds still up to {top}; " + ("; ".join(
+            f"{r.force_des:g} N: {r.reason}" for r in bad.itertuples()) if len(bad) else "no failure") + ".")
+    lines += ["", "The paper's F_des = 100 N is above the force a level Nessie can hold (its surge limit is "
+              "78.5 N): neither strategy can push that hard without tilting the vehicle so that sway and heave "
+              "add to the push (`uvms feasible --strategy free`: up to 117.7 N at 20 deg of tilt), which "
+              "neither the paper's controllers nor ours do. Our runs use 50 N.", ""]
+    return lines
 
 
 def failure_lines(runs: pd.DataFrame) -> list[str]:

@@ -15,7 +15,7 @@ from typing import Callable, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
-from uvms.control.coupled import CoupledController
+from uvms.control.coupled import CoupledController, capacity_posture
 from uvms.control.decoupled import DecoupledController
 from uvms.control.gains import Gains
 from uvms.control.task import ContactTask, tangent_basis
@@ -50,6 +50,13 @@ class SuccessCriteria:
 
 
 CRITERIA = SuccessCriteria()
+
+# Per-robot scenario postures (rad, the model's joint order), keyed by model name. nessie-hdt: the
+# stowed arm hanging below the vehicle like the paper's Fig. 3, and the decoupled strategy's
+# working posture (docs/scenario.md). A model without an entry starts with its joints in the middle
+# of their ranges and uses the capacity posture.
+STOWED = {"nessie-hdt": (0.0, -1.4, 0.0, 0.0, 1.4, 0.0)}
+WORKING = {"nessie-hdt": (0.0, -0.6, 1.1, 0.0, -0.5, 0.0)}
 
 
 class Mismatch(BaseModel):
@@ -97,8 +104,13 @@ class ScenarioConfig(BaseModel):
     normal_priority: Literal["force", "position"] = "force"
     strict_force: bool = Field(False, description="F_des above the strategy's feasible force at the goal is an error "
                                "(default: a warning; uvms.experiments.feasibility)")
-    start_posture: Vec6 = (0.0, -1.4, 0.0, 0.0, 1.4, 0.0)
-    working_posture: Vec6 = (0.0, -0.6, 1.1, 0.0, -0.5, 0.0)
+    start_posture: tuple[float, ...] | None = Field(
+        None, description="arm joint angles at t = 0, rad, one per joint of the model (default: the model's "
+        "entry in STOWED, else the middle of every joint's range)")
+    working_posture: tuple[float, ...] | Literal["capacity"] | None = Field(
+        None, description="the arm's null-space posture, rad, one per joint, or 'capacity': the posture holding "
+        "F_des with the most actuator margin (uvms.control.coupled.capacity_posture). Default: coupled "
+        "'capacity'; decoupled the model's entry in WORKING, else 'capacity'")
     mismatch: Mismatch = Mismatch()
     gains: Gains = Gains()
 
@@ -150,13 +162,19 @@ def build(cfg: ScenarioConfig):
     task = ContactTask(goal_W=tuple(cfg.goal), force_des=cfg.force_des, trajectory_time=cfg.trajectory_time,
                        force_start_radius=cfg.force_start_radius, arm_trajectory_time=cfg.arm_trajectory_time)
     period = 1.0 / cfg.control_rate
-    if cfg.strategy == "coupled":
-        ctrl = CoupledController(est, task, cfg.gains, period, normal_priority=cfg.normal_priority,
-                                 posture=cfg.working_posture)
-    else:
-        ctrl = DecoupledController(est, task, cfg.gains, period, threshold=cfg.threshold,
-                                   normal_priority=cfg.normal_priority, posture=cfg.working_posture,
-                                   decomposition=cfg.decomposition, arm_path=cfg.arm_path)
+    start, working = postures(cfg, plant)
+    if isinstance(working, str):  # "capacity"
+        working = capacity_posture(est, task)
+    try:
+        if cfg.strategy == "coupled":
+            ctrl = CoupledController(est, task, cfg.gains, period, normal_priority=cfg.normal_priority,
+                                     posture=working)
+        else:
+            ctrl = DecoupledController(est, task, cfg.gains, period, threshold=cfg.threshold,
+                                       normal_priority=cfg.normal_priority, posture=working,
+                                       decomposition=cfg.decomposition, arm_path=cfg.arm_path)
+    except ValueError as exc:  # a gain sized for another joint count, an axis the model lacks
+        raise ConfigError(f"scenario: {exc}") from None
     contact = PlaneContact(tuple(cfg.goal), task.normal_W, cfg.stiffness, cfg.contact_damping)
     try:
         sim = Simulator(plant, dt=cfg.dt, control_rate=cfg.control_rate, contact=contact,
@@ -165,8 +183,30 @@ def build(cfg: ScenarioConfig):
         raise ConfigError(f"scenario: {exc}") from None
     q0 = plant.neutral()
     q0[:3] = -plant.arm_base_B
-    q0[7:] = cfg.start_posture
+    q0[7:] = start
     return plant, est, sim, ctrl, q0
+
+
+def postures(cfg: ScenarioConfig, model) -> tuple[np.ndarray, np.ndarray | str]:
+    """The start posture and the working posture (or "capacity") of a scenario, sized from the
+    model; a posture of the wrong length or outside the joint limits is a ConfigError naming the key."""
+    nj = model.nj
+    start = cfg.start_posture if cfg.start_posture is not None else STOWED.get(model.name)
+    start = 0.5 * (model.lower + model.upper) if start is None else np.asarray(start, dtype=float)
+    working = cfg.working_posture
+    if working is None:
+        working = WORKING.get(model.name, "capacity") if cfg.strategy == "decoupled" else "capacity"
+    for key, v in (("start_posture", start), ("working_posture", working)):
+        if isinstance(v, str):
+            continue
+        v = np.asarray(v, dtype=float)
+        if v.shape != (nj,):
+            raise ConfigError(f"scenario: key '{key}': expected {nj} joint angles for model {model.name} "
+                              f"({', '.join(model.joint_names)}), got {v.size}")
+        if not np.all(np.isfinite(v)) or np.any(v < model.lower - 1e-9) or np.any(v > model.upper + 1e-9):
+            raise ConfigError(f"scenario: key '{key}': {np.round(v, 3).tolist()} is outside the joint limits "
+                              f"[{np.round(model.lower, 3).tolist()}, {np.round(model.upper, 3).tolist()}]")
+    return start, (working if isinstance(working, str) else np.asarray(working, dtype=float))
 
 
 def run_scenario(cfg: ScenarioConfig | dict, progress: Callable[[float, float], None] | None = None) -> ScenarioOutput:

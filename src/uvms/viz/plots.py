@@ -45,7 +45,7 @@ __all__ = [
     "save_run_figures", "RUN_FIGURES",
     "compare_path_3d", "compare_tracking", "compare_force", "compare_joints", "compare_errors",
     "save_paper_figures", "PAPER_KINDS",
-    "plot_table1",
+    "plot_table1", "plot_threshold_study", "plot_force_capacity",
 ]
 
 DPI = 120
@@ -936,4 +936,58 @@ def plot_threshold_study(study) -> Figure:
     ax2.set_ylabel("position GRMS (m)")
     ax2.set_title("(b) end-effector position error", loc="left")
     fig.suptitle("Decoupled strategy: threshold study at goal (2, 0, -2) m, Ke = 1e5 N/m")
+    return fig
+
+
+@_styled
+def plot_force_capacity(table, feasible_n: float, physical_n: float | None = None, paper_n: float | None = 100.0,
+                        case: str = "") -> Figure:
+    """The force each strategy holds against F_des, with the feasible force marked.
+
+    ``table``: one row per run with ``strategy``, ``force_des``, ``steady_force_n`` (mean of the last
+    10 s), ``success`` (held still: see docs/scenario.md), ``tangential_p2p_m`` and ``force_ripple_n``.
+    (a) the force held (filled: holds still; open: fails), the line F = F_des, the feasible force
+    ``feasible_n``, the physical maximum ``physical_n`` and the paper's ``paper_n``;
+    (b) the tangential excursion and the force ripple relative to F_des over the last 30 s, with
+    the 1 cm and 5% criteria.
+    """
+    _check_df(table, ["strategy", "force_des", "steady_force_n", "success", "tangential_p2p_m", "force_ripple_n"],
+              what="table")
+    fig = _figure((9.6, 3.8))
+    ax1, ax2 = fig.subplots(1, 2)
+    top = float(max(table["force_des"].max(), paper_n or 0.0)) * 1.08
+    ax1.plot([0, top], [0, top], color="#999999", lw=1, ls=":", label=r"$F = F_{des}$")
+    for i, (s, g) in enumerate(table.groupby("strategy")):
+        c = strategy_color(s, i)
+        g = g.sort_values("force_des")
+        ok = g["success"].astype(bool).to_numpy()
+        ax1.plot(g["force_des"], g["steady_force_n"], color=c, lw=1.2, alpha=0.6)
+        ax1.scatter(g["force_des"][ok], g["steady_force_n"][ok], color=c, s=30, zorder=3, label=f"{s}: holds still")
+        ax1.scatter(g["force_des"][~ok], g["steady_force_n"][~ok], facecolors="white", edgecolors=c, s=36,
+                    zorder=3, label=f"{s}: fails")
+        floor = 1e-3  # log axis: values below it are drawn at it
+        ax2.plot(g["force_des"], np.maximum(100 * g["tangential_p2p_m"], floor), color=c, marker="o", ms=4,
+                 label=f"{s}: excursion (cm)")
+        ax2.plot(g["force_des"], np.maximum(100 * g["force_ripple_n"] / g["force_des"], floor), color=c, marker="s",
+                 ms=4, ls="--", mfc="white", label=f"{s}: ripple (% F_des)")
+    for x, lab, ls in ((feasible_n, "feasible", "-"), (physical_n, "physical max", "--"), (paper_n, "paper", ":")):
+        if x is not None:
+            for ax in (ax1, ax2):
+                ax.axvline(x, color="k", lw=1, ls=ls)
+            ax1.text(x, 0.02 * top, f" {lab} {x:.1f} N", rotation=90, va="bottom", ha="right", fontsize=8)
+    ax1.set_xlim(0, top)
+    ax1.set_ylim(0, top)
+    ax1.set_xlabel(r"desired force $F_{des}$ (N)")
+    ax1.set_ylabel("force held, last 10 s (N)")
+    ax1.set_title("(a) force held against F_des", loc="left")
+    ax1.legend(fontsize=7, loc="upper left")
+    ax2.axhline(1.0, color="#cc3333", lw=1, ls="-")
+    ax2.axhline(5.0, color="#cc3333", lw=1, ls="--")
+    ax2.set_yscale("log")
+    ax2.set_ylim(bottom=1e-3)
+    ax2.set_xlabel(r"desired force $F_{des}$ (N)")
+    ax2.set_ylabel("last 30 s, peak-to-peak (floor 1e-3)")
+    ax2.set_title("(b) excursion (limit 1 cm) and ripple (limit 5%)", loc="left")
+    ax2.legend(fontsize=7, loc="upper left")
+    fig.suptitle("Force capacity" + (f": {case}" if case else ""))
     return fig

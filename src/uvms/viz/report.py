@@ -128,6 +128,11 @@ def _figures(out: Path, runs: pd.DataFrame, t1: pd.DataFrame) -> list[Path]:
         p = fig_dir / "threshold_study.png"
         plots.plot_threshold_study(study, path=p)
         paths.append(p)
+    cap = R.force_capacity(runs)
+    if len(cap):
+        p = fig_dir / "force_capacity.png"
+        plots.plot_force_capacity(cap, *R.capacity_limits(), case="goal (2, 0, -2) m, Ke = 1e5 N/m", path=p)
+        paths.append(p)
     if len(t1):
         p = fig_dir / "table1.png"
         plots.plot_table1(t1, R.PAPER_TABLE1, path=p)
@@ -173,6 +178,7 @@ def _report_md(runs, t1, md_table, finds, figs, out, quick, wall) -> str:
         for _, r in sens.iterrows():
             lines.append(f"| {r['strategy']} | {r['gain']} | x{r['factor']:g} | {r['position_grms_m']:.4f} | "
                          f"{r['force_grms_n']:.2f} | {r['steady_force_n']:.1f} | {100 * r['relative_change']:.0f}% |")
+    lines += [""] + R.force_capacity_lines(R.force_capacity(runs))
     lines += ["", "## Why our numbers differ", "", WHY, "", "## Runs", "",
               "| experiment | strategy | goal | Ke (N/m) | L (m) | contact at (s) | steady force (N) | position GRMS (m) | force GRMS (N) | max pitch (deg) | joints at limits |",
               "|---|---|---|---|---|---|---|---|---|---|---|"]

@@ -1,0 +1,42 @@
+# Test model for uvms: Nessie VII's vehicle (values copied from src/uvms/model/data/nessie_hdt.yaml,
+# with their sources) and the 4-joint arm of arm4.urdf; the upper arm and forearm reuse nessie-hdt's
+# link2 and link3 hydrodynamics (same lengths and radius); a1 and a4 have none.
+name: arm4-test
+urdf: arm4.urdf
+end_effector_frame: end_effector
+environment:
+  gravity: {value: 9.81, source: "standard gravity, as in the lab's vehicle_model.yaml (weight 588.6 N = 60 kg x 9.81)"}
+  water_density: {value: 1025.0, source: "lab vehicle_model.yaml (sea water)"}
+  current_W: {value: [0.0, 0.0, 0.0], source: "no current (paper, Sec. 5: currents are not simulated)"}
+links:
+  vehicle:
+    volume: {value: 0.058637, source: "lab vehicle_model.yaml: buoyancy 589.6 N / (1025 kg/m^3 x 9.81 m/s^2). The paper's 1.1 m x 0.15 m would displace only 19 kg, impossible for a 60 kg vehicle that floats."}
+    center_of_buoyancy: {value: [0.0, 0.0, 0.0], source: "lab vehicle_model.yaml"}
+    hydro_frame: {value: {xyz: [0.0, 0.0, 0.0], rpy: [0.0, 0.0, 0.0]}, source: "centre of buoyancy, body axes"}
+    added_mass: {value: [6.0, 123.2, 123.2, 0.4076, 29.66, 29.66], source: "lab cylinder formulas with r = 0.15 m, L = 1.7 m: X_udot = -0.1 m; Y_vdot = Z_wdot = -pi rho r^2 L; K_pdot = -pi rho r^4 / 4; M_qdot = N_rdot = -pi rho r^2 L^3 / 12"}
+    linear_damping: {value: [0.0, 0.0, 0.0, 2.2, 0.0, 0.0], source: "lab model has quadratic damping only. Roll (not actuated, K_pp = 0) would then never settle; estimate: K_p from a 0.3 damping ratio on the roll restoring mode, 2 x 0.3 x sqrt(588.6 N x 0.02 m x (0.675 + 0.41) kg m^2) = 2.2 N m s"}
+    quadratic_damping: {value: [31.8086, 222.8960, 263.4225, 0.0, 40.5265, 40.5265], source: "lab vehicle_model.yaml, [-X_uu, -Y_vv, -Z_ww, -K_pp, -M_qq, -N_rr]"}
+    lift: {value: {coefficient: 55.35, center_of_pressure: [-0.41, 0.0, 0.0]}, source: "estimate: Prestero (2001) body lift Y_uvl = Z_uwl = -1/2 rho d^2 c_ydbeta, d = 0.30 m, c_ydbeta = 1.2 (Hoerner); centre of pressure -0.24 L as on REMUS (x_cp = -0.321 m for L = 1.33 m)"}
+  a2:
+    volume: {value: 2.282927e-03, source: "estimate: 0.9 x mass / rho, a slightly heavy arm in water (0.9 kg of 9 kg). A solid r = 0.07 m envelope over 0.8 m would displace 12.6 kg and float the arm with +35 N; see docs/model.md"}
+    center_of_buoyancy: {value: [0.175, 0.0, 0.0], source: "estimate: centre of the link cylinder"}
+    hydro_frame: {value: {xyz: [0.175, 0.0, 0.0], rpy: [0.0, 0.0000000000, 0.0]}, source: "link cylinder centre, x along the link"}
+    added_mass: {value: [0.55225, 5.5225, 5.5225, 0.00067651, 0.056376, 0.056376], source: "estimate, strip theory on a cylinder r = 0.07 m (paper), L = 0.35 m: cross-flow pi rho r^2 L, axial 0.1 of it (as X_udot = -0.1 m above), pitch/yaw pi rho r^2 L^3/12, roll 0.1 pi rho r^4 L / 4"}
+    linear_damping: {value: [0.5, 0.5, 0.5, 0.002, 0.002, 0.002], source: "estimate: small laminar term so a link at rest still has damping; the quadratic term dominates above 0.05 m/s"}
+    quadratic_damping: {value: [6.3115, 27.624, 27.624, 0, 0.037012, 0.037012], source: "estimate: 1/2 rho Cd A; axial Cd = 0.8 on the end disc pi r^2, cross-flow Cd = 1.1 on 2 r L, rotation by strip theory 1/2 rho Cd 2r L^4/32"}
+    lift: {value: {coefficient: 0.0, center_of_pressure: [0.0, 0.0, 0.0]}, source: "a circular cylinder in cross-flow has no mean lift"}
+  a3:
+    volume: {value: 1.931707e-03, source: "estimate: 0.9 x mass / rho, a slightly heavy arm in water (0.9 kg of 9 kg). A solid r = 0.07 m envelope over 0.8 m would displace 12.6 kg and float the arm with +35 N; see docs/model.md"}
+    center_of_buoyancy: {value: [0.15, 0.0, 0.0], source: "estimate: centre of the link cylinder"}
+    hydro_frame: {value: {xyz: [0.15, 0.0, 0.0], rpy: [0.0, 0.0000000000, 0.0]}, source: "link cylinder centre, x along the link"}
+    added_mass: {value: [0.47336, 4.7336, 4.7336, 0.00057987, 0.035502, 0.035502], source: "estimate, strip theory on a cylinder r = 0.07 m (paper), L = 0.3 m: cross-flow pi rho r^2 L, axial 0.1 of it (as X_udot = -0.1 m above), pitch/yaw pi rho r^2 L^3/12, roll 0.1 pi rho r^4 L / 4"}
+    linear_damping: {value: [0.5, 0.5, 0.5, 0.002, 0.002, 0.002], source: "estimate: small laminar term so a link at rest still has damping; the quadratic term dominates above 0.05 m/s"}
+    quadratic_damping: {value: [6.3115, 23.678, 23.678, 0, 0.019978, 0.019978], source: "estimate: 1/2 rho Cd A; axial Cd = 0.8 on the end disc pi r^2, cross-flow Cd = 1.1 on 2 r L, rotation by strip theory 1/2 rho Cd 2r L^4/32"}
+    lift: {value: {coefficient: 0.0, center_of_pressure: [0.0, 0.0, 0.0]}, source: "a circular cylinder in cross-flow has no mean lift"}
+actuation:
+  vehicle_force_limits: {value: [78.48, 63.21, 61.33, 0.0, 41.40, 51.97], source: "lab thrusters_config.py, max generalised force [X, Y, Z, K, M, N] in N and N m; roll has no authority"}
+  joint_friction: {value: {base_yaw: 5.0, shoulder: 5.0, elbow: 4.0, wrist: 2.0}, source: "estimate: viscous friction of high-ratio (harmonic) joint drives, N m s/rad, which makes the distal joints of the real arm nearly non-backdrivable; with frictionless joints the 0.1 kg m^2-class wrist buckles against a pushed contact in about 30 ms, faster than any 10 Hz controller (docs/model.md)"}
+  joint_stop_stiffness: {value: 2000.0, source: "estimate: stiff rubber end stop, N m/rad"}
+  joint_stop_damping: {value: 2.0, source: "estimate, N m s/rad, bounded by the explicit RK4 step: D dt / I_j must stay below ~2 for the lightest joint (tool roll, I = 1.3e-3 kg m^2, dt = 1 ms); 20 made a wrist hitting its stop rebound with 28x the kinetic energy"}
+  speed_governor_time_constant: {value: 0.005, source: "estimate: a joint drive at its 0.75 rad/s limit (paper) brakes back to the limit within about 5 ms"}
+
