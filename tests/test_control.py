@@ -335,3 +335,20 @@ def test_model_without_a_needed_axis_is_one_line_error(tmp_path, strategy):
     with pytest.raises(uvms.ConfigError, match="sway Y") as exc:
         build(parse_config(dict(strategy=strategy, model=str(tmp_path / "nosway.yaml"))))
     assert "\n" not in str(exc.value)
+
+
+@pytest.mark.parametrize("strategy", ["coupled", "decoupled"])
+@pytest.mark.parametrize("goal", [(4.0, 2.0, -3.0), (2.0, 0.0, -2.0)])
+@pytest.mark.parametrize("stiffness", [1e3, 1e5])
+def test_holds_still_at_the_feasible_force(strategy, goal, stiffness):
+    """Issue 8: at F_des = the feasible force (uvms feasible: 70.6 N here, surge-bound with the 10%
+    reserve) both strategies hold still over the last 30 s: excursion along the contact plane
+    <= 1 cm peak-to-peak, force ripple <= 5% of F_des, the force held within 5%. Before the fix the
+    coupled strategy limit-cycled with 0.4-0.5 m and the decoupled one rippled 5-12 N here."""
+    from uvms.experiments.feasibility import feasible_force
+
+    f_max = feasible_force(uvms.load_model("nessie-hdt"), goal, strategy=strategy).force_n
+    s = run_scenario(dict(strategy=strategy, goal=goal, stiffness=stiffness, force_des=f_max)).summary
+    assert s["force_feasible"] and s["success"], s["reason"]
+    assert s["tangential_p2p_m"] <= 0.01 and s["force_ripple_n"] <= 0.05 * f_max
+    assert abs(s["steady_force_n"] - f_max) <= 0.05 * f_max
