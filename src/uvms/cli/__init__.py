@@ -11,6 +11,8 @@ from __future__ import annotations
 import importlib
 import sys
 
+import uvms
+
 from uvms.cli.types import Parser
 from uvms.errors import run_handler
 
@@ -29,18 +31,9 @@ COMMANDS = (
 )
 
 
-def _version() -> str:
-    from importlib.metadata import PackageNotFoundError, version
-
-    try:
-        return version("uvms")
-    except PackageNotFoundError:  # a source tree without an install
-        return "unknown"
-
-
 def build_parser() -> Parser:
     p = Parser(prog="uvms", description="Underwater vehicle-manipulator simulation and control")
-    p.add_argument("--version", action="version", version=f"uvms {_version()}")
+    p.add_argument("--version", action="version", version=f"uvms {uvms.__version__}")
     sub = p.add_subparsers(dest="command", required=True, parser_class=Parser)
     for entry in COMMANDS:
         mod, _, fn = entry.partition(":")
