@@ -180,3 +180,16 @@ def test_cli_run_warns_above_the_feasible_force_and_strict_refuses(tmp_path):
                        capture_output=True, text=True)
     assert p.returncode == 2 and p.stderr.count("\n") == 1 and "force_des: 90 N is above" in p.stderr, p.stderr
     assert not (tmp_path / "b").exists()
+
+
+def test_thruster_polytope_in_the_balance(model):
+    """With Nessie's thrusters instead of the box, a level vehicle is still surge-bound: the two
+    forward thrusters at 39.24 N each bind, and the vehicle command is B u for thrusts in their limits."""
+    from uvms.control.allocation import thruster_set
+
+    cap = F.feasible_force(model, (2.0, 0.0, -2.0), strategy="coupled", reserve=0.0, thrusters=True)
+    ts = thruster_set(model)
+    assert cap.force_n == pytest.approx(78.48, rel=1e-5)
+    assert np.allclose(ts.matrix @ cap.thrust, cap.tau[:6], atol=1e-6)
+    assert np.all(np.abs(cap.thrust) <= ts.max_thrust + 1e-6)
+    assert any("fwd-port" in b for b in cap.binding) and any("fwd-stbd" in b for b in cap.binding)

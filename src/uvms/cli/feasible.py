@@ -24,6 +24,8 @@ def add_parser(sub) -> None:
     p.add_argument("--threshold", type=float, default=None, help="decoupled threshold L, m (default: arm length)")
     p.add_argument("--reserve", type=float, default=None,
                    help="fraction of every actuator limit kept back (default 0.1)")
+    p.add_argument("--thrusters", action="store_true",
+                   help="the vehicle's thrusters' polytope instead of its box of generalised force limits")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.set_defaults(func=cmd_feasible)
 
@@ -52,11 +54,11 @@ def cmd_feasible(args) -> int:
         model = load_model(args.model)
     except (OSError, ValueError) as exc:
         raise ConfigError(f"--model {args.model}: {str(exc).splitlines()[0]}") from None
-    kw = dict(threshold=args.threshold)
+    kw = dict(threshold=args.threshold, thrusters=args.thrusters)
     cap = F.feasible_force(model, args.goal, args.normal, args.strategy, reserve=reserve, **kw)
     phys = F.feasible_force(model, args.goal, args.normal, args.strategy, reserve=0.0, **kw) if reserve > 0 else None
     if args.json:
-        out = {"force_n": cap.force_n, "physical_max_n": (phys or cap).force_n, "reserve": cap.reserve,
+        out = {"force_n": cap.force_n, "thrust": None if cap.thrust is None else cap.thrust.tolist(), "physical_max_n": (phys or cap).force_n, "reserve": cap.reserve,
                "strategy": args.strategy, "model": model.name, "goal": list(args.goal), "normal": list(args.normal),
                "posture": dict(zip(cap.joint_names, cap.posture.tolist())), "q": cap.q.tolist(),
                "rpy_deg": [math.degrees(a) for a in cap.rpy], "tau": cap.tau.tolist(), "binding": list(cap.binding),

@@ -64,11 +64,18 @@ def decoupled_stop_point(model, goal_W, threshold: float, trajectory_time: float
 
 def feasible_force(model, goal_W, normal_W=(1.0, 0.0, 0.0), strategy: str = "coupled",
                    reserve: float = DEFAULT_RESERVE, threshold: float | None = None, trajectory_time: float = 60.0,
-                   stop_decel: float = 0.03, hull_length: float = 1.7, max_tilt_deg: float = 20.0) -> Capacity:
-    """Largest normal force ``strategy`` can hold at ``goal_W`` with ``model`` (module docstring)."""
+                   stop_decel: float = 0.03, hull_length: float = 1.7, max_tilt_deg: float = 20.0,
+                   thrusters: bool = False) -> Capacity:
+    """Largest normal force ``strategy`` can hold at ``goal_W`` with ``model`` (module docstring).
+    ``thrusters``: the vehicle's actuation is its thrusters' polytope (uvms.control.allocation)
+    instead of the box of ``model.vehicle_force_limits``."""
     if strategy not in STRATEGIES:
         raise ConfigError(f"strategy: expected one of {', '.join(STRATEGIES)}, got {strategy!r}")
     kw = dict(reserve=reserve, clearance_points_B=hull_points_B(hull_length))
+    if thrusters:
+        from uvms.control.allocation import thruster_set
+
+        kw["thrusters"] = thruster_set(model)
     if strategy == "free":
         return max_contact_force(model, goal_W, normal_W, free_attitude=("roll", "pitch", "yaw"),
                                  max_tilt=math.radians(max_tilt_deg), **kw)
@@ -82,19 +89,20 @@ def feasible_force(model, goal_W, normal_W=(1.0, 0.0, 0.0), strategy: str = "cou
 
 
 @lru_cache(maxsize=256)
-def _cached(model_name, goal, normal, strategy, reserve, threshold, trajectory_time, stop_decel, current):
+def _cached(model_name, goal, normal, strategy, reserve, threshold, trajectory_time, stop_decel, current, thrusters):
     from uvms.model import load_model
 
     model = load_model(model_name)
     if any(current):
         model = model.with_current(current)
-    return feasible_force(model, goal, normal, strategy, reserve, threshold, trajectory_time, stop_decel)
+    return feasible_force(model, goal, normal, strategy, reserve, threshold, trajectory_time, stop_decel,
+                          thrusters=thrusters)
 
 
 def scenario_feasible_force(cfg) -> Capacity:
     """The feasible force of a scenario's goal and strategy on its (nominal) model, cached per process."""
     return _cached(cfg.model, tuple(cfg.goal), (1.0, 0.0, 0.0), cfg.strategy, DEFAULT_RESERVE, cfg.threshold,
-                   cfg.trajectory_time, cfg.gains.pilim.stop_decel, tuple(cfg.current_W))
+                   cfg.trajectory_time, cfg.gains.pilim.stop_decel, tuple(cfg.current_W), cfg.thrusters)
 
 
 def check_force(cfg, strict: bool = False) -> tuple[Capacity, str | None]:

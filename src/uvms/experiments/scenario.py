@@ -15,6 +15,7 @@ from typing import Callable, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
+from uvms.control.allocation import ThrusterActuation, thruster_set
 from uvms.control.coupled import CoupledController, capacity_posture
 from uvms.control.decoupled import DecoupledController
 from uvms.control.gains import Gains
@@ -101,6 +102,9 @@ class ScenarioConfig(BaseModel):
     contact_damping: float = Field(0.0, ge=0, description="contact damping, N s/m (paper: none)")
     thruster_lag: bool = Field(False, description="thruster response: 0.55 Hz first order after one sample "
                                "(Nessie's, seen at 10 Hz); the paper leaves it out")
+    thrusters: bool = Field(False, description="the vehicle's thrusters as its actuators (allocation by constrained "
+                            "least squares, per-thruster limits and 0.55 Hz response after one sample; "
+                            "uvms.control.allocation); the paper has none")
     normal_priority: Literal["force", "position"] = "force"
     strict_force: bool = Field(False, description="F_des above the strategy's feasible force at the goal is an error "
                                "(default: a warning; uvms.experiments.feasibility)")
@@ -175,6 +179,11 @@ def build(cfg: ScenarioConfig):
                                        decomposition=cfg.decomposition, arm_path=cfg.arm_path)
     except ValueError as exc:  # a gain sized for another joint count, an axis the model lacks
         raise ConfigError(f"scenario: {exc}") from None
+    if cfg.thrusters:
+        if cfg.thruster_lag:
+            raise ConfigError("scenario: keys 'thrusters' and 'thruster_lag': choose one (thrusters include "
+                              "each thruster's 0.55 Hz response)")
+        ctrl = ThrusterActuation(ctrl, thruster_set(plant), period)
     contact = PlaneContact(tuple(cfg.goal), task.normal_W, cfg.stiffness, cfg.contact_damping)
     try:
         sim = Simulator(plant, dt=cfg.dt, control_rate=cfg.control_rate, contact=contact,

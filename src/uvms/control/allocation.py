@@ -1,0 +1,201 @@
+"""Thrusters as the vehicle's actuators (issue 8, option): geometry, allocation and response.
+
+The controllers command a generalised vehicle force tau_v = [X, Y, Z, K, M, N] (body frame,
+about the vehicle frame's origin). Real thrusters deliver ``tau_v = B u``, with ``u`` the thrusts
+(N), each within ``[-u_max, u_max]``; ``B``'s column k is ``[d_k; r_k x d_k]`` for a thruster at
+``r_k`` pushing along the unit vector ``d_k``. The achievable generalised forces are the polytope
+``{B u : |u| <= u_max}``, not the box of ``model.vehicle_force_limits``.
+
+Allocation (:class:`ThrusterSet.allocate`) is constrained least squares, SciPy's ``lsq_linear``
+(bounded-variable least squares): ``min |B u - tau_v|`` over the thrust bounds, the smallest-norm
+solution among exact ones (a tiny Tikhonov term). A command inside the polytope is met exactly
+(residual ~1e-12); outside, the solver's best thrusts and the residual are returned (and logged by
+:class:`ThrusterActuation`).
+
+Response: each thruster follows its command through a one-sample delay and a first-order lag
+with a 0.55 Hz cut-off (Nessie's, seen at 10 Hz: ../shared/reference/PARAMETERS.md), per control
+period: u_k = a u_(k-1) + (1 - a) u_cmd,(k-d), a = exp(-2 pi f_c T).
+
+Geometry data: :data:`THRUSTERS`, a module-level table keyed by model name, with sources. The
+model YAML schema is getting an optional ``thrusters`` list in ``actuation``; once it lands this
+table should move there (see :func:`thruster_set`).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import lsq_linear
+
+from uvms.errors import ConfigError
+
+_NESSIE_SRC = ("positions: ../shared/reference/PARAMETERS.md (lab CAD, m from the vehicle centre); directions: "
+               "the pair's name (forward +x, lateral +y, vertical +z, body FRD); per-thruster limit: the lab's "
+               "generalised limit of the pair's axis (thrusters_config.py: X 78.48, Y 63.21, Z 61.33 N) over two")
+_BLUEROV_SRC = ("BlueROV2 Heavy, 8 x T200: directions and moment arms from the configuration matrix of "
+                "edxmorgan/diff_uv usage/blue_rov.py; positions von Benzon et al. 2022 (horizontal "
+                "(+-0.156, +-0.111, 0.085) m, vertical (+-0.12, +-0.218, 0) m), both via "
+                "../shared/reference/BLUEROV2-ALPHA5.md; limit: the T200 curve of von Benzon 2022 at full input, "
+                "F(1) = -140.3 + 389.9 - 404.1 + 176 + 8.9 = 30.4 N (symmetric: the curve is odd)")
+_S = 0.70710678
+
+#: thruster geometry per model: (name, position_B (m), direction_B (unit), max thrust (N)), and a source
+THRUSTERS: dict[str, dict] = {
+    "nessie-hdt": {
+        "source": _NESSIE_SRC,
+        "thrusters": [
+            ("fwd-port", (-0.325, -0.185, 0.0), (1.0, 0.0, 0.0), 39.24),
+            ("fwd-stbd", (-0.325, 0.185, 0.0), (1.0, 0.0, 0.0), 39.24),
+            ("lat-rear", (-0.730, 0.093, -0.052), (0.0, 1.0, 0.0), 31.605),
+            ("lat-front", (0.530, -0.080, 0.053), (0.0, 1.0, 0.0), 31.605),
+            ("vert-rear", (-0.625, 0.0, 0.104), (0.0, 0.0, 1.0), 30.665),
+            ("vert-front", (0.435, 0.0, 0.075), (0.0, 0.0, 1.0), 30.665),
+        ],
+    },
+    "bluerov2-alpha5": {
+        "source": _BLUEROV_SRC,
+        "thrusters": [
+            ("t1", (0.156, 0.111, 0.085), (_S, -_S, 0.0), 30.4),
+            ("t2", (0.156, -0.111, 0.085), (_S, _S, 0.0), 30.4),
+            ("t3", (-0.156, 0.111, 0.085), (-_S, -_S, 0.0), 30.4),
+            ("t4", (-0.156, -0.111, 0.085), (-_S, _S, 0.0), 30.4),
+            ("t5", (0.12, 0.218, 0.0), (0.0, 0.0, -1.0), 30.4),
+            ("t6", (0.12, -0.218, 0.0), (0.0, 0.0, 1.0), 30.4),
+            ("t7", (-0.12, 0.218, 0.0), (0.0, 0.0, 1.0), 30.4),
+            ("t8", (-0.12, -0.218, 0.0), (0.0, 0.0, -1.0), 30.4),
+        ],
+    },
+}
+
+
+@dataclass(frozen=True)
+class Allocation:
+    """Result of :meth:`ThrusterSet.allocate`: thrusts ``u`` (N), the wrench they give ``tau``
+    (= B u), the ``residual`` (commanded - achieved) and whether the command was met (``exact``)."""
+
+    u: np.ndarray
+    tau: np.ndarray
+    residual: np.ndarray
+    exact: bool
+
+
+@dataclass(frozen=True)
+class ThrusterSet:
+    """A vehicle's thrusters: ``names``, ``positions_B`` (n x 3, m), ``directions_B`` (n x 3),
+    ``max_thrust`` (n, N)."""
+
+    names: tuple[str, ...]
+    positions_B: np.ndarray
+    directions_B: np.ndarray
+    max_thrust: np.ndarray
+    source: str = ""
+    matrix: np.ndarray = field(init=False, repr=False)
+
+    def __post_init__(self):
+        P = np.asarray(self.positions_B, dtype=float).reshape(-1, 3)
+        D = np.asarray(self.directions_B, dtype=float).reshape(-1, 3)
+        u = np.asarray(self.max_thrust, dtype=float).ravel()
+        n = len(self.names)
+        if P.shape[0] != n or D.shape[0] != n or u.shape != (n,):
+            raise ValueError(f"thrusters: {n} names but {P.shape[0]} positions, {D.shape[0]} directions and "
+                             f"{u.size} limits")
+        norms = np.linalg.norm(D, axis=1)
+        if np.any(norms == 0) or not np.all(np.isfinite(D)) or not np.all(np.isfinite(P)):
+            raise ValueError("thrusters: every direction must be a finite non-zero vector, every position finite")
+        if not np.all(u > 0):
+            raise ValueError(f"thrusters: max_thrust must be positive, got {u.tolist()}")
+        D = D / norms[:, None]
+        object.__setattr__(self, "positions_B", P)
+        object.__setattr__(self, "directions_B", D)
+        object.__setattr__(self, "max_thrust", u)
+        object.__setattr__(self, "matrix", np.vstack([D.T, np.cross(P, D).T]))
+
+    @property
+    def n(self) -> int:
+        return len(self.names)
+
+    def allocate(self, tau_v, tol: float = 1e-9) -> Allocation:
+        """Thrusts for the generalised force ``tau_v`` (6), within their limits (see module docstring)."""
+        tau_v = np.asarray(tau_v, dtype=float)
+        if tau_v.shape != (6,) or not np.all(np.isfinite(tau_v)):
+            raise ValueError(f"tau_v: expected 6 finite numbers (X, Y, Z N; K, M, N N m), got {tau_v!r}")
+        B = self.matrix
+        # a tiny Tikhonov row picks the smallest thrusts among the exact solutions (B has a null space)
+        eps = 1e-6
+        A = np.vstack([B, eps * np.eye(self.n)])
+        b = np.concatenate([tau_v, np.zeros(self.n)])
+        res = lsq_linear(A, b, bounds=(-self.max_thrust, self.max_thrust), method="bvls", tol=1e-12)
+        u = np.clip(res.x, -self.max_thrust, self.max_thrust)
+        tau = B @ u
+        r = tau_v - tau
+        scale = max(1.0, float(np.max(np.abs(tau_v))))
+        return Allocation(u=u, tau=tau, residual=r, exact=bool(np.max(np.abs(r)) <= 1e-6 * scale + tol))
+
+    def box(self) -> np.ndarray:
+        """The largest pure force or moment along each generalised axis, alone (6): the box the
+        polytope's axes reach (for comparison with ``model.vehicle_force_limits``)."""
+        from scipy.optimize import linprog
+
+        out = np.zeros(6)
+        for i in range(6):
+            A_eq = np.delete(self.matrix, i, axis=0)
+            c = -self.matrix[i]
+            r = linprog(c, A_eq=A_eq, b_eq=np.zeros(5), bounds=list(zip(-self.max_thrust, self.max_thrust)))
+            out[i] = -r.fun if r.status == 0 else 0.0
+        return out
+
+
+def thruster_set(model) -> ThrusterSet:
+    """The thrusters of ``model`` (from :data:`THRUSTERS`, by model name), or a ConfigError naming
+    what is missing."""
+    entry = THRUSTERS.get(model.name)
+    if entry is None:
+        raise ConfigError(f"thrusters: no thruster geometry for model {model.name!r} "
+                          f"(known: {', '.join(sorted(THRUSTERS))}; uvms.control.allocation.THRUSTERS)")
+    names, pos, dirs, umax = zip(*entry["thrusters"])
+    return ThrusterSet(tuple(names), np.array(pos), np.array(dirs), np.array(umax), entry["source"])
+
+
+class ThrusterActuation:
+    """The vehicle's thrusters between a controller and the plant, at the control rate.
+
+    Wraps a controller: its generalised vehicle command is allocated to the thrusters
+    (:meth:`ThrusterSet.allocate`), each thrust follows its command through ``delay_ticks``
+    samples and a first-order lag at ``cutoff_hz`` (the plant's actuators: the controller never
+    sees the thrusts), and the plant receives B u. Logged per tick: every thrust
+    (``thrust_<name>``), the allocation residual's norm (``alloc_residual``: N and N m together),
+    ``alloc_exact`` and the commanded generalised force (``cmd_X`` ... ``cmd_N``)."""
+
+    def __init__(self, controller, thrusters: ThrusterSet, period: float, cutoff_hz: float = 0.55,
+                 delay_ticks: int = 1):
+        if not (math.isfinite(cutoff_hz) and cutoff_hz > 0):
+            raise ConfigError(f"thruster cutoff_hz: expected a positive frequency in Hz, got {cutoff_hz!r}")
+        self.controller = controller
+        self.thrusters = thrusters
+        self.a = math.exp(-2.0 * math.pi * cutoff_hz * period)
+        self.delay_ticks = int(delay_ticks)
+        self._log = {}
+
+    def __getattr__(self, name):  # model, task, strategy... of the wrapped controller
+        return getattr(self.__dict__["controller"], name)
+
+    def reset(self, meas):
+        self.controller.reset(meas)
+        self.u = np.zeros(self.thrusters.n)
+        self.pending = [np.zeros(self.thrusters.n) for _ in range(self.delay_ticks)]
+
+    def __call__(self, meas) -> np.ndarray:
+        tau = np.array(self.controller(meas), dtype=float)
+        alloc = self.thrusters.allocate(tau[:6])
+        self.pending.append(alloc.u)
+        self.u = self.a * self.u + (1.0 - self.a) * self.pending.pop(0)
+        cmd = tau[:6].copy()
+        tau[:6] = self.thrusters.matrix @ self.u
+        self._log = {**{f"thrust_{n}": float(v) for n, v in zip(self.thrusters.names, self.u)},
+                     "alloc_residual": float(np.linalg.norm(alloc.residual)), "alloc_exact": float(alloc.exact),
+                     **{f"cmd_{c}": float(v) for c, v in zip("XYZKMN", cmd)}}
+        return tau
+
+    def log(self) -> dict[str, float]:
+        return {**self.controller.log(), **self._log}
