@@ -75,6 +75,7 @@ class CoupledController:
         self.weights = np.array([*(w.vehicle_linear_weight,) * 3, *(w.vehicle_angular_weight,) * 3,
                                  *(w.joint_weight,) * (nv - 6)])
         self.friction = np.asarray(est_model.joint_friction, dtype=float)
+        self._joint_idx = 6 + np.arange(est_model.nj)
         self.posture_law = PostureLaw(est_model, gains.null)
         require_translation(est_model, "coupled")
         lim = np.asarray(est_model.vehicle_force_limits, dtype=float)
@@ -114,11 +115,11 @@ class CoupledController:
         hold actually achieves."""
         h = self.period
         Mh = M.copy()
-        for j, b in enumerate(self.friction):
-            i = 6 + j
-            I = M[i, i]
-            x = b * h / I
-            Mh[i, i] = b * h / (-math.expm1(-x)) if x > 1e-9 else I
+        idx = self._joint_idx
+        I = M[idx, idx]
+        bh = self.friction * h
+        x = bh / I
+        Mh[idx, idx] = np.where(x > 1e-9, bh / -np.expm1(-np.maximum(x, 1e-300)), I)
         return Mh
 
     def _secondary(self, meas, s, ref, M) -> np.ndarray:
@@ -183,6 +184,7 @@ class CoupledController:
         if np.linalg.norm(s.p_WE - self.task.goal_W) <= self.task.force_start_radius:
             self.smc.start_force()
         M = self._zoh_inertia(s.M)
+        self._Minv = np.linalg.inv(M)  # once per tick: the inverse metric and the applied acceleration
         # weighted generalised inverse of the task Jacobian and the task-space inertia it implies:
         # M(x) of the gain law k M(x)^-1 sigma, the whole UVMS's (~80-200 kg), for which Appendix B's
         # k gives poles of 0.3-0.7 1/s (the arm's own Lambda, 2-20 kg, would give 12-120 rad/s)
@@ -236,7 +238,7 @@ class CoupledController:
         self._integrate = scale >= 1.0  # conditional integration of the vehicle's integral
         # anti-windup (ParallelSMC.account): what the model says the command achieves at the
         # end-effector, beyond p_ddot_des; u_f and the contact damping are asked on purpose
-        nu_dot_app = np.linalg.solve(M, tau - bias)
+        nu_dot_app = self._Minv @ (tau - bias)
         a_app = s.J @ nu_dot_app + s.Jdot_v
         self.smc.account(a_app - a_ref, u_known=a_x - a_ref - u_p)
         self._log = {
@@ -275,7 +277,7 @@ class CoupledController:
             AA = np.vstack([A] + [np.eye(m.nv)[6 + j][None] for j in rows]) if rows else A
             cc = np.concatenate([c, vals]) if rows else c
             if self.gains.coupled.metric == "inertia":
-                Winv_At = np.linalg.solve(M, AA.T)
+                Winv_At = self._Minv @ AA.T
             else:
                 Winv_At = Winv[:, None] * AA.T
             G = np.linalg.pinv(AA @ Winv_At, rcond=1e-10)

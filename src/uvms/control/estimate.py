@@ -74,14 +74,13 @@ class ModelView:
     def integrate(self, q: np.ndarray, v: np.ndarray, h: float) -> np.ndarray:
         """q (+) h v on the configuration manifold (first order, for finite differences)."""
         out = q.copy()
-        R = quat_to_R(*q[3:7])
-        out[:3] += h * R @ v[:3]
         qx, qy, qz, qw = q[3:7]
         wx, wy, wz = v[3:6]
-        dq = 0.5 * np.array([qw * wx + qy * wz - qz * wy, qw * wy + qz * wx - qx * wz,
-                             qw * wz + qx * wy - qy * wx, -qx * wx - qy * wy - qz * wz])
-        out[3:7] += h * dq
-        out[3:7] /= np.linalg.norm(out[3:7])
+        R = quat_to_R(qx, qy, qz, qw)
+        out[:3] += h * (R @ v[:3])
+        out[3:7] += (0.5 * h) * np.array([qw * wx + qy * wz - qz * wy, qw * wy + qz * wx - qx * wz,
+                                          qw * wz + qx * wy - qy * wx, -qx * wx - qy * wy - qz * wz])
+        out[3:7] /= math.sqrt(out[3] ** 2 + out[4] ** 2 + out[5] ** 2 + out[6] ** 2)
         out[7:] += h * v[6:]
         return out
 
