@@ -38,8 +38,8 @@ def _check(name, values, positive=False):
 
 
 def cmd_feasible(args) -> int:
+    from uvms.cli.common import check_model_arg
     from uvms.experiments import feasibility as F
-    from uvms.model import load_model
 
     _check("--goal", args.goal)
     _check("--normal", args.normal)
@@ -50,10 +50,7 @@ def cmd_feasible(args) -> int:
     reserve = F.DEFAULT_RESERVE if args.reserve is None else args.reserve
     if not (math.isfinite(reserve) and 0.0 <= reserve < 1.0):
         raise ConfigError(f"--reserve: expected a fraction in [0, 1), got {args.reserve:g}")
-    try:
-        model = load_model(args.model)
-    except (OSError, ValueError) as exc:
-        raise ConfigError(f"--model {args.model}: {str(exc).splitlines()[0]}") from None
+    model = check_model_arg(args.model, "--model")
     kw = dict(threshold=args.threshold, thrusters=args.thrusters)
     cap = F.feasible_force(model, args.goal, args.normal, args.strategy, reserve=reserve, **kw)
     phys = F.feasible_force(model, args.goal, args.normal, args.strategy, reserve=0.0, **kw) if reserve > 0 else None

@@ -351,7 +351,9 @@ def capacity_posture(est_model, task) -> np.ndarray:
     the arm off its stretched, singular posture (with 0 the margin optimum is an almost straight
     arm, which cannot take the fast corrections along the normal: at 70.6 N the end-effector then
     swung 1.2-1.7 cm along the plane). Above the feasible force, the posture that holds the most."""
-    kw = dict(free_attitude=("roll",), dexterity=0.1)
+    lim = np.asarray(est_model.vehicle_force_limits, dtype=float)
+    passive = tuple(a for a, i in zip(("roll", "pitch", "yaw"), (3, 4, 5)) if not lim[i] > 0.0)
+    kw = dict(free_attitude=passive, dexterity=0.1)
     cap = max_contact_force(est_model, task.goal_W, task.normal_W, force=task.force_des, **kw)
     if not cap.force_n > 0.0:  # F_des beyond the feasible force: the posture that holds the most
         cap = max_contact_force(est_model, task.goal_W, task.normal_W, reserve=0.0, **kw)

@@ -5,7 +5,8 @@ The wrench balance and its maximisation are :func:`uvms.control.capacity.max_con
 this module says what each strategy is free to choose (docs/scenario.md, "Feasible force"):
 
 * ``coupled``: the arm's posture and the vehicle's position (the whole UVMS moves); the vehicle's
-  pitch is levelled and its yaw held by the controller; roll, unactuated, settles where it balances;
+  actuated attitude axes are levelled (yaw held) by the controller; an unactuated one (Nessie's
+  roll) settles where it balances;
 * ``decoupled``: the vehicle stops where Algorithm 1 switches (the arm base at the threshold L from
   the goal along the straight approach, plus the braking distance of its reference), level, yaw
   held, roll settling; the arm's posture is free among those that reach the goal from there;
@@ -29,6 +30,9 @@ from uvms.control.capacity import Capacity, max_contact_force
 from uvms.errors import ConfigError
 
 STRATEGIES = ("coupled", "decoupled", "free")
+# hull length along body x per model, m (the nose and tail stay behind the object's plane); a model
+# without an entry is checked by its link origins only. nessie-hdt: the lab's cylinder, 1.7 m.
+HULL_LENGTH = {"nessie-hdt": 1.7}
 DEFAULT_RESERVE = 0.1
 
 
@@ -64,14 +68,16 @@ def decoupled_stop_point(model, goal_W, threshold: float, trajectory_time: float
 
 def feasible_force(model, goal_W, normal_W=(1.0, 0.0, 0.0), strategy: str = "coupled",
                    reserve: float = DEFAULT_RESERVE, threshold: float | None = None, trajectory_time: float = 60.0,
-                   stop_decel: float = 0.03, hull_length: float = 1.7, max_tilt_deg: float = 20.0,
+                   stop_decel: float = 0.03, hull_length: float | None = None, max_tilt_deg: float = 20.0,
                    thrusters: bool = False) -> Capacity:
     """Largest normal force ``strategy`` can hold at ``goal_W`` with ``model`` (module docstring).
     ``thrusters``: the vehicle's actuation is its thrusters' polytope (uvms.control.allocation)
     instead of the box of ``model.vehicle_force_limits``."""
     if strategy not in STRATEGIES:
         raise ConfigError(f"strategy: expected one of {', '.join(STRATEGIES)}, got {strategy!r}")
-    kw = dict(reserve=reserve, clearance_points_B=hull_points_B(hull_length))
+    if hull_length is None:
+        hull_length = HULL_LENGTH.get(model.name)
+    kw = dict(reserve=reserve, clearance_points_B=hull_points_B(hull_length) if hull_length else ())
     if thrusters:
         from uvms.control.allocation import thruster_set
 
@@ -79,12 +85,15 @@ def feasible_force(model, goal_W, normal_W=(1.0, 0.0, 0.0), strategy: str = "cou
     if strategy == "free":
         return max_contact_force(model, goal_W, normal_W, free_attitude=("roll", "pitch", "yaw"),
                                  max_tilt=math.radians(max_tilt_deg), **kw)
+    # both strategies level the actuated attitude axes; an unactuated one settles where it balances
+    lim = np.asarray(model.vehicle_force_limits, dtype=float)
+    passive = tuple(a for a, i in zip(("roll", "pitch", "yaw"), (3, 4, 5)) if not lim[i] > 0.0)
     if strategy == "coupled":
-        return max_contact_force(model, goal_W, normal_W, free_attitude=("roll",),
+        return max_contact_force(model, goal_W, normal_W, free_attitude=passive,
                                  max_tilt=math.radians(max_tilt_deg), **kw)
     L = model.arm_length if threshold is None else float(threshold)
     p_WB = decoupled_stop_point(model, goal_W, L, trajectory_time, stop_decel)
-    return max_contact_force(model, goal_W, normal_W, free_attitude=("roll",), vehicle_position=p_WB,
+    return max_contact_force(model, goal_W, normal_W, free_attitude=passive, vehicle_position=p_WB,
                              max_tilt=math.radians(max_tilt_deg), **kw)
 
 
