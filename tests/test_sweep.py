@@ -455,11 +455,21 @@ def test_cache_is_used_only_when_every_file_verifies(tmp_path, capsys, monkeypat
     assert f"{k1} (config.json is missing)" in capsys.readouterr().err
     assert json.loads((out / "runs" / k1 / "config.json").read_text()) == SMALL[1]
 
+    from uvms.experiments import sweep as S
+
+    made_by = S._version()
+    assert made_by.startswith(uvms.__version__ + "+src.")  # the code's digest, not the version alone
     monkeypatch.setattr(uvms, "__version__", "999.0")
-    run_sweep(SMALL, out, runner="settle", workers=1, progress=False)
+    S._version.cache_clear()
+    try:
+        run_sweep(SMALL, out, runner="settle", workers=1, progress=False)
+        now = S._version()
+    finally:
+        S._version.cache_clear()  # the next caller sees the restored version
     err = capsys.readouterr().err
-    assert "2 cached runs do not verify" in err and "made by uvms 0." in err
-    assert json.loads((out / "runs" / k0 / "run.json").read_text())["uvms_version"] == "999.0"
+    assert "2 cached runs do not verify" in err and f"made by uvms {made_by}" in err
+    assert now.startswith("999.0+src.")
+    assert json.loads((out / "runs" / k0 / "run.json").read_text())["uvms_version"] == now
 
 
 def test_another_sweep_into_the_same_folder_needs_force(tmp_path, capsys):

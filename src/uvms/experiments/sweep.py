@@ -44,8 +44,8 @@ Each run is keyed by :func:`run_key`, a hash of its full expanded configuration.
 
 Every file is written to a temporary name and moved into place with ``os.replace``, so a killed
 sweep never leaves a half-written file. A rerun skips runs that are cached: ``summary.json``
-present and every file matching the sha256 in ``run.json``, written by the same package version
-(``uvms.__version__``); finished runs (status ok) always, failed runs unless ``retry_failed``.
+present and every file matching the sha256 in ``run.json``, written by the same code
+(``uvms.__version__`` plus a digest of the package's source and model files); finished runs (status ok) always, failed runs unless ``retry_failed``.
 A cached run that fails this check (a corrupt parquet, a deleted config.json, older code) is
 run again and reported. A folder that holds another sweep (other run keys) is refused unless
 ``force``, which removes the runs the new sweep does not share. A run that raises is
@@ -59,6 +59,7 @@ Runners are top-level functions ``runner(config: dict) -> (summary: dict, timese
 from __future__ import annotations
 
 import copy
+import functools
 import hashlib
 import importlib.util
 import itertools
@@ -671,10 +672,18 @@ def _dump_json(obj: Any) -> str:
     return dumps(obj) + "\n"  # strict JSON: NaN and Inf are null
 
 
+@functools.lru_cache(maxsize=1)
 def _version() -> str:
+    """The package version plus a digest of the package's own source and model files: a cached
+    run is reused only by the same code, also between two releases (an edited checkout)."""
     import uvms
 
-    return uvms.__version__
+    root = Path(uvms.__file__).parent
+    h = hashlib.sha256()
+    for f in sorted(p for p in root.rglob("*") if p.suffix in (".py", ".yaml", ".urdf") and p.is_file()):
+        h.update(f.relative_to(root).as_posix().encode())
+        h.update(f.read_bytes())
+    return f"{uvms.__version__}+src.{h.hexdigest()[:12]}"
 
 
 class _Store:
