@@ -28,6 +28,8 @@ from pathlib import Path
 
 import numpy as np
 
+from uvms.rotations import rpy_from_quat
+
 from uvms.errors import ConfigError, ModelError
 
 MAX_FPS = 30.0
@@ -343,8 +345,6 @@ def animation_data(model, times, q_sim, *, q_ghost=None, p_WE=None, ref_W=None, 
     max_fps : float
         At most this many frames per second of run time are kept (the page interpolates between).
     """
-    from scipy.spatial.transform import Rotation
-
     t = np.asarray(times, dtype=float)
     if t.ndim != 1 or len(t) < 1 or not np.isfinite(t).all():
         raise ConfigError(f"times: expected a 1-D array of finite times, got shape {t.shape}")
@@ -373,8 +373,8 @@ def animation_data(model, times, q_sim, *, q_ghost=None, p_WE=None, ref_W=None, 
         overlay = []
         if f_W is not None:
             overlay.append(("force", "N", np.linalg.norm(f_W, axis=1), 1))
-        ypr = Rotation.from_quat(q[:, 3:7]).as_euler("ZYX", degrees=True)
-        overlay += [("depth z", "m", q[:, 2], 2), ("roll", "deg", ypr[:, 2], 1), ("pitch", "deg", ypr[:, 1], 1)]
+        rpy = np.degrees(rpy_from_quat(q[:, 3:7]))
+        overlay += [("depth z", "m", q[:, 2], 2), ("roll", "deg", rpy[:, 0], 1), ("pitch", "deg", rpy[:, 1], 1)]
     for i, o in enumerate(overlay):
         if len(o) != 4 or np.shape(o[2]) != (n,):
             raise ConfigError(f"overlay[{i}]: expected (label, unit, values of shape ({n},), digits)")
@@ -577,11 +577,9 @@ def run_kwargs(df, config: dict, model, where: str = "timeseries") -> dict:
 
 
 def _default_overlay(q, force, label):
-    from scipy.spatial.transform import Rotation
-
-    ypr = Rotation.from_quat(q[:, 3:7]).as_euler("ZYX", degrees=True)
-    return [(label, "N", force, 1), ("depth z", "m", q[:, 2], 2), ("roll", "deg", ypr[:, 2], 1),
-            ("pitch", "deg", ypr[:, 1], 1)]
+    rpy = np.degrees(rpy_from_quat(q[:, 3:7]))
+    return [(label, "N", force, 1), ("depth z", "m", q[:, 2], 2), ("roll", "deg", rpy[:, 0], 1),
+            ("pitch", "deg", rpy[:, 1], 1)]
 
 
 def resample_q(t_src, q_src, t) -> np.ndarray:
