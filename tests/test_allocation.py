@@ -93,3 +93,22 @@ def test_thruster_option_errors_name_the_problem(tmp_path):
     with pytest.raises(uvms.ConfigError, match="no thruster geometry for model 'arm4-test'"):
         build(parse_config(dict(thrusters=True, model=str(__import__("pathlib").Path(__file__).parent
                                                           / "data" / "arm4.yaml"))))
+
+
+def test_pilim_integral_stops_when_the_thrusters_fall_short():
+    """PILIM.account: an axis whose applied force falls short of the command (the polytope, not the
+    box) keeps its integral; an axis that got what it asked integrates as before."""
+    from uvms.control.decoupled import PILIM
+    from uvms.control.gains import PILIMGains
+
+    lim = np.array([78.48, 63.21, 61.33, 0.0, 41.40, 51.97])
+    a, b = PILIM(PILIMGains(), lim, 0.1), PILIM(PILIMGains(), lim, 0.1)
+    args = (np.array([0.01, 0.0, 0.0]), np.array([0.0, 0.0, 0.1]), np.zeros(3), np.eye(3), np.zeros(3), np.zeros(6))
+    tau = a(*args)
+    b(*args)
+    applied = tau.copy()
+    applied[5] *= 0.2  # yaw: the thrusters give a fifth of it
+    a.account(applied)
+    b.account(tau)  # everything applied: nothing changes
+    assert a.integral[5] == 0.0 and b.integral[5] != 0.0
+    assert a.integral[0] == b.integral[0] != 0.0

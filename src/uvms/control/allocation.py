@@ -192,6 +192,9 @@ class ThrusterActuation:
         self.u = self.a * self.u + (1.0 - self.a) * self.pending.pop(0)
         cmd = tau[:6].copy()
         tau[:6] = self.thrusters.matrix @ self.u
+        hook = getattr(self.controller, "account_actuation", None)
+        if hook is not None:  # the controller's anti-windup: what the allocation could give
+            hook(alloc.tau)
         self._log = {**{f"thrust_{n}": float(v) for n, v in zip(self.thrusters.names, self.u)},
                      "alloc_residual": float(np.linalg.norm(alloc.residual)), "alloc_exact": float(alloc.exact),
                      **{f"cmd_{c}": float(v) for c, v in zip("XYZKMN", cmd)}}

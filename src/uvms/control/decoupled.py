@@ -70,9 +70,23 @@ class PILIM:
         sat = np.clip(tau, -self.lim, self.lim)
         # anti-windup: integrate only the axes that are not saturated further in the same direction
         free = (sat == tau) | (np.sign(e_v) != np.sign(tau))
-        self.integral = self.integral + np.where(free, e_v * self.dt, 0.0)
+        step = np.where(free, e_v * self.dt, 0.0)
+        self.integral = self.integral + step
         sat[self.lim <= 0.0] = 0.0  # axes without actuation (Nessie: roll)
+        self._last = (sat.copy(), step)
         return sat
+
+    def account(self, tau_applied) -> None:
+        """Anti-windup against the real actuators (thrusters: their polytope, not the box): the
+        integral step of an axis is taken back when the applied force falls short of the command
+        in the direction the integral was growing. Without this call, only the box counts."""
+        last = getattr(self, "_last", None)
+        if last is None:
+            return
+        sat, step = last
+        short = sat - np.asarray(tau_applied, dtype=float)
+        self.integral = self.integral - np.where((short * step > 0.0) & (np.abs(short) > 1e-6), step, 0.0)
+        self._last = None
 
 
 class DecoupledController:
@@ -446,6 +460,10 @@ class DecoupledController:
 
     def log(self) -> dict[str, float]:
         return self._log
+
+    def account_actuation(self, tau_v_applied) -> None:
+        """What the vehicle's actuators really gave (uvms.control.allocation.ThrusterActuation)."""
+        self.pilim.account(tau_v_applied)
 
 
 def _yaw(psi: float) -> np.ndarray:
