@@ -77,12 +77,13 @@ def test_parameter_paths(doc):
     L0, L = doc["links"], md["links"]
     assert L["r5m_wrist_link"]["volume"]["value"] == pytest.approx(2 * L0["r5m_wrist_link"]["volume"]["value"])
     assert L["vehicle_frame"]["volume"]["value"] == L0["vehicle_frame"]["volume"]["value"]  # not an r5m_ link
-    assert L["vehicle_frame"]["linear_damping"]["value"][2] == pytest.approx(0.5 * 5.18)
-    assert L["vehicle_frame"]["quadratic_damping"]["value"][2] == pytest.approx(0.5 * 36.99)
-    assert L["vehicle_frame"]["quadratic_damping"]["value"][1] == 21.66
-    foam = [b for b in L["vehicle_frame"]["ballast"]["value"] if b["name"] == "foam_port"][0]
+    V0, V = L0["vehicle_frame"], L["vehicle_frame"]
+    assert V["linear_damping"]["value"][2] == pytest.approx(0.5 * V0["linear_damping"]["value"][2])
+    assert V["quadratic_damping"]["value"][2] == pytest.approx(0.5 * V0["quadratic_damping"]["value"][2])
+    assert V["quadratic_damping"]["value"][1] == V0["quadratic_damping"]["value"][1]
+    foam = [b for b in V["ballast"]["value"] if b["name"] == "foam_port"][0]
     assert foam["xyz"][2] == 0.01 and rd["clock_offset"] == 0.2
-    assert doc["links"]["vehicle_frame"]["linear_damping"]["value"][2] == 5.18  # the original is untouched
+    assert V0["linear_damping"]["value"][2] != V["linear_damping"]["value"][2]  # the original is untouched
 
 
 def test_folds_keep_trajectories_together():
@@ -124,3 +125,24 @@ def test_bad_paths_one_line(tmp_path, capsys):
         rc = main(["identify", str(tmp_path / "missing"), *args, "--out", str(tmp_path / "o"), "--no-progress", "--workers", "1"])
         err = capsys.readouterr().err.strip()
         assert rc == 2 and len(err.splitlines()) == 1 and expect in err, err
+
+
+def test_dask_scheduler_gives_the_same_residuals(doc):
+    """--scheduler: the same residuals from a Dask cluster (in-process, threads) as in this process."""
+    distributed = pytest.importorskip("distributed")
+    spec = I.parse_spec(SPEC)
+    rd = RP.ReplayConfig().as_dict()
+    x0 = I.initial_values(spec, doc, rd)
+    with I.Pool(1) as pool:
+        ref = I._Evaluator(spec, doc, rd, [EXCERPT], pool).evaluate([x0, x0 * 1.1])
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None) as cl:
+        with I.Pool(scheduler=cl.scheduler_address) as pool:
+            got = I._Evaluator(spec, doc, rd, [EXCERPT], pool).evaluate([x0, x0 * 1.1])
+    for a, b in zip(ref, got):
+        np.testing.assert_array_equal(a[0]["residual"], b[0]["residual"])
+    assert not np.array_equal(ref[0][0]["residual"], ref[1][0]["residual"])
+
+
+def test_unreachable_scheduler_is_one_line():
+    with pytest.raises(ConfigError, match="--scheduler tcp://127.0.0.1:9: cannot connect"):
+        I.Pool(scheduler="tcp://127.0.0.1:9")

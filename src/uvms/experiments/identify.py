@@ -10,6 +10,7 @@ Parameters named in a spec (YAML, validated; unknown keys are errors)::
       mocap_z:  {path: replay.p_BM.2, bounds: [-0.3, 0.3]}
       clock:    {path: replay.clock_offset, bounds: [-0.3, 0.3]}
     weights: {roll_deg: 0.5, pitch_deg: 0.5, yaw_deg: 2.0, x_m: 0.2, y_m: 0.2, z_m: 0.05}
+    robust: true
     residual_rate_hz: 10
     folds: 4
     max_iterations: 30
@@ -23,8 +24,11 @@ Parameters named in a spec (YAML, validated; unknown keys are errors)::
 * The residual of a run is, at ``residual_rate_hz`` on the mocap samples the reader trusted,
   ``(replay - mocap) / weight`` per channel: the weights are the errors one would accept
   (by default the issue's targets, 0.5 deg and 5 cm, with yaw and horizontal position 4x
-  looser as nothing restores them). Each run's residuals are divided by the square root of
-  its sample count, so every run weighs the same whatever its length.
+  looser as nothing restores them). With ``robust`` (default) each sample's residual r is
+  replaced by sign(r) sqrt(2 (sqrt(1 + r^2) - 1)) (SciPy's soft-L1 loss at the weight's scale):
+  an error beyond the weight counts linearly, so a disturbed stretch of one run (a push, a
+  tether) does not bend the fit. Each run's residuals are divided by the square root of its
+  sample count, so every run weighs the same whatever its length.
 
 The fit is :func:`scipy.optimize.least_squares` (trust-region reflective, within the bounds;
 the Jacobian by forward differences, all perturbed replays of all runs in parallel). The
@@ -51,9 +55,10 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 from uvms.errors import ConfigError, SimulationError
 from uvms.experiments import hinsdale as H
 from uvms.experiments import replay as RP
+from uvms.experiments.replay import Pool
 
 __all__ = ["ParamSpec", "IdentifySpec", "load_spec", "parse_spec", "apply_parameters", "initial_values",
-           "run_groups", "make_folds", "Fit", "fit", "identify", "residual_task", "WEIGHT_KEYS"]
+           "run_groups", "make_folds", "Fit", "fit", "identify", "residual_task", "WEIGHT_KEYS", "Pool"]
 
 WEIGHT_KEYS = ("roll_deg", "pitch_deg", "yaw_deg", "x_m", "y_m", "z_m")
 
@@ -96,6 +101,7 @@ class IdentifySpec(_Strict):
     folds: int = Field(4, ge=0, le=20)
     max_iterations: int = Field(30, ge=1, le=1000)
     dt: float = Field(0.02, gt=0, le=0.1)
+    robust: bool = True
 
     @field_validator("parameters")
     @classmethod
@@ -266,7 +272,7 @@ def residual_indices(run: H.Run, rate_hz: float) -> np.ndarray:
 
 
 def residual_task(prefix: str, model_doc: dict, replay_doc: dict, weights: dict, rate_hz: float,
-                  full: bool = False) -> dict:
+                  full: bool = False, robust: bool = False) -> dict:
     """Weighted residual vector of one run under one parameter set (in a worker); with
     ``full`` also the replay's metrics over every sample."""
     name = H.run_name(prefix)
@@ -282,7 +288,10 @@ def residual_task(prefix: str, model_doc: dict, replay_doc: dict, weights: dict,
     e = RP._errors(run, res.p_WM, res.quat_WM)[idx] if full else RP._errors(run, res.p_WM, res.quat_WM, at=idx)
     w = np.array([weights[k] for k in WEIGHT_KEYS])
     use = w > 0
-    r = (e[:, use] / w[use]) / math.sqrt(len(idx))
+    r = e[:, use] / w[use]
+    if robust:  # soft-L1 per sample: r'^2 = 2 (sqrt(1 + r^2) - 1), quadratic below the weight, linear above
+        r = np.sign(r) * np.sqrt(2.0 * (np.sqrt(1.0 + r * r) - 1.0))
+    r = r / math.sqrt(len(idx))
     return {"run": name, "status": "ok", "residual": r.ravel(), "metrics": res.metrics if full else None}
 
 
@@ -343,7 +352,7 @@ class _Evaluator:
                 continue
             md, rd = apply_parameters(self.spec, key, self.model_doc, self.replay_doc)
             for p in self.prefixes:
-                todo.append((key, (p, md, rd, self.weights, self.spec.residual_rate_hz, full)))
+                todo.append((key, (p, md, rd, self.weights, self.spec.residual_rate_hz, full, self.spec.robust)))
         results: dict = {}
         for i, r in self.pool.map(residual_task, [t for _, t in todo]):
             if isinstance(r, BaseException):
@@ -422,60 +431,6 @@ def evaluate_all(spec, model_doc, replay_doc, prefixes, theta, pool, progress_cb
     ev = _Evaluator(spec, model_doc, replay_doc, prefixes, pool, progress_cb)
     return [r.get("metrics", {"run": r["run"], "status": "error", "error": r.get("error", "")})
             for r in ev.evaluate([np.asarray(theta, dtype=float)], full=True)[0]]
-
-
-# ---------------------------------------------------------------------- pools
-class Pool:
-    """A persistent process pool (or Dask client) whose ``map(fn, tasks)`` yields (index, result)."""
-
-    def __init__(self, workers: int = 1, scheduler: str | None = None):
-        self.workers, self.scheduler = workers, scheduler
-        self.client = None
-        self.pool = None
-        if scheduler is not None:
-            try:
-                from distributed import Client
-            except ImportError:
-                raise ConfigError("--scheduler: needs Dask's distributed (pip install 'uvms[dask]')") from None
-            try:
-                self.client = Client(scheduler, timeout=10)
-            except Exception as exc:  # noqa: BLE001 -- any failure to reach the cluster is one line
-                raise ConfigError(f"--scheduler {scheduler}: cannot connect: {str(exc).splitlines()[0]}") from None
-            self.pool = self.client.get_executor()
-        elif workers > 1:
-            from uvms.experiments.sweep import _pool
-
-            self.pool = _pool(workers)
-
-    def map(self, fn, tasks):
-        if self.pool is None:
-            for i, t in enumerate(tasks):
-                yield i, fn(*t)
-            return
-        from concurrent.futures import as_completed
-
-        futs = {self.pool.submit(fn, *t): i for i, t in enumerate(tasks)}
-        for f in as_completed(futs):
-            exc = f.exception()
-            yield futs[f], (exc if exc is not None else f.result())
-
-    def close(self, kill: bool = False):
-        if self.client is not None:
-            self.client.close()
-        elif self.pool is not None:
-            if kill:
-                from uvms.experiments.sweep import _kill_pool
-
-                _kill_pool(self.pool)
-            else:
-                self.pool.shutdown(wait=True)
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, et, ev, tb):
-        self.close(kill=et is not None)
-        return False
 
 
 # ---------------------------------------------------------------------- the whole identification

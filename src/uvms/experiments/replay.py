@@ -39,7 +39,7 @@ from uvms.experiments import hinsdale as H
 __all__ = [
     "ReplayConfig", "JointFit", "fit_joints", "simulate_prescribed_reference", "simulate_prescribed",
     "initial_state", "replay_run", "ReplayResult", "metrics", "JOINT_SMOOTHING", "JOINT_FIT_LIMIT_DEG",
-    "CHANNELS", "mocap_csv_frame", "model_ref", "DEFAULT_MODEL", "JOINT_FIT_TARGET_DEG", "RIG", "run_replay", "parallel_map",
+    "CHANNELS", "mocap_csv_frame", "model_ref", "DEFAULT_MODEL", "JOINT_FIT_TARGET_DEG", "RIG", "run_replay", "parallel_map", "Pool",
 ]
 
 JOINT_SMOOTHING = 1.0e-4  # s^3, the smoothest spline tried (accelerations <= ~20 rad/s^2)
@@ -409,57 +409,75 @@ def cached_run(prefix) -> H.Run:
 
 
 # ---------------------------------------------------------------------- parallel map
+class Pool:
+    """A persistent process pool (or Dask client) whose ``map(fn, tasks)`` yields (index, result)."""
+
+    def __init__(self, workers: int = 1, scheduler: str | None = None):
+        self.workers, self.scheduler = workers, scheduler
+        self.client = None
+        self.pool = None
+        if scheduler is not None:
+            try:
+                from distributed import Client
+            except ImportError:
+                raise ConfigError("--scheduler: needs Dask's distributed (pip install 'uvms[dask]')") from None
+            try:
+                self.client = Client(scheduler, timeout=10)
+            except Exception as exc:  # noqa: BLE001 -- any failure to reach the cluster is one line
+                raise ConfigError(f"--scheduler {scheduler}: cannot connect: {str(exc).splitlines()[0]}") from None
+            self.pool = self.client.get_executor()
+        elif workers > 1:
+            from uvms.experiments.sweep import _pool
+
+            self.pool = _pool(workers)
+
+    def map(self, fn, tasks):
+        if self.pool is None:
+            for i, t in enumerate(tasks):
+                yield i, fn(*t)
+            return
+        from concurrent.futures import as_completed
+
+        futs = {self.pool.submit(fn, *t): i for i, t in enumerate(tasks)}
+        for f in as_completed(futs):
+            exc = f.exception()
+            yield futs[f], (exc if exc is not None else f.result())
+
+    def close(self, kill: bool = False):
+        if self.client is not None:
+            self.client.close()
+        elif self.pool is not None:
+            if kill:
+                from uvms.experiments.sweep import _kill_pool
+
+                _kill_pool(self.pool)
+            else:
+                self.pool.shutdown(wait=True)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, et, ev, tb):
+        self.close(kill=et is not None)
+        return False
+
+
+
 def parallel_map(fn, tasks: list, workers: int = 1, scheduler: str | None = None, progress: bool = True,
                  desc: str = "replay", unit: str = "run"):
-    """Yield ``(index, result)`` of ``fn(*task)`` as they complete, on ``workers`` processes (a
-    forkserver pool; ``workers=1`` runs in this process) or on a Dask cluster (``scheduler``,
-    ``tcp://host:port``), with a progress bar on stderr. ``fn`` catches its own errors; a task
-    whose worker died yields the exception (``BrokenProcessPool``) as its result."""
+    """Yield ``(index, result)`` of ``fn(*task)`` as they complete, on a :class:`Pool` of
+    ``workers`` processes (``workers=1``: in this process) or on a Dask cluster (``scheduler``),
+    with a progress bar on stderr. ``fn`` catches its own errors; a task whose worker died
+    yields the exception (``BrokenProcessPool``) as its result."""
     import sys
 
     from tqdm import tqdm
 
-    bar = tqdm(total=len(tasks), desc=desc, unit=unit, disable=not progress, file=sys.stderr, dynamic_ncols=True)
-    try:
-        if scheduler is None and workers <= 1:
-            for i, task in enumerate(tasks):
-                yield i, fn(*task)
+    with tqdm(total=len(tasks), desc=desc, unit=unit, disable=not progress, file=sys.stderr, dynamic_ncols=True) as bar:
+        with Pool(min(workers, max(len(tasks), 1)), scheduler) as pool:
+            for i, r in pool.map(fn, tasks):
+                yield i, r
                 bar.update()
-            return
-        from concurrent.futures import as_completed
-
-        if scheduler is not None:
-            try:
-                from distributed import Client
-
-                client = Client(scheduler, timeout=10)
-            except Exception as exc:  # noqa: BLE001 -- any failure to reach the cluster is one line
-                raise ConfigError(f"--scheduler {scheduler}: cannot connect: {str(exc).splitlines()[0]}") from None
-            pool = client.get_executor()
-        else:
-            from uvms.experiments.sweep import _pool
-
-            client = None
-            pool = _pool(min(workers, len(tasks)))
-        try:
-            futs = {pool.submit(fn, *task): i for i, task in enumerate(tasks)}
-            for f in as_completed(futs):
-                exc = f.exception()
-                yield futs[f], (exc if exc is not None else f.result())
-                bar.update()
-        except BaseException:
-            if client is None:
-                from uvms.experiments.sweep import _kill_pool
-
-                _kill_pool(pool)
-            raise
-        finally:
-            if client is not None:
-                client.close()
-            else:
-                pool.shutdown(wait=True, cancel_futures=True)
-    finally:
-        bar.close()
 
 
 # ---------------------------------------------------------------------- many runs
@@ -504,7 +522,9 @@ def run_replay(prefixes, model_ref="bluerov2-alpha5", cfg: ReplayConfig | None =
     return results
 
 
-#: The Hinsdale rig's replay parameters: the mocap body's pose in the vehicle frame and the
-#: joint recorder's clock offset. Zero until identified (docs/validation.md); ``uvms identify``
-#: writes the fitted values to DIR/replay.yaml.
-RIG = ReplayConfig()
+#: The Hinsdale rig's replay parameters: the mocap body's position in the vehicle frame and the
+#: joint recorder's clock offset, identified from the 49 runs by ``uvms identify``
+#: (docs/results/validation/identify/replay.yaml, +- 1 sigma: p_BM +-0.006 m, clock +-0.0004 s;
+#: the spread over the cross-validation folds is larger, docs/validation.md); the initial
+#: velocity from a quadratic fit of the first 1.0 s of mocap.
+RIG = ReplayConfig(p_BM=(-0.242570, 0.094408, 0.033207), clock_offset=-0.000333, velocity_window=1.0)

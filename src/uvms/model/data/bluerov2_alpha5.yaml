@@ -26,12 +26,12 @@ environment:
   current_W: {value: [0.0, 0.0, 0.0], source: "still tank water (the trials were in the O.H. Hinsdale wave lab, no waves made)"}
 links:
   vehicle_frame:
-    volume: {value: 0.013121364, source: "source: vehicle buoyancy 13.082 kg x g, V = 13.082 kg / 997 kg/m^3 (ballast and foam separate, below)"}
-    center_of_buoyancy: {value: [0.0074, 0.0, -0.02], source: "source: (0.0074, 0, 0.02) m FLU, 2 cm above the centre of gravity"}
+    volume: {value: 0.0134461, source: "identified from 49 runs (baseline1 ... traj_alt_011-2) by uvms identify, training median RMSE roll 0.55 deg, pitch 0.51 deg, depth 0.040 m: volume = 0.0134461 +- 2.1578e-05 (1 sigma; published 0.0131214). Published: source: vehicle buoyancy 13.082 kg x g, V = 13.082 kg / 997 kg/m^3 (ballast and foam separate, below)"}
+    center_of_buoyancy: {value: [0.0131183, 0.00194117, -0.0352994], source: "identified from 49 runs (baseline1 ... traj_alt_011-2) by uvms identify, training median RMSE roll 0.55 deg, pitch 0.51 deg, depth 0.040 m: cob_x = 0.0131183 +- 0.000387238 (1 sigma; published 0.0074); cob_y = 0.00194117 +- 0.000128201 (1 sigma; published 0); cob_z = -0.0352994 +- 0.000764976 (1 sigma; published -0.02). Published: source: (0.0074, 0, 0.02) m FLU, 2 cm above the centre of gravity"}
     hydro_frame: {value: {xyz: [0.0, 0.0, 0.0], rpy: [0.0, 0.0, 0.0]}, source: "vehicle frame (the published coefficients are about the body axes at the origin)"}
-    added_mass: {value: [5.5, 12.7, 14.57, 0.12, 0.12, 0.12], source: "Wu 2018 (diagonal 6x6; also the source's choice for this rig, which folds its mean into the URDF mass). vB 2022's Heavy set [6.36, 7.12, 18.68, 0.189, 0.135, 0.222] is compared on the pool runs in docs/validation.md"}
-    linear_damping: {value: [4.03, 6.22, 5.18, 0.07, 0.07, 0.07], source: "Wu 2018 (the source's choice for this rig); vB 2022's Heavy set [13.7, 0, 33, 0, 0.8, 0] differs by up to 6x"}
-    quadratic_damping: {value: [18.18, 21.66, 36.99, 1.55, 1.55, 1.55], source: "Wu 2018 (the source's choice for this rig); vB 2022's Heavy [141, 217, 190, 1.19, 0.47, 1.5]"}
+    added_mass: {value: [5.5, 12.7, 14.57, 0.372103, 0.372103, 0.12], source: "identified from 49 runs (baseline1 ... traj_alt_011-2) by uvms identify, training median RMSE roll 0.55 deg, pitch 0.51 deg, depth 0.040 m: added_inertia: x 3.10085 +- 0.106982 (1 sigma) on the published values. Published: Wu 2018 (diagonal 6x6; also the source's choice for this rig, which folds its mean into the URDF mass). vB 2022's Heavy set [6.36, 7.12, 18.68, 0.189, 0.135, 0.222] is compared on the pool runs in docs/validation.md"}
+    linear_damping: {value: [4.03, 6.22, 6.96475, 0.231444, 0.249823, 0.07], source: "identified from 49 runs (baseline1 ... traj_alt_011-2) by uvms identify, training median RMSE roll 0.55 deg, pitch 0.51 deg, depth 0.040 m: heave_damping: x 1.34455 +- 0.0099502 (1 sigma) on the published values; roll_damping = 0.231444 +- 0.0149694 (1 sigma; published 0.07); pitch_damping = 0.249823 +- 0.0126127 (1 sigma; published 0.07). Published: Wu 2018 (the source's choice for this rig); vB 2022's Heavy set [13.7, 0, 33, 0, 0.8, 0] differs by up to 6x"}
+    quadratic_damping: {value: [18.18, 21.66, 49.7348, 1.55, 1.55, 1.55], source: "identified from 49 runs (baseline1 ... traj_alt_011-2) by uvms identify, training median RMSE roll 0.55 deg, pitch 0.51 deg, depth 0.040 m: heave_damping: x 1.34455 +- 0.0099502 (1 sigma) on the published values. Published: Wu 2018 (the source's choice for this rig); vB 2022's Heavy [141, 217, 190, 1.19, 0.47, 1.5]"}
     lift: {value: {coefficient: 0.0, center_of_pressure: [0.0, 0.0, 0.0]}, source: "none in either published set nor the source (a bluff open frame, no lifting body)"}
     ballast:
       value:
@@ -44,52 +44,52 @@ links:
         - {name: foam_starboard, mass: 0.0778899, volume: 0.000984002, xyz: [0.0, 0.11, -0.027]}
       source: "source (marked 'guess' there), positions FLU -> FRD. Its water weights (3.24, 1.62, 1.62, 0.69, 1.01 N) are kept exactly with lead (11340 kg/m^3): m = W / (g (1 - 997/11340)), V = m / 11340; its foam buoyancies (8.46, 8.86 N) exactly with V = (F/g + m)/997, the foam mass m = 0.0779 kg each closing the measured 14.24 kg = 13.17 (vehicle) + 0.914 (weights) + 2 x 0.0779"
   r5m_base_link:
-    volume: {value: 0.000202, source: "source: 0.202 L"}
+    volume: {value: 0.000102411, source: "identified from 49 runs (baseline1 ... traj_alt_011-2) by uvms identify, training median RMSE roll 0.55 deg, pitch 0.51 deg, depth 0.040 m: arm_volume: x 0.506983 +- 0.034641 (1 sigma) on the published values. Published: source: 0.202 L"}
     center_of_buoyancy: {value: [-0.075, -0.006, -0.003], source: "estimate: the source gives none for the base; its centre of gravity"}
     hydro_frame: {value: {xyz: [-0.075, 0.0, 0.0], rpy: [0.0, 0.0, 0.0]}, source: "centre of the URDF collision cylinder (r 0.02 m, L 0.150 m, axis x), link axes"}
     added_mass: {value: [0.016705, 0.18793, 0.18793, 0.0, 0.00035237, 0.00035237], source: "estimate, strip theory on the collision cylinder r = 0.02 m, L = 0.150 m, axis x, rho = 997: cross-flow rho pi r^2 L, axial that of a sphere of radius r (2/3 pi rho r^3), pitch/yaw rho pi r^2 L^3 / 12, roll 0 (circular section)"}
     linear_damping: {value: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0], source: "source: none (the base is fixed to the vehicle; its drag is in the vehicle's)"}
-    quadratic_damping: {value: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0], source: "source: none (as above)"}
+    quadratic_damping: {value: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0], source: "identified from 49 runs (baseline1 ... traj_alt_011-2) by uvms identify, training median RMSE roll 0.55 deg, pitch 0.51 deg, depth 0.040 m: arm_drag: x 2.71067 +- 0.0704218 (1 sigma) on the published values. Published: source: none (as above)"}
     lift: {value: {coefficient: 0.0, center_of_pressure: [0.0, 0.0, 0.0]}, source: "a circular cylinder in cross-flow has no mean lift"}
   r5m_shoulder_link:
-    volume: {value: 0.000018, source: "source: 0.018 L"}
+    volume: {value: 9.1257e-06, source: "identified from 49 runs (baseline1 ... traj_alt_011-2) by uvms identify, training median RMSE roll 0.55 deg, pitch 0.51 deg, depth 0.040 m: arm_volume: x 0.506983 +- 0.034641 (1 sigma) on the published values. Published: source: 0.018 L"}
     center_of_buoyancy: {value: [-0.001, -0.003, 0.032], source: "source (MagicNumAlpha.jl)"}
     hydro_frame: {value: {xyz: [0.0, 0.0, 0.010], rpy: [0.0, 0.0, 0.0]}, source: "centre of the URDF collision cylinder (r 0.02 m, L 0.066 m, axis z), link axes"}
     added_mass: {value: [0.082689, 0.082689, 0.016705, 3.0016e-05, 3.0016e-05, 0.0], source: "estimate, strip theory on the collision cylinder r = 0.02 m, L = 0.066 m, axis z: cross-flow rho pi r^2 L, axial 2/3 pi rho r^3, rotations rho pi r^2 L^3 / 12 about x and y, 0 about the axis"}
     linear_damping: {value: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0], source: "source: quadratic drag only"}
-    quadratic_damping: {value: [0.26, 0.26, 0.3, 2.3359e-06, 2.3359e-06, 0.0], source: "translation: source (MagicNumAlpha.jl, link axes); rotation: estimate, strip theory of the same cross-flow drag, D_rot = D_lat L^3 / 32"}
+    quadratic_damping: {value: [0.704774, 0.704774, 0.813201, 6.33185e-06, 6.33185e-06, 0.0], source: "identified from 49 runs (baseline1 ... traj_alt_011-2) by uvms identify, training median RMSE roll 0.55 deg, pitch 0.51 deg, depth 0.040 m: arm_drag: x 2.71067 +- 0.0704218 (1 sigma) on the published values. Published: translation: source (MagicNumAlpha.jl, link axes); rotation: estimate, strip theory of the same cross-flow drag, D_rot = D_lat L^3 / 32"}
     lift: {value: {coefficient: 0.0, center_of_pressure: [0.0, 0.0, 0.0]}, source: "a circular cylinder in cross-flow has no mean lift"}
   r5m_upper_arm_link:
-    volume: {value: 0.000203, source: "source: 0.203 L"}
+    volume: {value: 0.000102918, source: "identified from 49 runs (baseline1 ... traj_alt_011-2) by uvms identify, training median RMSE roll 0.55 deg, pitch 0.51 deg, depth 0.040 m: arm_volume: x 0.506983 +- 0.034641 (1 sigma) on the published values. Published: source: 0.203 L"}
     center_of_buoyancy: {value: [0.073, 0.0, -0.002], source: "source (MagicNumAlpha.jl)"}
     hydro_frame: {value: {xyz: [0.075, 0.0, 0.0], rpy: [0.0, 0.0, 0.0]}, source: "centre of the URDF collision cylinder (r 0.02 m, L 0.145 m, along x within 0.27 rad), link axes"}
     added_mass: {value: [0.016705, 0.18167, 0.18167, 0.0, 0.00031829, 0.00031829], source: "estimate, strip theory on the collision cylinder r = 0.02 m, L = 0.145 m, axis x: cross-flow rho pi r^2 L, axial 2/3 pi rho r^3, pitch/yaw rho pi r^2 L^3 / 12, roll 0"}
     linear_damping: {value: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0], source: "source: quadratic drag only"}
-    quadratic_damping: {value: [0.3, 1.6, 1.6, 0.0, 0.00015243, 0.00015243], source: "translation: source (MagicNumAlpha.jl, link axes); rotation: estimate, strip theory D_rot = D_lat L^3 / 32"}
+    quadratic_damping: {value: [0.813201, 4.33707, 4.33707, 0.0, 0.000413187, 0.000413187], source: "identified from 49 runs (baseline1 ... traj_alt_011-2) by uvms identify, training median RMSE roll 0.55 deg, pitch 0.51 deg, depth 0.040 m: arm_drag: x 2.71067 +- 0.0704218 (1 sigma) on the published values. Published: translation: source (MagicNumAlpha.jl, link axes); rotation: estimate, strip theory D_rot = D_lat L^3 / 32"}
     lift: {value: {coefficient: 0.0, center_of_pressure: [0.0, 0.0, 0.0]}, source: "a circular cylinder in cross-flow has no mean lift"}
   r5m_forearm_link:
-    volume: {value: 0.000025, source: "source: elbow 0.025 L"}
+    volume: {value: 1.26746e-05, source: "identified from 49 runs (baseline1 ... traj_alt_011-2) by uvms identify, training median RMSE roll 0.55 deg, pitch 0.51 deg, depth 0.040 m: arm_volume: x 0.506983 +- 0.034641 (1 sigma) on the published values. Published: source: elbow 0.025 L"}
     center_of_buoyancy: {value: [0.003, 0.001, -0.017], source: "source (MagicNumAlpha.jl, elbow)"}
     hydro_frame: {value: {xyz: [0.0, 0.0, 0.0], rpy: [0.0, 0.0, 0.0]}, source: "centre of the URDF collision cylinder (r 0.02 m, L 0.040 m, axis z), link axes"}
     added_mass: {value: [0.050115, 0.050115, 0.016705, 6.682e-06, 6.682e-06, 0.0], source: "estimate, strip theory on the collision cylinder r = 0.02 m, L = 0.040 m, axis z: cross-flow rho pi r^2 L, axial 2/3 pi rho r^3, rotations rho pi r^2 L^3 / 12 about x and y, 0 about the axis"}
     linear_damping: {value: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0], source: "source: quadratic drag only"}
-    quadratic_damping: {value: [0.26, 0.3, 0.26, 6.0e-07, 6.0e-07, 0.0], source: "translation: source (MagicNumAlpha.jl, elbow, link axes); rotation: estimate, strip theory D_rot = D_lat L^3 / 32"}
+    quadratic_damping: {value: [0.704774, 0.813201, 0.704774, 1.6264e-06, 1.6264e-06, 0.0], source: "identified from 49 runs (baseline1 ... traj_alt_011-2) by uvms identify, training median RMSE roll 0.55 deg, pitch 0.51 deg, depth 0.040 m: arm_drag: x 2.71067 +- 0.0704218 (1 sigma) on the published values. Published: translation: source (MagicNumAlpha.jl, elbow, link axes); rotation: estimate, strip theory D_rot = D_lat L^3 / 32"}
     lift: {value: {coefficient: 0.0, center_of_pressure: [0.0, 0.0, 0.0]}, source: "a circular cylinder in cross-flow has no mean lift"}
   r5m_wrist_link:
-    volume: {value: 0.000155, source: "source: 0.155 L"}
+    volume: {value: 7.85824e-05, source: "identified from 49 runs (baseline1 ... traj_alt_011-2) by uvms identify, training median RMSE roll 0.55 deg, pitch 0.51 deg, depth 0.040 m: arm_volume: x 0.506983 +- 0.034641 (1 sigma) on the published values. Published: source: 0.155 L"}
     center_of_buoyancy: {value: [0.0, 0.0, -0.098], source: "source (MagicNumAlpha.jl)"}
     hydro_frame: {value: {xyz: [0.0, 0.0, -0.070], rpy: [0.0, 0.0, 0.0]}, source: "centre of the URDF collision cylinder (r 0.02 m, L 0.140 m, axis z), link axes"}
     added_mass: {value: [0.17540, 0.17540, 0.016705, 0.00028649, 0.00028649, 0.0], source: "estimate, strip theory on the collision cylinder r = 0.02 m, L = 0.140 m, axis z: cross-flow rho pi r^2 L, axial 2/3 pi rho r^3, rotations rho pi r^2 L^3 / 12 about x and y, 0 about the axis"}
     linear_damping: {value: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0], source: "source: quadratic drag only"}
-    quadratic_damping: {value: [1.8, 1.8, 0.3, 0.00015435, 0.00015435, 0.0], source: "translation: source (MagicNumAlpha.jl, link axes); rotation: estimate, strip theory D_rot = D_lat L^3 / 32"}
+    quadratic_damping: {value: [4.8792, 4.8792, 0.813201, 0.000418392, 0.000418392, 0.0], source: "identified from 49 runs (baseline1 ... traj_alt_011-2) by uvms identify, training median RMSE roll 0.55 deg, pitch 0.51 deg, depth 0.040 m: arm_drag: x 2.71067 +- 0.0704218 (1 sigma) on the published values. Published: translation: source (MagicNumAlpha.jl, link axes); rotation: estimate, strip theory D_rot = D_lat L^3 / 32"}
     lift: {value: {coefficient: 0.0, center_of_pressure: [0.0, 0.0, 0.0]}, source: "a circular cylinder in cross-flow has no mean lift"}
   r5m_jaw:
-    volume: {value: 0.000020, source: "source: jaw 0.02 L"}
+    volume: {value: 1.01397e-05, source: "identified from 49 runs (baseline1 ... traj_alt_011-2) by uvms identify, training median RMSE roll 0.55 deg, pitch 0.51 deg, depth 0.040 m: arm_volume: x 0.506983 +- 0.034641 (1 sigma) on the published values. Published: source: jaw 0.02 L"}
     center_of_buoyancy: {value: [0.0, 0.0, 0.005], source: "estimate: between the two jaws' centres of gravity (URDF)"}
     hydro_frame: {value: {xyz: [0.0, 0.0, 0.005], rpy: [0.0, 0.0, 0.0]}, source: "estimate: the jaw pair as one cylinder along z centred between the jaws"}
     added_mass: {value: [0.062643, 0.062643, 0.016705, 1.3051e-05, 1.3051e-05, 0.0], source: "estimate, strip theory on a cylinder r = 0.02 m, L = 0.05 m, axis z enclosing the jaw pair: cross-flow rho pi r^2 L, axial 2/3 pi rho r^3, rotations rho pi r^2 L^3 / 12"}
     linear_damping: {value: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0], source: "source: quadratic drag only"}
-    quadratic_damping: {value: [0.05, 0.05, 0.05, 2.0e-07, 2.0e-07, 0.0], source: "translation: source (MagicNumAlpha.jl, jaw); rotation: estimate, strip theory D_rot = D_lat L^3 / 32"}
+    quadratic_damping: {value: [0.135533, 0.135533, 0.135533, 5.42134e-07, 5.42134e-07, 0.0], source: "identified from 49 runs (baseline1 ... traj_alt_011-2) by uvms identify, training median RMSE roll 0.55 deg, pitch 0.51 deg, depth 0.040 m: arm_drag: x 2.71067 +- 0.0704218 (1 sigma) on the published values. Published: translation: source (MagicNumAlpha.jl, jaw); rotation: estimate, strip theory D_rot = D_lat L^3 / 32"}
     lift: {value: {coefficient: 0.0, center_of_pressure: [0.0, 0.0, 0.0]}, source: "no lifting surface"}
 actuation:
   vehicle_force_limits: {value: [85.97, 85.97, 121.6, 26.51, 14.59, 22.96], source: "from the thrusters below at 30.4 N each: X = Y = 4 x 0.707 x 30.4, Z = 4 x 30.4, K = 4 x 0.218 x 30.4, M = 4 x 0.12 x 30.4, N = 4 x 0.1888 x 30.4 (N, N m)"}
