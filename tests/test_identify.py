@@ -32,7 +32,7 @@ SPEC = {
 
 @pytest.fixture(scope="module")
 def doc():
-    return model_document(RP.model_ref("bluerov2-alpha5"))[0]
+    return model_document("bluerov2-alpha5")[0]
 
 
 def _synthetic_run(tmp: Path, model_doc, replay_doc) -> Path:

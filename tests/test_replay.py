@@ -22,7 +22,7 @@ EXCERPT = HERE / "traj012-3"
 
 @pytest.fixture(scope="module")
 def rov_ref():
-    return RP.model_ref("bluerov2-alpha5")
+    return "bluerov2-alpha5"
 
 
 @pytest.fixture(scope="module")

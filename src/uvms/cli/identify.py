@@ -98,7 +98,6 @@ def cmd_identify(args) -> int:
 
     t0 = time.perf_counter()
     runs = expand_runs(args.runs)
-    args.model = RP.model_ref(args.model)
     spec = I.load_spec(args.params)
     model_doc, model_path = model_document(args.model)
     rcfg = replay_config(args.replay_config, None)

@@ -175,7 +175,6 @@ def cmd_replay(args) -> int:
 
     t0 = time.perf_counter()
     runs = expand_runs(args.runs)
-    args.model = RP.model_ref(args.model)
     check_model_arg(args.model)
     cfg = replay_config(args.replay_config, args.dt)
     folder = RunFolder(args.out, {"command": "replay", "runs": [str(p) for p in runs], "model": args.model,

@@ -39,7 +39,7 @@ from uvms.experiments import hinsdale as H
 __all__ = [
     "ReplayConfig", "JointFit", "fit_joints", "simulate_prescribed_reference", "simulate_prescribed",
     "initial_state", "replay_run", "ReplayResult", "metrics", "JOINT_SMOOTHING", "JOINT_FIT_LIMIT_DEG",
-    "CHANNELS", "mocap_csv_frame", "model_ref", "DEFAULT_MODEL", "JOINT_FIT_TARGET_DEG", "RIG", "run_replay", "parallel_map", "Pool",
+    "CHANNELS", "mocap_csv_frame", "DEFAULT_MODEL", "JOINT_FIT_TARGET_DEG", "RIG", "run_replay", "parallel_map", "Pool",
 ]
 
 JOINT_SMOOTHING = 1.0e-4  # s^3, the smoothest spline tried (accelerations <= ~20 rad/s^2)
@@ -355,19 +355,6 @@ def mocap_csv_frame(res: ReplayResult):
 # ---------------------------------------------------------------------- models in workers
 DEFAULT_MODEL = "bluerov2-alpha5"
 
-
-def model_ref(name):
-    """``name`` itself, except the built-in ``bluerov2-alpha5`` while the installed loader does
-    not list it yet: then the shipped file's path."""
-    from uvms.model import model as _m
-
-    if name == DEFAULT_MODEL and name not in getattr(_m, "BUILTIN_MODELS", {name: None}):
-        from importlib import resources
-
-        return str(resources.files("uvms.model") / "data" / "bluerov2_alpha5.yaml")
-    return name
-
-
 _MODELS: dict = {}
 _RUNS: dict = {}
 
@@ -481,12 +468,12 @@ def parallel_map(fn, tasks: list, workers: int = 1, scheduler: str | None = None
 
 
 # ---------------------------------------------------------------------- many runs
-def _replay_task(prefix: str, model_ref, cfg: dict, keep_series: bool = True) -> dict:
+def _replay_task(prefix: str, model_spec, cfg: dict, keep_series: bool = True) -> dict:
     """One run in a worker: metrics (status ok/error) and, when asked, the series to write."""
     name = H.run_name(prefix)
     try:
         run = cached_run(prefix)
-        model = model_from(model_ref)
+        model = model_from(model_spec)
         res = replay_run(run, model, ReplayConfig.from_dict(cfg))
     except (ConfigError, SimulationError, uvms.ModelError) as exc:
         return {"metrics": {"run": name, "status": "error", "error": str(exc).splitlines()[0]}}
@@ -505,12 +492,12 @@ def _replay_task(prefix: str, model_ref, cfg: dict, keep_series: bool = True) ->
     return out
 
 
-def run_replay(prefixes, model_ref="bluerov2-alpha5", cfg: ReplayConfig | None = None, workers: int = 1,
+def run_replay(prefixes, model_spec=DEFAULT_MODEL, cfg: ReplayConfig | None = None, workers: int = 1,
                scheduler: str | None = None, progress: bool = True, on_result=None) -> list[dict]:
     """Replay every run; ``on_result(index, result)`` is called as each finishes (in this
     process). Returns the results in the order of ``prefixes`` (see :func:`_replay_task`)."""
     cfg = cfg or ReplayConfig()
-    tasks = [(str(p), model_ref, cfg.as_dict()) for p in prefixes]
+    tasks = [(str(p), model_spec, cfg.as_dict()) for p in prefixes]
     results: list = [None] * len(tasks)
     for i, r in parallel_map(_replay_task, tasks, workers, scheduler, progress):
         if isinstance(r, BaseException):
