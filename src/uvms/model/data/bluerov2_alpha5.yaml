@@ -3,6 +3,9 @@
 # named below (derived from the rig's URDF, MIT licence, Copyright (c) 2023 Hannah Kolano:
 # LICENSE-hinsdale beside this file).
 #
+# Values whose source begins "identified from 49 runs" were fitted by uvms identify to the pool
+# recordings (docs/validation.md); each such source keeps the published value and its source.
+#
 # Conventions (docs/conventions.md): body frames FRD, world NED, Fossen/SNAME symbols, SI. The
 # source's values are FLU (ROS); every vehicle-frame position below is converted once,
 # (x, y, z)_FLU -> (x, -y, -z)_FRD. Arm link frames are the source's own (the URDF's arm mount
