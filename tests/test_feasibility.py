@@ -193,3 +193,19 @@ def test_thruster_polytope_in_the_balance(model):
     assert np.allclose(ts.matrix @ cap.thrust, cap.tau[:6], atol=1e-6)
     assert np.all(np.abs(cap.thrust) <= ts.max_thrust + 1e-6)
     assert any("fwd-port" in b for b in cap.binding) and any("fwd-stbd" in b for b in cap.binding)
+
+
+def test_sweep_checks_force_des_before_running(tmp_path):
+    spec = tmp_path / "s.yaml"
+    spec.write_text("name: fcheck\nrunner: scenario\nbase: {goal: [2.0, 0.0, -2.0], stiffness: 1.0e4, duration: 1.0}\n"
+                    "grid:\n  strategy: [coupled]\n  force_des: [50.0, 90.0]\n")
+    p = subprocess.run([sys.executable, "-m", "uvms.cli", "sweep", str(spec), "--out", str(tmp_path / "o"),
+                        "--workers", "1", "--no-progress"], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    warn = [ln for ln in p.stderr.splitlines() if "warning" in ln]
+    assert len(warn) == 1 and "90 N is above the largest force" in warn[0], p.stderr
+    assert "FeasibilityWarning" not in p.stderr  # said once, not once per run
+    spec.write_text(spec.read_text().replace("duration: 1.0}", "duration: 1.0, strict_force: true}"))
+    p = subprocess.run([sys.executable, "-m", "uvms.cli", "sweep", str(spec), "--out", str(tmp_path / "p"),
+                        "--workers", "1", "--no-progress"], capture_output=True, text=True)
+    assert p.returncode == 2 and p.stderr.count("\n") == 1 and "90 N is above" in p.stderr, p.stderr

@@ -38,6 +38,14 @@ def cmd_sweep(args) -> int:
     configs = expand(spec)
     out = Path(args.out) if args.out else Path("sweeps") / spec.name
     check_output_dir(out, "--out")
+    if spec.runner == "scenario":  # F_des above the feasible force: one line each (or an error, strict_force)
+        import warnings
+
+        from uvms.experiments.feasibility import FeasibilityWarning, check_sweep
+
+        for msg in check_sweep(configs):
+            print(f"uvms sweep: warning: {msg}", file=sys.stderr)
+        warnings.simplefilter("ignore", FeasibilityWarning)  # said once here, not once per run
     if args.scheduler is None and args.workers != 1:
         from uvms.cli.common import compile_notice
 

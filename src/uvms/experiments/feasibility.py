@@ -143,3 +143,26 @@ def describe(cap: Capacity, strategy: str, physical: Capacity | None = None) -> 
     lines.append(f"vehicle command: {np.round(cap.tau[:6], 1).tolist()} (X, Y, Z N; K, M, N N m)")
     lines.append("binding: " + ("; ".join(cap.binding) or "none"))
     return "\n".join(lines)
+
+
+def check_sweep(configs) -> list[str]:
+    """The F_des check of a sweep, before it runs: one line per distinct (model, strategy, goal,
+    F_des) above the feasible force; a configuration with ``strict_force`` raises ConfigError.
+    ``configs``: the scenario configurations (dicts) of ``uvms.experiments.sweep.expand``."""
+    from uvms.experiments.scenario import parse_config
+
+    seen, msgs = set(), []
+    for c in configs:
+        cfg = parse_config(c)
+        if cfg.strategy not in ("coupled", "decoupled"):
+            continue
+        key = (cfg.model, cfg.strategy, tuple(cfg.goal), cfg.force_des, cfg.threshold, cfg.thrusters)
+        if key in seen:
+            continue
+        seen.add(key)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", FeasibilityWarning)
+            _, msg = check_force(cfg, strict=cfg.strict_force)
+        if msg:
+            msgs.append(msg)
+    return msgs

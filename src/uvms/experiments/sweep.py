@@ -769,8 +769,11 @@ def _worker_init(sweep_pid: int) -> None:
     """Pool worker setup: leave Ctrl-C to the sweep process, and exit when it disappears (a
     forkserver worker is the forkserver's child, so its parent pid says nothing)."""
     import signal
+    import warnings
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    # the sweep said which runs ask more than the feasible force, once, before starting
+    warnings.filterwarnings("ignore", message="force_des: .* is above the largest force")
 
     def watchdog():
         while _pid_alive(sweep_pid):
