@@ -280,7 +280,13 @@ class CoupledController:
                 Winv_At = self._Minv @ AA.T
             else:
                 Winv_At = Winv[:, None] * AA.T
-            G = np.linalg.pinv(AA @ Winv_At, rcond=1e-10)
+            S = AA @ Winv_At
+            try:  # symmetric positive definite unless rows are dependent: then the pseudo-inverse
+                G = np.linalg.inv(S)
+                if not np.all(np.isfinite(G)) or np.linalg.norm(G, 1) * np.linalg.norm(S, 1) > 1e10:
+                    raise np.linalg.LinAlgError
+            except np.linalg.LinAlgError:
+                G = np.linalg.pinv(S, rcond=1e-10)
             nu_dot = a0 + Winv_At @ (G @ (cc - AA @ a0))
             qd_next = qd + h * nu_dot[6:]
             new = [j for j in range(m.nv - 6) if j not in rows and (qd_next[j] > up[j] + 1e-9 or qd_next[j] < dn[j] - 1e-9)]
