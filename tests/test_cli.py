@@ -390,3 +390,17 @@ def test_timeseries_csv_reads_back_bit_for_bit(tmp_path):
     back = pd.read_csv(write_csv(df, tmp_path / "t.csv"))
     assert list(back.columns) == list(df.columns)
     np.testing.assert_array_equal(back.to_numpy(dtype=float), df.to_numpy(dtype=float))
+
+
+def test_broken_pipe_is_not_a_traceback():
+    """``uvms ... | head``: the reader going away ends the command quietly, status 0."""
+    import subprocess
+
+    code = ("import sys\nfrom uvms.errors import run_handler\n"
+            "def f(a):\n    for _ in range(100000):\n        print('x' * 100)\n"
+            "sys.exit(run_handler(f, None))\n")
+    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    p.stdout.read(1000)
+    p.stdout.close()
+    err = p.stderr.read().decode()
+    assert p.wait() == 0 and "Traceback" not in err, err

@@ -89,3 +89,11 @@ def run_handler(func, args) -> int:
     except KeyboardInterrupt:
         print("uvms: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:
+        # the reader went away (``uvms feasible ... | head``): not an error of ours. Point stdout
+        # at /dev/null so the interpreter's final flush does not raise again.
+        import os
+
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 0
