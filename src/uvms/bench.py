@@ -307,9 +307,22 @@ def time_mujoco(model, mjm, repeats: int) -> dict:
         fwd_c, fwd_c_s, c_how = fwd_py, fwd_py_s, "Python loop (no ctypes path)"
 
     step, step_s = _median_per_call(lambda n: mujoco.mj_step(mjm, d, nstep=n), N_STEPS, repeats, reset)
+    # Is MuJoCo's own simulation of the same state stable? (its fluid model applies the added
+    # mass as a force, explicitly: a light body in water can go unstable, and the timing above
+    # would then be of a state MuJoCo resets)
+    reset()
+    unstable_at = None
+    for k in range(N_STEPS):
+        mujoco.mj_step(mjm, d)
+        bad = any(d.warning[w].number > 0 for w in (mujoco.mjtWarning.mjWARN_BADQACC,
+                                                     mujoco.mjtWarning.mjWARN_BADQVEL,
+                                                     mujoco.mjtWarning.mjWARN_BADQPOS))
+        if bad or not np.all(np.isfinite(d.qpos)):
+            unstable_at = (k + 1) * mjm.opt.timestep
+            break
     return dict(
         mj_forward_compiled_s=fwd_c, mj_forward_compiled_how=c_how, mj_forward_python_s=fwd_py,
-        mj_step_rk4_s=step,
+        mj_step_rk4_s=step, mj_unstable_at_s=unstable_at,
         samples=dict(mj_forward_compiled_s=fwd_c_s, mj_forward_python_s=fwd_py_s, mj_step_rk4_s=step_s),
     )
 
@@ -382,7 +395,11 @@ def run_bench(model_name: str = "nessie-hdt", repeats: int = 5, log=None) -> dic
     say(f"timing uvms ({repeats} repeats; warming up numba first) ...")
     ours = time_uvms(model, repeats)
     say("timing MuJoCo ...")
-    theirs = time_mujoco(model, mjm, repeats)
+    import contextlib
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp, contextlib.chdir(tmp):
+        theirs = time_mujoco(model, mjm, repeats)  # MuJoCo writes MUJOCO_LOG.TXT into the cwd
     say(f"timing a {SCENARIO_DURATION:g} s scenario ...")
     scen = scenario_realtime_factor(model_name, repeats)
     say(f"timing full {SCENARIO_DURATION:g} s scenarios with the controllers ...")
@@ -463,6 +480,10 @@ def format_report(res: dict) -> str:
         "  (uvms: kernels.forward_dynamics in a numba loop, uvms.forward_dynamics, kernels.rk4_steps per step;",
         f"   MuJoCo: mj_forward from a {m['mj_forward_compiled_how']}, mj_forward from Python, "
         "mj_step(nstep=N) with the RK4 integrator)",
+        *([f"  MuJoCo's simulation of this state went UNSTABLE at t = {m['mj_unstable_at_s']:.3f} s (it reset "
+           "itself: its fluid model keeps added mass out of the inertia and applies the fluid forces explicitly); "
+           "its times are of a diverging run"]
+          if m.get("mj_unstable_at_s") is not None else []),
         "",
         "real-time factor at dt = 1 ms (simulated s per wall s):",
         f"  {'plant alone (physics only)':38s}{rt['plant_rtf']:10.0f}x   (MuJoCo RK4: {rt['mujoco_rtf']:.0f}x)",
