@@ -395,11 +395,16 @@ def run_bench(model_name: str = "nessie-hdt", repeats: int = 5, log=None) -> dic
     say(f"timing uvms ({repeats} repeats; warming up numba first) ...")
     ours = time_uvms(model, repeats)
     say("timing MuJoCo ...")
-    import contextlib
+    import os
     import tempfile
 
-    with tempfile.TemporaryDirectory() as tmp, contextlib.chdir(tmp):
-        theirs = time_mujoco(model, mjm, repeats)  # MuJoCo writes MUJOCO_LOG.TXT into the cwd
+    here = os.getcwd()
+    with tempfile.TemporaryDirectory() as tmp:  # MuJoCo writes MUJOCO_LOG.TXT into the cwd
+        os.chdir(tmp)
+        try:
+            theirs = time_mujoco(model, mjm, repeats)
+        finally:
+            os.chdir(here)
     say(f"timing a {SCENARIO_DURATION:g} s scenario ...")
     scen = scenario_realtime_factor(model_name, repeats)
     say(f"timing full {SCENARIO_DURATION:g} s scenarios with the controllers ...")
