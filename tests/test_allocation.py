@@ -90,7 +90,7 @@ def test_scenario_option_drives_the_plant_through_the_thrusters():
 def test_thruster_option_errors_name_the_problem(tmp_path):
     with pytest.raises(uvms.ConfigError, match="thrusters.*thruster_lag"):
         build(parse_config(dict(thrusters=True, thruster_lag=True)))
-    with pytest.raises(uvms.ConfigError, match="no thruster geometry for model 'arm4-test'"):
+    with pytest.raises(uvms.ConfigError, match="model 'arm4-test' has no thrusters.*actuation.thrusters"):
         build(parse_config(dict(thrusters=True, model=str(__import__("pathlib").Path(__file__).parent
                                                           / "data" / "arm4.yaml"))))
 

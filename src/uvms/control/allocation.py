@@ -16,9 +16,9 @@ Response: each thruster follows its command through a one-sample delay and a fir
 with a 0.55 Hz cut-off (Nessie's, seen at 10 Hz: ../shared/reference/PARAMETERS.md), per control
 period: u_k = a u_(k-1) + (1 - a) u_cmd,(k-d), a = exp(-2 pi f_c T).
 
-Geometry data: :data:`THRUSTERS`, a module-level table keyed by model name, with sources. The
-model YAML schema is getting an optional ``thrusters`` list in ``actuation``; once it lands this
-table should move there (see :func:`thruster_set`).
+Geometry data: the model file's ``actuation.thrusters`` list (name, ``xyz`` and ``direction`` in
+the body frame FRD, ``max_forward`` and ``max_reverse`` in N, with their source: docs/model-files.md),
+``model.thrusters`` once loaded; :func:`thruster_set` builds the matrix from it.
 """
 from __future__ import annotations
 
@@ -29,45 +29,6 @@ import numpy as np
 from scipy.optimize import lsq_linear
 
 from uvms.errors import ConfigError
-
-_NESSIE_SRC = ("positions: ../shared/reference/PARAMETERS.md (lab CAD, m from the vehicle centre); directions: "
-               "the pair's name (forward +x, lateral +y, vertical +z, body FRD); per-thruster limit: the lab's "
-               "generalised limit of the pair's axis (thrusters_config.py: X 78.48, Y 63.21, Z 61.33 N) over two")
-_BLUEROV_SRC = ("BlueROV2 Heavy, 8 x T200: directions and moment arms from the configuration matrix of "
-                "edxmorgan/diff_uv usage/blue_rov.py; positions von Benzon et al. 2022 (horizontal "
-                "(+-0.156, +-0.111, 0.085) m, vertical (+-0.12, +-0.218, 0) m), both via "
-                "../shared/reference/BLUEROV2-ALPHA5.md; limit: the T200 curve of von Benzon 2022 at full input, "
-                "F(1) = -140.3 + 389.9 - 404.1 + 176 + 8.9 = 30.4 N (symmetric: the curve is odd)")
-_S = 0.70710678
-
-#: thruster geometry per model: (name, position_B (m), direction_B (unit), max thrust (N)), and a source
-THRUSTERS: dict[str, dict] = {
-    "nessie-hdt": {
-        "source": _NESSIE_SRC,
-        "thrusters": [
-            ("fwd-port", (-0.325, -0.185, 0.0), (1.0, 0.0, 0.0), 39.24),
-            ("fwd-stbd", (-0.325, 0.185, 0.0), (1.0, 0.0, 0.0), 39.24),
-            ("lat-rear", (-0.730, 0.093, -0.052), (0.0, 1.0, 0.0), 31.605),
-            ("lat-front", (0.530, -0.080, 0.053), (0.0, 1.0, 0.0), 31.605),
-            ("vert-rear", (-0.625, 0.0, 0.104), (0.0, 0.0, 1.0), 30.665),
-            ("vert-front", (0.435, 0.0, 0.075), (0.0, 0.0, 1.0), 30.665),
-        ],
-    },
-    "bluerov2-alpha5": {
-        "source": _BLUEROV_SRC,
-        "thrusters": [
-            ("t1", (0.156, 0.111, 0.085), (_S, -_S, 0.0), 30.4),
-            ("t2", (0.156, -0.111, 0.085), (_S, _S, 0.0), 30.4),
-            ("t3", (-0.156, 0.111, 0.085), (-_S, -_S, 0.0), 30.4),
-            ("t4", (-0.156, -0.111, 0.085), (-_S, _S, 0.0), 30.4),
-            ("t5", (0.12, 0.218, 0.0), (0.0, 0.0, -1.0), 30.4),
-            ("t6", (0.12, -0.218, 0.0), (0.0, 0.0, 1.0), 30.4),
-            ("t7", (-0.12, 0.218, 0.0), (0.0, 0.0, 1.0), 30.4),
-            ("t8", (-0.12, -0.218, 0.0), (0.0, 0.0, -1.0), 30.4),
-        ],
-    },
-}
-
 
 @dataclass(frozen=True)
 class Allocation:
@@ -83,32 +44,36 @@ class Allocation:
 @dataclass(frozen=True)
 class ThrusterSet:
     """A vehicle's thrusters: ``names``, ``positions_B`` (n x 3, m), ``directions_B`` (n x 3),
-    ``max_thrust`` (n, N)."""
+    ``max_thrust`` (n, N, forward) and ``max_reverse`` (n, N, magnitude; default: ``max_thrust``).
+    Each thrust u_k lies in ``[-max_reverse_k, max_thrust_k]``."""
 
     names: tuple[str, ...]
     positions_B: np.ndarray
     directions_B: np.ndarray
     max_thrust: np.ndarray
     source: str = ""
+    max_reverse: np.ndarray | None = None
     matrix: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self):
         P = np.asarray(self.positions_B, dtype=float).reshape(-1, 3)
         D = np.asarray(self.directions_B, dtype=float).reshape(-1, 3)
         u = np.asarray(self.max_thrust, dtype=float).ravel()
+        ur = u if self.max_reverse is None else np.asarray(self.max_reverse, dtype=float).ravel()
         n = len(self.names)
-        if P.shape[0] != n or D.shape[0] != n or u.shape != (n,):
+        if P.shape[0] != n or D.shape[0] != n or u.shape != (n,) or ur.shape != (n,):
             raise ValueError(f"thrusters: {n} names but {P.shape[0]} positions, {D.shape[0]} directions and "
-                             f"{u.size} limits")
+                             f"{u.size} forward, {ur.size} reverse limits")
         norms = np.linalg.norm(D, axis=1)
         if np.any(norms == 0) or not np.all(np.isfinite(D)) or not np.all(np.isfinite(P)):
             raise ValueError("thrusters: every direction must be a finite non-zero vector, every position finite")
-        if not np.all(u > 0):
-            raise ValueError(f"thrusters: max_thrust must be positive, got {u.tolist()}")
+        if not (np.all(u > 0) and np.all(ur > 0)):
+            raise ValueError(f"thrusters: max_thrust and max_reverse must be positive, got {u.tolist()}, {ur.tolist()}")
         D = D / norms[:, None]
         object.__setattr__(self, "positions_B", P)
         object.__setattr__(self, "directions_B", D)
         object.__setattr__(self, "max_thrust", u)
+        object.__setattr__(self, "max_reverse", ur)
         object.__setattr__(self, "matrix", np.vstack([D.T, np.cross(P, D).T]))
 
     @property
@@ -125,8 +90,8 @@ class ThrusterSet:
         eps = 1e-6
         A = np.vstack([B, eps * np.eye(self.n)])
         b = np.concatenate([tau_v, np.zeros(self.n)])
-        res = lsq_linear(A, b, bounds=(-self.max_thrust, self.max_thrust), method="bvls", tol=1e-12)
-        u = np.clip(res.x, -self.max_thrust, self.max_thrust)
+        res = lsq_linear(A, b, bounds=(-self.max_reverse, self.max_thrust), method="bvls", tol=1e-12)
+        u = np.clip(res.x, -self.max_reverse, self.max_thrust)
         tau = B @ u
         r = tau_v - tau
         scale = max(1.0, float(np.max(np.abs(tau_v))))
@@ -141,20 +106,22 @@ class ThrusterSet:
         for i in range(6):
             A_eq = np.delete(self.matrix, i, axis=0)
             c = -self.matrix[i]
-            r = linprog(c, A_eq=A_eq, b_eq=np.zeros(5), bounds=list(zip(-self.max_thrust, self.max_thrust)))
+            r = linprog(c, A_eq=A_eq, b_eq=np.zeros(5), bounds=list(zip(-self.max_reverse, self.max_thrust)))
             out[i] = -r.fun if r.status == 0 else 0.0
         return out
 
 
 def thruster_set(model) -> ThrusterSet:
-    """The thrusters of ``model`` (from :data:`THRUSTERS`, by model name), or a ConfigError naming
-    what is missing."""
-    entry = THRUSTERS.get(model.name)
-    if entry is None:
-        raise ConfigError(f"thrusters: no thruster geometry for model {model.name!r} "
-                          f"(known: {', '.join(sorted(THRUSTERS))}; uvms.control.allocation.THRUSTERS)")
-    names, pos, dirs, umax = zip(*entry["thrusters"])
-    return ThrusterSet(tuple(names), np.array(pos), np.array(dirs), np.array(umax), entry["source"])
+    """The thrusters of ``model`` (its model file's ``actuation.thrusters``, ``model.thrusters``), or
+    a one-line ConfigError naming the model and the missing key."""
+    entries = tuple(getattr(model, "thrusters", ()) or ())
+    if not entries:
+        raise ConfigError(f"thrusters: model {model.name!r} has no thrusters (its model file lacks "
+                          f"actuation.thrusters, docs/model-files.md)")
+    return ThrusterSet(tuple(t.name for t in entries), np.array([t.xyz for t in entries], dtype=float),
+                       np.array([t.direction for t in entries], dtype=float),
+                       np.array([t.max_forward for t in entries], dtype=float), source="model file",
+                       max_reverse=np.array([t.max_reverse for t in entries], dtype=float))
 
 
 class ThrusterActuation:

@@ -76,6 +76,15 @@ links:
     lift: {value: {coefficient: 0.0, center_of_pressure: [0.0, 0.0, 0.0]}, source: "a circular cylinder in cross-flow has no mean lift"}
 actuation:
   vehicle_force_limits: {value: [78.48, 63.21, 61.33, 0.0, 41.40, 51.97], source: "lab thrusters_config.py, max generalised force [X, Y, Z, K, M, N] in N and N m; roll has no authority"}
+  thrusters:
+    value:
+      - {name: fwd-port, xyz: [-0.325, -0.185, 0.0], direction: [1.0, 0.0, 0.0], max_forward: 39.24, max_reverse: 39.24}
+      - {name: fwd-stbd, xyz: [-0.325, 0.185, 0.0], direction: [1.0, 0.0, 0.0], max_forward: 39.24, max_reverse: 39.24}
+      - {name: lat-rear, xyz: [-0.730, 0.093, -0.052], direction: [0.0, 1.0, 0.0], max_forward: 31.605, max_reverse: 31.605}
+      - {name: lat-front, xyz: [0.530, -0.080, 0.053], direction: [0.0, 1.0, 0.0], max_forward: 31.605, max_reverse: 31.605}
+      - {name: vert-rear, xyz: [-0.625, 0.0, 0.104], direction: [0.0, 0.0, 1.0], max_forward: 30.665, max_reverse: 30.665}
+      - {name: vert-front, xyz: [0.435, 0.0, 0.075], direction: [0.0, 0.0, 1.0], max_forward: 30.665, max_reverse: 30.665}
+    source: "Nessie VII's six thrusters, body frame FRD: positions = the lab CAD, m from the vehicle centre (../shared/reference/PARAMETERS.md); directions = the pair's name (forward +x, lateral +y, vertical +z); limit per thruster = the lab's generalised limit of the pair's axis (thrusters_config.py: X 78.48, Y 63.21, Z 61.33 N) over two, both ways. The 41.4 N m pitch limit above is not reached by these: the vertical pair gives 30.665 x (0.625 + 0.435) = 32.5 N m"
   joint_friction: {value: {shoulder_yaw: 5.0, shoulder_pitch: 5.0, elbow_pitch: 4.0, wrist_roll: 2.0, wrist_pitch: 2.0, tool_roll: 1.0}, source: "estimate: viscous friction of high-ratio (harmonic) joint drives, N m s/rad, which makes the distal joints of the real arm nearly non-backdrivable; with frictionless joints the 0.1 kg m^2-class wrist buckles against a pushed contact in about 30 ms, faster than any 10 Hz controller (docs/model.md)"}
   joint_stop_stiffness: {value: 2000.0, source: "estimate: stiff rubber end stop, N m/rad"}
   joint_stop_damping: {value: 2.0, source: "estimate, N m s/rad, bounded by the explicit RK4 step: D dt / I_j must stay below ~2 for the lightest joint (tool roll, I = 1.3e-3 kg m^2, dt = 1 ms); 20 made a wrist hitting its stop rebound with 28x the kinetic energy"}
