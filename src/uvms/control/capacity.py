@@ -32,8 +32,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import minimize
-from scipy.spatial.transform import Rotation
 
 from uvms.dynamics import body_poses, end_effector_jacobian, end_effector_pose, inverse_dynamics
 
@@ -66,10 +64,14 @@ class Capacity:
     @property
     def rpy(self) -> np.ndarray:
         """Vehicle roll, pitch, yaw (ZYX), rad."""
+        from scipy.spatial.transform import Rotation
+
         return Rotation.from_quat(self.q[3:7]).as_euler("ZYX")[::-1].copy()
 
 
 def _quat(rpy) -> np.ndarray:
+    from scipy.spatial.transform import Rotation
+
     return Rotation.from_euler("ZYX", [rpy[2], rpy[1], rpy[0]]).as_quat()  # x, y, z, w
 
 
@@ -208,6 +210,8 @@ def max_contact_force(model, goal_W, normal_W=(1.0, 0.0, 0.0), *, free_attitude=
             c += dexterity * float(np.sum((sigma0 / np.maximum(statics(x)[4], 1e-6)) ** 2))
         return c
 
+    from scipy.optimize import minimize  # here: its import costs ~0.4 s of a cached `uvms run`
+
     def solve(x0, objective, jac, F_fixed=None):
         b = list(bounds)
         if F_fixed is not None:
@@ -260,6 +264,32 @@ def max_contact_force(model, goal_W, normal_W=(1.0, 0.0, 0.0), *, free_attitude=
         ("vehicle position",) if vehicle_position is None else ())
     return Capacity(float(best[0]), q, tau, binding, free, reserve,
                     thrust=None if not nt else best[-nt:].copy(), joint_names=tuple(model.joint_names))
+
+
+def cached_max_contact_force(model, goal_W, normal_W=(1.0, 0.0, 0.0), **kw) -> Capacity:
+    """:func:`max_contact_force`, its result kept in the per-user cache (uvms.control.cache) under a
+    key of the model's parameters, every argument and the code's version: the same inputs give a
+    bit-identical :class:`Capacity`, computed or read back."""
+    from uvms.control import cache
+
+    if kw.get("data") is not None:
+        kw = {k: v for k, v in kw.items() if k != "data"}  # a workspace, not an input
+    parts = (model, np.asarray(goal_W, dtype=float), np.asarray(normal_W, dtype=float), sorted(kw.items()))
+    return cache.cached("capacity", parts, lambda: max_contact_force(model, goal_W, normal_W, **kw),
+                        _capacity_payload, _capacity_from_payload)
+
+
+def _capacity_payload(c: Capacity) -> dict:
+    return dict(force_n=c.force_n, q=c.q.tolist(), tau=c.tau.tolist(), binding=list(c.binding), free=list(c.free),
+                reserve=c.reserve, thrust=None if c.thrust is None else c.thrust.tolist(),
+                joint_names=list(c.joint_names))
+
+
+def _capacity_from_payload(p: dict) -> Capacity:
+    return Capacity(float(p["force_n"]), np.array(p["q"], dtype=float), np.array(p["tau"], dtype=float),
+                    tuple(str(b) for b in p["binding"]), tuple(str(f) for f in p["free"]), float(p["reserve"]),
+                    thrust=None if p["thrust"] is None else np.array(p["thrust"], dtype=float),
+                    joint_names=tuple(str(j) for j in p["joint_names"]))
 
 
 def _binding(model, x, tau, lim_v, eff, lo_j, hi_j, fixed_posture, na, thrusters, nt, pts, goal, n, clearance,

@@ -37,7 +37,7 @@ import math
 
 import numpy as np
 
-from uvms.control.capacity import max_contact_force
+from uvms.control.capacity import cached_max_contact_force
 from uvms.control.estimate import ModelView, euler_rate_to_body
 from uvms.control.posture import PostureLaw, require_translation
 from uvms.control.sliding import ParallelSMC
@@ -356,13 +356,14 @@ def capacity_posture(est_model, task) -> np.ndarray:
     arm there (``posture="capacity"``) instead of at a fixed working posture. ``dexterity`` keeps
     the arm off its stretched, singular posture (with 0 the margin optimum is an almost straight
     arm, which cannot take the fast corrections along the normal: at 70.6 N the end-effector then
-    swung 1.2-1.7 cm along the plane). Above the feasible force, the posture that holds the most."""
+    swung 1.2-1.7 cm along the plane). Above the feasible force, the posture that holds the most.
+    The optimum is kept in the per-user cache (uvms.control.cache), bit-identical."""
     lim = np.asarray(est_model.vehicle_force_limits, dtype=float)
     passive = tuple(a for a, i in zip(("roll", "pitch", "yaw"), (3, 4, 5)) if not lim[i] > 0.0)
     kw = dict(free_attitude=passive, dexterity=0.1)
-    cap = max_contact_force(est_model, task.goal_W, task.normal_W, force=task.force_des, **kw)
+    cap = cached_max_contact_force(est_model, task.goal_W, task.normal_W, force=task.force_des, **kw)
     if not cap.force_n > 0.0:  # F_des beyond the feasible force: the posture that holds the most
-        cap = max_contact_force(est_model, task.goal_W, task.normal_W, reserve=0.0, **kw)
+        cap = cached_max_contact_force(est_model, task.goal_W, task.normal_W, reserve=0.0, **kw)
     if not cap.force_n > 0.0:
         raise ValueError(f"posture: no posture holds any force at the goal {list(task.goal_W)} "
                          f"({'; '.join(cap.binding)})")

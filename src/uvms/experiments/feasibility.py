@@ -24,9 +24,8 @@ import warnings
 from functools import lru_cache
 
 import numpy as np
-from scipy.optimize import brentq
 
-from uvms.control.capacity import Capacity, max_contact_force
+from uvms.control.capacity import Capacity, cached_max_contact_force
 from uvms.errors import ConfigError
 
 STRATEGIES = ("coupled", "decoupled", "free")
@@ -58,6 +57,8 @@ def decoupled_stop_point(model, goal_W, threshold: float, trajectory_time: float
         return np.asarray(p_A0_W, dtype=float) - model.arm_base_B
     u = d / D
     s_star = 1.0 - threshold / D  # fraction of the path travelled at the switch
+    from scipy.optimize import brentq  # here: scipy.optimize's import is ~0.4 s
+
     w = 2.0 * math.pi / trajectory_time
     tau = brentq(lambda t: (w * t - math.sin(w * t)) / (2.0 * math.pi) - s_star, 0.0, trajectory_time)
     v = D / trajectory_time * (1.0 - math.cos(w * tau))
@@ -72,7 +73,8 @@ def feasible_force(model, goal_W, normal_W=(1.0, 0.0, 0.0), strategy: str = "cou
                    thrusters: bool = False) -> Capacity:
     """Largest normal force ``strategy`` can hold at ``goal_W`` with ``model`` (module docstring).
     ``thrusters``: the vehicle's actuation is its thrusters' polytope (uvms.control.allocation)
-    instead of the box of ``model.vehicle_force_limits``."""
+    instead of the box of ``model.vehicle_force_limits``. The optimum is kept in the per-user cache
+    (uvms.control.cache): the same inputs give it back bit-identical without solving again."""
     if strategy not in STRATEGIES:
         raise ConfigError(f"strategy: expected one of {', '.join(STRATEGIES)}, got {strategy!r}")
     if hull_length is None:
@@ -83,17 +85,17 @@ def feasible_force(model, goal_W, normal_W=(1.0, 0.0, 0.0), strategy: str = "cou
 
         kw["thrusters"] = thruster_set(model)
     if strategy == "free":
-        return max_contact_force(model, goal_W, normal_W, free_attitude=("roll", "pitch", "yaw"),
+        return cached_max_contact_force(model, goal_W, normal_W, free_attitude=("roll", "pitch", "yaw"),
                                  max_tilt=math.radians(max_tilt_deg), **kw)
     # both strategies level the actuated attitude axes; an unactuated one settles where it balances
     lim = np.asarray(model.vehicle_force_limits, dtype=float)
     passive = tuple(a for a, i in zip(("roll", "pitch", "yaw"), (3, 4, 5)) if not lim[i] > 0.0)
     if strategy == "coupled":
-        return max_contact_force(model, goal_W, normal_W, free_attitude=passive,
+        return cached_max_contact_force(model, goal_W, normal_W, free_attitude=passive,
                                  max_tilt=math.radians(max_tilt_deg), **kw)
     L = model.arm_length if threshold is None else float(threshold)
     p_WB = decoupled_stop_point(model, goal_W, L, trajectory_time, stop_decel)
-    return max_contact_force(model, goal_W, normal_W, free_attitude=passive, vehicle_position=p_WB,
+    return cached_max_contact_force(model, goal_W, normal_W, free_attitude=passive, vehicle_position=p_WB,
                              max_tilt=math.radians(max_tilt_deg), **kw)
 
 

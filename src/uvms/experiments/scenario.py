@@ -15,9 +15,7 @@ from typing import Callable, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
-from uvms.control.allocation import ThrusterActuation, thruster_set
 from uvms.control.coupled import CoupledController, capacity_posture
-from uvms.control.decoupled import DecoupledController
 from uvms.control.gains import Gains
 from uvms.control.task import ContactTask, tangent_basis
 from uvms.errors import ConfigError, SimulationError, format_validation_error
@@ -174,12 +172,16 @@ def build(cfg: ScenarioConfig):
             ctrl = CoupledController(est, task, cfg.gains, period, normal_priority=cfg.normal_priority,
                                      posture=working)
         else:
+            from uvms.control.decoupled import DecoupledController  # with SciPy's optimisers: ~0.4 s
+
             ctrl = DecoupledController(est, task, cfg.gains, period, threshold=cfg.threshold,
                                        normal_priority=cfg.normal_priority, posture=working,
                                        decomposition=cfg.decomposition, arm_path=cfg.arm_path)
     except ValueError as exc:  # a gain sized for another joint count, an axis the model lacks
         raise ConfigError(f"scenario: {exc}") from None
     if cfg.thrusters:
+        from uvms.control.allocation import ThrusterActuation, thruster_set
+
         if cfg.thruster_lag:
             raise ConfigError("scenario: keys 'thrusters' and 'thruster_lag': choose one (thrusters include "
                               "each thruster's 0.55 Hz response)")
@@ -280,14 +282,14 @@ def summarize(cfg: ScenarioConfig, plant, result: Result | None, wall_time: floa
         out["force_feasible"] = bool(cfg.force_des <= cap.force_n + 1e-6)
     if result is None or len(result.t) == 0:
         return out
-    df = result.to_pandas()
-    t = df["t"].to_numpy()
-    ee = df[["ee_x", "ee_y", "ee_z"]].to_numpy()
-    ref = df[["ref_x", "ref_y", "ref_z"]].to_numpy()
+    # from the arrays (the columns of Result.to_pandas; no pandas import for a summary)
+    t = np.asarray(result.t, dtype=float)
+    ee = np.asarray(result.p_WE, dtype=float)
+    ref = np.column_stack([result.extra[k] for k in ("ref_x", "ref_y", "ref_z")])
     out["position_grms_m"] = grms(ref - ee)
     out["relative_position_error"] = out["position_grms_m"] / float(np.linalg.norm(goal))
-    f_n = df["f_n"].to_numpy()
-    active = df["force_active"].to_numpy() > 0.5
+    f_n = np.asarray(result.extra["f_n"], dtype=float)
+    active = np.asarray(result.extra["force_active"]) > 0.5
     free = ~active if active.any() else np.ones_like(active)
     if active.any():
         free = np.arange(len(t)) < np.argmax(active)
@@ -314,8 +316,8 @@ def summarize(cfg: ScenarioConfig, plant, result: Result | None, wall_time: floa
     lim = plant.vehicle_force_limits
     act = lim > 0
     out["max_vehicle_force_ratio"] = float(np.max(np.abs(result.tau[:, :6][:, act]) / lim[act]))
-    if "phase" in df and cfg.strategy == "decoupled":
-        ph = df["phase"].to_numpy()
+    if "phase" in result.extra and cfg.strategy == "decoupled":
+        ph = np.asarray(result.extra["phase"])
         if (ph > 0.5).any():
             out["switch_time_s"] = float(t[np.argmax(ph > 0.5)])
     out.update(hold_metrics(cfg, plant, result, t, ee, f_n, active))
