@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import math
 import warnings
-from functools import lru_cache
 
 import numpy as np
 
@@ -99,27 +98,32 @@ def feasible_force(model, goal_W, normal_W=(1.0, 0.0, 0.0), strategy: str = "cou
                              max_tilt=math.radians(max_tilt_deg), **kw)
 
 
-@lru_cache(maxsize=256)
-def _cached(model_name, goal, normal, strategy, reserve, threshold, trajectory_time, stop_decel, current, thrusters):
-    from uvms.model import load_model
-
-    model = load_model(model_name)
-    if any(current):
-        model = model.with_current(current)
-    return feasible_force(model, goal, normal, strategy, reserve, threshold, trajectory_time, stop_decel,
-                          thrusters=thrusters)
+_MEMO: dict = {}  # per process, on top of the on-disk cache of the optimum
 
 
-def scenario_feasible_force(cfg) -> Capacity:
-    """The feasible force of a scenario's goal and strategy on its (nominal) model, cached per process."""
-    return _cached(cfg.model, tuple(cfg.goal), (1.0, 0.0, 0.0), cfg.strategy, DEFAULT_RESERVE, cfg.threshold,
-                   cfg.trajectory_time, cfg.gains.pilim.stop_decel, tuple(cfg.current_W), cfg.thrusters)
+def scenario_feasible_force(cfg, model=None) -> Capacity:
+    """The feasible force of a scenario's goal and strategy on its (nominal) model, kept per process.
+    ``model``: the scenario's model already loaded (without the current), to save loading it again."""
+    key = (cfg.model, tuple(cfg.goal), (1.0, 0.0, 0.0), cfg.strategy, DEFAULT_RESERVE, cfg.threshold,
+           cfg.trajectory_time, cfg.gains.pilim.stop_decel, tuple(cfg.current_W), cfg.thrusters)
+    if key not in _MEMO:
+        if model is None:
+            from uvms.model import load_model
+
+            model = load_model(cfg.model)
+        if any(cfg.current_W):
+            model = model.with_current(cfg.current_W)
+        if len(_MEMO) >= 256:
+            _MEMO.clear()
+        _MEMO[key] = feasible_force(model, *key[1:4], *key[4:8], thrusters=cfg.thrusters)
+    return _MEMO[key]
 
 
-def check_force(cfg, strict: bool = False) -> tuple[Capacity, str | None]:
+def check_force(cfg, strict: bool = False, model=None) -> tuple[Capacity, str | None]:
     """Compare a scenario's F_des with its feasible force: (capacity, one-line warning or None).
-    ``strict``: above it is a :class:`uvms.errors.ConfigError` instead of a warning."""
-    cap = scenario_feasible_force(cfg)
+    ``strict``: above it is a :class:`uvms.errors.ConfigError` instead of a warning. ``model``: see
+    :func:`scenario_feasible_force`."""
+    cap = scenario_feasible_force(cfg, model)
     if cfg.force_des <= cap.force_n + 1e-6:
         return cap, None
     why = "; ".join(cap.binding) or "no binding limit found"

@@ -154,7 +154,7 @@ def build(cfg: ScenarioConfig):
     """Plant model, estimated model, simulator, controller and initial state of a scenario."""
     plant = load_model(cfg.model)
     _check_goal(cfg, plant)
-    check_force(cfg, strict=cfg.strict_force)
+    check_force(cfg, strict=cfg.strict_force, model=plant)
     if any(cfg.current_W):
         plant = plant.with_current(cfg.current_W)
     mm = cfg.mismatch
