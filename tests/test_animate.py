@@ -343,7 +343,7 @@ def test_bad_run_folders(tmp_path, capsys, nessie_run):
     empty.mkdir()
     assert "no time series" in _bad(tmp_path, capsys, [str(empty)])
     (empty / "sweep" / "runs").mkdir(parents=True)  # the top folder of a sweep or reproduction
-    assert "a sweep's runs are in" in _bad(tmp_path, capsys, [str(empty)])
+    assert "the runs of a sweep or replay are in" in _bad(tmp_path, capsys, [str(empty)])
     # no config: which model ran is unknown
     d = tmp_path / "noconfig"
     d.mkdir()
@@ -508,3 +508,54 @@ def test_resample_q_interpolates_poses():
     assert np.isnan(out[1]).all()
     with pytest.raises(uvms.ConfigError, match="q_src"):
         A.resample_q(t_src, Q[:, :5], [0.5])
+
+
+@pytest.fixture(scope="module")
+def replay_out(tmp_path_factory):
+    """`uvms replay` of the shipped Hinsdale excerpt (6 s of a pool run, BlueROV2 + Alpha 5)."""
+    out = tmp_path_factory.mktemp("replay") / "out"
+    assert main(["replay", str(DATA / "hinsdale" / "traj012-3"), "--out", str(out), "--workers", "1",
+                 "--no-progress"]) == 0
+    return out
+
+
+def test_replay_output_folder_plays_with_its_ghost(replay_out, tmp_path, capsys):
+    """`uvms animate DIR/runs/RUN` of a replay: the simulated UVMS and the recorded vehicle pose
+    (ghost.csv) at the run's times, the recorded numbers in the overlay; the report's view is the same."""
+    d = replay_out / "runs" / "traj012-3"
+    assert main(["animate", str(d), "-o", str(tmp_path / "r.html")]) == 0
+    capsys.readouterr()
+    model, kw = A.load_run(d)
+    assert model.name == "bluerov2-alpha5" and "replay of traj012-3" in kw["title"]
+    g = pd.read_csv(d / "ghost.csv")
+    inside = kw["times"] <= g.t.iloc[-1]
+    np.testing.assert_allclose(kw["q_ghost"][inside, 2], np.interp(kw["times"][inside], g.t, g.z), atol=1e-12)
+    assert np.isnan(kw["q_ghost"][~inside]).all()  # not drawn after the recording ends
+    labels = [o[0] for o in kw["overlay"]]
+    assert labels == ["depth z", "depth z (recorded)", "roll", "roll (recorded)", "pitch", "pitch (recorded)"]
+    report = (replay_out / "report.html").read_text()
+    view = json.dumps(A.animation_data(model, autoplay=False, **kw), separators=(",", ":")).replace("</", "<\\/")
+    assert view in report
+    # the top folder says where the runs are
+    assert "the runs of a sweep or replay are in" in _bad(tmp_path, capsys, [str(replay_out)])
+
+
+@needs_chromium
+def test_browser_draws_the_replay_ghost(replay_out, chromium, tmp_path):
+    """The ghost of `uvms animate` on a replay folder is drawn (pixels differ from the view with the
+    ghost hidden too), and the report's embedded view draws in the browser without errors."""
+    d = replay_out / "runs" / "traj012-3"
+    html = tmp_path / "replay.html"
+    assert main(["animate", str(d), "-o", str(html)]) == 0
+    url = html.as_uri()
+    ghost = chromium.shot(f"{url}#t=3&{HIDE},robot")
+    empty = chromium.shot(f"{url}#t=3&{HIDE},robot,ghost")
+    robot = chromium.shot(f"{url}#t=3&{HIDE},ghost")
+    n = empty.shape[0] * empty.shape[1]
+    g, r = _diff(ghost, empty), _diff(robot, empty)
+    assert g.sum() > 0.002 * n  # the ghost is drawn ...
+    assert (g & r).sum() > 0.5 * g.sum()  # ... around the simulated vehicle (the replay follows the recording)
+    s, target = chromium.open((replay_out / "report.html").as_uri() + "#t=3")
+    assert chromium.eval(s, "window.uvmsReady") == 1
+    chromium.send("Target.closeTarget", {"targetId": target})
+    assert chromium.problems() == []

@@ -123,6 +123,49 @@ def test_replay_cli_outputs(tmp_path, rov_ref, capsys):
     assert list(s.status) == ["ok", "error"]
     for f in ("report.md", "report.html", "figures/traj012-3.png", "figures/summary.png", "run.json"):
         assert (out / f).is_file()
+    _check_run_folder_and_view(out, rov_ref)
+
+
+def _check_run_folder_and_view(out, rov_ref):
+    """DIR/runs/RUN holds the simulated UVMS (the replay's own q, exactly) and the recorded vehicle
+    pose; report.html embeds the view, whose ghost puts the tracked body where the mocap saw it."""
+    import json
+    import re
+
+    rov = uvms.load_model(rov_ref)
+    run = H.read_run(EXCERPT)
+    res = RP.replay_run(run, rov, RP.RIG)
+    d = out / "runs" / "traj012-3"
+    ts = pd.read_csv(d / "timeseries.csv")
+    assert list(ts.columns) == ["t", "x", "y", "z", "qx", "qy", "qz", "qw"] + [f"q_{j}" for j in rov.joint_names]
+    np.testing.assert_array_equal(ts.t.to_numpy(), res.t_sim)
+    np.testing.assert_array_equal(ts.iloc[:, 1:].to_numpy(), res.q_sim)  # the same inputs, bit-identical
+    assert json.loads((d / "config.json").read_text())["model"] == rov_ref
+    g = pd.read_csv(d / "ghost.csv")
+    np.testing.assert_array_equal(g.t.to_numpy(), run.t)
+    html = (out / "report.html").read_text()
+    m = re.search(r'<script type="application/json" id="replay-view-data">(.*?)</script>', html, re.S)
+    assert m is not None and html.count("UVMS.view(document") == 1 and "<script src" not in html  # one view, inlined
+    data = json.loads(m.group(1).replace("<\\/", "</"))
+    assert data["ghost"] is not None and data["ghost"]["bodies"] == [0]  # the vehicle, recorded
+    t = _f32(data["t"])
+    assert np.all(np.diff(t) >= 1 / 30 - 1e-6)  # at most 30 frames per second
+    P = _f32(data["ghost"]["poses"]).reshape(len(t), 7).astype(float)
+    ok = np.isfinite(P).all(axis=1) & (t <= run.t[-1])
+    assert ok.sum() > 0.9 * len(t)
+    p_WM = P[ok, :3] + Rotation.from_quat(P[ok, 3:]).apply(RP.RIG.T_BM[:3, 3])  # the tracked body ...
+    rec = np.column_stack([np.interp(t[ok], run.t, run.p_WM[:, i]) for i in range(3)])
+    np.testing.assert_allclose(p_WM, rec, atol=2e-5)  # ... where the mocap saw it (float32 on ~1 m)
+    # the simulated vehicle drawn solid, the recorded one as the ghost: they start together, then part
+    S = _f32(data["poses"]).reshape(len(t), -1, 7)[:, 0, :3]
+    gap = np.linalg.norm(S[ok] - P[ok, :3], axis=1)
+    assert gap[0] < 0.005 and gap.max() > gap[0]
+
+
+def _f32(b64: str) -> np.ndarray:
+    import base64
+
+    return np.frombuffer(base64.b64decode(b64), dtype="<f4")
 
 
 @pytest.mark.parametrize("args, expect", [
@@ -131,6 +174,7 @@ def test_replay_cli_outputs(tmp_path, rov_ref, capsys):
     (["--model", "no-such-model"], "--model"),
     (["--dt", "nan"], "--dt"),
     (["--workers", "0"], "--workers"),
+    (["--animate-run", "traj999-9"], "--animate-run traj999-9: not one of the runs given"),
 ])
 def test_replay_cli_bad_arguments_one_line(tmp_path, capsys, args, expect):
     (tmp_path / "FILE").write_text("x")

@@ -11,7 +11,13 @@ pose and velocity (uvms.experiments.replay, docs/validation.md). Output folder::
     DIR/summary.csv      per run: RMSE of roll, pitch, yaw (deg) and x, y, z (m) against the mocap,
                          the same for a vehicle that never moves, status and error of failed runs
     DIR/figures/RUN.png  measured against simulated roll, pitch and depth
+    DIR/runs/RUN/        the run in uvms conventions, for ``uvms animate DIR/runs/RUN``:
+                         timeseries.csv (t, x, y, z, qx, qy, qz, qw, q_<joint>: the simulated
+                         UVMS every RK4 step), ghost.csv (t, x, ..., qw: the recorded vehicle
+                         pose at the mocap stamps, blank where the tracking failed), config.json
     DIR/report.md, report.html, run.json
+                         report.html embeds the 3D view of one run (--animate-run; the first
+                         replayed run by default): simulated vehicle and arm, recording as a ghost
 
 A run that cannot be read or simulated is reported (one line on stderr, status "error" in the
 summary) and the others go on; the exit status is then 1.
@@ -57,6 +63,9 @@ def add_parser(sub) -> None:
                    help="replay parameters (p_BM, rpy_BM, clock_offset, dt, ...; identify writes DIR/replay.yaml); "
                         "default: the rig's identified values (uvms.experiments.replay.RIG)")
     r.add_argument("--dt", type=T.positive_float, default=None, help="RK4 step, s (default 0.02)")
+    r.add_argument("--animate-run", default=None, metavar="RUN",
+                   help="the run whose 3D view report.html embeds (default: the first run replayed)")
+    r.add_argument("--no-animation", action="store_true", help="no 3D view in report.html")
     r.set_defaults(func=cmd_replay)
 
 
@@ -96,8 +105,51 @@ def replay_config(path: str | None, dt: float | None):
     return cfg
 
 
-def write_replay_outputs(folder: Path, results: list[dict], title: str, settings: dict) -> list[Path]:
-    """RUN.csv, summary.csv, figures and the report of replay ``results`` into ``folder``."""
+def model_reference(spec: str) -> str:
+    """The ``model`` a run folder's config.json names: a built-in name as given, a file by its
+    absolute path (so ``uvms animate`` finds it from any working folder)."""
+    p = Path(spec)
+    return str(p.resolve()) if p.is_file() else spec
+
+
+def write_run_folder(folder: Path, name: str, motion: dict, config: dict) -> list[Path]:
+    """``folder/runs/NAME/``: timeseries.csv, ghost.csv and config.json of one replayed run, in
+    the conventions ``uvms animate`` reads (uvms.viz.animate.load_run)."""
+    import json
+
+    import numpy as np
+    import pandas as pd
+
+    from uvms.files import write_csv
+
+    d = folder / "runs" / name
+    d.mkdir(parents=True, exist_ok=True)
+    pose = ["x", "y", "z", "qx", "qy", "qz", "qw"]
+    cols = pose + [f"q_{j}" for j in motion["joint_names"]]
+    ts = pd.DataFrame(np.column_stack([motion["t"], motion["q"]]), columns=["t"] + cols)
+    ghost = pd.DataFrame(np.column_stack([motion["t_rec"], motion["q_rec"]]), columns=["t"] + pose)
+    (d / "config.json").write_text(json.dumps({**config, "run": name}, indent=2) + "\n")
+    return [write_csv(ts, d / "timeseries.csv"), write_csv(ghost, d / "ghost.csv"), d / "config.json"]
+
+
+def animation_section(folder: Path, name: str) -> str:
+    """The HTML of report.html's 3D view of run ``name`` (read back from its run folder, so it is
+    what ``uvms animate`` draws), subsampled as ``uvms animate`` does."""
+    from uvms.viz import animate as A
+
+    model, kw = A.load_run(folder / "runs" / name)
+    data = A.animation_data(model, autoplay=False, **kw)
+    return (f"<p>Run <code>{name}</code>: the simulated vehicle and arm (solid), the vehicle pose the mocap "
+            f"recorded (translucent cyan ghost, hidden where the tracking failed). Play, drag to orbit, scroll to "
+            f"zoom. <code>uvms animate DIR/runs/RUN</code> writes this view of any run as one file.</p>"
+            + A.animation_scripts() + A.animation_fragment(data, "replay-view", "520px"))
+
+
+def write_replay_outputs(folder: Path, results: list[dict], title: str, settings: dict,
+                         run_config: dict | None = None, animate_run: str | None = None) -> list[Path]:
+    """RUN.csv, summary.csv, figures, the run folders (``run_config``: their config.json, for results
+    that carry the motion) and the report of replay ``results`` into ``folder``; report.html embeds
+    the 3D view of ``animate_run`` (default the first run replayed; ``""``: none)."""
     import pandas as pd
 
     from uvms.files import write_csv
@@ -113,6 +165,8 @@ def write_replay_outputs(folder: Path, results: list[dict], title: str, settings
         if m["status"] != "ok":
             continue
         files.append(write_csv(r["csv"], folder / f"{m['run']}.csv"))
+        if run_config is not None and "motion" in r:
+            files += write_run_folder(folder, m["run"], r["motion"], run_config)
         files.append(V.plot_run(r["series"], folder / "figures" / f"{m['run']}.png",
                                 f"{m['run']}: RMSE roll {m['rmse_roll_deg']:.2f} deg, pitch {m['rmse_pitch_deg']:.2f} deg, "
                                 f"z {m['rmse_z_m']:.3f} m (never-moving: {m['still_rmse_roll_deg']:.2f}, "
@@ -127,12 +181,21 @@ def write_replay_outputs(folder: Path, results: list[dict], title: str, settings
     ok = [r for r in rows if r["status"] == "ok"]
     if ok:
         files.append(V.plot_summary(ok, folder / "figures" / "summary.png", title))
-    md = replay_markdown(rows, title, settings)
-    files += list(V.write_report(md, folder, title))
+    view, note = "", None
+    have = [r["run"] for r in ok if (folder / "runs" / r["run"]).is_dir()]
+    if animate_run != "" and have:
+        name = animate_run or have[0]
+        if name in have:
+            view = animation_section(folder, name)
+        else:
+            note = f"No 3D view: run `{name}` was not replayed (it failed)."
+    md = replay_markdown(rows, title, settings, animation=view != "", note=note)
+    files += list(V.write_report(md, folder, title, html_parts={"animation": view}))
     return files
 
 
-def replay_markdown(rows: list[dict], title: str, settings: dict) -> str:
+def replay_markdown(rows: list[dict], title: str, settings: dict, animation: bool = False,
+                    note: str | None = None) -> str:
     from uvms.viz import replay_plots as V
 
     ok = [r for r in rows if r["status"] == "ok"]
@@ -154,6 +217,10 @@ def replay_markdown(rows: list[dict], title: str, settings: dict) -> str:
     lines += ["Settings: " + ", ".join(f"{k} = `{v}`" for k, v in settings.items()), ""]
     if ok:
         lines += ["![summary](figures/summary.png)", ""]
+    if animation:
+        lines += ["## 3D animation", "", "<!-- animation -->", ""]
+    elif note:
+        lines += [note, ""]
     if bad:
         lines += ["## Failed runs", ""] + [f"* `{r['run']}`: {r.get('error', '')}" for r in bad] + [""]
     lines += ["## Per run", "", "RMSE against the mocap over the samples the reader trusted; `still`: a vehicle "
@@ -175,6 +242,9 @@ def cmd_replay(args) -> int:
 
     t0 = time.perf_counter()
     runs = expand_runs(args.runs)
+    if args.animate_run is not None and args.animate_run not in {p.name for p in runs}:
+        raise ConfigError(f"--animate-run {args.animate_run}: not one of the runs given "
+                          f"({', '.join(p.name for p in runs[:5])}{', ...' if len(runs) > 5 else ''})")
     check_model_arg(args.model)
     cfg = replay_config(args.replay_config, args.dt)
     folder = RunFolder(args.out, {"command": "replay", "runs": [str(p) for p in runs], "model": args.model,
@@ -182,7 +252,9 @@ def cmd_replay(args) -> int:
     try:
         results = RP.run_replay(runs, args.model, cfg, workers=args.workers, progress=not args.no_progress)
         settings = {"model": args.model, **{k: v for k, v in cfg.as_dict().items()}, "workers": args.workers}
-        files = write_replay_outputs(folder.tmp, results, f"uvms replay: {len(runs)} runs, model {args.model}", settings)
+        run_config = {"model": model_reference(args.model), "command": "replay", "replay": cfg.as_dict()}
+        files = write_replay_outputs(folder.tmp, results, f"uvms replay: {len(runs)} runs, model {args.model}", settings,
+                                     run_config, "" if args.no_animation else args.animate_run)
         folder.commit(files)
     except BaseException:
         folder.discard()

@@ -39,7 +39,7 @@ from uvms.experiments import hinsdale as H
 __all__ = [
     "ReplayConfig", "JointFit", "fit_joints", "simulate_prescribed_reference", "simulate_prescribed",
     "initial_state", "replay_run", "ReplayResult", "metrics", "JOINT_SMOOTHING", "JOINT_FIT_LIMIT_DEG",
-    "CHANNELS", "mocap_csv_frame", "DEFAULT_MODEL", "JOINT_FIT_TARGET_DEG", "RIG", "run_replay", "parallel_map", "Pool",
+    "CHANNELS", "mocap_csv_frame", "recorded_vehicle_pose", "DEFAULT_MODEL", "JOINT_FIT_TARGET_DEG", "RIG", "run_replay", "parallel_map", "Pool",
 ]
 
 JOINT_SMOOTHING = 1.0e-4  # s^3, the smoothest spline tried (accelerations <= ~20 rad/s^2)
@@ -352,6 +352,18 @@ def mocap_csv_frame(res: ReplayResult):
     return pd.DataFrame(cols, columns=list(H.MOCAP_COLUMNS))
 
 
+def recorded_vehicle_pose(run: H.Run, cfg: ReplayConfig) -> np.ndarray:
+    """The recorded vehicle pose at the mocap stamps, (n, 7) ``[p_WB, quaternion of R_WB (x, y, z, w)]``
+    in uvms conventions, from the tracked body's pose through ``T_BM``; NaN rows where the reader
+    rejected the sample as a tracking fault (what the animation draws as the replay's ghost)."""
+    T_BM = cfg.T_BM
+    R_WB = Rotation.from_quat(run.quat_WM) * Rotation.from_matrix(T_BM[:3, :3]).inv()
+    p_WB = run.p_WM - R_WB.apply(T_BM[:3, 3])
+    rec = np.column_stack([p_WB, R_WB.as_quat()])
+    rec[~np.asarray(run.valid, dtype=bool)] = np.nan
+    return rec
+
+
 # ---------------------------------------------------------------------- models in workers
 DEFAULT_MODEL = "bluerov2-alpha5"
 
@@ -468,13 +480,16 @@ def parallel_map(fn, tasks: list, workers: int = 1, scheduler: str | None = None
 
 
 # ---------------------------------------------------------------------- many runs
-def _replay_task(prefix: str, model_spec, cfg: dict, keep_series: bool = True) -> dict:
-    """One run in a worker: metrics (status ok/error) and, when asked, the series to write."""
+def _replay_task(prefix: str, model_spec, cfg: dict, keep_series: bool = True, keep_motion: bool = False) -> dict:
+    """One run in a worker: metrics (status ok/error) and, when asked, the series to write
+    (``keep_motion``: also the simulated configurations and the recorded vehicle pose, for the
+    run's animation folder)."""
     name = H.run_name(prefix)
     try:
         run = cached_run(prefix)
         model = model_from(model_spec)
-        res = replay_run(run, model, ReplayConfig.from_dict(cfg))
+        rcfg = ReplayConfig.from_dict(cfg)
+        res = replay_run(run, model, rcfg)
     except (ConfigError, SimulationError, uvms.ModelError) as exc:
         return {"metrics": {"run": name, "status": "error", "error": str(exc).splitlines()[0]}}
     except Exception as exc:  # noqa: BLE001 -- a failed run says so; the others go on
@@ -489,6 +504,9 @@ def _replay_task(prefix: str, model_spec, cfg: dict, keep_series: bool = True) -
             "simulated_rpy_deg": H.euler_zyx_deg(H.to_mocap(res.p_WM, res.quat_WM)[1]),
             "simulated_z": H.to_mocap(res.p_WM, res.quat_WM)[0][:, 2],
         }
+    if keep_motion:
+        out["motion"] = {"t": res.t_sim, "q": res.q_sim, "joint_names": tuple(model.joint_names),
+                         "t_rec": run.t, "q_rec": recorded_vehicle_pose(run, rcfg)}
     return out
 
 
@@ -497,7 +515,7 @@ def run_replay(prefixes, model_spec=DEFAULT_MODEL, cfg: ReplayConfig | None = No
     """Replay every run; ``on_result(index, result)`` is called as each finishes (in this
     process). Returns the results in the order of ``prefixes`` (see :func:`_replay_task`)."""
     cfg = cfg or ReplayConfig()
-    tasks = [(str(p), model_spec, cfg.as_dict()) for p in prefixes]
+    tasks = [(str(p), model_spec, cfg.as_dict(), True, True) for p in prefixes]
     results: list = [None] * len(tasks)
     for i, r in parallel_map(_replay_task, tasks, workers, scheduler, progress):
         if isinstance(r, BaseException):

@@ -373,8 +373,7 @@ def animation_data(model, times, q_sim, *, q_ghost=None, p_WE=None, ref_W=None, 
         overlay = []
         if f_W is not None:
             overlay.append(("force", "N", np.linalg.norm(f_W, axis=1), 1))
-        rpy = np.degrees(rpy_from_quat(q[:, 3:7]))
-        overlay += [("depth z", "m", q[:, 2], 2), ("roll", "deg", rpy[:, 0], 1), ("pitch", "deg", rpy[:, 1], 1)]
+        overlay += _pose_rows(q)
     for i, o in enumerate(overlay):
         if len(o) != 4 or np.shape(o[2]) != (n,):
             raise ConfigError(f"overlay[{i}]: expected (label, unit, values of shape ({n},), digits)")
@@ -498,7 +497,8 @@ def load_run(run_dir) -> tuple[object, dict]:
         raise ConfigError(f"RUN_DIR: {d} is not a folder")
     ts = next((d / f for f in TIMESERIES if (d / f).is_file()), None)
     if ts is None:
-        hint = next((f"; a sweep's runs are in {p}/<key>" for p in (d / "runs", d / "sweep" / "runs") if p.is_dir()),
+        hint = next((f"; the runs of a sweep or replay are in {p}/<run>" for p in (d / "runs", d / "sweep" / "runs")
+                     if p.is_dir()),
                     "; is it a run folder?")
         raise ConfigError(f"RUN_DIR: {d} has no time series ({' or '.join(TIMESERIES)}){hint}")
     cfg = {}
@@ -524,6 +524,9 @@ def load_run(run_dir) -> tuple[object, dict]:
     kw = run_kwargs(df, cfg, model, where=f"RUN_DIR: {ts}")
     if (d / GHOST).is_file():
         kw["q_ghost"] = _ghost(d / GHOST, kw["times"], model)
+        if "overlay" not in kw:  # the recorded numbers beside the simulated ones (NaN where not recorded)
+            kw["overlay"] = ([("force", "N", np.linalg.norm(kw["f_W"], axis=1), 1)] if kw["f_W"] is not None else []) \
+                + [r for pair in zip(_pose_rows(kw["q_sim"]), _pose_rows(kw["q_ghost"], " (recorded)")) for r in pair]
     return model, kw
 
 
@@ -568,7 +571,8 @@ def run_kwargs(df, config: dict, model, where: str = "timeseries") -> dict:
 
         normal = cfg.get("normal_W") or ContactTask.__dataclass_fields__["normal_W"].default
         kw["plane"] = (cfg["goal"], normal)
-    parts = [model.name, cfg.get("strategy"),
+    parts = [model.name, f"replay of {cfg['run']}" if cfg.get("command") == "replay" and cfg.get("run") else None,
+             cfg.get("strategy"),
              f"goal {list(cfg['goal'])} m" if cfg.get("goal") is not None else None,
              f"Ke {cfg['stiffness']:g} N/m" if cfg.get("stiffness") else None,
              f"F_des {cfg['force_des']:g} N" if cfg.get("force_des") else None]
@@ -576,10 +580,18 @@ def run_kwargs(df, config: dict, model, where: str = "timeseries") -> dict:
     return kw
 
 
+def _pose_rows(q, tag: str = ""):
+    """Overlay rows of the vehicle's depth, roll and pitch (ZYX, deg) along ``q`` (n, >= 7); NaN
+    where ``q`` is."""
+    ok = np.isfinite(q[:, :7]).all(axis=1)
+    rpy = np.full((len(q), 3), np.nan)
+    if ok.any():
+        rpy[ok] = np.degrees(rpy_from_quat(q[ok, 3:7]))
+    return [(f"depth z{tag}", "m", q[:, 2], 2), (f"roll{tag}", "deg", rpy[:, 0], 1), (f"pitch{tag}", "deg", rpy[:, 1], 1)]
+
+
 def _default_overlay(q, force, label):
-    rpy = np.degrees(rpy_from_quat(q[:, 3:7]))
-    return [(label, "N", force, 1), ("depth z", "m", q[:, 2], 2), ("roll", "deg", rpy[:, 0], 1),
-            ("pitch", "deg", rpy[:, 1], 1)]
+    return [(label, "N", force, 1)] + _pose_rows(q)
 
 
 def resample_q(t_src, q_src, t) -> np.ndarray:

@@ -101,9 +101,10 @@ def markdown_table(rows: list[dict], cols: list[tuple[str, str]]) -> str:
     return "\n".join(out) + "\n"
 
 
-def write_report(md: str, out: str | Path, title: str) -> tuple[Path, Path]:
+def write_report(md: str, out: str | Path, title: str, html_parts: dict | None = None) -> tuple[Path, Path]:
     """``out/report.md`` and ``out/report.html`` (Markdown by the ``markdown`` package, figures
-    embedded as base64 PNG so the page stands alone)."""
+    embedded as base64 PNG so the page stands alone). ``html_parts``: HTML put in report.html in
+    place of the Markdown's ``<!-- name -->`` comments (e.g. a 3D view; report.md keeps the comment)."""
     import markdown
 
     out = Path(out)
@@ -117,6 +118,8 @@ def write_report(md: str, out: str | Path, title: str) -> tuple[Path, Path]:
         return f'src="data:image/png;base64,{base64.b64encode(p.read_bytes()).decode()}"'
 
     body = re.sub(r'src="([^"]+\.png)"', embed, body)
+    for name, part in (html_parts or {}).items():
+        body = body.replace(f"<!-- {name} -->", part)
     css = ("body{font-family:sans-serif;max-width:1200px;margin:auto;padding:1em}table{border-collapse:collapse;"
            "font-size:85%}td,th{border:1px solid #ccc;padding:2px 6px;text-align:right}th{background:#eee}"
            "img{max-width:100%}")
