@@ -152,28 +152,3 @@ def test_coupled_scenario_defers_heavy_imports(cache_dir):
     assert "scipy.optimize" in first.stdout  # it did optimise, and filled the cache
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert res.stdout.strip() == "[]", res.stdout + res.stderr
-
-
-def test_compiled_tick_terms_match_the_public_api(model):
-    """ModelView.snapshot's one compiled call gives bit for bit what the public functions give."""
-    from uvms.control.estimate import ModelView
-
-    rng = np.random.default_rng(3)
-    view, data = ModelView(model), model.create_data()
-    for _ in range(3):
-        q = model.neutral()
-        q[:3] = rng.uniform(-1, 1, 3)
-        quat = rng.normal(size=4)
-        q[3:7] = quat / np.linalg.norm(quat)
-        q[7:] = rng.uniform(model.lower, model.upper)
-        v = rng.normal(size=model.nv)
-        s = view.snapshot(q, v, np.zeros(6))
-        zero = np.zeros(model.nv)
-        assert np.array_equal(s.M, uvms.mass_matrix(model, data, q))
-        assert np.array_equal(s.b, uvms.inverse_dynamics(model, data, q, v, zero))
-        assert np.array_equal(s.g, uvms.inverse_dynamics(model, data, q, zero, zero))
-        assert np.array_equal(s.J, uvms.end_effector_jacobian(model, data, q)[:3])
-        assert np.array_equal(s.p_WE, uvms.end_effector_pose(model, data, q)[:3, 3])
-        J_next = uvms.end_effector_jacobian(model, data, view.integrate(q, v, 1e-4))[:3]
-        assert np.array_equal(s.Jdot_v, (J_next - s.J) @ v / 1e-4)
-        assert np.abs(s.g).max() > 1.0  # weight and buoyancy do not cancel everywhere

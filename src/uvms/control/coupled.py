@@ -230,7 +230,7 @@ class CoupledController:
         # saturation-aware priorities (_limit): the restoring forces (weight, buoyancy) and the
         # force feed-forward first, then the vehicle's attitude, then the rest (the end-effector's
         # position and the vehicle's reference following)
-        g_q = s.g  # = self.view.restoring(meas.q), from the snapshot's compiled call
+        g_q = self.view.restoring(meas.q)
         a_att = np.zeros(m.nv)
         a_att[self.attitude_axes] = a0[self.attitude_axes]
         tau_att = M @ self._project(a_att)

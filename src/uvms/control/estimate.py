@@ -11,7 +11,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uvms.control._fast import tick_terms
 from uvms.dynamics import kernels as K
 
 
@@ -56,7 +55,6 @@ class Snapshot:
     rpy: np.ndarray  # vehicle roll, pitch, yaw
     p_WA: np.ndarray  # arm base point
     f_W: np.ndarray  # measured contact force on the end-effector, world frame
-    g: np.ndarray | None = None  # nv restoring forces g(q) (weight and buoyancy), = ModelView.restoring(q)
 
 
 class ModelView:
@@ -66,7 +64,6 @@ class ModelView:
         self.model = model
         self.data = model.create_data()
         self._J6 = np.zeros((6, model.nv))
-        self._zero_nv, self._zero6 = np.zeros(model.nv), np.zeros(6)
 
     def _jac(self, q: np.ndarray) -> np.ndarray:
         P, W = self.data.P, self.data.W
@@ -97,23 +94,23 @@ class ModelView:
         return g
 
     def snapshot(self, q: np.ndarray, v: np.ndarray, wrench_E: np.ndarray) -> Snapshot:
-        """The tick's estimated terms; the kernels' part in one compiled call (uvms.control._fast),
-        bit-identical to calling them one by one."""
         m = self.model
         P, W = self.data.P, self.data.W
         h = 1e-4
-        nv = m.nv
-        J_next, J, M = np.empty((3, nv)), np.empty((3, nv)), np.empty((nv, nv))
-        b, g = np.zeros(nv), np.zeros(nv)
-        tick_terms(P, W, np.ascontiguousarray(q, dtype=float), self.integrate(q, v, h),
-                   np.ascontiguousarray(v, dtype=float), self._zero_nv, self._zero6, self._J6, J_next, J, M, b, g)
+        J_next = self._jac(self.integrate(q, v, h))
+        J = self._jac(q)  # leaves the kinematics at q
         Rw, pw = W[1], W[2]
         ie = m.ee_body
         R_WB = Rw[0].copy()
         R_WE = Rw[ie] @ m.R_ee
         p_WE = pw[ie] + Rw[ie] @ m.p_ee
         p_WA = pw[0] + R_WB @ m.p_parent[1]
+        M = np.zeros((m.nv, m.nv))
+        K.crba(P, W)
+        M[:] = W[7]
+        b = np.zeros(m.nv)
+        K.rnea(P, W, q, v, np.zeros(m.nv), np.zeros(6), b)
         return Snapshot(
             p_WE=p_WE, v_WE=J @ v, J=J, Jdot_v=(J_next - J) @ v / h, M=M, b=b, R_WB=R_WB,
-            R_WE=R_WE, rpy=rpy_from_R(R_WB), p_WA=p_WA, f_W=R_WE @ np.asarray(wrench_E[:3]), g=g,
+            R_WE=R_WE, rpy=rpy_from_R(R_WB), p_WA=p_WA, f_W=R_WE @ np.asarray(wrench_E[:3]),
         )
