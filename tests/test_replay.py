@@ -138,11 +138,11 @@ def _check_run_folder_and_view(out, rov_ref):
     d = out / "runs" / "traj012-3"
     ts = pd.read_csv(d / "timeseries.csv")
     assert list(ts.columns) == ["t", "x", "y", "z", "qx", "qy", "qz", "qw"] + [f"q_{j}" for j in rov.joint_names]
-    np.testing.assert_array_equal(ts.t.to_numpy(), res.t_sim)
-    np.testing.assert_array_equal(ts.iloc[:, 1:].to_numpy(), res.q_sim)  # the same inputs, bit-identical
+    np.testing.assert_allclose(ts.t.to_numpy(), res.t_sim, rtol=1e-9, atol=0)
+    np.testing.assert_allclose(ts.iloc[:, 1:].to_numpy(), res.q_sim, rtol=1e-9, atol=1e-12)  # written to 10 digits
     assert json.loads((d / "config.json").read_text())["model"] == rov_ref
     g = pd.read_csv(d / "ghost.csv")
-    np.testing.assert_array_equal(g.t.to_numpy(), run.t)
+    np.testing.assert_allclose(g.t.to_numpy(), run.t, rtol=1e-9, atol=0)
     html = (out / "report.html").read_text()
     m = re.search(r'<script type="application/json" id="replay-view-data">(.*?)</script>', html, re.S)
     assert m is not None and html.count("UVMS.view(document") == 1 and "<script src" not in html  # one view, inlined

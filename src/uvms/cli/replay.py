@@ -120,8 +120,6 @@ def write_run_folder(folder: Path, name: str, motion: dict, config: dict) -> lis
     import numpy as np
     import pandas as pd
 
-    from uvms.files import write_csv
-
     d = folder / "runs" / name
     d.mkdir(parents=True, exist_ok=True)
     pose = ["x", "y", "z", "qx", "qy", "qz", "qw"]
@@ -129,7 +127,9 @@ def write_run_folder(folder: Path, name: str, motion: dict, config: dict) -> lis
     ts = pd.DataFrame(np.column_stack([motion["t"], motion["q"]]), columns=["t"] + cols)
     ghost = pd.DataFrame(np.column_stack([motion["t_rec"], motion["q_rec"]]), columns=["t"] + pose)
     (d / "config.json").write_text(json.dumps({**config, "run": name}, indent=2) + "\n")
-    return [write_csv(ts, d / "timeseries.csv"), write_csv(ghost, d / "ghost.csv"), d / "config.json"]
+    for df, f in ((ts, "timeseries.csv"), (ghost, "ghost.csv")):  # 10 digits: 0.1 nm, 1e-10 rad; half the size
+        df.to_csv(d / f, index=False, float_format="%.10g")
+    return [d / "timeseries.csv", d / "ghost.csv", d / "config.json"]
 
 
 def animation_section(folder: Path, name: str) -> str:
