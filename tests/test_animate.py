@@ -538,6 +538,22 @@ def test_replay_output_folder_plays_with_its_ghost(replay_out, tmp_path, capsys)
     assert view in report
     # the top folder says where the runs are
     assert "the runs of a sweep or replay are in" in _bad(tmp_path, capsys, [str(replay_out)])
+    # a cell that is not a number in the ghost or the time series, a ghost without the pose: one line each
+    bad = tmp_path / "bad"
+    shutil.copytree(d, bad)
+
+    def spoil(name):
+        lines = (d / name).read_text().splitlines()
+        lines[5] = lines[5].replace(",", ",x", 1)
+        (bad / name).write_text("\n".join(lines) + "\n")
+
+    spoil("ghost.csv")
+    assert "ghost.csv" in _bad(tmp_path, capsys, [str(bad)])
+    (bad / "ghost.csv").write_text("t,x,y\n0,1,2\n")
+    assert "ghost.csv needs columns" in _bad(tmp_path, capsys, [str(bad)])
+    shutil.copy(d / "ghost.csv", bad)
+    spoil("timeseries.csv")
+    assert "not a number" in _bad(tmp_path, capsys, [str(bad)])
 
 
 @needs_chromium

@@ -544,6 +544,12 @@ def run_kwargs(df, config: dict, model, where: str = "timeseries") -> dict:
                           f"(joints in the file: {have}); wrong model?")
     if len(df) == 0:
         raise ConfigError(f"{where} has no rows")
+    used = ["t"] + qcols + [c for c in ("ee_x", "ee_y", "ee_z", "ref_x", "ref_y", "ref_z", "fx", "fy", "fz", "f_n")
+                            if c in df.columns]
+    try:
+        df = df.astype({c: float for c in used})
+    except (ValueError, TypeError) as exc:  # a truncated or hand-edited file
+        raise ConfigError(f"{where}: not a number in the columns drawn ({str(exc).splitlines()[0]})") from None
     q = df[qcols].to_numpy(dtype=float)
     t = df["t"].to_numpy(dtype=float)
     drawn = [c for c in ("ee_x", "ee_y", "ee_z", "fx", "fy", "fz") if c in df.columns]
@@ -631,8 +637,8 @@ def _ghost(path: Path, t: np.ndarray, model) -> np.ndarray:
         cols = cols + jcols
     try:
         return resample_q(g["t"].to_numpy(dtype=float), g[cols].to_numpy(dtype=float), t)
-    except ConfigError as exc:
-        raise ConfigError(f"RUN_DIR: {path}: {exc}") from None
+    except (ValueError, TypeError) as exc:  # ConfigError, or a cell that is not a number
+        raise ConfigError(f"RUN_DIR: {path}: {str(exc).splitlines()[0]}") from None
 
 
 def write_animation(run_dir, out=None) -> tuple[Path, int]:
