@@ -109,6 +109,17 @@ def test_key_follows_every_input(model):
         cache.key("capacity", object())
 
 
+def test_unknown_input_type_is_computed_without_the_cache(cache_dir):
+    calls = []
+    compute = lambda: calls.append(1) or {"x": 1.0}  # noqa: E731
+    for _ in range(2):
+        assert cache.cached("t", (object(),), compute, dict, dict) == {"x": 1.0}
+    assert len(calls) == 2 and not cache_dir.exists()
+    for _ in range(2):  # a known input: computed once, then read back
+        assert cache.cached("t", (1.5, "a"), compute, dict, dict) == {"x": 1.0}
+    assert len(calls) == 3 and len(list((cache_dir / "t").glob("*.json"))) == 1
+
+
 def test_cache_off_or_unwritable_still_computes(model, direct, tmp_path, monkeypatch):
     monkeypatch.setenv("UVMS_CACHE_DIR", str(tmp_path / "c"))
     monkeypatch.setenv("UVMS_NO_CACHE", "1")

@@ -22,6 +22,7 @@ and not kept.
 from __future__ import annotations
 
 import dataclasses
+import enum
 import functools
 import hashlib
 import json
@@ -52,8 +53,10 @@ def cache_dir() -> Path | None:
 
 def _feed(h, x: Any) -> None:
     """Feed an unambiguous encoding of ``x`` to the hash ``h``."""
-    if x is None or isinstance(x, (bool, int, float, str, bytes)):
+    if x is None or isinstance(x, (bool, int, float, str, bytes, enum.Enum)):
         h.update(f"{type(x).__name__}:{x!r};".encode())
+    elif isinstance(x, os.PathLike):
+        _feed(h, os.fspath(x))
     elif isinstance(x, np.ndarray):
         a = np.ascontiguousarray(x)
         h.update(f"nd:{a.dtype.str}:{a.shape};".encode())
@@ -65,6 +68,8 @@ def _feed(h, x: Any) -> None:
         for v in x:
             _feed(h, v)
         h.update(b"]")
+    elif isinstance(x, (set, frozenset)):
+        _feed(h, sorted(x, key=repr))
     elif isinstance(x, dict):
         h.update(f"map:{len(x)}{{".encode())
         for k in sorted(x, key=repr):
@@ -155,8 +160,12 @@ def cached(kind: str, parts: tuple, compute: Callable[[], Any], encode: Callable
            decode: Callable[[dict], Any]) -> Any:
     """``compute()``, or its stored result: looked up under the key of ``(kind, parts)``;
     ``encode``/``decode`` turn the result into a JSON payload and back (exactly). A payload that
-    does not decode is recomputed."""
-    k = key(kind, *parts)
+    does not decode is recomputed; inputs the key cannot fingerprint (a type :func:`key` does not
+    know) are computed without the cache."""
+    try:
+        k = key(kind, *parts)
+    except TypeError:
+        return compute()
     payload = load(kind, k)
     if payload is not None:
         try:
