@@ -139,10 +139,7 @@ def animation_section(folder: Path, name: str) -> str:
 
     model, kw = A.load_run(folder / "runs" / name)
     data = A.animation_data(model, autoplay=False, **kw)
-    return (f"<p>Run <code>{name}</code>: the simulated vehicle and arm (solid), the vehicle pose the mocap "
-            f"recorded (translucent cyan ghost, hidden where the tracking failed). Play, drag to orbit, scroll to "
-            f"zoom. <code>uvms animate DIR/runs/RUN</code> writes this view of any run as one file.</p>"
-            + A.animation_scripts() + A.animation_fragment(data, "replay-view", "520px"))
+    return A.animation_scripts() + A.animation_fragment(data, "replay-view", "520px")
 
 
 def write_replay_outputs(folder: Path, results: list[dict], title: str, settings: dict,
@@ -181,21 +178,21 @@ def write_replay_outputs(folder: Path, results: list[dict], title: str, settings
     ok = [r for r in rows if r["status"] == "ok"]
     if ok:
         files.append(V.plot_summary(ok, folder / "figures" / "summary.png", title))
-    view, note = "", None
+    view, name = "", None
     have = [r["run"] for r in ok if (folder / "runs" / r["run"]).is_dir()]
     if animate_run != "" and have:
         name = animate_run or have[0]
         if name in have:
             view = animation_section(folder, name)
-        else:
-            note = f"No 3D view: run `{name}` was not replayed (it failed)."
-    md = replay_markdown(rows, title, settings, animation=view != "", note=note)
+    md = replay_markdown(rows, title, settings, animation=name, animated=view != "")
     files += list(V.write_report(md, folder, title, html_parts={"animation": view}))
     return files
 
 
-def replay_markdown(rows: list[dict], title: str, settings: dict, animation: bool = False,
-                    note: str | None = None) -> str:
+def replay_markdown(rows: list[dict], title: str, settings: dict, animation: str | None = None,
+                    animated: bool = False) -> str:
+    """The report's Markdown; ``animation``: the run whose 3D view report.html embeds (``animated``:
+    it could be drawn), at the ``<!-- animation -->`` comment."""
     from uvms.viz import replay_plots as V
 
     ok = [r for r in rows if r["status"] == "ok"]
@@ -217,10 +214,13 @@ def replay_markdown(rows: list[dict], title: str, settings: dict, animation: boo
     lines += ["Settings: " + ", ".join(f"{k} = `{v}`" for k, v in settings.items()), ""]
     if ok:
         lines += ["![summary](figures/summary.png)", ""]
-    if animation:
-        lines += ["## 3D animation", "", "<!-- animation -->", ""]
-    elif note:
-        lines += [note, ""]
+    if animation and animated:
+        lines += ["## 3D animation", "", f"Run `{animation}`: the simulated vehicle and arm (solid) and the vehicle pose "
+                  "the mocap recorded (translucent cyan ghost, hidden where the tracking failed); report.html plays it "
+                  "(drag to orbit, scroll to zoom). `uvms animate DIR/runs/RUN` writes this view of any run as one file.",
+                  "", "<!-- animation -->", ""]
+    elif animation:
+        lines += [f"No 3D view: run `{animation}` was not replayed (it failed).", ""]
     if bad:
         lines += ["## Failed runs", ""] + [f"* `{r['run']}`: {r.get('error', '')}" for r in bad] + [""]
     lines += ["## Per run", "", "RMSE against the mocap over the samples the reader trusted; `still`: a vehicle "
