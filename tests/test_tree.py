@@ -403,3 +403,19 @@ def test_simulator_initial_state_is_checked(nessie):
         sim.run(uvms.ZeroController(nessie.nv), duration=0.2, q0=q0)
     with pytest.raises(ValueError, match=r"^v0: expected a vector of length 12"):
         sim.run(uvms.ZeroController(nessie.nv), duration=0.2, v0=np.zeros(3))
+
+
+def test_loaded_models_are_reused_until_their_files_change(tmp_path):
+    y = tmp_path / "tree.yaml"
+    u = tmp_path / "tree.urdf"
+    y.write_bytes((DATA / "tree.yaml").read_bytes())
+    u.write_bytes((DATA / "tree.urdf").read_bytes())
+    a = uvms.load_model(y)
+    assert uvms.load_model(str(y)) is a  # unchanged: the same immutable object
+    import os
+
+    text = u.read_text().replace('<mass value="0.8"/>', '<mass value="0.9"/>')
+    u.write_text(text)
+    os.utime(u, ns=(u.stat().st_atime_ns, u.stat().st_mtime_ns + 10**9))
+    b = uvms.load_model(y)
+    assert b is not a and b.mass.sum() == pytest.approx(a.mass.sum() + 0.1)

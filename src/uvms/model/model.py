@@ -560,12 +560,38 @@ def load_model(name_or_path: str | Path = "nessie-hdt") -> Model:
     unlimited vehicle actuation, the end-effector at the URDF's last link. A model file names
     its URDF and adds the water (see ``docs/model.md``).
 
+    Loaded models are kept per process (a Model is immutable): loading the same file again,
+    unchanged (same size and modification time of the model file and its URDF), returns the
+    same object without parsing.
+
     Raises
     ------
     ModelError
         Naming the file, the key and what was expected.
     """
     path = _resolve(name_or_path)
+    key = str(path.resolve())
+    hit = _LOADED.get(key)
+    if hit is not None and all(_stamp(f) == st for f, st in hit[1]):
+        return hit[0]
+    model = _load(path)
+    files = [path] + ([Path(model.urdf_path)] if Path(model.urdf_path) != path.resolve() else [])
+    _LOADED[key] = (model, [(f, _stamp(f)) for f in files])
+    return model
+
+
+_LOADED: dict[str, tuple[Model, list]] = {}
+
+
+def _stamp(f: Path):
+    try:
+        st = f.stat()
+    except OSError:
+        return None
+    return st.st_size, st.st_mtime_ns
+
+
+def _load(path: Path) -> Model:
     if path.suffix.lower() == ".urdf":
         return _dry_model(path)
     try:
