@@ -254,7 +254,7 @@
         }
       }
       const rows = [`t ${time.toFixed(1)} s`];
-      for (const o of overlay) rows.push(`${o.label} ${lerp(o.v, k, a, 1, 0).toFixed(o.digits)} ${o.unit}`);
+      for (const o of overlay) { const x = lerp(o.v, k, a, 1, 0); rows.push(`${o.label} ${Number.isFinite(x) ? x.toFixed(o.digits) : "-"} ${o.unit}`); }
       ov.textContent = rows.join("\n");
       clock.textContent = `${time.toFixed(1)} / ${t[nT - 1].toFixed(1)} s`;
       slider.value = time;
