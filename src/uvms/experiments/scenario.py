@@ -13,10 +13,10 @@ from dataclasses import dataclass
 from typing import Callable, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from uvms.control.coupled import CoupledController, capacity_posture
-from uvms.control.gains import Gains
+from uvms.control.gains import Gains, sized_gains
 from uvms.control.task import ContactTask, tangent_basis
 from uvms.errors import ConfigError, SimulationError, format_validation_error
 from uvms.experiments.feasibility import check_force, scenario_feasible_force
@@ -55,6 +55,12 @@ CRITERIA = SuccessCriteria()
 # working posture (docs/scenario.md). A model without an entry starts with its joints in the middle
 # of their ranges and uses the capacity posture.
 STOWED = {"nessie-hdt": (0.0, -1.4, 0.0, 0.0, 1.4, 0.0)}
+# Per-model defaults of the keys a scenario leaves out (docs/scenario.md). bluerov2-alpha5: 20 N is
+# well inside what both strategies can hold at the default goal (`uvms feasible --model
+# bluerov2-alpha5`: decoupled 45 N, coupled 77 N; the 50 N default is above the decoupled's), and a
+# 0.5 ms physics step: the Alpha 5's wrist roll (1e-4 kg m^2 with 0.2 N m s/rad drive friction) sits
+# at the explicit RK4 step's stability edge at 1 ms and chatters, rippling the contact force at 5 Hz.
+MODEL_DEFAULTS = {"bluerov2-alpha5": {"force_des": 20.0, "dt": 5e-4}}
 WORKING = {"nessie-hdt": (0.0, -0.6, 1.1, 0.0, -0.5, 0.0)}
 
 
@@ -116,6 +122,13 @@ class ScenarioConfig(BaseModel):
     mismatch: Mismatch = Mismatch()
     gains: Gains = Gains()
 
+    @model_validator(mode="before")
+    @classmethod
+    def _model_defaults(cls, data):
+        if isinstance(data, dict):
+            data = {**MODEL_DEFAULTS.get(data.get("model", "nessie-hdt"), {}), **data}
+        return data
+
     @field_validator("goal", "current_W")
     @classmethod
     def _finite(cls, v):
@@ -169,8 +182,8 @@ def build(cfg: ScenarioConfig):
         working = capacity_posture(est, task)
     try:
         if cfg.strategy == "coupled":
-            ctrl = CoupledController(est, task, cfg.gains, period, normal_priority=cfg.normal_priority,
-                                     posture=working)
+            ctrl = CoupledController(est, task, sized_gains(cfg.gains, est, period), period,
+                                     normal_priority=cfg.normal_priority, posture=working)
         else:
             from uvms.control.decoupled import DecoupledController  # with SciPy's optimisers: ~0.4 s
 
