@@ -143,6 +143,9 @@ class ThrusterActuation:
         self.a = math.exp(-2.0 * math.pi * cutoff_hz * period)
         self.delay_ticks = int(delay_ticks)
         self._log = {}
+        hook = getattr(controller, "use_thrusters", None)
+        if hook is not None:  # a controller that saturates inside the polytope (decoupled: PILIM)
+            hook(thrusters, cutoff_hz)
 
     def __getattr__(self, name):  # model, task, strategy... of the wrapped controller
         return getattr(self.__dict__["controller"], name)

@@ -33,6 +33,7 @@ import numpy as np
 from scipy.optimize import lsq_linear
 
 from uvms.control.estimate import ModelView, euler_rate_to_body
+from uvms.control.gains import sized_m_min, sized_pilim
 from uvms.control.posture import PostureLaw, require_translation
 from uvms.control.reach import arm_ik
 from uvms.control.sliding import ParallelSMC
@@ -47,7 +48,7 @@ class PILIM:
     the position loop's output u (a velocity demand), so that the vehicle tracks a moving
     reference without a lag of v / kpp (ours; Eq. 5 has a set point only)."""
 
-    def __init__(self, gains, limits, period: float):
+    def __init__(self, gains, limits, period: float, inertia=None):
         self.kpp = np.array(gains.kpp)
         self.kpv = np.array(gains.kpv)
         self.kiv = np.array(gains.kiv)
@@ -55,11 +56,26 @@ class PILIM:
         self.lim = np.asarray(limits, dtype=float)
         self.dt = period
         self.integral = np.zeros(6)
+        self.inertia = None if inertia is None else np.asarray(inertia, dtype=float)
+
+    def use_thrusters(self, thrusters, cutoff_hz: float | None = None) -> None:
+        """The vehicle's actuators are ``thrusters`` (a ``uvms.control.allocation.ThrusterSet``)
+        that follow their command through a first-order lag at ``cutoff_hz``: the velocity loop's
+        crossover kpv / M is bounded at half the lag's corner 2 pi f_c, per axis (kiv keeps its
+        ratio to kpv). The box-actuator gains put it at 4-5 1/s, beyond Nessie's 3.5 rad/s
+        corner, and the lagged loop rang (docs/control.md, "Thrusters as the actuators"). What the
+        thrusters fall short of is accounted by :meth:`account`."""
+        if cutoff_hz is not None and self.inertia is not None:
+            kpv = np.minimum(self.kpv, 0.5 * 2.0 * np.pi * cutoff_hz * self.inertia)
+            ratio = np.divide(kpv, self.kpv, out=np.ones(6), where=self.kpv > 0)
+            self.kpv, self.kiv = kpv, self.kiv * ratio
 
     def __call__(self, p_des_W, att_des, p_WB, R_WB, rpy, nu, v_ff_W=None) -> np.ndarray:
         e = np.zeros(6)
         e[:3] = R_WB.T @ (np.asarray(p_des_W) - p_WB)  # J_v^+ (x_des - x), linear part
-        d_att = np.array([0.0, att_des[1] - rpy[1], _wrap(att_des[2] - rpy[2])])  # roll not controlled
+        # roll levelled only where the vehicle has roll authority (Eq. 5 leaves it out: Nessie has none)
+        d_roll = att_des[0] - rpy[0] if self.lim[3] > 0.0 else 0.0
+        d_att = np.array([d_roll, att_des[1] - rpy[1], _wrap(att_des[2] - rpy[2])])
         e[3:] = euler_rate_to_body(rpy) @ d_att
         u = self.kpp * e
         if v_ff_W is not None:
@@ -136,13 +152,17 @@ class DecoupledController:
         self.smc = ParallelSMC(gains.smc.model_copy(update=upd), period, task.normal_W, normal_priority)
         self.posture = None if posture is None else np.asarray(posture, dtype=float)
         self.posture_law = PostureLaw(est_model, gains.null)
+        self.m_min = sized_m_min(ga, float(np.sum(est_model.mass[1:])))  # every body but the vehicle
         require_translation(est_model, "decoupled")
         self._log = {}
 
     def reset(self, meas):
         s = self.view.snapshot(meas.q, meas.v, meas.wrench_E)
         self.smc.reset()
-        self.pilim = PILIM(self.gains.pilim, self.model.vehicle_force_limits, self.period)
+        M_v = np.diag(s.M)[:6].copy()
+        self.pilim = PILIM(sized_pilim(self.gains.pilim, M_v), self.model.vehicle_force_limits, self.period, M_v)
+        if getattr(self, "_thrusters", None) is not None:
+            self.pilim.use_thrusters(*self._thrusters)
         self.phase = 0
         self.t_switch = None
         goal = np.asarray(self.task.goal_W, dtype=float)
@@ -246,10 +266,11 @@ class DecoupledController:
         J_pinv = Vt.T @ np.diag(sv / (sv ** 2 + lam2)) @ U.T
         # the task-space inertia M(x) = J#^T M J# it implies (Eqs. 8, 17 for the arm alone)
         Lam = J_pinv.T @ Mm @ J_pinv
-        # the inertia the gain law k M(x)^-1 sees, bounded below by m_min: the arm's M(x) falls to
+        # the inertia the gain law k M(x)^-1 sees, bounded below by m_min (sized to the arm's mass,
+        # gains.sized_m_min): nessie-hdt's arm's M(x) falls to
         # 2 kg in the folded postures, where k M^-1 would exceed the sampled loop's 1/T
         w, V = np.linalg.eigh(Lam)
-        B = (V / np.maximum(w, ga.m_min)) @ V.T
+        B = (V / np.maximum(w, self.m_min)) @ V.T
         u_p = self.smc.position(e, e_dot, B, np.eye(3))
         f_ref = self._force_ref(meas.t)
         u_f = self.smc.force(f_ref, f_n)
@@ -460,6 +481,13 @@ class DecoupledController:
 
     def log(self) -> dict[str, float]:
         return self._log
+
+    def use_thrusters(self, thrusters, cutoff_hz: float | None = None) -> None:
+        """The vehicle's actuators are these thrusters (uvms.control.allocation.ThrusterActuation):
+        PILIM bounds its velocity loop below their lag (PILIM.use_thrusters)."""
+        self._thrusters = (thrusters, cutoff_hz)
+        if getattr(self, "pilim", None) is not None:
+            self.pilim.use_thrusters(thrusters, cutoff_hz)
 
     def account_actuation(self, tau_v_applied) -> None:
         """What the vehicle's actuators really gave (uvms.control.allocation.ThrusterActuation)."""

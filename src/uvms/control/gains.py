@@ -9,6 +9,8 @@ from __future__ import annotations
 
 from typing import Literal
 
+import numpy as np
+
 from pydantic import BaseModel, ConfigDict, Field
 
 Vec3 = tuple[float, float, float]
@@ -54,12 +56,68 @@ class PILIMGains(_Strict):
     With Eq. 5's P on position alone (a set point), the vehicle lags a moving reference by
     v / kpp; the reference velocity is fed forward (PILIM.v_ff_W, ours)."""
 
-    kpp: Vec6 = Field((1.0, 1.0, 1.0, 0.0, 1.0, 1.0), description="position loop, 1/s")
-    kpv: Vec6 = Field((400.0, 700.0, 700.0, 0.0, 250.0, 220.0), description="velocity loop P, N s/m, N m s")
-    kiv: Vec6 = Field((400.0, 700.0, 700.0, 0.0, 250.0, 220.0), description="velocity loop I, N/m, N m")
+    kpp: Vec6 = Field((1.0, 1.0, 1.0, 1.0, 1.0, 1.0), description="position loop, 1/s")
+    kpv: Vec6 = Field((400.0, 700.0, 700.0, 34.0, 250.0, 220.0), description="velocity loop P, N s/m, N m s "
+                      "(roll: used only where the model has roll authority, vehicle_force_limits K > 0; "
+                      "Nessie has none, and the paper's Eq. 5 leaves roll out)")
+    kiv: Vec6 = Field((400.0, 700.0, 700.0, 34.0, 250.0, 220.0), description="velocity loop I, N/m, N m")
     speed_limit: Vec6 = Field((1.0, 1.0, 1.0, 0.5, 0.5, 0.5), description="nominal speeds (paper Sec. 4)")
     stop_decel: float = Field(0.03, ge=0, description="at the switch the vehicle's reference brakes to rest at "
                               "this deceleration, m/s^2 (0: an immediate hold, Algorithm 1 literally)")
+    design_inertia: Vec6 = Field((86.0, 181.0, 172.0, 7.5, 48.7, 44.4), description="the vehicle inertia per "
+                                 "axis the gains above are set for, kg, kg m^2: nessie-hdt's (rigid + added mass + "
+                                 "the stowed arm, diagonal of the estimated M); see sized_pilim")
+    inertia_band: float | None = Field(1.5, ge=1, description="sized_pilim: kpv and kiv are kept while the model's "
+                                       "inertia is within this factor of design_inertia and scaled with it beyond "
+                                       "(None: never scaled)")
+
+
+def band_scale(r, band: float):
+    """The factor a gain designed for one plant gets on a plant ``r`` times as heavy: 1 while r is
+    within ``band`` of 1 (the design's margins cover it: the controller's estimate of the design
+    plant itself, 3% heavy by default, keeps its gains exactly), r / band above, r band below
+    (continuous)."""
+    r = np.asarray(r, dtype=float)
+    return np.where(r > band, r / band, np.where(r < 1.0 / band, r * band, 1.0))
+
+
+def sized_pilim(g: PILIMGains, inertia) -> PILIMGains:
+    """PILIM gains sized for a vehicle of diagonal inertia ``inertia`` (6: the estimated model's
+    M[:6, :6] diagonal at the start, rigid + added mass + arm; kg, kg m^2).
+
+    The rule: a sampled velocity loop's behaviour is set by its gain per sample, kpv T / M (and
+    the integral's zero kiv / kpv), not by kpv itself. The defaults put kpv T / M at 0.4-0.5
+    for ``design_inertia`` (Nessie, PILIMGains). For another vehicle, kpv and kiv are scaled per
+    axis by the inertia ratio r = M / design_inertia beyond the band ``inertia_band`` (b,
+    :func:`band_scale`), so kpv T / M stays within a factor b of the design's per-sample gain:
+    Nessie's estimate (within a few % of the design) keeps its gains exactly; the BlueROV2 Heavy (21-28 kg in translation, 0.6-0.8 kg m^2 in pitch
+    and yaw: r = 0.013-0.24) gets gains 6 to 50 times smaller, where the design's would give
+    kpv T / M of 2-37 (unstable at 10 Hz). kpp (1/s), the speed limits and stop_decel are rates
+    and stay; the saturation limits are the model's own."""
+    if g.inertia_band is None:
+        return g
+    f = band_scale(np.asarray(inertia, dtype=float) / np.asarray(g.design_inertia, dtype=float), g.inertia_band)
+    if np.all(f == 1.0):
+        return g
+    return g.model_copy(update={"kpv": tuple(float(x) for x in np.array(g.kpv) * f),
+                                "kiv": tuple(float(x) for x in np.array(g.kiv) * f)})
+
+
+def sized_m_min(g: DecoupledArmGains, arm_mass: float) -> float:
+    """The bound m_min of the decoupled arm's gain law k M(x)^-1 for an arm of ``arm_mass`` kg
+    (every body but the vehicle, in the estimated model).
+
+    The rule: an arm's operational-space inertia M(x) = J#^T M J# scales with its mass at a given
+    geometry, and m_min is the M(x) of the folded postures where the law would exceed the loop's
+    1 / T (DecoupledArmGains), so it scales with the arm's mass: m_min (arm_mass / design_arm_mass),
+    beyond the band ``mass_band`` (:func:`band_scale`: nessie-hdt's estimated 9.27 kg arm keeps
+    6 kg exactly). On the Reach Alpha 5 (1.12 kg, 1.15 kg estimated; M(x) 0.33-0.85 kg along the
+    contact normal) the unscaled 6 kg bound held k M(x)^-1 at 4-11 1/s in every posture, the
+    arm stalled short of the goal (no contact); scaled to 1.15 kg it reaches and holds still
+    (tests/test_bluerov_control.py; 0.94 and 2.4 kg did as well, 6 kg did not)."""
+    if g.design_arm_mass is None:
+        return g.m_min
+    return g.m_min * float(band_scale(float(arm_mass) / g.design_arm_mass, g.mass_band))
 
 
 class NullSpaceGains(_Strict):
@@ -68,6 +126,10 @@ class NullSpaceGains(_Strict):
     attitude_kp: float = Field(4.0, ge=0, description="vehicle pitch levelling and yaw hold, 1/s^2 (coupled: roll "
                                "is left to its restoring moment, see CoupledController._secondary)")
     attitude_kd: float = Field(4.0, ge=0, description="vehicle angular rate damping, 1/s")
+    design_inertia: float = Field(46.5, gt=0, description="the vehicle's pitch and yaw inertia the attitude gains "
+                                  "are set for, kg m^2 (nessie-hdt's, mean of the two; see sized_gains)")
+    attitude_bound: float = Field(0.4, gt=0, description="sized_gains: sqrt(attitude_kp) T is kept at or below this "
+                                  "(0.4 at 10 Hz: attitude_kp <= 16 1/s^2)")
     vehicle_kp: float = Field(0.3, ge=0, description="coupled: vehicle pulled to where the arm at its posture "
                               "reaches the end-effector reference, 1/s^2")
     vehicle_kd: float = Field(1.0, ge=0, description="coupled: vehicle velocity to the end-effector reference's, 1/s")
@@ -121,7 +183,12 @@ class DecoupledArmGains(_Strict):
     limit-cycles."""
 
     k_scale: float = Field(0.5, gt=0, description="factor on Appendix B's k: k M(x)^-1 of 1-5 1/s for the arm")
-    m_min: float = Field(6.0, ge=0, description="lower bound of the arm's M(x) in the gain law k M(x)^-1, kg")
+    m_min: float = Field(6.0, ge=0, description="lower bound of the arm's M(x) in the gain law k M(x)^-1, kg, for "
+                         "an arm of design_arm_mass (scaled with the arm's mass, sized_m_min)")
+    design_arm_mass: float | None = Field(9.0, gt=0, description="the arm mass m_min is set for, kg (nessie-hdt's "
+                                          "HDT arm); None: m_min as given on every arm")
+    mass_band: float = Field(1.5, ge=1, description="sized_m_min: m_min is kept for an arm within this factor "
+                             "of design_arm_mass and scaled with its mass beyond")
     rho1_scale: float = Field(1.0, gt=0, description="factor on Appendix B's rho1 for the arm")
     phi_s: float | None = Field(None, gt=0, description="sigmoid width of s for the arm (None: SMCGains.phi_s)")
     speed_ratio: float = Field(0.9, gt=0, le=1, description="commanded joint rates within this fraction of the drives' limit")
@@ -145,3 +212,28 @@ class Gains(_Strict):
     arm: DecoupledArmGains = DecoupledArmGains()
     pilim: PILIMGains = PILIMGains()
     null: NullSpaceGains = NullSpaceGains()
+
+
+def sized_gains(gains: Gains, model, period: float) -> Gains:
+    """``gains`` sized for ``model`` (the controller's estimated model) at the control ``period``:
+    the coupled strategy's null-space attitude law (the decoupled strategy sizes its own PILIM
+    and arm bound at reset, :func:`sized_pilim`, :func:`sized_m_min`).
+
+    The attitude law is an acceleration, kp (att error) + kd (rate), through the vehicle's
+    inertia I, so its stiffness kp I (N m/rad) falls with I while the disturbances it must hold
+    (the restoring and arm moments) fall less: on the BlueROV2 Heavy (I = 0.45-0.6 kg m^2 in
+    pitch and yaw, about 100 times less than Nessie's 54) 4 1/s^2 is 2 N m/rad, and the vehicle pitched 22 deg while the
+    arm unfolded. The rule: kp is scaled by 1 / band_scale(I / design_inertia, 1.5) (1 for
+    Nessie's estimate), up to the sampled loop's bound sqrt(kp) T <= attitude_bound; kd keeps the
+    damping ratio (kd scales with sqrt(kp))."""
+    import uvms
+
+    g = gains.null
+    M = uvms.mass_matrix(model, model.create_data(), model.neutral())
+    r = float(np.mean(np.diag(M)[4:6])) / g.design_inertia
+    f = float(1.0 / band_scale(r, 1.5))
+    if f == 1.0 or g.attitude_kp <= 0.0:
+        return gains
+    kp = min(g.attitude_kp * f, max(g.attitude_kp, (g.attitude_bound / period) ** 2))
+    kd = g.attitude_kd * float(np.sqrt(kp / g.attitude_kp))
+    return gains.model_copy(update={"null": g.model_copy(update={"attitude_kp": kp, "attitude_kd": kd})})
