@@ -112,3 +112,17 @@ def test_pilim_integral_stops_when_the_thrusters_fall_short():
     b.account(tau)  # everything applied: nothing changes
     assert a.integral[5] == 0.0 and b.integral[5] != 0.0
     assert a.integral[0] == b.integral[0] != 0.0
+
+
+def test_decoupled_holds_still_with_thrusters_at_the_stiff_case():
+    """With the thrusters as actuators, PILIM's velocity loop is bounded below their 0.55 Hz lag
+    (PILIM.use_thrusters): the paper's stiff case (Ke 1e5) at 50 N holds still and every command
+    of the last 30 s lies inside the polytope (before: 0.42 m of excursion, 30 deg of roll)."""
+    out = run_scenario(dict(strategy="decoupled", goal=(2.0, 0.0, -2.0), stiffness=1e5, force_des=50.0,
+                            duration=95.0, thrusters=True))
+    s = out.summary
+    assert s["success"], s["reason"]
+    assert s["tangential_p2p_m"] <= 0.01 and s["force_ripple_n"] <= 0.05 * 50.0
+    df = out.result.to_pandas()
+    last = df[df.t >= df.t.iloc[-1] - 30.0]
+    assert last["alloc_exact"].min() == 1.0, last["alloc_residual"].max()

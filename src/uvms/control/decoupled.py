@@ -61,14 +61,17 @@ class PILIM:
     def use_thrusters(self, thrusters, cutoff_hz: float | None = None) -> None:
         """The vehicle's actuators are ``thrusters`` (a ``uvms.control.allocation.ThrusterSet``)
         that follow their command through a first-order lag at ``cutoff_hz``: the velocity loop's
-        crossover kpv / M is bounded at half the lag's corner 2 pi f_c, per axis (kiv keeps its
-        ratio to kpv). The box-actuator gains put it at 4-5 1/s, beyond Nessie's 3.5 rad/s
-        corner, and the lagged loop rang (docs/control.md, "Thrusters as the actuators"). What the
-        thrusters fall short of is accounted by :meth:`account`."""
+        crossover kpv / M is bounded at half the lag's corner 2 pi f_c, per axis, and the
+        integral's zero kiv / kpv comes down by the same factor (kiv by its square), so that it
+        stays as far below the crossover as in the design. The box-actuator gains put the
+        crossover at 4-5 1/s, beyond Nessie's 3.5 rad/s corner: the lagged loop rang, the
+        vertical pair saturated on heave and pitch together and the stiff case rolled 30-37 deg
+        (docs/control.md, "Thrusters as the actuators"). What the thrusters fall short of is
+        accounted by :meth:`account`."""
         if cutoff_hz is not None and self.inertia is not None:
             kpv = np.minimum(self.kpv, 0.5 * 2.0 * np.pi * cutoff_hz * self.inertia)
             ratio = np.divide(kpv, self.kpv, out=np.ones(6), where=self.kpv > 0)
-            self.kpv, self.kiv = kpv, self.kiv * ratio
+            self.kpv, self.kiv = kpv, self.kiv * ratio ** 2
 
     def __call__(self, p_des_W, att_des, p_WB, R_WB, rpy, nu, v_ff_W=None) -> np.ndarray:
         e = np.zeros(6)
