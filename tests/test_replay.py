@@ -192,3 +192,15 @@ class _nothing:
 
     def __exit__(self, *exc):
         return False
+
+
+def test_replay_of_nothing_is_one_line_and_writes_nothing(tmp_path):
+    """Only wrong paths: an argument error (exit 2, one line), no report folder."""
+    import subprocess
+    import sys
+
+    out = tmp_path / "r"
+    p = subprocess.run([sys.executable, "-m", "uvms", "replay", str(tmp_path / "no_such_run"), "--out", str(out)],
+                       capture_output=True, text=True)
+    assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1 and "no_such_run_mocap.csv" in p.stderr
+    assert not out.exists()

@@ -245,6 +245,11 @@ def cmd_replay(args) -> int:
     if args.animate_run is not None and args.animate_run not in {p.name for p in runs}:
         raise ConfigError(f"--animate-run {args.animate_run}: not one of the runs given "
                           f"({', '.join(p.name for p in runs[:5])}{', ...' if len(runs) > 5 else ''})")
+    missing = [p for p in runs if not Path(f"{p}_mocap.csv").is_file()]
+    if runs and len(missing) == len(runs):  # nothing to replay: an argument error, before any output
+        raise ConfigError(f"RUN: {missing[0]}_mocap.csv: no such file" + (
+            f" (and none of the other {len(runs) - 1} runs has its mocap file)" if len(runs) > 1 else "")
+            + "; expected path prefixes of recordings (PREFIX_mocap.csv, PREFIX_imu.csv, PREFIX_joint_states.csv)")
     check_model_arg(args.model)
     cfg = replay_config(args.replay_config, args.dt)
     folder = RunFolder(args.out, {"command": "replay", "runs": [str(p) for p in runs], "model": args.model,
