@@ -52,3 +52,49 @@ def rand_state():
         return random_q(model, rng), random_v(model, rng), rng.normal(size=model.nv)
 
     return make
+
+
+def reference_prescribed(model, data, q0, v0, dt, qj, qdj, qddj):
+    """Test oracle of ``uvms.simulate_prescribed``: RK4 on the vehicle written on the public API,
+    M_vv a_v = -(M_vj qdd_j + b_v), joints from the samples (every dt / 2)."""
+    n = (qj.shape[0] - 1) // 2
+    q, v = q0.copy(), v0.copy()
+
+    def deriv(qv, vv, g):
+        qs, vs = qv.copy(), vv.copy()
+        qs[7:], vs[6:] = qj[g], qdj[g]
+        M = uvms.mass_matrix(model, data, qs)
+        b = uvms.bias_forces(model, data, qs, vs)
+        av = np.linalg.solve(M[:6, :6], -(M[:6, 6:] @ qddj[g] + b[:6]))
+        R = uvms.body_poses(model, data, qs)[0][0]
+        x, y, z, w = qs[3:7]
+        wx, wy, wz = vs[3:6]
+        dq = np.r_[R @ vs[:3], 0.5 * np.array([w * wx + y * wz - z * wy, w * wy + z * wx - x * wz,
+                                                w * wz + x * wy - y * wx, -x * wx - y * wy - z * wz])]
+        return dq, av
+
+    out_q, out_v = [q.copy()], [v.copy()]
+    q[7:], v[6:] = qj[0], qdj[0]
+    out_q[0], out_v[0] = q.copy(), v.copy()
+    for k in range(n):
+        g0, g1, g2 = 2 * k, 2 * k + 1, 2 * k + 2
+        k1 = deriv(q, v, g0)
+        q2, v2 = q.copy(), v.copy()
+        q2[:7] += 0.5 * dt * k1[0]
+        v2[:6] += 0.5 * dt * k1[1]
+        k2 = deriv(q2, v2, g1)
+        q3, v3 = q.copy(), v.copy()
+        q3[:7] += 0.5 * dt * k2[0]
+        v3[:6] += 0.5 * dt * k2[1]
+        k3 = deriv(q3, v3, g1)
+        q4, v4 = q.copy(), v.copy()
+        q4[:7] += dt * k3[0]
+        v4[:6] += dt * k3[1]
+        k4 = deriv(q4, v4, g2)
+        q[:7] += dt / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
+        v[:6] += dt / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
+        q[3:7] /= np.linalg.norm(q[3:7])
+        q[7:], v[6:] = qj[g2], qdj[g2]
+        out_q.append(q.copy())
+        out_v.append(v.copy())
+    return np.array(out_q), np.array(out_v)

@@ -16,6 +16,8 @@ from uvms.cli import main
 from uvms.experiments import hinsdale as H
 from uvms.experiments import replay as RP
 
+from conftest import reference_prescribed
+
 HERE = Path(__file__).parent / "data" / "hinsdale"
 EXCERPT = HERE / "traj012-3"
 
@@ -59,7 +61,7 @@ def test_free_floating_impulse_conserved(rov, added_mass):
     qj, qdj, qddj = _arm_motion(m, n, dt)
     q0 = np.concatenate([[0.1, -0.2, 0.3], Rotation.from_euler("xyz", [0.1, -0.2, 0.5]).as_quat(), qj[0]])
     v0 = np.concatenate([[0.05, -0.02, 0.01, 0.1, -0.05, 0.02], qdj[0]])
-    q, v = RP.simulate_prescribed_reference(m, d, q0, v0, dt, qj, qdj, qddj)
+    q, v = uvms.simulate_prescribed(m, d, q0, v0, dt, qj, qdj, qddj)
     l0, a0 = _momenta(m, d, q[0], v[0])
     scale = np.linalg.norm(uvms.mass_matrix(m, d, q[0]) @ np.abs(v[0]))
     assert np.ptp(v[:, 3:6], axis=0).max() > 0.05  # the arm really shakes the vehicle
@@ -70,14 +72,13 @@ def test_free_floating_impulse_conserved(rov, added_mass):
     np.testing.assert_array_equal(q[:, 7:], qj[::2])
 
 
-@pytest.mark.skipif(not hasattr(uvms.dynamics, "simulate_prescribed"), reason="compiled kernel not in this uvms yet")
 def test_compiled_kernel_matches_reference(rov):
     d = rov.create_data()
     dt, n = 0.01, 300
     qj, qdj, qddj = _arm_motion(rov, n, dt, seed=3)
     q0 = np.concatenate([[0.0, 0.0, 0.5], Rotation.from_euler("xyz", [0.05, 0.1, 1.0]).as_quat(), qj[0]])
     v0 = np.concatenate([[0.02, 0.0, -0.01, 0.0, 0.03, 0.0], qdj[0]])
-    qr, vr = RP.simulate_prescribed_reference(rov, d, q0, v0, dt, qj, qdj, qddj)
+    qr, vr = reference_prescribed(rov, d, q0, v0, dt, qj, qdj, qddj)
     qc, vc = uvms.dynamics.simulate_prescribed(rov, d, q0, v0, dt, qj, qdj, qddj)
     np.testing.assert_allclose(qc[:, :3], qr[:, :3], atol=1e-8)
     ang = (Rotation.from_quat(qc[:, 3:7]) * Rotation.from_quat(qr[:, 3:7]).inv()).magnitude()

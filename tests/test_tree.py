@@ -20,7 +20,7 @@ import yaml
 import uvms
 from uvms.model.model import rpy_to_matrix
 
-from conftest import DATA, random_q, random_v
+from conftest import DATA, random_q, random_v, reference_prescribed
 
 TOL = 1e-9
 SHIPPED = Path(uvms.__file__).parent / "model" / "data"
@@ -254,51 +254,6 @@ def test_ballast_lumped_into_mass_and_buoyancy():
 
 
 # ---------------------------------------------------------------------- prescribed joints
-def _reference_prescribed(model, data, q0, v0, dt, qj, qdj, qddj):
-    """RK4 on the vehicle with the public API: M_vv a_v = -(M_vj qdd_j + b_v)."""
-    n = (qj.shape[0] - 1) // 2
-    q, v = q0.copy(), v0.copy()
-
-    def deriv(qv, vv, g):
-        qs, vs = qv.copy(), vv.copy()
-        qs[7:], vs[6:] = qj[g], qdj[g]
-        M = uvms.mass_matrix(model, data, qs)
-        b = uvms.bias_forces(model, data, qs, vs)
-        av = np.linalg.solve(M[:6, :6], -(M[:6, 6:] @ qddj[g] + b[:6]))
-        R = uvms.body_poses(model, data, qs)[0][0]
-        x, y, z, w = qs[3:7]
-        wx, wy, wz = vs[3:6]
-        dq = np.r_[R @ vs[:3], 0.5 * np.array([w * wx + y * wz - z * wy, w * wy + z * wx - x * wz,
-                                                w * wz + x * wy - y * wx, -x * wx - y * wy - z * wz])]
-        return dq, av
-
-    out_q, out_v = [q.copy()], [v.copy()]
-    q[7:], v[6:] = qj[0], qdj[0]
-    out_q[0], out_v[0] = q.copy(), v.copy()
-    for k in range(n):
-        g0, g1, g2 = 2 * k, 2 * k + 1, 2 * k + 2
-        k1 = deriv(q, v, g0)
-        q2, v2 = q.copy(), v.copy()
-        q2[:7] += 0.5 * dt * k1[0]
-        v2[:6] += 0.5 * dt * k1[1]
-        k2 = deriv(q2, v2, g1)
-        q3, v3 = q.copy(), v.copy()
-        q3[:7] += 0.5 * dt * k2[0]
-        v3[:6] += 0.5 * dt * k2[1]
-        k3 = deriv(q3, v3, g1)
-        q4, v4 = q.copy(), v.copy()
-        q4[:7] += dt * k3[0]
-        v4[:6] += dt * k3[1]
-        k4 = deriv(q4, v4, g2)
-        q[:7] += dt / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
-        v[:6] += dt / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
-        q[3:7] /= np.linalg.norm(q[3:7])
-        q[7:], v[6:] = qj[g2], qdj[g2]
-        out_q.append(q.copy())
-        out_v.append(v.copy())
-    return np.array(out_q), np.array(out_v)
-
-
 def _joint_motion(model, n, dt, amp=0.4, w=1.3):
     t = np.arange(2 * n + 1) * dt / 2
     ph = np.arange(model.nj)[None, :]
@@ -321,7 +276,7 @@ def test_prescribed_matches_reference_integrator(name):
     q0, v0 = model.neutral(), np.zeros(model.nv)
     v0[:6] = [0.05, -0.02, 0.01, 0.03, -0.02, 0.01]
     q, v = uvms.simulate_prescribed(model, data, q0, v0, dt, qj, qdj, qddj)
-    qr, vr = _reference_prescribed(model, data, q0, v0, dt, qj, qdj, qddj)
+    qr, vr = reference_prescribed(model, data, q0, v0, dt, qj, qdj, qddj)
     _close(q, qr, tol=1e-10)
     _close(v, vr, tol=1e-10)
     np.testing.assert_array_equal(q[:, 7:], qj[::2])

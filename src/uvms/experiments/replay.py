@@ -14,8 +14,8 @@ For one run (:func:`replay_run`):
    seconds of mocap position and attitude. The mocap tracks a body M whose pose in the vehicle frame,
    ``T_BM = (p_BM, rpy_BM)``, is a replay parameter (identified by ``uvms identify``).
 3. The vehicle's motion is integrated with RK4 (step ``dt``) under the model's dynamics with
-   the thrusters off and the joints prescribed (:func:`simulate_prescribed_reference`, or the
-   compiled ``uvms.dynamics.simulate_prescribed`` when it exists).
+   the thrusters off and the joints prescribed (the compiled
+   :func:`uvms.dynamics.simulate_prescribed`).
 4. The simulated pose of M is sampled at every mocap time stamp (linear in position, slerp in
    attitude between RK4 steps) and compared with the mocap: RMSE of roll, pitch, yaw (deg,
    ZYX Euler as in the mocap file) and of x, y, z (m), over the samples the reader trusted,
@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -37,7 +37,7 @@ from uvms.errors import ConfigError, SimulationError
 from uvms.experiments import hinsdale as H
 
 __all__ = [
-    "ReplayConfig", "JointFit", "fit_joints", "simulate_prescribed_reference", "simulate_prescribed",
+    "ReplayConfig", "JointFit", "fit_joints",
     "initial_state", "replay_run", "ReplayResult", "metrics", "JOINT_SMOOTHING", "JOINT_FIT_LIMIT_DEG",
     "CHANNELS", "mocap_csv_frame", "recorded_vehicle_pose", "DEFAULT_MODEL", "JOINT_FIT_TARGET_DEG", "RIG", "run_replay", "parallel_map", "Pool",
 ]
@@ -149,86 +149,6 @@ def cached_fit(run: H.Run, joint_names: tuple, lam: float) -> JointFit:
     return f
 
 
-# ---------------------------------------------------------------------- dynamics
-def _quat_mul(a, b):
-    ax, ay, az, aw = a
-    bx, by, bz, bw = b
-    return np.array([aw * bx + ax * bw + ay * bz - az * by,
-                     aw * by - ax * bz + ay * bw + az * bx,
-                     aw * bz + ax * by - ay * bx + az * bw,
-                     aw * bw - ax * bx - ay * by - az * bz])
-
-
-def _quat_R(qt):
-    return Rotation.from_quat(qt).as_matrix()
-
-
-def simulate_prescribed_reference(model, data, q0, v0, dt, qj, qdj, qddj):
-    """Reference (pure Python, public API) of ``uvms.dynamics.simulate_prescribed``.
-
-    The arm's joints follow ``qj, qdj, qddj`` sampled every ``dt/2`` (arrays (2n+1, nj)); the
-    vehicle moves freely with no actuation: per RK4 stage, ``M = uvms.mass_matrix`` and
-    ``h = uvms.inverse_dynamics(q, v, [0, qdd_j]) = M[:, j] qdd_j + b``, and the vehicle
-    acceleration solves ``M_vv a_v = -h_v``. Position ``dp_W = R_WB v_B``, attitude
-    ``dquat = quat * (omega_B, 0) / 2`` (normalised after each step). Returns q (n+1, nq) and
-    v (n+1, nv), the joint entries equal to the prescription.
-    """
-    qj, qdj, qddj = (np.asarray(a, dtype=float) for a in (qj, qdj, qddj))
-    nj = model.nj
-    if qj.ndim != 2 or qj.shape[1] != nj or qj.shape[0] % 2 != 1 or qj.shape != qdj.shape or qj.shape != qddj.shape:
-        raise ValueError(f"qj, qdj, qddj: expected arrays of shape (2n+1, {nj}), got {qj.shape}, {qdj.shape}, {qddj.shape}")
-    n = (qj.shape[0] - 1) // 2
-    q = np.zeros((n + 1, model.nq))
-    v = np.zeros((n + 1, model.nv))
-    q[0] = np.asarray(q0, dtype=float)
-    v[0] = np.asarray(v0, dtype=float)
-    q[0, 3:7] /= np.linalg.norm(q[0, 3:7])
-    a_full = np.zeros(model.nv)
-    qs = np.zeros(model.nq)
-    vs = np.zeros(model.nv)
-
-    def deriv(p, quat, nu, k):
-        quat = quat / np.linalg.norm(quat)
-        qs[:3], qs[3:7], qs[7:] = p, quat, qj[k]
-        vs[:6], vs[6:] = nu, qdj[k]
-        a_full[6:] = qddj[k]
-        M = uvms.mass_matrix(model, data, qs)
-        h = uvms.inverse_dynamics(model, data, qs, vs, a_full)
-        av = np.linalg.solve(M[:6, :6], -h[:6])
-        dp = _quat_R(quat) @ nu[:3]
-        dquat = 0.5 * _quat_mul(quat, np.array([nu[3], nu[4], nu[5], 0.0]))
-        return dp, dquat, av
-
-    p, quat, nu = q[0, :3].copy(), q[0, 3:7].copy(), v[0, :6].copy()
-    for i in range(n):
-        k = 2 * i
-        d1 = deriv(p, quat, nu, k)
-        d2 = deriv(p + 0.5 * dt * d1[0], quat + 0.5 * dt * d1[1], nu + 0.5 * dt * d1[2], k + 1)
-        d3 = deriv(p + 0.5 * dt * d2[0], quat + 0.5 * dt * d2[1], nu + 0.5 * dt * d2[2], k + 1)
-        d4 = deriv(p + dt * d3[0], quat + dt * d3[1], nu + dt * d3[2], k + 2)
-        p = p + dt / 6.0 * (d1[0] + 2 * d2[0] + 2 * d3[0] + d4[0])
-        quat = quat + dt / 6.0 * (d1[1] + 2 * d2[1] + 2 * d3[1] + d4[1])
-        quat /= np.linalg.norm(quat)
-        nu = nu + dt / 6.0 * (d1[2] + 2 * d2[2] + 2 * d3[2] + d4[2])
-        if not (np.all(np.isfinite(nu)) and np.all(np.isfinite(p))):
-            raise SimulationError(f"replay diverged at step {i + 1} (t = {(i + 1) * dt:.3f} s): vehicle state not finite",
-                                  time_s=(i + 1) * dt, what="vehicle state")
-        q[i + 1, :3], q[i + 1, 3:7], v[i + 1, :6] = p, quat, nu
-    q[:, 7:] = qj[::2]
-    v[:, 6:] = qdj[::2]
-    return q, v
-
-
-def simulate_prescribed(model, data, q0, v0, dt, qj, qdj, qddj):
-    """The compiled kernel when the installed uvms has it, else the reference."""
-    import uvms.dynamics
-
-    fn = getattr(uvms.dynamics, "simulate_prescribed", None)
-    if fn is None:
-        return simulate_prescribed_reference(model, data, q0, v0, dt, qj, qdj, qddj)
-    return fn(model, data, q0, v0, dt, qj, qdj, qddj)
-
-
 # ---------------------------------------------------------------------- initial state
 def initial_state(run: H.Run, cfg: ReplayConfig):
     """Vehicle pose (p_WB, quat_WB) and body velocity (v_B, omega_B) at the run's first sample."""
@@ -277,12 +197,13 @@ class ReplayResult:
 
 def replay_run(run: H.Run, model, cfg: ReplayConfig | None = None, data=None, dynamics=None,
                at: np.ndarray | None = None) -> ReplayResult:
-    """Replay one run (module docstring). ``dynamics`` defaults to :func:`simulate_prescribed`.
+    """Replay one run (module docstring). ``dynamics`` defaults to :func:`uvms.dynamics.simulate_prescribed`.
 
     ``at``: indices of the mocap samples wanted (default all); with ``at`` the result holds the
     simulated pose only there and no metrics (the identification's fast path)."""
     cfg = cfg or ReplayConfig()
-    dynamics = dynamics or simulate_prescribed
+    if dynamics is None:
+        from uvms.dynamics import simulate_prescribed as dynamics
     data = data or model.create_data()
     t_wall = time.perf_counter()
     fit = cached_fit(run, tuple(model.joint_names), cfg.joint_smoothing)
