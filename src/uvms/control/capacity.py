@@ -34,6 +34,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from uvms.dynamics import body_poses, end_effector_jacobian, end_effector_pose, inverse_dynamics
+from uvms.rotations import quat_from_rpy, rpy_from_quat
 
 AXES = ("surge X", "sway Y", "heave Z", "roll K", "pitch M", "yaw N")
 ATTITUDE = ("roll", "pitch", "yaw")
@@ -64,15 +65,7 @@ class Capacity:
     @property
     def rpy(self) -> np.ndarray:
         """Vehicle roll, pitch, yaw (ZYX), rad."""
-        from scipy.spatial.transform import Rotation
-
-        return Rotation.from_quat(self.q[3:7]).as_euler("ZYX")[::-1].copy()
-
-
-def _quat(rpy) -> np.ndarray:
-    from scipy.spatial.transform import Rotation
-
-    return Rotation.from_euler("ZYX", [rpy[2], rpy[1], rpy[0]]).as_quat()  # x, y, z, w
+        return rpy_from_quat(self.q[3:7])
 
 
 def max_contact_force(model, goal_W, normal_W=(1.0, 0.0, 0.0), *, free_attitude=("roll",), attitude=(0.0, 0.0, 0.0),
@@ -148,7 +141,7 @@ def max_contact_force(model, goal_W, normal_W=(1.0, 0.0, 0.0), *, free_attitude=
         rpy = att0.copy()
         rpy[i_att] = x[1:1 + na]
         q = np.zeros(model.nq)
-        q[3:7] = _quat(rpy)
+        q[3:7] = quat_from_rpy(rpy)
         q[7:] = posture if fixed_posture else x[1 + na:1 + na + nq_free]
         if vehicle_position is None:  # put the vehicle where the end-effector is at the goal
             q[:3] = goal - end_effector_pose(model, data, q)[:3, 3]

@@ -148,8 +148,9 @@ def to_mocap(p_W, quat_WB) -> tuple[np.ndarray, np.ndarray]:
 
 def euler_zyx_deg(quat) -> np.ndarray:
     """(n, 3) roll, pitch, yaw in degrees (ZYX Euler, as the mocap file's columns) of (n, 4) quaternions."""
-    e = Rotation.from_quat(np.atleast_2d(quat)).as_euler("ZYX", degrees=True)
-    return e[:, ::-1]
+    from uvms.rotations import rpy_from_quat
+
+    return np.degrees(rpy_from_quat(np.atleast_2d(quat)))
 
 
 # ---------------------------------------------------------------------- naming

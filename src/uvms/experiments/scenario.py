@@ -21,6 +21,7 @@ from uvms.control.task import ContactTask, tangent_basis
 from uvms.errors import ConfigError, SimulationError, format_validation_error
 from uvms.experiments.feasibility import check_force, scenario_feasible_force
 from uvms.model import load_model
+from uvms.rotations import tilt as tilt_of
 from uvms.sim import PlaneContact, Result, Simulator, ThrusterLag
 
 Vec3 = tuple[float, float, float]
@@ -371,8 +372,7 @@ def hold_metrics(cfg: ScenarioConfig, plant, result: Result, t, ee, f_n, active,
     q = result.q[win, 7:]
     near = (q >= plant.upper - c.pinned_tolerance_rad) | (q <= plant.lower + c.pinned_tolerance_rad)
     pinned = [name for j, name in enumerate(plant.joint_names) if near[:, j].mean() > c.pinned_fraction]
-    qx, qy = result.q[:, 3], result.q[:, 4]
-    tilt = float(np.degrees(np.max(np.arccos(np.clip(1.0 - 2.0 * (qx ** 2 + qy ** 2), -1.0, 1.0)))))
+    tilt = float(np.degrees(np.max(tilt_of(result.q[:, 3:7]))))
     reasons = []
     if not active.any() and not (f_n > 0).any():
         reasons.append("no contact")
