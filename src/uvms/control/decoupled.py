@@ -411,7 +411,7 @@ class DecoupledController:
         J = self.view._jac(q)[:, 6:]  # leaves the kinematics at q
         W = self.view.data.W
         ie = m.ee_body
-        p = W[2][ie] + W[1][ie] @ m.p_ee
+        p = W.pw[ie] + W.Rw[ie] @ m.p_ee
         v = J @ qd_r
         a = J @ qdd_r + (J_next - J) @ qd_r / h
         return p, v, a, q_r

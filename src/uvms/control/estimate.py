@@ -99,7 +99,7 @@ class ModelView:
         h = 1e-4
         J_next = self._jac(self.integrate(q, v, h))
         J = self._jac(q)  # leaves the kinematics at q
-        Rw, pw = W[1], W[2]
+        Rw, pw = W.Rw, W.pw
         ie = m.ee_body
         R_WB = Rw[0].copy()
         R_WE = Rw[ie] @ m.R_ee
@@ -107,7 +107,7 @@ class ModelView:
         p_WA = pw[0] + R_WB @ m.p_parent[1]
         M = np.zeros((m.nv, m.nv))
         K.crba(P, W)
-        M[:] = W[7]
+        M[:] = W.M
         b = np.zeros(m.nv)
         K.rnea(P, W, q, v, np.zeros(m.nv), np.zeros(6), b)
         return Snapshot(

@@ -30,7 +30,7 @@ def arm_ik(view, q: np.ndarray, goal_W: np.ndarray, margin: float = 0.1, iters: 
     for _ in range(iters):
         K.kinematics(P, W, qq)
         ie = m.ee_body
-        p = W[2][ie] + W[1][ie] @ m.p_ee
+        p = W.pw[ie] + W.Rw[ie] @ m.p_ee
         e = np.asarray(goal_W) - p
         err = float(np.linalg.norm(e))
         if err < tol:

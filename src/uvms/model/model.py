@@ -136,20 +136,24 @@ class Model:
     def nj(self) -> int:
         return len(self.joint_names)
 
+    @functools.cached_property
+    def _ee_index(self) -> int:
+        return self.frame_names.index(self.ee_frame)
+
     @property
     def ee_body(self) -> int:
         """Body that carries the end-effector frame."""
-        return int(self.frame_body[self.frame_names.index(self.ee_frame)])
+        return int(self.frame_body[self._ee_index])
 
     @property
     def R_ee(self) -> np.ndarray:
         """Orientation of the end-effector frame in its body frame."""
-        return self.frame_R[self.frame_names.index(self.ee_frame)]
+        return self.frame_R[self._ee_index]
 
     @property
     def p_ee(self) -> np.ndarray:
         """Position of the end-effector frame in its body frame, m."""
-        return self.frame_p[self.frame_names.index(self.ee_frame)]
+        return self.frame_p[self._ee_index]
 
     @property
     def joint_limits(self) -> tuple[np.ndarray, np.ndarray]:

@@ -185,7 +185,7 @@ class Simulator:
         """Sensor readings of the true state. The wrist sensor reads in the end-effector frame."""
         P, W = self._data.P, self._data.W
         K.kinematics(P, W, q)
-        R_WE = W[1][self.model.ee_body] @ self.model.R_ee
+        R_WE = W.Rw[self.model.ee_body] @ self.model.R_ee
         wrench = np.zeros(6)
         wrench[:3] = R_WE.T @ f_W
         return Measurement(t=t, q=q.copy(), v=v.copy(), wrench_E=wrench)
@@ -306,7 +306,7 @@ class _Log:
         self.t[k], self.q[k], self.v[k], self.tau[k], self.f[k] = t, q, v, tau, f_W
         K.kinematics(data.P, data.W, q)
         ie = self.model.ee_body
-        self.p_ee[k] = data.W[2][ie] + data.W[1][ie] @ self.model.p_ee
+        self.p_ee[k] = data.W.pw[ie] + data.W.Rw[ie] @ self.model.p_ee
         for key, val in extra.items():
             arr = self.extra.get(key)
             if arr is None:
