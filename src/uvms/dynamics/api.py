@@ -52,6 +52,7 @@ def _check(model, data) -> None:
 def mass_matrix(model, data, q) -> np.ndarray:
     """Generalised inertia M(q), nv x nv: rigid body plus added mass when the model has it."""
     _check(model, data)
+    model.require_dynamics("mass_matrix")  # a kinematic description (no inertials) has none
     K.kinematics(data.P, data.W, _q(model, q))
     K.crba(data.P, data.W)
     return data.W.M.copy()
@@ -60,6 +61,7 @@ def mass_matrix(model, data, q) -> np.ndarray:
 def inverse_dynamics(model, data, q, v, a) -> np.ndarray:
     """tau = M(q) a + C(v) v + D(v) v + g(q) (RNEA with all enabled terms)."""
     _check(model, data)
+    model.require_dynamics("inverse_dynamics")
     q = _q(model, q)
     v = _arr("v", v, model.nv)
     a = _arr("a", a, model.nv)
@@ -80,6 +82,7 @@ def forward_dynamics(model, data, q, v, tau, f_ee_W=None) -> np.ndarray:
     ``f_ee_W`` is an optional force (3) applied at the end-effector point, world frame.
     """
     _check(model, data)
+    model.require_dynamics("forward_dynamics")
     q = _q(model, q)
     v = _arr("v", v, model.nv)
     tau = _arr("tau", tau, model.nv)

@@ -23,6 +23,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+import os
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -34,6 +35,8 @@ from pydantic import ValidationError
 
 from uvms.errors import ModelError, format_validation_error
 from uvms.model.schema import ModelFile
+from uvms.model.urdf import (MOVING, Description, attach, captured_stderr, joint_axis, lock_joints, mimic_of,
+                             one_line, read_description, set_inertials)
 from uvms.rotations import matrix_from_rpy, rpy_from_matrix
 
 BUILTIN_MODELS = {"nessie-hdt": "nessie_hdt.yaml", "bluerov2-alpha5": "bluerov2_alpha5.yaml"}
@@ -120,6 +123,8 @@ class Model:
     flags: HydroFlags = field(default_factory=HydroFlags)
     sources: dict = field(default_factory=dict, repr=False)
     notes: tuple[str, ...] = ()  # what the loader assumed (links without hydrodynamics, ...)
+    kinematic_only: bool = False  # a description without inertials: kinematics only
+    locked_joints: dict = field(default_factory=dict)  # joint -> the value it is locked at (now fixed)
 
     # ------------------------------------------------------------------ sizes
     @property
@@ -197,6 +202,13 @@ class Model:
         from uvms.dynamics.params import kernel_model
 
         return kernel_model(self)
+
+    def require_dynamics(self, what: str = "dynamics") -> None:
+        """ModelError (one line) when the model is kinematic only (its description has no inertials)."""
+        if self.kinematic_only:
+            raise ModelError(f"model {self.name!r}: {what} needs masses, and {Path(self.source_path).name} has no "
+                             f"<inertial> on any link: it loads for kinematics only (frame_pose, frame_jacobian, "
+                             f"animate); give the links inertials (the model file's 'inertials')")
 
     # ------------------------------------------------------------------ states
     def neutral(self) -> np.ndarray:
@@ -350,7 +362,7 @@ def _resolve(name_or_path: str | Path) -> Path:
         return Path(str(resources.files("uvms.model") / "data" / BUILTIN_MODELS[s]))
     p = Path(s)
     if p.is_dir():
-        raise ModelError(f"{s}: is a directory; expected a model file (.yaml) or a URDF (.urdf)")
+        raise ModelError(f"{s}: is a directory; expected a model file (.yaml) or a URDF (.urdf, .urdf.xacro)")
     if not p.exists():
         raise ModelError(
             f"{s}: no such model file, and not a built-in model (built-in: {', '.join(BUILTIN_MODELS)})"
@@ -382,42 +394,61 @@ class _Tree:
     frame_R: np.ndarray
     frame_p: np.ndarray
     notes: list
+    kinematic_only: bool = False
+    urdf_file: str = ""  # the URDF Pinocchio read (a prepared copy when it was changed)
+    files: list = field(default_factory=list)  # every file the description was read from
+    locked: dict = field(default_factory=dict)
 
 
-# Pinocchio joint models -> (uvms joint type, axis or None for the model's own)
+# Pinocchio joint models -> uvms joint type (the axis is read from the URDF: any direction)
 _PIN_JOINTS = {
-    "JointModelRX": ("revolute", (1.0, 0.0, 0.0)), "JointModelRY": ("revolute", (0.0, 1.0, 0.0)),
-    "JointModelRZ": ("revolute", (0.0, 0.0, 1.0)), "JointModelRevoluteUnaligned": ("revolute", None),
-    "JointModelRUBX": ("continuous", (1.0, 0.0, 0.0)), "JointModelRUBY": ("continuous", (0.0, 1.0, 0.0)),
-    "JointModelRUBZ": ("continuous", (0.0, 0.0, 1.0)),
-    "JointModelRevoluteUnboundedUnaligned": ("continuous", None),
-    "JointModelPX": ("prismatic", (1.0, 0.0, 0.0)), "JointModelPY": ("prismatic", (0.0, 1.0, 0.0)),
-    "JointModelPZ": ("prismatic", (0.0, 0.0, 1.0)), "JointModelPrismaticUnaligned": ("prismatic", None),
+    **{f"JointModelR{x}": "revolute" for x in ("X", "Y", "Z", "evoluteUnaligned")},
+    **{f"JointModelRUB{x}": "continuous" for x in ("X", "Y", "Z")},
+    "JointModelRevoluteUnboundedUnaligned": "continuous",
+    **{f"JointModelP{x}": "prismatic" for x in ("X", "Y", "Z", "rismaticUnaligned")},
 }
 
 
-def read_urdf(urdf_path: str | Path) -> _Tree:
-    """Parse a URDF with Pinocchio (free-flyer root) into the merged body tree.
+def read_urdf(urdf_path: str | Path, locked_joints: dict | None = None, package_paths=(),
+              xacro_args: dict | None = None) -> _Tree:
+    """Parse a URDF (or xacro) with Pinocchio (free-flyer root) into the merged body tree.
 
     Raises ModelError naming the file and the joint or link for what uvms cannot simulate.
     """
+    d = read_description(urdf_path, package_paths, xacro_args)
+    lock_joints(d, locked_joints, str(urdf_path))
+    return tree_of(d)
+
+
+def tree_of(d: Description) -> _Tree:
+    """The merged body tree of a prepared description (:mod:`uvms.model.urdf`)."""
     import pinocchio as pin
 
-    urdf_path = Path(urdf_path)
-    if not urdf_path.is_file():
-        raise ModelError(f"{urdf_path}: no such URDF file")
-    _check_urdf_numbers(urdf_path)
-    try:
-        pm = pin.buildModelFromUrdf(str(urdf_path), pin.JointModelFreeFlyer())
-    except Exception as exc:  # Pinocchio raises ValueError / RuntimeError with urdfdom's text
-        msg = " ".join(str(exc).split()) or type(exc).__name__
-        raise ModelError(f"{urdf_path}: cannot parse URDF: {msg}") from None
+    urdf_path = d.source
+    _check_urdf_numbers(d.root, urdf_path)
+    xml_joints = {j.get("name"): j for j in d.root.findall("joint")}
+    for name, j in xml_joints.items():
+        mm = mimic_of(j)
+        if mm is not None and j.get("type") in MOVING:
+            raise ModelError(f"{urdf_path}: joint '{name}' mimics joint '{mm[0]}': mimic joints move only when "
+                             f"their leader is locked (locked_joints: {{{mm[0]}: value}} in the model file)")
+    kinematic_only = not any(l.find("inertial") is not None for l in d.root.findall("link"))
+    with captured_stderr() as err:
+        try:
+            pm = pin.buildModelFromXML(d.xml(), pin.JointModelFreeFlyer())
+            exc = None
+        except Exception as e:  # Pinocchio raises ValueError / RuntimeError with urdfdom's text
+            exc = e
+    if exc is not None:
+        raise ModelError(f"{urdf_path}: cannot parse URDF: {one_line(f'{exc} {err[0]}') or type(exc).__name__}") from None
+    notes = list(d.notes)
+    if err and err[0]:
+        notes.append(f"the URDF parser said: {one_line(err[0])}")
     nb = pm.njoints - 1  # joint 0 is the universe
     names, jnames, jtypes, parent = [], [], [], np.full(nb, -1, dtype=np.int64)
     Rp, pp, ax = np.zeros((nb, 3, 3)), np.zeros((nb, 3)), np.zeros((nb, 3))
     mass, com, Ic = np.zeros(nb), np.zeros((nb, 3)), np.zeros((nb, 3, 3))
     lower, upper, vel, eff = (np.zeros(nb - 1) for _ in range(4))
-    notes = []
     # the link of each joint: the BODY frame attached to it with an identity placement
     body_link = {}
     for f in pm.frames:
@@ -440,11 +471,8 @@ def read_urdf(urdf_path: str | Path) -> _Tree:
         if short not in _PIN_JOINTS:
             raise ModelError(f"{urdf_path}: joint '{pm.names[jid]}': type {short.replace('JointModel', '')} "
                              f"is not supported (revolute, continuous, prismatic and fixed are)")
-        kind, a = _PIN_JOINTS[short]
-        if a is None:
-            a = np.array(jm.extract().axis, dtype=float)
-        a = np.asarray(a, dtype=float)
-        ax[b] = a / np.linalg.norm(a)
+        kind = _PIN_JOINTS[short]
+        ax[b] = joint_axis(xml_joints[pm.names[jid]])  # the URDF's axis, any direction (unit)
         jnames.append(pm.names[jid])
         jtypes.append(kind)
         j = b - 1
@@ -456,7 +484,7 @@ def read_urdf(urdf_path: str | Path) -> _Tree:
             if not (np.isfinite(lower[j]) and np.isfinite(upper[j]) and abs(lower[j]) < 1e300
                     and abs(upper[j]) < 1e300 and lower[j] < upper[j]):
                 raise ModelError(f"{urdf_path}: joint '{pm.names[jid]}': expected <limit lower upper> "
-                                 f"with lower < upper, got {lower[j]:.6g}, {upper[j]:.6g}")
+                                 f"with lower < upper (lower == upper locks the joint), got {lower[j]:.6g}, {upper[j]:.6g}")
         vel[j], eff[j] = pm.velocityLimit[iv], pm.effortLimit[iv]
         if not (0.0 < vel[j] < 1e300):
             vel[j] = np.inf
@@ -464,10 +492,19 @@ def read_urdf(urdf_path: str | Path) -> _Tree:
         if not (0.0 < eff[j] < 1e300):
             eff[j] = np.inf
             notes.append(f"joint '{pm.names[jid]}' has no effort limit in the URDF: none is applied")
-    for b, n in enumerate(names):
-        if not mass[b] > 0:
+    if kinematic_only:
+        notes.append("no link has an <inertial>: a kinematic model (frame poses, Jacobians, animation); "
+                     "dynamics need an inertial on every moving link (the model file's 'inertials')")
+    for b, n in enumerate([] if kinematic_only else names):
+        if mass[b] < 0 or not np.isfinite(mass[b]):
             raise ModelError(f"{urdf_path}: link '{n}': mass: expected a positive mass in kg "
                              f"(fixed links merged), got {mass[b]}")
+        if not mass[b] > 0:
+            what = "the root link (the vehicle)" if b == 0 else f"moved by joint '{jnames[b - 1]}'"
+            fix = ("give it an inertial (the model file's 'inertials')" if b == 0 else
+                   f"lock its joint (locked_joints: {{{jnames[b - 1]}: value}} in the model file) or give it "
+                   f"an inertial (the model file's 'inertials')")
+            raise ModelError(f"{urdf_path}: link '{n}' ({what}) has no mass (fixed links merged): {fix}")
         w = np.linalg.eigvalsh(Ic[b])
         if w.min() < -1e-12 * max(1.0, w.max()):
             raise ModelError(f"{urdf_path}: link '{n}': inertia: expected a positive semi-definite "
@@ -482,23 +519,17 @@ def read_urdf(urdf_path: str | Path) -> _Tree:
         frame_body=np.array([f.parentJoint - 1 for f in fr], dtype=np.int64),
         frame_R=np.array([f.placement.rotation for f in fr]),
         frame_p=np.array([f.placement.translation for f in fr]), notes=notes,
+        kinematic_only=kinematic_only, urdf_file=str(d.write()), files=list(d.files), locked=dict(d.locked),
     )
 
 
-def _check_urdf_numbers(urdf_path: Path) -> None:
+def _check_urdf_numbers(root, urdf_path: Path) -> None:
     """Every number of the URDF is well formed and finite, or a ModelError naming the element.
 
     urdfdom (inside Pinocchio) reads a malformed number as 0 without a word (a mass "abc"
     becomes a massless link), so the numbers are checked here first; the model itself is
     built by Pinocchio.
     """
-    import xml.etree.ElementTree as ET
-
-    try:
-        root = ET.parse(urdf_path).getroot()
-    except (ET.ParseError, OSError) as exc:
-        raise ModelError(f"{urdf_path}: cannot parse URDF: {exc}") from None
-
     def nums(where: str, text, n: int, finite: bool = True) -> None:
         try:
             vals = [float(x) for x in str(text).split()]
@@ -559,12 +590,17 @@ def _parallel(d) -> np.ndarray:
     return float(d @ d) * np.eye(3) - np.outer(d, d)
 
 
-def load_model(name_or_path: str | Path = "nessie-hdt") -> Model:
+def load_model(name_or_path: str | Path = "nessie-hdt", package_paths=(), xacro_args: dict | None = None) -> Model:
     """Load a built-in model by name (``"nessie-hdt"``), a model YAML file, or a bare URDF.
 
     A bare URDF (``.urdf``) loads as a dry model: gravity, no water, no joint friction,
     unlimited vehicle actuation, the end-effector at the URDF's last link. A model file names
     its URDF and adds the water (see ``docs/model.md``).
+
+    A bare description may be xacro (``robot.urdf.xacro``, expanded without ROS with
+    ``xacro_args``); ``package://``, ``file://`` and ``$(find pkg)`` paths are looked for in
+    ``package_paths``, then ``ROS_PACKAGE_PATH`` (a model file has keys for both:
+    ``docs/model-files.md``).
 
     Loaded models are kept per process (a Model is immutable): loading the same file again,
     unchanged (same size and modification time of the model file and its URDF), returns the
@@ -576,17 +612,19 @@ def load_model(name_or_path: str | Path = "nessie-hdt") -> Model:
         Naming the file, the key and what was expected.
     """
     path = _resolve(name_or_path)
-    key = str(path.resolve())
+    opts = (tuple(str(p) for p in package_paths), tuple(sorted((str(k), str(v)) for k, v in (xacro_args or {}).items())),
+            os.environ.get("ROS_PACKAGE_PATH", ""))
+    key = (str(path.resolve()), opts)
     hit = _LOADED.get(key)
     if hit is not None and all(_stamp(f) == st for f, st in hit[1]):
         return hit[0]
-    model = _load(path)
-    files = [path] + ([Path(model.urdf_path)] if Path(model.urdf_path) != path.resolve() else [])
+    model = _load(path, package_paths, xacro_args)
+    files = list(dict.fromkeys([path, *(Path(f) for f in model.sources.get("files", ()))]))
     _LOADED[key] = (model, [(f, _stamp(f)) for f in files])
     return model
 
 
-_LOADED: dict[str, tuple[Model, list]] = {}
+_LOADED: dict[tuple, tuple[Model, list]] = {}
 
 
 def _stamp(f: Path):
@@ -597,9 +635,16 @@ def _stamp(f: Path):
     return st.st_size, st.st_mtime_ns
 
 
-def _load(path: Path) -> Model:
-    if path.suffix.lower() == ".urdf":
-        return _dry_model(path)
+def _is_description(path: Path) -> bool:
+    return path.suffix.lower() in (".urdf", ".xacro")
+
+
+def _load(path: Path, package_paths=(), xacro_args=None) -> Model:
+    if _is_description(path):
+        return _dry_model(path, package_paths, xacro_args)
+    if package_paths or xacro_args:
+        raise ModelError(f"{path}: package paths and xacro arguments of a model file are its keys "
+                         f"'package_paths' and 'xacro_args', not options")
     try:
         text = path.read_text()
         try:  # libyaml's parser where PyYAML has it: ~5x faster; the same data
@@ -621,7 +666,7 @@ def _load(path: Path) -> Model:
     urdf_path = (path.parent / mf.urdf).resolve()
     if not urdf_path.exists():
         raise ModelError(f"{path}: key 'urdf': file {urdf_path} does not exist")
-    t = read_urdf(urdf_path)
+    t = _file_tree(path, mf, urdf_path)
     nb, nj = len(t.body_names), len(t.joint_names)
     unknown = [n for n in mf.links if n not in t.frame_names]
     if unknown:
@@ -669,7 +714,7 @@ def _load(path: Path) -> Model:
         notes.append(f"links without hydrodynamics (no entry in {path.name}): {', '.join(dry)}")
     env = mf.environment
     return Model(
-        name=mf.name, source_path=str(path), urdf_path=str(urdf_path),
+        name=mf.name, source_path=str(path), urdf_path=t.urdf_file,
         **_tree_fields(t),
         mass=_ro(mass), com=_ro(com), inertia_com=_ro(Ic), volume=_ro(vol), cob=_ro(cob),
         **_element_fields(elems),
@@ -685,9 +730,28 @@ def _load(path: Path) -> Model:
         thruster_response=act.thruster_response.value if act.thruster_response is not None else None,
         sources={"links": sources, "actuation": {k: getattr(act, k).source for k in type(act).model_fields
                                                  if getattr(act, k) is not None},
-                 "environment": {k: getattr(env, k).source for k in type(env).model_fields}},
-        notes=tuple(notes),
+                 "environment": {k: getattr(env, k).source for k in type(env).model_fields},
+                 "files": [str(f) for f in t.files]},
+        notes=tuple(notes), kinematic_only=t.kinematic_only, locked_joints=dict(t.locked),
     )
+
+
+def _file_tree(path: Path, mf: ModelFile, urdf_path: Path) -> _Tree:
+    """The body tree of a model file: its description, the attached ones, its inertials and
+    locked joints (docs/model-files.md, "Descriptions as published")."""
+    where = str(path)
+    pk = [str((path.parent / p)) for p in mf.package_paths]
+    d = read_description(urdf_path, pk, mf.xacro_args)
+    for k, a in enumerate(mf.attach):
+        arm_path = (path.parent / a.urdf).resolve()
+        if not arm_path.is_file():
+            raise ModelError(f"{path}: key 'attach[{k}].urdf': file {arm_path} does not exist")
+        arm = read_description(arm_path, pk, a.xacro_args)
+        attach(d, arm, a.parent, a.xyz, a.rpy, a.prefix, f"{where}: attach[{k}]")
+    set_inertials(d, {n: dict(mass=i.value.mass, com=i.value.com, inertia=i.value.matrix())
+                      for n, i in mf.inertials.items()}, where)
+    lock_joints(d, mf.locked_joints, where)
+    return tree_of(d)
 
 
 def _tree_fields(t: _Tree) -> dict:
@@ -715,9 +779,9 @@ def _element_fields(elems: list[dict]) -> dict:
     )
 
 
-def _dry_model(urdf_path: Path) -> Model:
+def _dry_model(urdf_path: Path, package_paths=(), xacro_args=None) -> Model:
     """A bare URDF as a model in air: gravity on, no water, no friction, no actuation limits."""
-    t = read_urdf(urdf_path)
+    t = read_urdf(urdf_path, package_paths=package_paths, xacro_args=xacro_args)
     ee = t.frame_names[-1]
     notes = list(t.notes) + [
         "loaded from a bare URDF: a dry model (gravity, no water: no buoyancy, added mass, damping or lift)",
@@ -727,7 +791,7 @@ def _dry_model(urdf_path: Path) -> Model:
     nj = len(t.joint_names)
     src = "bare URDF default"
     return Model(
-        name=t.robot or urdf_path.stem, source_path=str(urdf_path), urdf_path=str(urdf_path.resolve()),
+        name=t.robot or urdf_path.stem, source_path=str(urdf_path), urdf_path=t.urdf_file,
         **_tree_fields(t),
         mass=_ro(t.mass), com=_ro(t.com), inertia_com=_ro(t.inertia_com),
         volume=_ro(np.zeros(len(t.body_names))), cob=_ro(np.zeros((len(t.body_names), 3))),
@@ -736,6 +800,7 @@ def _dry_model(urdf_path: Path) -> Model:
         joint_stop_stiffness=2000.0, joint_stop_damping=2.0, speed_governor_time_constant=0.005,
         gravity=9.81, water_density=0.0, current_W=_ro(np.zeros(3)),
         sources={"defaults": {k: src for k in ("joint_stop_stiffness", "joint_stop_damping",
-                                               "speed_governor_time_constant", "gravity")}},
-        notes=tuple(notes),
+                                               "speed_governor_time_constant", "gravity")},
+                 "files": [str(f) for f in t.files]},
+        notes=tuple(notes), kinematic_only=t.kinematic_only, locked_joints=dict(t.locked),
     )

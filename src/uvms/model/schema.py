@@ -180,7 +180,55 @@ class Actuation(_Strict):
         return v
 
 
-class ModelFile(_Strict):
+# ---------------------------------------------------------------------------------------------
+# Robot descriptions as published (docs/model-files.md, "Descriptions as published"): xacro
+# arguments, package search paths, arms attached to the vehicle, locked joints, inertials for
+# links that have none.
+
+class Attach(_Strict):
+    """A description (an arm) mounted on a link of the model's URDF."""
+
+    urdf: str = Field(min_length=1, description="URDF or xacro file, relative to the model file")
+    parent: str = Field(min_length=1, description="link of the vehicle's description it is mounted on")
+    xyz: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    prefix: str = ""
+    xacro_args: dict[str, str] = Field(default_factory=dict)
+
+
+class Inertial(_Strict):
+    """A link's inertial given in the model file: mass, centre of gravity and rotational inertia
+    about it, in the link frame (URDF's <inertial> with an identity rotation)."""
+
+    mass: float = Field(gt=0.0, description="kg")
+    com: tuple[float, float, float] = Field(description="m, link frame")
+    inertia: tuple[float, float, float, float, float, float] = Field(
+        description="ixx, ixy, ixz, iyy, iyz, izz about the centre of gravity, kg m^2")
+
+    @field_validator("inertia")
+    @classmethod
+    def _psd(cls, v):
+        I = np.array([[v[0], v[1], v[2]], [v[1], v[3], v[4]], [v[2], v[4], v[5]]])
+        if np.linalg.eigvalsh(I).min() < 0.0:
+            raise ValueError("expected a positive semi-definite inertia matrix")
+        return v
+
+    def matrix(self) -> np.ndarray:
+        v = self.inertia
+        return np.array([[v[0], v[1], v[2]], [v[1], v[3], v[4]], [v[2], v[4], v[5]]])
+
+
+class DescriptionKeys(_Strict):
+    package_paths: list[str] = Field(default_factory=list, description="folders searched for ROS packages "
+                                     "(package://, $(find)), relative to the model file")
+    xacro_args: dict[str, str] = Field(default_factory=dict)
+    attach: list[Attach] = Field(default_factory=list)
+    locked_joints: dict[str, float] = Field(default_factory=dict, description="joint -> value, rad or m")
+    inertials: dict[str, Sourced[Inertial]] = Field(default_factory=dict)
+
+
+# ---------------------------------------------------------------------------------------------
+class ModelFile(DescriptionKeys):
     name: str = Field(min_length=1)
     urdf: str = Field(min_length=1)
     end_effector_frame: str = Field(min_length=1)

@@ -168,6 +168,7 @@ class Simulator:
     _data: object = field(default=None, init=False, repr=False)
 
     def __post_init__(self):
+        self.model.require_dynamics("simulation")  # one line for a kinematic description (no inertials)
         if not (np.isfinite(self.dt) and self.dt > 0):
             raise ConfigError(f"dt: expected a positive physics step in s, got {self.dt!r}")
         if not (np.isfinite(self.control_rate) and self.control_rate > 0):
