@@ -28,6 +28,7 @@ COMMANDS = (
     "uvms.cli.bench",
     "uvms.cli.replay",
     "uvms.cli.identify",
+    "uvms.cli.model_init",
 )
 
 

@@ -25,6 +25,7 @@ import hashlib
 import math
 import os
 import tempfile
+import warnings
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -345,7 +346,10 @@ def _set_origin(el, R, p) -> None:
     if o is None:
         o = ET.SubElement(el, "origin")
     o.set("xyz", " ".join(f"{v:.17g}" for v in p))
-    o.set("rpy", " ".join(f"{v:.17g}" for v in rpy_from_matrix(R)))
+    with warnings.catch_warnings():  # at pitch +-90 deg SciPy warns; the angles still give R exactly
+        warnings.simplefilter("ignore", UserWarning)
+        rpy = rpy_from_matrix(R)
+    o.set("rpy", " ".join(f"{v:.17g}" for v in rpy))
 
 
 def joint_axis(j) -> np.ndarray:
