@@ -287,6 +287,17 @@ def test_xacro_errors_and_arguments(tmp_path):
     assert m.mass[0] == pytest.approx(3.25, rel=1e-15)
     # without a package path, $(find) and package:// find the package the file is in
     assert uvms.load_model(vehicle).mass[0] == pytest.approx(10.0, rel=1e-15)  # the default argument
+    # an included file is one of the model's files: changing it reloads the model
+    pkg = tmp_path / "pkgs"
+    import shutil
+
+    shutil.copytree(DESC / "pkgs", pkg)
+    v2 = pkg / "uvms_test_vehicle" / "urdf" / "vehicle.urdf.xacro"
+    first = uvms.load_model(v2)
+    assert uvms.load_model(v2) is first
+    parts = pkg / "uvms_test_vehicle" / "urdf" / "parts.xacro"
+    parts.write_text(parts.read_text().replace('<mass value="${m}"/>', '<mass value="${2*m}"/>') + " ")
+    assert uvms.load_model(v2).mass[0] == pytest.approx(20.0, rel=1e-15)
     g = tmp_path / "elsewhere.urdf.xacro"
     g.write_text(vehicle.read_text())
     with pytest.raises(ModelError) as e:

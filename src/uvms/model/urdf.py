@@ -187,7 +187,8 @@ def one_line(text: str, limit: int = 300) -> str:
     return s if len(s) <= limit else s[: limit - 3] + "..."
 
 
-def _expand_xacro(path: Path, packages: _Packages, args: dict) -> ET.Element:
+def _expand_xacro(path: Path, packages: _Packages, args: dict) -> tuple[ET.Element, list[Path]]:
+    """The expanded document and the files it included (xacro's own list of them)."""
     import xacro
     from xacro import substitution_args as sa
 
@@ -214,7 +215,7 @@ def _expand_xacro(path: Path, packages: _Packages, args: dict) -> ET.Element:
     if bad is not None:
         detail = one_line(f"{bad} {' '.join(err)}")
         raise ModelError(f"{path}: cannot expand xacro: {detail}") from None
-    return ET.fromstring(doc.toxml())
+    return ET.fromstring(doc.toxml()), [Path(f) for f in dict.fromkeys(xacro.all_includes)]
 
 
 def read_description(path, package_paths=(), xacro_args=None) -> Description:
@@ -226,7 +227,8 @@ def read_description(path, package_paths=(), xacro_args=None) -> Description:
     packages = search_paths(package_paths, path.parent)
     d = Description(root=None, source=path, files=[path])  # type: ignore[arg-type]
     if path.name.endswith(".xacro"):
-        d.root = _expand_xacro(path, packages, xacro_args or {})
+        d.root, included = _expand_xacro(path, packages, xacro_args or {})
+        d.files += included  # a change to an included file is a change to the model
         d.changed = True
         d.notes.append(f"expanded from xacro ({path.name})"
                        + (f" with {', '.join(f'{k}:={v}' for k, v in xacro_args.items())}" if xacro_args else ""))
