@@ -193,6 +193,32 @@ def test_a_description_without_inertials_is_kinematic(tmp_path):
         with pytest.raises(ModelError) as e:
             call()
         assert "\n" not in str(e.value) and "no <inertial>" in str(e.value) and "inertials" in str(e.value)
+    with pytest.raises(ModelError) as e:
+        uvms.Simulator(model)
+    assert "simulation" in str(e.value) and "\n" not in str(e.value)
+
+
+def test_inertials_in_the_model_file_complete_a_massless_link(tmp_path):
+    """tree.urdf without the left jaw's inertial, and a model file giving it back: the model is
+    Pinocchio's reading of the original tree.urdf."""
+    text = (DATA / "tree.urdf").read_text()
+    block = re.search(r'<link name="jaw_left">\s*(<inertial>.*?</inertial>)', text, flags=re.S).group(1)
+    el = ET.fromstring(block)
+    xyz = [float(x) for x in el.find("origin").get("xyz").split()]
+    assert all(float(x) == 0 for x in el.find("origin").get("rpy", "0 0 0").split())
+    i = el.find("inertia")
+    inertia = [float(i.get(k)) for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")]
+    (tmp_path / "tree.urdf").write_text(text.replace(block, "", 1))
+    yml = (DESC / "cases.yaml").read_text().replace("urdf: cases.urdf", "urdf: tree.urdf")
+    yml = yml.replace("locked_joints: {push_rod: 0.01}",
+                      f"inertials:\n  jaw_left: {{value: {{mass: {el.find('mass').get('value')}, com: {xyz}, "
+                      f"inertia: {inertia}}}, source: test}}")
+    (tmp_path / "m.yaml").write_text(yml)
+    with pytest.raises(ModelError):
+        uvms.load_model(tmp_path / "tree.urdf")
+    model = uvms.load_model(tmp_path / "m.yaml")
+    assert "link 'jaw_left': inertial from the model file" in model.describe()
+    assert_matches_pinocchio(model, pin.buildModelFromUrdf(str(DATA / "tree.urdf"), pin.JointModelFreeFlyer()))
 
 
 # ----------------------------------------------------------------------------------- refusals

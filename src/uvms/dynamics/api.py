@@ -157,6 +157,7 @@ def simulate_prescribed(model, data, q0, v0, dt: float, qj, qdj, qddj, max_speed
     the state becomes non-finite or faster than ``max_speed``.
     """
     _check(model, data)
+    model.require_dynamics("simulate_prescribed")
     if not (np.isfinite(dt) and dt > 0):
         raise ValueError(f"dt: expected a positive step in s, got {dt!r}")
     qj = np.asarray(qj, dtype=float)
