@@ -161,3 +161,19 @@ def test_model_init_refuses_a_missing_mesh_and_an_existing_output(shapes, tmp_pa
     (tmp_path / "y.yaml").write_text("keep")
     assert main(["model-init", str(shapes), "-o", str(tmp_path / "y.yaml")]) == 2
     assert (tmp_path / "y.yaml").read_text() == "keep"
+
+
+def test_model_init_reads_xacro_with_package_paths_and_arguments(tmp_path):
+    """The test vehicle's xacro: its argument and package path are carried into the file, its
+    collision box gives the volume, and the file loads with the argument's mass."""
+    desc = Path(__file__).parent / "data" / "descriptions"
+    out = tmp_path / "v.yaml"
+    assert main(["model-init", str(desc / "pkgs" / "uvms_test_vehicle" / "urdf" / "vehicle.urdf.xacro"), "-o", str(out),
+                 "--package-path", str(desc / "pkgs"), "--xacro-arg", "hull_mass:=3.25", "--estimate-vehicle"]) == 0
+    mf = yaml.safe_load(out.read_text())
+    assert mf["xacro_args"] == {"hull_mass": "3.25"}
+    assert (out.parent / mf["package_paths"][0]).resolve() == (desc / "pkgs").resolve()
+    assert mf["links"]["base_link"]["volume"]["value"] == pytest.approx(0.45 * 0.33 * 0.25, rel=1e-12)
+    m = uvms.load_model(out)
+    assert m.mass[0] == pytest.approx(3.25, rel=1e-15)
+    assert m.volume[0] == pytest.approx(0.45 * 0.33 * 0.25, rel=1e-12)
