@@ -402,10 +402,12 @@ class _Tree:
 
 # Pinocchio joint models -> uvms joint type (the axis is read from the URDF: any direction)
 _PIN_JOINTS = {
-    **{f"JointModelR{x}": "revolute" for x in ("X", "Y", "Z", "evoluteUnaligned")},
-    **{f"JointModelRUB{x}": "continuous" for x in ("X", "Y", "Z")},
+    "JointModelRX": "revolute", "JointModelRY": "revolute", "JointModelRZ": "revolute",
+    "JointModelRevoluteUnaligned": "revolute",
+    "JointModelRUBX": "continuous", "JointModelRUBY": "continuous", "JointModelRUBZ": "continuous",
     "JointModelRevoluteUnboundedUnaligned": "continuous",
-    **{f"JointModelP{x}": "prismatic" for x in ("X", "Y", "Z", "rismaticUnaligned")},
+    "JointModelPX": "prismatic", "JointModelPY": "prismatic", "JointModelPZ": "prismatic",
+    "JointModelPrismaticUnaligned": "prismatic",
 }
 
 
