@@ -81,3 +81,43 @@ class Result:
         path = Path(path)
         self.to_pandas().to_parquet(path, index=False)
         return path
+
+
+class Recorder:
+    """Pre-allocated log of one run at the control rate: :meth:`record` a row per control tick,
+    :meth:`result` the :class:`Result` of the rows recorded so far."""
+
+    def __init__(self, model, n: int):
+        self.model = model
+        self.t = np.zeros(n)
+        self.q = np.zeros((n, model.nq))
+        self.v = np.zeros((n, model.nv))
+        self.tau = np.zeros((n, model.nv))
+        self.f = np.zeros((n, 3))
+        self.p_ee = np.zeros((n, 3))
+        self.extra: dict[str, np.ndarray] = {}
+        self.n = 0
+        self.ie, self.r_ee = model.ee_body, np.asarray(model.p_ee, dtype=float)
+
+    def record(self, k, t, q, v, tau, f_W, data, extra):
+        """Row k; ``data`` holds the kinematics at q (Simulator.sense computed them)."""
+        self.t[k], self.q[k], self.v[k], self.tau[k], self.f[k] = t, q, v, tau, f_W
+        W = data.W
+        self.p_ee[k] = W.pw[self.ie] + W.Rw[self.ie] @ self.r_ee
+        cols = self.extra
+        for key, val in extra.items():
+            arr = cols.get(key)
+            if arr is None:
+                arr = cols[key] = np.full(len(self.t), np.nan)
+            arr[k] = val
+        self.n = k + 1
+
+    def result(self, dt, control_rate) -> Result:
+        n = self.n
+        return Result(
+            model_name=self.model.name,
+            joint_names=self.model.joint_names,
+            t=self.t[:n], q=self.q[:n], v=self.v[:n], tau=self.tau[:n], f_contact_W=self.f[:n],
+            p_WE=self.p_ee[:n], extra={k: a[:n] for k, a in self.extra.items()},
+            dt=dt, control_rate=control_rate,
+        )

@@ -1,0 +1,439 @@
+"""The episode core: the plant and its state (:class:`Physics`), what a scenario is beyond the robot
+(:class:`Task`), and the loop that composes them with a controller or a policy (:class:`Episode`).
+
+The split follows dm_control's Physics / Task / Environment: the physics knows the robot, its
+state and the objects in the water; the task sets the initial state, turns an action into the
+generalised command, says what is observed, rewarded, logged and measured, and when an episode
+ends and whether it succeeded; the episode runs one control period per :meth:`Episode.step`.
+``uvms run``, ``uvms sweep``, ``uvms reproduce`` and the Gymnasium environments all run their
+episodes through :class:`Episode` (docs/scenario.md, "Episodes and tasks").
+
+One control period: the command ``tau`` (the action through :meth:`Task.before_step`, or the
+controller's on the measurement) is recorded with the state it was computed at, then held over
+the period's physics steps (``Simulator.step``); the controller or the policy then sees the
+measurement at the end of the period. :meth:`Episode.run` closes with one more row at the final
+time (the command of that row is computed and recorded, not applied), as ``Simulator.run`` does:
+both give the same log, bit for bit.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+import numpy as np
+
+from uvms.errors import ConfigError, SimulationError
+from uvms.sim.result import Recorder, Result
+from uvms.sim.simulator import Measurement, Simulator, as_controller
+
+
+class Physics:
+    """A :class:`uvms.Simulator` and the state it advances: ``t`` (s), ``q`` (nq), ``v`` (nv),
+    ``f_W`` (the contact force on the end-effector, world frame, N, at the end of the last period)
+    and ``model`` (the plant). ``error`` is the :class:`uvms.SimulationError` that stopped the
+    physics (a blow-up, a bad command), else None.
+
+    The thrusters' response of ``simulator.thrusters`` (a :class:`uvms.ThrusterLag`) acts here,
+    on the vehicle's part of each command, as in ``Simulator.run``."""
+
+    def __init__(self, simulator: Simulator):
+        if not isinstance(simulator, Simulator):
+            raise TypeError(f"simulator: expected a uvms.Simulator, got {type(simulator).__name__}")
+        self.simulator = simulator
+        self.model = simulator.model
+        self.period = 1.0 / simulator.control_rate
+        self.reset(self.model.neutral())
+
+    @classmethod
+    def for_task(cls, model, task: "Task", dt: float = 1e-3, control_rate: float = 10.0, **simulator_options):
+        """The physics of ``model`` with the objects of ``task.contacts(model)`` in the water."""
+        contacts = tuple(task.contacts(model))
+        if len(contacts) > 1:  # until the simulator takes several objects (uvms.sim.contact)
+            raise ConfigError(f"task {type(task).__name__}: contacts: this simulator takes one object, got "
+                              f"{len(contacts)}")
+        return cls(Simulator(model, dt=dt, control_rate=control_rate, contact=contacts[0] if contacts else None,
+                             **simulator_options))
+
+    # ------------------------------------------------------------------ state
+    def reset(self, q0, v0=None) -> None:
+        """Time 0 at ``q0`` (its quaternion normalised) and ``v0`` (default rest); the contact force
+        of that state; the thrusters' response at rest."""
+        from uvms.dynamics.api import _arr, _q
+        from uvms.sim.simulator import _initial_contact
+
+        model = self.model
+        self.q = _q(model, q0, "q0").copy()  # ValueError naming q0 / v0 and the index
+        self.v = np.zeros(model.nv) if v0 is None else _arr("v0", v0, model.nv).copy()
+        self.q[3:7] /= np.linalg.norm(self.q[3:7])
+        self.tick = 0
+        self._t_sensed = 0.0
+        self.error: SimulationError | None = None
+        self.f_W = _initial_contact(self.simulator, self.q, self.v)
+        lag = self.simulator.thrusters
+        if lag is not None:
+            self._lag_a = math.exp(-2.0 * math.pi * lag.cutoff_hz * self.period)
+            self._pending = [np.zeros(6) for _ in range(lag.delay_ticks)]
+            self._applied = np.zeros(6)
+
+    @property
+    def t(self) -> float:
+        """Time of the current state, s (the tick count times the control period, never a running sum)."""
+        return self.tick * self.period
+
+    def measurement(self) -> Measurement:
+        """What the sensors read at the current state (``Simulator.sense``). Its time stamp is the
+        previous period's start plus the period, as ``Simulator.run`` stamps it (it may differ from
+        ``t`` in the last bit; a controller's reference is a function of that stamp)."""
+        return self.simulator.sense(self._t_sensed, self.q, self.v, self.f_W)
+
+    def step(self, tau: np.ndarray) -> None:
+        """One control period with ``tau`` held (the vehicle's part through the thrusters' response,
+        if any). A blow-up sets ``error`` (and raises nothing); the state is then the diverged one."""
+        if self.simulator.thrusters is not None:
+            self._pending.append(tau[:6].copy())
+            self._applied = self._lag_a * self._applied + (1.0 - self._lag_a) * self._pending.pop(0)
+            tau = tau.copy()
+            tau[:6] = self._applied
+        t = self.t
+        try:
+            self.f_W = self.simulator.step(self.q, self.v, tau, t)
+        except SimulationError as exc:
+            self.error = exc
+            return
+        self.tick += 1
+        self._t_sensed = t + self.period
+
+    def check_command(self, tau) -> np.ndarray | None:
+        """``tau`` as a float array, or None with ``error`` set when it has the wrong shape or a
+        non-finite entry (the messages of ``Simulator.run``)."""
+        tau = np.asarray(tau, dtype=float)
+        nv, t = self.model.nv, self.t
+        if tau.shape != (nv,):
+            self.error = SimulationError(f"controller returned a command of shape {tau.shape}, expected ({nv},)",
+                                         time_s=t, what="command shape")
+            return None
+        if not np.all(np.isfinite(tau)):
+            j = int(np.flatnonzero(~np.isfinite(tau))[0])
+            self.error = SimulationError(f"non-finite command tau[{j}] = {tau[j]} at t = {t:.3f} s",
+                                         time_s=t, what=f"command tau[{j}]")
+            return None
+        return tau
+
+    def _kinematics(self) -> None:
+        """The simulator's kinematics at the current state (for the log's end-effector position)."""
+        from uvms.dynamics import kernels as K
+
+        d = self.simulator._data
+        K.kinematics(d.P, d.W, self.q)
+
+
+class Task:
+    """Everything a scenario is beyond the robot (dm_control's Task): the objects in the water,
+    the initial state, how an action becomes a command, the observation, reward, log columns,
+    metrics, termination and the verdict. Override what you need; every default is documented.
+
+    ``config`` is whatever the task is built from (``uvms run --task module:Class`` passes the
+    run's validated :class:`uvms.experiments.scenario.ScenarioConfig`)."""
+
+    def __init__(self, config: Any = None):
+        self.config = config
+
+    def contacts(self, model) -> tuple:
+        """The objects in the water (contact objects of ``uvms.sim``). Default: none."""
+        return ()
+
+    def initialize_episode(self, physics: Physics, rng: np.random.Generator) -> None:
+        """Set the initial state with ``physics.reset(q0, v0)``. Default: the model's neutral
+        configuration at rest. ``rng`` is the episode's seeded generator: draw from it only."""
+        physics.reset(physics.model.neutral())
+
+    def before_step(self, action, physics: Physics) -> np.ndarray:
+        """The generalised command tau (nv) of ``action``. Default: the action is tau."""
+        return np.asarray(action, dtype=float)
+
+    def get_observation(self, physics: Physics) -> dict:
+        """What a policy sees. Default: the measurement's ``t``, ``q``, ``v``, ``wrench_E``."""
+        m = physics.measurement()
+        return {"t": m.t, "q": m.q, "v": m.v, "wrench_E": m.wrench_E}
+
+    def get_reward(self, physics: Physics) -> float:
+        """The reward of the period just ended. Default: 0."""
+        return 0.0
+
+    def get_termination(self, physics: Physics) -> tuple[bool, list[str]]:
+        """Whether the episode ends now, and why. Default: when the physics diverged."""
+        if physics.error is not None:
+            return True, [f"diverged: {physics.error}"]
+        return False, []
+
+    def log(self, physics: Physics) -> dict[str, float]:
+        """Columns to record at this tick, beside the controller's (a column the controller logs
+        itself keeps the controller's value). Default: none."""
+        return {}
+
+    def metrics(self, result: "EpisodeResult") -> dict:
+        """The episode's figures (JSON values), from ``result.result`` (the log). Default: none."""
+        return {}
+
+    def verdict(self, result: "EpisodeResult") -> tuple[bool, list[str]]:
+        """Whether the episode succeeded, and every reason it did not. Default: it did unless it
+        terminated (``result.termination`` holds the termination's reasons)."""
+        return not result.termination, list(result.termination)
+
+    def report(self, result: "EpisodeResult") -> str:
+        """One line for a person (``uvms run`` prints it)."""
+        verdict = "success" if result.success else f"FAILED: {'; '.join(result.reasons)}"
+        figures = ", ".join(f"{k} {v:.4g}" for k, v in result.metrics.items()
+                            if isinstance(v, float) and math.isfinite(v))
+        return f"{type(self).__name__}: {figures or 'no metrics'}; {verdict}"
+
+
+@dataclass(frozen=True)
+class StepOutcome:
+    """What one :meth:`Episode.step` gives: the observation at the end of the period, the reward,
+    whether the task ended the episode and why, the command that was held (tau, nv) and ``info``."""
+
+    observation: Any
+    reward: float
+    terminated: bool
+    reasons: list[str]
+    tau: np.ndarray
+    info: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class EpisodeResult:
+    """The outcome of :meth:`Episode.run` (python-control style): ``success`` and ``reasons`` (every
+    failed criterion; empty on success), the task's metrics as attributes (``r.steady_force_n``)
+    and in ``metrics``, the log ``result`` (a :class:`uvms.sim.Result`), ``termination`` (the
+    reasons the task ended the episode early, empty if it ran its duration), ``error`` (the
+    :class:`uvms.SimulationError` that stopped the physics, else None) and ``wall_time_s``."""
+
+    success: bool
+    reasons: list[str]
+    metrics: dict
+    result: Result | None
+    duration_s: float
+    wall_time_s: float
+    termination: list[str] = field(default_factory=list)
+    error: SimulationError | None = None
+
+    def __getattr__(self, name: str):
+        if name.startswith("__"):
+            raise AttributeError(name)
+        metrics = object.__getattribute__(self, "metrics")
+        if name in metrics:
+            return metrics[name]
+        raise AttributeError(f"EpisodeResult has no field or metric {name!r}; metrics: {', '.join(metrics)}")
+
+    def __dir__(self):
+        return sorted(set(super().__dir__()) | set(self.metrics))
+
+    @property
+    def diverged(self) -> bool:
+        return self.error is not None
+
+    @property
+    def reason(self) -> str:
+        """The reasons as one line, "; "-separated ("" on success)."""
+        return "; ".join(self.reasons)
+
+    def to_dict(self) -> dict:
+        """The summary (JSON values; summary.json): the metrics, then ``diverged`` (and ``error``,
+        ``error_type`` when it did), ``wall_time_s``, ``success``, ``reason`` and ``reasons``."""
+        out = dict(self.metrics)
+        out["diverged"] = self.diverged
+        if self.error is not None:
+            out["error"] = str(self.error)
+            out["error_type"] = type(self.error).__name__
+        out["wall_time_s"] = self.wall_time_s
+        out["success"] = bool(self.success)
+        out["reason"] = self.reason
+        out["reasons"] = list(self.reasons)
+        return out
+
+    def to_json(self) -> str:
+        """:meth:`to_dict` as strict JSON (NaN and Inf are null)."""
+        from uvms.files import dumps
+
+        return dumps(self.to_dict())
+
+    def to_pandas(self):
+        """The log as a :class:`pandas.DataFrame` (columns: :class:`uvms.sim.Result`)."""
+        if self.result is None:
+            raise ValueError("result: the episode recorded no samples")
+        return self.result.to_pandas()
+
+    def plot(self, folder=None, meta: dict | None = None):
+        """The run's figures: with ``folder``, the six PNG files of ``uvms run --plots`` written
+        there (their paths returned); without, a matplotlib figure of the vehicle's position, the
+        end-effector's and the contact force against time."""
+        if self.result is None:
+            raise ValueError("result: the episode recorded no samples")
+        if folder is not None:
+            from uvms.viz.plots import save_run_figures
+
+            return save_run_figures(self.to_pandas(), meta or {}, folder)
+        import matplotlib.pyplot as plt
+
+        r = self.result
+        fig, ax = plt.subplots(3, 1, sharex=True, figsize=(7, 7))
+        for i, c in enumerate("xyz"):
+            ax[0].plot(r.t, r.q[:, i], label=c)
+            ax[1].plot(r.t, r.p_WE[:, i], label=c)
+            ax[2].plot(r.t, r.f_contact_W[:, i], label=f"f{c}")
+        for a, y in zip(ax, ("vehicle p_WB (m)", "end-effector p_WE (m)", "contact f_W (N)")):
+            a.set_ylabel(y)
+            a.legend(loc="best")
+        ax[-1].set_xlabel("t (s)")
+        fig.suptitle(f"{'success' if self.success else 'FAILED: ' + self.reason}"[:120])
+        return fig
+
+
+class Episode:
+    """``Episode(physics_or_simulator, task, controller=None)``: :meth:`reset` (seeded), then
+    :meth:`step` one control period at a time (an action, or the controller's command), or
+    :meth:`run` a whole episode. The controller sees only measurements (``Simulator.sense``) and
+    its own model; the task sees the physics."""
+
+    def __init__(self, physics_or_simulator, task: Task, controller=None):
+        if isinstance(physics_or_simulator, Simulator):
+            physics_or_simulator = Physics(physics_or_simulator)
+        if not isinstance(physics_or_simulator, Physics):
+            raise TypeError(f"physics_or_simulator: expected a uvms Physics or Simulator, got "
+                            f"{type(physics_or_simulator).__name__}")
+        if not isinstance(task, Task):
+            raise TypeError(f"task: expected a uvms.Task, got {type(task).__name__}")
+        self.physics = physics_or_simulator
+        self.task = task
+        try:
+            self.controller = None if controller is None else as_controller(controller)
+        except TypeError as exc:
+            raise TypeError(str(exc)) from None
+        self._recorder: Recorder | None = None
+        self._meas: Measurement | None = None
+
+    # ------------------------------------------------------------------ reset / step
+    def reset(self, seed: int | None = None, capacity: int = 1024):
+        """A new episode: the task's initial state (``seed`` seeds ``numpy.random.default_rng``, the
+        generator the task draws from), the controller reset on the first measurement, an empty log
+        (``capacity`` rows to start with; it grows). Returns the observation (the task's)."""
+        self.rng = np.random.default_rng(seed)
+        self.task.initialize_episode(self.physics, self.rng)
+        self._meas = self.physics.measurement()
+        if self.controller is not None:
+            self.controller.reset(self._meas)
+        self._recorder = Recorder(self.physics.model, max(int(capacity), 1))
+        self._termination: list[str] = []
+        return self.task.get_observation(self.physics)
+
+    def _command(self, action) -> np.ndarray | None:
+        ph = self.physics
+        if action is None:
+            if self.controller is None:
+                raise ValueError("action: required (this episode has no controller)")
+            tau = self.controller(self._meas)
+        else:
+            tau = self.task.before_step(action, ph)
+        return ph.check_command(tau)
+
+    def _record(self, tau) -> None:
+        ph, rec = self.physics, self._recorder
+        k = ph.tick
+        if k >= len(rec.t):
+            _grow(rec, max(2 * len(rec.t), k + 1))
+        row = dict(self.controller.log()) if self.controller is not None else {}
+        for key, val in self.task.log(ph).items():
+            row.setdefault(key, val)
+        ph._kinematics()
+        rec.record(k, ph.t, ph.q, ph.v, tau, ph.f_W, ph.simulator._data, row)
+
+    def step(self, action=None) -> StepOutcome:
+        """One control period: the command (``action`` through the task's ``before_step``, or the
+        controller's when ``action`` is None) is logged with the current state and held over the
+        period; then the observation, reward and termination at its end."""
+        if self._recorder is None:
+            raise RuntimeError("Episode.step: call reset() first")
+        if self._termination:
+            raise RuntimeError(f"Episode.step: the episode has ended ({'; '.join(self._termination)}); "
+                               f"call reset()")
+        ph = self.physics
+        tau = self._command(action)
+        if tau is not None:
+            self._record(tau)
+            ph.step(tau)
+        else:
+            tau = np.full(ph.model.nv, np.nan)
+        if ph.error is None:
+            self._meas = ph.measurement()
+        terminated, reasons = self.task.get_termination(ph)
+        if ph.error is not None and not terminated:  # the physics cannot go on, whatever the task says
+            terminated, reasons = True, [f"diverged: {ph.error}"]
+        if terminated:
+            self._termination = list(reasons)
+        return StepOutcome(observation=self.task.get_observation(ph) if ph.error is None else None,
+                           reward=float(self.task.get_reward(ph)), terminated=bool(terminated),
+                           reasons=list(reasons), tau=tau, info={"t": ph.t})
+
+    def log(self) -> Result:
+        """The log so far (rows at the control rate)."""
+        sim = self.physics.simulator
+        return self._recorder.result(sim.dt, sim.control_rate)
+
+    # ------------------------------------------------------------------ whole episodes
+    def run(self, duration: float, progress: Callable[[float, float], None] | None = None,
+            seed: int | None = None) -> EpisodeResult:
+        """Reset (``seed``), run the controller for ``duration`` s (or until the task ends the
+        episode), and return the :class:`EpisodeResult`: the task's metrics and verdict."""
+        if self.controller is None:
+            raise ValueError("Episode.run: needs a controller (Episode(physics, task, controller))")
+        if not (np.isfinite(duration) and duration > 0):
+            raise ConfigError(f"duration: expected a positive time in s, got {duration!r}")
+        ph = self.physics
+        n_ticks = int(math.floor(duration * ph.simulator.control_rate + 1e-9))
+        t0 = time.perf_counter()
+        self.reset(seed, capacity=n_ticks + 1)
+        for _ in range(n_ticks):
+            if self.step().terminated:
+                break
+            if progress is not None:
+                progress(ph.t, duration)
+        else:  # the final row: the command at the end, recorded and not applied
+            tau = self._command(None)
+            if tau is not None:
+                self._record(tau)
+            else:
+                self._termination = self.task.get_termination(ph)[1] or [f"diverged: {ph.error}"]
+        wall = time.perf_counter() - t0
+        return self.result(duration, wall)
+
+    def result(self, duration: float, wall_time_s: float = float("nan")) -> EpisodeResult:
+        """The :class:`EpisodeResult` of the episode so far: the task's metrics and verdict."""
+        res = self.log()
+        base = EpisodeResult(success=False, reasons=[], metrics={}, result=res if len(res.t) else None,
+                             duration_s=float(duration), wall_time_s=wall_time_s,
+                             termination=list(self._termination), error=self.physics.error)
+        base = _replace(base, metrics=dict(self.task.metrics(base)))
+        success, reasons = self.task.verdict(base)
+        return _replace(base, success=bool(success), reasons=list(reasons))
+
+
+def _replace(r: EpisodeResult, **changes) -> EpisodeResult:
+    import dataclasses
+
+    return dataclasses.replace(r, **changes)
+
+
+def _grow(rec: Recorder, n: int) -> None:
+    """Room for ``n`` rows in ``rec`` (the recorded rows kept)."""
+    for name in ("t", "q", "v", "tau", "f", "p_ee"):
+        a = getattr(rec, name)
+        b = np.zeros((n,) + a.shape[1:])
+        b[:len(a)] = a
+        setattr(rec, name, b)
+    for key, a in rec.extra.items():
+        b = np.full(n, np.nan)
+        b[:len(a)] = a
+        rec.extra[key] = b
