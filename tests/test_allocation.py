@@ -262,7 +262,7 @@ def test_bluerov2_decoupled_holds_still_through_its_t200s():
 
 def test_bluerov2_coupled_holds_still_through_its_t200s():
     """The same case, coupled, with the rig's defaults (gains.smc.tangent_damping 3 1/s,
-    uvms.experiments.scenario.MODEL_DEFAULTS): holding still through the T200s, every command
+    the model file's scenario.defaults): holding still through the T200s, every command
     inside the polytope."""
     _holds_within_the_polytope(run_scenario(dict(strategy="coupled", **BLUEROV_RIG)))
 

@@ -1,6 +1,6 @@
 """Both strategies on the BlueROV2 Heavy + Reach Alpha 5 rig (a 15 kg vehicle, a 1.1 kg 4-joint arm),
 out of the box: gains sized from the model (uvms.control.gains), the rig's scenario defaults
-(scenario.MODEL_DEFAULTS: 20 N, 0.5 ms physics step)."""
+(its model file's scenario.defaults: 20 N, 0.5 ms physics step)."""
 from __future__ import annotations
 
 import numpy as np
@@ -8,7 +8,7 @@ import pytest
 
 import uvms
 from uvms.control.gains import Gains, PILIMGains, band_scale, sized_gains, sized_m_min, sized_pilim
-from uvms.experiments.scenario import CRITERIA, STOWED, parse_config, run_scenario
+from uvms.experiments.scenario import CRITERIA, parse_config, postures, run_scenario
 
 
 @pytest.mark.parametrize("strategy", ["coupled", "decoupled"])
@@ -39,7 +39,7 @@ def test_gain_sizing_keeps_nessie_and_scales_the_bluerov():
     for name, scale in (("nessie-hdt", 1.03), ("bluerov2-alpha5", 1.03)):
         est = uvms.load_model(name).perturbed(mass_scale=scale)
         q = est.neutral()
-        q[7:] = STOWED.get(name, 0.5 * (est.lower + est.upper))  # the scenarios' start posture
+        q[7:] = postures(parse_config(dict(model=name)), est)[0]  # the scenarios' start posture
         M = np.diag(uvms.mass_matrix(est, est.create_data(), q))[:6]
         sized = sized_pilim(g, M)
         per_sample = np.array(sized.kpv) * 0.1 / M

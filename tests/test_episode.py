@@ -127,3 +127,15 @@ def test_errors_name_the_argument():
         ep.step()
     with pytest.raises(uvms.ConfigError, match="duration"):
         uvms.Episode(uvms.Simulator(MODEL), task, wiggle).run(-1.0)
+
+
+def test_plot_draws_the_logged_series():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    task = MidRange()
+    r = uvms.Episode(uvms.Physics.for_task(MODEL, task), task, wiggle).run(1.0)
+    fig = r.plot()
+    lines = fig.axes[2].get_lines()
+    np.testing.assert_array_equal(lines[0].get_ydata(), r.result.f_contact_W[:, 0])
+    np.testing.assert_array_equal(fig.axes[0].get_lines()[2].get_ydata(), r.result.q[:, 2])

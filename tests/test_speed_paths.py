@@ -141,7 +141,7 @@ def test_cache_folder_follows_xdg(tmp_path, monkeypatch):
 
 
 def test_summary_from_arrays_matches_the_dataframe(cache_dir):
-    """summarize reads the Result's arrays; the same figures from Result.to_pandas's columns."""
+    """The metrics (PushTask.metrics) read the Result's arrays; the same figures from Result.to_pandas's columns."""
     from uvms.experiments.scenario import grms, run_scenario
 
     out = run_scenario(dict(strategy="coupled", goal=GOAL, duration=3.0))

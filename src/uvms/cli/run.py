@@ -20,13 +20,18 @@ is not a uvms run is never touched.
 scenario's plant, contact and initial state: a class is instantiated as ``Name(model, task)``
 with the controller's estimated model (never the plant) and the
 :class:`uvms.control.task.ContactTask`; a function is used as ``f(meas) -> tau``
-(docs/controllers.md).
+(docs/controllers.md). ``--task module:Name`` runs your own :class:`uvms.Task` subclass, built as
+``Name(config)`` with the run's validated scenario, in place of the reach-and-push
+(:class:`uvms.experiments.scenario.PushTask`): its objects, initial state, log columns, metrics
+and verdict (docs/scenario.md, "Episodes and tasks").
+
+The run is one episode (:class:`uvms.Episode`): this module parses, calls
+:func:`uvms.experiments.scenario.run_episode` and prints.
 """
 from __future__ import annotations
 
 import argparse
 import sys
-import time
 from pathlib import Path
 
 from uvms.cli import types as T
@@ -68,6 +73,8 @@ def add_parser(sub) -> None:
     r.add_argument("--model", default=None, help="built-in model name or model YAML (default nessie-hdt)")
     r.add_argument("--controller", type=T.module_attr, default=None, metavar="MODULE:NAME",
                    help="your controller: a class Name(model, task) or a function f(meas) -> tau")
+    r.add_argument("--task", type=T.module_attr, default=None, metavar="MODULE:NAME",
+                   help="your uvms.Task subclass, built as Name(config), in place of the reach-and-push")
     r.add_argument("--out", default=None, help="output folder (default out/run-<strategy>)")
     r.add_argument("--overwrite", action="store_true",
                    help="replace a folder that holds another configuration's run")
@@ -113,7 +120,7 @@ def scenario_from_args(args):
     return cfg, where
 
 
-def _user_controller(spec, est, ctrl):
+def _user_controller(spec, est, task):
     """The controller named by ``--controller``: a class built as ``Name(model, task)``, or a function."""
     from uvms.cli.common import import_object
     from uvms.sim.simulator import as_controller
@@ -122,7 +129,7 @@ def _user_controller(spec, est, ctrl):
     obj = import_object(mod, name, "--controller")
     if isinstance(obj, type):
         try:
-            obj = obj(est, ctrl.task)
+            obj = obj(est, task)
         except Exception as exc:  # noqa: BLE001 -- the user's constructor
             raise ConfigError(f"--controller {mod}:{name}: {name}(model, task) failed: "
                               f"{type(exc).__name__}: {exc}") from None
@@ -132,55 +139,78 @@ def _user_controller(spec, est, ctrl):
         raise ConfigError(f"--controller {mod}:{name}: {exc}") from None
 
 
+def _user_task(spec, cfg):
+    """The task named by ``--task``: a :class:`uvms.Task` subclass built as ``Name(config)``."""
+    from uvms.cli.common import import_object
+    from uvms.episode import Task
+
+    mod, name = spec
+    cls = import_object(mod, name, "--task")
+    if not (isinstance(cls, type) and issubclass(cls, Task)):
+        raise ConfigError(f"--task {mod}:{name}: expected a subclass of uvms.Task, got {type(cls).__name__}")
+    try:
+        return cls(cfg)
+    except Exception as exc:  # noqa: BLE001 -- the user's constructor
+        raise ConfigError(f"--task {mod}:{name}: {name}(config) failed: {type(exc).__name__}: {exc}") from None
+
+
 def cmd_run(args) -> int:
     from uvms.cli.common import check_model_arg, compile_notice, light_exit
     from uvms.files import RunFolder
 
-    if args.controller is None:  # a user's controller may leave a file for the final collection to flush
+    if args.controller is None and args.task is None:  # user code may leave a file for the final collection
         light_exit()
 
     cfg, where = scenario_from_args(args)
     check_model_arg(cfg.model, where["model"])
     compile_notice(strategies=() if args.controller is not None else (cfg.strategy,))  # says so; on every core
 
-    from uvms.experiments.scenario import build
+    from uvms.experiments import scenario as S
 
     import warnings
 
+    task = _user_task(args.task, cfg) if args.task else None
     with warnings.catch_warnings(record=True) as caught:  # F_des above the feasible force: one line
         warnings.simplefilter("always")
-        plant, est, sim, ctrl, q0 = build(cfg)  # a goal inside the vehicle... before any output
+        setup = S.setup(cfg, task)  # a goal inside the vehicle... before any output
+        ctrl = (_user_controller(args.controller, setup.estimate, S.contact_task(cfg)) if args.controller
+                else S.strategy_controller(setup))
     for w in caught:
         print(f"uvms run: warning: {w.message}", file=sys.stderr)
     spec = f"{args.controller[0]}:{args.controller[1]}" if args.controller else None
-    if args.controller:
-        ctrl = _user_controller(args.controller, est, ctrl)
     label = spec or cfg.strategy
     out = Path(args.out or f"out/run-{cfg.strategy if spec is None else 'custom'}")
-    folder = RunFolder(out, {"config": cfg.model_dump(mode="json"), "controller": spec}, "--out", args.overwrite)
+    task_spec = f"{args.task[0]}:{args.task[1]}" if args.task else None
+    identity = {"config": cfg.model_dump(mode="json"), "controller": spec}
+    if task_spec:
+        identity["task"] = task_spec
+    folder = RunFolder(out, identity, "--out", args.overwrite)
     try:
         if folder.rerun:
             print(f"uvms run: {out} holds a run of this configuration: replacing its files", file=sys.stderr)
         elif folder.replaced:
             print(f"uvms run: --overwrite: replacing the run of another configuration in {out}", file=sys.stderr)
-        res, summary = _simulate(cfg, plant, sim, ctrl, q0, label, quiet=args.json and not sys.stderr.isatty())
+        episode = _run(cfg, setup, ctrl, label, quiet=args.json and not sys.stderr.isatty())
+        summary = episode.to_dict()
         if spec:
             summary.update(strategy="custom", controller=spec)
-        files = write_run_files(folder.tmp, cfg, res, summary, plots=args.plots,
+        if task_spec:
+            summary["task"] = task_spec
+        files = write_run_files(folder.tmp, cfg, episode.result, summary, plots=args.plots,
                                 animation=not args.no_animation)
         files = folder.commit(files)
     except BaseException:
         folder.discard()
         raise
-    _report(summary, files, out, args.json)
-    return 1 if summary.get("diverged") else 0
+    _report(summary, setup.task.report(episode), label, files, out, args.json)
+    return 1 if episode.diverged else 0
 
 
-def _simulate(cfg, plant, sim, ctrl, q0, label, quiet):
+def _run(cfg, setup, ctrl, label, quiet):
+    """The scenario's episode, with a progress bar on stderr."""
     from tqdm import tqdm
 
-    from uvms.errors import SimulationError
-    from uvms.experiments.scenario import summarize
+    from uvms.experiments.scenario import run_episode
 
     bar = tqdm(total=round(cfg.duration, 1), unit="s sim", desc=label, file=sys.stderr, disable=quiet,
                bar_format="{l_bar}{bar}| {n:.1f}/{total:.0f} s [{elapsed}]", mininterval=0.25)
@@ -190,40 +220,12 @@ def _simulate(cfg, plant, sim, ctrl, q0, label, quiet):
             bar.n = round(t, 1)
             bar.refresh()
 
-    t0 = time.perf_counter()
-    error = None
     try:
-        result = sim.run(ctrl, cfg.duration, q0=q0, progress=progress)
-    except SimulationError as exc:
-        result, error = getattr(exc, "result", None), exc
+        episode = run_episode(setup, ctrl, progress)
+        bar.n = bar.total if not episode.diverged else bar.n
     finally:
-        bar.n = bar.total if error is None else bar.n
         bar.close()
-    wall = time.perf_counter() - t0
-    if result is not None:
-        _fill_task_columns(result, ctrl)
-    summary = summarize(cfg, plant, result, wall)
-    if error is not None:
-        summary.update(diverged=True, error=str(error), error_type=type(error).__name__, success=False,
-                       reason=f"diverged: {error}")
-    return result, summary
-
-
-def _fill_task_columns(result, ctrl) -> None:
-    """A user controller need not log the scenario's columns: the normal force f_n is the contact
-    force along the object's normal, force control is 'active' while in contact, and the
-    reference (unknown) is NaN, so that its position error is null, not invented."""
-    import numpy as np
-
-    ex = result.extra
-    n = len(result.t)
-    if "f_n" not in ex:
-        normal = np.asarray(getattr(getattr(ctrl, "task", None), "normal_W", (1.0, 0.0, 0.0)), dtype=float)
-        ex["f_n"] = result.f_contact_W @ (normal / np.linalg.norm(normal))
-    if "force_active" not in ex:
-        ex["force_active"] = (ex["f_n"] > 0).astype(float)
-    for c in "xyz":
-        ex.setdefault(f"ref_{c}", np.full(n, np.nan))
+    return episode
 
 
 def write_run_files(folder: Path, cfg, result, summary: dict, plots: bool = False,
@@ -256,19 +258,11 @@ def write_run_files(folder: Path, cfg, result, summary: dict, plots: bool = Fals
     return files
 
 
-def _report(s: dict, files, out: Path, as_json: bool) -> None:
+def _report(s: dict, line: str, label: str, files, out: Path, as_json: bool) -> None:
     from uvms.files import dumps
 
     if as_json:
         print(dumps(s))
         return
-
-    def num(x, fmt):
-        return "n/a" if x is None or x != x else format(x, fmt)
-
-    verdict = "success" if s.get("success") else f"FAILED: {s.get('reason') or 'see summary.json'}"
-    print(f"{s.get('controller', s['strategy'])}: contact {s['contact']} at {s['contact_time_s']} s, steady force "
-          f"{num(s['steady_force_n'], '.1f')} N (F_des {s['force_des']} N), position GRMS "
-          f"{num(s['position_grms_m'], '.3f')} m, force GRMS {num(s['force_grms_n'], '.2f')} N, joint limits hit: "
-          f"{', '.join(s['joint_limit_hits']) or 'none'}, wall {s['wall_time_s']:.2f} s; {verdict}")
+    print(f"{label}: {line}")
     print(f"wrote {len(files)} files to {out}")

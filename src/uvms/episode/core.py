@@ -69,6 +69,7 @@ class Physics:
         self.q[3:7] /= np.linalg.norm(self.q[3:7])
         self.tick = 0
         self._t_sensed = 0.0
+        self._sensed: Measurement | None = None
         self.error: SimulationError | None = None
         self.f_W = _initial_contact(self.simulator, self.q, self.v)
         lag = self.simulator.thrusters
@@ -85,8 +86,11 @@ class Physics:
     def measurement(self) -> Measurement:
         """What the sensors read at the current state (``Simulator.sense``). Its time stamp is the
         previous period's start plus the period, as ``Simulator.run`` stamps it (it may differ from
-        ``t`` in the last bit; a controller's reference is a function of that stamp)."""
-        return self.simulator.sense(self._t_sensed, self.q, self.v, self.f_W)
+        ``t`` in the last bit; a controller's reference is a function of that stamp). One reading per
+        state: read again before the next step or reset, it is the same object."""
+        if self._sensed is None:
+            self._sensed = self.simulator.sense(self._t_sensed, self.q, self.v, self.f_W)
+        return self._sensed
 
     def step(self, tau: np.ndarray) -> None:
         """One control period with ``tau`` held (the vehicle's part through the thrusters' response,
@@ -97,6 +101,7 @@ class Physics:
             tau = tau.copy()
             tau[:6] = self._applied
         t = self.t
+        self._sensed = None
         try:
             self.f_W = self.simulator.step(self.q, self.v, tau, t)
         except SimulationError as exc:

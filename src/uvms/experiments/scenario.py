@@ -8,7 +8,6 @@ which is neither of the paper's two inconsistent start points (docs/scenario.md)
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass
 from typing import Callable, Literal
 
@@ -18,18 +17,15 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 from uvms.control.coupled import CoupledController, capacity_posture
 from uvms.control.gains import Gains, sized_gains
 from uvms.control.task import ContactTask, tangent_basis
-from uvms.errors import ConfigError, SimulationError, format_validation_error
+from uvms.episode import Episode, EpisodeResult, Physics, Task
+from uvms.errors import ConfigError, format_validation_error
 from uvms.experiments.feasibility import check_force, scenario_feasible_force
 from uvms.model import load_model
 from uvms.rotations import tilt as tilt_of
-from uvms.sim import PlaneContact, Result, Simulator, ThrusterLag
+from uvms.sim import PlaneContact, Result, ThrusterLag
 
 Vec3 = tuple[float, float, float]
 Vec6 = tuple[float, float, float, float, float, float]
-
-# Nessie VII hull envelope used to reject goals inside the vehicle (lab model: r 0.15 m, L 1.7 m)
-HULL_RADIUS = 0.15
-HULL_LENGTH = 1.7
 
 
 @dataclass(frozen=True)
@@ -56,27 +52,6 @@ class SuccessCriteria:
 
 
 CRITERIA = SuccessCriteria()
-
-# Per-robot scenario postures (rad, the model's joint order), keyed by model name. nessie-hdt: the
-# stowed arm hanging below the vehicle like the paper's Fig. 3, and the decoupled strategy's
-# working posture (docs/scenario.md). A model without an entry starts with its joints in the middle
-# of their ranges and uses the capacity posture.
-STOWED = {"nessie-hdt": (0.0, -1.4, 0.0, 0.0, 1.4, 0.0)}
-# Per-model defaults of the keys a scenario leaves out (docs/scenario.md). bluerov2-alpha5: 20 N is
-# well inside what both strategies can hold at the default goal (`uvms feasible --model
-# bluerov2-alpha5`: decoupled 45 N, coupled 77 N; the 50 N default is above the decoupled's), and a
-# 0.5 ms physics step: the Alpha 5's wrist roll (1e-4 kg m^2 with 0.2 N m s/rad drive friction) sits
-# at the explicit RK4 step's stability edge at 1 ms and chatters, rippling the contact force at 5 Hz.
-# Per-model defaults (a key given by the user wins, nested keys one by one). bluerov2-alpha5:
-# 20 N (its feasible force at (2, 0, -2) is 45 N decoupled); a 0.5 ms physics step (the Alpha 5
-# wrist's friction-dominated joints chatter at 1 ms); the contact plane's tangential damping at
-# 3 1/s instead of 1: the light rig has a lightly damped 0.88 Hz yaw/sway mode in contact that
-# limit-cycles (15.6 cm p2p) once the vehicle's force lags by more than ~0.03 s, and its T200
-# thrusters lag 0.04 s; 3 1/s holds from a 2 Hz lag up and changes nothing without thrusters
-# (tangential p2p 0.07 -> 0.08 mm, ripple 0.074 -> 0.078 N; docs/control.md).
-MODEL_DEFAULTS = {"bluerov2-alpha5": {"force_des": 20.0, "dt": 5e-4, "gains": {"smc": {"tangent_damping": 3.0}}}}
-WORKING = {"nessie-hdt": (0.0, -0.6, 1.1, 0.0, -0.5, 0.0)}
-
 
 class Mismatch(BaseModel):
     """Errors of the controller's estimated model relative to the plant (scale factors).
@@ -129,12 +104,12 @@ class ScenarioConfig(BaseModel):
     strict_force: bool = Field(False, description="F_des above the strategy's feasible force at the goal is an error "
                                "(default: a warning; uvms.experiments.feasibility)")
     start_posture: tuple[float, ...] | None = Field(
-        None, description="arm joint angles at t = 0, rad, one per joint of the model (default: the model's "
-        "entry in STOWED, else the middle of every joint's range)")
+        None, description="arm joint angles at t = 0, rad, one per joint of the model (default: the model "
+        "file's scenario.stowed_posture, else the middle of every joint's range)")
     working_posture: tuple[float, ...] | Literal["capacity"] | None = Field(
         None, description="the arm's null-space posture, rad, one per joint, or 'capacity': the posture holding "
         "F_des with the most actuator margin (uvms.control.coupled.capacity_posture). Default: coupled "
-        "'capacity'; decoupled the model's entry in WORKING, else 'capacity'")
+        "'capacity'; decoupled the model file's scenario.working_posture, else 'capacity'")
     mismatch: Mismatch = Mismatch()
     gains: Gains = Gains()
 
@@ -142,7 +117,7 @@ class ScenarioConfig(BaseModel):
     @classmethod
     def _model_defaults(cls, data):
         if isinstance(data, dict):
-            data = _merged(MODEL_DEFAULTS.get(data.get("model", "nessie-hdt"), {}), data)
+            data = _merged(model_defaults(data.get("model", "nessie-hdt")), data)
         return data
 
     @field_validator("goal", "current_W")
@@ -151,6 +126,17 @@ class ScenarioConfig(BaseModel):
         if not all(math.isfinite(x) for x in v):
             raise ValueError(f"expected 3 finite numbers, got {list(v)}")
         return v
+
+
+def model_defaults(model: str) -> dict:
+    """The scenario keys the model changes when a scenario leaves them out: its model file's
+    ``scenario.defaults`` (docs/model-files.md). A model that does not load has none here (its
+    error is the scenario's, when it is built)."""
+    try:
+        block = load_model(model).scenario
+    except Exception:  # noqa: BLE001 -- reported where the model is loaded for the run
+        return {}
+    return dict(block.defaults.value) if block is not None and block.defaults is not None else {}
 
 
 def _merged(defaults: dict, data: dict) -> dict:
@@ -172,13 +158,22 @@ def _thruster_lag(model, control_rate: float) -> ThrusterLag:
     return ThrusterLag(cutoff_hz=float(r.cutoff_hz), delay_ticks=int(round(float(r.delay_s) * control_rate)))
 
 
+def _block_value(model, key: str):
+    """The value of ``key`` in the model file's ``scenario:`` block, or None."""
+    block = getattr(model, "scenario", None)
+    entry = getattr(block, key, None) if block is not None else None
+    return entry.value if entry is not None else None
+
+
 def _check_goal(cfg: ScenarioConfig, model) -> None:
+    """A goal inside the vehicle's hull at t = 0 (the model file's ``scenario.hull``; the vehicle
+    level at the start, so world and body axes agree) is a ConfigError."""
+    hull = _block_value(model, "hull")
     p_WB0 = -model.arm_base_B
-    r = np.asarray(cfg.goal) - p_WB0
-    if abs(r[0]) <= HULL_LENGTH / 2 and math.hypot(r[1], r[2]) <= HULL_RADIUS:
+    if hull is not None and hull.contains(np.asarray(cfg.goal) - p_WB0):
         raise ConfigError(
             f"goal: {list(cfg.goal)} lies inside the vehicle's hull at t = 0 "
-            f"(cylinder r = {HULL_RADIUS} m, L = {HULL_LENGTH} m around {list(np.round(p_WB0, 3))})"
+            f"({hull.describe()} around {list(np.round(p_WB0 + np.asarray(hull.center), 3))})"
         )
 
 
@@ -193,13 +188,37 @@ def parse_config(data: dict | ScenarioConfig) -> ScenarioConfig:
 
 @dataclass
 class ScenarioOutput:
+    """A scenario's run: its configuration, the :class:`uvms.EpisodeResult` (``episode``), its
+    summary (``episode.to_dict()``, the JSON of summary.json) and the log (``result``)."""
+
     config: ScenarioConfig
     summary: dict
     result: Result | None
+    episode: EpisodeResult | None = None
 
 
-def build(cfg: ScenarioConfig):
-    """Plant model, estimated model, simulator, controller and initial state of a scenario."""
+def contact_task(cfg: ScenarioConfig) -> ContactTask:
+    """The task as the controllers know it (goal, F_des, timing), from the scenario."""
+    return ContactTask(goal_W=tuple(cfg.goal), force_des=cfg.force_des, trajectory_time=cfg.trajectory_time,
+                       force_start_radius=cfg.force_start_radius, arm_trajectory_time=cfg.arm_trajectory_time)
+
+
+@dataclass
+class Setup:
+    """A scenario before its controller: the plant, the controller's estimated model, the task and
+    the physics (the simulator with the task's objects and the thrusters' response)."""
+
+    config: ScenarioConfig
+    plant: object
+    estimate: object
+    task: Task
+    physics: Physics
+
+
+def setup(cfg: ScenarioConfig | dict, task: Task | None = None) -> Setup:
+    """Plant, estimated model, task (default :class:`PushTask` of the scenario) and physics of a
+    scenario; a goal inside the hull or an infeasible F_des (with ``strict_force``) is a ConfigError."""
+    cfg = parse_config(cfg)
     plant = load_model(cfg.model)
     _check_goal(cfg, plant)
     check_force(cfg, strict=cfg.strict_force, model=plant)
@@ -209,10 +228,25 @@ def build(cfg: ScenarioConfig):
     est = plant.perturbed(mass_scale=mm.mass_scale, added_mass_scale=mm.added_mass_scale,
                           damping_scale=mm.damping_scale, lift_scale=mm.lift_scale,
                           volume_scale=mm.volume_scale)
-    task = ContactTask(goal_W=tuple(cfg.goal), force_des=cfg.force_des, trajectory_time=cfg.trajectory_time,
-                       force_start_radius=cfg.force_start_radius, arm_trajectory_time=cfg.arm_trajectory_time)
+    task = PushTask(cfg) if task is None else task
+    if cfg.thrusters and cfg.thruster_lag:
+        raise ConfigError("scenario: keys 'thrusters' and 'thruster_lag': choose one (thrusters include "
+                          "each thruster's response, the model file's actuation.thruster_response)")
+    try:
+        physics = Physics.for_task(plant, task, dt=cfg.dt, control_rate=cfg.control_rate,
+                                   thrusters=_thruster_lag(plant, cfg.control_rate) if cfg.thruster_lag else None)
+    except ConfigError as exc:
+        raise ConfigError(f"scenario: {exc}") from None
+    return Setup(config=cfg, plant=plant, estimate=est, task=task, physics=physics)
+
+
+def strategy_controller(s: Setup):
+    """The scenario's built-in controller (its strategy) on the estimated model, through the
+    thrusters with ``thrusters: true``."""
+    cfg, plant, est = s.config, s.plant, s.estimate
+    task = contact_task(cfg)
     period = 1.0 / cfg.control_rate
-    start, working = postures(cfg, plant)
+    _, working = postures(cfg, plant)
     if isinstance(working, str):  # "capacity"
         working = capacity_posture(est, task)
     try:
@@ -230,32 +264,31 @@ def build(cfg: ScenarioConfig):
     if cfg.thrusters:
         from uvms.control.allocation import ThrusterActuation, thruster_set
 
-        if cfg.thruster_lag:
-            raise ConfigError("scenario: keys 'thrusters' and 'thruster_lag': choose one (thrusters include "
-                              "each thruster's response, the model file's actuation.thruster_response)")
         # the plant's thrusters respond as the plant model says; the controller sees its estimate's
         ctrl = ThrusterActuation(ctrl, thruster_set(plant), period, estimate=thruster_set(est))
-    contact = PlaneContact(tuple(cfg.goal), task.normal_W, cfg.stiffness, cfg.contact_damping)
-    try:
-        sim = Simulator(plant, dt=cfg.dt, control_rate=cfg.control_rate, contact=contact,
-                        thrusters=_thruster_lag(plant, cfg.control_rate) if cfg.thruster_lag else None)
-    except ConfigError as exc:
-        raise ConfigError(f"scenario: {exc}") from None
-    q0 = plant.neutral()
-    q0[:3] = -plant.arm_base_B
-    q0[7:] = start
-    return plant, est, sim, ctrl, q0
+    return ctrl
+
+
+def build(cfg: ScenarioConfig):
+    """Plant model, estimated model, simulator, controller and initial state of a scenario
+    (the pieces of :func:`setup` and :func:`strategy_controller`)."""
+    s = setup(cfg)
+    ctrl = strategy_controller(s)
+    return s.plant, s.estimate, s.physics.simulator, ctrl, s.task.initial_q(s.plant)
 
 
 def postures(cfg: ScenarioConfig, model) -> tuple[np.ndarray, np.ndarray | str]:
     """The start posture and the working posture (or "capacity") of a scenario, sized from the
-    model; a posture of the wrong length or outside the joint limits is a ConfigError naming the key."""
+    model (defaults: its model file's ``scenario.stowed_posture`` and, for the decoupled strategy,
+    ``scenario.working_posture``); a posture of the wrong length or outside the joint limits is a
+    ConfigError naming the key."""
     nj = model.nj
-    start = cfg.start_posture if cfg.start_posture is not None else STOWED.get(model.name)
+    start = cfg.start_posture if cfg.start_posture is not None else _block_value(model, "stowed_posture")
     start = 0.5 * (model.lower + model.upper) if start is None else np.asarray(start, dtype=float)
     working = cfg.working_posture
     if working is None:
-        working = WORKING.get(model.name, "capacity") if cfg.strategy == "decoupled" else "capacity"
+        working = (_block_value(model, "working_posture") or "capacity") if cfg.strategy == "decoupled" \
+            else "capacity"
     for key, v in (("start_posture", start), ("working_posture", working)):
         if isinstance(v, str):
             continue
@@ -269,26 +302,80 @@ def postures(cfg: ScenarioConfig, model) -> tuple[np.ndarray, np.ndarray | str]:
     return start, (working if isinstance(working, str) else np.asarray(working, dtype=float))
 
 
+def run_episode(s: Setup, controller, progress: Callable[[float, float], None] | None = None) -> EpisodeResult:
+    """The scenario's episode with ``controller``, for ``duration`` s: its :class:`uvms.EpisodeResult`."""
+    return Episode(s.physics, s.task, controller).run(s.config.duration, progress=progress)
+
+
 def run_scenario(cfg: ScenarioConfig | dict, progress: Callable[[float, float], None] | None = None) -> ScenarioOutput:
-    """Run one scenario; a diverged run returns its partial log with ``summary['diverged']``."""
-    cfg = parse_config(cfg)
-    plant, est, sim, ctrl, q0 = build(cfg)
-    t0 = time.perf_counter()
-    error = None
-    try:
-        result = sim.run(ctrl, cfg.duration, q0=q0, progress=progress)
-    except SimulationError as exc:
-        result = getattr(exc, "result", None)
-        error = exc
-    wall = time.perf_counter() - t0
-    summary = summarize(cfg, plant, result, wall)
-    if error is not None:
-        summary["diverged"] = True
-        summary["error"] = str(error)
-        summary["error_type"] = type(error).__name__
-        summary["success"] = False
-        summary["reason"] = "; ".join(x for x in (f"diverged: {error}", summary.get("reason", "")) if x)
-    return ScenarioOutput(config=cfg, summary=summary, result=result)
+    """Run one scenario with its strategy's controller; a diverged run returns its partial log
+    with ``summary['diverged']``."""
+    s = setup(cfg)
+    ep = run_episode(s, strategy_controller(s), progress)
+    return ScenarioOutput(config=s.config, summary=ep.to_dict(), result=ep.result, episode=ep)
+
+
+class PushTask(Task):
+    """The paper's reach-and-push (Section 4) as a :class:`uvms.Task`, built from a
+    :class:`ScenarioConfig`: the contact plane through the goal (normal ``contact_task.normal_W``,
+    stiffness ``stiffness``, damping ``contact_damping``), the start posture (``initial_q``), the
+    columns every run logs (``f_n``, ``force_active``, ``ref_x``, ``ref_y``, ``ref_z``: a
+    controller that logs them keeps its own; for one that does not, the contact force along the
+    normal, force control "active" while in contact, and no reference, NaN), the metrics of
+    docs/scenario.md and the verdict with every reason (``criteria``, :class:`SuccessCriteria`).
+    The episode ends early only when it diverges."""
+
+    def __init__(self, config: ScenarioConfig | dict, criteria: SuccessCriteria = CRITERIA):
+        super().__init__(parse_config(config))
+        self.criteria = criteria
+        self.contact_task = contact_task(self.config)
+        n = np.asarray(self.contact_task.normal_W, dtype=float)
+        self._n_W = n / np.linalg.norm(n)
+        self._model = None
+
+    def contacts(self, model) -> tuple:
+        cfg = self.config
+        return (PlaneContact(tuple(cfg.goal), self.contact_task.normal_W, cfg.stiffness, cfg.contact_damping),)
+
+    def initial_q(self, model) -> np.ndarray:
+        """The vehicle level and at rest with the arm base at the world origin, the arm at its
+        start posture (:func:`postures`)."""
+        start, _ = postures(self.config, model)
+        q0 = model.neutral()
+        q0[:3] = -model.arm_base_B
+        q0[7:] = start
+        return q0
+
+    def initialize_episode(self, physics: Physics, rng) -> None:
+        self._model = physics.model
+        physics.reset(self.initial_q(physics.model))
+
+    def log(self, physics: Physics) -> dict[str, float]:
+        f_n = float(self._n_W @ physics.f_W)
+        nan = float("nan")
+        return {"f_n": f_n, "force_active": float(f_n > 0.0), "ref_x": nan, "ref_y": nan, "ref_z": nan}
+
+    def metrics(self, result: EpisodeResult) -> dict:
+        """The figures of docs/scenario.md (:func:`push_metrics`)."""
+        return push_metrics(self.config, self._model or load_model(self.config.model), result.result,
+                            self.criteria)
+
+    def verdict(self, result: EpisodeResult) -> tuple[bool, list[str]]:
+        """Every failed criterion (:func:`judge`), after the termination's (a divergence)."""
+        reasons = list(result.termination) + judge(self.config, result.metrics, self.criteria)
+        return not reasons, reasons
+
+    def report(self, result: EpisodeResult) -> str:
+        m = result.metrics
+
+        def num(x, fmt):
+            return "n/a" if x is None or x != x else format(x, fmt)
+
+        verdict = "success" if result.success else f"FAILED: {result.reason or 'see summary.json'}"
+        return (f"contact {m['contact']} at {m['contact_time_s']} s, steady force {num(m['steady_force_n'], '.1f')} N "
+                f"(F_des {m['force_des']} N), position GRMS {num(m['position_grms_m'], '.3f')} m, force GRMS "
+                f"{num(m['force_grms_n'], '.2f')} N, joint limits hit: {', '.join(m['joint_limit_hits']) or 'none'}, "
+                f"wall {result.wall_time_s:.2f} s; {verdict}")
 
 
 def grms(e: np.ndarray) -> float:
@@ -301,8 +388,9 @@ def grms(e: np.ndarray) -> float:
     return float(np.sqrt(np.mean(np.sum(e ** 2, axis=1))))
 
 
-def summarize(cfg: ScenarioConfig, plant, result: Result | None, wall_time: float) -> dict:
-    """Metrics of a run (keys documented in docs/scenario.md).
+def push_metrics(cfg: ScenarioConfig, plant, result: Result | None,
+                 criteria: SuccessCriteria = CRITERIA) -> dict:
+    """Metrics of a run (keys documented in docs/scenario.md; the verdict is :func:`judge`'s).
 
     * position GRMS over the whole run, end-effector against its reference trajectory;
       relative to the distance from the start of the arm base (the world origin) to the goal,
@@ -320,11 +408,10 @@ def summarize(cfg: ScenarioConfig, plant, result: Result | None, wall_time: floa
         "contact": False, "contact_time_s": None, "force_start_time_s": None, "steady_force_n": float("nan"),
         "joint_limit_hits": [], "max_roll_deg": float("nan"), "max_pitch_deg": float("nan"),
         "max_joint_speed": float("nan"), "max_vehicle_force_ratio": float("nan"), "switch_time_s": None,
-        "diverged": False, "wall_time_s": wall_time,
         "tangential_p2p_m": float("nan"), "tangential_growth_per_s": float("nan"), "force_ripple_n": float("nan"),
         "saturated_fraction": float("nan"),
-        "window_s": float("nan"), "success": False, "reason": "no samples",
-        "max_feasible_force_n": float("nan"), "force_feasible": None,
+        "window_s": float("nan"), "max_tilt_deg": float("nan"), "pinned_joints": [],
+        "max_feasible_force_n": float("nan"), "force_feasible": None, "samples": 0,
     }
     if cfg.strategy in ("coupled", "decoupled"):
         cap = scenario_feasible_force(cfg)
@@ -332,6 +419,7 @@ def summarize(cfg: ScenarioConfig, plant, result: Result | None, wall_time: floa
         out["force_feasible"] = bool(cfg.force_des <= cap.force_n + 1e-6)
     if result is None or len(result.t) == 0:
         return out
+    out["samples"] = len(result.t)
     # from the arrays (the columns of Result.to_pandas; no pandas import for a summary)
     t = np.asarray(result.t, dtype=float)
     ee = np.asarray(result.p_WE, dtype=float)
@@ -370,7 +458,7 @@ def summarize(cfg: ScenarioConfig, plant, result: Result | None, wall_time: floa
         ph = np.asarray(result.extra["phase"])
         if (ph > 0.5).any():
             out["switch_time_s"] = float(t[np.argmax(ph > 0.5)])
-    out.update(hold_metrics(cfg, plant, result, t, ee, f_n, active))
+    out.update(_hold_figures(plant, result, t, ee, f_n, active, criteria))
     return out
 
 
@@ -396,9 +484,22 @@ def hold_metrics(cfg: ScenarioConfig, plant, result: Result, t, ee, f_n, active,
     * ``force_ripple_n``: peak-to-peak of the normal force;
     * ``saturated_fraction``: fraction of control ticks at which a vehicle axis or a joint
       command is at its limit (``criteria.saturation_ratio``);
-    * ``success`` and ``reason`` (every failed criterion, "; "-separated; "" on success).
+    * ``success`` and ``reason`` (every failed criterion, "; "-separated; "" on success, :func:`judge`).
     The window starts at the later of (end - window_s) and the start of force control; a run whose
     contact phase is shorter than the window is judged over what there is and says so."""
+    out = _hold_figures(plant, result, t, ee, f_n, active, criteria)
+    touched = f_n > 0.0
+    seen = {"samples": len(t), "contact": bool(touched.any()),
+            "force_start_time_s": float(t[np.argmax(active)]) if active.any() else None,
+            "steady_force_n": float(np.mean(f_n[t >= t[-1] - 10.0]))}
+    reasons = judge(cfg, {**out, **seen}, criteria)
+    out["success"] = not reasons
+    out["reason"] = "; ".join(reasons)
+    return out
+
+
+def _hold_figures(plant, result: Result, t, ee, f_n, active, criteria: SuccessCriteria) -> dict:
+    """The window's figures of :func:`hold_metrics`, the whole run's tilt and the pinned joints."""
     c = criteria
     out = {}
     if active.any():
@@ -421,35 +522,44 @@ def hold_metrics(cfg: ScenarioConfig, plant, result: Result, t, ee, f_n, active,
     out["saturated_fraction"] = float(np.mean(sat_v.any(axis=1) | sat_j.any(axis=1))) if win.any() else float("nan")
     q = result.q[win, 7:]
     near = (q >= plant.upper - c.pinned_tolerance_rad) | (q <= plant.lower + c.pinned_tolerance_rad)
-    pinned = [name for j, name in enumerate(plant.joint_names) if near[:, j].mean() > c.pinned_fraction]
-    tilt = float(np.degrees(np.max(tilt_of(result.q[:, 3:7]))))
+    out["pinned_joints"] = [name for j, name in enumerate(plant.joint_names) if near[:, j].mean() > c.pinned_fraction]
+    out["max_tilt_deg"] = float(np.degrees(np.max(tilt_of(result.q[:, 3:7]))))
+    return out
+
+
+def judge(cfg: ScenarioConfig, m: dict, criteria: SuccessCriteria = CRITERIA) -> list[str]:
+    """Every criterion of docs/scenario.md ("Success and holding still") that the metrics ``m``
+    (:func:`push_metrics`) fail, in that order; empty on success."""
+    c = criteria
+    if not m.get("samples"):
+        return ["no samples"]
+    started = m["force_start_time_s"] is not None
     reasons = []
-    if not active.any() and not (f_n > 0).any():
+    if not started and not m["contact"]:
         reasons.append("no contact")
-    elif not active.any():
+    elif not started:
         reasons.append("touched the object away from the goal (force control never started)")
+    tilt = m["max_tilt_deg"]
     if tilt > c.max_tilt_deg:
         reasons.append(f"attitude beyond {c.max_tilt_deg:g} deg (the vehicle tilted {tilt:.0f} deg)")
-    if pinned:
-        reasons.append("joints pinned at limits: " + ", ".join(pinned))
-    if active.any():
-        steady = float(np.mean(f_n[t >= t[-1] - 10.0]))
+    if m["pinned_joints"]:
+        reasons.append("joints pinned at limits: " + ", ".join(m["pinned_joints"]))
+    if started:
+        steady = m["steady_force_n"]
         if abs(steady - cfg.force_des) > c.force_tolerance * cfg.force_des:
             reasons.append(f"force not held ({steady:.1f} N against F_des {cfg.force_des:g} N)")
-        short = out["window_s"] < c.window_s - 1e-6
+        short = m["window_s"] < c.window_s - 1e-6
         not_still = []
-        if out["tangential_p2p_m"] > c.tangential_p2p_m:
-            not_still.append(f"tangential excursion {100 * out['tangential_p2p_m']:.1f} cm p2p "
+        if m["tangential_p2p_m"] > c.tangential_p2p_m:
+            not_still.append(f"tangential excursion {100 * m['tangential_p2p_m']:.1f} cm p2p "
                              f"> {100 * c.tangential_p2p_m:g} cm")
-        if out["force_ripple_n"] > c.ripple_ratio * cfg.force_des:
-            not_still.append(f"force ripple {out['force_ripple_n']:.1f} N p2p > {100 * c.ripple_ratio:g}% F_des")
-        g = out["tangential_growth_per_s"]
+        if m["force_ripple_n"] > c.ripple_ratio * cfg.force_des:
+            not_still.append(f"force ripple {m['force_ripple_n']:.1f} N p2p > {100 * c.ripple_ratio:g}% F_des")
+        g = m["tangential_growth_per_s"]
         if not short and g > math.log(c.growth_ratio) / (2.0 * c.window_s / 3.0):
             not_still.append(f"unstable: a tangential motion grows e-fold every {1.0 / g:.1f} s")
         if not_still:
             reasons.append("not holding still: " + ", ".join(not_still))
         if short:
-            reasons.append(f"contact too short to judge holding still ({out['window_s']:.0f} s < {c.window_s:g} s)")
-    out["success"] = not reasons
-    out["reason"] = "; ".join(reasons)
-    return out
+            reasons.append(f"contact too short to judge holding still ({m['window_s']:.0f} s < {c.window_s:g} s)")
+    return reasons

@@ -6,10 +6,10 @@ travels with it. Unknown keys are errors, not silently ignored.
 """
 from __future__ import annotations
 
-from typing import Any, Generic, TypeVar
+from typing import Any, Generic, Literal, TypeVar
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, field_validator
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 T = TypeVar("T")
 
@@ -180,6 +180,65 @@ class Actuation(_Strict):
         return v
 
 
+# ---------------------------------------------------------------------- scenario block
+# What a scenario needs to know of this robot beyond its physics (docs/model-files.md, "Scenario"):
+# its postures, its hull for clearance and its defaults of the scenario keys. Kept apart from the
+# blocks above: the generic scenario code (uvms.experiments.scenario) names no robot.
+
+
+class Hull(_Strict):
+    """The vehicle's clearance envelope in its body frame (FRD, m): a goal inside it at t = 0 is
+    refused. ``cylinder``: ``radius`` and ``length`` along the body x axis; ``box``: full extents
+    ``size`` along x, y, z. Both about ``center``."""
+
+    shape: Literal["cylinder", "box"]
+    center: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    radius: float | None = Field(None, gt=0.0)
+    length: float | None = Field(None, gt=0.0)
+    size: tuple[float, float, float] | None = None
+
+    @model_validator(mode="after")
+    def _shape(self):
+        need = {"cylinder": ("radius", "length"), "box": ("size",)}[self.shape]
+        other = {"cylinder": ("size",), "box": ("radius", "length")}[self.shape]
+        missing = [k for k in need if getattr(self, k) is None]
+        extra = [k for k in other if getattr(self, k) is not None]
+        if missing or extra:
+            raise ValueError(f"a {self.shape} hull takes {' and '.join(need)}"
+                             + (f"; missing {', '.join(missing)}" if missing else "")
+                             + (f"; {', '.join(extra)} belongs to the other shape" if extra else ""))
+        if self.size is not None and not min(self.size) > 0.0:
+            raise ValueError(f"expected 3 positive extents (m), got {list(self.size)}")
+        return self
+
+    def contains(self, r_B) -> bool:
+        """Whether the point ``r_B`` (body frame, m) lies inside the envelope."""
+        r = np.asarray(r_B, dtype=float) - np.asarray(self.center, dtype=float)
+        if self.shape == "cylinder":
+            return bool(abs(r[0]) <= self.length / 2 and float(np.hypot(r[1], r[2])) <= self.radius)
+        return bool(np.all(np.abs(r) <= np.asarray(self.size) / 2))
+
+    def describe(self) -> str:
+        if self.shape == "cylinder":
+            return f"cylinder r = {self.radius:g} m, L = {self.length:g} m"
+        return f"box {' x '.join(f'{x:g}' for x in self.size)} m"
+
+
+class ScenarioBlock(_Strict):
+    """The model file's ``scenario:`` block (every entry optional, each with its source).
+
+    ``stowed_posture``: the arm's joint angles at t = 0 (rad, the URDF's joint order; default:
+    the middle of every joint's range); ``working_posture``: the decoupled strategy's null-space
+    posture (default: the capacity posture); ``hull``: the clearance envelope (default: none, no
+    goal is refused for it); ``defaults``: scenario keys this robot changes when a scenario leaves
+    them out (validated with the scenario, ``uvms.experiments.scenario.ScenarioConfig``)."""
+
+    stowed_posture: Sourced[tuple[float, ...]] | None = None
+    working_posture: Sourced[tuple[float, ...]] | None = None
+    hull: Sourced[Hull] | None = None
+    defaults: Sourced[dict[str, Any]] | None = None
+
+
 class ModelFile(_Strict):
     name: str = Field(min_length=1)
     urdf: str = Field(min_length=1)
@@ -187,3 +246,4 @@ class ModelFile(_Strict):
     environment: Environment
     links: dict[str, LinkHydro]
     actuation: Actuation
+    scenario: ScenarioBlock | None = None

@@ -91,3 +91,7 @@ actuation:
   joint_stop_damping: {value: 2.0, source: "estimate, N m s/rad, bounded by the explicit RK4 step: D dt / I_j must stay below ~2 for the lightest joint (tool roll, I = 1.3e-3 kg m^2, dt = 1 ms); 20 made a wrist hitting its stop rebound with 28x the kinetic energy"}
   speed_governor_time_constant: {value: 0.005, source: "estimate: a joint drive at its 0.75 rad/s limit (paper) brakes back to the limit within about 5 ms"}
 
+scenario:
+  stowed_posture: {value: [0.0, -1.4, 0.0, 0.0, 1.4, 0.0], source: "ours: the arm hanging below the vehicle like the paper's Fig. 3 (docs/scenario.md)"}
+  working_posture: {value: [0.0, -0.6, 1.1, 0.0, -0.5, 0.0], source: "ours: the decoupled strategy's null-space posture, the arm bent forward below the vehicle (docs/scenario.md)"}
+  hull: {value: {shape: cylinder, center: [0.0, 0.0, 0.0], radius: 0.15, length: 1.7}, source: "the lab's cylinder approximation of Nessie VII, r 0.150 m, L 1.700 m (vehicle_core conf/vehicle_model.yaml, ../shared/reference/PARAMETERS.md), about the vehicle's origin along its x axis"}
