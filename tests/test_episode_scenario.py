@@ -177,3 +177,17 @@ def test_a_model_file_without_or_with_a_bad_scenario_block(tmp_path):
     (tmp_path / "bad.yaml").write_text(yaml.safe_dump(raw))
     with pytest.raises(ModelError, match="scenario.hull.*box hull takes size"):
         uvms.load_model(tmp_path / "bad.yaml")
+
+
+def test_a_user_controller_does_not_build_the_strategys(tmp_path, capsys, monkeypatch):
+    """``--controller``: the built-in controller (its start-up optimisations) is never built."""
+    def refuse(setup):
+        raise AssertionError("the strategy's controller was built")
+
+    monkeypatch.setattr(S, "strategy_controller", refuse)
+    mod = tmp_path / "zero_ctrl.py"
+    mod.write_text("import numpy as np\ndef zero(meas):\n    return np.zeros(12)\n")
+    rc = main(["run", "--goal", "2", "0", "-2", "--stiffness", "1e4", "--force", "50", "--duration", "1",
+               "--controller", f"{mod}:zero", "--json", "--no-animation", "--out", str(tmp_path / "r")])
+    s = json.loads(capsys.readouterr().out)
+    assert rc == 0 and s["strategy"] == "custom" and s["samples"] == 11

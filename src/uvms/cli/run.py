@@ -68,7 +68,7 @@ def add_parser(sub) -> None:
                    help="F_des above the strategy's feasible force at the goal (uvms feasible) is an error, not a warning")
     r.add_argument("--current", **T.VEC3, default=None, help="water current current_W, NED world frame, m/s")
     r.add_argument("--thruster-lag", dest="thruster_lag", action=argparse.BooleanOptionalAction, default=None,
-                   help="the model's thruster response on the vehicle's force (Nessie: 0.55 Hz after one sample)")
+                   help="the model file's thruster response (actuation.thruster_response) on the vehicle's force")
     r.add_argument("--duration", type=T.positive_float, default=None, help="simulated time, s (default 150)")
     r.add_argument("--model", default=None, help="built-in model name or model YAML (default nessie-hdt)")
     r.add_argument("--controller", type=T.module_attr, default=None, metavar="MODULE:NAME",

@@ -50,11 +50,15 @@ class Physics:
     def for_task(cls, model, task: "Task", dt: float = 1e-3, control_rate: float = 10.0, **simulator_options):
         """The physics of ``model`` with the objects of ``task.contacts(model)`` in the water."""
         contacts = tuple(task.contacts(model))
-        if len(contacts) > 1:  # until the simulator takes several objects (uvms.sim.contact)
+        contact = None if not contacts else contacts[0] if len(contacts) == 1 else contacts
+        try:
+            sim = Simulator(model, dt=dt, control_rate=control_rate, contact=contact, **simulator_options)
+        except (AttributeError, TypeError):  # a simulator that takes one object only
+            if len(contacts) <= 1:
+                raise
             raise ConfigError(f"task {type(task).__name__}: contacts: this simulator takes one object, got "
-                              f"{len(contacts)}")
-        return cls(Simulator(model, dt=dt, control_rate=control_rate, contact=contacts[0] if contacts else None,
-                             **simulator_options))
+                              f"{len(contacts)}") from None
+        return cls(sim)
 
     # ------------------------------------------------------------------ state
     def reset(self, q0, v0=None) -> None:

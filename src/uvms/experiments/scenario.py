@@ -117,7 +117,7 @@ class ScenarioConfig(BaseModel):
     @classmethod
     def _model_defaults(cls, data):
         if isinstance(data, dict):
-            data = _merged(model_defaults(data.get("model", "nessie-hdt")), data)
+            data = _merged(model_defaults(data.get("model", cls.model_fields["model"].default)), data)
         return data
 
     @field_validator("goal", "current_W")
