@@ -26,7 +26,7 @@ import numpy as np
 
 from uvms.errors import ConfigError, SimulationError
 from uvms.sim.result import Recorder, Result
-from uvms.sim.simulator import Measurement, Simulator, as_controller
+from uvms.sim.simulator import Measurement, Simulator, as_controller, checked_command
 
 
 class Physics:
@@ -77,10 +77,7 @@ class Physics:
         self.error: SimulationError | None = None
         self.f_W = _initial_contact(self.simulator, self.q, self.v)
         lag = self.simulator.thrusters
-        if lag is not None:
-            self._lag_a = math.exp(-2.0 * math.pi * lag.cutoff_hz * self.period)
-            self._pending = [np.zeros(6) for _ in range(lag.delay_ticks)]
-            self._applied = np.zeros(6)
+        self._lag = lag.start(self.period) if lag is not None else None
 
     @property
     def t(self) -> float:
@@ -99,11 +96,8 @@ class Physics:
     def step(self, tau: np.ndarray) -> None:
         """One control period with ``tau`` held (the vehicle's part through the thrusters' response,
         if any). A blow-up sets ``error`` (and raises nothing); the state is then the diverged one."""
-        if self.simulator.thrusters is not None:
-            self._pending.append(tau[:6].copy())
-            self._applied = self._lag_a * self._applied + (1.0 - self._lag_a) * self._pending.pop(0)
-            tau = tau.copy()
-            tau[:6] = self._applied
+        if self._lag is not None:
+            tau = self._lag.apply(tau)
         t = self.t
         self._sensed = None
         try:
@@ -116,19 +110,12 @@ class Physics:
 
     def check_command(self, tau) -> np.ndarray | None:
         """``tau`` as a float array, or None with ``error`` set when it has the wrong shape or a
-        non-finite entry (the messages of ``Simulator.run``)."""
-        tau = np.asarray(tau, dtype=float)
-        nv, t = self.model.nv, self.t
-        if tau.shape != (nv,):
-            self.error = SimulationError(f"controller returned a command of shape {tau.shape}, expected ({nv},)",
-                                         time_s=t, what="command shape")
+        non-finite entry (``uvms.sim.simulator.checked_command``, the checks of ``Simulator.run``)."""
+        try:
+            return checked_command(tau, self.model.nv, self.t)
+        except SimulationError as exc:
+            self.error = exc
             return None
-        if not np.all(np.isfinite(tau)):
-            j = int(np.flatnonzero(~np.isfinite(tau))[0])
-            self.error = SimulationError(f"non-finite command tau[{j}] = {tau[j]} at t = {t:.3f} s",
-                                         time_s=t, what=f"command tau[{j}]")
-            return None
-        return tau
 
     def _kinematics(self) -> None:
         """The simulator's kinematics at the current state (for the log's end-effector position)."""
@@ -363,6 +350,15 @@ class Episode:
         """One control period: the command (``action`` through the task's ``before_step``, or the
         controller's when ``action`` is None) is logged with the current state and held over the
         period; then the observation, reward and termination at its end."""
+        tau, terminated, reasons = self._advance(action)
+        ph = self.physics
+        return StepOutcome(observation=self.task.get_observation(ph) if ph.error is None else None,
+                           reward=float(self.task.get_reward(ph)), terminated=terminated,
+                           reasons=reasons, tau=tau, info={"t": ph.t})
+
+    def _advance(self, action) -> tuple[np.ndarray, bool, list[str]]:
+        """The period of :meth:`step` without its observation and reward: the command held (NaN
+        when it was refused), whether the episode ended and why."""
         if self._recorder is None:
             raise RuntimeError("Episode.step: call reset() first")
         if self._termination:
@@ -382,12 +378,12 @@ class Episode:
             terminated, reasons = True, [f"diverged: {ph.error}"]
         if terminated:
             self._termination = list(reasons)
-        return StepOutcome(observation=self.task.get_observation(ph) if ph.error is None else None,
-                           reward=float(self.task.get_reward(ph)), terminated=bool(terminated),
-                           reasons=list(reasons), tau=tau, info={"t": ph.t})
+        return tau, bool(terminated), list(reasons)
 
     def log(self) -> Result:
         """The log so far (rows at the control rate)."""
+        if self._recorder is None:
+            raise RuntimeError("Episode.log: call reset() first")
         sim = self.physics.simulator
         return self._recorder.result(sim.dt, sim.control_rate)
 
@@ -405,7 +401,7 @@ class Episode:
         t0 = time.perf_counter()
         self.reset(seed, capacity=n_ticks + 1)
         for _ in range(n_ticks):
-            if self.step().terminated:
+            if self._advance(None)[1]:
                 break
             if progress is not None:
                 progress(ph.t, duration)

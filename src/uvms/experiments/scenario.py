@@ -315,6 +315,9 @@ def run_scenario(cfg: ScenarioConfig | dict, progress: Callable[[float, float], 
     return ScenarioOutput(config=s.config, summary=ep.to_dict(), result=ep.result, episode=ep)
 
 
+_NO_REFERENCE = {"ref_x": float("nan"), "ref_y": float("nan"), "ref_z": float("nan")}
+
+
 class PushTask(Task):
     """The paper's reach-and-push (Section 4) as a :class:`uvms.Task`, built from a
     :class:`ScenarioConfig`: the contact plane through the goal (normal ``contact_task.normal_W``,
@@ -352,8 +355,7 @@ class PushTask(Task):
 
     def log(self, physics: Physics) -> dict[str, float]:
         f_n = float(self._n_W @ physics.f_W)
-        nan = float("nan")
-        return {"f_n": f_n, "force_active": float(f_n > 0.0), "ref_x": nan, "ref_y": nan, "ref_z": nan}
+        return {"f_n": f_n, "force_active": float(f_n > 0.0), **_NO_REFERENCE}
 
     def metrics(self, result: EpisodeResult) -> dict:
         """The figures of docs/scenario.md (:func:`push_metrics`)."""

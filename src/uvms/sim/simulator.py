@@ -77,6 +77,39 @@ class ThrusterLag:
         if not (isinstance(self.delay_ticks, int) and self.delay_ticks >= 0):
             raise ConfigError(f"thruster delay_ticks: expected a whole number >= 0, got {self.delay_ticks!r}")
 
+    def start(self, period: float) -> "_LagState":
+        """The response at rest, for a control loop of ``period`` s: ``.apply(tau)`` gives the
+        command with its vehicle part lagged and delayed (a copy), one call per control period."""
+        return _LagState(math.exp(-2.0 * math.pi * self.cutoff_hz * period), self.delay_ticks)
+
+
+class _LagState:
+    def __init__(self, a: float, delay_ticks: int):
+        self.a = a
+        self.pending = [np.zeros(6) for _ in range(delay_ticks)]
+        self.applied = np.zeros(6)
+
+    def apply(self, tau: np.ndarray) -> np.ndarray:
+        self.pending.append(tau[:6].copy())
+        self.applied = self.a * self.applied + (1.0 - self.a) * self.pending.pop(0)
+        tau = tau.copy()
+        tau[:6] = self.applied
+        return tau
+
+
+def checked_command(tau, nv: int, t: float) -> np.ndarray:
+    """A controller's command as a float array of shape (nv,), every entry finite; else a
+    :class:`uvms.SimulationError` naming the shape or the entry and the time."""
+    tau = np.asarray(tau, dtype=float)
+    if tau.shape != (nv,):
+        raise SimulationError(f"controller returned a command of shape {tau.shape}, expected ({nv},)",
+                              time_s=t, what="command shape")
+    if not np.all(np.isfinite(tau)):
+        j = int(np.flatnonzero(~np.isfinite(tau))[0])
+        raise SimulationError(f"non-finite command tau[{j}] = {tau[j]} at t = {t:.3f} s",
+                              time_s=t, what=f"command tau[{j}]")
+    return tau
+
 
 @dataclass(frozen=True)
 class Measurement:
@@ -235,28 +268,15 @@ class Simulator:
         f_W = _initial_contact(self, q, v)
         meas = self.sense(0.0, q, v, f_W)
         controller.reset(meas)
-        if self.thrusters is not None:
-            a = math.exp(-2.0 * math.pi * self.thrusters.cutoff_hz * period)
-            pending = [np.zeros(6) for _ in range(self.thrusters.delay_ticks)]
-            applied = np.zeros(6)
+        lag = self.thrusters.start(period) if self.thrusters is not None else None
         for k in range(n_ticks + 1):
             t = k * period
-            tau = np.asarray(controller(meas), dtype=float)
-            if tau.shape != (model.nv,):
-                raise SimulationError(f"controller returned a command of shape {tau.shape}, expected ({model.nv},)",
-                                      time_s=t, what="command shape")
-            if not np.all(np.isfinite(tau)):
-                j = int(np.flatnonzero(~np.isfinite(tau))[0])
-                raise SimulationError(f"non-finite command tau[{j}] = {tau[j]} at t = {t:.3f} s",
-                                      time_s=t, what=f"command tau[{j}]")
+            tau = checked_command(controller(meas), model.nv, t)
             log.record(k, t, q, v, tau, f_W, self._data, controller.log())
             if k == n_ticks:
                 break
-            if self.thrusters is not None:  # the vehicle gets the lagged, delayed command
-                pending.append(tau[:6].copy())
-                applied = a * applied + (1.0 - a) * pending.pop(0)
-                tau = tau.copy()
-                tau[:6] = applied
+            if lag is not None:  # the vehicle gets the lagged, delayed command
+                tau = lag.apply(tau)
             try:
                 f_W = self.step(q, v, tau, t)
             except SimulationError as exc:
