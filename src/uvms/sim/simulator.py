@@ -16,7 +16,7 @@ import numpy as np
 
 from uvms.dynamics import kernels as K
 from uvms.errors import ConfigError, SimulationError
-from uvms.sim.result import Result
+from uvms.sim.result import Recorder as _Log, Result
 
 
 @dataclass(frozen=True)
@@ -76,6 +76,39 @@ class ThrusterLag:
             raise ConfigError(f"thruster cutoff_hz: expected a positive frequency in Hz, got {self.cutoff_hz!r}")
         if not (isinstance(self.delay_ticks, int) and self.delay_ticks >= 0):
             raise ConfigError(f"thruster delay_ticks: expected a whole number >= 0, got {self.delay_ticks!r}")
+
+    def start(self, period: float) -> "_LagState":
+        """The response at rest, for a control loop of ``period`` s: ``.apply(tau)`` gives the
+        command with its vehicle part lagged and delayed (a copy), one call per control period."""
+        return _LagState(math.exp(-2.0 * math.pi * self.cutoff_hz * period), self.delay_ticks)
+
+
+class _LagState:
+    def __init__(self, a: float, delay_ticks: int):
+        self.a = a
+        self.pending = [np.zeros(6) for _ in range(delay_ticks)]
+        self.applied = np.zeros(6)
+
+    def apply(self, tau: np.ndarray) -> np.ndarray:
+        self.pending.append(tau[:6].copy())
+        self.applied = self.a * self.applied + (1.0 - self.a) * self.pending.pop(0)
+        tau = tau.copy()
+        tau[:6] = self.applied
+        return tau
+
+
+def checked_command(tau, nv: int, t: float) -> np.ndarray:
+    """A controller's command as a float array of shape (nv,), every entry finite; else a
+    :class:`uvms.SimulationError` naming the shape or the entry and the time."""
+    tau = np.asarray(tau, dtype=float)
+    if tau.shape != (nv,):
+        raise SimulationError(f"controller returned a command of shape {tau.shape}, expected ({nv},)",
+                              time_s=t, what="command shape")
+    if not np.all(np.isfinite(tau)):
+        j = int(np.flatnonzero(~np.isfinite(tau))[0])
+        raise SimulationError(f"non-finite command tau[{j}] = {tau[j]} at t = {t:.3f} s",
+                              time_s=t, what=f"command tau[{j}]")
+    return tau
 
 
 @dataclass(frozen=True)
@@ -236,28 +269,15 @@ class Simulator:
         f_W = _initial_contact(self, q, v)
         meas = self.sense(0.0, q, v, f_W)
         controller.reset(meas)
-        if self.thrusters is not None:
-            a = math.exp(-2.0 * math.pi * self.thrusters.cutoff_hz * period)
-            pending = [np.zeros(6) for _ in range(self.thrusters.delay_ticks)]
-            applied = np.zeros(6)
+        lag = self.thrusters.start(period) if self.thrusters is not None else None
         for k in range(n_ticks + 1):
             t = k * period
-            tau = np.asarray(controller(meas), dtype=float)
-            if tau.shape != (model.nv,):
-                raise SimulationError(f"controller returned a command of shape {tau.shape}, expected ({model.nv},)",
-                                      time_s=t, what="command shape")
-            if not np.all(np.isfinite(tau)):
-                j = int(np.flatnonzero(~np.isfinite(tau))[0])
-                raise SimulationError(f"non-finite command tau[{j}] = {tau[j]} at t = {t:.3f} s",
-                                      time_s=t, what=f"command tau[{j}]")
+            tau = checked_command(controller(meas), model.nv, t)
             log.record(k, t, q, v, tau, f_W, self._data, controller.log())
             if k == n_ticks:
                 break
-            if self.thrusters is not None:  # the vehicle gets the lagged, delayed command
-                pending.append(tau[:6].copy())
-                applied = a * applied + (1.0 - a) * pending.pop(0)
-                tau = tau.copy()
-                tau[:6] = applied
+            if lag is not None:  # the vehicle gets the lagged, delayed command
+                tau = lag.apply(tau)
             try:
                 f_W = self.step(q, v, tau, t)
             except SimulationError as exc:
@@ -289,42 +309,3 @@ def _what_diverged(q, v, max_speed) -> str:
         if abs(x) > max_speed:
             return f"state v[{i}] = {x:.3g} exceeds {max_speed:g} (blow-up)"
     return "state left the admissible set"
-
-
-class _Log:
-    """Pre-allocated log of one run at the control rate."""
-
-    def __init__(self, model, n: int):
-        self.model = model
-        self.t = np.zeros(n)
-        self.q = np.zeros((n, model.nq))
-        self.v = np.zeros((n, model.nv))
-        self.tau = np.zeros((n, model.nv))
-        self.f = np.zeros((n, 3))
-        self.p_ee = np.zeros((n, 3))
-        self.extra: dict[str, np.ndarray] = {}
-        self.n = 0
-        self.ie, self.r_ee = model.ee_body, np.asarray(model.p_ee, dtype=float)
-
-    def record(self, k, t, q, v, tau, f_W, data, extra):
-        """Row k; ``data`` holds the kinematics at q (Simulator.sense computed them)."""
-        self.t[k], self.q[k], self.v[k], self.tau[k], self.f[k] = t, q, v, tau, f_W
-        W = data.W
-        self.p_ee[k] = W.pw[self.ie] + W.Rw[self.ie] @ self.r_ee
-        cols = self.extra
-        for key, val in extra.items():
-            arr = cols.get(key)
-            if arr is None:
-                arr = cols[key] = np.full(len(self.t), np.nan)
-            arr[k] = val
-        self.n = k + 1
-
-    def result(self, dt, control_rate) -> Result:
-        n = self.n
-        return Result(
-            model_name=self.model.name,
-            joint_names=self.model.joint_names,
-            t=self.t[:n], q=self.q[:n], v=self.v[:n], tau=self.tau[:n], f_contact_W=self.f[:n],
-            p_WE=self.p_ee[:n], extra={k: a[:n] for k, a in self.extra.items()},
-            dt=dt, control_rate=control_rate,
-        )
