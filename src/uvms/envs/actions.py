@@ -1,0 +1,115 @@
+"""Action spaces of the environments: what a policy commands and how it reaches the plant.
+
+``"generalized"``: the vehicle's generalised force [X, Y, Z, K, M, N] (body frame FRD, about the
+vehicle frame's origin) and one torque (or force) per joint, in the model's order. Normalised
+(the default), action i in [-1, 1] is ``tau_i = a_i * limit_i`` with the limits of the model file
+(``vehicle_force_limits``, ``effort_limit``); an axis the model cannot actuate (limit 0: Nessie's
+roll) stays in the space and gives nothing. ``normalize=False`` takes the same command in SI units,
+within [-limit, limit] (what :mod:`uvms.policies` use to give the commands of ``uvms run`` bit for
+bit: a division then a multiplication by the limit can change the last bit).
+
+``"thrusters"``: one command per thruster of the model file's ``actuation.thrusters``, then one per
+joint. Normalised, a thrust command is ``a * max_forward`` for a >= 0 and ``a * max_reverse`` below;
+each thrust then follows the model's response (``actuation.thruster_response``: a pure delay of whole
+control periods, then a first-order lag, uvms.control.allocation) and the vehicle receives
+``B u``, B the thrusters' geometry. The thrusters' state belongs to the plant: it is reset with the
+episode and the observation does not show it (a real vehicle reports commands, not thrusts).
+
+Actions outside the space are clipped to it (Gymnasium's convention for Box actions).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from uvms.errors import ConfigError
+
+ACTION_TYPES = ("generalized", "thrusters")
+
+
+def _finite_limits(name: str, lim: np.ndarray, model) -> np.ndarray:
+    lim = np.asarray(lim, dtype=float)
+    bad = ~np.isfinite(lim) | (lim < 0)
+    if bad.any():
+        raise ConfigError(f"action_type: model {model.name!r} gives no finite {name} for axis {int(np.argmax(bad))} "
+                          f"(its model file's limits, docs/model-files.md); a normalised action needs one")
+    return lim
+
+
+class GeneralizedActuation:
+    """``"generalized"`` actions: ``tau = clip(a) * scale`` (see the module docstring)."""
+
+    kind = "generalized"
+
+    def __init__(self, model, period: float, normalize: bool = True):
+        self.limits = np.concatenate([_finite_limits("vehicle_force_limits", model.vehicle_force_limits, model),
+                                      _finite_limits("effort_limit", model.effort_limit, model)])
+        self.normalize = bool(normalize)
+        self.low = -np.ones(model.nv) if self.normalize else -self.limits
+        self.high = np.ones(model.nv) if self.normalize else self.limits.copy()
+        self.labels = tuple(f"tau_{c}" for c in "XYZKMN") + tuple(f"tau_{n}" for n in model.joint_names)
+
+    def reset(self) -> None:
+        pass
+
+    def __call__(self, action: np.ndarray) -> np.ndarray:
+        a = np.clip(action, self.low, self.high)
+        return a * self.limits if self.normalize else a
+
+    def state(self) -> dict:
+        return {}
+
+
+class ThrusterCommands:
+    """``"thrusters"`` actions on the plant's thrusters (see the module docstring)."""
+
+    kind = "thrusters"
+
+    def __init__(self, model, period: float, normalize: bool = True):
+        from uvms.control.allocation import thruster_set
+
+        try:
+            self.thrusters = thruster_set(model)
+        except ConfigError as exc:
+            raise ConfigError(f"action_type 'thrusters': {exc}") from None
+        T = self.thrusters
+        self.effort = _finite_limits("effort_limit", model.effort_limit, model)
+        self.normalize = bool(normalize)
+        n = T.n
+        if self.normalize:
+            self.low, self.high = -np.ones(n + model.nj), np.ones(n + model.nj)
+        else:
+            self.low = np.concatenate([-T.max_reverse, -self.effort])
+            self.high = np.concatenate([T.max_thrust, self.effort])
+        self.a = 0.0 if T.cutoff_hz is None else math.exp(-2.0 * math.pi * T.cutoff_hz * period)
+        self.delay = T.delay_ticks(period)
+        self.labels = tuple(f"thrust_{n}" for n in T.names) + tuple(f"tau_{n}" for n in model.joint_names)
+        self.reset()
+
+    def reset(self) -> None:
+        self.u = np.zeros(self.thrusters.n)
+        self.pending = [np.zeros(self.thrusters.n) for _ in range(self.delay)]
+
+    def __call__(self, action: np.ndarray) -> np.ndarray:
+        T = self.thrusters
+        a = np.clip(action, self.low, self.high)
+        u_cmd, tj = a[:T.n], a[T.n:]
+        if self.normalize:
+            u_cmd = np.where(u_cmd >= 0.0, u_cmd * T.max_thrust, u_cmd * T.max_reverse)
+            tj = tj * self.effort
+        self.pending.append(u_cmd)
+        self.u = self.a * self.u + (1.0 - self.a) * self.pending.pop(0)
+        return np.concatenate([T.matrix @ self.u, tj])
+
+    def state(self) -> dict:
+        return {f"thrust_{n}": float(v) for n, v in zip(self.thrusters.names, self.u)}
+
+
+def actuation(action_type: str, model, period: float, normalize: bool = True):
+    """The actuation of ``action_type`` for ``model`` at the control ``period`` (s)."""
+    if action_type == "generalized":
+        return GeneralizedActuation(model, period, normalize)
+    if action_type == "thrusters":
+        return ThrusterCommands(model, period, normalize)
+    raise ConfigError(f"action_type: expected one of {', '.join(ACTION_TYPES)}, got {action_type!r}")

@@ -1,0 +1,319 @@
+"""A uvms Task as a Gymnasium environment (docs/environments.md).
+
+:class:`UVMSEnv` composes the plant (a :class:`uvms.Simulator` in a :class:`uvms.episode.Physics`),
+one :class:`uvms.episode.Task` and an action space (:mod:`uvms.envs.actions`). One ``step`` is one
+control period (0.1 s at the default 10 Hz) of ``substeps`` RK4 steps with the command held.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+
+from uvms.envs.actions import actuation
+from uvms.errors import ConfigError
+
+MISMATCH_KEYS = ("mass_scale", "added_mass_scale", "damping_scale", "lift_scale", "volume_scale")
+
+
+def _pair(name: str, v, positive: bool = True) -> tuple[float, float]:
+    try:
+        lo, hi = (float(x) for x in v)
+    except (TypeError, ValueError):
+        raise ConfigError(f"randomize: {name}: expected a range [low, high], got {v!r}") from None
+    if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi and (lo > 0 or not positive)):
+        raise ConfigError(f"randomize: {name}: expected finite low <= high{' > 0' if positive else ''}, got {v!r}")
+    return lo, hi
+
+
+def _vec3(name: str, v) -> tuple[float, float, float]:
+    a = np.asarray(v, dtype=float).ravel() if np.ndim(v) else np.full(3, float(v))
+    if a.shape != (3,) or not np.all(np.isfinite(a)) or np.any(a < 0):
+        raise ConfigError(f"randomize: {name}: expected a half-width >= 0 or three of them, got {v!r}")
+    return tuple(float(x) for x in a)
+
+
+@dataclass(frozen=True)
+class Randomization:
+    """Domain randomisation, drawn at every reset from the environment's seeded generator
+    (``env.np_random``), in this order:
+
+    * ``mismatch``: scale factors of the PLANT against the model file, each uniform in its range
+      (keys of :meth:`uvms.Model.perturbed`: ``mass_scale``, ``added_mass_scale``, ``damping_scale``,
+      ``lift_scale``, ``volume_scale``); the policies' estimated model (``env.estimate``) does not
+      follow the draw;
+    * ``current_W``: a water current uniform in +-half-width per NED axis, m/s;
+    * ``object_offset_m``: the contact objects moved uniformly within +-half-width per axis, m;
+    * ``stiffness``: the objects' stiffness log-uniform in [low, high], N/m;
+    * then the task's own draws (``Task.initialize_episode``), then
+    * ``joint_noise_rad`` / ``position_noise_m``: the initial joint angles and vehicle position,
+      uniform within +-half-width.
+    """
+
+    mismatch: dict = field(default_factory=dict)
+    current_W: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    object_offset_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    stiffness: tuple[float, float] | None = None
+    joint_noise_rad: float = 0.0
+    position_noise_m: float = 0.0
+
+    @classmethod
+    def of(cls, spec) -> "Randomization":
+        if spec is None:
+            return cls()
+        if isinstance(spec, cls):
+            return spec
+        if not isinstance(spec, dict):
+            raise ConfigError(f"randomize: expected a mapping, got {type(spec).__name__}")
+        known = {f for f in cls.__dataclass_fields__}
+        for k in spec:
+            if k not in known:
+                raise ConfigError(f"randomize: unknown key {k!r} (keys: {', '.join(sorted(known))})")
+        mm = spec.get("mismatch", {}) or {}
+        if not isinstance(mm, dict):
+            raise ConfigError("randomize: mismatch: expected a mapping of scale -> [low, high]")
+        for k in mm:
+            if k not in MISMATCH_KEYS:
+                raise ConfigError(f"randomize: mismatch: unknown scale {k!r} (scales: {', '.join(MISMATCH_KEYS)})")
+        noise = {}
+        for k in ("joint_noise_rad", "position_noise_m"):
+            x = spec.get(k, 0.0)
+            if not (isinstance(x, (int, float)) and math.isfinite(x) and x >= 0):
+                raise ConfigError(f"randomize: {k}: expected a half-width >= 0, got {x!r}")
+            noise[k] = float(x)
+        return cls(mismatch={k: _pair(f"mismatch.{k}", mm[k]) for k in sorted(mm)},
+                   current_W=_vec3("current_W", spec.get("current_W", 0.0)),
+                   object_offset_m=_vec3("object_offset_m", spec.get("object_offset_m", 0.0)),
+                   stiffness=None if spec.get("stiffness") is None else _pair("stiffness", spec["stiffness"]),
+                   **noise)
+
+    @property
+    def changes_plant(self) -> bool:
+        return bool(self.mismatch) or any(self.current_W) or any(self.object_offset_m) or self.stiffness is not None
+
+
+def _model(model):
+    from uvms.model import Model, load_model
+
+    if isinstance(model, Model):
+        return model
+    if not isinstance(model, (str, Path)):
+        raise ConfigError(f"model: expected a model name, a model file's path or a uvms Model, got {type(model).__name__}")
+    return load_model(model)
+
+
+def _default_dt(model) -> float:
+    """The model's physics step of ``uvms run`` (its per-model scenario default, else 1 ms)."""
+    from uvms.experiments.scenario import MODEL_DEFAULTS
+
+    return float(MODEL_DEFAULTS.get(model.name, {}).get("dt", 1e-3))
+
+
+def _moved(contact, offset, stiffness):
+    """``contact`` moved by ``offset`` (m) with ``stiffness`` (N/m, None: unchanged)."""
+    changes = {}
+    for attr in ("point_W", "center_W"):
+        if hasattr(contact, attr):
+            changes[attr] = tuple(float(x) for x in np.asarray(getattr(contact, attr)) + offset)
+    if stiffness is not None:
+        changes["stiffness"] = float(stiffness)
+    return replace(contact, **changes)
+
+
+class UVMSEnv(gym.Env):
+    """A :class:`uvms.episode.Task` as a Gymnasium environment.
+
+    Parameters
+    ----------
+    task : uvms.episode.Task
+        What the episode is (initial state, objects, observation, reward, termination).
+    model : str, path or uvms.Model
+        ``"nessie-hdt"``, ``"bluerov2-alpha5"`` or a model file.
+    action_type : ``"generalized"`` or ``"thrusters"``; ``normalize`` : actions in [-1, 1] (default)
+        or in SI units (uvms.envs.actions).
+    duration : float, optional
+        Time limit, s (default: the task's ``duration``, else 30 s): ``truncated`` once reached.
+    dt, control_rate : physics step (default: the model's ``uvms run`` step) and action rate (10 Hz).
+    mismatch : mapping, optional
+        The estimated model handed to model-based policies (``env.estimate``): scale factors of
+        :meth:`uvms.Model.perturbed`, default the paper's mismatch of ``uvms run``
+        (uvms.experiments.scenario.Mismatch).
+    randomize : mapping or :class:`Randomization`, optional
+    divergence_penalty : float
+        Reward of the period in which the simulation diverged (the episode terminates).
+    render_mode : ``"html"`` or None; ``render_path`` : where ``render()`` writes the animation.
+    """
+
+    metadata = {"render_modes": ["html"], "render_fps": 10}
+
+    def __init__(self, task, model="nessie-hdt", action_type: str = "generalized", normalize: bool = True,
+                 duration: float | None = None, dt: float | None = None, control_rate: float = 10.0,
+                 mismatch: dict | None = None, randomize=None, divergence_penalty: float = 100.0,
+                 render_mode: str | None = None, render_path=None):
+        from uvms.experiments.scenario import Mismatch
+
+        self.task = task
+        self.nominal = _model(model)
+        if render_mode not in (None, "html"):
+            raise ConfigError(f"render_mode: expected 'html' or None, got {render_mode!r}")
+        self.render_mode = render_mode
+        self.render_path = None if render_path is None else Path(render_path)
+        self.dt = _default_dt(self.nominal) if dt is None else float(dt)
+        self.control_rate = float(control_rate)
+        self.metadata = {**self.metadata, "render_fps": self.control_rate}
+        duration = getattr(task, "duration", 30.0) if duration is None else duration
+        if not (isinstance(duration, (int, float)) and math.isfinite(duration) and duration > 0):
+            raise ConfigError(f"duration: expected a positive time limit in s, got {duration!r}")
+        self.duration = float(duration)
+        self.max_steps = int(math.floor(self.duration * self.control_rate + 1e-9))
+        if not (isinstance(divergence_penalty, (int, float)) and math.isfinite(divergence_penalty)):
+            raise ConfigError(f"divergence_penalty: expected a finite number, got {divergence_penalty!r}")
+        self.divergence_penalty = float(divergence_penalty)
+        try:
+            mm = Mismatch.model_validate(mismatch or {})
+        except Exception as exc:  # pydantic's ValidationError, in one line
+            raise ConfigError(f"mismatch: {str(exc).splitlines()[-1].strip()}") from None
+        self.estimate = self.nominal.perturbed(**mm.model_dump())
+        self.randomization = Randomization.of(randomize)
+        self.actuation = actuation(action_type, self.nominal, 1.0 / self.control_rate, normalize)
+        self.action_type = action_type
+        self.action_space = gym.spaces.Box(self.actuation.low, self.actuation.high, dtype=np.float64)
+        self._physics = None
+        self._contacts0 = tuple(task.contacts(self.nominal))
+        self._build(self.nominal, self._contacts0)
+        task.initialize_episode(self._physics, np.random.default_rng(0))  # the observation's layout
+        obs = task.get_observation(self._physics)
+        self.observation_layout = {}
+        i = 0
+        for k, x in obs.items():
+            n = int(np.size(x))
+            self.observation_layout[k] = slice(i, i + n)
+            i += n
+        self.observation_space = gym.spaces.Box(-np.inf, np.inf, shape=(i,), dtype=np.float64)
+        self._needs_reset = True
+
+    # ------------------------------------------------------------------ plant
+    def _build(self, plant, contacts) -> None:
+        from uvms.episode import Episode, Physics
+        from uvms.sim import Simulator
+
+        contact = None if not contacts else (contacts[0] if len(contacts) == 1 else contacts)
+        sim = Simulator(plant, dt=self.dt, control_rate=self.control_rate, contact=contact)
+        self._physics = Physics(sim)
+        self.episode = Episode(self._physics, self.task)
+        self.plant, self.contacts = plant, contacts
+
+    def _draw_plant(self, rng) -> None:
+        r = self.randomization
+        if not r.changes_plant:
+            if self.plant is not self.nominal:
+                self._build(self.nominal, self._contacts0)
+            return
+        plant = self.nominal
+        if r.mismatch:
+            plant = plant.perturbed(**{k: float(rng.uniform(lo, hi)) for k, (lo, hi) in r.mismatch.items()})
+        if any(r.current_W):
+            plant = plant.with_current(rng.uniform(-1.0, 1.0, 3) * np.asarray(r.current_W))
+        contacts = self._contacts0
+        if contacts and (any(r.object_offset_m) or r.stiffness is not None):
+            moved = []
+            for c in contacts:
+                off = rng.uniform(-1.0, 1.0, 3) * np.asarray(r.object_offset_m)
+                k = None if r.stiffness is None else math.exp(rng.uniform(math.log(r.stiffness[0]),
+                                                                          math.log(r.stiffness[1])))
+                moved.append(_moved(c, off, k))
+            contacts = tuple(moved)
+        self._build(plant, contacts)
+
+    @property
+    def physics(self):
+        return self._physics
+
+    # ------------------------------------------------------------------ gymnasium
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        rng = self.np_random
+        self._draw_plant(rng)
+        # the task draws from a generator seeded from the environment's: reproducible from reset(seed)
+        obs = self.episode.reset(seed=int(rng.integers(2 ** 63)), capacity=self.max_steps + 1)
+        ph = self._physics
+        r = self.randomization
+        if r.joint_noise_rad > 0 or r.position_noise_m > 0:
+            q = ph.q.copy()
+            q[7:] = np.clip(q[7:] + rng.uniform(-r.joint_noise_rad, r.joint_noise_rad, self.plant.nj),
+                            self.plant.lower, self.plant.upper)
+            q[:3] += rng.uniform(-r.position_noise_m, r.position_noise_m, 3)
+            ph.reset(q, ph.v)
+            obs = self.task.get_observation(ph)
+        self.actuation.reset()
+        self._steps = 0
+        self._needs_reset = False
+        self._obs = self._flat(obs)
+        return self._obs.copy(), {"t": ph.t}
+
+    @staticmethod
+    def _flat(obs: dict) -> np.ndarray:
+        return np.concatenate([np.asarray(x, dtype=float).ravel() for x in obs.values()])
+
+    def step(self, action):
+        if self._needs_reset:
+            raise gym.error.ResetNeeded("step: call reset() before step() (and after the episode ended)")
+        a = np.asarray(action, dtype=float)
+        if a.shape != self.action_space.shape:
+            raise ValueError(f"action: expected shape {self.action_space.shape}, got {a.shape}")
+        if not np.all(np.isfinite(a)):
+            raise ValueError("action: expected finite numbers")
+        out = self.episode.step(self.actuation(a))
+        ph = self._physics
+        self._steps += 1
+        if ph.error is not None:  # the last finite observation stays; the period is penalised
+            reward = -self.divergence_penalty
+        else:
+            reward = out.reward
+            self._obs = self._flat(out.observation)
+        terminated = out.terminated
+        truncated = not terminated and self._steps >= self.max_steps
+        info = {"t": ph.t, **self.task.log(ph), **self.actuation.state(), "reason": "; ".join(out.reasons)}
+        if terminated or truncated:
+            self._needs_reset = True
+            res = self.episode.result(ph.t)
+            info["metrics"] = dict(res.metrics)
+            info["success"] = bool(res.success)
+            info["reasons"] = list(res.reasons)
+            if self.render_mode == "html" and self.render_path is not None:
+                self.render()
+        return self._obs.copy(), reward, terminated, truncated, info
+
+    # ------------------------------------------------------------------ record
+    def result(self):
+        """The episode so far as a :class:`uvms.sim.Result` (control-rate samples: the state
+        at the start of each period and the command held over it)."""
+        return self.episode.log()
+
+    def render(self):
+        """``render_mode="html"``: the episode so far as one self-contained HTML page (the
+        three.js view of ``uvms animate``), returned and, with ``render_path``, written there."""
+        if self.render_mode != "html":
+            return None
+        from uvms.viz.animate import animation_html
+
+        res = self.result()
+        if len(res.t) == 0:  # nothing stepped yet: the initial state
+            ph = self._physics
+            t, q = np.array([ph.t]), ph.q[None, :]
+            kw = {}
+        else:
+            t, q = res.t, res.q
+            kw = {"p_WE": res.p_WE, "f_W": res.f_contact_W}
+        c = self.contacts[0] if self.contacts else None
+        if c is not None and hasattr(c, "normal_W"):
+            kw["plane"] = (np.asarray(c.point_W, dtype=float), np.asarray(c.normal_W, dtype=float))
+        text = animation_html(self.plant, t, q, title=f"uvms: {type(self.task).__name__} on {self.plant.name}", **kw)
+        if self.render_path is not None:
+            from uvms.files import atomic_write_text
+
+            atomic_write_text(self.render_path, text)
+        return text

@@ -1,0 +1,383 @@
+"""The environments' own tasks: Reach and StationKeep (uvms.episode.Task subclasses).
+
+Every task observes the measurement a controller gets (time, navigation pose and velocities,
+joint encoders and rates, wrist wrench: :class:`uvms.Measurement`) plus task quantities computed
+from it with the robot's kinematics (which a controller knows: kinematic parameters are not
+among the mismatched ones). Rewards are sums of weighted terms; each weight is an option
+(``weights=dict(distance=2.0)``), documented in docs/environments.md.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields, replace
+
+import numpy as np
+
+from uvms.episode import Task
+from uvms.errors import ConfigError
+from uvms.rotations import matrix_from_quat
+
+
+def _weights(cls, given) -> object:
+    """``given`` (None, a mapping of term -> weight, or a ``cls``) as a ``cls``; an unknown term
+    is a ConfigError naming it."""
+    if given is None:
+        return cls()
+    if isinstance(given, cls):
+        return given
+    if not isinstance(given, dict):
+        raise ConfigError(f"weights: expected a mapping of term -> weight, got {type(given).__name__}")
+    names = {f.name for f in fields(cls)}
+    for k, w in given.items():
+        if k not in names:
+            raise ConfigError(f"weights: unknown term {k!r} (terms: {', '.join(sorted(names))})")
+        if not (isinstance(w, (int, float)) and math.isfinite(w)):
+            raise ConfigError(f"weights: {k}: expected a finite number, got {w!r}")
+    return replace(cls(), **{k: float(w) for k, w in given.items()})
+
+
+def _positive(name: str, x) -> float:
+    if not (isinstance(x, (int, float)) and math.isfinite(x) and x > 0):
+        raise ConfigError(f"{name}: expected a positive number, got {x!r}")
+    return float(x)
+
+
+def effort(tau, model) -> float:
+    """Mean square of the command relative to the model's limits (actuated axes only)."""
+    lim = np.concatenate([model.vehicle_force_limits, model.effort_limit])
+    act = (lim > 0) & np.isfinite(lim)
+    return float(np.mean((np.asarray(tau)[act] / lim[act]) ** 2))
+
+
+def tilt_deg(quat) -> float:
+    """The vehicle's tilt from upright, deg (uvms.rotations.tilt from the quaternion's R[2, 2]:
+    1 - 2 (x^2 + y^2), without building a rotation)."""
+    x, y = float(quat[0]), float(quat[1])
+    n2 = float(np.dot(quat, quat))
+    return math.degrees(math.acos(max(-1.0, min(1.0, 1.0 - 2.0 * (x * x + y * y) / n2))))
+
+
+class StateCache:
+    """Quantities of one physics state computed once: ``get(physics, fn)`` calls ``fn(physics)``
+    again only when the time or the configuration changed."""
+
+    def __init__(self):
+        self.key, self.value = None, None
+
+    def get(self, physics, fn):
+        key = (physics.t, physics.q.tobytes(), physics.v.tobytes())
+        if key != self.key:
+            self.key, self.value = key, fn(physics)
+        return self.value
+
+
+def start_state(model, posture=None) -> np.ndarray:
+    """The vehicle level with the arm base at the world origin (as uvms run), the arm at
+    ``posture`` (default: the middle of every joint's range, 0 for a continuous joint)."""
+    q = model.neutral()
+    q[:3] = -model.arm_base_B
+    if posture is None:
+        lo, hi = model.lower, model.upper
+        posture = np.where(np.isfinite(lo) & np.isfinite(hi), 0.5 * (lo + hi), 0.0)
+    posture = np.asarray(posture, dtype=float)
+    if posture.shape != (model.nj,):
+        raise ConfigError(f"start_posture: expected {model.nj} joint angles for model {model.name}, got {posture.size}")
+    q[7:] = posture
+    return q
+
+
+@dataclass(frozen=True)
+class ReachWeights:
+    """Reward of Reach per control period: ``- distance |p_goal - p_WE| (m) - speed |v_WE| (m/s)
+    - effort mean((tau / limit)^2) + success`` (once, when the hold is complete)."""
+
+    distance: float = 1.0
+    speed: float = 0.1
+    effort: float = 0.01
+    success: float = 10.0
+
+
+class Reach(Task):
+    """The end-effector to a point, then hold still there, no contact.
+
+    ``goal_W`` (m, NED) or, by default, ``offset`` from the end-effector's start in units of the
+    arm's length (forward and down: the point moves with the robot's size); ``goal_noise_m``
+    draws the goal uniformly within that half-width per axis at every reset. Success: within
+    ``radius`` (m) moving slower than ``speed_tolerance`` (m/s) for ``hold_s`` seconds; failure:
+    the vehicle tilts beyond ``max_tilt_deg``.
+
+    Observation entries beyond the measurement: ``p_WE`` (end-effector position, m), ``error_W``
+    (goal - p_WE, m), ``v_WE`` (end-effector velocity, m/s), world NED.
+    """
+
+    def __init__(self, goal_W=None, offset=(0.3, 0.0, 0.15), goal_noise_m: float = 0.0, radius: float = 0.05,
+                 speed_tolerance: float = 0.05, hold_s: float = 2.0, max_tilt_deg: float = 30.0,
+                 duration: float = 20.0, start_posture=None, weights=None):
+        super().__init__()
+        self.goal_W = None if goal_W is None else np.asarray(goal_W, dtype=float)
+        if self.goal_W is not None and (self.goal_W.shape != (3,) or not np.all(np.isfinite(self.goal_W))):
+            raise ConfigError(f"goal_W: expected 3 finite numbers (m, NED), got {goal_W!r}")
+        self.offset = np.asarray(offset, dtype=float)
+        if self.offset.shape != (3,) or not np.all(np.isfinite(self.offset)):
+            raise ConfigError(f"offset: expected 3 finite numbers (arm lengths), got {offset!r}")
+        if not (math.isfinite(goal_noise_m) and goal_noise_m >= 0):
+            raise ConfigError(f"goal_noise_m: expected a half-width >= 0 in m, got {goal_noise_m!r}")
+        self.goal_noise_m = float(goal_noise_m)
+        self.radius = _positive("radius", radius)
+        self.speed_tolerance = _positive("speed_tolerance", speed_tolerance)
+        self.hold_s = _positive("hold_s", hold_s)
+        self.max_tilt_deg = _positive("max_tilt_deg", max_tilt_deg)
+        self.duration = _positive("duration", duration)
+        self.start_posture = start_posture
+        self.weights = _weights(ReachWeights, weights)
+
+    def initialize_episode(self, physics, rng):
+        model = physics.model
+        self._data = model.create_data()
+        self._cache = StateCache()
+        q0 = start_state(model, self.start_posture)
+        physics.reset(q0, np.zeros(model.nv))
+        p0 = self._ee(physics)[0]
+        goal = self.goal_W if self.goal_W is not None else p0 + self.offset * model.arm_length
+        if self.goal_noise_m > 0:
+            goal = goal + rng.uniform(-self.goal_noise_m, self.goal_noise_m, 3)
+        self.goal = goal
+        self._held = 0
+        self._tau = np.zeros(model.nv)
+        self.success = False
+
+    def _ee(self, physics):
+        return self._cache.get(physics, self._ee_state)
+
+    def _ee_state(self, physics):
+        """End-effector position and velocity, world NED (the compiled kinematics)."""
+        from uvms.dynamics import kernels as K
+
+        P, W = self._data.P, self._data.W
+        K.kinematics(P, W, physics.q)
+        K.velocities(P, W, physics.v)
+        p, v = np.zeros(3), np.zeros(3)
+        K.ee_state(P, W, physics.v, p, v)
+        return p, v
+
+    def before_step(self, action, physics):
+        self._tau = np.asarray(action, dtype=float)
+        return self._tau
+
+    def get_observation(self, physics):
+        p, v = self._ee(physics)
+        return {**super().get_observation(physics), "p_WE": p, "error_W": self.goal - p, "v_WE": v}
+
+    def get_reward(self, physics):
+        p, v = self._ee(physics)
+        d, s = float(np.linalg.norm(self.goal - p)), float(np.linalg.norm(v))
+        if d <= self.radius and s <= self.speed_tolerance:
+            self._held += 1
+        else:
+            self._held = 0
+        w = self.weights
+        self.success = self._held * (1.0 / physics.simulator.control_rate) >= self.hold_s - 1e-9
+        return -w.distance * d - w.speed * s - w.effort * effort(self._tau, physics.model) + (w.success if self.success else 0.0)
+
+    def get_termination(self, physics):
+        if physics.error is not None:
+            return super().get_termination(physics)
+        if self.success:
+            return True, []
+        tilt = tilt_deg(physics.q[3:7])
+        if tilt > self.max_tilt_deg:
+            return True, [f"attitude beyond {self.max_tilt_deg:g} deg (the vehicle tilted {tilt:.0f} deg)"]
+        return False, []
+
+    def log(self, physics):
+        p, v = self._ee(physics)
+        return {"distance_m": float(np.linalg.norm(self.goal - p)), "ee_speed": float(np.linalg.norm(v))}
+
+    def metrics(self, result):
+        if result.result is None:
+            return {}
+        d = np.linalg.norm(np.asarray(result.result.p_WE) - self.goal, axis=1)
+        return {"final_distance_m": float(d[-1]), "min_distance_m": float(d.min())}
+
+    def verdict(self, result):
+        if self.success:
+            return True, []
+        return False, list(result.termination) or [f"did not hold within {self.radius:g} m for {self.hold_s:g} s"]
+
+
+@dataclass(frozen=True)
+class StationKeepWeights:
+    """Reward of StationKeep per control period: ``- position |e_p| (m) - attitude |e_R| (rad)
+    - velocity |v_B, omega_B| - effort mean((tau / limit)^2)``."""
+
+    position: float = 1.0
+    attitude: float = 1.0
+    velocity: float = 0.1
+    effort: float = 0.01
+
+
+class JointReference:
+    """A joint trajectory: ``ref(t) -> (q_ref, qdot_ref)`` (nj each) from ``fn(t)``, which
+    returns them for an array of times."""
+
+    def __init__(self, fn, nj: int, source: str):
+        self.fn, self.nj, self.source = fn, nj, source
+
+    def __call__(self, t: float):
+        q, qd = self.fn(np.array([t]))
+        return q[0], qd[0]
+
+    @classmethod
+    def recording(cls, prefix, model) -> "JointReference":
+        """The joint angles of a pool recording (uvms.experiments.hinsdale), as the replays fit
+        them (uvms.experiments.replay.fit_joints: a smoothing spline within 0.25 deg RMS, held at
+        its ends), from the start of its commanded trajectory (its metadata's start_time, else its
+        first sample)."""
+        from uvms.experiments import hinsdale
+        from uvms.experiments.replay import fit_joints
+
+        run = hinsdale.read_run(prefix)
+        fit = fit_joints(run, model.joint_names)
+        t0 = run.start_time if run.start_time is not None else fit.t0
+
+        def fn(t):
+            q, qd, _ = fit(t + t0)
+            return q, qd
+
+        return cls(fn, model.nj, f"recording {run.name}")
+
+    @classmethod
+    def sweep(cls, model, period_s: float = 10.0) -> "JointReference":
+        """A generic smooth sweep: every joint swings sinusoidally about the middle of its range by a
+        quarter of the range (at most 0.6 rad; 0.5 rad for a continuous joint), one period
+        ``period_s``, the joints a quarter period apart so that the arm's reaction moves every
+        vehicle axis."""
+        lo, hi = model.lower, model.upper
+        finite = np.isfinite(lo) & np.isfinite(hi)
+        mid = np.where(finite, 0.5 * (lo + hi), 0.0)
+        amp = np.where(finite, np.minimum(0.25 * (hi - lo), 0.6), 0.5)
+        phase = 0.5 * np.pi * np.arange(model.nj)
+        w = 2.0 * np.pi / period_s
+
+        def fn(t):
+            arg = w * t[:, None] + phase[None, :]
+            return mid + amp * (np.sin(arg) - np.sin(phase)), amp * w * np.cos(arg)
+
+        return cls(fn, model.nj, f"sweep {period_s:g} s")
+
+
+class StationKeep(Task):
+    """Hold the vehicle's start pose while the arm follows a joint trajectory.
+
+    The trajectory: ``recording`` (a pool recording's prefix, e.g.
+    ``/work/shared/data/hinsdale-2023/traj005-1``, for a model whose joints it drives) or a
+    generic sweep (:meth:`JointReference.sweep`). The arm is driven by its own joint servo (as
+    the Reach Alpha's firmware does), a rate command through the joint's friction with an
+    integral for the arm's weight: ``tau_j = b_j (qdot_ref + e / T_s + integral(e) / (T_s T_i))``,
+    ``e = q_ref - q``, ``b_j`` the model file's joint friction, ``T_s = servo_time_constant``,
+    ``T_i = servo_integral_time``, clipped to the effort limits (the joints are
+    friction-dominated: a rate command through friction is stable at 10 Hz where a stiff PD on
+    the light wrist is not; T_s = 0.2 s is two control periods, the stiffest that stays well
+    damped); the action's joint torques add to it. Failure: the vehicle more than
+    ``max_position_error_m`` from its pose, or tilted beyond ``max_tilt_deg``. The episode has no
+    success before its time limit: holding to the end is the task.
+
+    Observation entries beyond the measurement: ``position_error_B`` (the start position minus
+    the position, body frame, m), ``attitude_error_B`` (rotation vector from the attitude to the
+    start attitude, body frame, rad), ``q_ref`` and ``qdot_ref`` (the arm's reference).
+    """
+
+    def __init__(self, recording=None, duration: float = 30.0, servo_time_constant: float = 0.2,
+                 servo_integral_time: float = 1.0,
+                 max_position_error_m: float = 1.0, max_tilt_deg: float = 30.0, weights=None):
+        super().__init__()
+        self.recording = recording
+        self.duration = _positive("duration", duration)
+        self.servo_time_constant = _positive("servo_time_constant", servo_time_constant)
+        self.servo_integral_time = _positive("servo_integral_time", servo_integral_time)
+        self.max_position_error_m = _positive("max_position_error_m", max_position_error_m)
+        self.max_tilt_deg = _positive("max_tilt_deg", max_tilt_deg)
+        self.weights = _weights(StationKeepWeights, weights)
+        self._ref_for = None
+
+    def _reference(self, model) -> JointReference:
+        if self._ref_for != model.joint_names:
+            self.reference = (JointReference.recording(self.recording, model) if self.recording is not None
+                              else JointReference.sweep(model))
+            self._ref_for = model.joint_names
+        return self.reference
+
+    def initialize_episode(self, physics, rng):
+        model = physics.model
+        ref = self._reference(model)
+        q0 = start_state(model, ref(0.0)[0])
+        physics.reset(q0, np.zeros(model.nv))
+        self.p0 = q0[:3].copy()
+        self.R0 = matrix_from_quat(q0[3:7])
+        self._b = np.asarray(model.joint_friction, dtype=float)
+        self._integral = np.zeros(model.nj)
+        self._period = 1.0 / physics.simulator.control_rate
+        self._cache = StateCache()
+        self._tau = np.zeros(model.nv)
+
+    def before_step(self, action, physics):
+        model = physics.model
+        q_ref, qd_ref = self.reference(physics.t)
+        tau = np.array(action, dtype=float)
+        e = q_ref - physics.q[7:]
+        self._integral += e * self._period
+        Ts = self.servo_time_constant
+        servo = self._b * (qd_ref + e / Ts + self._integral / (Ts * self.servo_integral_time))
+        tau[6:] = np.clip(tau[6:] + servo, -model.effort_limit, model.effort_limit)
+        self._tau = tau
+        return tau
+
+    def _errors(self, physics):
+        return self._cache.get(physics, self._pose_errors)
+
+    def _pose_errors(self, physics):
+        from scipy.spatial.transform import Rotation
+
+        R = matrix_from_quat(physics.q[3:7])
+        e_p = R.T @ (self.p0 - physics.q[:3])
+        e_R = Rotation.from_matrix(R.T @ self.R0).as_rotvec()
+        return e_p, e_R
+
+    def get_observation(self, physics):
+        e_p, e_R = self._errors(physics)
+        q_ref, qd_ref = self.reference(physics.t)
+        return {**super().get_observation(physics), "position_error_B": e_p, "attitude_error_B": e_R,
+                "q_ref": q_ref, "qdot_ref": qd_ref}
+
+    def get_reward(self, physics):
+        e_p, e_R = self._errors(physics)
+        w = self.weights
+        return (-w.position * float(np.linalg.norm(e_p)) - w.attitude * float(np.linalg.norm(e_R))
+                - w.velocity * float(np.linalg.norm(physics.v[:6])) - w.effort * effort(self._tau, physics.model))
+
+    def get_termination(self, physics):
+        if physics.error is not None:
+            return super().get_termination(physics)
+        e_p, _ = self._errors(physics)
+        reasons = []
+        if np.linalg.norm(e_p) > self.max_position_error_m:
+            reasons.append(f"drifted {np.linalg.norm(e_p):.2f} m from the pose (> {self.max_position_error_m:g} m)")
+        tilt = tilt_deg(physics.q[3:7])
+        if tilt > self.max_tilt_deg:
+            reasons.append(f"attitude beyond {self.max_tilt_deg:g} deg (the vehicle tilted {tilt:.0f} deg)")
+        return bool(reasons), reasons
+
+    def log(self, physics):
+        e_p, e_R = self._errors(physics)
+        q_ref, _ = self.reference(physics.t)
+        return {"position_error_m": float(np.linalg.norm(e_p)), "attitude_error_rad": float(np.linalg.norm(e_R)),
+                "arm_error_rad": float(np.max(np.abs(q_ref - physics.q[7:])))}
+
+    def metrics(self, result):
+        if result.result is None:
+            return {}
+        e = np.linalg.norm(np.asarray(result.result.q)[:, :3] - self.p0, axis=1)
+        return {"position_rms_m": float(np.sqrt(np.mean(e ** 2))), "position_max_m": float(e.max())}
+
+    def verdict(self, result):
+        return not result.termination, list(result.termination)

@@ -1,0 +1,201 @@
+"""uvms.envs: the Gymnasium environments (docs/environments.md)."""
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+
+gym = pytest.importorskip("gymnasium")
+
+import uvms.envs  # noqa: E402,F401  (registers the ids)
+from uvms.envs import make_env  # noqa: E402
+from uvms.errors import ConfigError  # noqa: E402
+
+ROBOTS = ("nessie-hdt", "bluerov2-alpha5")
+ACTIONS = ("generalized", "thrusters")
+
+
+def _rollout(env, seed, actions):
+    obs, _ = env.reset(seed=seed)
+    out = [obs]
+    rewards = []
+    for a in actions:
+        obs, r, te, tr, _ = env.step(a)
+        out.append(obs)
+        rewards.append(r)
+        if te or tr:
+            break
+    return np.array(out), np.array(rewards)
+
+
+@pytest.mark.parametrize("task", ["Reach", "StationKeep"])
+@pytest.mark.parametrize("model", ROBOTS)
+@pytest.mark.parametrize("action_type", ACTIONS)
+def test_check_env(task, model, action_type):
+    from gymnasium.utils.env_checker import check_env
+
+    env = gym.make(f"uvms/{task}-v0", model=model, action_type=action_type, duration=2.0)
+    with warnings.catch_warnings():
+        # the measurement's positions and velocities have no bound: the Box says so with +-inf
+        warnings.filterwarnings("ignore", message=".*Box observation space (minimum|maximum) value is")
+        check_env(env.unwrapped, skip_render_check=True)
+    layout = env.unwrapped.observation_layout
+    assert list(layout)[:4] == ["t", "q", "v", "wrench_E"]
+    assert sum(s.stop - s.start for s in layout.values()) == env.observation_space.shape[0]
+
+
+def test_make_without_import_and_unknown_options():
+    env = gym.make("uvms.envs:uvms/Reach-v0", model="bluerov2-alpha5")
+    assert env.unwrapped.plant.name == "bluerov2-alpha5"
+    with pytest.raises(ConfigError, match="action_type"):
+        make_env("Reach", action_type="torques")
+    with pytest.raises(ConfigError, match="weights: unknown term 'distanc'"):
+        make_env("Reach", weights={"distanc": 1.0})
+    with pytest.raises(ConfigError, match="randomize: unknown key"):
+        make_env("Reach", randomize={"currents": 0.1})
+    with pytest.raises(ConfigError, match="Reach: .*unexpected keyword"):
+        make_env("Reach", goal=(1, 0, 0))
+
+
+def test_same_seed_same_episode_and_randomisation_draws():
+    rand = dict(mismatch={"damping_scale": [0.7, 1.3], "mass_scale": [0.95, 1.05]}, current_W=[0.2, 0.2, 0.0],
+                joint_noise_rad=0.1, position_noise_m=0.05)
+    actions = np.random.default_rng(3).uniform(-0.3, 0.3, (15, 10))
+    a = make_env("Reach", model="bluerov2-alpha5", randomize=rand, goal_noise_m=0.05)
+    b = make_env("Reach", model="bluerov2-alpha5", randomize=rand, goal_noise_m=0.05)
+    oa, ra = _rollout(a, 11, actions)
+    ob, rb = _rollout(b, 11, actions)
+    assert np.array_equal(oa, ob) and np.array_equal(ra, rb)
+    plant_a, goal_a, current_a = a.plant, a.task.goal.copy(), a.plant.current_W.copy()
+    oc, _ = _rollout(b, 12, actions)
+    assert not np.array_equal(oa[0], oc[0])  # another seed, another initial state
+    assert not np.array_equal(goal_a, b.task.goal) and not np.array_equal(current_a, b.plant.current_W)
+    # the draw is within its ranges and the policies' estimate does not follow it
+    s = plant_a.linear_damping[plant_a.linear_damping > 0] / a.nominal.linear_damping[a.nominal.linear_damping > 0]
+    assert np.allclose(s, s[0]) and 0.7 <= s[0] <= 1.3
+    assert np.all(np.abs(current_a[:2]) <= 0.2) and current_a[2] == 0.0
+    assert np.allclose(a.estimate.linear_damping, a.nominal.linear_damping * 1.25)
+
+
+def test_generalized_action_is_scaled_by_the_model_limits():
+    env = make_env("Reach", model="nessie-hdt")
+    m = env.nominal
+    tau = env.actuation(np.ones(m.nv))
+    assert np.array_equal(tau, np.concatenate([m.vehicle_force_limits, m.effort_limit]))
+    assert tau[3] == 0.0  # Nessie has no roll authority: the axis is in the space and gives nothing
+    assert np.array_equal(env.actuation(5 * np.ones(m.nv)), tau)  # clipped to the space
+    raw = make_env("Reach", model="nessie-hdt", normalize=False)
+    assert np.array_equal(raw.action_space.high, tau)
+    x = np.linspace(-1, 1, m.nv) * tau
+    assert np.array_equal(raw.actuation(x), x)
+
+
+def test_thruster_action_follows_the_geometry_and_the_response():
+    from uvms.control.allocation import thruster_set
+
+    env = make_env("Reach", model="nessie-hdt", action_type="thrusters")
+    T = thruster_set(env.nominal)
+    act = env.actuation
+    a = np.zeros(T.n + env.nominal.nj)
+    a[0] = 1.0  # the first thruster at full forward thrust, held
+    a[T.n] = -0.5
+    alpha = np.exp(-2 * np.pi * T.cutoff_hz * 0.1)
+    delay = T.delay_ticks(0.1)
+    assert delay == 1  # Nessie: one sample, then 0.55 Hz
+    u = 0.0
+    for k in range(6):
+        tau = act(a)
+        u = alpha * u + (1 - alpha) * (T.max_thrust[0] if k >= delay else 0.0)
+        assert np.allclose(tau[:6], T.matrix[:, 0] * u, rtol=1e-12, atol=1e-12)
+        assert tau[6] == -0.5 * env.nominal.effort_limit[0]
+    act.reset()
+    assert np.all(act(a)[:6] == 0.0)  # the response starts at rest again
+
+
+def test_vector_env_equals_single_envs():
+    n = 3
+    opts = dict(model="bluerov2-alpha5", duration=1.0,
+                randomize=dict(joint_noise_rad=0.1, mismatch={"damping_scale": [0.8, 1.2]}, current_W=0.1))
+    ve = gym.make_vec("uvms/Reach-v0", num_envs=n, vectorization_mode="vector_entry_point", **opts)
+    assert isinstance(ve, gym.vector.VectorEnv)
+    actions = np.random.default_rng(0).uniform(-0.5, 0.5, (14, n, ve.single_action_space.shape[0]))
+    obs, _ = ve.reset(seed=5)
+    vo, vr, vdone = [obs], [], []
+    for a in actions:
+        obs, r, te, tr, info = ve.step(a)
+        vo.append(obs)
+        vr.append(r)
+        vdone.append(te | tr)
+    vo, vr = np.array(vo), np.array(vr)
+    vdone = np.array(vdone)
+    assert vdone[:10].any(axis=0).all()  # 1 s at 10 Hz: every episode ended by step 10 ...
+    first = np.argmax(vdone, axis=0)
+    assert np.all(vr[first + 1, np.arange(n)] == 0.0)  # ... and reset at the next step (NEXT_STEP)
+    for i in range(n):
+        env = make_env("Reach", **opts)
+        o, _ = env.reset(seed=5 + i)
+        so, sr, done = [o], [], False
+        for a in actions:
+            if done:
+                o, _ = env.reset()
+                r, te, tr = 0.0, False, False
+            else:
+                o, r, te, tr, _ = env.step(a[i])
+            so.append(o)
+            sr.append(r)
+            done = te or tr
+        assert np.array_equal(vo[:, i], np.array(so)) and np.array_equal(vr[:, i], np.array(sr))
+    assert not np.array_equal(vo[0, 0], vo[0, 1])  # per-environment randomisation
+
+
+def test_truncation_termination_and_metrics():
+    env = make_env("StationKeep", model="bluerov2-alpha5", duration=0.5)
+    env.reset(seed=0)
+    for k in range(5):
+        _, _, te, tr, info = env.step(np.zeros(env.action_space.shape))
+    assert tr and not te and set(info["metrics"]) == {"position_rms_m", "position_max_m"}
+    with pytest.raises(gym.error.ResetNeeded):
+        env.step(np.zeros(env.action_space.shape))
+    # a vehicle thrown off its pose terminates with the reason
+    env = make_env("StationKeep", model="bluerov2-alpha5", max_position_error_m=0.05)
+    env.reset(seed=0)
+    a = np.zeros(env.action_space.shape)
+    a[0] = 1.0
+    for _ in range(50):
+        _, _, te, tr, info = env.step(a)
+        if te:
+            break
+    assert te and not tr and "drifted" in info["reason"] and not info["success"]
+
+
+def test_station_keep_follows_a_pool_recording():
+    from pathlib import Path
+
+    rec = Path("/work/shared/data/hinsdale-2023/traj005-1")
+    if not Path(f"{rec}_joint_states.csv").exists():
+        pytest.skip("pool recordings not available")
+    env = make_env("StationKeep", model="bluerov2-alpha5", recording=str(rec), duration=20.0)
+    obs, _ = env.reset(seed=0)
+    L = env.observation_layout
+    errs = []
+    for _ in range(200):
+        obs, *_ = env.step(np.zeros(env.action_space.shape))
+        errs.append(np.max(np.abs(obs[L["q_ref"]] - obs[L["q"]][7:])))
+    ref = env.task.reference
+    assert ref.source == "recording traj005-1"
+    q0, _ = ref(0.0)
+    assert np.array_equal(env.result().q[0, 7:], q0)  # the arm starts on the recording
+    assert np.ptp([ref(t)[0] for t in np.arange(0, 3, 0.1)], axis=0).max() > 0.3  # it moves
+    assert max(errs) < 0.1  # the arm's servo follows it within 0.1 rad (6 deg; measured 0.066)
+
+
+def test_render_html(tmp_path):
+    path = tmp_path / "episode.html"
+    env = gym.make("uvms/Reach-v0", model="bluerov2-alpha5", duration=0.5, render_mode="html", render_path=path)
+    env.reset(seed=0)
+    for _ in range(5):
+        env.step(np.zeros(env.action_space.shape))
+    text = path.read_text()
+    assert text.startswith("<!doctype html>") and "UVMS.view" in text
+    assert env.render() == text
