@@ -71,6 +71,11 @@ class StateCache:
         return self.value
 
 
+def periods_left(task, physics) -> float:
+    """Control periods from now to the task's time limit (its ``duration``)."""
+    return max(0.0, task.duration - physics.t) * physics.simulator.control_rate
+
+
 def start_state(model, posture=None) -> np.ndarray:
     """The vehicle level with the arm base at the world origin (as uvms run), the arm at
     ``posture`` (default: the middle of every joint's range, 0 for a continuous joint)."""
@@ -89,12 +94,15 @@ def start_state(model, posture=None) -> np.ndarray:
 @dataclass(frozen=True)
 class ReachWeights:
     """Reward of Reach per control period: ``- distance |p_goal - p_WE| (m) - speed |v_WE| (m/s)
-    - effort mean((tau / limit)^2) + success`` (once, when the hold is complete)."""
+    - effort mean((tau / limit)^2) + success`` (once, when the hold is complete), and at a
+    failure ``- failure`` times the periods left to the time limit (so that failing early never
+    pays)."""
 
     distance: float = 1.0
     speed: float = 0.1
     effort: float = 0.01
     success: float = 10.0
+    failure: float = 2.0
 
 
 class Reach(Task):
@@ -135,6 +143,7 @@ class Reach(Task):
         model = physics.model
         self._data = model.create_data()
         self._cache = StateCache()
+        self.goal, self._held, self.success = None, 0, False
         q0 = start_state(model, self.start_posture)
         physics.reset(q0, np.zeros(model.nv))
         p0 = self._ee(physics)[0]
@@ -142,9 +151,8 @@ class Reach(Task):
         if self.goal_noise_m > 0:
             goal = goal + rng.uniform(-self.goal_noise_m, self.goal_noise_m, 3)
         self.goal = goal
-        self._held = 0
+        self._cache = StateCache()  # the hold counts from the start with the goal known
         self._tau = np.zeros(model.nv)
-        self.success = False
 
     def _ee(self, physics):
         return self._cache.get(physics, self._ee_state)
@@ -158,6 +166,11 @@ class Reach(Task):
         K.velocities(P, W, physics.v)
         p, v = np.zeros(3), np.zeros(3)
         K.ee_state(P, W, physics.v, p, v)
+        # the hold: once per new state (this is cached per state), so before any reward or termination
+        if self.goal is not None:
+            inside = np.linalg.norm(self.goal - p) <= self.radius and np.linalg.norm(v) <= self.speed_tolerance
+            self._held = self._held + 1 if inside else 0
+            self.success = self._held / physics.simulator.control_rate >= self.hold_s - 1e-9
         return p, v
 
     def before_step(self, action, physics):
@@ -171,17 +184,18 @@ class Reach(Task):
     def get_reward(self, physics):
         p, v = self._ee(physics)
         d, s = float(np.linalg.norm(self.goal - p)), float(np.linalg.norm(v))
-        if d <= self.radius and s <= self.speed_tolerance:
-            self._held += 1
-        else:
-            self._held = 0
         w = self.weights
-        self.success = self._held * (1.0 / physics.simulator.control_rate) >= self.hold_s - 1e-9
-        return -w.distance * d - w.speed * s - w.effort * effort(self._tau, physics.model) + (w.success if self.success else 0.0)
+        r = -w.distance * d - w.speed * s - w.effort * effort(self._tau, physics.model)
+        if self.success:
+            return r + w.success
+        if self.get_termination(physics)[0]:
+            r -= w.failure * periods_left(self, physics)
+        return r
 
     def get_termination(self, physics):
         if physics.error is not None:
             return super().get_termination(physics)
+        self._ee(physics)
         if self.success:
             return True, []
         tilt = tilt_deg(physics.q[3:7])
@@ -208,12 +222,15 @@ class Reach(Task):
 @dataclass(frozen=True)
 class StationKeepWeights:
     """Reward of StationKeep per control period: ``- position |e_p| (m) - attitude |e_R| (rad)
-    - velocity |v_B, omega_B| - effort mean((tau / limit)^2)``."""
+    - velocity |v_B, omega_B| - effort mean((tau / limit)^2)``, and at a failure ``- failure``
+    times the periods left to the time limit (ending an episode early never pays: a period
+    costs at most ~2 before the failure bounds are reached)."""
 
     position: float = 1.0
     attitude: float = 1.0
     velocity: float = 0.1
     effort: float = 0.01
+    failure: float = 2.0
 
 
 class JointReference:
@@ -352,8 +369,11 @@ class StationKeep(Task):
     def get_reward(self, physics):
         e_p, e_R = self._errors(physics)
         w = self.weights
-        return (-w.position * float(np.linalg.norm(e_p)) - w.attitude * float(np.linalg.norm(e_R))
-                - w.velocity * float(np.linalg.norm(physics.v[:6])) - w.effort * effort(self._tau, physics.model))
+        r = (-w.position * float(np.linalg.norm(e_p)) - w.attitude * float(np.linalg.norm(e_R))
+             - w.velocity * float(np.linalg.norm(physics.v[:6])) - w.effort * effort(self._tau, physics.model))
+        if self.get_termination(physics)[0]:
+            r -= w.failure * periods_left(self, physics)
+        return r
 
     def get_termination(self, physics):
         if physics.error is not None:
