@@ -15,8 +15,8 @@ __all__ = ["UVMSEnv", "Randomization", "register_envs", "ENV_IDS", "make_env"]
 ENV_IDS = ("uvms/Push-v0", "uvms/Reach-v0", "uvms/StationKeep-v0")
 
 # The options UVMSEnv takes; every other keyword of gymnasium.make goes to the task.
-ENV_OPTIONS = ("model", "action_type", "normalize", "duration", "dt", "control_rate", "mismatch", "randomize",
-               "divergence_penalty", "render_mode", "render_path")
+ENV_OPTIONS = ("model", "action_type", "normalize", "duration", "dt", "control_rate", "mismatch", "current_W",
+               "randomize", "divergence_penalty", "render_mode", "render_path")
 
 
 def _task_class(name: str):
@@ -35,13 +35,24 @@ def make_env(task: str, **kwargs) -> UVMSEnv:
     env_kw = {k: kwargs.pop(k) for k in ENV_OPTIONS if k in kwargs}
     kwargs.pop("max_episode_steps", None)  # the time limit is the task's duration
     if isinstance(task, str):
+        cls = _task_class(task)
+        # Push: these are keys of its scenario; the environment takes them from the task (env_defaults)
+        for k in getattr(cls, "scenario_keys", ()):
+            if k in env_kw:
+                kwargs[k] = env_kw[k] if k == "model" else env_kw.pop(k)
         try:
-            task = _task_class(task)(**kwargs)
+            task = cls(**kwargs)
         except TypeError as exc:
             from uvms.errors import ConfigError
 
             raise ConfigError(f"{task}: {exc}") from None
-    return UVMSEnv(task, **env_kw)
+    elif kwargs:
+        from uvms.errors import ConfigError
+
+        raise ConfigError(f"make_env: unknown options {', '.join(sorted(kwargs))} (task options go to the Task)")
+    # a task that brings its own environment options (Push: its scenario's dt, mismatch...)
+    env_defaults = getattr(task, "env_defaults", None)
+    return UVMSEnv(task, **{**(env_defaults() if env_defaults is not None else {}), **env_kw})
 
 
 def make_vec(task: str, num_envs: int = 1, **kwargs):

@@ -106,10 +106,10 @@ def _model(model):
 
 
 def _default_dt(model) -> float:
-    """The model's physics step of ``uvms run`` (its per-model scenario default, else 1 ms)."""
-    from uvms.experiments.scenario import MODEL_DEFAULTS
+    """The model's physics step of ``uvms run`` (its model file's scenario default, else 1 ms)."""
+    from uvms.experiments.scenario import model_defaults
 
-    return float(MODEL_DEFAULTS.get(model.name, {}).get("dt", 1e-3))
+    return float(model_defaults(model.source_path).get("dt", 1e-3))
 
 
 def _moved(contact, offset, stiffness):
@@ -121,6 +121,20 @@ def _moved(contact, offset, stiffness):
     if stiffness is not None:
         changes["stiffness"] = float(stiffness)
     return replace(contact, **changes)
+
+
+class _LogSource:
+    """A policy's log where :class:`uvms.episode.Episode` takes its controller's (the env always
+    gives the action, so the episode never calls it for a command)."""
+
+    def __init__(self, log):
+        self.log = log
+
+    def reset(self, meas) -> None:
+        pass
+
+    def __call__(self, meas):
+        raise RuntimeError("a policy's log source gives no command")
 
 
 class UVMSEnv(gym.Env):
@@ -137,6 +151,8 @@ class UVMSEnv(gym.Env):
     duration : float, optional
         Time limit, s (default: the task's ``duration``, else 30 s): ``truncated`` once reached.
     dt, control_rate : physics step (default: the model's ``uvms run`` step) and action rate (10 Hz).
+    current_W : 3 numbers, optional
+        A constant water current, m/s, NED (randomisation adds to it).
     mismatch : mapping, optional
         The estimated model handed to model-based policies (``env.estimate``): scale factors of
         :meth:`uvms.Model.perturbed`, default the paper's mismatch of ``uvms run``
@@ -151,12 +167,18 @@ class UVMSEnv(gym.Env):
 
     def __init__(self, task, model="nessie-hdt", action_type: str = "generalized", normalize: bool = True,
                  duration: float | None = None, dt: float | None = None, control_rate: float = 10.0,
-                 mismatch: dict | None = None, randomize=None, divergence_penalty: float = 100.0,
+                 mismatch: dict | None = None, current_W=None, randomize=None, divergence_penalty: float = 100.0,
                  render_mode: str | None = None, render_path=None):
         from uvms.experiments.scenario import Mismatch
 
+        from uvms.episode import Task
+
+        if not isinstance(task, Task):
+            raise ConfigError(f"task: expected a uvms.Task, got {type(task).__name__}")
         self.task = task
         self.nominal = _model(model)
+        if current_W is not None and any(current_W):
+            self.nominal = self.nominal.with_current(current_W)
         if render_mode not in (None, "html"):
             raise ConfigError(f"render_mode: expected 'html' or None, got {render_mode!r}")
         self.render_mode = render_mode
@@ -203,7 +225,7 @@ class UVMSEnv(gym.Env):
         contact = None if not contacts else (contacts[0] if len(contacts) == 1 else contacts)
         sim = Simulator(plant, dt=self.dt, control_rate=self.control_rate, contact=contact)
         self._physics = Physics(sim)
-        self.episode = Episode(self._physics, self.task)
+        self.episode = Episode(self._physics, self.task, getattr(self, "_log_source", None))
         self.plant, self.contacts = plant, contacts
 
     def _draw_plant(self, rng) -> None:
@@ -216,7 +238,7 @@ class UVMSEnv(gym.Env):
         if r.mismatch:
             plant = plant.perturbed(**{k: float(rng.uniform(lo, hi)) for k, (lo, hi) in r.mismatch.items()})
         if any(r.current_W):
-            plant = plant.with_current(rng.uniform(-1.0, 1.0, 3) * np.asarray(r.current_W))
+            plant = plant.with_current(plant.current_W + rng.uniform(-1.0, 1.0, 3) * np.asarray(r.current_W))
         contacts = self._contacts0
         if contacts and (any(r.object_offset_m) or r.stiffness is not None):
             moved = []
@@ -231,6 +253,13 @@ class UVMSEnv(gym.Env):
     @property
     def physics(self):
         return self._physics
+
+    def attach_log(self, log) -> None:
+        """Record ``log()`` (a dict of scalars) with every period's command, as an episode records
+        its controller's log: a policy's references and phases then reach the log and the metrics
+        (uvms.policies do this). The episode never asks it for a command."""
+        self._log_source = _LogSource(log)
+        self.episode.controller = self._log_source
 
     # ------------------------------------------------------------------ gymnasium
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -276,7 +305,9 @@ class UVMSEnv(gym.Env):
             self._obs = self._flat(out.observation)
         terminated = out.terminated
         truncated = not terminated and self._steps >= self.max_steps
-        info = {"t": ph.t, **self.task.log(ph), **self.actuation.state(), "reason": "; ".join(out.reasons)}
+        # the task's log columns that have a value here (a NaN "no reference" is left out)
+        logged = {k: x for k, x in self.task.log(ph).items() if not (isinstance(x, float) and math.isnan(x))}
+        info = {"t": ph.t, **logged, **self.actuation.state(), "reason": "; ".join(out.reasons)}
         if terminated or truncated:
             self._needs_reset = True
             res = self.episode.result(ph.t)

@@ -71,6 +71,18 @@ class StateCache:
         return self.value
 
 
+def ee_state(data, q, v) -> tuple[np.ndarray, np.ndarray]:
+    """End-effector position and velocity, world NED, by the compiled kinematics on ``data``."""
+    from uvms.dynamics import kernels as K
+
+    P, W = data.P, data.W
+    K.kinematics(P, W, q)
+    K.velocities(P, W, v)
+    p, u = np.zeros(3), np.zeros(3)
+    K.ee_state(P, W, v, p, u)
+    return p, u
+
+
 def periods_left(task, physics) -> float:
     """Control periods from now to the task's time limit (its ``duration``)."""
     return max(0.0, task.duration - physics.t) * physics.simulator.control_rate
@@ -158,14 +170,8 @@ class Reach(Task):
         return self._cache.get(physics, self._ee_state)
 
     def _ee_state(self, physics):
-        """End-effector position and velocity, world NED (the compiled kinematics)."""
-        from uvms.dynamics import kernels as K
-
-        P, W = self._data.P, self._data.W
-        K.kinematics(P, W, physics.q)
-        K.velocities(P, W, physics.v)
-        p, v = np.zeros(3), np.zeros(3)
-        K.ee_state(P, W, physics.v, p, v)
+        """End-effector position and velocity, world NED, and the hold."""
+        p, v = ee_state(self._data, physics.q, physics.v)
         # the hold: once per new state (this is cached per state), so before any reward or termination
         if self.goal is not None:
             inside = np.linalg.norm(self.goal - p) <= self.radius and np.linalg.norm(v) <= self.speed_tolerance

@@ -1,0 +1,97 @@
+"""uvms/Push-v0: the paper's reach-and-push (uvms.experiments.scenario.PushTask) as an environment."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from uvms.envs.tasks import StateCache, _weights, ee_state, effort
+from uvms.experiments.scenario import PushTask, parse_config
+
+
+@dataclass(frozen=True)
+class PushWeights:
+    """Reward of Push per control period: ``- distance |p_goal - p_WE| (m) - force |F_des - f_n| /
+    F_des - effort mean((tau / limit)^2)``, f_n the contact force along the object's normal
+    (zero before contact: the force term then costs its full weight, which pays the reach)."""
+
+    distance: float = 1.0
+    force: float = 1.0
+    effort: float = 0.01
+
+
+class Push(PushTask):
+    """The reach-and-push of ``uvms run``: every scenario key (docs/scenario.md: ``goal``,
+    ``stiffness``, ``force_des``, ``duration``, ``dt``, ``mismatch``, ``current_W``...) is a task
+    option; its ``dt``, ``control_rate``, ``mismatch`` and ``current_W`` become the environment's.
+    The time limit is the scenario's ``duration`` plus one period: the last step applies the command
+    at t = duration, the row ``uvms run`` logs last, so that the log has ``uvms run``'s rows.
+    Metrics and verdict are ``uvms run``'s (info["metrics"], info["success"], info["reasons"] at
+    the episode's end). The episode ends early only when it diverges.
+
+    Observation entries beyond the measurement: ``p_WE`` and ``error_W`` (goal - p_WE), m;
+    ``goal_W`` and ``normal_W`` (the object: the plane's point and normal, as drawn by the
+    randomisation); ``force_des`` (N) and ``f_n`` (the force the end-effector exerts on the object
+    along its normal, N: the wrist sensor's reading, positive when pushing).
+    """
+
+    # scenario keys that are also environment options: make_env gives them to the scenario, and the
+    # environment takes them back from env_defaults
+    scenario_keys = ("model", "duration", "dt", "control_rate", "mismatch", "current_W")
+
+    def __init__(self, model="nessie-hdt", weights=None, **scenario):
+        super().__init__(parse_config({**scenario, "model": str(model)}))
+        self.weights = _weights(PushWeights, weights)
+        self.duration = self.config.duration
+        self._nominal = self.config
+
+    def env_defaults(self) -> dict:
+        c = self.config
+        return {"dt": c.dt, "control_rate": c.control_rate, "duration": c.duration + 1.0 / c.control_rate,
+                "mismatch": c.mismatch.model_dump(), "current_W": tuple(c.current_W),
+                **({"action_type": "thrusters"} if c.thrusters else {})}
+
+    def initialize_episode(self, physics, rng):
+        from uvms.experiments.scenario import contact_task
+
+        objects = physics.simulator.contact
+        c = objects[0] if isinstance(objects, (tuple, list)) else objects
+        cfg = self._nominal
+        if tuple(c.point_W) != tuple(cfg.goal) or c.stiffness != cfg.stiffness:  # the randomisation moved it
+            cfg = cfg.model_copy(update={"goal": tuple(c.point_W), "stiffness": float(c.stiffness)})
+        self.config, self.contact_task = cfg, contact_task(cfg)
+        self.goal = np.asarray(cfg.goal, dtype=float)
+        self._data = physics.model.create_data()
+        self._cache = StateCache()
+        self._tau = np.zeros(physics.model.nv)
+        super().initialize_episode(physics, rng)
+
+    def _ee(self, physics):
+        return self._cache.get(physics, lambda ph: ee_state(self._data, ph.q, ph.v)[0])
+
+    def before_step(self, action, physics):
+        self._tau = np.asarray(action, dtype=float)
+        return self._tau
+
+    def get_observation(self, physics):
+        p = self._ee(physics)
+        return {**super().get_observation(physics), "p_WE": p, "error_W": self.goal - p, "goal_W": self.goal,
+                "normal_W": self._n_W, "force_des": np.array([self.config.force_des]),
+                "f_n": np.array([self.pushing_force(physics)])}
+
+    def pushing_force(self, physics) -> float:
+        """The force the end-effector exerts on the object along the normal, N (``f_W`` is the
+        object's force on the end-effector, hence the sign)."""
+        return -float(self._n_W @ physics.f_W)
+
+    def log(self, physics):
+        """PushTask's columns with ``f_n`` positive when pushing, as the controllers log it."""
+        f_n = self.pushing_force(physics)
+        return {**super().log(physics), "f_n": f_n, "force_active": float(f_n > 0.0)}
+
+    def get_reward(self, physics):
+        w, p = self.weights, self._ee(physics)
+        f_n = self.pushing_force(physics)
+        return (-w.distance * float(np.linalg.norm(self.goal - p))
+                - w.force * abs(self.config.force_des - f_n) / self.config.force_des
+                - w.effort * effort(self._tau, physics.model))
