@@ -50,7 +50,7 @@ def world_momentum(model, data, q, v) -> np.ndarray:
 def integrate(model, q, v, dt, n_samples, steps_per_sample):
     """RK4 with no command and no contact, straight through the kernel; returns the samples."""
     data = model.create_data()
-    C = np.zeros(K.C_N)  # contact off
+    C = np.zeros((0, K.C_N))  # contact off
     tau = np.zeros(model.nv)
     f = np.zeros(3)
     qs, vs = [q.copy()], [v.copy()]
@@ -236,7 +236,7 @@ def test_contact_force_kernel():
     K.contact_force(Cd, np.array([0.01, 0, 0]), np.array([-1.0, 0, 0]), f)
     assert np.array_equal(f, np.zeros(3))
     # off: no force anywhere
-    K.contact_force(np.zeros(K.C_N), np.array([5.0, 0, 0]), np.zeros(3), f)
+    K.contact_force(np.zeros((0, K.C_N)), np.array([5.0, 0, 0]), np.zeros(3), f)
     assert np.array_equal(f, np.zeros(3))
 
 

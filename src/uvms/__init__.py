@@ -21,6 +21,7 @@ _LAZY = {
     "uvms.model": ("HydroFlags", "Model", "load_model"),
     "uvms.sim": ("Measurement", "PlaneContact", "Result", "Simulator", "ThrusterLag", "ZeroController"),
     "uvms.sim.simulator": ("Controller", "as_controller"),
+    "uvms.sim.contact": ("CylinderContact", "SphereContact"),
 }
 _WHERE = {name: mod for mod, names in _LAZY.items() for name in names}
 
@@ -31,6 +32,7 @@ __all__ = [
     "kinetic_energy", "simulate_prescribed",
     "Simulator", "PlaneContact", "ThrusterLag", "Measurement", "Result", "Controller", "ZeroController",
     "as_controller",
+    "CylinderContact", "SphereContact",
     "UVMSError", "ModelError", "ConfigError", "SimulationError",
 ]
 

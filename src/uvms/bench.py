@@ -246,7 +246,7 @@ def time_uvms(model, repeats: int) -> dict:
     q0, v0, tau = bench_state(model)
     fext = np.zeros(6)
     dv = np.zeros(model.nv)
-    C = np.zeros(K.C_N)
+    C = np.zeros((0, K.C_N))
     f_out = np.zeros(3)
     loop = _fd_loop()
     # warm-up: compile (or load from cache) every kernel on these argument types

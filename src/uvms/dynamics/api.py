@@ -5,12 +5,25 @@ quaternion (x, y, z, w), one coordinate per joint (Pinocchio's joint order). ``v
 v_B and omega_B (vehicle body frame, FRD), one rate per joint. ``tau`` (nv): generalised forces
 in the layout of ``v``. Every input is checked: a wrong shape or a NaN/Inf raises ValueError
 naming the argument and the index.
+
+Checks cost little on the common path: a float64 C-contiguous array of the right length goes to
+the kernel as it is (``_ok``), and the compiled entry (``kernels.api_*``) checks finiteness and
+the quaternion in the same call that does the work; only when something is wrong do the full
+NumPy checks (``_arr``, ``_q``) run, to say which argument and index.
 """
 from __future__ import annotations
 
 import numpy as np
 
 from uvms.dynamics import kernels as K
+from uvms.dynamics.data import Data
+
+_F64 = np.dtype(np.float64)
+
+
+def _ok(x, n: int) -> bool:
+    """x is already what the kernels take: a float64 C-contiguous vector of length n."""
+    return type(x) is np.ndarray and x.dtype is _F64 and x.shape == (n,) and x.strides == (8,)
 
 
 def _arr(name: str, x, shape) -> np.ndarray:
@@ -39,7 +52,21 @@ def _q(model, q, name: str = "q") -> np.ndarray:
     return q
 
 
+def _diagnose(model, **inputs) -> None:
+    """The full checks of ``inputs`` (name -> value; ``q`` is a configuration), in order: raises
+    the ValueError naming the first bad argument and index. A kernel refused them, so reaching
+    the end (a quaternion too small to square) is also an error."""
+    for name, x in inputs.items():
+        if name == "q":
+            _q(model, x)
+        else:
+            _arr(name, x, model.nv)
+    raise ValueError("q[3:7]: the attitude quaternion (x, y, z, w) is too close to zero")
+
+
 def _check(model, data) -> None:
+    if type(data) is Data and data._model is model:
+        return
     from uvms.model import Model
 
     if not isinstance(model, Model):
@@ -52,26 +79,32 @@ def _check(model, data) -> None:
 def mass_matrix(model, data, q) -> np.ndarray:
     """Generalised inertia M(q), nv x nv: rigid body plus added mass when the model has it."""
     _check(model, data)
-    K.kinematics(data.P, data.W, _q(model, q))
-    K.crba(data.P, data.W)
-    return data.W.M.copy()
+    W = data.W
+    nv = W.tq.shape[0]
+    if not _ok(q, nv + 1):
+        q = _q(model, q)
+    M = np.empty((nv, nv))
+    if K.api_mass_matrix(data.P, W, q, M):
+        _diagnose(model, q=q)
+    return M
 
 
 def inverse_dynamics(model, data, q, v, a) -> np.ndarray:
     """tau = M(q) a + C(v) v + D(v) v + g(q) (RNEA with all enabled terms)."""
     _check(model, data)
-    q = _q(model, q)
-    v = _arr("v", v, model.nv)
-    a = _arr("a", a, model.nv)
-    tau = np.zeros(model.nv)
-    K.kinematics(data.P, data.W, q)
-    K.rnea(data.P, data.W, q, v, a, data.zero6, tau)
+    W = data.W
+    nv = W.tq.shape[0]
+    if not (_ok(q, nv + 1) and _ok(v, nv) and _ok(a, nv)):
+        q, v, a = _q(model, q), _arr("v", v, nv), _arr("a", a, nv)
+    tau = np.empty(nv)
+    if K.api_inverse_dynamics(data.P, W, q, v, a, data.zero6, tau):
+        _diagnose(model, q=q, v=v, a=a)
     return tau
 
 
 def bias_forces(model, data, q, v) -> np.ndarray:
     """b(q, v) = C(v) v + D(v) v + g(q) with the model's enabled terms (joint friction included)."""
-    return inverse_dynamics(model, data, q, v, np.zeros(model.nv))
+    return inverse_dynamics(model, data, q, v, np.zeros(data.W.tq.shape[0]))
 
 
 def forward_dynamics(model, data, q, v, tau, f_ee_W=None) -> np.ndarray:
@@ -80,15 +113,18 @@ def forward_dynamics(model, data, q, v, tau, f_ee_W=None) -> np.ndarray:
     ``f_ee_W`` is an optional force (3) applied at the end-effector point, world frame.
     """
     _check(model, data)
-    q = _q(model, q)
-    v = _arr("v", v, model.nv)
-    tau = _arr("tau", tau, model.nv)
+    W = data.W
+    nv = W.tq.shape[0]
+    if not (_ok(q, nv + 1) and _ok(v, nv) and _ok(tau, nv)):
+        q, v, tau = _q(model, q), _arr("v", v, nv), _arr("tau", tau, nv)
     fe = np.zeros(6)
     if f_ee_W is not None:
         fe[:3] = _arr("f_ee_W", f_ee_W, 3)
-    dv = np.zeros(model.nv)
-    ok = K.forward_dynamics(data.P, data.W, q, v, tau, fe, dv)
-    if not ok:
+    dv = np.empty(nv)
+    code = K.api_forward_dynamics(data.P, W, q, v, tau, fe, dv)
+    if code == 1:
+        _diagnose(model, q=q, v=v, tau=tau)
+    if code:
         raise ValueError("q: the mass matrix is not positive definite at this configuration")
     return dv
 
@@ -97,7 +133,10 @@ def frame_pose(model, data, q, name: str) -> np.ndarray:
     """4x4 homogeneous pose T_WF of the frame ``name`` (any of ``model.frame_names``), world frame."""
     _check(model, data)
     k = model._frame_index(name)
-    K.kinematics(data.P, data.W, _q(model, q))
+    if not _ok(q, data.W.tq.shape[0] + 1):
+        q = _q(model, q)
+    if K.api_kinematics(data.P, data.W, q):
+        _diagnose(model, q=q)
     b = int(model.frame_body[k])
     Rw, pw = data.W.Rw[b], data.W.pw[b]
     T = np.eye(4)
@@ -111,10 +150,13 @@ def frame_jacobian(model, data, q, name: str) -> np.ndarray:
     world-aligned (Pinocchio's LOCAL_WORLD_ALIGNED), with ``v`` in uvms' layout."""
     _check(model, data)
     k = model._frame_index(name)
-    K.kinematics(data.P, data.W, _q(model, q))
+    W = data.W
+    if not _ok(q, W.tq.shape[0] + 1):
+        q = _q(model, q)
     p = model.frame_p[k]
-    K.point_jacobian(data.P, data.W, int(model.frame_body[k]), p[0], p[1], p[2], data.W.J)
-    return data.W.J.copy()
+    if K.api_frame_jacobian(data.P, W, q, int(model.frame_body[k]), p[0], p[1], p[2], W.J):
+        _diagnose(model, q=q)
+    return W.J.copy()
 
 
 def end_effector_pose(model, data, q) -> np.ndarray:

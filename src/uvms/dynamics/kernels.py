@@ -39,13 +39,19 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
+import numpy as np
+from numba import njit, prange
 
 # indices into the scalar array P[-1]
 S_G, S_RHO, S_ADDED, S_DAMP, S_LIFT, S_REST, S_JFRIC, S_CX, S_CY, S_CZ = range(10)
 S_STOPK, S_STOPD, S_NSCAL = 10, 11, 12
-# indices into the contact array
-C_ON, C_PX, C_PY, C_PZ, C_NX, C_NY, C_NZ, C_KE, C_KD, C_N = range(10)
+# columns of the contact array C (n_objects, C_N), one row per object (``_contacts``):
+# type code, point (plane: a point of it; cylinder: the middle of its axis; sphere: centre),
+# direction (plane: unit normal into the object; cylinder: unit axis), stiffness Ke (N/m),
+# damping Kd (N s/m), radius (m), half length (m; inf for an infinite cylinder)
+C_TYPE, C_PX, C_PY, C_PZ, C_NX, C_NY, C_NZ, C_KE, C_KD, C_R, C_HL, C_N = range(12)
+# contact type codes of column C_TYPE (a row of zeros is no object)
+CT_NONE, CT_PLANE, CT_CYLINDER, CT_SPHERE = 0, 1, 2, 3
 # joint types of ``P.jtype`` (a continuous joint is a revolute one without limits)
 J_REVOLUTE, J_PRISMATIC = 0, 1
 
@@ -541,18 +547,124 @@ def _flags(sc):
 
 
 @njit(fastmath=_FAST, cache=_CACHE, **_RC)
-def _plane_contact(C, px, py, pz, vx, vy, vz):
-    """Contact force (3) and penetration of the point (p, v) on the plane ``C`` (on or off)."""
-    if C[C_ON] < 0.5:
-        return 0.0, 0.0, 0.0, 0.0
-    d = (px - C[C_PX]) * C[C_NX] + (py - C[C_PY]) * C[C_NY] + (pz - C[C_PZ]) * C[C_NZ]
+def _plane_contact(C, r, px, py, pz, vx, vy, vz):
+    """Contact force (3) and signed penetration of the point (p, v) on the plane of row r of C.
+
+    Penetration d = (p - p0) . n along the normal n into the object; F = -(Ke d + Kd d_dot) n
+    for d > 0, never pulling (paper Eq. 3 plus optional damping)."""
+    d = (px - C[r, C_PX]) * C[r, C_NX] + (py - C[r, C_PY]) * C[r, C_NY] + (pz - C[r, C_PZ]) * C[r, C_NZ]
     if d <= 0.0:
         return 0.0, 0.0, 0.0, d
-    dd = vx * C[C_NX] + vy * C[C_NY] + vz * C[C_NZ]
-    mag = C[C_KE] * d + C[C_KD] * dd
+    dd = vx * C[r, C_NX] + vy * C[r, C_NY] + vz * C[r, C_NZ]
+    mag = C[r, C_KE] * d + C[r, C_KD] * dd
     if mag < 0.0:
         mag = 0.0
-    return -mag * C[C_NX], -mag * C[C_NY], -mag * C[C_NZ], d
+    return -mag * C[r, C_NX], -mag * C[r, C_NY], -mag * C[r, C_NZ], d
+
+
+@njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
+def _push_out(C, r, d, ux, uy, uz, vx, vy, vz):
+    """Force (3) along the outward unit normal u for a penetration d > 0 at the velocity v:
+    (Ke d + Kd d_dot) u with d_dot = -v . u, never pulling."""
+    mag = C[r, C_KE] * d - C[r, C_KD] * (vx * ux + vy * uy + vz * uz)
+    if mag < 0.0:
+        mag = 0.0
+    return mag * ux, mag * uy, mag * uz
+
+
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def _sphere_contact(C, r, px, py, pz, vx, vy, vz):
+    """Force (3) and signed penetration d = radius - |p - c| on the sphere of row r (outside
+    surface; -d is the distance outside). At the centre itself, where the normal is undefined,
+    the point is pushed up (world -z, NED)."""
+    wx = px - C[r, C_PX]
+    wy = py - C[r, C_PY]
+    wz = pz - C[r, C_PZ]
+    rho = math.sqrt(wx * wx + wy * wy + wz * wz)
+    d = C[r, C_R] - rho
+    if d <= 0.0:
+        return 0.0, 0.0, 0.0, d
+    if rho > 0.0:
+        ux, uy, uz = wx / rho, wy / rho, wz / rho
+    else:
+        ux, uy, uz = 0.0, 0.0, -1.0
+    fx, fy, fz = _push_out(C, r, d, ux, uy, uz, vx, vy, vz)
+    return fx, fy, fz, d
+
+
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def _cylinder_contact(C, r, px, py, pz, vx, vy, vz):
+    """Force (3) and signed penetration on the solid cylinder of row r (a pipe or a hull).
+
+    With s the coordinate along the unit axis e from the middle point and rho the distance
+    from the axis: radial penetration d_r = radius - rho, through an end cap d_c = half length
+    - |s| (inf for an infinite cylinder). Inside (both > 0) the point is pushed out through the
+    nearer surface: d = min(d_r, d_c), normal radial or +-e. Outside, -d is the distance to the
+    cylinder. On the axis itself (radial normal undefined) the radial push is along a fixed
+    direction perpendicular to e."""
+    ax = px - C[r, C_PX]
+    ay = py - C[r, C_PY]
+    az = pz - C[r, C_PZ]
+    ex, ey, ez = C[r, C_NX], C[r, C_NY], C[r, C_NZ]
+    s = ax * ex + ay * ey + az * ez
+    wx = ax - s * ex
+    wy = ay - s * ey
+    wz = az - s * ez
+    rho = math.sqrt(wx * wx + wy * wy + wz * wz)
+    dr = C[r, C_R] - rho
+    dc = C[r, C_HL] - abs(s)
+    if dr <= 0.0 or dc <= 0.0:
+        if dc > 0.0:
+            return 0.0, 0.0, 0.0, dr
+        if dr > 0.0:
+            return 0.0, 0.0, 0.0, dc
+        return 0.0, 0.0, 0.0, -math.sqrt(dr * dr + dc * dc)
+    if dr <= dc:
+        d = dr
+        if rho > 0.0:
+            ux, uy, uz = wx / rho, wy / rho, wz / rho
+        else:  # e x (the world axis least aligned with e), normalised
+            if abs(ex) <= abs(ey) and abs(ex) <= abs(ez):
+                ux, uy, uz = 0.0, ez, -ey
+            elif abs(ey) <= abs(ez):
+                ux, uy, uz = -ez, 0.0, ex
+            else:
+                ux, uy, uz = ey, -ex, 0.0
+            nu = math.sqrt(ux * ux + uy * uy + uz * uz)
+            ux, uy, uz = ux / nu, uy / nu, uz / nu
+    else:
+        d = dc
+        sg = 1.0 if s >= 0.0 else -1.0
+        ux, uy, uz = sg * ex, sg * ey, sg * ez
+    fx, fy, fz = _push_out(C, r, d, ux, uy, uz, vx, vy, vz)
+    return fx, fy, fz, d
+
+
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def _contacts(C, px, py, pz, vx, vy, vz):
+    """Total contact force (3) on the point (p, v) from every object of C (one row each, see
+    ``C_TYPE``) and the deepest signed penetration (-inf without an object). Frictionless and
+    compliant; each object's force is along its surface normal and never pulls."""
+    fx = 0.0
+    fy = 0.0
+    fz = 0.0
+    dmax = -math.inf
+    for r in range(C.shape[0]):
+        t = C[r, C_TYPE]
+        if t == CT_PLANE:
+            gx, gy, gz, d = _plane_contact(C, r, px, py, pz, vx, vy, vz)
+        elif t == CT_SPHERE:
+            gx, gy, gz, d = _sphere_contact(C, r, px, py, pz, vx, vy, vz)
+        elif t == CT_CYLINDER:
+            gx, gy, gz, d = _cylinder_contact(C, r, px, py, pz, vx, vy, vz)
+        else:
+            continue
+        fx += gx
+        fy += gy
+        fz += gz
+        if d > dmax:
+            dmax = d
+    return fx, fy, fz, dmax
 
 
 @njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
@@ -770,13 +882,15 @@ def velocities(P, W, v):
 
 @njit(fastmath=_FAST, cache=_CACHE, **_RC)
 def contact_force(C, p_ee, v_ee, f_out):
-    """Compliant frictionless plane contact, paper Eq. 3: F = Ke * penetration along the normal.
+    """Compliant frictionless contact (paper Eq. 3, for every object of ``C``): the total force
+    on the end-effector point (world frame) into ``f_out``.
 
-    ``C`` holds [on, point (3), normal (3, into the object), Ke, Kd]. The force on the
-    end-effector is -(Ke d + Kd d_dot) n for penetration d > 0, never pulling (no adhesion).
-    Returns the penetration d (m) (0 when the contact is off).
+    ``C`` is the contact array (n_objects, C_N), one row per object: a plane, a cylinder or a
+    sphere (``C_TYPE``). Each object pushes with (Ke d + Kd d_dot) along its outward surface
+    normal for a penetration d > 0, never pulling (no adhesion). Returns the deepest signed
+    penetration d (m; negative: clear of every object; -inf without an object).
     """
-    fx, fy, fz, d = _plane_contact(C, p_ee[0], p_ee[1], p_ee[2], v_ee[0], v_ee[1], v_ee[2])
+    fx, fy, fz, d = _contacts(C, p_ee[0], p_ee[1], p_ee[2], v_ee[0], v_ee[1], v_ee[2])
     f_out[0] = fx
     f_out[1] = fy
     f_out[2] = fz
@@ -827,8 +941,8 @@ def joint_stop_torque(P, q, v, tau):
 def _aba(P, W, q, v, tau, fx, fy, fz, C, contact, f_contact, prescribed, qdd_p, dv):
     """Forward dynamics by the articulated-body algorithm (Featherstone 2008, Table 7.1).
 
-    dv = M^{-1} (tau - b(q, v) + J^T f) with f = (fx, fy, fz) + the plane contact force of
-    ``C`` when ``contact`` (world frame, at the end-effector point; the contact force goes to
+    dv = M^{-1} (tau - b(q, v) + J^T f) with f = (fx, fy, fz) + the contact force of the
+    objects of ``C`` (``_contacts``) when ``contact`` (world frame, at the end-effector point; the contact force goes to
     ``f_contact``). The same M and b as ``crba`` and ``rnea``: the ABA eliminates the joints
     from the tip to the vehicle, which is a block LDL^T factorisation of M, so M is positive
     definite exactly when every joint pivot D_i and the vehicle's articulated inertia are.
@@ -905,7 +1019,7 @@ def _aba(P, W, q, v, tau, fx, fy, fz, C, contact, f_contact, prescribed, qdd_p, 
         if contact:
             ex, ey, ez = _ee_point(P, W)
             ux, uy, uz = _ee_velocity(P, W)
-            gx, gy, gz, d = _plane_contact(C, ex, ey, ez, ux, uy, uz)
+            gx, gy, gz, d = _contacts(C, ex, ey, ez, ux, uy, uz)
             f_contact[0] = gx
             f_contact[1] = gy
             f_contact[2] = gz
@@ -1007,7 +1121,8 @@ def forward_dynamics(P, W, q, v, tau, fext_ee, dv):
     (call ``kinematics`` for them).
     """
     off = dv.shape[0] < 0  # False, but not a literal: see _aba's note on call sites
-    return _aba(P, W, q, v, tau, fext_ee[0], fext_ee[1], fext_ee[2], fext_ee, off, fext_ee, off, fext_ee, dv)
+    # contact off: W.scr stands in for the (unread) 2-D contact array, so that _aba compiles once
+    return _aba(P, W, q, v, tau, fext_ee[0], fext_ee[1], fext_ee[2], W.scr, off, fext_ee, off, fext_ee, dv)
 
 
 @njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
@@ -1038,7 +1153,7 @@ def plant_derivative(P, W, C, q, v, tau_cmd, dq, dv, f_contact):
     tq = W.tq
     actuator_torque(P, v, tau_cmd, tq)
     joint_stop_torque(P, q, v, tq)
-    contact = C[C_ON] >= 0.5
+    contact = C.shape[0] > 0
     if not contact:
         f_contact[0] = 0.0
         f_contact[1] = 0.0
@@ -1177,6 +1292,29 @@ def rk4_steps(P, W, C, q, v, tau_cmd, dt, nsteps, f_contact_out, max_speed):
     return 0
 
 
+@njit(cache=_CACHE, parallel=True, nogil=True)
+def rk4_batch(P, Ws, C, q, v, tau_cmd, dt, nsteps, f_contact_out, max_speed, rc_out):
+    """``rk4_steps`` on N environments of one model in one call, in parallel (``prange``, the
+    interpreter lock released).
+
+    Environment i has its own workspace ``Ws[i]`` (a typed list of Workspaces), contact array
+    ``C[i]`` (N, rows, C_N; empty rows are no object), state ``q[i]``, ``v[i]`` (advanced in
+    place), held command ``tau_cmd[i]``; ``f_contact_out[i]`` receives its contact force (zero
+    if it failed) and ``rc_out[i]`` the return code of ``rk4_steps``. Each environment runs the
+    very ``rk4_steps`` a single simulation runs, so row i equals ``Simulator.step`` bit for bit.
+    Kept in this module: numba's cache would run a stale ``rk4_steps`` from another module's
+    kernel after this file changes.
+    """
+    n = q.shape[0]
+    for k in prange(n):
+        i = np.int64(k)  # prange's index is unsigned; the typed list takes a signed one
+        f = f_contact_out[i]
+        f[0] = 0.0
+        f[1] = 0.0
+        f[2] = 0.0
+        rc_out[i] = rk4_steps(P, Ws[i], C[i], q[i], v[i], tau_cmd[i], dt, nsteps, f, max_speed)
+
+
 @njit(fastmath=_FAST, cache=_CACHE, **_RC)
 def rk4_prescribed(P, W, q, v, qj, qdj, qddj, dt, nsteps, q_out, v_out, max_speed):
     """Vehicle motion with prescribed joints: RK4 on the vehicle's state, joints from samples.
@@ -1221,7 +1359,7 @@ def rk4_prescribed(P, W, q, v, qj, qdj, qddj, dt, nsteps, q_out, v_out, max_spee
             for j in range(nj):
                 qs[7 + j] = qj[g, j]
                 vs[6 + j] = qdj[g, j]
-            ok &= _aba(P, W, qs, vs, tau0, 0.0, 0.0, 0.0, scr[0], nsteps < 0, scr[1], nsteps >= 0, qddj[g], dvs)
+            ok &= _aba(P, W, qs, vs, tau0, 0.0, 0.0, 0.0, scr, nsteps < 0, scr[1], nsteps >= 0, qddj[g], dvs)
             _config_rates(W, qs, vs, dq)
             w = 1.0 if (stage == 0 or stage == 3) else 2.0
             for k in range(7):
@@ -1311,6 +1449,78 @@ def ee_jacobian(P, W, J):
     Call ``kinematics`` first.
     """
     point_jacobian(P, W, P.ee_body, P.p_ee[0], P.p_ee[1], P.p_ee[2], J)
+
+
+# ============================================================================ Python API entries
+# One compiled call per public function of uvms.dynamics.api: the inputs' finiteness and the
+# quaternion's norm are checked here (a few flops) instead of by NumPy calls, and the work is one
+# dispatch (each call from Python unboxes P and W: its fixed cost is about the kernel's). Return
+# codes: 0 ok, 1 an input is non-finite or the quaternion is zero (the caller diagnoses which,
+# with its full NumPy checks), 2 the mass matrix is not positive definite.
+
+@njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
+def _finite(x):
+    for k in range(x.shape[0]):
+        if not math.isfinite(x[k]):
+            return False
+    return True
+
+
+@njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
+def _q_ok(q):
+    """q finite with a non-zero quaternion (the kinematics normalise it)."""
+    return _finite(q) and q[3] * q[3] + q[4] * q[4] + q[5] * q[5] + q[6] * q[6] > 0.0
+
+
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def api_forward_dynamics(P, W, q, v, tau, fext_ee, dv):
+    """Checked ``forward_dynamics`` (codes above)."""
+    if not (_q_ok(q) and _finite(v) and _finite(tau) and _finite(fext_ee)):
+        return 1
+    return 0 if forward_dynamics(P, W, q, v, tau, fext_ee, dv) else 2
+
+
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def api_mass_matrix(P, W, q, M_out):
+    """Checked ``kinematics`` + ``crba``; M_out (nv, nv) receives M."""
+    if not _q_ok(q):
+        return 1
+    kinematics(P, W, q)
+    crba(P, W)
+    n = M_out.shape[0]
+    for r in range(n):
+        for c in range(n):
+            M_out[r, c] = W.M[r, c]
+    return 0
+
+
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def api_inverse_dynamics(P, W, q, v, a, fext_ee, tau):
+    """Checked ``kinematics`` + ``rnea``."""
+    if not (_q_ok(q) and _finite(v) and _finite(a)):
+        return 1
+    kinematics(P, W, q)
+    rnea(P, W, q, v, a, fext_ee, tau)
+    return 0
+
+
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def api_kinematics(P, W, q):
+    """Checked ``kinematics``."""
+    if not _q_ok(q):
+        return 1
+    kinematics(P, W, q)
+    return 0
+
+
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def api_frame_jacobian(P, W, q, body, px, py, pz, J):
+    """Checked ``kinematics`` + ``point_jacobian`` of the point (px, py, pz) of ``body``."""
+    if not _q_ok(q):
+        return 1
+    kinematics(P, W, q)
+    point_jacobian(P, W, body, px, py, pz, J)
+    return 0
 
 
 @njit(fastmath=_FAST, cache=_CACHE, **_RC)

@@ -16,44 +16,8 @@ import numpy as np
 
 from uvms.dynamics import kernels as K
 from uvms.errors import ConfigError, SimulationError
+from uvms.sim.contact import PlaneContact, contact_array  # noqa: F401 (PlaneContact: its former home)
 from uvms.sim.result import Result
-
-
-@dataclass(frozen=True)
-class PlaneContact:
-    """A compliant frictionless plane: F = Ke * penetration along the normal (paper Eq. 3).
-
-    ``normal_W`` points into the object, the direction in which the end-effector pushes.
-    ``damping`` (N s/m) is optional contact damping; the force never pulls.
-    """
-
-    point_W: tuple[float, float, float]
-    normal_W: tuple[float, float, float] = (1.0, 0.0, 0.0)
-    stiffness: float = 1e3
-    damping: float = 0.0
-
-    def __post_init__(self):
-        p = np.asarray(self.point_W, dtype=float)
-        n = np.asarray(self.normal_W, dtype=float)
-        if p.shape != (3,) or not np.all(np.isfinite(p)):
-            raise ConfigError(f"contact point_W: expected 3 finite numbers (m), got {self.point_W!r}")
-        if n.shape != (3,) or not np.all(np.isfinite(n)) or np.linalg.norm(n) == 0:
-            raise ConfigError(f"contact normal_W: expected a non-zero 3-vector, got {self.normal_W!r}")
-        if not (np.isfinite(self.stiffness) and self.stiffness > 0):
-            raise ConfigError(f"contact stiffness: expected a positive value in N/m, got {self.stiffness!r}")
-        if not (np.isfinite(self.damping) and self.damping >= 0):
-            raise ConfigError(f"contact damping: expected a value >= 0 in N s/m, got {self.damping!r}")
-
-    def array(self) -> np.ndarray:
-        n = np.asarray(self.normal_W, dtype=float)
-        n = n / np.linalg.norm(n)
-        C = np.zeros(K.C_N)
-        C[K.C_ON] = 1.0
-        C[K.C_PX:K.C_PZ + 1] = self.point_W
-        C[K.C_NX:K.C_NZ + 1] = n
-        C[K.C_KE] = self.stiffness
-        C[K.C_KD] = self.damping
-        return C
 
 
 @dataclass(frozen=True)
@@ -155,6 +119,10 @@ class ZeroController:
 class Simulator:
     """Plant simulator: ``Simulator(model, dt=1e-3, control_rate=10.0, contact=None)``.
 
+    ``contact`` is None, one object of :mod:`uvms.sim.contact` (``PlaneContact``,
+    ``CylinderContact``, ``SphereContact``) or a sequence of them; the wrist force is the sum of
+    their forces.
+
     ``max_speed`` bounds every generalised velocity (m/s, rad/s); beyond it the state is
     considered to have blown up.
     """
@@ -162,7 +130,7 @@ class Simulator:
     model: object
     dt: float = 1e-3
     control_rate: float = 10.0
-    contact: PlaneContact | None = None
+    contact: object = None  # None, a contact object or a sequence of them
     max_speed: float = 100.0
     thrusters: ThrusterLag | None = None
     _data: object = field(default=None, init=False, repr=False)
@@ -180,7 +148,7 @@ class Simulator:
             )
         self.substeps = int(round(n))
         self._data = self.model.create_data()
-        self._C = self.contact.array() if self.contact is not None else np.zeros(K.C_N)
+        self._C = contact_array(self.contact)  # (objects, K.C_N), one row per object
 
     # ------------------------------------------------------------------ pieces
     def sense(self, t: float, q: np.ndarray, v: np.ndarray, f_W: np.ndarray) -> Measurement:
