@@ -22,6 +22,7 @@ _LAZY = {
     "uvms.sim": ("Measurement", "PlaneContact", "Result", "Simulator", "ThrusterLag", "ZeroController"),
     "uvms.sim.simulator": ("Controller", "as_controller"),
     "uvms.episode": ("Episode", "EpisodeResult", "Physics", "StepOutcome", "Task"),
+    "uvms.sim.contact": ("CylinderContact", "SphereContact"),
 }
 _WHERE = {name: mod for mod, names in _LAZY.items() for name in names}
 
@@ -33,6 +34,7 @@ __all__ = [
     "Simulator", "PlaneContact", "ThrusterLag", "Measurement", "Result", "Controller", "ZeroController",
     "as_controller",
     "Task", "Episode", "EpisodeResult", "Physics", "StepOutcome",
+    "CylinderContact", "SphereContact",
     "UVMSError", "ModelError", "ConfigError", "SimulationError",
 ]
 
