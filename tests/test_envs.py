@@ -113,13 +113,10 @@ def test_thruster_action_follows_the_geometry_and_the_response():
     assert np.all(act(a)[:6] == 0.0)  # the response starts at rest again
 
 
-def test_vector_env_equals_single_envs():
-    n = 3
-    opts = dict(model="bluerov2-alpha5", duration=1.0,
-                randomize=dict(joint_noise_rad=0.1, mismatch={"damping_scale": [0.8, 1.2]}, current_W=0.1))
-    ve = gym.make_vec("uvms/Reach-v0", num_envs=n, vectorization_mode="vector_entry_point", **opts)
+def _vector_against_singles(task, n, steps, **opts):
+    ve = gym.make_vec(f"uvms/{task}-v0", num_envs=n, vectorization_mode="vector_entry_point", **opts)
     assert isinstance(ve, gym.vector.VectorEnv)
-    actions = np.random.default_rng(0).uniform(-0.5, 0.5, (14, n, ve.single_action_space.shape[0]))
+    actions = np.random.default_rng(0).uniform(-0.5, 0.5, (steps, n, ve.single_action_space.shape[0]))
     obs, _ = ve.reset(seed=5)
     vo, vr, vdone = [obs], [], []
     for a in actions:
@@ -127,13 +124,9 @@ def test_vector_env_equals_single_envs():
         vo.append(obs)
         vr.append(r)
         vdone.append(te | tr)
-    vo, vr = np.array(vo), np.array(vr)
-    vdone = np.array(vdone)
-    assert vdone[:10].any(axis=0).all()  # 1 s at 10 Hz: every episode ended by step 10 ...
-    first = np.argmax(vdone, axis=0)
-    assert np.all(vr[first + 1, np.arange(n)] == 0.0)  # ... and reset at the next step (NEXT_STEP)
+    vo, vr, vdone = np.array(vo), np.array(vr), np.array(vdone)
     for i in range(n):
-        env = make_env("Reach", **opts)
+        env = make_env(task, **opts)
         o, _ = env.reset(seed=5 + i)
         so, sr, done = [o], [], False
         for a in actions:
@@ -147,6 +140,29 @@ def test_vector_env_equals_single_envs():
             done = te or tr
         assert np.array_equal(vo[:, i], np.array(so)) and np.array_equal(vr[:, i], np.array(sr))
     assert not np.array_equal(vo[0, 0], vo[0, 1])  # per-environment randomisation
+    return ve, vr, vdone
+
+
+def test_vector_env_equals_single_envs():
+    # randomised plants: one model per environment, stepped one after the other
+    n = 3
+    ve, vr, vdone = _vector_against_singles(
+        "Reach", n, 14, model="bluerov2-alpha5", duration=1.0,
+        randomize=dict(joint_noise_rad=0.1, mismatch={"damping_scale": [0.8, 1.2]}, current_W=0.1))
+    assert not ve.batched
+    assert vdone[:10].any(axis=0).all()  # 1 s at 10 Hz: every episode ended by step 10 ...
+    first = np.argmax(vdone, axis=0)
+    assert np.all(vr[first + 1, np.arange(n)] == 0.0)  # ... and reset at the next step (NEXT_STEP)
+
+
+def test_batched_vector_env_equals_single_envs():
+    # one plant, objects and initial states drawn per environment: one compiled call per period
+    ve, _, vdone = _vector_against_singles(
+        "Push", 4, 13, model="nessie-hdt", duration=1.0,
+        randomize=dict(object_offset_m=0.3, stiffness=[1e3, 1e5], joint_noise_rad=0.2))
+    assert ve.batched and vdone.any()
+    goals = [e.contacts[0].point_W for e in ve.envs]
+    assert len(set(goals)) == 4
 
 
 def test_truncation_termination_and_metrics():

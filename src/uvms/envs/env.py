@@ -14,6 +14,7 @@ import gymnasium as gym
 import numpy as np
 
 from uvms.envs.actions import actuation
+from uvms.episode import Task
 from uvms.errors import ConfigError
 
 MISMATCH_KEYS = ("mass_scale", "added_mass_scale", "damping_scale", "lift_scale", "volume_scale")
@@ -91,6 +92,11 @@ class Randomization:
                    **noise)
 
     @property
+    def changes_model(self) -> bool:
+        """Whether the draws change the plant's parameters (not only its objects)."""
+        return bool(self.mismatch) or any(self.current_W)
+
+    @property
     def changes_plant(self) -> bool:
         return bool(self.mismatch) or any(self.current_W) or any(self.object_offset_m) or self.stiffness is not None
 
@@ -121,6 +127,74 @@ def _moved(contact, offset, stiffness):
     if stiffness is not None:
         changes["stiffness"] = float(stiffness)
     return replace(contact, **changes)
+
+
+class _Commanded(Task):
+    """The task as the episode sees it inside the environment: the environment turns the action
+    into the command itself (:meth:`UVMSEnv.command`: the actuation, then the task's
+    ``before_step``), so that a vector of environments knows every command before stepping them
+    together; everything else is the task's."""
+
+    def __init__(self, inner: Task):
+        super().__init__(getattr(inner, "config", None))
+        self.inner = inner
+
+    def before_step(self, action, physics):
+        return action
+
+    def contacts(self, model):
+        return self.inner.contacts(model)
+
+    def initialize_episode(self, physics, rng):
+        return self.inner.initialize_episode(physics, rng)
+
+    def get_observation(self, physics):
+        return self.inner.get_observation(physics)
+
+    def get_reward(self, physics):
+        return self.inner.get_reward(physics)
+
+    def get_termination(self, physics):
+        return self.inner.get_termination(physics)
+
+    def log(self, physics):
+        return self.inner.log(physics)
+
+    def metrics(self, result):
+        return self.inner.metrics(result)
+
+    def verdict(self, result):
+        return self.inner.verdict(result)
+
+    def report(self, result):
+        return self.inner.report(result)
+
+
+class _PresetSimulator:
+    """The environment's simulator with, optionally, the next period's outcome computed elsewhere
+    (a batched call, uvms.sim.batch.BatchPhysics, which gives Simulator.step's numbers bit for
+    bit): ``preset(q, v, f_W)`` then ``step`` takes them instead of integrating. A batched period
+    that failed is not preset: the simulator integrates it again and raises its own error."""
+
+    def __init__(self, simulator):
+        self.simulator = simulator
+        self._next = None
+
+    def __getattr__(self, name):
+        return getattr(self.__dict__["simulator"], name)
+
+    def preset(self, q, v, f_W) -> None:
+        self._next = (q, v, f_W)
+
+    def clear(self) -> None:
+        self._next = None
+
+    def step(self, q, v, tau, t=0.0):
+        nxt, self._next = self._next, None
+        if nxt is None:
+            return self.simulator.step(q, v, tau, t)
+        q[:], v[:] = nxt[0], nxt[1]
+        return nxt[2]
 
 
 class _LogSource:
@@ -170,8 +244,6 @@ class UVMSEnv(gym.Env):
                  mismatch: dict | None = None, current_W=None, randomize=None, divergence_penalty: float = 100.0,
                  render_mode: str | None = None, render_path=None):
         from uvms.experiments.scenario import Mismatch
-
-        from uvms.episode import Task
 
         if not isinstance(task, Task):
             raise ConfigError(f"task: expected a uvms.Task, got {type(task).__name__}")
@@ -225,7 +297,8 @@ class UVMSEnv(gym.Env):
         contact = None if not contacts else (contacts[0] if len(contacts) == 1 else contacts)
         sim = Simulator(plant, dt=self.dt, control_rate=self.control_rate, contact=contact)
         self._physics = Physics(sim)
-        self.episode = Episode(self._physics, self.task, getattr(self, "_log_source", None))
+        self._physics.simulator = self.simulator = _PresetSimulator(sim)
+        self.episode = Episode(self._physics, _Commanded(self.task), getattr(self, "_log_source", None))
         self.plant, self.contacts = plant, contacts
 
     def _draw_plant(self, rng) -> None:
@@ -287,7 +360,9 @@ class UVMSEnv(gym.Env):
     def _flat(obs: dict) -> np.ndarray:
         return np.concatenate([np.asarray(x, dtype=float).ravel() for x in obs.values()])
 
-    def step(self, action):
+    def command(self, action) -> np.ndarray:
+        """The generalised command (nv) of ``action`` for the coming period: the actuation
+        (uvms.envs.actions), then the task's ``before_step``."""
         if self._needs_reset:
             raise gym.error.ResetNeeded("step: call reset() before step() (and after the episode ended)")
         a = np.asarray(action, dtype=float)
@@ -295,7 +370,16 @@ class UVMSEnv(gym.Env):
             raise ValueError(f"action: expected shape {self.action_space.shape}, got {a.shape}")
         if not np.all(np.isfinite(a)):
             raise ValueError("action: expected finite numbers")
-        out = self.episode.step(self.actuation(a))
+        return np.asarray(self.task.before_step(self.actuation(a), self._physics), dtype=float)
+
+    def step(self, action):
+        return self.finish(self.command(action))
+
+    def finish(self, tau):
+        """The period with the command ``tau`` (from :meth:`command`): the episode's step and the
+        five values of ``step``."""
+        out = self.episode.step(tau)
+        self.simulator.clear()  # a preset period not taken (a command the physics refused) is gone
         ph = self._physics
         self._steps += 1
         if ph.error is not None:  # the last finite observation stays; the period is penalised

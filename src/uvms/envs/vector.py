@@ -4,7 +4,15 @@
 builds a :class:`UVMSVectorEnv`: N :class:`uvms.envs.UVMSEnv` of the same options, each with its
 own task, generator and randomisation. ``reset(seed=s)`` seeds environment i with ``s + i`` (as
 Gymnasium's SyncVectorEnv), so environment i of the vector equals a single environment reset with
-``seed=s + i``, bit for bit. Autoreset follows Gymnasium 1.x's default, ``NEXT_STEP``: the step
+``seed=s + i``, bit for bit.
+
+Stepping: every environment's command first (its actuation and task), then the physics of all N
+in one compiled call (:class:`uvms.sim.batch.BatchPhysics`: numba ``prange`` over the
+environments, the interpreter lock released; row i is ``Simulator.step``'s result bit for bit),
+then every environment's observation, reward and termination. That needs one plant for all:
+with randomised plant parameters (``randomize`` ``mismatch`` or ``current_W``) each environment
+has its own model and the vector steps them one after the other (``batched`` says which).
+Objects moved by the randomisation are per environment either way. Autoreset follows Gymnasium 1.x's default, ``NEXT_STEP``: the step
 after an environment's episode ended resets it and returns its first observation with reward 0
 and neither flag set (the action given for it is ignored).
 """
@@ -43,6 +51,14 @@ class UVMSVectorEnv(VectorEnv):
         self.metadata = {**self.metadata, "render_fps": first.metadata["render_fps"]}
         self.observation_layout = first.observation_layout
         self._autoreset = np.zeros(num_envs, dtype=bool)
+        sim = first.simulator
+        self.batched = not first.randomization.changes_model and sim.thrusters is None
+        self._batch = None
+        if self.batched:
+            from uvms.sim.batch import BatchPhysics
+
+            self._batch = BatchPhysics(first.plant, num_envs, dt=sim.dt, substeps=sim.substeps,
+                                       contacts=[e.contacts for e in self.envs], max_speed=sim.max_speed)
 
     def reset(self, *, seed=None, options=None):
         n = self.num_envs
@@ -57,10 +73,16 @@ class UVMSVectorEnv(VectorEnv):
         obs = np.zeros(self.observation_space.shape)
         infos: dict = {}
         for i, (env, s) in enumerate(zip(self.envs, seeds)):
-            obs[i], info = env.reset(seed=s, options=options)
+            obs[i], info = self._reset_one(i, seed=s, options=options)
             infos = self._add_info(infos, info, i)
         self._autoreset[:] = False
         return obs, infos
+
+    def _reset_one(self, i: int, **kw):
+        out = self.envs[i].reset(**kw)
+        if self._batch is not None:  # its objects, as its randomisation drew them
+            self._batch.set_env_contacts(i, self.envs[i].contacts)
+        return out
 
     def step(self, actions):
         actions = np.asarray(actions, dtype=float)
@@ -72,11 +94,22 @@ class UVMSVectorEnv(VectorEnv):
         terminated = np.zeros(n, dtype=bool)
         truncated = np.zeros(n, dtype=bool)
         infos: dict = {}
+        taus = np.zeros((n, self.envs[0].plant.nv))
+        for i, env in enumerate(self.envs):
+            if not self._autoreset[i]:
+                taus[i] = env.command(actions[i])
+        if self._batch is not None:
+            q = np.array([env.physics.q for env in self.envs])
+            v = np.array([env.physics.v for env in self.envs])
+            f_W, rc = self._batch.step(q, v, taus)
+            for i, env in enumerate(self.envs):
+                if not self._autoreset[i] and rc[i] == 0:  # a failed period is integrated again, and raises
+                    env.simulator.preset(q[i], v[i], f_W[i])
         for i, env in enumerate(self.envs):
             if self._autoreset[i]:
-                obs[i], info = env.reset()
+                obs[i], info = self._reset_one(i)
             else:
-                obs[i], rewards[i], terminated[i], truncated[i], info = env.step(actions[i])
+                obs[i], rewards[i], terminated[i], truncated[i], info = env.finish(taus[i])
             infos = self._add_info(infos, info, i)
         self._autoreset = terminated | truncated
         return obs, rewards, terminated, truncated, infos
