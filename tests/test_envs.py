@@ -165,6 +165,25 @@ def test_batched_vector_env_equals_single_envs():
     assert len(set(goals)) == 4
 
 
+def test_same_step_autoreset():
+    opts = dict(model="bluerov2-alpha5", duration=0.3)
+    ve = gym.make_vec("uvms/Reach-v0", num_envs=2, vectorization_mode="vector_entry_point",
+                      autoreset_mode="same_step", **opts)
+    assert ve.metadata["autoreset_mode"] == gym.vector.AutoresetMode.SAME_STEP
+    first, _ = ve.reset(seed=1)
+    a = np.zeros((2, ve.single_action_space.shape[0]))
+    for _ in range(3):
+        obs, r, te, tr, info = ve.step(a)
+    assert tr.all() and info["_final_obs"].all()
+    single = make_env("Reach", **opts)
+    single.reset(seed=1)
+    for _ in range(3):
+        last, r1, *_ = single.step(a[0])
+    assert np.array_equal(info["final_obs"][0], last) and r[0] == r1
+    assert np.array_equal(obs[0][1:], first[0][1:])  # the next episode's start (no randomisation: the same)
+    assert "metrics" in info["final_info"]
+
+
 def test_truncation_termination_and_metrics():
     env = make_env("StationKeep", model="bluerov2-alpha5", duration=0.5)
     env.reset(seed=0)
@@ -215,3 +234,33 @@ def test_render_html(tmp_path):
     text = path.read_text()
     assert text.startswith("<!doctype html>") and "UVMS.view" in text
     assert env.render() == text
+
+
+def test_a_users_task_outside_src_runs_through_the_environment():
+    """The env half of issue 14's check: tests/user_tasks/depth_task.py (also run by
+    ``uvms run --task``, tests/test_episode_scenario.py) as a Gymnasium environment."""
+    import sys
+    from pathlib import Path
+
+    from gymnasium.utils.env_checker import check_env
+
+    from uvms.envs import UVMSEnv
+    from uvms.experiments.scenario import parse_config
+
+    sys.path.insert(0, str(Path(__file__).parent / "user_tasks"))
+    try:
+        from depth_task import KeepDepth
+    finally:
+        sys.path.pop(0)
+    env = UVMSEnv(KeepDepth(parse_config({"model": "bluerov2-alpha5"})), model="bluerov2-alpha5", duration=2.0)
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=".*Box observation space (minimum|maximum) value is")
+        check_env(env, skip_render_check=True)
+    env.reset(seed=0)
+    a = np.zeros(env.action_space.shape)
+    a[2] = 0.5  # push the vehicle down (+z, NED) at half the heave limit
+    for _ in range(20):
+        _, _, te, tr, info = env.step(a)
+    assert tr and not te
+    assert info["metrics"]["max_depth_error_m"] > 0.1 and info["metrics"]["final_depth_error_m"] > 0.1
+    assert info["success"] == (info["metrics"]["max_depth_error_m"] <= KeepDepth.tolerance_m)

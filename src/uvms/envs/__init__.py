@@ -56,8 +56,11 @@ def make_env(task: str, **kwargs) -> UVMSEnv:
 
 
 def make_vec(task: str, num_envs: int = 1, **kwargs):
+    """The vector entry point: :class:`uvms.envs.vector.UVMSVectorEnv` (``autoreset_mode`` one of its
+    options, every other keyword as :func:`make_env`'s)."""
     from uvms.envs.vector import UVMSVectorEnv
 
+    kwargs.pop("max_episode_steps", None)
     return UVMSVectorEnv(task, num_envs=num_envs, **kwargs)
 
 

@@ -14,7 +14,10 @@ with randomised plant parameters (``randomize`` ``mismatch`` or ``current_W``) e
 has its own model and the vector steps them one after the other (``batched`` says which).
 Objects moved by the randomisation are per environment either way. Autoreset follows Gymnasium 1.x's default, ``NEXT_STEP``: the step
 after an environment's episode ended resets it and returns its first observation with reward 0
-and neither flag set (the action given for it is ignored).
+and neither flag set (the action given for it is ignored). ``autoreset_mode="same_step"``
+(Gymnasium's ``SAME_STEP``, what Stable-Baselines3 expects) resets it in the step that ended the
+episode: the observation returned is the new episode's first, the final one is in
+``info["final_obs"]`` and the final info in ``info["final_info"]``.
 """
 from __future__ import annotations
 
@@ -32,8 +35,14 @@ class UVMSVectorEnv(VectorEnv):
 
     metadata = {"render_modes": ["html"], "autoreset_mode": AutoresetMode.NEXT_STEP}
 
-    def __init__(self, task, num_envs: int = 1, **options):
+    def __init__(self, task, num_envs: int = 1, autoreset_mode="next_step", **options):
         from uvms.envs import make_env
+
+        modes = {"next_step": AutoresetMode.NEXT_STEP, "same_step": AutoresetMode.SAME_STEP}
+        mode = autoreset_mode if isinstance(autoreset_mode, AutoresetMode) else modes.get(autoreset_mode)
+        if mode not in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP):
+            raise ConfigError(f"autoreset_mode: expected 'next_step' or 'same_step', got {autoreset_mode!r}")
+        self.autoreset_mode = mode
 
         if isinstance(num_envs, bool) or not isinstance(num_envs, int) or num_envs < 1:
             raise ConfigError(f"num_envs: expected a positive integer, got {num_envs!r}")
@@ -48,7 +57,7 @@ class UVMSVectorEnv(VectorEnv):
         self.observation_space = batch_space(first.observation_space, num_envs)
         self.action_space = batch_space(first.action_space, num_envs)
         self.render_mode = first.render_mode
-        self.metadata = {**self.metadata, "render_fps": first.metadata["render_fps"]}
+        self.metadata = {**self.metadata, "render_fps": first.metadata["render_fps"], "autoreset_mode": mode}
         self.observation_layout = first.observation_layout
         self._autoreset = np.zeros(num_envs, dtype=bool)
         sim = first.simulator
@@ -105,13 +114,17 @@ class UVMSVectorEnv(VectorEnv):
             for i, env in enumerate(self.envs):
                 if not self._autoreset[i] and rc[i] == 0:  # a failed period is integrated again, and raises
                     env.simulator.preset(q[i], v[i], f_W[i])
+        same = self.autoreset_mode == AutoresetMode.SAME_STEP
         for i, env in enumerate(self.envs):
             if self._autoreset[i]:
                 obs[i], info = self._reset_one(i)
             else:
                 obs[i], rewards[i], terminated[i], truncated[i], info = env.finish(taus[i])
+                if same and (terminated[i] or truncated[i]):  # as Gymnasium's SyncVectorEnv
+                    infos = self._add_info(infos, {"final_obs": obs[i].copy(), "final_info": info}, i)
+                    obs[i], info = self._reset_one(i)
             infos = self._add_info(infos, info, i)
-        self._autoreset = terminated | truncated
+        self._autoreset = (terminated | truncated) & (not same)
         return obs, rewards, terminated, truncated, infos
 
     def render(self):
