@@ -264,3 +264,29 @@ def test_a_users_task_outside_src_runs_through_the_environment():
     assert tr and not te
     assert info["metrics"]["max_depth_error_m"] > 0.1 and info["metrics"]["final_depth_error_m"] > 0.1
     assert info["success"] == (info["metrics"]["max_depth_error_m"] <= KeepDepth.tolerance_m)
+
+
+def test_the_documented_task_example_runs():
+    """docs/environments.md, "Your own task": the block as written (at most 40 lines)."""
+    import re
+    from pathlib import Path
+
+    from gymnasium.utils.env_checker import check_env
+
+    text = (Path(__file__).resolve().parents[1] / "docs" / "environments.md").read_text()
+    section = text.split("## Your own task", 1)[1]
+    code = re.search(r"```python\n(.*?)```", section, re.S).group(1)
+    assert len(code.strip().splitlines()) <= 40
+    ns: dict = {}
+    exec(compile(code, "docs/environments.md", "exec"), ns)
+    env = ns["env"]
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=".*Box observation space (minimum|maximum) value is")
+        check_env(env, skip_render_check=True)
+    obs, _ = env.reset(seed=0)
+    err0 = obs[env.observation_layout["depth_error"]][0]
+    assert 0.4 <= err0 <= 0.6 and env.max_steps == 100
+    a = np.zeros(env.action_space.shape)
+    a[2] = 0.3  # down (NED +z) at 30% of the heave limit: the error shrinks, so does the cost
+    rewards = [env.step(a)[1] for _ in range(20)]
+    assert rewards[-1] > rewards[0]
