@@ -290,3 +290,29 @@ def test_the_documented_task_example_runs():
     a[2] = 0.3  # down (NED +z) at 30% of the heave limit: the error shrinks, so does the cost
     rewards = [env.step(a)[1] for _ in range(20)]
     assert rewards[-1] > rewards[0]
+
+
+def test_reach_success_terminates_with_its_bonus():
+    """A hand-written hold (joints servoed through their friction, the vehicle on a PD) keeps the
+    end-effector at its start: Reach with the goal there succeeds after hold_s and ends."""
+    from uvms.rotations import matrix_from_quat
+
+    env = make_env("Reach", model="bluerov2-alpha5", offset=(0, 0, 0), radius=0.05, hold_s=1.0)
+    obs, _ = env.reset(seed=0)
+    L, m = env.observation_layout, env.nominal
+    q0, integral = obs[L["q"]].copy(), np.zeros(m.nj)
+    lim = np.concatenate([m.vehicle_force_limits, m.effort_limit])
+    for k in range(60):
+        q, v = obs[L["q"]], obs[L["v"]]
+        e = q0[7:] - q[7:]
+        integral += 0.1 * e
+        tau = np.zeros(m.nv)
+        tau[6:] = m.joint_friction * (e + integral) / 0.2
+        tau[:3] = 3.0 * lim[:3] * (matrix_from_quat(q[3:7]).T @ (q0[:3] - q[:3]) - v[:3])
+        tau[3:6] = -0.3 * lim[3:6] * (q[3:6] / 0.15 + v[3:6])
+        obs, r, te, tr, info = env.step(np.clip(tau / lim, -1, 1))
+        if te or tr:
+            break
+    assert te and not tr and info["success"] and info["reasons"] == []
+    assert r > env.task.weights.success - 0.1  # the bonus, less this period's small costs
+    assert k + 1 >= 10 and info["metrics"]["final_distance_m"] <= 0.05

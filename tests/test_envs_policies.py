@@ -85,3 +85,17 @@ def test_push_check_env_and_object_randomisation(model, action_type):
     assert np.array_equal(obs[L["goal_W"]], c.point_W) and u.task.config.stiffness == c.stiffness
     assert 1e3 <= c.stiffness <= 1e5 and np.all(np.abs(np.subtract(c.point_W, (2.0, 0.0, -2.0))) <= 0.2)
     assert obs[L["force_des"]][0] == u.task.config.force_des
+
+
+def test_policy_follows_a_randomised_goal():
+    from uvms.policies import Coupled
+
+    env = make_env("Push", model="nessie-hdt", duration=1.0, randomize={"object_offset_m": 0.2})
+    policy = Coupled(env)
+    goals = []
+    for seed in (1, 2):
+        obs, _ = env.reset(seed=seed)
+        policy(obs)
+        goals.append(tuple(policy.controller.task.goal_W))
+        assert goals[-1] == tuple(env.task.config.goal) == tuple(env.contacts[0].point_W)
+    assert goals[0] != goals[1]
