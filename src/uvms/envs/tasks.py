@@ -15,7 +15,6 @@ import numpy as np
 
 from uvms.episode import Task
 from uvms.errors import ConfigError
-from uvms.rotations import matrix_from_quat
 
 
 def _weights(cls, given) -> object:
@@ -336,7 +335,9 @@ class StationKeep(Task):
         q0 = start_state(model, ref(0.0)[0])
         physics.reset(q0, np.zeros(model.nv))
         self.p0 = q0[:3].copy()
-        self.R0 = matrix_from_quat(q0[3:7])
+        from scipy.spatial.transform import Rotation
+
+        self._R0 = Rotation.from_quat(q0[3:7])
         self._b = np.asarray(model.joint_friction, dtype=float)
         self._integral = np.zeros(model.nj)
         self._period = 1.0 / physics.simulator.control_rate
@@ -361,9 +362,9 @@ class StationKeep(Task):
     def _pose_errors(self, physics):
         from scipy.spatial.transform import Rotation
 
-        R = matrix_from_quat(physics.q[3:7])
-        e_p = R.T @ (self.p0 - physics.q[:3])
-        e_R = Rotation.from_matrix(R.T @ self.R0).as_rotvec()
+        R_WB = Rotation.from_quat(physics.q[3:7])  # one rotation for both errors (x, y, z, w as uvms)
+        e_p = R_WB.apply(self.p0 - physics.q[:3], inverse=True)
+        e_R = (R_WB.inv() * self._R0).as_rotvec()
         return e_p, e_R
 
     def get_observation(self, physics):
