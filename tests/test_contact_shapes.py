@@ -6,6 +6,7 @@ bounce with the water off; one-line errors naming the argument.
 """
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -15,6 +16,36 @@ import uvms
 from uvms.dynamics import kernels as K
 from uvms.errors import ConfigError
 from uvms.sim.contact import CylinderContact, PlaneContact, SphereContact, contact_array
+
+
+# The summary of `uvms run --strategy S --goal 2 0 -2 --stiffness 1e5 --force 50 --json` recorded
+# before the contact objects replaced the kernel's single plane (commit 8002903).
+PAPER_BEFORE = {
+    'coupled': {
+        'position_grms_m': 0.0016835578785741078,
+        'position_grms_free_m': 0.0018700076357104007,
+        'force_grms_n': 3.7156912021411475,
+        'steady_force_n': 50.03019952408629,
+        'contact_time_s': 55.6,
+        'max_pitch_deg': 1.7827975765074,
+        'max_joint_speed': 0.14658795877788286,
+        'max_vehicle_force_ratio': 0.6537646898672602,
+        'tangential_p2p_m': 1.3484556411924586e-05,
+        'force_ripple_n': 0.06316923246707518,
+    },
+    'decoupled': {
+        'position_grms_m': 0.023049503662230044,
+        'position_grms_free_m': 0.03817604417888904,
+        'force_grms_n': 5.514458086895954,
+        'steady_force_n': 49.99906230213565,
+        'contact_time_s': 55.0,
+        'max_pitch_deg': 1.0642805397561088,
+        'max_joint_speed': 0.4588279533276348,
+        'max_vehicle_force_ratio': 0.674283758250386,
+        'tangential_p2p_m': 1.9598214495708532e-06,
+        'force_ripple_n': 0.0010142973127855726,
+    },
+}
 
 
 def _unit(x):
@@ -261,3 +292,20 @@ def test_simulator_contact_argument(nessie):
     assert uvms.Simulator(nessie, contact=(plane, SphereContact((0, 0, 0), 1.0)))._C.shape == (2, K.C_N)
     assert uvms.Simulator(nessie)._C.shape == (0, K.C_N)
     assert uvms.PlaneContact is uvms.sim.PlaneContact is PlaneContact
+
+
+@pytest.mark.parametrize("strategy", ["coupled", "decoupled"])
+def test_paper_runs_unchanged(capsys, tmp_path, strategy):
+    """The paper's stiff push on its plane, through the contact array: the summary of each
+    strategy equals the one recorded with the former single-plane kernel to 1e-9 relative (the
+    plane's arithmetic is the same; measured: identical to the last bit)."""
+    from uvms.cli import main
+
+    rc = main(["run", "--strategy", strategy, "--goal", "2", "0", "-2", "--stiffness", "1e5", "--force", "50",
+               "--json", "--out", str(tmp_path / "run"), "--no-animation"])
+    out = capsys.readouterr().out
+    assert rc == 0
+    got = json.loads(out)
+    assert got["success"] is True and got["contact"] is True
+    for key, value in PAPER_BEFORE[strategy].items():
+        assert got[key] == pytest.approx(value, rel=1e-9, abs=1e-15), key

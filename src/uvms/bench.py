@@ -334,6 +334,131 @@ def time_mujoco(model, mjm, repeats: int) -> dict:
     )
 
 
+# ---------------------------------------------------------------------- batched stepping, Python API
+BATCH_ENVS = 64  # issue 14: a vector of 64 nessie-hdt, dt 1 ms, actions at 10 Hz
+BATCH_SUBSTEPS = 100
+BATCH_PERIODS = 5  # control periods per timed repeat (64 x 100 x 5 = 32,000 physics steps)
+BATCH_SPEEDUP_TARGET = 1.7  # aggregate rate / single-environment compiled rate, 2 cores
+BATCH_RATE_TARGET = 250_000.0  # physics steps per second (MarineGym's GPU figure)
+API_RATIO_TARGET = 2.0  # each Python API call / mj_forward from Python
+
+
+def time_batch_and_api(model, mjm, repeats: int) -> dict:
+    """Issue 14, section 4. (1) :class:`uvms.sim.batch.BatchPhysics` of BATCH_ENVS environments
+    (the bench state with seeded perturbations, the paper's plane in each) next to the same
+    physics steps of one environment by :func:`uvms.dynamics.kernels.rk4_steps` (the
+    single-environment compiled rate), each repeat timing both back to back. (2) Each public
+    dynamics function called from Python next to ``mj_forward`` called from Python on the
+    same tree, interleaved per repeat; the ratio is the median of the per-repeat ratios (the
+    machine may be shared: a ratio from one moment is steadier than two medians)."""
+    import numba
+
+    import uvms
+    from uvms.dynamics import kernels as K
+    from uvms.sim.batch import BatchPhysics
+
+    mujoco = _require_mujoco()
+    n = BATCH_ENVS
+    q0, v0, tau0 = bench_state(model)
+    rng = np.random.default_rng(14)
+    Q0 = np.tile(q0, (n, 1))
+    Q0[:, :3] += rng.normal(scale=0.01, size=(n, 3))
+    Q0[:, 7:] += rng.normal(scale=0.01, size=(n, model.nj))
+    V0 = np.tile(v0, (n, 1))
+    tau = np.zeros((n, model.nv))
+    plane = uvms.PlaneContact((2.0, 0.0, -2.0), stiffness=1e5)
+    batch = BatchPhysics(model, n, DT, BATCH_SUBSTEPS, contacts=[plane] * n)
+    q, v = Q0.copy(), V0.copy()
+    batch.step(q, v, tau)  # warm-up: compile or load
+    data = model.create_data()
+    P, W, C = data.P, data.W, plane.array()
+    f_out = np.zeros(3)
+    steps = n * BATCH_SUBSTEPS * BATCH_PERIODS
+
+    def single():
+        for _ in range(BATCH_PERIODS):
+            for i in range(n):
+                if K.rk4_steps(P, W, C, q[i], v[i], tau[i], DT, BATCH_SUBSTEPS, f_out, 100.0) != 0:
+                    raise RuntimeError("rk4_steps failed in the batch bench")
+
+    def batched():
+        for _ in range(BATCH_PERIODS):
+            if np.any(batch.step(q, v, tau)[1] != 0):
+                raise RuntimeError("BatchPhysics.step failed in the batch bench")
+
+    rate_single, rate_batch = [], []
+    for _ in range(repeats):
+        for run, out in ((single, rate_single), (batched, rate_batch)):
+            q[:], v[:] = Q0, V0
+            t0 = time.perf_counter()
+            run()
+            out.append(steps / (time.perf_counter() - t0))
+    speedups = [b / a for a, b in zip(rate_single, rate_batch)]
+
+    # Python API next to mj_forward from Python
+    d = mujoco.MjData(mjm)
+    _mj_set_state(mujoco, mjm, d, q0, v0, tau0)
+    ee = model.ee_frame
+    calls = {
+        "forward_dynamics": lambda: uvms.forward_dynamics(model, data, q0, v0, tau0),
+        "mass_matrix": lambda: uvms.mass_matrix(model, data, q0),
+        "bias_forces": lambda: uvms.bias_forces(model, data, q0, v0),
+        "frame_pose": lambda: uvms.frame_pose(model, data, q0, ee),
+        "frame_jacobian": lambda: uvms.frame_jacobian(model, data, q0, ee),
+    }
+
+    def per_call(f):
+        f()
+        t0 = time.perf_counter()
+        for _ in range(N_FD_PYTHON):
+            f()
+        return (time.perf_counter() - t0) / N_FD_PYTHON
+
+    api = {name: [] for name in calls}
+    mj = []
+    for _ in range(repeats):
+        mj.append(per_call(lambda: mujoco.mj_forward(mjm, d)))
+        for name, f in calls.items():
+            api[name].append(per_call(f))
+    api_ratio = {name: statistics.median([a / b for a, b in zip(t, mj)]) for name, t in api.items()}
+    worst = max(api_ratio, key=api_ratio.get)
+    speedup = statistics.median(speedups)
+    rate = statistics.median(rate_batch)
+    return dict(
+        envs=n, substeps=BATCH_SUBSTEPS, periods=BATCH_PERIODS, threads=numba.get_num_threads(),
+        cpus=os.cpu_count(), physics_steps=steps,
+        single_rate_steps_per_s=statistics.median(rate_single), batch_rate_steps_per_s=rate,
+        speedup=speedup, api_s={k: statistics.median(t) for k, t in api.items()},
+        mj_forward_python_s=statistics.median(mj), api_ratio=api_ratio,
+        samples=dict(single_rate=rate_single, batch_rate=rate_batch, speedup=speedups, api_s=api, mj_forward_s=mj),
+        targets=[
+            dict(name=f"batch of {n}: >= {BATCH_SPEEDUP_TARGET:g} x the single-environment rate", value=speedup,
+                 limit=BATCH_SPEEDUP_TARGET, unit="x", passed=bool(speedup >= BATCH_SPEEDUP_TARGET)),
+            dict(name=f"batch of {n}: >= {BATCH_RATE_TARGET:,.0f} physics steps/s", value=rate,
+                 limit=BATCH_RATE_TARGET, unit="steps/s", passed=bool(rate >= BATCH_RATE_TARGET)),
+            dict(name=f"Python API <= {API_RATIO_TARGET:g} x mj_forward from Python (worst: {worst})",
+                 value=api_ratio[worst], limit=API_RATIO_TARGET, unit="x",
+                 passed=bool(api_ratio[worst] <= API_RATIO_TARGET)),
+        ],
+    )
+
+
+def format_batch_and_api(b: dict | None) -> list[str]:
+    """Report lines of :func:`time_batch_and_api`."""
+    if not b:
+        return []
+    return [
+        "",
+        f"batched stepping: {b['envs']} environments, dt = {DT * 1e3:g} ms, {b['substeps']} steps per action "
+        f"(10 Hz), {b['physics_steps']:,} physics steps per repeat; {b['threads']} numba threads, {b['cpus']} CPUs:",
+        f"  {'one environment (rk4_steps, one after another)':52s}{b['single_rate_steps_per_s']:12,.0f} steps/s",
+        f"  {'BatchPhysics.step (one prange call per action)':52s}{b['batch_rate_steps_per_s']:12,.0f} steps/s"
+        f"   {b['speedup']:.2f} x",
+        f"Python API next to mj_forward from Python ({_us(b['mj_forward_python_s']).strip()} per call here):",
+        *[f"  {name:38s}{_us(b['api_s'][name]):>12s}   {b['api_ratio'][name]:.2f} x" for name in b["api_s"]],
+    ]
+
+
 def scenario_realtime_factor(model_name: str = "nessie-hdt", repeats: int = 1,
                              duration: float = SCENARIO_DURATION) -> dict:
     """Real-time factor of a :class:`uvms.Simulator` run (dt = 1 ms, 10 Hz control) with
@@ -443,6 +568,8 @@ def run_bench(model_name: str = "nessie-hdt", repeats: int = 5, log=None) -> dic
     full = full_scenario_times(max(1, min(repeats, 3)))
     say("timing the whole `uvms run` command ...")
     cmd = run_command_times(max(1, min(repeats, 3)))
+    say(f"timing batched stepping ({BATCH_ENVS} environments) and the Python API ...")
+    batch_api = time_batch_and_api(model, mjm, repeats)
 
     step_ratio = ours["rk4_step_s"] / theirs["mj_step_rk4_s"]
     plant_rtf = DT / ours["rk4_step_s"]
@@ -456,6 +583,7 @@ def run_bench(model_name: str = "nessie-hdt", repeats: int = 5, log=None) -> dic
         mujoco_model=check,
         uvms=ours,
         mujoco=theirs,
+        batch_api=batch_api,
         ratios=dict(
             forward_dynamics_compiled=ours["forward_dynamics_kernel_s"] / theirs["mj_forward_compiled_s"],
             forward_dynamics_python=ours["forward_dynamics_python_s"] / theirs["mj_forward_python_s"],
@@ -480,6 +608,7 @@ def run_bench(model_name: str = "nessie-hdt", repeats: int = 5, log=None) -> dic
               for f in full],
             dict(name=f"{cmd['label']} <= {RUN_COMMAND_TARGET_S:g} s", value=cmd["wall_s"],
                  limit=RUN_COMMAND_TARGET_S, unit="s", passed=bool(cmd["wall_s"] <= RUN_COMMAND_TARGET_S)),
+            *batch_api["targets"],
         ],
     )
 
@@ -538,11 +667,12 @@ def format_report(res: dict) -> str:
         *([f"  {rt['run_command']['label']}: {rt['run_command']['wall_s']:.2f} s wall "
            f"(`uvms --version` in the same run: {rt['run_command']['version_wall_s']:.2f} s)"]
           if rt.get("run_command") else []),
+        *format_batch_and_api(res.get("batch_api")),
         "",
         "targets:",
     ]
     for t in res["targets"]:
         val = (f"{t['value']:.2f} x" if t["unit"] == "x" else f"{t['value']:.2f} s" if t["unit"] == "s"
-               else f"{t['value']:.0f}x")
+               else f"{t['value']:,.0f}" if t["unit"] == "steps/s" else f"{t['value']:.0f}x")
         lines.append(f"  {t['name']:70s}{val:>10s}   {'PASS' if t['passed'] else 'MISS'}")
     return "\n".join(lines)

@@ -19,11 +19,47 @@ from uvms.dynamics import kernels as K
 from uvms.dynamics.data import Data
 
 _F64 = np.dtype(np.float64)
+_EYE4 = np.eye(4)
 
 
 def _ok(x, n: int) -> bool:
     """x is already what the kernels take: a float64 C-contiguous vector of length n."""
     return type(x) is np.ndarray and x.dtype is _F64 and x.shape == (n,) and x.strides == (8,)
+
+
+class _Entry:
+    """A compiled kernel called through its compiled overload for the argument types it was
+    first called with, skipping numba's type resolution of every argument on each call.
+
+    Measured: resolving the types of the P and W named tuples (43 arrays) is ~80 % of a kernel
+    call from Python (``api_kinematics`` 22.5 us through the dispatcher, 2.8 us through the
+    entry point, on the shared 2-core machine). Safe because every call site passes the same
+    types: P and W are built by uvms.dynamics.params with fixed dtypes and layouts, the outputs
+    are allocated here, and the inputs are float64 C-contiguous vectors (``_ok`` or ``_arr``;
+    the kernels only read them, so a read-only input is no different). The entry point is
+    numba's ``overloads[types].entry_point``; without it, the dispatcher is called."""
+
+    __slots__ = ("kernel", "call")
+
+    def __init__(self, kernel):
+        self.kernel = kernel
+        self.call = self._first
+
+    def _first(self, *args):
+        out = self.kernel(*args)  # compiles or loads the overload, checks the types
+        try:
+            types = tuple(self.kernel.typeof_pyval(a) for a in args)
+            self.call = self.kernel.overloads[types].entry_point
+        except Exception:  # noqa: BLE001 - numba internals moved: keep the dispatcher
+            self.call = self.kernel
+        return out
+
+
+_FORWARD = _Entry(K.api_forward_dynamics)
+_MASS = _Entry(K.api_mass_matrix)
+_INVERSE = _Entry(K.api_inverse_dynamics)
+_KINEMATICS = _Entry(K.api_kinematics)
+_JACOBIAN = _Entry(K.api_frame_jacobian)
 
 
 def _arr(name: str, x, shape) -> np.ndarray:
@@ -84,7 +120,7 @@ def mass_matrix(model, data, q) -> np.ndarray:
     if not _ok(q, nv + 1):
         q = _q(model, q)
     M = np.empty((nv, nv))
-    if K.api_mass_matrix(data.P, W, q, M):
+    if _MASS.call(data.P, W, q, M):
         _diagnose(model, q=q)
     return M
 
@@ -97,7 +133,7 @@ def inverse_dynamics(model, data, q, v, a) -> np.ndarray:
     if not (_ok(q, nv + 1) and _ok(v, nv) and _ok(a, nv)):
         q, v, a = _q(model, q), _arr("v", v, nv), _arr("a", a, nv)
     tau = np.empty(nv)
-    if K.api_inverse_dynamics(data.P, W, q, v, a, data.zero6, tau):
+    if _INVERSE.call(data.P, W, q, v, a, data.zero6, tau):
         _diagnose(model, q=q, v=v, a=a)
     return tau
 
@@ -121,7 +157,7 @@ def forward_dynamics(model, data, q, v, tau, f_ee_W=None) -> np.ndarray:
     if f_ee_W is not None:
         fe[:3] = _arr("f_ee_W", f_ee_W, 3)
     dv = np.empty(nv)
-    code = K.api_forward_dynamics(data.P, W, q, v, tau, fe, dv)
+    code = _FORWARD.call(data.P, W, q, v, tau, fe, dv)
     if code == 1:
         _diagnose(model, q=q, v=v, tau=tau)
     if code:
@@ -135,11 +171,11 @@ def frame_pose(model, data, q, name: str) -> np.ndarray:
     k = model._frame_index(name)
     if not _ok(q, data.W.tq.shape[0] + 1):
         q = _q(model, q)
-    if K.api_kinematics(data.P, data.W, q):
+    if _KINEMATICS.call(data.P, data.W, q):
         _diagnose(model, q=q)
     b = int(model.frame_body[k])
     Rw, pw = data.W.Rw[b], data.W.pw[b]
-    T = np.eye(4)
+    T = _EYE4.copy()  # the same NumPy products as ever below: capacity's optimum depends on them to the bit
     T[:3, :3] = Rw @ model.frame_R[k]
     T[:3, 3] = pw + Rw @ model.frame_p[k]
     return T
@@ -154,7 +190,7 @@ def frame_jacobian(model, data, q, name: str) -> np.ndarray:
     if not _ok(q, W.tq.shape[0] + 1):
         q = _q(model, q)
     p = model.frame_p[k]
-    if K.api_frame_jacobian(data.P, W, q, int(model.frame_body[k]), p[0], p[1], p[2], W.J):
+    if _JACOBIAN.call(data.P, W, q, int(model.frame_body[k]), p[0], p[1], p[2], W.J):
         _diagnose(model, q=q)
     return W.J.copy()
 
