@@ -14,6 +14,9 @@ Measured in one run, medians over ``--repeats``:
   next to the plant alone measured in the same run;
 * the whole ``uvms run`` command of that 150 s scenario as a user runs it (a new process:
   imports, cached kernels, simulation, default outputs; :func:`run_command_times`).
+* batched stepping (:class:`uvms.sim.batch.BatchPhysics`, 64 environments, dt = 1 ms, 10 Hz)
+  next to the single-environment compiled rate, and each public dynamics function from Python
+  next to ``mj_forward`` from Python (:func:`time_batch_and_api`; docs/contact.md).
 
 The MuJoCo model is built from :meth:`uvms.Model.to_urdf` with the ``mujoco.MjSpec`` API:
 a free joint on the vehicle, the URDF inertials unchanged (geoms carry no mass and collide
@@ -386,13 +389,15 @@ def time_batch_and_api(model, mjm, repeats: int) -> dict:
             if np.any(batch.step(q, v, tau)[1] != 0):
                 raise RuntimeError("BatchPhysics.step failed in the batch bench")
 
-    rate_single, rate_batch = [], []
+    rate_single, rate_batch, cpu_single, cpu_batch = [], [], [], []
     for _ in range(repeats):
-        for run, out in ((single, rate_single), (batched, rate_batch)):
+        for run, out, cpu in ((single, rate_single, cpu_single), (batched, rate_batch, cpu_batch)):
             q[:], v[:] = Q0, V0
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             run()
-            out.append(steps / (time.perf_counter() - t0))
+            wall = time.perf_counter() - t0
+            out.append(steps / wall)
+            cpu.append((time.process_time() - c0) / wall)  # cores this process got, on average
     speedups = [b / a for a, b in zip(rate_single, rate_batch)]
 
     # Python API next to mj_forward from Python
@@ -428,7 +433,8 @@ def time_batch_and_api(model, mjm, repeats: int) -> dict:
         envs=n, substeps=BATCH_SUBSTEPS, periods=BATCH_PERIODS, threads=numba.get_num_threads(),
         cpus=os.cpu_count(), physics_steps=steps,
         single_rate_steps_per_s=statistics.median(rate_single), batch_rate_steps_per_s=rate,
-        speedup=speedup, api_s={k: statistics.median(t) for k, t in api.items()},
+        speedup=speedup, cores_single=statistics.median(cpu_single), cores_batch=statistics.median(cpu_batch),
+        api_s={k: statistics.median(t) for k, t in api.items()},
         mj_forward_python_s=statistics.median(mj), api_ratio=api_ratio,
         samples=dict(single_rate=rate_single, batch_rate=rate_batch, speedup=speedups, api_s=api, mj_forward_s=mj),
         targets=[
@@ -451,9 +457,14 @@ def format_batch_and_api(b: dict | None) -> list[str]:
         "",
         f"batched stepping: {b['envs']} environments, dt = {DT * 1e3:g} ms, {b['substeps']} steps per action "
         f"(10 Hz), {b['physics_steps']:,} physics steps per repeat; {b['threads']} numba threads, {b['cpus']} CPUs:",
-        f"  {'one environment (rk4_steps, one after another)':52s}{b['single_rate_steps_per_s']:12,.0f} steps/s",
+        f"  {'one environment (rk4_steps, one after another)':52s}{b['single_rate_steps_per_s']:12,.0f} steps/s"
+        f"   (on {b['cores_single']:.2f} cores: CPU time / wall time; "
+        f"{b['single_rate_steps_per_s'] / max(b['cores_single'], 1e-9):,.0f} per CPU-second)",
         f"  {'BatchPhysics.step (one prange call per action)':52s}{b['batch_rate_steps_per_s']:12,.0f} steps/s"
-        f"   {b['speedup']:.2f} x",
+        f"   (on {b['cores_batch']:.2f} cores; {b['batch_rate_steps_per_s'] / max(b['cores_batch'], 1e-9):,.0f} "
+        f"per CPU-second)   {b['speedup']:.2f} x",
+        *(["  (the machine is busy: this process got fewer cores than it asked for; the rates are of that share)"]
+          if b["cores_batch"] < 0.9 * min(b["threads"], b["cpus"] or 1) else []),
         f"Python API next to mj_forward from Python ({_us(b['mj_forward_python_s']).strip()} per call here):",
         *[f"  {name:38s}{_us(b['api_s'][name]):>12s}   {b['api_ratio'][name]:.2f} x" for name in b["api_s"]],
     ]
