@@ -86,3 +86,24 @@ def test_batch_errors_name_the_argument(nessie):
         b.step(q, v.astype(np.float32), v)
     with pytest.raises(ValueError, match=r"^tau: "):
         b.step(q, v, np.zeros((3, model.nv)))
+
+
+def test_changing_an_environments_objects(nessie):
+    """set_env_contacts replaces one environment's objects (the array grows when it needs more
+    rows); the batch still equals a Simulator with those objects."""
+    model = nessie
+    p_E = uvms.end_effector_pose(model, model.create_data(), model.neutral())[:3, 3]
+    specs = _specs(p_E)
+    batch = BatchPhysics(model, 2, substeps=20, contacts=[specs[1], None])
+    batch.set_env_contacts(1, specs[3] + [specs[2]])  # three objects: two rows more
+    q = np.tile(model.neutral(), (2, 1))
+    v = np.zeros((2, model.nv))
+    tau = np.zeros((2, model.nv))
+    f, rc = batch.step(q, v, tau)
+    for i, spec in enumerate([specs[1], specs[3] + [specs[2]]]):
+        qs, vs = model.neutral(), np.zeros(model.nv)
+        fs = uvms.Simulator(model, control_rate=50.0, contact=spec).step(qs, vs, tau[i])
+        assert np.array_equal(f[i], fs) and np.any(fs != 0)
+        assert np.array_equal(q[i], qs) and np.array_equal(v[i], vs)
+    with pytest.raises(ConfigError, match=r"^i: "):
+        batch.set_env_contacts(2, None)

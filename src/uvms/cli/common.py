@@ -171,6 +171,8 @@ def warm_dynamics() -> None:
     uvms.forward_dynamics(model, data, q, v, v)
     uvms.inverse_dynamics(model, data, q, v, v)
     uvms.end_effector_jacobian(model, data, q)
+    uvms.mass_matrix(model, data, q)  # each public function has its own compiled entry (kernels.api_*)
+    uvms.end_effector_pose(model, data, q)
 
 
 _ANNOUNCER = []
