@@ -2,7 +2,8 @@
 
 The plant is integrated with RK4 at ``dt`` (default 1 ms); the controller runs every
 ``1 / control_rate`` s (default 10 Hz) and its command is held in between. The contact with the
-environment is a compliant frictionless plane (paper Eq. 3). The state is checked after every
+environment is compliant and frictionless (paper Eq. 3): one or several objects of
+:mod:`uvms.sim.contact` (plane, cylinder, sphere), their forces summed. The state is checked after every
 control period: a NaN, an Inf or a speed above ``max_speed`` stops the run with
 :class:`uvms.SimulationError`.
 """
