@@ -33,6 +33,7 @@ def _run_policy(env, policy):
     ("coupled", "nessie-hdt", "generalized"),
     ("decoupled", "nessie-hdt", "generalized"),
     ("coupled", "bluerov2-alpha5", "thrusters"),
+    ("decoupled", "bluerov2-alpha5", "thrusters"),  # PILIM told the estimate's thrusters (use_thrusters)
 ])
 def test_policies_give_the_commands_and_summary_of_uvms_run(strategy, model, action_type):
     from uvms.experiments.scenario import run_scenario
