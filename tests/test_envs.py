@@ -54,6 +54,9 @@ def test_make_without_import_and_unknown_options():
         make_env("Reach", weights={"distanc": 1.0})
     with pytest.raises(ConfigError, match="randomize: unknown key"):
         make_env("Reach", randomize={"currents": 0.1})
+    with pytest.raises(ConfigError, match="mismatch.*mass_scale") as err:
+        make_env("Reach", mismatch={"mass_scale": -1.0})
+    assert "\n" not in str(err.value)
     with pytest.raises(ConfigError, match="Reach: .*unexpected keyword"):
         make_env("Reach", goal=(1, 0, 0))
 

@@ -243,6 +243,9 @@ class UVMSEnv(gym.Env):
                  duration: float | None = None, dt: float | None = None, control_rate: float = 10.0,
                  mismatch: dict | None = None, current_W=None, randomize=None, divergence_penalty: float = 100.0,
                  render_mode: str | None = None, render_path=None):
+        from pydantic import ValidationError
+
+        from uvms.errors import format_validation_error
         from uvms.experiments.scenario import Mismatch
 
         if not isinstance(task, Task):
@@ -268,8 +271,8 @@ class UVMSEnv(gym.Env):
         self.divergence_penalty = float(divergence_penalty)
         try:
             mm = Mismatch.model_validate(mismatch or {})
-        except Exception as exc:  # pydantic's ValidationError, in one line
-            raise ConfigError(f"mismatch: {str(exc).splitlines()[-1].strip()}") from None
+        except ValidationError as exc:
+            raise ConfigError(format_validation_error("mismatch", exc)) from None
         self.estimate = self.nominal.perturbed(**mm.model_dump())
         self.randomization = Randomization.of(randomize)
         self.actuation = actuation(action_type, self.nominal, 1.0 / self.control_rate, normalize)
