@@ -237,6 +237,12 @@ def test_render_html(tmp_path):
     text = path.read_text()
     assert text.startswith("<!doctype html>") and "UVMS.view" in text
     assert env.render() == text
+    ve = gym.make_vec("uvms/Reach-v0", num_envs=2, vectorization_mode="vector_entry_point", model="bluerov2-alpha5",
+                      duration=0.2, render_mode="html", render_path=path)
+    ve.reset(seed=0)
+    for _ in range(2):
+        ve.step(np.zeros((2, ve.single_action_space.shape[0])))
+    assert (tmp_path / "episode-0.html").exists() and (tmp_path / "episode-1.html").exists()
 
 
 def test_a_users_task_outside_src_runs_through_the_environment():

@@ -21,6 +21,8 @@ episode: the observation returned is the new episode's first, the final one is i
 """
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
@@ -31,7 +33,8 @@ from uvms.errors import ConfigError
 class UVMSVectorEnv(VectorEnv):
     """``UVMSVectorEnv(task, num_envs, **options)``: ``task`` a task name (``"Push"``,
     ``"Reach"``, ``"StationKeep"``) or a function returning a new Task; ``options`` those of
-    :func:`uvms.envs.make_env` (environment and task options)."""
+    :func:`uvms.envs.make_env` (environment and task options; a ``render_path`` becomes one page
+    per environment, ``<stem>-<i>.html``)."""
 
     metadata = {"render_modes": ["html"], "autoreset_mode": AutoresetMode.NEXT_STEP}
 
@@ -49,7 +52,14 @@ class UVMSVectorEnv(VectorEnv):
         if not (isinstance(task, str) or callable(task)):
             raise ConfigError(f"task: expected a task name or a function returning a new Task, got "
                               f"{type(task).__name__}")
-        self.envs = [make_env(task if isinstance(task, str) else task(), **dict(options)) for _ in range(num_envs)]
+        def opts(i):  # with render_path, environment i writes its own page: <stem>-<i>.html
+            o = dict(options)
+            if o.get("render_path") is not None:
+                p = Path(o["render_path"])
+                o["render_path"] = p.with_name(f"{p.stem}-{i}{p.suffix}")
+            return o
+
+        self.envs = [make_env(task if isinstance(task, str) else task(), **opts(i)) for i in range(num_envs)]
         first = self.envs[0]
         self.num_envs = num_envs
         self.single_observation_space = first.observation_space
