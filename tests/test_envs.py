@@ -325,3 +325,17 @@ def test_reach_success_terminates_with_its_bonus():
     assert te and not tr and info["success"] and info["reasons"] == []
     assert r > env.task.weights.success - 0.1  # the bonus, less this period's small costs
     assert k + 1 >= 10 and info["metrics"]["final_distance_m"] <= 0.05
+
+
+def test_a_model_file_path_and_its_defaults():
+    from pathlib import Path
+
+    import uvms
+
+    path = Path(uvms.__file__).parent / "model" / "data" / "bluerov2_alpha5.yaml"
+    env = gym.make("uvms/Reach-v0", model=str(path))
+    u = env.unwrapped
+    assert u.plant.name == "bluerov2-alpha5" and u.dt == 5e-4  # its file's uvms run step
+    assert make_env("Reach", model="nessie-hdt").dt == 1e-3
+    with pytest.raises(uvms.ModelError, match="no_such_robot.yaml: no such model file"):
+        make_env("Reach", model=str(path.with_name("no_such_robot.yaml")))
