@@ -1,0 +1,145 @@
+"""N environments of one task as one :class:`gymnasium.vector.VectorEnv`.
+
+``gymnasium.make_vec("uvms/Reach-v0", num_envs=N, vectorization_mode="vector_entry_point", ...)``
+builds a :class:`UVMSVectorEnv`: N :class:`uvms.envs.UVMSEnv` of the same options, each with its
+own task, generator and randomisation. ``reset(seed=s)`` seeds environment i with ``s + i`` (as
+Gymnasium's SyncVectorEnv), so environment i of the vector equals a single environment reset with
+``seed=s + i``, bit for bit.
+
+Stepping: every environment's command first (its actuation and task), then the physics of all N
+in one compiled call (:class:`uvms.sim.batch.BatchPhysics`: numba ``prange`` over the
+environments, the interpreter lock released; row i is ``Simulator.step``'s result bit for bit),
+then every environment's observation, reward and termination. That needs one plant for all:
+with randomised plant parameters (``randomize`` ``mismatch`` or ``current_W``) each environment
+has its own model and the vector steps them one after the other (``batched`` says which).
+Objects moved by the randomisation are per environment either way. Autoreset follows Gymnasium 1.x's default, ``NEXT_STEP``: the step
+after an environment's episode ended resets it and returns its first observation with reward 0
+and neither flag set (the action given for it is ignored). ``autoreset_mode="same_step"``
+(Gymnasium's ``SAME_STEP``, what Stable-Baselines3 expects) resets it in the step that ended the
+episode: the observation returned is the new episode's first, the final one is in
+``info["final_obs"]`` and the final info in ``info["final_info"]``.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from uvms.errors import ConfigError
+
+
+class UVMSVectorEnv(VectorEnv):
+    """``UVMSVectorEnv(task, num_envs, **options)``: ``task`` a task name (``"Push"``,
+    ``"Reach"``, ``"StationKeep"``) or a function returning a new Task; ``options`` those of
+    :func:`uvms.envs.make_env` (environment and task options; a ``render_path`` becomes one page
+    per environment, ``<stem>-<i>.html``)."""
+
+    metadata = {"render_modes": ["html"], "autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(self, task, num_envs: int = 1, autoreset_mode="next_step", **options):
+        from uvms.envs import make_env
+
+        modes = {"next_step": AutoresetMode.NEXT_STEP, "same_step": AutoresetMode.SAME_STEP}
+        mode = autoreset_mode if isinstance(autoreset_mode, AutoresetMode) else modes.get(autoreset_mode)
+        if mode not in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP):
+            raise ConfigError(f"autoreset_mode: expected 'next_step' or 'same_step', got {autoreset_mode!r}")
+        self.autoreset_mode = mode
+
+        if isinstance(num_envs, bool) or not isinstance(num_envs, int) or num_envs < 1:
+            raise ConfigError(f"num_envs: expected a positive integer, got {num_envs!r}")
+        if not (isinstance(task, str) or callable(task)):
+            raise ConfigError(f"task: expected a task name or a function returning a new Task, got "
+                              f"{type(task).__name__}")
+        def opts(i):  # with render_path, environment i writes its own page: <stem>-<i>.html
+            o = dict(options)
+            if o.get("render_path") is not None:
+                p = Path(o["render_path"])
+                o["render_path"] = p.with_name(f"{p.stem}-{i}{p.suffix}")
+            return o
+
+        self.envs = [make_env(task if isinstance(task, str) else task(), **opts(i)) for i in range(num_envs)]
+        first = self.envs[0]
+        self.num_envs = num_envs
+        self.single_observation_space = first.observation_space
+        self.single_action_space = first.action_space
+        self.observation_space = batch_space(first.observation_space, num_envs)
+        self.action_space = batch_space(first.action_space, num_envs)
+        self.render_mode = first.render_mode
+        self.metadata = {**self.metadata, "render_fps": first.metadata["render_fps"], "autoreset_mode": mode}
+        self.observation_layout = first.observation_layout
+        self._autoreset = np.zeros(num_envs, dtype=bool)
+        sim = first.simulator
+        self.batched = not first.randomization.changes_model and sim.thrusters is None
+        self._batch = None
+        if self.batched:
+            from uvms.sim.batch import BatchPhysics
+
+            self._batch = BatchPhysics(first.plant, num_envs, dt=sim.dt, substeps=sim.substeps,
+                                       contacts=[e.contacts for e in self.envs], max_speed=sim.max_speed)
+
+    def reset(self, *, seed=None, options=None):
+        n = self.num_envs
+        if seed is None:
+            seeds = [None] * n
+        elif isinstance(seed, (int, np.integer)):
+            seeds = [int(seed) + i for i in range(n)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != n:
+                raise ValueError(f"seed: expected an int or {n} seeds, got {len(seeds)}")
+        obs = np.zeros(self.observation_space.shape)
+        infos: dict = {}
+        for i, (env, s) in enumerate(zip(self.envs, seeds)):
+            obs[i], info = self._reset_one(i, seed=s, options=options)
+            infos = self._add_info(infos, info, i)
+        self._autoreset[:] = False
+        return obs, infos
+
+    def _reset_one(self, i: int, **kw):
+        out = self.envs[i].reset(**kw)
+        if self._batch is not None:  # its objects, as its randomisation drew them
+            self._batch.set_env_contacts(i, self.envs[i].contacts)
+        return out
+
+    def step(self, actions):
+        actions = np.asarray(actions, dtype=float)
+        if actions.shape != self.action_space.shape:
+            raise ValueError(f"actions: expected shape {self.action_space.shape}, got {actions.shape}")
+        n = self.num_envs
+        obs = np.zeros(self.observation_space.shape)
+        rewards = np.zeros(n)
+        terminated = np.zeros(n, dtype=bool)
+        truncated = np.zeros(n, dtype=bool)
+        infos: dict = {}
+        taus = np.zeros((n, self.envs[0].plant.nv))
+        for i, env in enumerate(self.envs):
+            if not self._autoreset[i]:
+                taus[i] = env.command(actions[i])
+        if self._batch is not None:
+            q = np.array([env.physics.q for env in self.envs])
+            v = np.array([env.physics.v for env in self.envs])
+            f_W, rc = self._batch.step(q, v, taus)
+            for i, env in enumerate(self.envs):
+                if not self._autoreset[i] and rc[i] == 0:  # a failed period is integrated again, and raises
+                    env.simulator.preset(q[i], v[i], f_W[i])
+        same = self.autoreset_mode == AutoresetMode.SAME_STEP
+        for i, env in enumerate(self.envs):
+            if self._autoreset[i]:
+                obs[i], info = self._reset_one(i)
+            else:
+                obs[i], rewards[i], terminated[i], truncated[i], info = env.finish(taus[i])
+                if same and (terminated[i] or truncated[i]):  # as Gymnasium's SyncVectorEnv
+                    infos = self._add_info(infos, {"final_obs": obs[i].copy(), "final_info": info}, i)
+                    obs[i], info = self._reset_one(i)
+            infos = self._add_info(infos, info, i)
+        self._autoreset = (terminated | truncated) & (not same)
+        return obs, rewards, terminated, truncated, infos
+
+    def render(self):
+        return tuple(env.render() for env in self.envs)
+
+    def close_extras(self, **kwargs):
+        for env in self.envs:
+            env.close()
