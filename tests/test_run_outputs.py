@@ -59,7 +59,7 @@ def test_run_timeseries_and_animation_as_before(tmp_path, capsys, captured):
     from uvms.viz.animate import write_animation
 
     out = tmp_path / "run"
-    assert main([*RUN, "--duration", "3", "--out", str(out)]) == 0
+    assert main([*RUN, "--duration", "3", "--out", str(out)]) == 1  # no contact yet: a failed run
     capsys.readouterr()
     (res,) = captured
     df = res.to_pandas()
@@ -79,7 +79,7 @@ def test_user_controller_run_nan_columns(tmp_path, capsys, captured):
     out = tmp_path / "run"
     rc = main([*RUN, "--duration", "2", "--controller", f"{mod}:zero", "--out", str(out)])
     capsys.readouterr()
-    assert rc == 0
+    assert rc == 1
     (res,) = captured
     assert np.isnan(res.extra["ref_x"]).all()
     assert (out / "timeseries.csv").read_bytes() == write_csv(res.to_pandas(), tmp_path / "df.csv").read_bytes()
@@ -100,19 +100,19 @@ def test_run_imports_no_pandas_nor_optimisers(tmp_path):
             " if m in sys.modules))\n"
             "sys.exit(rc)\n")
     first = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=600)
-    assert first.returncode == 0, first.stderr  # fills the cache (SciPy's optimisers ran)
+    assert first.returncode == 1, first.stderr  # fills the cache (SciPy's optimisers ran)
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=600)
-    assert p.returncode == 0, p.stderr
+    assert p.returncode == 1, p.stderr
     lines = p.stdout.splitlines()
     assert lines[-1] == "MODULES []", p.stdout + p.stderr
-    assert lines[-2] == f"wrote 4 files to {out}", p.stdout  # the report, complete, after exit
+    assert lines[-2] == f"wrote 5 files to {out}", p.stdout  # the report, complete, after exit
     assert NOTICE not in p.stderr  # every kernel it calls loads from the cache (conftest compiled them)
     assert verify_manifest(out, uvms.__version__) == (True, "ok")
     assert json.loads((out / "summary.json").read_text())["duration_s"] == 1.0
     # the same through the console script, as a user runs it (python -m uvms)
     p = subprocess.run([sys.executable, "-m", "uvms", *RUN, "--duration", "1", "--out", str(out), "--json"],
                        capture_output=True, text=True, env=env, timeout=600)
-    assert p.returncode == 0, p.stderr
+    assert p.returncode == 1, p.stderr
     assert json.loads(p.stdout)["duration_s"] == 1.0
 
 
@@ -155,5 +155,5 @@ def test_user_code_keeps_the_normal_exit(tmp_path):
                    "def zero(meas):\n    return np.zeros(12)\n")
     p = subprocess.run([sys.executable, "-m", "uvms", *RUN, "--duration", "1", "--controller", f"{mod}:zero",
                         "--out", str(tmp_path / "run")], capture_output=True, text=True, timeout=600)
-    assert p.returncode == 0, p.stderr
+    assert p.returncode == 1, p.stderr
     assert log.read_text() == "controller loaded\n"

@@ -42,6 +42,35 @@ def _loc(loc, keyed=()) -> str:
     return out
 
 
+#: pydantic's words for a value of the wrong type, in the user's words (YAML's ``true``, a number)
+_TYPE_MESSAGES = {
+    "float_type": "expected a number", "int_type": "expected a whole number",
+    "bool_type": "expected true or false", "string_type": "expected a text value",
+    "tuple_type": "expected a list", "list_type": "expected a list",
+}
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def _written(x) -> str:
+    """A value as the user wrote it in YAML or JSON: ``true``, ``"50"``, ``1e+100``, never
+    ``np.float64(...)``."""
+    import json
+
+    if hasattr(x, "tolist") and type(x).__module__ == "numpy":
+        x = x.tolist()
+    try:
+        return json.dumps(x)
+    except (TypeError, ValueError):
+        return repr(x)
+
+
 def format_validation_error(source: str, exc, noun: str = "key", allowed=None, keyed=()) -> str:
     """One line for a :class:`pydantic.ValidationError`: ``source: key 'a.b': what was expected
     (got X); key 'c' is missing; unknown key 'd' (expected one of: ...)``.
@@ -71,20 +100,25 @@ def format_validation_error(source: str, exc, noun: str = "key", allowed=None, k
             msgs.append(f"unknown {noun} '{loc}'{hint}")
         else:
             got = e.get("input")
-            shown = "" if isinstance(got, (dict, list, tuple)) or "input" not in e or repr(got) in msg else f" (got {got!r})"
+            msg = _TYPE_MESSAGES.get(kind, msg)
+            shown = "" if isinstance(got, (dict, list, tuple)) or "input" not in e or _written(got) in msg \
+                else f" (got {_written(got)})"
+            if shown and kind in _TYPE_MESSAGES and isinstance(got, str) and _is_number(got):
+                shown = shown[:-1] + "; write the number without quotes)"
             msgs.append(f"{noun} '{loc}': {msg}{shown}" if loc else msg)
     return f"{source}: " + "; ".join(msgs)
 
 
 def run_handler(func, args) -> int:
-    """Run a command-line handler: a uvms error becomes one line on stderr and exit status 2."""
+    """Run a command-line handler with the exit statuses of docs/conventions.md: the handler's own
+    (0 success, 1 a run that failed for any reason), 2 a usage error (a uvms error, one line on
+    stderr), 130 interrupted (Ctrl-C)."""
     import sys
 
     try:
         return int(func(args) or 0)
     except UVMSError as exc:
-        msg = " ".join(ln.strip() for ln in str(exc).splitlines() if ln.strip())  # always one line
-        print(f"uvms: error: {msg}", file=sys.stderr)
+        print(f"uvms: error: {one_line(exc)}", file=sys.stderr)  # always one line
         return 2
     except KeyboardInterrupt:
         print("uvms: interrupted", file=sys.stderr)
@@ -97,3 +131,9 @@ def run_handler(func, args) -> int:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return 0
+
+
+def one_line(exc: BaseException) -> str:
+    """The message of ``exc`` as one line (its lines joined), or its type's name when it has none."""
+    msg = " ".join(ln.strip() for ln in str(exc).splitlines() if ln.strip())
+    return msg or type(exc).__name__

@@ -6,13 +6,16 @@
   the argument.
 * :func:`atomic_write` writes to a temporary name in the same folder and moves it into place
   with ``os.replace``: a reader never sees half a file, a killed process leaves the old one.
-* :class:`RunFolder` builds a run's folder as a hidden sibling and swaps it in when complete,
-  with a manifest (``run.json``: package version, configuration, sha256 of every file).
+* :class:`RunFolder` locks an output folder (:class:`FolderLock`, ``filelock``), builds a run in
+  a hidden folder inside it and moves the files into place when complete, with a manifest
+  (``run.json``: package version, configuration, sha256 of every file). Only files a manifest
+  records are ever replaced or removed: a user's own files in the folder are never touched.
 * :func:`dumps` is strict JSON: NaN and Inf become ``null`` (``allow_nan=False`` proves it),
   NumPy scalars and arrays become numbers and lists.
 """
 from __future__ import annotations
 
+import errno as _errno
 import hashlib
 import json
 import math
@@ -64,6 +67,11 @@ def _tmp_name(path: Path) -> Path:
     return path.with_name(f".{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
 
 
+#: errors of writing a file that are the place's, not the program's: refused in one line
+_USER_ERRNOS = {_errno.EACCES, _errno.EPERM, _errno.EROFS, _errno.ENOENT, _errno.ENOTDIR, _errno.EISDIR,
+                _errno.ENOSPC, _errno.EDQUOT, _errno.ENAMETOOLONG, _errno.EINVAL, _errno.EEXIST}
+
+
 def atomic_write(path: str | Path, write: Callable[[Path], Any]) -> Path:
     """Call ``write(tmp)`` for a temporary file beside ``path``, then ``os.replace`` it onto ``path``."""
     path = Path(path)
@@ -71,6 +79,12 @@ def atomic_write(path: str | Path, write: Callable[[Path], Any]) -> Path:
     try:
         write(tmp)
         os.replace(tmp, path)
+    except PermissionError as exc:  # a place the user may not write (``-o /sys/x.urdf``): one line
+        raise ConfigError(f"{path}: cannot write it: {exc.strerror or exc}") from None
+    except OSError as exc:
+        if exc.errno not in _USER_ERRNOS:
+            raise
+        raise ConfigError(f"{path}: cannot write it: {exc.strerror or exc}") from None
     finally:
         if tmp.exists():
             tmp.unlink()
@@ -82,6 +96,12 @@ def atomic_write_text(path: str | Path, text: str) -> Path:
 
 
 # ---------------------------------------------------------------------- checks
+def _nonempty_arg(path, arg: str) -> Path:
+    if path is None or not str(path).strip():
+        raise ConfigError(f"{arg}: expected a path, got an empty string")
+    return Path(path)
+
+
 def _writable_parent(path: Path, arg: str, create: bool) -> Path:
     """The nearest existing ancestor of ``path`` must be a writable folder; with ``create`` the
     missing folders between are allowed (they are made later), without it the parent must exist."""
@@ -102,7 +122,7 @@ def _writable_parent(path: Path, arg: str, create: bool) -> Path:
 def check_output_file(path: str | Path, arg: str, overwrite: bool = False) -> Path:
     """Check before any work that ``path`` can be written as a file: its folder exists and is
     writable, it is not a folder, and it does not exist unless ``overwrite``."""
-    path = Path(path)
+    path = _nonempty_arg(path, arg)
     if path.is_dir():
         raise ConfigError(f"{arg} {path}: is a folder, expected a file name")
     if path.exists() and not overwrite:
@@ -113,7 +133,7 @@ def check_output_file(path: str | Path, arg: str, overwrite: bool = False) -> Pa
 
 def check_output_dir(path: str | Path, arg: str) -> Path:
     """Check before any work that ``path`` can be (or is) a writable folder; missing parents are fine."""
-    path = Path(path)
+    path = _nonempty_arg(path, arg)
     if path.exists() and not path.is_dir():
         raise ConfigError(f"{arg} {path}: is a file, expected a folder")
     if path.is_dir():
@@ -123,8 +143,60 @@ def check_output_dir(path: str | Path, arg: str) -> Path:
     return path
 
 
+def _ours(name: str) -> bool:
+    """uvms's own bookkeeping inside an output folder: the lock file and unfinished temporary folders."""
+    return name == LOCK or name.startswith(".uvms.tmp.")
+
+
 def is_empty_dir(path: Path) -> bool:
-    return path.is_dir() and not any(path.iterdir())
+    """A folder holding nothing but uvms's lock file (or leftovers of a killed uvms process)."""
+    return path.is_dir() and all(_ours(p.name) for p in path.iterdir())
+
+
+# ---------------------------------------------------------------------- locks
+#: the lock file inside an output folder (``filelock``: an OS lock, released when the process ends)
+LOCK = ".uvms.lock"
+
+
+class FolderLock:
+    """An exclusive lock on the output folder ``folder`` (made if missing), taken at once or never:
+    a folder another uvms process is writing into is a :class:`uvms.ConfigError` naming ``arg``.
+    The lock is the operating system's (``filelock``), so a killed process holds it no longer.
+    :meth:`release` removes the folder again when this process made it and left nothing in it."""
+
+    def __init__(self, folder: str | Path, arg: str = "--out"):
+        from filelock import FileLock, Timeout
+
+        self.folder = Path(folder)
+        self.made = not self.folder.exists()
+        try:
+            self.folder.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise ConfigError(f"{arg} {self.folder}: cannot write there: {exc.strerror or exc}") from None
+        self._lock = FileLock(self.folder / LOCK, timeout=0)
+        try:
+            self._lock.acquire()
+        except Timeout:
+            raise ConfigError(f"{arg} {self.folder}: another uvms process is writing into this folder; wait for "
+                              f"it to finish or choose another folder") from None
+        except OSError as exc:
+            raise ConfigError(f"{arg} {self.folder}: cannot lock it: {exc.strerror or exc}") from None
+
+    def release(self) -> None:
+        if not self._lock.is_locked:
+            return
+        if self.made and is_empty_dir(self.folder):  # a new folder the command left empty: as it was
+            for p in self.folder.iterdir():
+                if p.is_dir():
+                    shutil.rmtree(p, ignore_errors=True)
+            (self.folder / LOCK).unlink(missing_ok=True)
+            self._lock.release()
+            try:
+                self.folder.rmdir()
+            except OSError:
+                pass
+            return
+        self._lock.release()
 
 
 # ---------------------------------------------------------------------- run folders
@@ -157,71 +229,171 @@ def verify_manifest(folder: str | Path, version: str | None = None) -> tuple[boo
     return True, "ok"
 
 
-def write_manifest(folder: Path, files: list[Path], **meta) -> Path:
-    """``folder/run.json`` with ``meta``, the package version and the sha256 of ``files``."""
+def write_manifest(folder: Path, files: list[Path], root: Path | None = None, **meta) -> Path:
+    """``folder/run.json`` with ``meta``, the package version and the sha256 of ``files`` (paths
+    under ``root``, default ``folder``; recorded relative to it)."""
     import uvms
 
+    root = folder if root is None else root
     doc = {"uvms_version": uvms.__version__, **meta,
-           "files": {str(Path(f).relative_to(folder)): sha256(f) for f in files}}
+           "files": {Path(f).relative_to(root).as_posix(): sha256(f) for f in files}}
     return atomic_write_text(folder / MANIFEST, dumps(doc) + "\n")
 
 
-class RunFolder:
-    """The output folder of one run, prepared before the run and swapped in when it is complete.
+def recorded_files(manifest: dict | None) -> set[str]:
+    """The file names (relative, ``/``-separated) a manifest lists, ``run.json`` itself included."""
+    files = (manifest or {}).get("files")
+    return ({str(k) for k in files} | {MANIFEST}) if isinstance(files, dict) else set()
 
-    ``RunFolder(out, identity, arg="--out", overwrite=False)`` checks ``out`` at once:
+
+class RunFolder:
+    """The output folder of one command: checked and locked before any work, written when complete.
+
+    ``RunFolder(out, identity, arg="--out", overwrite=False)`` checks ``out`` at once and takes
+    its lock (:class:`FolderLock`; a second process is refused):
 
     * missing or empty: fine;
-    * a run folder (``run.json``) of the same ``identity``: fine, a rerun replaces its files
+    * a uvms output folder (``run.json``) of the same ``identity``: fine, a rerun
       (:attr:`rerun` is True);
-    * a run folder of another identity: refused unless ``overwrite``;
-    * anything else that is not empty (not a uvms run folder): always refused, nothing of the
-      user's is deleted.
+    * one of another identity: refused unless ``overwrite`` (:attr:`replaced`);
+    * a folder that is not empty and holds no ``run.json``: always refused.
 
-    Files are written into :attr:`tmp` (a hidden sibling folder, so a read-only place fails
-    here, before any work); :meth:`commit` writes the manifest and puts the folder in place of
-    the old one (whose files are all removed: no stale figures beside new data).
+    Only the files a run recorded in its ``run.json`` are ever replaced or removed; whatever
+    else the folder holds (a user's ``notes.txt``, an ``analysis/`` folder) is never touched. The
+    command writes into :attr:`tmp` (a hidden folder inside ``out``); :meth:`commit` moves each
+    file into place with ``os.replace``, removes the files of the earlier run that this one did
+    not write, and writes the new manifest last. :meth:`discard` (an error, Ctrl-C) leaves the
+    folder as it was. Both release the lock.
+
+    With ``in_place`` there is no :attr:`tmp`: the command writes into ``out`` itself (it holds a
+    cache, such as ``uvms reproduce``'s sweep store, the subfolder ``keep``), and
+    :meth:`commit` records every file it finds there except ``keep`` and the files that were
+    there before and are not the earlier run's. ``outputs`` names what the command writes: one
+    of them in the folder but not recorded by the earlier run is refused before any work.
+    ``legacy`` names a file that marks a folder written by uvms before run.json existed (a
+    rerun that records nothing old).
     """
 
-    def __init__(self, out: str | Path, identity: dict, arg: str = "--out", overwrite: bool = False):
+    def __init__(self, out: str | Path, identity: dict, arg: str = "--out", overwrite: bool = False,
+                 in_place: bool = False, outputs: tuple[str, ...] = (), keep: str | None = None,
+                 legacy: str | None = None):
         self.out = check_output_dir(out, arg)
+        self.arg = arg
         self.identity = jsonable(identity)
         self.rerun = False
         self.replaced = False
-        if self.out.is_dir() and not is_empty_dir(self.out):
-            old = read_manifest(self.out)
-            if old is None:
-                raise ConfigError(f"{arg} {self.out}: the folder is not empty and is not a uvms run folder "
-                                  f"(no {MANIFEST}); choose a new or empty folder")
-            if old.get("identity") == self.identity:
-                self.rerun = True
-            elif not overwrite:
-                raise ConfigError(f"{arg} {self.out}: holds a run of another configuration; use --overwrite to "
-                                  f"replace it, or choose another folder")
-            else:
-                self.replaced = True
-        self.tmp = self.out.parent / f".{self.out.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp"
+        self.keep = keep
+        self._refuse_foreign(legacy)  # before the lock: not even a lock file in a folder that is not ours
+        self.lock = FolderLock(self.out, arg)
         try:
-            self.out.parent.mkdir(parents=True, exist_ok=True)
-            self.tmp.mkdir()
-        except OSError as exc:
-            raise ConfigError(f"{arg} {self.out}: cannot write there: {exc.strerror or exc}") from None
+            self.old = self._check(overwrite, outputs, legacy)
+            self._foreign = set(_files_under(self.out, keep)) - recorded_files(self.old) if in_place else set()
+            for p in self.out.iterdir():  # left by a killed uvms process (we hold the lock)
+                if p.name.startswith(".uvms.tmp."):
+                    shutil.rmtree(p, ignore_errors=True)
+            self.tmp = self.out
+            if not in_place:
+                self.tmp = self.out / f".uvms.tmp.{os.getpid()}.{uuid.uuid4().hex[:8]}"
+                try:
+                    self.tmp.mkdir()
+                except OSError as exc:
+                    raise ConfigError(f"{arg} {self.out}: cannot write there: {exc.strerror or exc}") from None
+        except BaseException:
+            self.lock.release()
+            raise
 
-    def commit(self, files: list[Path]) -> list[Path]:
-        """Write the manifest of ``files`` (paths inside :attr:`tmp`) and move the folder into place;
-        returns the files' final paths."""
-        write_manifest(self.tmp, files, identity=self.identity)
-        old = None
-        if self.out.exists():
-            old = self.out.parent / f".{self.out.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.old"
-            os.rename(self.out, old)
-        os.rename(self.tmp, self.out)
-        if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
-        return [self.out / Path(f).relative_to(self.tmp) for f in files]
+    def _refuse_foreign(self, legacy) -> None:
+        """A folder that is not empty and that no uvms command wrote (no run.json) is refused."""
+        if not self.out.is_dir() or is_empty_dir(self.out) or (self.out / MANIFEST).is_file():
+            return
+        if legacy is not None and (self.out / legacy).is_file():
+            return
+        raise ConfigError(f"{self.arg} {self.out}: the folder is not empty and is not a uvms output folder "
+                          f"(no {MANIFEST}); choose a new or empty folder")
+
+    def _check(self, overwrite: bool, outputs, legacy) -> dict | None:
+        if is_empty_dir(self.out):
+            return None
+        self._refuse_foreign(legacy)  # again, under the lock
+        old = read_manifest(self.out)
+        if old is None and (self.out / MANIFEST).is_file():
+            raise ConfigError(f"{self.arg} {self.out}: its {MANIFEST} is not readable JSON; move the folder away "
+                              f"or choose another folder")
+        if old is None:  # a folder of uvms before run.json (legacy)
+            self.rerun = True
+            return None
+        arg = self.arg
+        if old.get("identity") == self.identity:
+            self.rerun = True
+        elif not overwrite:
+            raise ConfigError(f"{arg} {self.out}: holds the output of another configuration or another command; use "
+                              f"--overwrite to replace it, or choose another folder")
+        else:
+            self.replaced = True
+        self._refuse_unrecorded(recorded_files(old), outputs)
+        return old
+
+    def _refuse_unrecorded(self, recorded: set[str], names) -> None:
+        folders = {p.as_posix() for n in recorded for p in Path(n).parents}  # figures/ of figures/x.png
+        clash = sorted(n for n in names if n not in recorded and n not in folders and (self.out / n).exists())
+        if clash:
+            raise ConfigError(f"{self.arg} {self.out}: {clash[0]} is not a file of the earlier run (its "
+                              f"{MANIFEST} does not list it); move it away or choose another folder")
+
+    def commit(self, files: list[Path] | None = None) -> list[Path]:
+        """Move ``files`` (paths inside :attr:`tmp`) into place, remove the earlier run's files
+        this run did not write, write the manifest; returns the final paths, ``run.json`` last.
+        In place, ``files`` is None: every file the command left in the folder."""
+        try:
+            if files is None:
+                names = sorted(set(_files_under(self.out, self.keep)) - self._foreign - {MANIFEST})
+            else:
+                names = [Path(f).relative_to(self.tmp).as_posix() for f in files]
+            recorded = recorded_files(self.old)
+            if self.tmp != self.out:
+                self._refuse_unrecorded(recorded, names)
+            if self.tmp != self.out:
+                for name in names:
+                    dest = self.out / name
+                    dest.parent.mkdir(parents=True, exist_ok=True)
+                    os.replace(self.tmp / name, dest)
+            for name in sorted(recorded - set(names) - {MANIFEST}):  # the earlier run's, not rewritten
+                stale = self.out / name
+                if stale.is_file() or stale.is_symlink():
+                    stale.unlink()
+                _remove_empty_parents(stale.parent, self.out)
+            final = [self.out / n for n in names]
+            final.append(write_manifest(self.out, final, identity=self.identity))
+            return final
+        finally:
+            self.discard()
 
     def discard(self) -> None:
-        shutil.rmtree(self.tmp, ignore_errors=True)
+        """Remove :attr:`tmp` (nothing of the folder's changes) and release the lock."""
+        if self.tmp != self.out:
+            shutil.rmtree(self.tmp, ignore_errors=True)
+        self.lock.release()
+
+
+def _files_under(root: Path, keep: str | None = None) -> list[str]:
+    """The files under ``root`` (relative, ``/``-separated), without uvms's own bookkeeping and
+    the subfolder ``keep``."""
+    out = []
+    for dirpath, dirnames, filenames in os.walk(root):
+        rel = Path(dirpath).relative_to(root)
+        if rel == Path("."):
+            dirnames[:] = [d for d in dirnames if not _ours(d) and d != keep]
+        out += [(rel / f).as_posix() for f in filenames if not (rel == Path(".") and _ours(f))]
+    return out
+
+
+def _remove_empty_parents(folder: Path, root: Path) -> None:
+    while folder != root and root in folder.parents:
+        try:
+            folder.rmdir()  # only when empty
+        except OSError:
+            return
+        folder = folder.parent
 
 
 # ---------------------------------------------------------------------- tables

@@ -9,7 +9,7 @@ def add_parser(sub) -> None:
     a = sub.add_parser(
         "animate", help="write a 3D animation of a run folder as one HTML file (offline, no server)",
         description="Write a self-contained HTML file that plays a run of `uvms run`, `uvms sweep` "
-                    "(DIR/sweep/runs/<key>) or `uvms replay` in the browser: vehicle and arm, contact "
+                    "(DIR/runs/<key>) or `uvms replay` in the browser: vehicle and arm, contact "
                     "plane and force, reference path and end-effector trail, a replay's recorded pose "
                     "as a ghost. Open it from disk; it needs no network.")
     a.add_argument("run_dir", metavar="RUN_DIR", help="a run folder (timeseries.csv or .parquet, config.json)")

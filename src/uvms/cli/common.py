@@ -14,6 +14,105 @@ def _one_line(exc: Exception) -> str:
     return lines[0] if lines else type(exc).__name__
 
 
+def seconds(x) -> str:
+    """A time for people: ``55.3 s``, ``0.125 s``, not ``55.300000000000004 s`` (to the ms)."""
+    if x is None or x != x:
+        return "n/a"
+    return f"{float(x):.3f}".rstrip("0").rstrip(".") + " s"
+
+
+#: the log of a run, its table for the CSV and the animation's copy: about three times the log
+LOG_COPIES = 3
+#: columns a controller's log() adds beside the state, estimated (the built-in ones log ~30)
+LOG_EXTRA_COLUMNS = 40
+
+
+def check_log_memory(model, duration: float, control_rate: float, arg: str = "--duration") -> int:
+    """Refuse, before anything is allocated, a run whose log cannot fit in memory: one row per
+    control tick of t, q, v, tau, the contact force, the end-effector position and the
+    controller's columns, as float64, about :data:`LOG_COPIES` times over, against the free
+    physical memory (where the system says; elsewhere the check is skipped). Returns the rows."""
+    import math
+    import os
+
+    rows = int(math.floor(duration * control_rate + 1e-9)) + 1
+    need = rows * 8 * (1 + model.nq + 2 * model.nv + 6 + LOG_EXTRA_COLUMNS) * LOG_COPIES
+    try:
+        free = os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):
+        return rows
+    if need > free:
+        raise ConfigError(f"{arg} {duration:g}: the run's log ({rows:.3g} samples at {control_rate:g} Hz) needs "
+                          f"about {need / 1e9:.3g} GB, more than the {free / 1e9:.3g} GB of free memory; "
+                          f"choose a shorter duration")
+    return rows
+
+
+class CheckedController:
+    """A user's controller, called as the simulator calls it, with every way it can fail turned
+    into a :class:`uvms.SimulationError` naming ``spec`` (``--controller``) and the fix: its
+    ``reset``/``__call__``/``log`` raising, a command that is not ``nv`` finite numbers, a ``log()``
+    that is not a mapping of names to numbers. The run then fails with that reason (one line,
+    exit status 1) instead of ending in a traceback."""
+
+    def __init__(self, ctrl, spec: str, nv: int):
+        self.ctrl, self.spec, self.nv = ctrl, spec, nv
+        self.task = getattr(ctrl, "task", None)
+
+    def _fail(self, what: str, msg: str, exc: BaseException | None = None):
+        from uvms.errors import SimulationError
+
+        why = f": {type(exc).__name__}: {_one_line(exc)}" if exc is not None else ""
+        return SimulationError(f"controller {self.spec}: {msg}{why}", what=f"controller {what}")
+
+    def reset(self, meas) -> None:
+        try:
+            self.ctrl.reset(meas)
+        except Exception as exc:  # noqa: BLE001 -- the user's code
+            raise self._fail("reset", "reset(meas) raised", exc) from None
+
+    def __call__(self, meas):
+        import numpy as np
+
+        try:
+            tau = self.ctrl(meas)
+        except Exception as exc:  # noqa: BLE001 -- the user's code
+            raise self._fail("call", "calling it with a measurement raised", exc) from None
+        try:
+            tau = np.asarray(tau, dtype=float)
+        except (TypeError, ValueError):
+            raise self._fail("command", f"returned {type(tau).__name__}, expected {self.nv} numbers "
+                             f"(one generalised force per velocity: 6 for the vehicle, then one per joint)") from None
+        if tau.shape != (self.nv,):
+            raise self._fail("command", f"returned a command of shape {tau.shape}, expected ({self.nv},): one "
+                             f"generalised force per velocity (6 for the vehicle, then one per joint)")
+        return tau
+
+    def log(self) -> dict:
+        import numbers
+
+        try:
+            out = self.ctrl.log()
+        except Exception as exc:  # noqa: BLE001 -- the user's code
+            raise self._fail("log", "log() raised", exc) from None
+        if out is None:
+            return {}
+        if not isinstance(out, dict):
+            raise self._fail("log", f"log() returned {type(out).__name__}, expected a dict of names to numbers")
+        for k, v in out.items():
+            if isinstance(v, bool) or not isinstance(v, numbers.Real):
+                raise self._fail("log", f"log() value {k!r} is {type(v).__name__} {_shown(v)}, expected a number")
+        return out
+
+
+def _shown(v) -> str:
+    """A value as a user wrote it: NumPy scalars as plain numbers, long values cut."""
+    if hasattr(v, "tolist") and type(v).__module__ == "numpy":
+        v = v.tolist()
+    text = repr(v)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
 def check_model_arg(name: str, arg: str = "--model"):
     """Load the model named by a command-line argument, or raise one clear line naming ``arg``."""
     from uvms.model import load_model
@@ -27,30 +126,6 @@ def check_model_arg(name: str, arg: str = "--model"):
         raise ConfigError(f"{arg}: {_one_line(exc)}") from None
     except OSError as exc:
         raise ConfigError(f"{arg} {name}: cannot read it: {exc.strerror or exc}") from None
-
-
-def load_yaml_mapping(path: str | Path, arg: str) -> dict:
-    """A YAML file holding one mapping (``1e-3`` read as a number, a repeated key an error)."""
-    import yaml
-
-    from uvms.experiments.sweep import yaml_error, yaml_loader
-
-    path = Path(path)
-    try:
-        text = path.read_text()
-    except IsADirectoryError:
-        raise ConfigError(f"{arg} {path}: is a folder, expected a YAML file") from None
-    except OSError as exc:
-        raise ConfigError(f"{arg} {path}: cannot read it: {exc.strerror or exc}") from None
-    try:
-        data = yaml.load(text, Loader=yaml_loader())
-    except yaml.YAMLError as exc:
-        raise ConfigError(f"{arg} {path}: not valid YAML: {yaml_error(exc)}") from None
-    if data is None:
-        data = {}
-    if not isinstance(data, dict):
-        raise ConfigError(f"{arg} {path}: expected a mapping of scenario keys, got {type(data).__name__}")
-    return data
 
 
 def import_object(module: str, name: str, arg: str):

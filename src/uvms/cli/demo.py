@@ -9,21 +9,36 @@ def add_parser(sub) -> None:
         "demo",
         help="a short simulation of the UVMS settling in water, with no control (CSV and plot)",
         description="Let the nessie-hdt UVMS settle in still water with no control (arm at "
-        "q = [0, -0.4, 1.2, 0, -0.8, 0] rad); write the time series (CSV) and a plot (PNG).",
+        "q = [0, -0.4, 1.2, 0, -0.8, 0] rad); write the time series (CSV) and a plot (PNG). The output "
+        "folder follows the rules of `uvms run --out`.",
     )
     d.add_argument("--out", default="out/settle", metavar="DIR", help="output directory (default: out/settle)")
     d.add_argument("--duration", type=T.positive_float, default=30.0, metavar="S",
                    help="simulated time in s (default: 30)")
+    d.add_argument("--overwrite", action="store_true",
+                   help="replace a folder that holds another command's or duration's output")
     d.set_defaults(func=cmd_demo)
 
 
 def cmd_demo(args) -> int:
-    from uvms.demo import settle
-    from uvms.files import check_output_dir
+    from uvms.demo import CSV_NAME, PNG_NAME, MODEL, format_summary, settle
+    from uvms.files import RunFolder
 
     from uvms.cli.common import compile_notice
 
-    check_output_dir(args.out, "--out")
-    compile_notice()
-    settle(args.out, args.duration)
+    folder = RunFolder(args.out, {"command": "demo", "duration": args.duration}, "--out", args.overwrite,
+                       outputs=(CSV_NAME, PNG_NAME))
+    try:
+        if folder.rerun:
+            print(f"uvms demo: {folder.out} holds a demo of this duration: replacing its files")
+        compile_notice()
+        summary = settle(folder.tmp, args.duration, verbose=False)
+        files = folder.commit([folder.tmp / CSV_NAME, folder.tmp / PNG_NAME])
+    except BaseException:
+        folder.discard()
+        raise
+    from uvms.model import load_model
+
+    summary.update(csv=str(files[0]), png=str(files[1]))
+    print(format_summary(summary, load_model(MODEL).joint_names))
     return 0

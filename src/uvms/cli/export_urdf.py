@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import sys
 
+from uvms.errors import ConfigError
+
 
 def add_parser(sub) -> None:
     e = sub.add_parser("export-urdf", help="write the rigid-body tree of a model as URDF")
@@ -21,7 +23,10 @@ def run(args) -> int:
         check_output_file(args.output, "-o", overwrite=getattr(args, "overwrite", False))
     text = check_model_arg(args.model, "model").to_urdf()
     if to_file:
-        atomic_write_text(args.output, text)
+        try:
+            atomic_write_text(args.output, text)
+        except ConfigError as exc:
+            raise ConfigError(f"-o {exc}") from None
         print(f"wrote {args.output}", file=sys.stderr)
     else:
         sys.stdout.write(text)

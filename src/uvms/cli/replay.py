@@ -91,7 +91,7 @@ def expand_runs(items) -> list[Path]:
 
 
 def replay_config(path: str | None, dt: float | None):
-    from uvms.cli.common import load_yaml_mapping
+    from uvms.experiments.sweep import load_yaml_mapping
     from uvms.experiments.replay import RIG, ReplayConfig
 
     cfg = RIG if path is None else ReplayConfig.from_dict(load_yaml_mapping(path, "--replay-config"), f"--replay-config {path}")
@@ -253,8 +253,14 @@ def cmd_replay(args) -> int:
     check_model_arg(args.model)
     cfg = replay_config(args.replay_config, args.dt)
     folder = RunFolder(args.out, {"command": "replay", "runs": [str(p) for p in runs], "model": args.model,
-                                  "replay": cfg.as_dict()}, "--out", args.overwrite)
+                                  "replay": cfg.as_dict()}, "--out", args.overwrite,
+                       outputs=("summary.csv", "report.md", "report.html", *(f"{p.name}.csv" for p in runs)))
     try:
+        if folder.rerun:
+            print(f"uvms replay: {folder.out} holds a replay of these runs: replacing its files", file=sys.stderr)
+        elif folder.replaced:
+            print(f"uvms replay: --overwrite: replacing the output of another configuration in {folder.out}",
+                  file=sys.stderr)
         results = RP.run_replay(runs, args.model, cfg, workers=args.workers, progress=not args.no_progress)
         settings = {"model": args.model, **{k: v for k, v in cfg.as_dict().items()}, "workers": args.workers}
         run_config = {"model": model_reference(args.model), "command": "replay", "replay": cfg.as_dict()}

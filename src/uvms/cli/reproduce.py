@@ -19,16 +19,27 @@ def add_parser(sub) -> None:
     p.set_defaults(func=cmd_reproduce)
 
 
+#: what ``uvms reproduce`` writes beside its sweep store (uvms.experiments.reproduce, uvms.viz.report)
+OUTPUTS = ("runs.csv", "table1.csv", "table1.md", "findings.json", "report.md", "report.html", "figures")
+
+
 def cmd_reproduce(args) -> int:
-    from uvms.files import check_output_dir
+    from uvms.files import RunFolder
 
-    out = check_output_dir(Path(args.out), "--out")
-    from uvms.cli.common import compile_notice
+    # the output folder follows `uvms run`'s rules (uvms.files.RunFolder); its sweep store keeps its
+    # own run.json per run and is left to the sweep (cached runs are reused)
+    folder = RunFolder(args.out, {"command": "reproduce"}, "--out", args.force, in_place=True, outputs=OUTPUTS,
+                       keep="sweep", legacy="sweep/sweep.json")
+    try:
+        from uvms.cli.common import compile_notice
 
-    compile_notice(warm=args.scheduler is None)  # once here, not once per worker
-
-    paths = reproduce(out, workers=args.workers, scheduler=args.scheduler, quick=args.quick,
-                      progress=not args.no_progress, force=args.force)
+        compile_notice(warm=args.scheduler is None)  # once here, not once per worker
+        paths = reproduce(folder.out, workers=args.workers, scheduler=args.scheduler, quick=args.quick,
+                          progress=not args.no_progress, force=args.force)
+        folder.commit()
+    except BaseException:
+        folder.discard()
+        raise
     print(f"report: {paths['report_md']}")
     print(f"        {paths['report_html']}")
     return 0

@@ -30,7 +30,7 @@ import time
 from pathlib import Path
 
 from uvms.cli import types as T
-from uvms.errors import ConfigError
+from uvms.errors import ConfigError, one_line
 
 # flag -> ScenarioConfig key; a flag left out keeps the --config file's value (or the default)
 FLAGS = {
@@ -82,12 +82,12 @@ def scenario_from_args(args):
     """The validated ScenarioConfig of ``--config`` and the flags (flags win)."""
     from pydantic import ValidationError
 
-    from uvms.cli.common import load_yaml_mapping
+    from uvms.experiments.sweep import load_yaml_mapping
     from uvms.errors import format_validation_error
     from uvms.experiments.scenario import ScenarioConfig
 
-    data = load_yaml_mapping(args.config, "--config") if args.config else {}
-    if not args.config:
+    data = load_yaml_mapping(args.config, "--config") if args.config is not None else {}
+    if args.config is None:
         missing = [f"--{f}" for f in REQUIRED_WITHOUT_CONFIG if getattr(args, f) is None
                    and not (f == "strategy" and args.controller is not None)]
         if missing:
@@ -115,7 +115,7 @@ def scenario_from_args(args):
 
 def _user_controller(spec, est, ctrl):
     """The controller named by ``--controller``: a class built as ``Name(model, task)``, or a function."""
-    from uvms.cli.common import import_object
+    from uvms.cli.common import CheckedController, import_object
     from uvms.sim.simulator import as_controller
 
     mod, name = spec
@@ -127,53 +127,68 @@ def _user_controller(spec, est, ctrl):
             raise ConfigError(f"--controller {mod}:{name}: {name}(model, task) failed: "
                               f"{type(exc).__name__}: {exc}") from None
     try:
-        return as_controller(obj)
+        return CheckedController(as_controller(obj), f"{mod}:{name}", est.nv)
     except TypeError as exc:
         raise ConfigError(f"--controller {mod}:{name}: {exc}") from None
 
 
 def cmd_run(args) -> int:
-    from uvms.cli.common import check_model_arg, compile_notice, light_exit
+    from uvms.cli.common import check_log_memory, check_model_arg, compile_notice, light_exit
     from uvms.files import RunFolder
 
     if args.controller is None:  # a user's controller may leave a file for the final collection to flush
         light_exit()
 
+    # the cheap checks first: arguments, the model file, the output folder, the log's size
     cfg, where = scenario_from_args(args)
-    check_model_arg(cfg.model, where["model"])
+    model = check_model_arg(cfg.model, where["model"])
+    check_log_memory(model, cfg.duration, cfg.control_rate, where["duration"])
+    spec = f"{args.controller[0]}:{args.controller[1]}" if args.controller else None
+    out = args.out if args.out is not None else f"out/run-{cfg.strategy if spec is None else 'custom'}"
+    folder = RunFolder(out, {"config": cfg.model_dump(mode="json"), "controller": spec}, "--out", args.overwrite,
+                       outputs=RUN_FILES)
+    try:
+        return _run_in(folder, args, cfg, spec, compile_notice)
+    finally:
+        folder.discard()  # after an error, Ctrl-C or a run that could not start: the folder as it was
+
+
+#: the names ``uvms run`` may write into its folder (besides the figures of --plots)
+RUN_FILES = ("summary.json", "config.json", "timeseries.csv", "animation.html")
+
+
+def _run_in(folder, args, cfg, spec, compile_notice) -> int:
+    import warnings
+
     compile_notice(strategies=() if args.controller is not None else (cfg.strategy,))  # says so; on every core
 
     from uvms.experiments.scenario import build
 
-    import warnings
-
+    label = spec or cfg.strategy
     with warnings.catch_warnings(record=True) as caught:  # F_des above the feasible force: one line
         warnings.simplefilter("always")
-        plant, est, sim, ctrl, q0 = build(cfg)  # a goal inside the vehicle... before any output
+        try:
+            plant, est, sim, ctrl, q0 = build(cfg)  # a goal inside the vehicle... before any output
+        except ConfigError:
+            raise
+        except ValueError as exc:  # the scenario cannot be run (no posture holds any force): a failed run
+            print(f"{label}: FAILED: {one_line(exc)}", file=sys.stderr)
+            return 1
     for w in caught:
         print(f"uvms run: warning: {w.message}", file=sys.stderr)
-    spec = f"{args.controller[0]}:{args.controller[1]}" if args.controller else None
     if args.controller:
         ctrl = _user_controller(args.controller, est, ctrl)
-    label = spec or cfg.strategy
-    out = Path(args.out or f"out/run-{cfg.strategy if spec is None else 'custom'}")
-    folder = RunFolder(out, {"config": cfg.model_dump(mode="json"), "controller": spec}, "--out", args.overwrite)
-    try:
-        if folder.rerun:
-            print(f"uvms run: {out} holds a run of this configuration: replacing its files", file=sys.stderr)
-        elif folder.replaced:
-            print(f"uvms run: --overwrite: replacing the run of another configuration in {out}", file=sys.stderr)
-        res, summary = _simulate(cfg, plant, sim, ctrl, q0, label, quiet=args.json and not sys.stderr.isatty())
-        if spec:
-            summary.update(strategy="custom", controller=spec)
-        files = write_run_files(folder.tmp, cfg, res, summary, plots=args.plots,
-                                animation=not args.no_animation)
-        files = folder.commit(files)
-    except BaseException:
-        folder.discard()
-        raise
-    _report(summary, files, out, args.json)
-    return 1 if summary.get("diverged") else 0
+    if folder.rerun:
+        print(f"uvms run: {folder.out} holds a run of this configuration: replacing its files", file=sys.stderr)
+    elif folder.replaced:
+        print(f"uvms run: --overwrite: replacing the run of another configuration in {folder.out}", file=sys.stderr)
+    res, summary = _simulate(cfg, plant, sim, ctrl, q0, label, quiet=args.json and not sys.stderr.isatty())
+    if spec:
+        summary.update(strategy="custom", controller=spec)
+    files = write_run_files(folder.tmp, cfg, res, summary, plots=args.plots, animation=not args.no_animation)
+    files = folder.commit(files)
+    _report(summary, files, folder.out, args.json)
+    return 0 if summary.get("success") else 1  # docs/conventions.md: exit statuses
 
 
 def _simulate(cfg, plant, sim, ctrl, q0, label, quiet):
@@ -183,7 +198,7 @@ def _simulate(cfg, plant, sim, ctrl, q0, label, quiet):
     from uvms.experiments.scenario import summarize
 
     bar = tqdm(total=round(cfg.duration, 1), unit="s sim", desc=label, file=sys.stderr, disable=quiet,
-               bar_format="{l_bar}{bar}| {n:.1f}/{total:.0f} s [{elapsed}]", mininterval=0.25)
+               bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} s [{elapsed}]", mininterval=0.25)
 
     def progress(t, total):
         if int(t * 10) % 50 == 0:
@@ -191,21 +206,24 @@ def _simulate(cfg, plant, sim, ctrl, q0, label, quiet):
             bar.refresh()
 
     t0 = time.perf_counter()
-    error = None
+    error, completed = None, False
     try:
         result = sim.run(ctrl, cfg.duration, q0=q0, progress=progress)
+        completed = True
     except SimulationError as exc:
         result, error = getattr(exc, "result", None), exc
     finally:
-        bar.n = bar.total if error is None else bar.n
+        if completed:  # a failure or Ctrl-C leaves the bar where the run stopped
+            bar.n = bar.total
         bar.close()
     wall = time.perf_counter() - t0
     if result is not None:
         _fill_task_columns(result, ctrl)
     summary = summarize(cfg, plant, result, wall)
     if error is not None:
-        summary.update(diverged=True, error=str(error), error_type=type(error).__name__, success=False,
-                       reason=f"diverged: {error}")
+        diverged = not error.what.startswith(("controller", "command shape"))  # the controller's fault, not the plant's
+        summary.update(diverged=diverged, error=str(error), error_type=type(error).__name__, success=False,
+                       reason=f"diverged: {error}" if diverged else str(error))
     return result, summary
 
 
@@ -266,9 +284,12 @@ def _report(s: dict, files, out: Path, as_json: bool) -> None:
     def num(x, fmt):
         return "n/a" if x is None or x != x else format(x, fmt)
 
+    from uvms.cli.common import seconds
+
     verdict = "success" if s.get("success") else f"FAILED: {s.get('reason') or 'see summary.json'}"
-    print(f"{s.get('controller', s['strategy'])}: contact {s['contact']} at {s['contact_time_s']} s, steady force "
+    contact = f"contact at {seconds(s['contact_time_s'])}" if s.get("contact") else "no contact"
+    print(f"{s.get('controller', s['strategy'])}: {contact}, steady force "
           f"{num(s['steady_force_n'], '.1f')} N (F_des {s['force_des']} N), position GRMS "
           f"{num(s['position_grms_m'], '.3f')} m, force GRMS {num(s['force_grms_n'], '.2f')} N, joint limits hit: "
-          f"{', '.join(s['joint_limit_hits']) or 'none'}, wall {s['wall_time_s']:.2f} s; {verdict}")
+          f"{', '.join(s['joint_limit_hits']) or 'none'}, wall {seconds(s['wall_time_s'])}; {verdict}")
     print(f"wrote {len(files)} files to {out}")

@@ -40,9 +40,9 @@ def _q(model, q, name: str = "q") -> np.ndarray:
 
 
 def _check(model, data) -> None:
-    from uvms.model import Model
-
-    if not isinstance(model, Model):
+    # what a uvms Model gives the kernels, asked of the object itself: the dynamics do not import
+    # the model description (uvms.model builds the dynamics' Data and KernelModel: it imports them)
+    if not all(hasattr(model, a) for a in ("kernel", "nq", "nv", "create_data")):
         raise TypeError(f"model: expected a uvms Model (uvms.load_model), got {type(model).__name__}")
     if data is None or not hasattr(data, "check"):
         raise TypeError(f"data: expected the Data of this model (model.create_data()), got {type(data).__name__}")

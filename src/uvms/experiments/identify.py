@@ -127,7 +127,7 @@ def parse_spec(raw: Any, where: str = "spec") -> IdentifySpec:
 
 
 def load_spec(path: str | Path) -> IdentifySpec:
-    from uvms.cli.common import load_yaml_mapping
+    from uvms.experiments.sweep import load_yaml_mapping
 
     return parse_spec(load_yaml_mapping(path, "--params"), f"--params {path}")
 

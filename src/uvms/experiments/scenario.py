@@ -138,10 +138,17 @@ class ScenarioConfig(BaseModel):
     mismatch: Mismatch = Mismatch()
     gains: Gains = Gains()
 
+    @classmethod
+    def model_validate(cls, obj, *, strict: bool | None = None, **kwargs):
+        """Validate strictly (docs/scenario.md): a number is a number, not ``true`` nor ``"50"``; a
+        flag is ``true`` or ``false``, not ``"yes"``; lists are read as the tuples they hold."""
+        return super().model_validate(_plain(obj), strict=True if strict is None else strict, **kwargs)
+
     @model_validator(mode="before")
     @classmethod
     def _model_defaults(cls, data):
         if isinstance(data, dict):
+            _refuse_nonfinite(data)
             data = _merged(MODEL_DEFAULTS.get(data.get("model", "nessie-hdt"), {}), data)
         return data
 
@@ -151,6 +158,33 @@ class ScenarioConfig(BaseModel):
         if not all(math.isfinite(x) for x in v):
             raise ValueError(f"expected 3 finite numbers, got {list(v)}")
         return v
+
+
+def _plain(x):
+    """Scenario data as strict validation reads it: lists as tuples, NumPy scalars as Python
+    numbers, paths as strings; validated models unchanged."""
+    import os
+
+    if isinstance(x, dict):
+        return {k: _plain(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return tuple(_plain(v) for v in x)
+    if isinstance(x, np.generic):
+        return x.item()
+    if isinstance(x, os.PathLike):
+        return os.fspath(x)
+    return x
+
+
+def _refuse_nonfinite(data, loc: str = "") -> None:
+    """A NaN or infinite number anywhere in a scenario (a gain, a goal) is refused when it is
+    validated, naming its key, not found later as a divergence."""
+    items = data.items() if isinstance(data, dict) else enumerate(data) if isinstance(data, (list, tuple)) else ()
+    for k, v in items:
+        key = f"{loc}.{k}" if loc else str(k)
+        if isinstance(v, float) and not math.isfinite(v):
+            raise ValueError(f"key '{key}': expected a finite number, got {v}")
+        _refuse_nonfinite(v, key)
 
 
 def _merged(defaults: dict, data: dict) -> dict:

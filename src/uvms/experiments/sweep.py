@@ -48,7 +48,10 @@ present and every file matching the sha256 in ``run.json``, written by the same 
 (``uvms.__version__`` plus a digest of the package's source and model files); finished runs (status ok) always, failed runs unless ``retry_failed``.
 A cached run that fails this check (a corrupt parquet, a deleted config.json, older code) is
 run again and reported. A folder that holds another sweep (other run keys) is refused unless
-``force``, which removes the runs the new sweep does not share. A run that raises is
+``force``, which removes the runs the new sweep does not share (uvms's run folders only). The
+folder is locked while a sweep runs (:class:`uvms.files.FolderLock`): a second process into it
+is refused; a ``runs`` or ``runs/<key>`` that is a file is refused, not removed. Run keys read
+whole numbers as floats: ``1.0e5``, ``100000.0`` and ``100000`` are one run. A run that raises is
 recorded as an error and the sweep goes on; a worker process that dies (segfault, ``os._exit``,
 out-of-memory kill) costs only the run it was executing ("worker died"), the other runs are
 resubmitted on a fresh pool.
@@ -81,13 +84,13 @@ from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, PrivateAttr,
 
 from uvms.errors import ConfigError, format_validation_error
 from uvms.experiments.pool import kill_pool, process_pool
-from uvms.files import MANIFEST, atomic_write, check_output_dir, is_empty_dir, sha256, verify_manifest
+from uvms.files import MANIFEST, FolderLock, atomic_write, check_output_dir, is_empty_dir, sha256, verify_manifest
 
 __all__ = [
     "SweepSpec", "RandomSpec", "Distribution", "load_spec", "parse_spec", "expand", "run_key",
     "run_sweep", "summary_table", "flatten_config", "default_runner", "settle_runner", "RUNNERS",
     "resolve_runner", "validate_configs", "canonical_json", "SettleConfig", "yaml_loader", "yaml_error",
-    "EXECUTION_LOG_ENV",
+    "EXECUTION_LOG_ENV", "load_yaml_mapping",
 ]
 
 #: Environment variable: when set, :func:`settle_runner` appends the run key of every run it
@@ -100,13 +103,15 @@ _KEY_LEN = 16
 
 # ============================================================================ YAML
 class _SpecLoader(yaml.SafeLoader):
-    """Safe YAML with two fixes: ``1e-3`` is a float (YAML 1.1 wants ``1.0e-3``), and a key that
-    appears twice in one mapping is an error instead of silently keeping the last value."""
+    """Safe YAML with two fixes: every number in exponent notation is a float, as in YAML 1.2 and
+    Python (YAML 1.1 reads ``1e-3``, ``1.0e5`` and ``.5e3`` as strings: it wants a dot and a signed
+    exponent), so ``1.0e5`` and ``100000.0`` are one value; and a key that appears twice in one
+    mapping is an error instead of silently keeping the last value."""
 
 
 _SpecLoader.add_implicit_resolver(
-    "tag:yaml.org,2002:float", re.compile(r"^[-+]?[0-9][0-9_]*[eE][-+]?[0-9]+$"), list("-+0123456789")
-)
+    "tag:yaml.org,2002:float", re.compile(r"^[-+]?([0-9][0-9_]*(\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
+    list("-+.0123456789"))
 
 
 def _construct_mapping(loader, node):
@@ -139,6 +144,28 @@ def yaml_error(exc: Exception) -> str:
     mark = getattr(exc, "problem_mark", None)
     what = getattr(exc, "problem", None) or " ".join(str(exc).split())
     return what + (f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else "")
+
+
+def load_yaml_mapping(path: str | Path, arg: str) -> dict:
+    """A YAML file holding one mapping (``1e-3`` read as a number, a repeated key an error)."""
+    if not str(path).strip():
+        raise ConfigError(f"{arg}: expected a YAML file name, got an empty string")
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except IsADirectoryError:
+        raise ConfigError(f"{arg} {path}: is a folder, expected a YAML file") from None
+    except OSError as exc:
+        raise ConfigError(f"{arg} {path}: cannot read it: {exc.strerror or exc}") from None
+    try:
+        data = yaml.load(text, Loader=yaml_loader())
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{arg} {path}: not valid YAML: {yaml_error(exc)}") from None
+    if data is None:  # an empty file (or only comments): not a silent run on the defaults
+        raise ConfigError(f"{arg} {path}: the file is empty; expected a mapping of keys")
+    if not isinstance(data, dict):
+        raise ConfigError(f"{arg} {path}: expected a mapping of keys, got {type(data).__name__}")
+    return data
 
 
 # ============================================================================ spec
@@ -436,9 +463,23 @@ def canonical_json(config: dict) -> str:
         raise ConfigError(f"run configuration is not JSON serialisable: {exc}") from None
 
 
+def _numbers_as_floats(x: Any) -> Any:
+    """``x`` with every whole number (not a bool) as a float: ``100000``, ``100000.0`` and ``1.0e5``
+    are one value, so one run key."""
+    if isinstance(x, dict):
+        return {k: _numbers_as_floats(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_numbers_as_floats(v) for v in x]
+    if isinstance(x, int) and not isinstance(x, bool):
+        return float(x)
+    return x
+
+
 def run_key(config: dict) -> str:
-    """First 16 hex characters of the sha256 of the canonical JSON of ``config``."""
-    return hashlib.sha256(canonical_json(config).encode("utf-8")).hexdigest()[:_KEY_LEN]
+    """First 16 hex characters of the sha256 of the canonical JSON of ``config``, whole numbers
+    read as floats (a number written two ways is one run)."""
+    text = canonical_json(_numbers_as_floats(_jsonable(config)))
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()[:_KEY_LEN]
 
 
 # ============================================================================ runners
@@ -920,6 +961,17 @@ def summary_table(configs: list[dict], out_dir: str | Path):
 
 
 # ============================================================================ run_sweep
+def _check_store(root: Path, keys: list[str]) -> None:
+    """A sweep folder whose ``runs`` or ``runs/<key>`` is not a folder cannot hold the runs: one
+    line naming it (nothing is removed; it is not uvms's to remove)."""
+    runs = root / "runs"
+    bad = [runs] if runs.exists() and not runs.is_dir() else [
+        runs / k for k in dict.fromkeys(keys) if (runs / k).exists() and not (runs / k).is_dir()]
+    if bad:
+        raise ConfigError(f"--out {root}: {bad[0].relative_to(root).as_posix()} is a file, where the sweep keeps "
+                          f"a run's folder; move it away or choose another --out")
+
+
 def _claim(root: Path, keys: list[str], name: str | None, runner: str, force: bool) -> list[str]:
     """Check, before anything is written, that ``root`` may hold this sweep: missing, empty, or
     a sweep folder with the same run keys (a resume). Another sweep's folder is refused unless
@@ -927,6 +979,7 @@ def _claim(root: Path, keys: list[str], name: str | None, runner: str, force: bo
     check_output_dir(root, "--out")
     if not root.exists() or is_empty_dir(root):
         return []
+    _check_store(root, keys)
     try:
         old = json.loads((root / "sweep.json").read_text())
     except OSError:
@@ -947,7 +1000,7 @@ def _claim(root: Path, keys: list[str], name: str | None, runner: str, force: bo
     removed = []
     runs = root / "runs"
     for d in sorted(runs.iterdir()) if runs.is_dir() else []:
-        if d.is_dir() and d.name not in keep:
+        if d.is_dir() and d.name not in keep and ((d / MANIFEST).exists() or (d / "config.json").exists()):
             shutil.rmtree(d)
             removed.append(d.name)
     for f in ("summary.csv", "spec.yaml", "sweep.json"):
@@ -1001,6 +1054,16 @@ def run_sweep(
     configs = [_jsonable(c) for c in configs]
     validate_configs(configs, fn, source=name or "sweep")
     keys = [run_key(c) for c in configs]
+    check_output_dir(out_dir, "--out")
+    lock = FolderLock(out_dir, "--out")  # a second sweep into the same folder: refused
+    try:
+        return _run_claimed(configs, keys, out_dir, fn, workers, scheduler, progress, retry_failed, name, force,
+                            spec_text)
+    finally:
+        lock.release()
+
+
+def _run_claimed(configs, keys, out_dir, fn, workers, scheduler, progress, retry_failed, name, force, spec_text):
     removed = _claim(Path(out_dir), keys, name, _runner_name(fn), force)
     if removed:
         print(f"uvms sweep: --force: removed {len(removed)} runs of the previous sweep in {out_dir}", file=sys.stderr)
