@@ -531,7 +531,7 @@ def test_list_element_paths_start_from_the_defaults(tmp_path):
     assert [c["gains"]["smc"]["c2"] for c in configs] == [[0.25, *c2[1:]], [1.0, *c2[1:]]]
     assert configs[0]["current_W"] == [0.0, 0.1, 0.0]
     scalar = write_spec(tmp_path, "name: s\ngrid: {gains.smc.c2: [0.5]}\n", name="s.yaml")
-    with pytest.raises(uvms.ConfigError, match=r"parameter 'gains\.smc\.c2'.*tuple"):
+    with pytest.raises(uvms.ConfigError, match=r"parameter 'gains\.smc\.c2'.*expected a list"):
         expand(load_spec(scalar))
 
 

@@ -103,6 +103,11 @@ def test_a_folder_of_the_users_or_of_another_command_is_refused(tmp_path):
         rc, _, err = cli(*cmd, "--out", mine)
         one_line(rc, err, 2, "--out", "not a uvms output folder")
         assert snapshot(mine) == before
+    spec = tmp_path / "s.yaml"
+    spec.write_text("name: s\nrunner: settle\nbase: {duration: 0.5}\n")
+    rc, _, err = cli("sweep", spec, "--out", mine, "--workers", "1")
+    one_line(rc, err, 2, "--out", "not a sweep folder")
+    assert snapshot(mine) == before
     run = tmp_path / "run"
     assert cli(*RUN, "--duration", "0.5", "--out", run)[0] == 1
     before = snapshot(run)
@@ -125,6 +130,21 @@ def test_demo_rerun_and_other_duration(tmp_path):
     assert rc == 0, err
     assert {p.name for p in out.iterdir()} == {"settle.csv", "settle.png", "run.json", "notes.txt", "analysis",
                                                ".uvms.lock"}
+
+
+def test_replay_rerun_keeps_the_users_files(tmp_path):
+    """``uvms replay`` removed every other file of its folder on a rerun, without a word."""
+    excerpt = Path(__file__).parent / "data" / "hinsdale" / "traj012-3"
+    out = tmp_path / "replay"
+    args = ["replay", excerpt, "--out", out, "--workers", "1", "--no-progress", "--no-animation"]
+    rc, _, err = cli(*args)
+    assert rc == 0, err
+    users_files(out)
+    mine = {k: v for k, v in snapshot(out).items() if k in ("notes.txt", "analysis/fit.py")}
+    rc, _, err = cli(*args)
+    assert rc == 0 and "replacing its files" in err, err
+    assert {k: v for k, v in snapshot(out).items() if k in mine} == mine
+    assert (out / "traj012-3.csv").is_file() and (out / "report.md").is_file()
 
 
 def test_two_processes_into_one_folder(tmp_path):
@@ -200,9 +220,10 @@ def test_bad_out_is_refused_before_anything_compiles_or_runs(tmp_path):
     for out, words in ((f, ["--out", "is a file"]), ("", ["--out", "empty"])):
         rc, _, err = cli(*RUN, "--duration", "0.5", "--out", out)
         one_line(rc, err, 2, *words)
-    rc, _, err = cli(*RUN, "--duration", "1e12", "--out", tmp_path / "big")
-    one_line(rc, err, 2, "--duration", "GB", "free memory")
-    assert not (tmp_path / "big").exists()
+    for cmd in (RUN, ["demo"]):
+        rc, _, err = cli(*cmd, "--duration", "1e12", "--out", tmp_path / "big")
+        one_line(rc, err, 2, "--duration", "GB", "free memory")
+        assert not (tmp_path / "big").exists()
 
 
 def test_user_controller_failures_are_failed_runs(tmp_path):
@@ -370,3 +391,20 @@ def test_imports_point_one_way():
                 if bits[1] in LAYERS and LAYERS[bits[1]] >= LAYERS[part]:
                     up.append(f"{f.relative_to(src)}:{node.lineno} imports {name}")
     assert up == [], up
+
+
+def test_dynamics_take_a_model_without_importing_it():
+    """The public dynamics functions name a wrong ``model`` argument (they ask the object, they do
+    not import uvms.model), and a real model's answer is unchanged."""
+    import numpy as np
+
+    import uvms
+
+    model = uvms.load_model("nessie-hdt")
+    data = model.create_data()
+    q, v = model.neutral(), np.zeros(model.nv)
+    with pytest.raises(TypeError, match="model: expected a uvms Model"):
+        uvms.forward_dynamics(object(), data, q, v, v)
+    a = uvms.forward_dynamics(model, data, q, v, v)
+    tau = uvms.inverse_dynamics(model, data, q, v, a)
+    np.testing.assert_allclose(tau, v, atol=1e-9)  # the inverse of the forward dynamics

@@ -44,7 +44,7 @@ def _loc(loc, keyed=()) -> str:
 
 #: pydantic's words for a value of the wrong type, in the user's words (YAML's ``true``, a number)
 _TYPE_MESSAGES = {
-    "float_type": "expected a number", "int_type": "expected a whole number",
+    "float_type": "expected a number", "int_type": "expected an integer",
     "bool_type": "expected true or false", "string_type": "expected a text value",
     "tuple_type": "expected a list", "list_type": "expected a list",
 }

@@ -24,8 +24,10 @@ def cmd_demo(args) -> int:
     from uvms.demo import CSV_NAME, PNG_NAME, MODEL, format_summary, settle
     from uvms.files import RunFolder
 
-    from uvms.cli.common import compile_notice
+    from uvms.cli.common import check_log_memory, check_model_arg, compile_notice
+    from uvms.sim import Simulator
 
+    check_log_memory(check_model_arg(MODEL), args.duration, Simulator.control_rate, "--duration")
     folder = RunFolder(args.out, {"command": "demo", "duration": args.duration}, "--out", args.overwrite,
                        outputs=(CSV_NAME, PNG_NAME))
     try:

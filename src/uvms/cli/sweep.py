@@ -31,13 +31,15 @@ def add_parser(sub):
 
 
 def cmd_sweep(args) -> int:
-    from uvms.experiments.sweep import expand, load_spec, run_sweep
+    from uvms.experiments.sweep import check_sweep_folder, expand, load_spec, run_sweep, validate_configs
     from uvms.files import check_output_dir
 
     spec = load_spec(args.spec)
     configs = expand(spec)
-    out = Path(args.out) if args.out else Path("sweeps") / spec.name
-    check_output_dir(out, "--out")
+    out = Path(args.out) if args.out is not None else Path("sweeps") / spec.name
+    check_output_dir(args.out if args.out is not None else out, "--out")
+    validate_configs(configs, spec.runner, source=spec.name)  # cheap checks first: before any kernel compiles
+    check_sweep_folder(out, configs, spec.runner, args.force)
     if spec.runner == "scenario":  # F_des above the feasible force: one line each (or an error, strict_force)
         import warnings
 

@@ -90,7 +90,7 @@ __all__ = [
     "SweepSpec", "RandomSpec", "Distribution", "load_spec", "parse_spec", "expand", "run_key",
     "run_sweep", "summary_table", "flatten_config", "default_runner", "settle_runner", "RUNNERS",
     "resolve_runner", "validate_configs", "canonical_json", "SettleConfig", "yaml_loader", "yaml_error",
-    "EXECUTION_LOG_ENV", "load_yaml_mapping",
+    "EXECUTION_LOG_ENV", "load_yaml_mapping", "check_sweep_folder",
 ]
 
 #: Environment variable: when set, :func:`settle_runner` appends the run key of every run it
@@ -972,10 +972,20 @@ def _check_store(root: Path, keys: list[str]) -> None:
                           f"a run's folder; move it away or choose another --out")
 
 
-def _claim(root: Path, keys: list[str], name: str | None, runner: str, force: bool) -> list[str]:
+def check_sweep_folder(out_dir: str | Path, configs: list[dict], runner: str | Callable | None = None,
+                       force: bool = False) -> None:
+    """The checks :func:`run_sweep` makes of ``out_dir`` before it runs anything (a folder that is
+    not a sweep's, another sweep's without ``force``, a run folder that is a file), made alone and
+    changing nothing, so that a command can make them before any kernel compiles."""
+    _claim(Path(out_dir), [run_key(c) for c in configs], None, _runner_name(resolve_runner(runner)), force,
+           dry=True)
+
+
+def _claim(root: Path, keys: list[str], name: str | None, runner: str, force: bool, dry: bool = False) -> list[str]:
     """Check, before anything is written, that ``root`` may hold this sweep: missing, empty, or
     a sweep folder with the same run keys (a resume). Another sweep's folder is refused unless
-    ``force``, which removes its runs that this sweep does not share (returned)."""
+    ``force``, which removes its runs that this sweep does not share (returned; ``dry``: nothing
+    is removed)."""
     check_output_dir(root, "--out")
     if not root.exists() or is_empty_dir(root):
         return []
@@ -994,6 +1004,8 @@ def _claim(root: Path, keys: list[str], name: str | None, runner: str, force: bo
                 else "a sweep whose sweep.json is unreadable")
         raise ConfigError(f"--out {root}: holds {what}, not this specification's runs; use --force to replace it "
                           f"(runs both share are kept) or choose another --out")
+    if dry:
+        return []
     import shutil
 
     keep = set(keys)
