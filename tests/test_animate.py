@@ -492,11 +492,11 @@ def test_uvms_run_writes_the_animation(tmp_path, capsys):
     --no-animation leaves it out."""
     run = ["run", "--strategy", "coupled", "--goal", "2", "0", "-2", "--stiffness", "1e4", "--force", "50",
            "--duration", "1"]
-    assert main([*run, "--out", str(tmp_path / "a")]) == 0
+    assert main([*run, "--out", str(tmp_path / "a")]) == 1  # 1 s: no contact, a failed run (docs/conventions.md)
     html = (tmp_path / "a" / "animation.html").read_text()
     assert main(["animate", str(tmp_path / "a")]) == 0  # replaces it, identically
     assert (tmp_path / "a" / "animation.html").read_text() == html
-    assert main([*run, "--out", str(tmp_path / "c"), "--no-animation"]) == 0
+    assert main([*run, "--out", str(tmp_path / "c"), "--no-animation"]) == 1
     assert not (tmp_path / "c" / "animation.html").exists()
 
 

@@ -187,7 +187,7 @@ def test_cli_run_bad_arguments_exit_2(args, word):
 def test_cli_run_json_and_files(tmp_path):
     p = _cli("run", "--strategy", "decoupled", "--goal", "2", "0", "-2", "--stiffness", "1e4", "--force", "50",
              "--duration", "20", "--out", str(tmp_path), "--json", "--plots")
-    assert p.returncode == 0, p.stderr
+    assert p.returncode == 1, p.stderr  # 20 s: no contact yet, a failed run (docs/conventions.md)
     s = json.loads(p.stdout)
     for k in ("strategy", "goal", "stiffness", "force_des", "duration_s", "position_grms_m", "relative_position_error",
               "force_grms_n", "relative_force_error", "contact", "contact_time_s", "steady_force_n",

@@ -171,7 +171,7 @@ def test_cli_run_warns_above_the_feasible_force_and_strict_refuses(tmp_path):
             "--duration", "1"]
     p = subprocess.run([sys.executable, "-m", "uvms.cli", *args, "--out", str(tmp_path / "a"), "--json"],
                        capture_output=True, text=True)
-    assert p.returncode == 0, p.stderr
+    assert p.returncode == 1, p.stderr  # 1 s: no contact, a failed run (docs/conventions.md)
     warn = [ln for ln in p.stderr.splitlines() if "warning" in ln]
     assert len(warn) == 1 and "90 N is above the largest force" in warn[0]
     s = json.loads(p.stdout)

@@ -329,6 +329,22 @@ def test_scenario_values_are_strictly_typed(tmp_path, text, words):
     assert not (tmp_path / "r").exists()
 
 
+def test_empty_names_and_files_are_usage_errors(tmp_path):
+    empty = tmp_path / "empty.yaml"
+    empty.write_text("")
+    excerpt = Path(__file__).parent / "data" / "hinsdale" / "traj012-3"
+    for args, words in ((["sweep", "", "--out", tmp_path / "s"], ["SPEC", "empty string"]),
+                        (["sweep", empty, "--out", tmp_path / "s"], ["empty.yaml", "empty"]),
+                        ([*RUN, "--config", "", "--out", tmp_path / "r"], ["--config", "empty string"]),
+                        (["replay", excerpt, "--out", ""], ["--out", "empty string"]),
+                        (["demo", "--out", ""], ["--out", "empty string"]),
+                        (["reproduce", "--quick", "--out", ""], ["--out", "empty string"]),
+                        (["export-urdf", "-o", ""], ["-o", "empty string"])):
+        rc, _, err = cli(*args)
+        one_line(rc, err, 2, *words)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["empty.yaml"]
+
+
 def test_api_refuses_what_the_user_did_not_mean():
     from uvms.errors import ConfigError
     from uvms.experiments.scenario import parse_config

@@ -336,6 +336,8 @@ def load_spec(path: str | Path) -> SweepSpec:
 
     Raises :class:`uvms.ConfigError` naming the file, the key and what was expected.
     """
+    if not str(path).strip():
+        raise ConfigError("SPEC: expected a sweep specification file, got an empty string")
     path = Path(path)
     try:
         text = path.read_text()
@@ -345,6 +347,8 @@ def load_spec(path: str | Path) -> SweepSpec:
         data = yaml.load(text, Loader=_SpecLoader)
     except yaml.YAMLError as exc:
         raise ConfigError(f"{path}: not valid YAML: {yaml_error(exc)}") from None
+    if data is None:
+        raise ConfigError(f"{path}: the file is empty; expected a sweep specification (name, base, grid, random)")
     return parse_spec(data, source=str(path))
 
 
