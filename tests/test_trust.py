@@ -166,6 +166,27 @@ def test_two_processes_into_one_folder(tmp_path):
     assert manifest["identity"]["controller"].endswith(":slow") and manifest["identity"]["config"]["duration"] == 20.0
 
 
+def test_every_command_respects_the_lock(tmp_path):
+    """While another process holds an output folder's lock, every command that writes into it
+    says so in one line (exit 2) and leaves it as it was."""
+    from uvms.files import FolderLock
+
+    out = tmp_path / "busy"
+    spec = tmp_path / "s.yaml"
+    spec.write_text("name: s\nrunner: settle\nbase: {duration: 0.5}\n")
+    excerpt = Path(__file__).parent / "data" / "hinsdale" / "traj012-3"
+    held = FolderLock(out, "--out")
+    try:
+        for cmd in (RUN + ["--duration", "0.5"], ["demo", "--duration", "0.5"], ["reproduce", "--quick"],
+                    ["sweep", spec, "--workers", "1"], ["replay", excerpt, "--workers", "1"]):
+            rc, _, err = cli(*cmd, "--out", out)
+            one_line(rc, err, 2, "--out", "another uvms process is writing into this folder")
+            assert [p.name for p in out.iterdir()] == [".uvms.lock"], cmd
+    finally:
+        held.release()
+    assert not out.exists()
+
+
 @pytest.mark.parametrize("rerun", [False, True])
 def test_ctrl_c_leaves_the_folder_as_it_was(tmp_path, rerun):
     out = tmp_path / "run"
@@ -195,20 +216,28 @@ def test_ctrl_c_leaves_the_folder_as_it_was(tmp_path, rerun):
 
 
 def test_folder_lock_api(tmp_path):
-    """The lock through the API: a second FolderLock on a held folder is a ConfigError naming the
-    argument; released, it can be taken again; a folder the lock made and nothing filled goes."""
-    from uvms.errors import ConfigError
+    """The lock through the API: another process's FolderLock on a held folder is a ConfigError
+    naming the argument; in this process it is re-entrant (a command and the library function it
+    calls); released, a folder the lock made and nothing filled goes, a filled one stays."""
     from uvms.files import FolderLock
 
+    other = ("import sys\nfrom uvms.errors import ConfigError\nfrom uvms.files import FolderLock\n"
+             "try:\n    FolderLock(sys.argv[1], 'out_dir').release()\nexcept ConfigError as e:\n"
+             "    print(e); sys.exit(2)\n")
     a = FolderLock(tmp_path / "x", "out_dir")
-    with pytest.raises(ConfigError, match="out_dir .*another uvms process"):
-        FolderLock(tmp_path / "x", "out_dir")
+    p = subprocess.run([sys.executable, "-c", other, str(tmp_path / "x")], capture_output=True, text=True)
+    assert p.returncode == 2 and "out_dir" in p.stdout and "another uvms process" in p.stdout, p.stdout + p.stderr
+    again = FolderLock(tmp_path / "x", "out_dir")  # re-entrant here
+    assert again is a
+    again.release()
+    assert subprocess.run([sys.executable, "-c", other, str(tmp_path / "x")]).returncode == 2  # still held
     a.release()
     assert not (tmp_path / "x").exists()
     b = FolderLock(tmp_path / "x", "out_dir")
     (tmp_path / "x" / "kept.txt").write_text("1")
     b.release()
     assert (tmp_path / "x" / "kept.txt").exists()
+    assert subprocess.run([sys.executable, "-c", other, str(tmp_path / "x")]).returncode == 0
 
 
 # ====================================================================== 2. cheap checks first, no traceback

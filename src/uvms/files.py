@@ -162,11 +162,24 @@ class FolderLock:
     """An exclusive lock on the output folder ``folder`` (made if missing), taken at once or never:
     a folder another uvms process is writing into is a :class:`uvms.ConfigError` naming ``arg``.
     The lock is the operating system's (``filelock``), so a killed process holds it no longer.
-    :meth:`release` removes the folder again when this process made it and left nothing in it."""
+    :meth:`release` removes the folder again when this process made it and left nothing in it.
+    Within one process the lock is re-entrant: a command may take it before its cheap checks and
+    the library function it calls (``run_sweep``) take it again."""
+
+    _held: dict = {}  # resolved folder -> [the FolderLock holding it, how many hold it]
+
+    def __new__(cls, folder: str | Path, arg: str = "--out"):
+        entry = cls._held.get(Path(folder).resolve())
+        if entry is not None:
+            entry[1] += 1
+            return entry[0]
+        return super().__new__(cls)
 
     def __init__(self, folder: str | Path, arg: str = "--out"):
         from filelock import FileLock, Timeout
 
+        if Path(folder).resolve() in self._held:  # taken again by this process: __new__ counted it
+            return
         self.folder = Path(folder)
         self.made = not self.folder.exists()
         try:
@@ -181,10 +194,17 @@ class FolderLock:
                               f"it to finish or choose another folder") from None
         except OSError as exc:
             raise ConfigError(f"{arg} {self.folder}: cannot lock it: {exc.strerror or exc}") from None
+        self._key = self.folder.resolve()
+        self._held[self._key] = [self, 1]
 
     def release(self) -> None:
-        if not self._lock.is_locked:
+        entry = self._held.get(getattr(self, "_key", None))
+        if entry is None or entry[0] is not self:
             return
+        entry[1] -= 1
+        if entry[1] > 0:
+            return
+        del self._held[self._key]
         if self.made and is_empty_dir(self.folder):  # a new folder the command left empty: as it was
             for p in self.folder.iterdir():
                 if p.is_dir():

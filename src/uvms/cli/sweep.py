@@ -40,6 +40,16 @@ def cmd_sweep(args) -> int:
     check_output_dir(args.out if args.out is not None else out, "--out")
     validate_configs(configs, spec.runner, source=spec.name)  # cheap checks first: before any kernel compiles
     check_sweep_folder(out, configs, spec.runner, args.force)
+    from uvms.files import FolderLock
+
+    lock = FolderLock(out, "--out")  # held from here (run_sweep takes it again)
+    try:
+        return _run(args, spec, configs, out, run_sweep)
+    finally:
+        lock.release()
+
+
+def _run(args, spec, configs, out, run_sweep) -> int:
     if spec.runner == "scenario":  # F_des above the feasible force: one line each (or an error, strict_force)
         import warnings
 
