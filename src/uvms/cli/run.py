@@ -10,11 +10,14 @@ and Inf are ``null``), ``config.json``, ``timeseries.csv``, ``animation.html`` (
 self-contained file; ``--no-animation`` leaves it out) and ``run.json`` (package version,
 configuration, sha256 of every file); with ``--plots`` also the six figures. The figures take
 longer to draw than the 150 s simulation takes to run, so they are drawn only when asked.
-Everything is checked before the simulation starts, written into a hidden folder beside
-``--out`` and moved into place when complete. A rerun of the same configuration replaces that
-run's files; a folder holding another configuration's run is replaced only with
-``--overwrite`` (all its files go: no stale figures beside new data); a non-empty folder that
-is not a uvms run is never touched.
+Everything is checked, and the folder locked, before anything compiles or runs; the files are
+written into a hidden folder inside ``--out`` and moved into place when complete
+(:class:`uvms.files.RunFolder`). A rerun of the same configuration replaces only the files its
+earlier run recorded in ``run.json`` (and removes those it does not write again: no stale
+figures); anything else in the folder is never touched. A folder holding another
+configuration's run is replaced only with ``--overwrite``; a non-empty folder that is not a
+uvms output is never written into. Exit status: 0 the summary says success, 1 a failed run
+(its reason on the last line), 2 a usage error (docs/conventions.md).
 
 ``--controller module:Name`` (or ``path/file.py:Name``) runs your own controller on the
 scenario's plant, contact and initial state: a class is instantiated as ``Name(model, task)``
