@@ -10,11 +10,14 @@ and Inf are ``null``), ``config.json``, ``timeseries.csv``, ``animation.html`` (
 self-contained file; ``--no-animation`` leaves it out) and ``run.json`` (package version,
 configuration, sha256 of every file); with ``--plots`` also the six figures. The figures take
 longer to draw than the 150 s simulation takes to run, so they are drawn only when asked.
-Everything is checked before the simulation starts, written into a hidden folder beside
-``--out`` and moved into place when complete. A rerun of the same configuration replaces that
-run's files; a folder holding another configuration's run is replaced only with
-``--overwrite`` (all its files go: no stale figures beside new data); a non-empty folder that
-is not a uvms run is never touched.
+Everything is checked, and the folder locked, before anything compiles or runs; the files are
+written into a hidden folder inside ``--out`` and moved into place when complete
+(:class:`uvms.files.RunFolder`). A rerun of the same configuration replaces only the files its
+earlier run recorded in ``run.json`` (and removes those it does not write again: no stale
+figures); anything else in the folder is never touched. A folder holding another
+configuration's run is replaced only with ``--overwrite``; a non-empty folder that is not a
+uvms output is never written into. Exit status: 0 the summary says success, 1 a failed run
+(its reason on the last line), 2 a usage error (docs/conventions.md).
 
 ``--controller module:Name`` (or ``path/file.py:Name``) runs your own controller on the
 scenario's plant, contact and initial state: a class is instantiated as ``Name(model, task)``
@@ -35,7 +38,7 @@ import sys
 from pathlib import Path
 
 from uvms.cli import types as T
-from uvms.errors import ConfigError
+from uvms.errors import ConfigError, one_line
 
 # flag -> ScenarioConfig key; a flag left out keeps the --config file's value (or the default)
 FLAGS = {
@@ -89,12 +92,12 @@ def scenario_from_args(args):
     """The validated ScenarioConfig of ``--config`` and the flags (flags win)."""
     from pydantic import ValidationError
 
-    from uvms.cli.common import load_yaml_mapping
+    from uvms.experiments.sweep import load_yaml_mapping
     from uvms.errors import format_validation_error
     from uvms.experiments.scenario import ScenarioConfig
 
-    data = load_yaml_mapping(args.config, "--config") if args.config else {}
-    if not args.config:
+    data = load_yaml_mapping(args.config, "--config") if args.config is not None else {}
+    if args.config is None:
         missing = [f"--{f}" for f in REQUIRED_WITHOUT_CONFIG if getattr(args, f) is None
                    and not (f == "strategy" and args.controller is not None)]
         if missing:
@@ -122,7 +125,7 @@ def scenario_from_args(args):
 
 def _user_controller(spec, est, task):
     """The controller named by ``--controller``: a class built as ``Name(model, task)``, or a function."""
-    from uvms.cli.common import import_object
+    from uvms.cli.common import CheckedController, import_object
     from uvms.sim.simulator import as_controller
 
     mod, name = spec
@@ -134,7 +137,7 @@ def _user_controller(spec, est, task):
             raise ConfigError(f"--controller {mod}:{name}: {name}(model, task) failed: "
                               f"{type(exc).__name__}: {exc}") from None
     try:
-        return as_controller(obj)
+        return CheckedController(as_controller(obj), f"{mod}:{name}", est.nv)
     except TypeError as exc:
         raise ConfigError(f"--controller {mod}:{name}: {exc}") from None
 
@@ -155,55 +158,70 @@ def _user_task(spec, cfg):
 
 
 def cmd_run(args) -> int:
-    from uvms.cli.common import check_model_arg, compile_notice, light_exit
+    from uvms.cli.common import check_log_memory, check_model_arg, compile_notice, light_exit
     from uvms.files import RunFolder
 
     if args.controller is None and args.task is None:  # user code may leave a file for the final collection
         light_exit()
 
+    # the cheap checks first: arguments, the model file, the output folder, the log's size
     cfg, where = scenario_from_args(args)
-    check_model_arg(cfg.model, where["model"])
+    model = check_model_arg(cfg.model, where["model"])
+    check_log_memory(model, cfg.duration, cfg.control_rate, where["duration"])
+    spec = f"{args.controller[0]}:{args.controller[1]}" if args.controller else None
+    task_spec = f"{args.task[0]}:{args.task[1]}" if args.task else None
+    out = args.out if args.out is not None else f"out/run-{cfg.strategy if spec is None else 'custom'}"
+    identity = {"config": cfg.model_dump(mode="json"), "controller": spec}
+    if task_spec:
+        identity["task"] = task_spec
+    folder = RunFolder(out, identity, "--out", args.overwrite, outputs=RUN_FILES)
+    try:
+        return _run_in(folder, args, cfg, spec, task_spec, compile_notice)
+    finally:
+        folder.discard()  # after an error, Ctrl-C or a run that could not start: the folder as it was
+
+
+#: the names ``uvms run`` may write into its folder (besides the figures of --plots)
+RUN_FILES = ("summary.json", "config.json", "timeseries.csv", "animation.html")
+
+
+def _run_in(folder, args, cfg, spec, task_spec, compile_notice) -> int:
+    import warnings
+
     compile_notice(strategies=() if args.controller is not None else (cfg.strategy,))  # says so; on every core
 
     from uvms.experiments import scenario as S
 
-    import warnings
-
+    label = spec or cfg.strategy
     task = _user_task(args.task, cfg) if args.task else None
     with warnings.catch_warnings(record=True) as caught:  # F_des above the feasible force: one line
         warnings.simplefilter("always")
-        setup = S.setup(cfg, task)  # a goal inside the vehicle... before any output
-        ctrl = (_user_controller(args.controller, setup.estimate, S.contact_task(cfg)) if args.controller
-                else S.strategy_controller(setup))
+        try:
+            setup = S.setup(cfg, task)  # a goal inside the vehicle... before any output
+            ctrl = (_user_controller(args.controller, setup.estimate, S.contact_task(cfg)) if args.controller
+                    else S.strategy_controller(setup))
+        except ConfigError:
+            raise
+        except ValueError as exc:  # the scenario cannot be run (no posture holds any force): a failed run
+            print(f"{label}: FAILED: {one_line(exc)}", file=sys.stderr)
+            return 1
     for w in caught:
         print(f"uvms run: warning: {w.message}", file=sys.stderr)
-    spec = f"{args.controller[0]}:{args.controller[1]}" if args.controller else None
-    label = spec or cfg.strategy
-    out = Path(args.out or f"out/run-{cfg.strategy if spec is None else 'custom'}")
-    task_spec = f"{args.task[0]}:{args.task[1]}" if args.task else None
-    identity = {"config": cfg.model_dump(mode="json"), "controller": spec}
+    if folder.rerun:
+        print(f"uvms run: {folder.out} holds a run of this configuration: replacing its files", file=sys.stderr)
+    elif folder.replaced:
+        print(f"uvms run: --overwrite: replacing the run of another configuration in {folder.out}", file=sys.stderr)
+    episode = _run(cfg, setup, ctrl, label, quiet=args.json and not sys.stderr.isatty())
+    summary = episode.to_dict()
+    if spec:
+        summary.update(strategy="custom", controller=spec)
     if task_spec:
-        identity["task"] = task_spec
-    folder = RunFolder(out, identity, "--out", args.overwrite)
-    try:
-        if folder.rerun:
-            print(f"uvms run: {out} holds a run of this configuration: replacing its files", file=sys.stderr)
-        elif folder.replaced:
-            print(f"uvms run: --overwrite: replacing the run of another configuration in {out}", file=sys.stderr)
-        episode = _run(cfg, setup, ctrl, label, quiet=args.json and not sys.stderr.isatty())
-        summary = episode.to_dict()
-        if spec:
-            summary.update(strategy="custom", controller=spec)
-        if task_spec:
-            summary["task"] = task_spec
-        files = write_run_files(folder.tmp, cfg, episode.result, summary, plots=args.plots,
-                                animation=not args.no_animation)
-        files = folder.commit(files)
-    except BaseException:
-        folder.discard()
-        raise
-    _report(summary, setup.task.report(episode), label, files, out, args.json)
-    return 1 if episode.diverged else 0
+        summary["task"] = task_spec
+    files = write_run_files(folder.tmp, cfg, episode.result, summary, plots=args.plots,
+                            animation=not args.no_animation)
+    files = folder.commit(files)
+    _report(summary, setup.task.report(episode), label, files, folder.out, args.json)
+    return 0 if episode.success else 1  # docs/conventions.md: exit statuses
 
 
 def _run(cfg, setup, ctrl, label, quiet):
@@ -213,17 +231,20 @@ def _run(cfg, setup, ctrl, label, quiet):
     from uvms.experiments.scenario import run_episode
 
     bar = tqdm(total=round(cfg.duration, 1), unit="s sim", desc=label, file=sys.stderr, disable=quiet,
-               bar_format="{l_bar}{bar}| {n:.1f}/{total:.0f} s [{elapsed}]", mininterval=0.25)
+               bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} s [{elapsed}]", mininterval=0.25)
 
     def progress(t, total):
         if int(t * 10) % 50 == 0:
             bar.n = round(t, 1)
             bar.refresh()
 
+    completed = False
     try:
         episode = run_episode(setup, ctrl, progress)
-        bar.n = bar.total if not episode.diverged else bar.n
+        completed = not episode.error and not episode.termination
     finally:
+        if completed:  # a failure or Ctrl-C leaves the bar where the run stopped
+            bar.n = bar.total
         bar.close()
     return episode
 

@@ -161,7 +161,7 @@ class Task:
     def get_termination(self, physics: Physics) -> tuple[bool, list[str]]:
         """Whether the episode ends now, and why. Default: when the physics diverged."""
         if physics.error is not None:
-            return True, [f"diverged: {physics.error}"]
+            return True, [physics.error.failure()]
         return False, []
 
     def log(self, physics: Physics) -> dict[str, float]:
@@ -229,7 +229,8 @@ class EpisodeResult:
 
     @property
     def diverged(self) -> bool:
-        return self.error is not None
+        """Whether the plant diverged (a controller's own failure is not a divergence)."""
+        return self.error is not None and self.error.diverged
 
     @property
     def reason(self) -> str:
@@ -319,10 +320,14 @@ class Episode:
         self.rng = np.random.default_rng(seed)
         self.task.initialize_episode(self.physics, self.rng)
         self._meas = self.physics.measurement()
-        if self.controller is not None:
-            self.controller.reset(self._meas)
-        self._recorder = Recorder(self.physics.model, max(int(capacity), 1))
         self._termination: list[str] = []
+        if self.controller is not None:
+            try:
+                self.controller.reset(self._meas)
+            except SimulationError as exc:  # the controller's reset failed: the episode ends at once
+                self.physics.error = exc
+                self._termination = [exc.failure()]
+        self._recorder = Recorder(self.physics.model, max(int(capacity), 1))
         return self.task.get_observation(self.physics)
 
     def _command(self, action) -> np.ndarray | None:
@@ -330,7 +335,11 @@ class Episode:
         if action is None:
             if self.controller is None:
                 raise ValueError("action: required (this episode has no controller)")
-            tau = self.controller(self._meas)
+            try:
+                tau = self.controller(self._meas)
+            except SimulationError as exc:  # the controller failed (uvms.cli.common.CheckedController)
+                ph.error = exc
+                return None
         else:
             tau = self.task.before_step(action, ph)
         return ph.check_command(tau)
@@ -340,7 +349,10 @@ class Episode:
         k = ph.tick
         if k >= len(rec.t):
             _grow(rec, max(2 * len(rec.t), k + 1))
-        row = dict(self.controller.log()) if self.controller is not None else {}
+        try:
+            row = dict(self.controller.log()) if self.controller is not None else {}
+        except SimulationError as exc:  # the controller's log failed: the row keeps the state only
+            ph.error, row = exc, {}
         for key, val in self.task.log(ph).items():
             row.setdefault(key, val)
         ph._kinematics()
@@ -375,7 +387,7 @@ class Episode:
             self._meas = ph.measurement()
         terminated, reasons = self.task.get_termination(ph)
         if ph.error is not None and not terminated:  # the physics cannot go on, whatever the task says
-            terminated, reasons = True, [f"diverged: {ph.error}"]
+            terminated, reasons = True, [ph.error.failure()]
         if terminated:
             self._termination = list(reasons)
         return tau, bool(terminated), list(reasons)
@@ -400,17 +412,18 @@ class Episode:
         n_ticks = int(math.floor(duration * ph.simulator.control_rate + 1e-9))
         t0 = time.perf_counter()
         self.reset(seed, capacity=n_ticks + 1)
-        for _ in range(n_ticks):
-            if self._advance(None)[1]:
-                break
-            if progress is not None:
-                progress(ph.t, duration)
-        else:  # the final row: the command at the end, recorded and not applied
-            tau = self._command(None)
-            if tau is not None:
-                self._record(tau)
-            else:
-                self._termination = self.task.get_termination(ph)[1] or [f"diverged: {ph.error}"]
+        if not self._termination:  # (a controller whose reset failed ends the episode at once)
+            for _ in range(n_ticks):
+                if self._advance(None)[1]:
+                    break
+                if progress is not None:
+                    progress(ph.t, duration)
+            else:  # the final row: the command at the end, recorded and not applied
+                tau = self._command(None)
+                if tau is not None:
+                    self._record(tau)
+                else:
+                    self._termination = self.task.get_termination(ph)[1] or [ph.error.failure()]
         wall = time.perf_counter() - t0
         return self.result(duration, wall)
 
