@@ -190,4 +190,5 @@ def test_a_user_controller_does_not_build_the_strategys(tmp_path, capsys, monkey
     rc = main(["run", "--goal", "2", "0", "-2", "--stiffness", "1e4", "--force", "50", "--duration", "1",
                "--controller", f"{mod}:zero", "--json", "--no-animation", "--out", str(tmp_path / "r")])
     s = json.loads(capsys.readouterr().out)
-    assert rc == 0 and s["strategy"] == "custom" and s["samples"] == 11
+    # a 1 s run never reaches the object: a failed run, exit status 1 (docs/conventions.md)
+    assert rc == 1 and s["strategy"] == "custom" and s["samples"] == 11 and s["reasons"] == ["no contact"]
