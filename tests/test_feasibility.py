@@ -209,3 +209,32 @@ def test_sweep_checks_force_des_before_running(tmp_path):
     p = subprocess.run([sys.executable, "-m", "uvms.cli", "sweep", str(spec), "--out", str(tmp_path / "p"),
                         "--workers", "1", "--no-progress"], capture_output=True, text=True)
     assert p.returncode == 2 and p.stderr.count("\n") == 1 and "90 N is above" in p.stderr, p.stderr
+
+
+def test_cli_feasible_on_a_dry_urdf_says_it_has_no_actuator_limits(tmp_path):
+    """A bare URDF carries no actuation (vehicle_force_limits infinite): no force bound exists, and
+    ``uvms feasible`` says so instead of an optimiser's stray "1.0 N, binding: none"."""
+    urdf = tmp_path / "dry.urdf"
+    urdf.write_text(uvms.load_model("nessie-hdt").to_urdf())
+    p = _cli("--goal", "2", "0", "-2", "--model", str(urdf))
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.startswith("feasible force: unbounded") and "no actuator limits" in p.stdout, p.stdout
+    assert "1.0 N" not in p.stdout and "binding: none" not in p.stdout
+    p = _cli("--goal", "2", "0", "-2", "--model", str(urdf), "--json", "--strategy", "decoupled")
+    out = json.loads(p.stdout)  # strict JSON: the unbounded force is null, the reason in binding
+    assert p.returncode == 0 and out["force_n"] is None and "no actuator limits" in out["binding"][0]
+
+
+def test_feasibility_does_not_import_the_scenario():
+    """Imports point one way: experiments.scenario uses experiments.feasibility, never the reverse."""
+    code = ("import sys, uvms.experiments.feasibility; "
+            "print('uvms.experiments.scenario' in sys.modules)")
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert p.returncode == 0 and p.stdout.strip() == "False", p.stderr
+    import ast
+    import inspect
+
+    tree = ast.parse(inspect.getsource(F))
+    names = {a.name for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module for a in n.names} | {
+        n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module}
+    assert not any("scenario" in x for x in names), names

@@ -23,9 +23,18 @@ viscosity 1e-3), buoyancy as per-body gravity compensation (rho V / m), the uvms
 friction as joint damping. It is the same tree doing comparable work, not the same
 hydrodynamic model; the comparison is one of cost.
 
-Targets: our RK4 step <= 0.5 x MuJoCo's RK4 step; >= 100x real time at dt = 1 ms; the closed
-loop of both strategies >= 150x real time and ``uvms run`` of the 150 s scenario within 2 s
-(issue 9). A miss is printed (MISS), never raised: benchmarks print, tests never time.
+* MuJoCo simulating the same tree for the scenario's 150 s, RK4 at 1 ms, in one
+  ``mj_step(nstep=150000)`` (:func:`mujoco_scenario_time`);
+* the first command after an install (:func:`first_compile_times`): ``uvms run`` of the paper's
+  coupled case in a new process whose numba cache is empty (``NUMBA_CACHE_DIR`` a temporary
+  folder: the kernels cached beside the package are left alone), then a decoupled run on that
+  cache, which must compile nothing.
+
+Targets: our RK4 step <= 0.5 x MuJoCo's RK4 step; >= 100x real time at dt = 1 ms (issue 9); and
+(issue 16) as ratios measured in the same run: the closed loop of both strategies at >= 90% of the
+plant alone's rate, the whole ``uvms run`` of the 150 s case in <= 0.7x the time MuJoCo takes to
+simulate it, and the first command compiling every kernel once in <= 30 s of wall time. A miss is
+printed (MISS), never raised: benchmarks print, tests never time.
 """
 from __future__ import annotations
 
@@ -41,8 +50,9 @@ import numpy as np
 DT = 1e-3
 STEP_RATIO_TARGET = 0.5  # our RK4 step / MuJoCo's RK4 step
 RTF_TARGET = 100.0  # simulated seconds per wall second at dt = 1 ms
-CLOSED_LOOP_TARGET = 150.0  # closed loop (plant + compiled controller + log), x real time
-RUN_COMMAND_TARGET_S = 2.0  # the whole `uvms run` process for the 150 s scenario
+CLOSED_LOOP_RATIO_TARGET = 0.9  # closed loop (plant + compiled controller + log) / plant alone, rates
+RUN_VS_MUJOCO_TARGET = 0.7  # the whole `uvms run` process / MuJoCo simulating the same 150 s, RK4, 1 ms
+FIRST_COMPILE_TARGET_S = 30.0  # the first command after an install: every kernel compiled, wall time
 SCENARIO_DURATION = 150.0
 Q_ARM = (0.0, -0.4, 1.2, 0.0, -0.8, 0.0)
 # batch sizes: calls (or steps) timed together in one repeat
@@ -406,6 +416,54 @@ def run_command_times(repeats: int = 3) -> dict:
                 samples_wall_s=walls, version_wall_s=floor)
 
 
+def mujoco_scenario_time(mjm, model, repeats: int = 1, duration: float = SCENARIO_DURATION) -> dict:
+    """Wall time of MuJoCo simulating ``duration`` s of the same tree from the bench state, RK4 at
+    1 ms, in one ``mj_step(nstep=N)`` (a loop in C), median over ``repeats``."""
+    mujoco = _require_mujoco()
+    d = mujoco.MjData(mjm)
+    q0, v0, tau = bench_state(model)
+    n = int(round(duration / mjm.opt.timestep))
+    walls = []
+    for _ in range(repeats):
+        _mj_set_state(mujoco, mjm, d, q0, v0, tau)
+        t0 = time.perf_counter()
+        mujoco.mj_step(mjm, d, nstep=n)
+        walls.append(time.perf_counter() - t0)
+    return dict(label=f"MuJoCo, {duration:g} s, RK4 at {mjm.opt.timestep * 1e3:g} ms", wall_s=statistics.median(walls),
+                samples_wall_s=walls)
+
+
+def first_compile_times() -> dict:
+    """The first commands after an install, each a new process on an empty numba cache of its own
+    (``NUMBA_CACHE_DIR``, a temporary folder): ``uvms run`` of the paper's coupled case for 1 s
+    (wall time: start-up, the compilation of every kernel, the run), then the decoupled one on the
+    cache the first left, which should compile nothing (its wall time, and whether it said it
+    compiled)."""
+    import subprocess
+    import sys
+    import tempfile
+
+    from uvms.cli.common import NOTICE
+
+    with tempfile.TemporaryDirectory() as tmp:
+        env = {**os.environ, "NUMBA_CACHE_DIR": os.path.join(tmp, "numba")}
+
+        def once(strategy):
+            args = [sys.executable, "-m", "uvms", *RUN_ARGS, "--duration", "1", "--out", os.path.join(tmp, strategy)]
+            args[args.index("coupled")] = strategy
+            t0 = time.perf_counter()
+            p = subprocess.run(args, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+            wall = time.perf_counter() - t0
+            if p.returncode != 0:
+                raise RuntimeError(f"first-command bench: uvms run --strategy {strategy} failed: {p.stderr.strip()}")
+            return wall, NOTICE.split("...")[0] in p.stderr
+
+        first, _ = once("coupled")
+        second, compiled_again = once("decoupled")
+    return dict(label="first command after an install (uvms run, empty numba cache)", wall_s=first,
+                second_wall_s=second, second_compiled=compiled_again)
+
+
 def run_bench(model_name: str = "nessie-hdt", repeats: int = 5, log=None) -> dict:
     """Every figure of ``uvms bench`` as a dict (seconds, ratios, PASS/MISS flags)."""
     import uvms
@@ -443,6 +501,10 @@ def run_bench(model_name: str = "nessie-hdt", repeats: int = 5, log=None) -> dic
     full = full_scenario_times(max(1, min(repeats, 3)))
     say("timing the whole `uvms run` command ...")
     cmd = run_command_times(max(1, min(repeats, 3)))
+    say(f"timing MuJoCo simulating {SCENARIO_DURATION:g} s ...")
+    mj150 = mujoco_scenario_time(mjm, model, max(1, min(repeats, 3)))
+    say("timing the first command after an install (compiling every kernel into an empty cache) ...")
+    first = first_compile_times()
 
     step_ratio = ours["rk4_step_s"] / theirs["mj_step_rk4_s"]
     plant_rtf = DT / ours["rk4_step_s"]
@@ -467,6 +529,8 @@ def run_bench(model_name: str = "nessie-hdt", repeats: int = 5, log=None) -> dic
             scenario=scen,
             full_scenarios=full,
             run_command=cmd,
+            mujoco_scenario=mj150,
+            first_command=first,
         ),
         targets=[
             dict(name=f"RK4 step <= {STEP_RATIO_TARGET:g} x MuJoCo's RK4 step", value=step_ratio,
@@ -475,11 +539,16 @@ def run_bench(model_name: str = "nessie-hdt", repeats: int = 5, log=None) -> dic
                  limit=RTF_TARGET, unit="x real time", passed=bool(plant_rtf >= RTF_TARGET)),
             dict(name=f">= {RTF_TARGET:g}x real time, {scen['duration_s']:g} s scenario ({scen['label']})",
                  value=scen["rtf"], limit=RTF_TARGET, unit="x real time", passed=bool(scen["rtf"] >= RTF_TARGET)),
-            *[dict(name=f">= {CLOSED_LOOP_TARGET:g}x real time, {f['label']}", value=f["rtf"],
-                   limit=CLOSED_LOOP_TARGET, unit="x real time", passed=bool(f["rtf"] >= CLOSED_LOOP_TARGET))
+            *[dict(name=f"{f['label']} >= {CLOSED_LOOP_RATIO_TARGET:g} x the plant alone's rate",
+                   value=f["rtf"] / plant_rtf, limit=CLOSED_LOOP_RATIO_TARGET, unit="x",
+                   passed=bool(f["rtf"] / plant_rtf >= CLOSED_LOOP_RATIO_TARGET))
               for f in full],
-            dict(name=f"{cmd['label']} <= {RUN_COMMAND_TARGET_S:g} s", value=cmd["wall_s"],
-                 limit=RUN_COMMAND_TARGET_S, unit="s", passed=bool(cmd["wall_s"] <= RUN_COMMAND_TARGET_S)),
+            dict(name=f"whole `uvms run`, 150 s <= {RUN_VS_MUJOCO_TARGET:g} x MuJoCo simulating it",
+                 value=cmd["wall_s"] / mj150["wall_s"], limit=RUN_VS_MUJOCO_TARGET, unit="x",
+                 passed=bool(cmd["wall_s"] / mj150["wall_s"] <= RUN_VS_MUJOCO_TARGET)),
+            dict(name=f"first command, every kernel compiled once <= {FIRST_COMPILE_TARGET_S:g} s wall",
+                 value=first["wall_s"], limit=FIRST_COMPILE_TARGET_S, unit="s",
+                 passed=bool(first["wall_s"] <= FIRST_COMPILE_TARGET_S and not first["second_compiled"])),
         ],
     )
 
@@ -538,6 +607,12 @@ def format_report(res: dict) -> str:
         *([f"  {rt['run_command']['label']}: {rt['run_command']['wall_s']:.2f} s wall "
            f"(`uvms --version` in the same run: {rt['run_command']['version_wall_s']:.2f} s)"]
           if rt.get("run_command") else []),
+        *([f"  {rt['mujoco_scenario']['label']}: {rt['mujoco_scenario']['wall_s']:.2f} s wall"]
+          if rt.get("mujoco_scenario") else []),
+        *([f"  {rt['first_command']['label']}: {rt['first_command']['wall_s']:.1f} s wall; then a decoupled run: "
+           f"{rt['first_command']['second_wall_s']:.1f} s, "
+           f"{'COMPILED AGAIN' if rt['first_command']['second_compiled'] else 'compiled nothing'}"]
+          if rt.get("first_command") else []),
         "",
         "targets:",
     ]

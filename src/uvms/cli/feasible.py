@@ -55,7 +55,11 @@ def cmd_feasible(args) -> int:
     cap = F.feasible_force(model, args.goal, args.normal, args.strategy, reserve=reserve, **kw)
     phys = F.feasible_force(model, args.goal, args.normal, args.strategy, reserve=0.0, **kw) if reserve > 0 else None
     if args.json:
-        out = {"force_n": cap.force_n, "thrust": None if cap.thrust is None else cap.thrust.tolist(), "physical_max_n": (phys or cap).force_n, "reserve": cap.reserve,
+        def finite(x):  # strict JSON: an unbounded force (no actuator limits) is null, its reason in binding
+            return x if math.isfinite(x) else None
+
+        out = {"force_n": finite(cap.force_n), "thrust": None if cap.thrust is None else cap.thrust.tolist(),
+               "physical_max_n": finite((phys or cap).force_n), "reserve": cap.reserve,
                "strategy": args.strategy, "model": model.name, "goal": list(args.goal), "normal": list(args.normal),
                "posture": dict(zip(cap.joint_names, cap.posture.tolist())), "q": cap.q.tolist(),
                "rpy_deg": [math.degrees(a) for a in cap.rpy], "tau": cap.tau.tolist(), "binding": list(cap.binding),

@@ -42,8 +42,9 @@ def cmd_sweep(args) -> int:
         import warnings
 
         from uvms.experiments.feasibility import FeasibilityWarning, check_sweep
+        from uvms.experiments.scenario import parse_config
 
-        for msg in check_sweep(configs):
+        for msg in check_sweep([parse_config(c) for c in configs]):
             print(f"uvms sweep: warning: {msg}", file=sys.stderr)
         warnings.simplefilter("ignore", FeasibilityWarning)  # said once here, not once per run
     if args.scheduler is None and args.workers != 1:

@@ -18,7 +18,9 @@ when
   fixes that angle where the restoring moment balances the force's;
 * every joint torque stays within ``model.effort_limit``;
 * the joints stay ``joint_margin`` inside their position limits;
-* nothing but the end-effector crosses the object's plane.
+* nothing but the end-effector crosses the object's plane: the link origins and the vehicle's
+  clearance points (its hull) where the optimiser places them; where the caller fixes the
+  vehicle's position, only the bodies the posture moves (:func:`_moving_bodies`).
 
 :func:`max_contact_force` maximises F over the configurations the strategy may choose: the arm's
 posture (unless given), the vehicle's attitude angles listed in ``free_attitude`` (the others
@@ -89,7 +91,8 @@ def max_contact_force(model, goal_W, normal_W=(1.0, 0.0, 0.0), *, free_attitude=
     thrusters : optional ``uvms.control.allocation.ThrusterSet``: the vehicle's actuation is its
         polytope instead of the box of ``model.vehicle_force_limits``.
     clearance_points_B : extra points of the vehicle (body frame, e.g. the hull's nose and tail)
-        that must stay ``clearance`` behind the object's plane, as every link origin does.
+        that must stay ``clearance`` behind the object's plane, as every link origin does; not
+        checked with ``vehicle_position`` given (the vehicle is where the caller put it).
     max_tilt : bound on the free roll and pitch angles, rad (yaw: +-pi).
     starts : joint postures to start the optimiser from (default: zeros and mid-range, clipped into
         the limits, and ``n_random`` seeded random postures).
@@ -135,6 +138,7 @@ def max_contact_force(model, goal_W, normal_W=(1.0, 0.0, 0.0), *, free_attitude=
     nt = 0 if thrusters is None else thrusters.n
     na, nq_free = len(i_att), (0 if fixed_posture else nj)
     hull = np.asarray(clearance_points_B, dtype=float).reshape(-1, 3)
+    moving = _moving_bodies(model, vehicle_position)
     zero = np.zeros(model.nv)
 
     def config(x) -> np.ndarray:
@@ -159,8 +163,9 @@ def max_contact_force(model, goal_W, normal_W=(1.0, 0.0, 0.0), *, free_attitude=
             J = end_effector_jacobian(model, data, q)[:3]
             tau = g + x[0] * (J.T @ n)
             R, p = body_poses(model, data, q)
-            pts = np.vstack([p[:-1], q[:3] + hull @ R[0].T]) if len(hull) else p[:-1]
-            cache.clear()
+            pts = _clearance_points(p, R, q, hull, moving)
+            if len(cache) >= 256:  # the finite differences of every constraint share the evaluations
+                cache.clear()
             sv = np.linalg.svd(J[:, 6:], compute_uv=False)
             cache[key] = (q, tau, pts, end_effector_pose(model, data, q)[:3, 3], sv)
         return cache[key]
@@ -187,7 +192,7 @@ def max_contact_force(model, goal_W, normal_W=(1.0, 0.0, 0.0), *, free_attitude=
         bounds += list(zip(-umax, umax))
 
     if fixed_posture and not na and nt == 0 and force is None:
-        return _fixed(model, config(np.zeros(1)), n, data, lim_v, eff, goal, clearance, hull, reserve)
+        return _fixed(model, config(np.zeros(1)), n, data, lim_v, eff, goal, clearance, hull, reserve, moving)
     sigma0 = 0.25 * model.arm_length  # the arm's Jacobian singular values are compared with this, m/rad
     mid_j, half_j = 0.5 * (lo_j + hi_j), np.maximum(0.5 * (hi_j - lo_j), 1e-6)
     lim_all = np.concatenate([np.where(act, lim_v, 1.0), eff])
@@ -310,7 +315,28 @@ def _binding(model, x, tau, lim_v, eff, lo_j, hi_j, fixed_posture, na, thrusters
 
 
 
-def _fixed(model, q, n, data, lim_v, eff, goal, clearance, hull, reserve) -> Capacity:
+def _moving_bodies(model, vehicle_position) -> np.ndarray:
+    """Which bodies' origins the clearance constrains (the end-effector's body, the last, never:
+    it is at the goal). With the vehicle's position free, every other body and the vehicle's
+    ``clearance_points_B``. With it given (the decoupled strategy's stop point), only the bodies the
+    posture moves: the vehicle and the bodies fixed to it are where the caller put them, and the
+    simulated object is touched by the end-effector alone, so they cannot limit the force."""
+    nb = len(model.parent)
+    keep = np.ones(nb, dtype=bool)
+    keep[-1] = False
+    if vehicle_position is not None:
+        keep &= np.asarray(model.parent) > 0  # -1: the vehicle; 0: a body fixed to it by its joint's origin
+    return keep
+
+
+def _clearance_points(p, R, q, hull, moving) -> np.ndarray:
+    """The points kept ``clearance`` behind the object's plane (_moving_bodies)."""
+    if len(hull) and moving[0]:
+        return np.vstack([p[moving], q[:3] + hull @ R[0].T])
+    return p[moving]
+
+
+def _fixed(model, q, n, data, lim_v, eff, goal, clearance, hull, reserve, moving) -> Capacity:
     """Nothing to choose but F: tau = g + F c is linear in F, each limit bounds F directly."""
     zero = np.zeros(model.nv)
     g = inverse_dynamics(model, data, q, zero, zero)
@@ -342,7 +368,7 @@ def _fixed(model, q, n, data, lim_v, eff, goal, clearance, hull, reserve) -> Cap
         elif abs(b - hi) <= 1e-12:
             why.append(f"{names[i]} at its limit ({lim[i]:.1f})")
     R, p = body_poses(model, data, q)
-    pts = np.vstack([p[:-1], q[:3] + hull @ R[0].T]) if len(hull) else p[:-1]
+    pts = _clearance_points(p, R, q, hull, moving)
     if np.any(-(pts - goal) @ n < clearance):
         hi, why = 0.0, ["clearance: the vehicle or a link reaches the object's plane"]
     F = hi if (np.isfinite(hi) and hi >= lo) else 0.0

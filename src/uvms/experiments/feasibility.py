@@ -24,7 +24,7 @@ import warnings
 
 import numpy as np
 
-from uvms.control.capacity import Capacity, cached_max_contact_force
+from uvms.control.capacity import AXES, Capacity, cached_max_contact_force
 from uvms.errors import ConfigError
 
 STRATEGIES = ("coupled", "decoupled", "free")
@@ -76,6 +76,9 @@ def feasible_force(model, goal_W, normal_W=(1.0, 0.0, 0.0), strategy: str = "cou
     (uvms.control.cache): the same inputs give it back bit-identical without solving again."""
     if strategy not in STRATEGIES:
         raise ConfigError(f"strategy: expected one of {', '.join(STRATEGIES)}, got {strategy!r}")
+    unlimited = unlimited_axes(model)
+    if unlimited:
+        return _unbounded(model, unlimited)
     if hull_length is None:
         hull_length = HULL_LENGTH.get(model.name)
     kw = dict(reserve=reserve, clearance_points_B=hull_points_B(hull_length) if hull_length else ())
@@ -96,6 +99,24 @@ def feasible_force(model, goal_W, normal_W=(1.0, 0.0, 0.0), strategy: str = "cou
     p_WB = decoupled_stop_point(model, goal_W, L, trajectory_time, stop_decel)
     return cached_max_contact_force(model, goal_W, normal_W, free_attitude=passive, vehicle_position=p_WB,
                              max_tilt=math.radians(max_tilt_deg), **kw)
+
+
+def unlimited_axes(model) -> tuple[str, ...]:
+    """The vehicle axes without an actuator limit (an infinite entry of ``vehicle_force_limits``):
+    every axis of a dry URDF, which carries no actuation (docs/model-files.md)."""
+    lim = np.asarray(model.vehicle_force_limits, dtype=float)
+    return tuple(a for a, x in zip(AXES, lim) if not np.isfinite(x))
+
+
+def _unbounded(model, axes) -> Capacity:
+    """The answer for a vehicle without actuator limits: no finite bound. A vehicle that can react
+    any wrench leaves only the joints' torques, and those vanish when the arm pushes along its own
+    line (a stretched arm), so no force is out of reach; ``force_n`` is inf and ``binding`` says why."""
+    q = model.neutral()
+    q[7:] = 0.5 * (np.asarray(model.lower, dtype=float) + np.asarray(model.upper, dtype=float))
+    why = (f"the model {model.name!r} has no actuator limits on {', '.join(axes)} (a bare URDF carries "
+           "no actuation; give it in a model file's actuation.vehicle_force_limits, docs/model-files.md)",)
+    return Capacity(math.inf, q, np.zeros(model.nv), why, (), 0.0, joint_names=tuple(model.joint_names))
 
 
 _MEMO: dict = {}  # per process, on top of the on-disk cache of the optimum
@@ -138,6 +159,8 @@ def check_force(cfg, strict: bool = False, model=None) -> tuple[Capacity, str | 
 
 def describe(cap: Capacity, strategy: str, physical: Capacity | None = None) -> str:
     """Human-readable lines for ``uvms feasible``."""
+    if not math.isfinite(cap.force_n):
+        return f"feasible force: unbounded (strategy {strategy}): {cap.binding[0]}"
     lines = [f"feasible force: {cap.force_n:.1f} N (strategy {strategy}, {100 * cap.reserve:.0f}% of every "
              "actuator limit kept in reserve)"]
     if physical is not None:
@@ -154,12 +177,11 @@ def describe(cap: Capacity, strategy: str, physical: Capacity | None = None) -> 
 def check_sweep(configs) -> list[str]:
     """The F_des check of a sweep, before it runs: one line per distinct (model, strategy, goal,
     F_des) above the feasible force; a configuration with ``strict_force`` raises ConfigError.
-    ``configs``: the scenario configurations (dicts) of ``uvms.experiments.sweep.expand``."""
-    from uvms.experiments.scenario import parse_config
-
+    ``configs``: validated scenario configurations (``uvms.experiments.scenario.parse_config`` of
+    ``uvms.experiments.sweep.expand``'s dicts; this module is below the scenario's and does not
+    import it)."""
     seen, msgs = set(), []
-    for c in configs:
-        cfg = parse_config(c)
+    for cfg in configs:
         if cfg.strategy not in ("coupled", "decoupled"):
             continue
         key = (cfg.model, cfg.strategy, tuple(cfg.goal), cfg.force_des, cfg.threshold, cfg.thrusters)
