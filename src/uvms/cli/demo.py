@@ -24,6 +24,6 @@ def cmd_demo(args) -> int:
     from uvms.cli.common import compile_notice
 
     check_output_dir(args.out, "--out")
-    compile_notice()
+    compile_notice(warm=True)  # every kernel once, as every first command does
     settle(args.out, args.duration)
     return 0

@@ -141,7 +141,8 @@ def cmd_run(args) -> int:
 
     cfg, where = scenario_from_args(args)
     check_model_arg(cfg.model, where["model"])
-    compile_notice(strategies=() if args.controller is not None else (cfg.strategy,))  # says so; on every core
+    # says so; on every core; every kernel once (both strategies'), so that no later command compiles again
+    compile_notice(warm=True)
 
     from uvms.experiments.scenario import build
 

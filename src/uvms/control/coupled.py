@@ -40,6 +40,7 @@ from uvms.control.estimate import ModelView
 from uvms.control.posture import PostureLaw, require_translation
 from uvms.control.sliding import smc_params
 from uvms.control.trajectory import Cycloid
+from uvms.dynamics.fastcall import bind, f64
 from uvms.dynamics.params import c_array
 
 
@@ -107,9 +108,12 @@ class CoupledController:
         )
         self._log_buf = np.zeros(len(LOG_KEYS))
         self._log = {}
+        self._ee_body = int(est_model.ee_body)
+        self._tick = None
 
     def reset(self, meas):
         s = self.view.snapshot(meas.q, meas.v, meas.wrench_E)
+        self._tick = None
         self.smc = CK.new_smc_state()
         traj = np.zeros((3, 3))
         traj[0], traj[1] = s.p_WE, np.asarray(self.task.goal_W, dtype=float)
@@ -125,12 +129,15 @@ class CoupledController:
         )
 
     def __call__(self, meas) -> np.ndarray:
-        m, view = self.model, self.view
-        ts = view.task_state(meas.q, meas.v)
+        view = self.view
+        q, v = f64(meas.q), f64(meas.v)
+        ts = view.task_state(q, v)
         W = view.data.W
-        tau = CK.coupled_tick(self.params, self.state, self.smc, float(meas.t), meas.q, meas.v,
-                              np.asarray(meas.wrench_E, dtype=float), W.Rw, W.pw, m.ee_body, ts.R_ee, ts.p_ee,
-                              ts.J, ts.Jn, ts.M, ts.b, ts.g, ts.h, self._log_buf)
+        args = (self.params, self.state, self.smc, float(meas.t), q, v, f64(meas.wrench_E), W.Rw, W.pw,
+                self._ee_body, ts.R_ee, ts.p_ee, ts.J, ts.Jn, ts.M, ts.b, ts.g, ts.h, self._log_buf)
+        if self._tick is None:  # the types stay those of the first tick's (uvms.dynamics.fastcall)
+            self._tick = bind(CK.coupled_tick, *args)
+        tau = self._tick(*args)
         self._log = dict(zip(LOG_KEYS, self._log_buf.tolist()))
         self._log["phase"] = 2.0
         return tau

@@ -47,6 +47,7 @@ from uvms.control.sliding import smc_params
 from uvms.control.task import tangent_basis
 from uvms.control.trajectory import Cycloid
 from uvms.dynamics import kernels as K
+from uvms.dynamics.fastcall import bind, f64
 from uvms.dynamics.params import c_array
 
 LOG_KEYS = ("ref_x", "ref_y", "ref_z", "f_n", "f_des", "force_active", "phase", "distance_to_goal",
@@ -186,9 +187,12 @@ class DecoupledController:
         self._n, self._goal = c_array(task.normal_W), c_array(task.goal_W)
         self._log_buf = np.zeros(len(LOG_KEYS))
         self._log = {}
+        self._ee_body, self._nv = int(est_model.ee_body), int(est_model.nv)
+        self._tick = None
 
     def reset(self, meas):
         s = self.view.snapshot(meas.q, meas.v, meas.wrench_E)
+        self._tick = None
         self._smc_reset()
         M_v = np.diag(s.M)[:6].copy()
         self.pilim = PILIM(sized_pilim(self.gains.pilim, M_v), self.model.vehicle_force_limits, self.period, M_v)
@@ -353,18 +357,21 @@ class DecoupledController:
         when it asks (Algorithm 1's switch, the reachability test, the joint-space path's
         reference, the approach bound's bounded least-squares correction)."""
         m, view, S = self.model, self.view, self.state
-        q, v, t = meas.q, meas.v, float(meas.t)
+        q, v, t = f64(meas.q), f64(meas.v), float(meas.t)
         ts = view.task_state(q, v)
         D, W = self._params(), view.data.W
-        wrench = np.asarray(meas.wrench_E, dtype=float)
-        tau = np.zeros(m.nv)
+        wrench = f64(meas.wrench_E)
+        tau = np.zeros(self._nv)
         log = self._log_buf
         while True:
             if S.sc[CK.D_USE_EXT] != 0.0:
                 S.ext[:] = np.concatenate(self._joint_ref(t))
                 K.kinematics(view.data.P, W, q)  # _joint_ref moved the kinematics off q
-            status = CK.decoupled_tick(D, S, self.smc, t, q, v, wrench, W.Rw, W.pw, m.ee_body, ts.R_ee, ts.p_ee,
-                                       ts.J, ts.Jn, ts.M, ts.b, ts.h, tau, log)
+            args = (D, S, self.smc, t, q, v, wrench, W.Rw, W.pw, self._ee_body, ts.R_ee, ts.p_ee, ts.J, ts.Jn, ts.M,
+                    ts.b, ts.h, tau, log)
+            if self._tick is None:  # the types stay those of the first tick's (uvms.dynamics.fastcall)
+                self._tick = bind(CK.decoupled_tick, *args)
+            status = self._tick(*args)
             if status == CK.TICK_SWITCH:
                 self._switch_now(meas, t)
             elif status == CK.TICK_REACH:

@@ -13,6 +13,7 @@ import numpy as np
 
 from uvms.control import kernels as CK
 from uvms.dynamics import kernels as K
+from uvms.dynamics.fastcall import bind, f64
 
 
 @dataclass
@@ -55,6 +56,7 @@ class ModelView:
         self._J6 = np.zeros((6, model.nv))
         nq, nv = model.nq, model.nv
         self._qh, self._zv, self._z6 = np.zeros(nq), np.zeros(nv), np.zeros(6)
+        self._task_state = None
         self._ts = TaskState(J=np.zeros((3, nv)), Jn=np.zeros((3, nv)), M=np.zeros((nv, nv)), b=np.zeros(nv),
                              g=np.zeros(nv), h=self.FD_STEP, R_ee=np.array(model.R_ee, dtype=float),
                              p_ee=np.array(model.p_ee, dtype=float))
@@ -63,8 +65,11 @@ class ModelView:
         """J, J at q (+) h v, M, b and g at (q, v) in one compiled call; leaves the kinematics at q
         (``self.data.W``). The returned buffers are overwritten by the next call."""
         ts = self._ts
-        K.task_state(self.data.P, self.data.W, q, v, ts.h, self._qh, self._zv, self._z6, self._J6,
-                     ts.J, ts.Jn, ts.M, ts.b, ts.g)
+        args = (self.data.P, self.data.W, f64(q), f64(v), ts.h, self._qh, self._zv, self._z6, self._J6, ts.J, ts.Jn,
+                ts.M, ts.b, ts.g)
+        if self._task_state is None:  # bound to the first call's types (uvms.dynamics.fastcall)
+            self._task_state = bind(K.task_state, *args)
+        self._task_state(*args)
         return ts
 
     def _jac(self, q: np.ndarray) -> np.ndarray:

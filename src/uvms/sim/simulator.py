@@ -15,6 +15,7 @@ from typing import Callable, Protocol
 import numpy as np
 
 from uvms.dynamics import kernels as K
+from uvms.dynamics.fastcall import bind, f64, is_f64
 from uvms.errors import ConfigError, SimulationError
 from uvms.sim.result import Result
 
@@ -181,13 +182,20 @@ class Simulator:
         self.substeps = int(round(n))
         self._data = self.model.create_data()
         self._C = self.contact.array() if self.contact is not None else np.zeros(K.C_N)
+        # the kernels of every period, bound to their argument types at the first call
+        # (uvms.dynamics.fastcall), and the end-effector frame's indices
+        self._rk4 = self._kin = None
+        self._ee_body, self._R_ee = int(self.model.ee_body), self.model.R_ee
 
     # ------------------------------------------------------------------ pieces
     def sense(self, t: float, q: np.ndarray, v: np.ndarray, f_W: np.ndarray) -> Measurement:
         """Sensor readings of the true state. The wrist sensor reads in the end-effector frame."""
         P, W = self._data.P, self._data.W
-        K.kinematics(P, W, q)
-        R_WE = W.Rw[self.model.ee_body] @ self.model.R_ee
+        q_k = f64(q)
+        if self._kin is None:
+            self._kin = bind(K.kinematics, P, W, q_k)
+        self._kin(P, W, q_k)
+        R_WE = W.Rw[self._ee_body] @ self._R_ee
         wrench = np.zeros(6)
         wrench[:3] = R_WE.T @ f_W
         return Measurement(t=t, q=q.copy(), v=v.copy(), wrench_E=wrench)
@@ -198,8 +206,12 @@ class Simulator:
         Returns the contact force on the end-effector (world frame) at the end of the period.
         """
         f_W = np.zeros(3)
-        rc = K.rk4_steps(self._data.P, self._data.W, self._C, q, v, tau, self.dt, self.substeps, f_W,
-                         self.max_speed)
+        args = (self._data.P, self._data.W, self._C, q, v, f64(tau), float(self.dt), self.substeps, f_W,
+                float(self.max_speed))
+        if self._rk4 is None:
+            self._rk4 = bind(K.rk4_steps, *args)
+        # q and v are advanced in place: the bound kernel only for float64 C arrays (else numba's dispatcher)
+        rc = (self._rk4 if is_f64(q) and is_f64(v) else K.rk4_steps)(*args)
         if rc != 0:
             k = abs(rc) - 1
             ts = t + (k + 1) * self.dt
@@ -232,6 +244,7 @@ class Simulator:
         n_ticks = int(math.floor(duration * self.control_rate + 1e-9))
         period = 1.0 / self.control_rate
         log = _Log(model, n_ticks + 1)
+        shape = (model.nv,)
         f_W = _initial_contact(self, q, v)
         meas = self.sense(0.0, q, v, f_W)
         controller.reset(meas)
@@ -242,10 +255,10 @@ class Simulator:
         for k in range(n_ticks + 1):
             t = k * period
             tau = np.asarray(controller(meas), dtype=float)
-            if tau.shape != (model.nv,):
+            if tau.shape != shape:
                 raise SimulationError(f"controller returned a command of shape {tau.shape}, expected ({model.nv},)",
                                       time_s=t, what="command shape")
-            if not np.all(np.isfinite(tau)):
+            if not math.isfinite(tau @ tau) and not np.all(np.isfinite(tau)):  # a NaN or Inf makes tau.tau one
                 j = int(np.flatnonzero(~np.isfinite(tau))[0])
                 raise SimulationError(f"non-finite command tau[{j}] = {tau[j]} at t = {t:.3f} s",
                                       time_s=t, what=f"command tau[{j}]")
