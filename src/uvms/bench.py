@@ -24,7 +24,9 @@ friction as joint damping. It is the same tree doing comparable work, not the sa
 hydrodynamic model; the comparison is one of cost.
 
 * MuJoCo simulating the same tree for the scenario's 150 s, RK4 at 1 ms, in one
-  ``mj_step(nstep=150000)`` (:func:`mujoco_scenario_time`);
+  ``mj_step(nstep=150000)`` (:func:`mujoco_scenario_time`), after each whole ``uvms run``; and
+  the physics alone after each closed-loop run (:func:`plant_alone_time`): a shared machine's
+  load changes by the minute, so each ratio is a median over pairs timed back to back;
 * the first command after an install (:func:`first_compile_times`): ``uvms run`` of the paper's
   coupled case in a new process whose numba cache is empty (``NUMBA_CACHE_DIR`` a temporary
   folder: the kernels cached beside the package are left alone), then a decoupled run on that
@@ -367,36 +369,56 @@ def scenario_realtime_factor(model_name: str = "nessie-hdt", repeats: int = 1,
 
 
 def full_scenario_times(repeats: int = 1, duration: float = SCENARIO_DURATION) -> list[dict]:
-    """Wall time of a full reach-and-push scenario (controllers included) per strategy.
+    """Wall time of the closed loop of a reach-and-push scenario (``Simulator.run`` with the
+    strategy's controller: physics, ticks, sensing, log) per strategy, each run paired with the plant alone (:func:`plant_alone_time`: the same simulator's physics for the
+    same duration, nothing else) timed right after it, so that both see the same load on a
+    shared machine; ``ratio`` is the median over ``repeats`` of the pairs' rate ratios.
 
-    The paper's stiff case, goal (2, 0, -2) m, Ke = 1e5 N/m, nessie-hdt; median over ``repeats``
-    after a warm-up run that loads (or compiles) every kernel. Target: 150x real time.
-    """
-    from uvms.experiments.scenario import run_scenario
+    The paper's stiff case, goal (2, 0, -2) m, Ke = 1e5 N/m, nessie-hdt, after a warm-up run
+    that loads (or compiles) every kernel. Target: ratio >= 0.9."""
+    from uvms.experiments.scenario import build, parse_config, run_scenario
 
     out = []
     for strategy in ("coupled", "decoupled"):
         cfg = dict(strategy=strategy, goal=(2.0, 0.0, -2.0), stiffness=1e5, duration=duration)
         run_scenario({**cfg, "duration": 1.0})  # warm-up
-        walls = []
+        walls, plants = [], []
         for _ in range(repeats):
+            _, _, sim, ctrl, q0 = build(parse_config(cfg))  # the loop alone is timed, not the set-up
             t0 = time.perf_counter()
-            run_scenario(cfg)
+            sim.run(ctrl, duration, q0=q0)
             walls.append(time.perf_counter() - t0)
+            plants.append(plant_alone_time(sim, duration))
         wall = statistics.median(walls)
         out.append(dict(label=f"closed loop, {strategy}", duration_s=duration, wall_s=wall, rtf=duration / wall,
-                        samples_wall_s=walls))
+                        samples_wall_s=walls, plant_wall_s=plants,
+                        ratio=statistics.median(p / w for p, w in zip(plants, walls))))
     return out
+
+
+def plant_alone_time(sim, duration: float) -> float:
+    """Wall time of ``sim``'s physics alone for ``duration`` s: its RK4 steps one control period
+    at a time with a zero command from the bench state (no controller, sensing or log)."""
+    model = sim.model
+    q, _, tau = bench_state(model)
+    v = np.zeros(model.nv)
+    n = int(round(duration * sim.control_rate))
+    t0 = time.perf_counter()
+    for _ in range(n):
+        sim.step(q, v, tau)
+    return time.perf_counter() - t0
 
 
 RUN_ARGS = ("run", "--strategy", "coupled", "--goal", "2", "0", "-2", "--stiffness", "1e5", "--force", "50")
 
 
-def run_command_times(repeats: int = 3) -> dict:
+def run_command_times(repeats: int = 3, mjm=None, model=None) -> dict:
     """Wall time of the whole ``uvms run`` process for the 150 s coupled scenario (a new Python
     each time, as a user runs it: start-up, imports, cached kernels, simulation, the default
     outputs written), median over ``repeats`` after one run that fills the caches. Next to it,
-    the same process doing nothing but ``uvms --version`` (the interpreter's floor)."""
+    the same process doing nothing but ``uvms --version`` (the interpreter's floor). With the
+    MuJoCo model ``mjm`` (of ``model``), each run is paired with MuJoCo simulating the same 150 s
+    right after it (:func:`mujoco_scenario_time`); ``ratio`` is the median of the pairs' ratios."""
     import subprocess
     import sys
     import tempfile
@@ -410,10 +432,15 @@ def run_command_times(repeats: int = 3) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "run")
         once([*RUN_ARGS, "--out", out])  # caches: kernels, feasibility, capacity posture
-        walls = [once([*RUN_ARGS, "--out", out]) for _ in range(repeats)]  # same configuration: replaced
+        walls, mj = [], []
+        for _ in range(repeats):
+            walls.append(once([*RUN_ARGS, "--out", out]))  # same configuration: replaced
+            if mjm is not None:
+                mj.append(mujoco_scenario_time(mjm, model)["wall_s"])
     floor = statistics.median(once(["--version"]) for _ in range(repeats))
     return dict(label="uvms run, coupled, 150 s (whole process)", wall_s=statistics.median(walls),
-                samples_wall_s=walls, version_wall_s=floor)
+                samples_wall_s=walls, version_wall_s=floor, mujoco_wall_s=mj,
+                ratio=statistics.median(w / m for w, m in zip(walls, mj)) if mj else None)
 
 
 def mujoco_scenario_time(mjm, model, repeats: int = 1, duration: float = SCENARIO_DURATION) -> dict:
@@ -451,17 +478,26 @@ def first_compile_times() -> dict:
         def once(strategy):
             args = [sys.executable, "-m", "uvms", *RUN_ARGS, "--duration", "1", "--out", os.path.join(tmp, strategy)]
             args[args.index("coupled")] = strategy
+            cpu0 = _children_cpu()
             t0 = time.perf_counter()
             p = subprocess.run(args, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
             wall = time.perf_counter() - t0
             if p.returncode != 0:
                 raise RuntimeError(f"first-command bench: uvms run --strategy {strategy} failed: {p.stderr.strip()}")
-            return wall, NOTICE.split("...")[0] in p.stderr
+            return wall, _children_cpu() - cpu0, NOTICE.split("...")[0] in p.stderr
 
-        first, _ = once("coupled")
-        second, compiled_again = once("decoupled")
-    return dict(label="first command after an install (uvms run, empty numba cache)", wall_s=first,
+        first, cpu, _ = once("coupled")
+        second, _, compiled_again = once("decoupled")
+    return dict(label="first command after an install (uvms run, empty numba cache)", wall_s=first, cpu_s=cpu,
                 second_wall_s=second, second_compiled=compiled_again)
+
+
+def _children_cpu() -> float:
+    """CPU seconds of this process's finished children (and theirs), user + system."""
+    import resource
+
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
 
 
 def run_bench(model_name: str = "nessie-hdt", repeats: int = 5, log=None) -> dict:
@@ -500,9 +536,7 @@ def run_bench(model_name: str = "nessie-hdt", repeats: int = 5, log=None) -> dic
     say(f"timing full {SCENARIO_DURATION:g} s scenarios with the controllers ...")
     full = full_scenario_times(max(1, min(repeats, 3)))
     say("timing the whole `uvms run` command ...")
-    cmd = run_command_times(max(1, min(repeats, 3)))
-    say(f"timing MuJoCo simulating {SCENARIO_DURATION:g} s ...")
-    mj150 = mujoco_scenario_time(mjm, model, max(1, min(repeats, 3)))
+    cmd = run_command_times(max(1, min(repeats, 3)), mjm, model)  # each paired with MuJoCo's 150 s
     say("timing the first command after an install (compiling every kernel into an empty cache) ...")
     first = first_compile_times()
 
@@ -529,7 +563,6 @@ def run_bench(model_name: str = "nessie-hdt", repeats: int = 5, log=None) -> dic
             scenario=scen,
             full_scenarios=full,
             run_command=cmd,
-            mujoco_scenario=mj150,
             first_command=first,
         ),
         targets=[
@@ -540,12 +573,12 @@ def run_bench(model_name: str = "nessie-hdt", repeats: int = 5, log=None) -> dic
             dict(name=f">= {RTF_TARGET:g}x real time, {scen['duration_s']:g} s scenario ({scen['label']})",
                  value=scen["rtf"], limit=RTF_TARGET, unit="x real time", passed=bool(scen["rtf"] >= RTF_TARGET)),
             *[dict(name=f"{f['label']} >= {CLOSED_LOOP_RATIO_TARGET:g} x the plant alone's rate",
-                   value=f["rtf"] / plant_rtf, limit=CLOSED_LOOP_RATIO_TARGET, unit="x",
-                   passed=bool(f["rtf"] / plant_rtf >= CLOSED_LOOP_RATIO_TARGET))
+                   value=f["ratio"], limit=CLOSED_LOOP_RATIO_TARGET, unit="x",
+                   passed=bool(f["ratio"] >= CLOSED_LOOP_RATIO_TARGET))
               for f in full],
             dict(name=f"whole `uvms run`, 150 s <= {RUN_VS_MUJOCO_TARGET:g} x MuJoCo simulating it",
-                 value=cmd["wall_s"] / mj150["wall_s"], limit=RUN_VS_MUJOCO_TARGET, unit="x",
-                 passed=bool(cmd["wall_s"] / mj150["wall_s"] <= RUN_VS_MUJOCO_TARGET)),
+                 value=cmd["ratio"], limit=RUN_VS_MUJOCO_TARGET, unit="x",
+                 passed=bool(cmd["ratio"] <= RUN_VS_MUJOCO_TARGET)),
             dict(name=f"first command, every kernel compiled once <= {FIRST_COMPILE_TARGET_S:g} s wall",
                  value=first["wall_s"], limit=FIRST_COMPILE_TARGET_S, unit="s",
                  passed=bool(first["wall_s"] <= FIRST_COMPILE_TARGET_S and not first["second_compiled"])),
@@ -602,14 +635,17 @@ def format_report(res: dict) -> str:
         f"  {rt['scenario']['label'] + ', ' + format(rt['scenario']['duration_s'], 'g') + ' s':38s}"
         f"{rt['scenario']['rtf']:10.0f}x   (wall {rt['scenario']['wall_s']:.2f} s)",
         *[f"  {f['label'] + ', ' + format(f['duration_s'], 'g') + ' s':38s}{f['rtf']:10.0f}x   (wall {f['wall_s']:.2f} s; "
-          f"{f['rtf'] / rt['plant_rtf']:.0%} of the plant alone's rate)"
+          f"{f['ratio']:.0%} of the plant alone's rate, its physics alone timed after each run)"
           for f in rt.get("full_scenarios", [])],
         *([f"  {rt['run_command']['label']}: {rt['run_command']['wall_s']:.2f} s wall "
            f"(`uvms --version` in the same run: {rt['run_command']['version_wall_s']:.2f} s)"]
           if rt.get("run_command") else []),
-        *([f"  {rt['mujoco_scenario']['label']}: {rt['mujoco_scenario']['wall_s']:.2f} s wall"]
-          if rt.get("mujoco_scenario") else []),
-        *([f"  {rt['first_command']['label']}: {rt['first_command']['wall_s']:.1f} s wall; then a decoupled run: "
+        *([f"  MuJoCo simulating the same tree 150 s, RK4 at 1 ms, after each run: "
+           f"{statistics.median(rt['run_command']['mujoco_wall_s']):.2f} s wall; the run / MuJoCo: "
+           f"{rt['run_command']['ratio']:.2f} (median of the pairs)"]
+          if rt.get("run_command", {}).get("mujoco_wall_s") else []),
+        *([f"  {rt['first_command']['label']}: {rt['first_command']['wall_s']:.1f} s wall "
+           f"({rt['first_command']['cpu_s']:.0f} s of CPU in its processes); then a decoupled run: "
            f"{rt['first_command']['second_wall_s']:.1f} s, "
            f"{'COMPILED AGAIN' if rt['first_command']['second_compiled'] else 'compiled nothing'}"]
           if rt.get("first_command") else []),
