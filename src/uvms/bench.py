@@ -24,9 +24,10 @@ friction as joint damping. It is the same tree doing comparable work, not the sa
 hydrodynamic model; the comparison is one of cost.
 
 * MuJoCo simulating the same tree for the scenario's 150 s, RK4 at 1 ms, in one
-  ``mj_step(nstep=150000)`` (:func:`mujoco_scenario_time`), after each whole ``uvms run``; and
-  the physics alone after each closed-loop run (:func:`plant_alone_time`): a shared machine's
-  load changes by the minute, so each ratio is a median over pairs timed back to back;
+  ``mj_step(nstep=150000)`` (:func:`mujoco_scenario_time`), right after each whole ``uvms
+  run``: a shared machine's load changes by the minute, so each ratio is a median over pairs
+  timed back to back (the closed loop's over its own physics: every ``Simulator.step`` of the
+  same run timed);
 * the first command after an install (:func:`first_compile_times`): ``uvms run`` of the paper's
   coupled case in a new process whose numba cache is empty (``NUMBA_CACHE_DIR`` a temporary
   folder: the kernels cached beside the package are left alone), then a decoupled run on that
@@ -370,9 +371,11 @@ def scenario_realtime_factor(model_name: str = "nessie-hdt", repeats: int = 1,
 
 def full_scenario_times(repeats: int = 1, duration: float = SCENARIO_DURATION) -> list[dict]:
     """Wall time of the closed loop of a reach-and-push scenario (``Simulator.run`` with the
-    strategy's controller: physics, ticks, sensing, log) per strategy, each run paired with the plant alone (:func:`plant_alone_time`: the same simulator's physics for the
-    same duration, nothing else) timed right after it, so that both see the same load on a
-    shared machine; ``ratio`` is the median over ``repeats`` of the pairs' rate ratios.
+    strategy's controller: physics, ticks, sensing, log) per strategy, and within the same run
+    the time its physics alone took (every ``Simulator.step``, timed around each call): on a
+    shared machine whose load changes by the minute, the plant alone's rate measured in the same
+    instants as the loop's. ``ratio`` = physics time / loop time (the closed loop's rate over the
+    plant alone's), median over ``repeats``.
 
     The paper's stiff case, goal (2, 0, -2) m, Ke = 1e5 N/m, nessie-hdt, after a warm-up run
     that loads (or compiles) every kernel. Target: ratio >= 0.9."""
@@ -385,10 +388,11 @@ def full_scenario_times(repeats: int = 1, duration: float = SCENARIO_DURATION) -
         walls, plants = [], []
         for _ in range(repeats):
             _, _, sim, ctrl, q0 = build(parse_config(cfg))  # the loop alone is timed, not the set-up
+            physics = _time_steps(sim)
             t0 = time.perf_counter()
             sim.run(ctrl, duration, q0=q0)
             walls.append(time.perf_counter() - t0)
-            plants.append(plant_alone_time(sim, duration))
+            plants.append(physics[0])
         wall = statistics.median(walls)
         out.append(dict(label=f"closed loop, {strategy}", duration_s=duration, wall_s=wall, rtf=duration / wall,
                         samples_wall_s=walls, plant_wall_s=plants,
@@ -396,17 +400,19 @@ def full_scenario_times(repeats: int = 1, duration: float = SCENARIO_DURATION) -
     return out
 
 
-def plant_alone_time(sim, duration: float) -> float:
-    """Wall time of ``sim``'s physics alone for ``duration`` s: its RK4 steps one control period
-    at a time with a zero command from the bench state (no controller, sensing or log)."""
-    model = sim.model
-    q, _, tau = bench_state(model)
-    v = np.zeros(model.nv)
-    n = int(round(duration * sim.control_rate))
-    t0 = time.perf_counter()
-    for _ in range(n):
-        sim.step(q, v, tau)
-    return time.perf_counter() - t0
+def _time_steps(sim) -> list[float]:
+    """Make ``sim.step`` add its wall time to the returned one-element list."""
+    step, acc = sim.step, [0.0]
+
+    def timed(*args, **kw):
+        t0 = time.perf_counter()
+        try:
+            return step(*args, **kw)
+        finally:
+            acc[0] += time.perf_counter() - t0
+
+    sim.step = timed
+    return acc
 
 
 RUN_ARGS = ("run", "--strategy", "coupled", "--goal", "2", "0", "-2", "--stiffness", "1e5", "--force", "50")
@@ -635,7 +641,7 @@ def format_report(res: dict) -> str:
         f"  {rt['scenario']['label'] + ', ' + format(rt['scenario']['duration_s'], 'g') + ' s':38s}"
         f"{rt['scenario']['rtf']:10.0f}x   (wall {rt['scenario']['wall_s']:.2f} s)",
         *[f"  {f['label'] + ', ' + format(f['duration_s'], 'g') + ' s':38s}{f['rtf']:10.0f}x   (wall {f['wall_s']:.2f} s; "
-          f"{f['ratio']:.0%} of the plant alone's rate, its physics alone timed after each run)"
+          f"{f['ratio']:.0%} of the plant alone's rate: its physics' share of the same run)"
           for f in rt.get("full_scenarios", [])],
         *([f"  {rt['run_command']['label']}: {rt['run_command']['wall_s']:.2f} s wall "
            f"(`uvms --version` in the same run: {rt['run_command']['version_wall_s']:.2f} s)"]
