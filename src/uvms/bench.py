@@ -26,9 +26,21 @@ viscosity 1e-3), buoyancy as per-body gravity compensation (rho V / m), the uvms
 friction as joint damping. It is the same tree doing comparable work, not the same
 hydrodynamic model; the comparison is one of cost.
 
-Targets: our RK4 step <= 0.5 x MuJoCo's RK4 step; >= 100x real time at dt = 1 ms; the closed
-loop of both strategies >= 150x real time and ``uvms run`` of the 150 s scenario within 2 s
-(issue 9). A miss is printed (MISS), never raised: benchmarks print, tests never time.
+* MuJoCo simulating the same tree for the scenario's 150 s, RK4 at 1 ms, in one
+  ``mj_step(nstep=150000)`` (:func:`mujoco_scenario_time`), right after each whole ``uvms
+  run``: a shared machine's load changes by the minute, so each ratio is a median over pairs
+  timed back to back (the closed loop's over its own physics: every ``Simulator.step`` of the
+  same run timed);
+* the first command after an install (:func:`first_compile_times`): ``uvms run`` of the paper's
+  coupled case in a new process whose numba cache is empty (``NUMBA_CACHE_DIR`` a temporary
+  folder: the kernels cached beside the package are left alone), then a decoupled run on that
+  cache, which must compile nothing.
+
+Targets: our RK4 step <= 0.5 x MuJoCo's RK4 step; >= 100x real time at dt = 1 ms (issue 9); and
+(issue 16) as ratios measured in the same run: the closed loop of both strategies at >= 90% of the
+plant alone's rate, the whole ``uvms run`` of the 150 s case in <= 0.7x the time MuJoCo takes to
+simulate it, and the first command compiling every kernel once in <= 30 s of wall time. A miss is
+printed (MISS), never raised: benchmarks print, tests never time.
 """
 from __future__ import annotations
 
@@ -44,8 +56,9 @@ import numpy as np
 DT = 1e-3
 STEP_RATIO_TARGET = 0.5  # our RK4 step / MuJoCo's RK4 step
 RTF_TARGET = 100.0  # simulated seconds per wall second at dt = 1 ms
-CLOSED_LOOP_TARGET = 150.0  # closed loop (plant + compiled controller + log), x real time
-RUN_COMMAND_TARGET_S = 2.0  # the whole `uvms run` process for the 150 s scenario
+CLOSED_LOOP_RATIO_TARGET = 0.9  # closed loop (plant + compiled controller + log) / plant alone, rates
+RUN_VS_MUJOCO_TARGET = 0.7  # the whole `uvms run` process / MuJoCo simulating the same 150 s, RK4, 1 ms
+FIRST_COMPILE_TARGET_S = 30.0  # the first command after an install: every kernel compiled, wall time
 SCENARIO_DURATION = 150.0
 Q_ARM = (0.0, -0.4, 1.2, 0.0, -0.8, 0.0)
 # batch sizes: calls (or steps) timed together in one repeat
@@ -493,36 +506,61 @@ def scenario_realtime_factor(model_name: str = "nessie-hdt", repeats: int = 1,
 
 
 def full_scenario_times(repeats: int = 1, duration: float = SCENARIO_DURATION) -> list[dict]:
-    """Wall time of a full reach-and-push scenario (controllers included) per strategy.
+    """Wall time of the closed loop of a reach-and-push scenario (``Simulator.run`` with the
+    strategy's controller: physics, ticks, sensing, log) per strategy, and within the same run
+    the time its physics alone took (every ``Simulator.step``, timed around each call): on a
+    shared machine whose load changes by the minute, the plant alone's rate measured in the same
+    instants as the loop's. ``ratio`` = physics time / loop time (the closed loop's rate over the
+    plant alone's), median over ``repeats``.
 
-    The paper's stiff case, goal (2, 0, -2) m, Ke = 1e5 N/m, nessie-hdt; median over ``repeats``
-    after a warm-up run that loads (or compiles) every kernel. Target: 150x real time.
-    """
-    from uvms.experiments.scenario import run_scenario
+    The paper's stiff case, goal (2, 0, -2) m, Ke = 1e5 N/m, nessie-hdt, after a warm-up run
+    that loads (or compiles) every kernel. Target: ratio >= 0.9."""
+    from uvms.experiments.scenario import build, parse_config, run_scenario
 
     out = []
     for strategy in ("coupled", "decoupled"):
         cfg = dict(strategy=strategy, goal=(2.0, 0.0, -2.0), stiffness=1e5, duration=duration)
         run_scenario({**cfg, "duration": 1.0})  # warm-up
-        walls = []
+        walls, plants = [], []
         for _ in range(repeats):
+            _, _, sim, ctrl, q0 = build(parse_config(cfg))  # the loop alone is timed, not the set-up
+            physics = _time_steps(sim)
             t0 = time.perf_counter()
-            run_scenario(cfg)
+            sim.run(ctrl, duration, q0=q0)
             walls.append(time.perf_counter() - t0)
+            plants.append(physics[0])
         wall = statistics.median(walls)
         out.append(dict(label=f"closed loop, {strategy}", duration_s=duration, wall_s=wall, rtf=duration / wall,
-                        samples_wall_s=walls))
+                        samples_wall_s=walls, plant_wall_s=plants,
+                        ratio=statistics.median(p / w for p, w in zip(plants, walls))))
     return out
+
+
+def _time_steps(sim) -> list[float]:
+    """Make ``sim.step`` add its wall time to the returned one-element list."""
+    step, acc = sim.step, [0.0]
+
+    def timed(*args, **kw):
+        t0 = time.perf_counter()
+        try:
+            return step(*args, **kw)
+        finally:
+            acc[0] += time.perf_counter() - t0
+
+    sim.step = timed
+    return acc
 
 
 RUN_ARGS = ("run", "--strategy", "coupled", "--goal", "2", "0", "-2", "--stiffness", "1e5", "--force", "50")
 
 
-def run_command_times(repeats: int = 3) -> dict:
+def run_command_times(repeats: int = 3, mjm=None, model=None) -> dict:
     """Wall time of the whole ``uvms run`` process for the 150 s coupled scenario (a new Python
     each time, as a user runs it: start-up, imports, cached kernels, simulation, the default
     outputs written), median over ``repeats`` after one run that fills the caches. Next to it,
-    the same process doing nothing but ``uvms --version`` (the interpreter's floor)."""
+    the same process doing nothing but ``uvms --version`` (the interpreter's floor). With the
+    MuJoCo model ``mjm`` (of ``model``), each run is paired with MuJoCo simulating the same 150 s
+    right after it (:func:`mujoco_scenario_time`); ``ratio`` is the median of the pairs' ratios."""
     import subprocess
     import sys
     import tempfile
@@ -536,10 +574,72 @@ def run_command_times(repeats: int = 3) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "run")
         once([*RUN_ARGS, "--out", out])  # caches: kernels, feasibility, capacity posture
-        walls = [once([*RUN_ARGS, "--out", out]) for _ in range(repeats)]  # same configuration: replaced
+        walls, mj = [], []
+        for _ in range(repeats):
+            walls.append(once([*RUN_ARGS, "--out", out]))  # same configuration: replaced
+            if mjm is not None:
+                mj.append(mujoco_scenario_time(mjm, model)["wall_s"])
     floor = statistics.median(once(["--version"]) for _ in range(repeats))
     return dict(label="uvms run, coupled, 150 s (whole process)", wall_s=statistics.median(walls),
-                samples_wall_s=walls, version_wall_s=floor)
+                samples_wall_s=walls, version_wall_s=floor, mujoco_wall_s=mj,
+                ratio=statistics.median(w / m for w, m in zip(walls, mj)) if mj else None)
+
+
+def mujoco_scenario_time(mjm, model, repeats: int = 1, duration: float = SCENARIO_DURATION) -> dict:
+    """Wall time of MuJoCo simulating ``duration`` s of the same tree from the bench state, RK4 at
+    1 ms, in one ``mj_step(nstep=N)`` (a loop in C), median over ``repeats``."""
+    mujoco = _require_mujoco()
+    d = mujoco.MjData(mjm)
+    q0, v0, tau = bench_state(model)
+    n = int(round(duration / mjm.opt.timestep))
+    walls = []
+    for _ in range(repeats):
+        _mj_set_state(mujoco, mjm, d, q0, v0, tau)
+        t0 = time.perf_counter()
+        mujoco.mj_step(mjm, d, nstep=n)
+        walls.append(time.perf_counter() - t0)
+    return dict(label=f"MuJoCo, {duration:g} s, RK4 at {mjm.opt.timestep * 1e3:g} ms", wall_s=statistics.median(walls),
+                samples_wall_s=walls)
+
+
+def first_compile_times() -> dict:
+    """The first commands after an install, each a new process on an empty numba cache of its own
+    (``NUMBA_CACHE_DIR``, a temporary folder): ``uvms run`` of the paper's coupled case for 1 s
+    (wall time: start-up, the compilation of every kernel, the run), then the decoupled one on the
+    cache the first left, which should compile nothing (its wall time, and whether it said it
+    compiled)."""
+    import subprocess
+    import sys
+    import tempfile
+
+    from uvms.cli.common import NOTICE
+
+    with tempfile.TemporaryDirectory() as tmp:
+        env = {**os.environ, "NUMBA_CACHE_DIR": os.path.join(tmp, "numba")}
+
+        def once(strategy):
+            args = [sys.executable, "-m", "uvms", *RUN_ARGS, "--duration", "1", "--out", os.path.join(tmp, strategy)]
+            args[args.index("coupled")] = strategy
+            cpu0 = _children_cpu()
+            t0 = time.perf_counter()
+            p = subprocess.run(args, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+            wall = time.perf_counter() - t0
+            if p.returncode != 0:
+                raise RuntimeError(f"first-command bench: uvms run --strategy {strategy} failed: {p.stderr.strip()}")
+            return wall, _children_cpu() - cpu0, NOTICE.split("...")[0] in p.stderr
+
+        first, cpu, _ = once("coupled")
+        second, _, compiled_again = once("decoupled")
+    return dict(label="first command after an install (uvms run, empty numba cache)", wall_s=first, cpu_s=cpu,
+                second_wall_s=second, second_compiled=compiled_again)
+
+
+def _children_cpu() -> float:
+    """CPU seconds of this process's finished children (and theirs), user + system."""
+    import resource
+
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
 
 
 def run_bench(model_name: str = "nessie-hdt", repeats: int = 5, log=None) -> dict:
@@ -578,7 +678,9 @@ def run_bench(model_name: str = "nessie-hdt", repeats: int = 5, log=None) -> dic
     say(f"timing full {SCENARIO_DURATION:g} s scenarios with the controllers ...")
     full = full_scenario_times(max(1, min(repeats, 3)))
     say("timing the whole `uvms run` command ...")
-    cmd = run_command_times(max(1, min(repeats, 3)))
+    cmd = run_command_times(max(1, min(repeats, 3)), mjm, model)  # each paired with MuJoCo's 150 s
+    say("timing the first command after an install (compiling every kernel into an empty cache) ...")
+    first = first_compile_times()
     say(f"timing batched stepping ({BATCH_ENVS} environments) and the Python API ...")
     batch_api = time_batch_and_api(model, mjm, repeats)
 
@@ -606,6 +708,7 @@ def run_bench(model_name: str = "nessie-hdt", repeats: int = 5, log=None) -> dic
             scenario=scen,
             full_scenarios=full,
             run_command=cmd,
+            first_command=first,
         ),
         targets=[
             dict(name=f"RK4 step <= {STEP_RATIO_TARGET:g} x MuJoCo's RK4 step", value=step_ratio,
@@ -614,11 +717,16 @@ def run_bench(model_name: str = "nessie-hdt", repeats: int = 5, log=None) -> dic
                  limit=RTF_TARGET, unit="x real time", passed=bool(plant_rtf >= RTF_TARGET)),
             dict(name=f">= {RTF_TARGET:g}x real time, {scen['duration_s']:g} s scenario ({scen['label']})",
                  value=scen["rtf"], limit=RTF_TARGET, unit="x real time", passed=bool(scen["rtf"] >= RTF_TARGET)),
-            *[dict(name=f">= {CLOSED_LOOP_TARGET:g}x real time, {f['label']}", value=f["rtf"],
-                   limit=CLOSED_LOOP_TARGET, unit="x real time", passed=bool(f["rtf"] >= CLOSED_LOOP_TARGET))
+            *[dict(name=f"{f['label']} >= {CLOSED_LOOP_RATIO_TARGET:g} x the plant alone's rate",
+                   value=f["ratio"], limit=CLOSED_LOOP_RATIO_TARGET, unit="x",
+                   passed=bool(f["ratio"] >= CLOSED_LOOP_RATIO_TARGET))
               for f in full],
-            dict(name=f"{cmd['label']} <= {RUN_COMMAND_TARGET_S:g} s", value=cmd["wall_s"],
-                 limit=RUN_COMMAND_TARGET_S, unit="s", passed=bool(cmd["wall_s"] <= RUN_COMMAND_TARGET_S)),
+            dict(name=f"whole `uvms run`, 150 s <= {RUN_VS_MUJOCO_TARGET:g} x MuJoCo simulating it",
+                 value=cmd["ratio"], limit=RUN_VS_MUJOCO_TARGET, unit="x",
+                 passed=bool(cmd["ratio"] <= RUN_VS_MUJOCO_TARGET)),
+            dict(name=f"first command, every kernel compiled once <= {FIRST_COMPILE_TARGET_S:g} s wall",
+                 value=first["wall_s"], limit=FIRST_COMPILE_TARGET_S, unit="s",
+                 passed=bool(first["wall_s"] <= FIRST_COMPILE_TARGET_S and not first["second_compiled"])),
             *batch_api["targets"],
         ],
     )
@@ -673,11 +781,20 @@ def format_report(res: dict) -> str:
         f"  {rt['scenario']['label'] + ', ' + format(rt['scenario']['duration_s'], 'g') + ' s':38s}"
         f"{rt['scenario']['rtf']:10.0f}x   (wall {rt['scenario']['wall_s']:.2f} s)",
         *[f"  {f['label'] + ', ' + format(f['duration_s'], 'g') + ' s':38s}{f['rtf']:10.0f}x   (wall {f['wall_s']:.2f} s; "
-          f"{f['rtf'] / rt['plant_rtf']:.0%} of the plant alone's rate)"
+          f"{f['ratio']:.0%} of the plant alone's rate: its physics' share of the same run)"
           for f in rt.get("full_scenarios", [])],
         *([f"  {rt['run_command']['label']}: {rt['run_command']['wall_s']:.2f} s wall "
            f"(`uvms --version` in the same run: {rt['run_command']['version_wall_s']:.2f} s)"]
           if rt.get("run_command") else []),
+        *([f"  MuJoCo simulating the same tree 150 s, RK4 at 1 ms, after each run: "
+           f"{statistics.median(rt['run_command']['mujoco_wall_s']):.2f} s wall; the run / MuJoCo: "
+           f"{rt['run_command']['ratio']:.2f} (median of the pairs)"]
+          if rt.get("run_command", {}).get("mujoco_wall_s") else []),
+        *([f"  {rt['first_command']['label']}: {rt['first_command']['wall_s']:.1f} s wall "
+           f"({rt['first_command']['cpu_s']:.0f} s of CPU in its processes); then a decoupled run: "
+           f"{rt['first_command']['second_wall_s']:.1f} s, "
+           f"{'COMPILED AGAIN' if rt['first_command']['second_compiled'] else 'compiled nothing'}"]
+          if rt.get("first_command") else []),
         *format_batch_and_api(res.get("batch_api")),
         "",
         "targets:",

@@ -33,7 +33,7 @@ def cmd_demo(args) -> int:
     try:
         if folder.rerun:
             print(f"uvms demo: {folder.out} holds a demo of this duration: replacing its files")
-        compile_notice()
+        compile_notice(warm=True)  # every kernel once, as every first command does
         summary = settle(folder.tmp, args.duration, verbose=False)
         files = folder.commit([folder.tmp / CSV_NAME, folder.tmp / PNG_NAME])
     except BaseException:

@@ -188,7 +188,8 @@ RUN_FILES = ("summary.json", "config.json", "timeseries.csv", "animation.html")
 def _run_in(folder, args, cfg, spec, task_spec, compile_notice) -> int:
     import warnings
 
-    compile_notice(strategies=() if args.controller is not None else (cfg.strategy,))  # says so; on every core
+    # says so; on every core; every kernel once (both strategies'), so that no later command compiles again
+    compile_notice(warm=True)
 
     from uvms.experiments import scenario as S
 
