@@ -31,6 +31,13 @@ MANIFEST = "run.json"
 
 
 # ---------------------------------------------------------------------- JSON
+def seconds(x) -> str:
+    """A time for people: ``55.3 s``, ``0.125 s``, not ``55.300000000000004 s`` (to the ms)."""
+    if x is None or x != x:
+        return "n/a"
+    return f"{float(x):.3f}".rstrip("0").rstrip(".") + " s"
+
+
 def jsonable(x: Any) -> Any:
     """``x`` with NaN/Inf as None, tuples as lists, NumPy values as Python values, paths as str."""
     if isinstance(x, float):

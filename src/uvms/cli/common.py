@@ -14,13 +14,6 @@ def _one_line(exc: Exception) -> str:
     return lines[0] if lines else type(exc).__name__
 
 
-def seconds(x) -> str:
-    """A time for people: ``55.3 s``, ``0.125 s``, not ``55.300000000000004 s`` (to the ms)."""
-    if x is None or x != x:
-        return "n/a"
-    return f"{float(x):.3f}".rstrip("0").rstrip(".") + " s"
-
-
 #: the log of a run, its table for the CSV and the animation's copy: about three times the log
 LOG_COPIES = 3
 #: columns a controller's log() adds beside the state, estimated (the built-in ones log ~30)

@@ -133,8 +133,11 @@ def max_contact_force(model, goal_W, normal_W=(1.0, 0.0, 0.0), *, free_attitude=
             raise ValueError(f"posture: expected {nj} joint angles, got shape {posture.shape}")
     # a continuous joint (no limits: -inf, inf) is searched over one turn, [-pi, pi]: every angle
     # it can take is there, and the random starts below need finite bounds
-    lo_j = np.where(np.isfinite(model.lower), np.asarray(model.lower, dtype=float) + joint_margin, -np.pi)
-    hi_j = np.where(np.isfinite(model.upper), np.asarray(model.upper, dtype=float) - joint_margin, np.pi)
+    # a short range (a prismatic joint's few cm) keeps the margin to a quarter of its span
+    lo, hi = np.asarray(model.lower, dtype=float), np.asarray(model.upper, dtype=float)
+    margin = np.minimum(joint_margin, 0.25 * np.where(np.isfinite(hi - lo), hi - lo, np.inf))
+    lo_j = np.where(np.isfinite(lo), lo + margin, -np.pi)
+    hi_j = np.where(np.isfinite(hi), hi - margin, np.pi)
     lim_v = np.asarray(model.vehicle_force_limits, dtype=float) * (1.0 - reserve)
     eff = np.asarray(model.effort_limit, dtype=float) * (1.0 - reserve)
     nt = 0 if thrusters is None else thrusters.n

@@ -113,7 +113,7 @@ def _unbounded(model, axes) -> Capacity:
     any wrench leaves only the joints' torques, and those vanish when the arm pushes along its own
     line (a stretched arm), so no force is out of reach; ``force_n`` is inf and ``binding`` says why."""
     q = model.neutral()
-    q[7:] = 0.5 * (np.asarray(model.lower, dtype=float) + np.asarray(model.upper, dtype=float))
+    q[7:] = model.joint_middle()
     why = (f"the model {model.name!r} has no actuator limits on {', '.join(axes)} (a bare URDF carries "
            "no actuation; give it in a model file's actuation.vehicle_force_limits, docs/model-files.md)",)
     return Capacity(math.inf, q, np.zeros(model.nv), why, (), 0.0, joint_names=tuple(model.joint_names))

@@ -318,7 +318,7 @@ def postures(cfg: ScenarioConfig, model) -> tuple[np.ndarray, np.ndarray | str]:
     ConfigError naming the key."""
     nj = model.nj
     start = cfg.start_posture if cfg.start_posture is not None else _block_value(model, "stowed_posture")
-    start = 0.5 * (model.lower + model.upper) if start is None else np.asarray(start, dtype=float)
+    start = model.joint_middle() if start is None else np.asarray(start, dtype=float)
     working = cfg.working_posture
     if working is None:
         working = (_block_value(model, "working_posture") or "capacity") if cfg.strategy == "decoupled" \
@@ -407,11 +407,14 @@ class PushTask(Task):
         def num(x, fmt):
             return "n/a" if x is None or x != x else format(x, fmt)
 
+        from uvms.files import seconds
+
         verdict = "success" if result.success else f"FAILED: {result.reason or 'see summary.json'}"
-        return (f"contact {m['contact']} at {m['contact_time_s']} s, steady force {num(m['steady_force_n'], '.1f')} N "
-                f"(F_des {m['force_des']} N), position GRMS {num(m['position_grms_m'], '.3f')} m, force GRMS "
+        contact = f"contact at {seconds(m['contact_time_s'])}" if m.get("contact") else "no contact"
+        return (f"{contact}, steady force {num(m['steady_force_n'], '.1f')} N "
+                f"(F_des {m['force_des']:g} N), position GRMS {num(m['position_grms_m'], '.3f')} m, force GRMS "
                 f"{num(m['force_grms_n'], '.2f')} N, joint limits hit: {', '.join(m['joint_limit_hits']) or 'none'}, "
-                f"wall {result.wall_time_s:.2f} s; {verdict}")
+                f"wall {seconds(result.wall_time_s)}; {verdict}")
 
 
 def grms(e: np.ndarray) -> float:

@@ -219,6 +219,12 @@ class Model:
         q[7:] = np.clip(0.0, self.lower, self.upper)
         return q
 
+    def joint_middle(self) -> np.ndarray:
+        """The middle of every joint's range (nj); 0 for a joint without limits (continuous)."""
+        lo, hi = np.asarray(self.lower, dtype=float), np.asarray(self.upper, dtype=float)
+        finite = np.isfinite(lo) & np.isfinite(hi)
+        return np.where(finite, 0.5 * (np.where(finite, lo, 0.0) + np.where(finite, hi, 0.0)), 0.0)
+
     def create_data(self):
         from uvms.dynamics.data import Data
 
