@@ -401,7 +401,7 @@ def test_one_number_written_two_ways_is_one_run(tmp_path):
 
 
 def test_times_print_as_times():
-    from uvms.cli.common import seconds
+    from uvms.files import seconds
 
     assert seconds(55.300000000000004) == "55.3 s" and seconds(0.125) == "0.125 s" and seconds(None) == "n/a"
     assert seconds(2.0) == "2 s"
