@@ -612,8 +612,6 @@ def first_compile_times() -> dict:
     import sys
     import tempfile
 
-    from uvms.cli.common import NOTICE
-
     with tempfile.TemporaryDirectory() as tmp:
         env = {**os.environ, "NUMBA_CACHE_DIR": os.path.join(tmp, "numba")}
 
@@ -626,7 +624,7 @@ def first_compile_times() -> dict:
             wall = time.perf_counter() - t0
             if p.returncode != 0:
                 raise RuntimeError(f"first-command bench: uvms run --strategy {strategy} failed: {p.stderr.strip()}")
-            return wall, _children_cpu() - cpu0, NOTICE.split("...")[0] in p.stderr
+            return wall, _children_cpu() - cpu0, "uvms: compiling" in p.stderr  # the compile notice (uvms.cli.common.NOTICE)
 
         first, cpu, _ = once("coupled")
         second, _, compiled_again = once("decoupled")

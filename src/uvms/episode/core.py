@@ -263,16 +263,12 @@ class EpisodeResult:
             raise ValueError("result: the episode recorded no samples")
         return self.result.to_pandas()
 
-    def plot(self, folder=None, meta: dict | None = None):
-        """The run's figures: with ``folder``, the six PNG files of ``uvms run --plots`` written
-        there (their paths returned); without, a matplotlib figure of the vehicle's position, the
-        end-effector's and the contact force against time."""
+    def plot(self):
+        """A matplotlib figure of the vehicle's position, the end-effector's and the contact force
+        against time. (The six PNG files of ``uvms run --plots``: ``uvms.viz.plots.save_run_figures``;
+        the episode core draws nothing else, presentation sits above it.)"""
         if self.result is None:
             raise ValueError("result: the episode recorded no samples")
-        if folder is not None:
-            from uvms.viz.plots import save_run_figures
-
-            return save_run_figures(self.to_pandas(), meta or {}, folder)
         import matplotlib.pyplot as plt
 
         r = self.result
