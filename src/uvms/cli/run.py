@@ -37,7 +37,8 @@ FLAGS = {
     "strategy": "strategy", "goal": "goal", "stiffness": "stiffness", "force": "force_des",
     "threshold": "threshold", "decomposition": "decomposition", "arm_path": "arm_path",
     "current": "current_W", "thruster_lag": "thruster_lag", "duration": "duration", "model": "model",
-    "strict": "strict_force",
+    "strict": "strict_force", "sensors": "sensors", "sensor_noise_scale": "sensor_noise_scale",
+    "sensor_latency": "sensor_latency_s",
 }
 REQUIRED_WITHOUT_CONFIG = ("strategy", "goal", "stiffness", "force")
 
@@ -68,6 +69,15 @@ def add_parser(sub) -> None:
     r.add_argument("--model", default=None, help="built-in model name or model YAML (default nessie-hdt)")
     r.add_argument("--controller", type=T.module_attr, default=None, metavar="MODULE:NAME",
                    help="your controller: a class Name(model, task) or a function f(meas) -> tau")
+    r.add_argument("--sensors", choices=["off", "nominal"], default=None,
+                   help="nominal: the controllers see the navigation's estimate from the model's sensors "
+                   "(docs/sensing.md); off (default): the true state")
+    r.add_argument("--sensor-noise-scale", dest="sensor_noise_scale", type=T.nonnegative_float, default=None,
+                   help="multiplies every sensor noise figure (default 1)")
+    r.add_argument("--sensor-latency", dest="sensor_latency", type=T.nonnegative_float, default=None,
+                   help="every sensor's latency, s (default: the model file's)")
+    r.add_argument("--mcap", action="store_true",
+                   help="also write run.mcap: the run as ROS 2 messages (sensors, odometry, TF; docs/sensing.md)")
     r.add_argument("--out", default=None, help="output folder (default out/run-<strategy>)")
     r.add_argument("--overwrite", action="store_true",
                    help="replace a folder that holds another configuration's run")
@@ -168,6 +178,10 @@ def cmd_run(args) -> int:
             summary.update(strategy="custom", controller=spec)
         files = write_run_files(folder.tmp, cfg, res, summary, plots=args.plots,
                                 animation=not args.no_animation)
+        if args.mcap and res is not None:
+            from uvms.sensing.mcap import write_mcap
+
+            files.append(write_mcap(folder.tmp / "run.mcap", plant, res, sensing=sim.sensing))
         files = folder.commit(files)
     except BaseException:
         folder.discard()

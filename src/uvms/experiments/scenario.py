@@ -126,6 +126,14 @@ class ScenarioConfig(BaseModel):
                             "Nessie 0.55 Hz after one sample, BlueROV2 T200 3.98 Hz; uvms.control.allocation); "
                             "the paper has none")
     normal_priority: Literal["force", "position"] = "force"
+    sensors: Literal["off", "nominal"] = Field(
+        "off", description="'nominal': the controllers see the navigation's estimate from the model file's sensors "
+        "(uvms.sensing, docs/sensing.md); 'off': the true state, as the paper")
+    sensor_noise_scale: float = Field(1.0, ge=0, description="multiplies every sensor noise figure (0: exact readings)")
+    sensor_latency_s: float | None = Field(None, ge=0, description="every sensor's latency, s (default: the model file's)")
+    sensor_seed: int = Field(0, ge=0, description="seed of the sensors' noise")
+    seabed_depth: float = Field(5.0, description="depth of a flat seabed under the scenario, world NED z, m (the DVL's "
+                                "beams range to it; ours: 5 m below the arm base at t = 0, 6.5-7 m below the vehicle)")
     strict_force: bool = Field(False, description="F_des above the strategy's feasible force at the goal is an error "
                                "(default: a warning; uvms.experiments.feasibility)")
     start_posture: tuple[float, ...] | None = Field(
@@ -170,6 +178,20 @@ def _thruster_lag(model, control_rate: float) -> ThrusterLag:
         raise ConfigError(f"thruster_lag: model {model.name!r} gives no thruster response (its model file lacks "
                           "actuation.thruster_response with a cutoff_hz, docs/model-files.md)")
     return ThrusterLag(cutoff_hz=float(r.cutoff_hz), delay_ticks=int(round(float(r.delay_s) * control_rate)))
+
+
+def _sensing(cfg: ScenarioConfig, plant, est, contact):
+    """``sensors: nominal``: the model file's sensors on the plant, navigation for the controller."""
+    if cfg.sensors == "off":
+        return None
+    if plant.sensors is None:
+        raise ConfigError(f"key 'sensors': model {plant.name!r} has no sensors: block in its model file "
+                          "(docs/sensing.md)")
+    from uvms.sensing import Sensing
+
+    return Sensing(plant, est, seed=cfg.sensor_seed, noise_scale=cfg.sensor_noise_scale,
+                   latency_s=cfg.sensor_latency_s, seabed_depth_m=cfg.seabed_depth,
+                   planes=[(contact.point_W, contact.normal_W)])
 
 
 def _check_goal(cfg: ScenarioConfig, model) -> None:
@@ -238,7 +260,8 @@ def build(cfg: ScenarioConfig):
     contact = PlaneContact(tuple(cfg.goal), task.normal_W, cfg.stiffness, cfg.contact_damping)
     try:
         sim = Simulator(plant, dt=cfg.dt, control_rate=cfg.control_rate, contact=contact,
-                        thrusters=_thruster_lag(plant, cfg.control_rate) if cfg.thruster_lag else None)
+                        thrusters=_thruster_lag(plant, cfg.control_rate) if cfg.thruster_lag else None,
+                        sensing=_sensing(cfg, plant, est, contact))
     except ConfigError as exc:
         raise ConfigError(f"scenario: {exc}") from None
     q0 = plant.neutral()
@@ -371,6 +394,10 @@ def summarize(cfg: ScenarioConfig, plant, result: Result | None, wall_time: floa
         if (ph > 0.5).any():
             out["switch_time_s"] = float(t[np.argmax(ph > 0.5)])
     out.update(hold_metrics(cfg, plant, result, t, ee, f_n, active))
+    if cfg.sensors != "off":  # the navigation's error RMS and NEES (docs/sensing.md)
+        from uvms.sensing import nav_metrics
+
+        out.update(nav_metrics(result))
     return out
 
 

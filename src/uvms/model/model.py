@@ -117,6 +117,7 @@ class Model:
     thrusters: tuple = ()  # schema.Thruster entries (body frame), empty when not modelled
     thruster_response: Any = None  # schema.ThrusterResponse (cutoff_hz, delay_s); None: the file has none
     # (the thrusters then give their command at once: uvms.control.allocation.thruster_set)
+    sensors: Any = None  # schema.Sensors of the model file's sensors: block (docs/sensing.md); None: none given
     flags: HydroFlags = field(default_factory=HydroFlags)
     sources: dict = field(default_factory=dict, repr=False)
     notes: tuple[str, ...] = ()  # what the loader assumed (links without hydrodynamics, ...)
@@ -683,6 +684,7 @@ def _load(path: Path) -> Model:
         current_W=_ro(env.current_W.value),
         thrusters=tuple(act.thrusters.value) if act.thrusters is not None else (),
         thruster_response=act.thruster_response.value if act.thruster_response is not None else None,
+        sensors=mf.sensors,
         sources={"links": sources, "actuation": {k: getattr(act, k).source for k in type(act).model_fields
                                                  if getattr(act, k) is not None},
                  "environment": {k: getattr(env, k).source for k in type(env).model_fields}},

@@ -6,10 +6,10 @@ travels with it. Unknown keys are errors, not silently ignored.
 """
 from __future__ import annotations
 
-from typing import Any, Generic, TypeVar
+from typing import Any, ClassVar, Generic, TypeVar
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, field_validator
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 T = TypeVar("T")
 
@@ -187,3 +187,121 @@ class ModelFile(_Strict):
     environment: Environment
     links: dict[str, LinkHydro]
     actuation: Actuation
+    sensors: "Sensors | None" = None  # the sensor suite (docs/sensing.md); none: the model has no sensor models
+
+
+# ---------------------------------------------------------------------------------------------- sensors
+# The ``sensors:`` block of a model file (docs/sensing.md): each sensor's rate, latency and noise,
+# every value with its source. Noise figures are 1-sigma; a rate is the rate of the sensor's output
+# (the time stamp of reading k is exactly k / rate_hz), a latency the time from the sample to its
+# arrival at the controller.
+
+
+class _Sensor(_Strict):
+    """What every sensor has: its output rate (Hz) and its latency (s). Every figure is finite;
+    those named in ``_POSITIVE`` are > 0, the others (noise figures, latencies) >= 0; a mount
+    position (``xyz``) may have any sign."""
+
+    _POSITIVE: ClassVar[tuple[str, ...]] = ("rate_hz",)
+    rate_hz: Sourced[float]
+    latency_s: Sourced[float]
+
+    @model_validator(mode="after")
+    def _figures(self):
+        for name in type(self).model_fields:
+            v = getattr(self, name).value
+            vals = np.atleast_1d(np.asarray(v, dtype=float))
+            if not np.all(np.isfinite(vals)):
+                raise ValueError(f"key '{name}': expected finite values, got {v}")
+            if name in self._POSITIVE and not np.all(vals > 0.0):
+                raise ValueError(f"key '{name}': expected a positive value, got {v}")
+            if name not in self._POSITIVE and name != "xyz" and not np.all(vals >= 0.0):
+                raise ValueError(f"key '{name}': expected a value >= 0, got {v}")
+        return self
+
+
+
+
+class ImuSensor(_Sensor):
+    """Rate gyro and accelerometer at the vehicle frame's origin, body axes (FRD)."""
+
+    gyro_noise_density: Sourced[float] = Field(description="angular random walk, rad/s/sqrt(Hz)")
+    gyro_bias_random_walk: Sourced[float] = Field(description="rate random walk of the gyro bias, rad/s^2/sqrt(Hz)")
+    gyro_bias_initial: Sourced[float] = Field(description="turn-on bias sigma per axis, rad/s")
+    accel_noise_density: Sourced[float] = Field(description="velocity random walk, m/s^2/sqrt(Hz)")
+    accel_bias_random_walk: Sourced[float] = Field(description="random walk of the accelerometer bias, m/s^3/sqrt(Hz)")
+    accel_bias_initial: Sourced[float] = Field(description="turn-on bias sigma per axis, m/s^2")
+
+
+class AhrsSensor(_Sensor):
+    """The autopilot's fused attitude: roll and pitch with white noise, heading with white noise
+    and a heading drift that grows linearly with time."""
+
+    roll_pitch_noise_rad: Sourced[float]
+    heading_noise_rad: Sourced[float]
+    heading_drift_rad_per_s: Sourced[float]
+
+
+
+class DepthSensor(_Sensor):
+    """Pressure depth at the vehicle frame's origin, m (NED z)."""
+
+    noise_m: Sourced[float]
+
+
+
+class DvlSensor(_Sensor):
+    """A four-beam Janus DVL (beams at +-45 deg azimuth around the body x axis, tilted from the
+    body z axis by ``beam_angle_rad``): each beam measures the velocity of its mount along the
+    beam with noise sigma = noise_floor_mps + noise_fraction |v|; a beam whose range to the seabed
+    or the object is outside [min_range_m, max_range_m] is lost; with fewer than 3 beams there is
+    no reading."""
+
+    _POSITIVE: ClassVar[tuple[str, ...]] = ("rate_hz", "beam_angle_rad", "min_range_m", "max_range_m")
+    xyz: Sourced[tuple[float, float, float]] = Field(description="mount in the vehicle frame, m")
+    beam_angle_rad: Sourced[float]
+    noise_floor_mps: Sourced[float]
+    noise_fraction: Sourced[float]
+    min_range_m: Sourced[float]
+    max_range_m: Sourced[float]
+
+
+
+
+class PositionSensor(_Sensor):
+    """An acoustic position fix (USBL / UGPS) of the vehicle frame's origin, world NED."""
+
+    sigma_m: Sourced[float]
+
+
+
+class EncoderSensor(_Sensor):
+    """The arm's joint encoders: angles rounded to the resolution."""
+
+    resolution_rad: Sourced[float]
+
+
+
+class WrenchSensor(_Sensor):
+    """The wrist force sensor (end-effector frame): a constant bias per axis (drawn once), white
+    noise, then the sensor's own first-order low-pass."""
+
+    _POSITIVE: ClassVar[tuple[str, ...]] = ("rate_hz", "cutoff_hz")
+    force_noise_n: Sourced[float]
+    force_bias_n: Sourced[float] = Field(description="bias sigma per axis, N")
+    cutoff_hz: Sourced[float]
+
+
+
+
+class Sensors(_Strict):
+    imu: ImuSensor
+    ahrs: AhrsSensor
+    depth: DepthSensor
+    dvl: DvlSensor
+    position: PositionSensor
+    encoders: EncoderSensor
+    wrench: WrenchSensor
+
+
+ModelFile.model_rebuild()

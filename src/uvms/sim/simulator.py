@@ -85,13 +85,16 @@ class Measurement:
     ``q``/``v`` follow the model layout: vehicle pose from navigation (p_WB NED, quaternion
     x, y, z, w), body velocities (v_B, omega_B), joint encoders and rates. ``wrench_E`` is the
     wrist force/torque sensor: the force the environment exerts on the end-effector, in the
-    end-effector frame E, [f (3), n (3)].
+    end-effector frame E, [f (3), n (3)]. With sensing on (``Simulator(..., sensing=...)``),
+    ``q``, ``v`` and ``wrench_E`` are the navigation's estimate and ``readings`` the sensor
+    readings that arrived since the last tick, each with its time stamp (uvms.sensing.Reading).
     """
 
     t: float
     q: np.ndarray
     v: np.ndarray
     wrench_E: np.ndarray
+    readings: tuple = ()
 
 
 class Controller(Protocol):
@@ -165,6 +168,7 @@ class Simulator:
     contact: PlaneContact | None = None
     max_speed: float = 100.0
     thrusters: ThrusterLag | None = None
+    sensing: object = None  # uvms.sensing.Sensing: the controller sees its estimate (docs/sensing.md); None: the truth
     _data: object = field(default=None, init=False, repr=False)
 
     def __post_init__(self):
@@ -188,6 +192,8 @@ class Simulator:
         P, W = self._data.P, self._data.W
         K.kinematics(P, W, q)
         R_WE = W.Rw[self.model.ee_body] @ self.model.R_ee
+        if self.sensing is not None:
+            return self.sensing.measure(t, q, v, f_W, R_WE)
         wrench = np.zeros(6)
         wrench[:3] = R_WE.T @ f_W
         return Measurement(t=t, q=q.copy(), v=v.copy(), wrench_E=wrench)
@@ -249,7 +255,10 @@ class Simulator:
                 j = int(np.flatnonzero(~np.isfinite(tau))[0])
                 raise SimulationError(f"non-finite command tau[{j}] = {tau[j]} at t = {t:.3f} s",
                                       time_s=t, what=f"command tau[{j}]")
-            log.record(k, t, q, v, tau, f_W, self._data, controller.log())
+            extra = controller.log()
+            if self.sensing is not None:  # the estimate and its error beside the truth
+                extra = {**extra, **self.sensing.log()}
+            log.record(k, t, q, v, tau, f_W, self._data, extra)
             if k == n_ticks:
                 break
             if self.thrusters is not None:  # the vehicle gets the lagged, delayed command

@@ -91,3 +91,51 @@ actuation:
   joint_stop_damping: {value: 2.0, source: "estimate, N m s/rad, bounded by the explicit RK4 step: D dt / I_j must stay below ~2 for the lightest joint (tool roll, I = 1.3e-3 kg m^2, dt = 1 ms); 20 made a wrist hitting its stop rebound with 28x the kinetic energy"}
   speed_governor_time_constant: {value: 0.005, source: "estimate: a joint drive at its 0.75 rad/s limit (paper) brakes back to the limit within about 5 ms"}
 
+
+# Nessie VII's sensor suite (docs/sensing.md). No noise, rate or latency figures of Nessie's own
+# sensors were found in the Ocean Systems Laboratory's publications, so each value is chosen: the
+# BlueROV2 Heavy's suite (bluerov2_alpha5.yaml, with its sources), which stands for the same class
+# of sensors (MEMS IMU, pressure depth, a DVL, an acoustic fix), with the DVL at the vehicle origin.
+sensors:
+  imu:
+    rate_hz: {value: 20.0, source: "chosen, as bluerov2-alpha5: the truth is sampled at the 10 Hz control ticks and interpolated linearly between them, so a faster IMU would only oversample that interpolation; the noise density sets the noise at any rate"}
+    latency_s: {value: 0.005, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): one 200 Hz autopilot loop between the sample and its output"}
+    gyro_noise_density: {value: 6.98e-05, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): data sheet: TDK ICM-20602 (the Navigator's IMU), rate noise spectral density 0.004 dps/sqrt(Hz) = 6.98e-5 rad/s/sqrt(Hz)"}
+    gyro_bias_random_walk: {value: 4.0e-06, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): not in the ICM-20602 data sheet; Kalibr's example value for a consumer MEMS IMU (gyroscope_random_walk 4e-6 rad/s^2/sqrt(Hz))"}
+    gyro_bias_initial: {value: 0.0017, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): a residual 0.1 deg/s after the autopilot's gyro calibration at start-up (the data sheet's +-1 deg/s is before calibration)"}
+    accel_noise_density: {value: 0.00098, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): data sheet: TDK ICM-20602, accelerometer noise spectral density 100 ug/sqrt(Hz) = 9.8e-4 m/s^2/sqrt(Hz)"}
+    accel_bias_random_walk: {value: 0.0002, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): not in the data sheet; Kalibr's example value for a consumer MEMS IMU (accelerometer_random_walk 2e-4 m/s^3/sqrt(Hz))"}
+    accel_bias_initial: {value: 0.02, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): 2 mg residual after the autopilot's accelerometer calibration (the data sheet's +-25 mg zero-g offset is before it)"}
+  ahrs:
+    rate_hz: {value: 20.0, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): a common ArduSub ATTITUDE stream rate for a companion computer"}
+    latency_s: {value: 0.02, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): one autopilot-to-companion message period at 50 Hz"}
+    roll_pitch_noise_rad: {value: 0.0035, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): 0.2 deg, a MEMS AHRS levelled by its accelerometer"}
+    heading_noise_rad: {value: 0.0087, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): 0.5 deg; magnetic heading near a steel-framed rig is worse than roll and pitch"}
+    heading_drift_rad_per_s: {value: 5.8e-05, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): Water Linked, A50 dead-reckoning page: its IMU's yaw drifts 0.1-0.3 deg/min after gyro calibration; the middle, 0.2 deg/min = 5.8e-5 rad/s"}
+  depth:
+    rate_hz: {value: 20.0, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): ArduSub reads the Bar30 at ~20 Hz at the MS5837's highest oversampling (conversion 18 ms)"}
+    latency_s: {value: 0.02, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): one conversion period of the MS5837 at OSR 8192 (18 ms data sheet, rounded up)"}
+    noise_m: {value: 0.002, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): data sheet: TE MS5837-30BA (the Bar30's sensor), resolution 0.2 mbar RMS at OSR 8192 = 20 Pa / (1025 kg/m^3 x 9.81 m/s^2) = 2.0 mm of sea water"}
+  dvl:
+    rate_hz: {value: 8.0, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): Water Linked A50 range modes: ~15 Hz at 0.05-0.6 m falling to 2-4 Hz above 15 m (reference/SENSORS.md); chosen 8 Hz for the 5-8 m altitude of the scenarios above a seabed at 5 m"}
+    latency_s: {value: 0.03, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): the ping, its processing and the serial/ethernet report, a fraction of the 0.125 s ping period"}
+    xyz: {value: [0.0, 0.0, 0.15], source: "chosen: no mount published; on the hull's underside below the vehicle origin (hull radius 0.15 m)"}
+    beam_angle_rad: {value: 0.3927, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): 22.5 deg beam tilt from the vertical, the A50's transducer layout (not in the gathered data sheet facts)"}
+    noise_floor_mps: {value: 0.005, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): the DAVE/WHOI DVL's beam-velocity noise 0.005 m/s (reference/SENSORS.md, other simulators' defaults)"}
+    noise_fraction: {value: 0.01, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): Blue Robotics forum 'DVL A50 accuracy': about 1% for the standard edition"}
+    min_range_m: {value: 0.05, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): Water Linked A50 data sheet: range 0.05-50 m"}
+    max_range_m: {value: 50.0, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): Water Linked A50 data sheet: range 0.05-50 m"}
+  position:
+    rate_hz: {value: 1.0, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): issue 15 and Water Linked UGPS: an acoustic position fix at about 1 Hz"}
+    latency_s: {value: 0.3, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): acoustic travel over tens of metres (~0.03 s) plus the topside box's solution and its report to the vehicle; no figure published"}
+    sigma_m: {value: 0.25, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): no UGPS G2 accuracy figure was found (reference/SENSORS.md); 0.25 m, about 1% of a 25 m slant range"}
+  encoders:
+    rate_hz: {value: 20.0, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): the Reach Alpha 5's serial protocol polled for 5 joints' positions and velocities at 20 Hz"}
+    latency_s: {value: 0.01, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): one request-reply over the Alpha 5's RS-485 link"}
+    resolution_rad: {value: 0.00153, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): a 12-bit absolute encoder on the output side, 2 pi / 4096 rad (the HDT arm's resolution is not published)"}
+  wrench:
+    rate_hz: {value: 50.0, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): a wrist force sensor read at 50 Hz (the truth is interpolated between the 10 Hz control ticks)"}
+    latency_s: {value: 0.01, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): one read of the sensor's serial output"}
+    force_noise_n: {value: 0.3, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): 0.3 N per axis, a waterproof wrist load cell of ~200 N range at ~0.15% of full scale"}
+    force_bias_n: {value: 2.0, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): 2 N per axis, the drift of a sealed strain-gauge sensor with depth and temperature; removed by taring at the start of the approach"}
+    cutoff_hz: {value: 20.0, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): the sensor's own anti-alias low-pass at 20 Hz, below its 50 Hz rate"}

@@ -1,0 +1,149 @@
+"""Real sensing (docs/sensing.md): sensor models of the plant's truth and the navigation that
+turns their readings into the controller's estimate. ``Simulator(..., sensing=Sensing(...))``
+hands the controllers the estimate instead of the true state; the truth stays in the log."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from uvms.sensing.navigation import Navigator, NavTuning, VehicleEKF, log_so3, matrix_of_rpy
+from uvms.sensing.sensors import SENSOR_NAMES, Reading, SensorSuite, Truth, rpy_of
+
+__all__ = ["Sensing", "SensorSuite", "Navigator", "NavTuning", "VehicleEKF", "Reading", "Truth", "SENSOR_NAMES"]
+
+
+class Sensing:
+    """Sensors on the plant, navigation for the controller.
+
+    ``Sensing(plant, estimate, seed=0, noise_scale=1.0, latency_s=None, seabed_depth_m=5.0,
+    planes=())``: ``plant`` the simulated model (its ``sensors:`` block makes the readings),
+    ``estimate`` the controller's model (its ``sensors:`` block tunes the filter); ``planes``
+    the objects' surfaces ``(point_W, normal_W)`` the DVL's beams can hit; ``seabed_depth_m`` the
+    depth (NED z, m) of a flat seabed. ``measure`` is called by ``Simulator.sense``.
+    """
+
+    def __init__(self, plant, estimate, seed: int = 0, noise_scale: float = 1.0, latency_s: float | None = None,
+                 seabed_depth_m: float | None = 5.0, planes=(), tuning: NavTuning = NavTuning()):
+        for name, m in (("plant", plant), ("estimate", estimate)):
+            if getattr(m, "sensors", None) is None:
+                raise ValueError(f"{name}: model {m.name!r} has no sensors: block in its model file (docs/sensing.md)")
+        self.plant, self.estimate, self.seed = plant, estimate, int(seed)
+        self.noise_scale, self.latency_s, self.tuning = float(noise_scale), latency_s, tuning
+        self.suite = SensorSuite(plant.sensors, plant.gravity, seed=seed, noise_scale=noise_scale,
+                                 latency_s=latency_s, seabed_depth_m=seabed_depth_m, planes=planes)
+        self.nav: Navigator | None = None
+        self._prev: Truth | None = None
+        self._history: list[Truth] = []
+        self._log: dict[str, float] = {}
+        self.readings_log: list[Reading] = []  # every reading delivered, in order (MCAP writer, checks)
+
+    # ------------------------------------------------------------------ the hook
+    def measure(self, t: float, q: np.ndarray, v: np.ndarray, f_W: np.ndarray, R_WE: np.ndarray):
+        """The Measurement at tick ``t`` from the true (q, v) and contact force ``f_W``."""
+        from uvms.sim.simulator import Measurement
+
+        truth = self._truth(t, q, v, R_WE.T @ f_W)
+        if self.nav is None or t < self._prev.t - 1e-9:
+            self._start(truth)
+        readings = self.suite.tick(truth)
+        self.readings_log.extend(readings)
+        p, quat, v_B, w_B, qj, qdj, f_E = self.nav.step(t, readings)
+        self._prev = truth
+        self._history = [h for h in self._history if h.t >= t - self.nav.horizon - 0.2] + [truth]
+        q_hat = np.concatenate([p, quat, qj])
+        v_hat = np.concatenate([v_B, w_B, qdj])
+        self._record(truth, q_hat, v_hat, f_E)
+        return Measurement(t=t, q=q_hat, v=v_hat, wrench_E=np.concatenate([f_E, np.zeros(3)]),
+                           readings=tuple(readings))
+
+    def log(self) -> dict[str, float]:
+        """Columns of this tick for the run's log: the estimate, its error and NEES."""
+        return dict(self._log)
+
+    # ------------------------------------------------------------------ pieces
+    def _truth(self, t, q, v, f_E) -> Truth:
+        quat = q[3:7] / np.linalg.norm(q[3:7])
+        R = Truth(t, q[:3], quat, v[:3], v[3:6], q[7:], f_E, np.zeros(3)).R_WB()
+        a_W = np.zeros(3)
+        if self._prev is not None and t > self._prev.t:
+            a_W = (R @ v[:3] - self._prev.R_WB() @ self._prev.v_B) / (t - self._prev.t)
+        return Truth(t, q[:3].copy(), quat, v[:3].copy(), v[3:6].copy(), q[7:].copy(), f_E, a_W)
+
+    def _start(self, truth: Truth) -> None:
+        """A new run: the suite restarts and the filter starts from a draw of its prior around the
+        start (a surveyed launch point, NavTuning.initial_position_sigma_m; the AHRS's sigma; the
+        IMU's turn-on biases; at rest to 1 cm/s)."""
+        spec, s = self.estimate.sensors, self.noise_scale
+        self.suite.reset()
+        self._prev, self._history = None, []
+        sig = np.concatenate([
+            np.full(3, self.tuning.initial_position_sigma_m), np.full(3, 0.01),
+            [float(spec.ahrs.roll_pitch_noise_rad.value)] * 2 + [float(spec.ahrs.heading_noise_rad.value)],
+            np.full(3, float(spec.imu.gyro_bias_initial.value)), np.full(3, float(spec.imu.accel_bias_initial.value)),
+            [0.0],  # the heading drift starts at 0
+        ]) * s
+        sig = np.maximum(sig, 1e-6)  # noise x0 (and the drift's start): a tiny prior, still positive definite
+        rng = np.random.default_rng(np.random.SeedSequence(self.seed).spawn(len(SENSOR_NAMES) + 1)[-1])
+        e = rng.standard_normal(9) * sig[:9] if s > 0 else np.zeros(9)
+        R = truth.R_WB()
+        x0 = (truth.p_WB + e[0:3], R @ truth.v_B + e[3:6], matrix_of_rpy(e[6:9]) @ R, truth.q_joint)
+        self.nav = Navigator(self.estimate, x0, np.diag(sig ** 2), noise_scale=s, latency_s=self.latency_s,
+                             tuning=self.tuning)
+
+    def truth_at(self, t: float) -> Truth | None:
+        """The truth at ``t`` from the ticks kept (None before the first)."""
+        from uvms.sensing.sensors import interpolate
+
+        hist = self._history
+        if not hist or t < hist[0].t - 1e-9:
+            return None
+        for a, b in zip(hist, hist[1:]):
+            if a.t <= t <= b.t:
+                return interpolate(a, b, t)
+        return hist[-1]
+
+    def _record(self, truth: Truth, q_hat, v_hat, f_E) -> None:
+        rpy = rpy_of(truth.R_WB())
+        rpy_hat = rpy_of(Truth(0, q_hat[:3], q_hat[3:7], v_hat[:3], v_hat[3:6], q_hat[7:], f_E, f_E).R_WB())
+        cols = {}
+        for k, name in enumerate("xyz"):
+            cols[f"nav_{name}"] = float(q_hat[k])
+            cols[f"nav_err_{name}"] = float(q_hat[k] - truth.p_WB[k])
+        for k, name in enumerate(("roll", "pitch", "yaw")):
+            cols[f"nav_{name}"] = float(rpy_hat[k])
+            cols[f"nav_err_{name}"] = float(math.remainder(rpy_hat[k] - rpy[k], 2 * math.pi))
+        for k, name in enumerate(("u", "v", "w", "p", "q", "r")):
+            cols[f"nav_{name}"] = float(v_hat[k])
+            cols[f"nav_err_{name}"] = float(v_hat[k] - (truth.v_B if k < 3 else truth.omega_B)[k % 3])
+        cols["nav_f_E_x"], cols["nav_f_E_y"], cols["nav_f_E_z"] = (float(x) for x in f_E)
+        cols["nav_nees"] = self.nees()
+        self._log = cols
+
+    def nees(self) -> float:
+        """Normalised estimation error squared of the filter's (delayed) state, position,
+        velocity and attitude (9 dof), against the truth at the filter's time."""
+        ekf = self.nav.ekf
+        tr = self.truth_at(ekf.t)
+        if tr is None:
+            return float("nan")
+        R = tr.R_WB()
+        e = np.concatenate([ekf.p - tr.p_WB, ekf.v - R @ tr.v_B, log_so3(ekf.R @ R.T)])
+        return float(e @ np.linalg.solve(ekf.P[:9, :9], e))
+
+
+def nav_metrics(result) -> dict:
+    """The estimate's error RMS over a run (the log's nav_err_* columns) and its mean NEES
+    (9 dof: position, velocity, attitude of the filter's delayed state), for the summary."""
+    ex = result.extra
+    if "nav_err_x" not in ex:
+        return {}
+
+    def rms(keys):
+        e = np.column_stack([np.asarray(ex["nav_err_" + k], dtype=float) for k in keys])
+        return float(np.sqrt(np.nanmean(np.sum(e ** 2, axis=1))))
+
+    nees = np.asarray(ex["nav_nees"], dtype=float)
+    return {"nav_position_rms_m": rms("xyz"), "nav_attitude_rms_deg": math.degrees(rms(("roll", "pitch", "yaw"))),
+            "nav_velocity_rms_mps": rms("uvw"), "nav_rate_rms_deg_s": math.degrees(rms("pqr")),
+            "nav_nees_mean": float(np.nanmean(nees)) if np.isfinite(nees).any() else float("nan")}

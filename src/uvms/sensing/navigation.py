@@ -1,0 +1,298 @@
+"""Navigation: the controller's estimate of q and v from the sensor readings (docs/sensing.md).
+
+* Vehicle: an error-state extended Kalman filter (Sola 2017, "Quaternion kinematics for the
+  error-state Kalman filter", Sec. 7, global attitude error). Nominal state p_W, v_W, R_WB, gyro
+  and accelerometer biases, the AHRS's heading drift; error state [dp, dv, dtheta, db_g, db_a,
+  b_h] (16). The drift is a bias whose variance grows as (d t)^2, d the model file's drift rate. The nominal state
+  is propagated on the IMU; the covariance with filterpy's ``kalman.predict`` and every aiding
+  reading (DVL, depth, attitude, acoustic position) is an update with filterpy's
+  ``kalman.update`` (Joseph form) on the error state, which is then injected and reset.
+* Latency: a delayed state. The filter runs ``horizon`` seconds behind the newest tick (the
+  largest latency of the aiding sensors), where every reading has arrived, and takes them in
+  the order of their time stamps; the estimate handed to the controller is that state
+  propagated to the tick on the buffered IMU readings.
+* Joints: the encoders through a critically damped g-h filter (filterpy's ``GHFilter``), its
+  estimate extrapolated to the tick.
+* Wrist force: a first-order low-pass of the readings, its bias (tare) the mean of the readings
+  over the first ``tare_s`` of the run, before the approach touches anything.
+"""
+from __future__ import annotations
+
+import math
+from bisect import insort
+from dataclasses import dataclass
+
+import numpy as np
+from filterpy.gh import GHFilter, critical_damping_parameters
+from filterpy.kalman import predict as kf_predict, update as kf_update
+from scipy.spatial.transform import Rotation
+
+from uvms.sensing.sensors import Reading, rpy_of
+
+
+NX = 16  # error state: dp (3), dv (3), dtheta (3), db_g (3), db_a (3), the AHRS's heading drift b_h (1)
+
+
+def skew(a) -> np.ndarray:
+    return np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+
+
+def exp_so3(phi) -> np.ndarray:
+    """Rotation matrix of the rotation vector ``phi`` (Rodrigues)."""
+    th = math.sqrt(float(phi[0] * phi[0] + phi[1] * phi[1] + phi[2] * phi[2]))
+    if th < 1e-12:
+        return np.eye(3) + skew(phi)
+    K = skew(np.asarray(phi) / th)
+    return np.eye(3) + math.sin(th) * K + (1.0 - math.cos(th)) * (K @ K)
+
+
+def log_so3(R) -> np.ndarray:
+    """Rotation vector of ``R`` (angle below pi)."""
+    c = max(-1.0, min(1.0, 0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0)))
+    th = math.acos(c)
+    w = 0.5 * np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    return w if th < 1e-9 else w * (th / math.sin(th))
+
+
+def matrix_of_rpy(rpy) -> np.ndarray:
+    """R_WB = Rz(yaw) Ry(pitch) Rx(roll) (Fossen)."""
+    cr, sr, cp, sp, cy, sy = (math.cos(rpy[0]), math.sin(rpy[0]), math.cos(rpy[1]), math.sin(rpy[1]),
+                              math.cos(rpy[2]), math.sin(rpy[2]))
+    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+                     [-sp, cp * sr, cp * cr]])
+
+
+def rpy_to_world_rates(rpy) -> np.ndarray:
+    """E with dtheta_W = E d(roll, pitch, yaw) for R_WB = Rz Ry Rx: columns Rz Ry e_x, Rz e_y, e_z."""
+    _, th, ps = rpy
+    cz, sz, cy, sy = math.cos(ps), math.sin(ps), math.cos(th), math.sin(th)
+    return np.array([[cz * cy, -sz, 0.0], [sz * cy, cz, 0.0], [-sy, 0.0, 1.0]])
+
+
+@dataclass(frozen=True)
+class NavTuning:
+    """The filter's own choices (docs/sensing.md)."""
+
+    model_accel_noise: float = 0.02  # m/s^2/sqrt(Hz): process noise beyond the IMU's own, for the truth between
+    # two control ticks being interpolated (a piecewise-linear velocity the IMU sees as piecewise-constant force)
+    encoder_theta: float = 0.5  # g-h filter: critically damped, theta 0.5 (g = 0.75, h = 0.25) at the encoders'
+    # 20 Hz: a velocity bandwidth of ~2 Hz, below the 5 Hz Nyquist of the 10 Hz controller
+    force_cutoff_hz: float = 5.0  # low-pass of the wrist force: the 10 Hz controller's Nyquist frequency
+    tare_s: float = 1.0  # the first second of the run, out of contact: its mean force is the bias
+    initial_position_sigma_m: float = 0.02  # the run starts at a surveyed launch point (a dock, a frame on the rig):
+    # starting from one acoustic fix instead (0.25 m) jolts both strategies' references as the estimate converges
+
+
+class VehicleEKF:
+    """Error-state EKF of the vehicle's pose, velocity and IMU biases (module docstring).
+
+    ``VehicleEKF(spec, gravity, x0, P0, lever_arm_B)``: ``spec`` the model's sensors block (its IMU
+    figures set the process noise), ``x0 = (p_W, v_W, R_WB)`` the initial nominal state with its
+    covariance ``P0`` (NX x NX), ``lever_arm_B`` the DVL mount in the vehicle frame.
+    """
+
+    def __init__(self, spec, gravity: float, x0, P0: np.ndarray, lever_arm_B, noise_scale: float = 1.0,
+                 tuning: NavTuning = NavTuning()):
+        self.p, self.v, self.R = (np.array(x, dtype=float) for x in x0)
+        self.b_g, self.b_a, self.b_h = np.zeros(3), np.zeros(3), 0.0
+        self.P = np.array(P0, dtype=float)
+        self.g_W = np.array([0.0, 0.0, gravity])
+        self.r_D = np.asarray(lever_arm_B, dtype=float)
+        imu = spec.imu
+        s = noise_scale
+        self.n_g = s * float(imu.gyro_noise_density.value)
+        self.n_a = math.hypot(s * float(imu.accel_noise_density.value), tuning.model_accel_noise)
+        self.w_g = s * float(imu.gyro_bias_random_walk.value)
+        self.w_a = s * float(imu.accel_bias_random_walk.value)
+        self.heading_drift = s * float(spec.ahrs.heading_drift_rad_per_s.value)
+        self.t = 0.0
+        self.imu: np.ndarray | None = None  # the last IMU reading taken, and its stamp
+        self.imu_t = 0.0
+        self.nis: list[tuple[str, float, int]] = []  # (sensor, normalised innovation squared, dof)
+
+    # ------------------------------------------------------------------ propagation
+    def _nominal(self, p, v, R, imu, dt):
+        w = imu[:3] - self.b_g
+        a_W = R @ (imu[3:] - self.b_a) + self.g_W
+        return p + v * dt + 0.5 * a_W * dt * dt, v + a_W * dt, R @ exp_so3(w * dt)
+
+    def _input(self, t0: float, t1: float, held: np.ndarray, held_t: float, nxt: Reading | None) -> np.ndarray:
+        """The IMU reading at the middle of [t0, t1], interpolated between the held reading and the
+        next one (the midpoint rule; holding the last reading would lag the attitude by half a sample)."""
+        if nxt is None or nxt.stamp <= held_t:
+            return held
+        a = (0.5 * (t0 + t1) - held_t) / (nxt.stamp - held_t)
+        return held + a * (nxt.value - held)
+
+    def propagate(self, t: float, nxt: Reading | None = None) -> None:
+        """Nominal state and covariance to time ``t``, on the IMU readings around the interval
+        (the held one and ``nxt``, the next one)."""
+        dt = t - self.t
+        if dt <= 0.0 or self.imu is None:
+            self.t = max(self.t, t)
+            return
+        u = self._input(self.t, t, self.imu, self.imu_t, nxt)
+        R, f = self.R, u[3:] - self.b_a
+        F = np.eye(NX)
+        F[0:3, 3:6] = np.eye(3) * dt
+        F[3:6, 6:9] = -skew(R @ f) * dt
+        F[3:6, 12:15] = -R * dt
+        F[6:9, 9:12] = -R * dt
+        Q = np.zeros((NX, NX))
+        Q[3:6, 3:6] = np.eye(3) * self.n_a ** 2 * dt
+        Q[6:9, 6:9] = np.eye(3) * self.n_g ** 2 * dt
+        Q[9:12, 9:12] = np.eye(3) * self.w_g ** 2 * dt
+        Q[12:15, 12:15] = np.eye(3) * self.w_a ** 2 * dt
+        Q[15, 15] = 2.0 * self.heading_drift ** 2 * (self.t + 0.5 * dt) * dt  # var(d t) = d^2 t^2 grows 2 d^2 t dt
+        _, self.P = kf_predict(np.zeros(NX), self.P, F=F, Q=Q)
+        self.p, self.v, self.R = self._nominal(self.p, self.v, self.R, u, dt)
+        self.t = t
+
+    def take_imu(self, r: Reading) -> None:
+        self.imu, self.imu_t = r.value, r.stamp
+
+    def predicted(self, imus: list[Reading], t: float):
+        """(p_W, v_W, R_WB) propagated from the filter's time to ``t`` on ``imus`` (nominal only)."""
+        p, v, R, s, held, held_t = self.p, self.v, self.R, self.t, self.imu, self.imu_t
+        for r in imus:
+            if held is not None and r.stamp > s:
+                p, v, R = self._nominal(p, v, R, self._input(s, r.stamp, held, held_t, r), r.stamp - s)
+                s = r.stamp
+            held, held_t = r.value, r.stamp
+        if held is not None and t > s:
+            p, v, R = self._nominal(p, v, R, held, t - s)
+        return p, v, R
+
+    # ------------------------------------------------------------------ updates
+    def _correct(self, name: str, z, H, Rz) -> None:
+        y = np.asarray(z, dtype=float)  # the residual: the error state's prediction is 0
+        S = H @ self.P @ H.T + Rz
+        self.nis.append((name, float(y @ np.linalg.solve(S, y)), len(y)))
+        dx, self.P = kf_update(np.zeros(NX), self.P, y, Rz, H)
+        self.p = self.p + dx[0:3]
+        self.v = self.v + dx[3:6]
+        self.R = exp_so3(dx[6:9]) @ self.R
+        self.b_g = self.b_g + dx[9:12]
+        self.b_a = self.b_a + dx[12:15]
+        self.b_h = self.b_h + dx[15]
+        self.P = 0.5 * (self.P + self.P.T)
+
+    def update(self, r: Reading, sigma) -> None:
+        """One aiding reading; ``sigma`` its 1-sigma noise figure(s) from the model file."""
+        H = np.zeros((3, NX))
+        if r.sensor == "depth":
+            H1 = np.zeros((1, NX))
+            H1[0, 2] = 1.0
+            self._correct("depth", r.value - self.p[2:3], H1, np.array([[sigma ** 2]]))
+        elif r.sensor == "position":
+            H[:, 0:3] = np.eye(3)
+            self._correct("position", r.value - self.p, H, np.eye(3) * sigma ** 2)
+        elif r.sensor == "ahrs":
+            rpy = np.array(r.value, dtype=float)
+            rpy[2] -= self.b_h  # the heading without its estimated drift
+            z = log_so3(matrix_of_rpy(rpy) @ self.R.T)  # world-frame attitude error
+            E = rpy_to_world_rates(r.value)
+            H[:, 6:9] = np.eye(3)
+            H[:, 15] = E[:, 2]  # the drift turns the heading about the world z axis
+            self._correct("ahrs", z, H, E @ np.diag(np.square(sigma)) @ E.T)
+        elif r.sensor == "dvl":
+            w = self.imu[:3] - self.b_g if self.imu is not None else np.zeros(3)
+            pred = self.R.T @ self.v + np.cross(w, self.r_D)
+            H[:, 3:6] = self.R.T
+            H[:, 6:9] = self.R.T @ skew(self.v)
+            H[:, 9:12] = skew(self.r_D)
+            self._correct("dvl", r.value - pred, H, r.covariance + np.eye(3) * 1e-12)  # noise x0: still positive
+        else:
+            raise ValueError(f"reading: no update for sensor {r.sensor!r}")
+
+    def state_vector(self) -> np.ndarray:
+        return np.concatenate([self.p, self.v, rpy_of(self.R), self.b_g, self.b_a])
+
+
+class Navigator:
+    """Readings in, the controller's (q, v, wrench_E) out (module docstring).
+
+    ``Navigator(model, x0, P0, noise_scale=1.0, latency_s=None)``: ``model`` the controller's
+    estimated model (its sensors block and gravity), ``x0 = (p_W, v_W, R_WB, q_joint)`` and ``P0``
+    the initial estimate and covariance (NX x NX) of the vehicle.
+    """
+
+    def __init__(self, model, x0, P0, noise_scale: float = 1.0, latency_s: float | None = None,
+                 tuning: NavTuning = NavTuning()):
+        spec = model.sensors
+        self.spec, self.tuning, self.nj = spec, tuning, model.nj
+        self.ekf = VehicleEKF(spec, model.gravity, x0[:3], P0, spec.dvl.xyz.value, noise_scale, tuning)
+        lat = lambda n: float(getattr(spec, n).latency_s.value) if latency_s is None else float(latency_s)  # noqa: E731
+        self.horizon = max(lat(n) for n in ("imu", "ahrs", "depth", "dvl", "position"))
+        s = noise_scale
+        self.sigma = {"depth": s * float(spec.depth.noise_m.value), "position": s * float(spec.position.sigma_m.value),
+                      "ahrs": s * np.array([float(spec.ahrs.roll_pitch_noise_rad.value)] * 2
+                                           + [float(spec.ahrs.heading_noise_rad.value)])}
+        # a zero noise figure (noise x0): the filter still needs a positive R; 1e-6 of the unit
+        for k, v in self.sigma.items():
+            self.sigma[k] = np.maximum(v, 1e-6)
+        self.buffer: list[Reading] = []  # arrived, not yet taken by the filter (sorted by stamp)
+        self.imu_ahead: list[Reading] = []  # IMU readings the filter has taken ... kept for the prediction
+        g, h = critical_damping_parameters(tuning.encoder_theta)
+        self.enc = GHFilter(x=np.array(x0[3], dtype=float), dx=np.zeros(self.nj),
+                            dt=1.0 / float(spec.encoders.rate_hz.value), g=g, h=h)
+        self.enc_t = 0.0
+        self.f_raw, self.f_E = None, np.zeros(3)
+        self.f_t = None
+        self.tare_sum, self.tare_n, self.tare = np.zeros(3), 0, None
+
+    def step(self, t: float, readings: list[Reading]):
+        """Take the readings arrived by tick ``t``; return (p_W, quat_WB, v_B, omega_B, q_joint,
+        qdot_joint, f_E), the estimate at ``t``."""
+        for r in readings:
+            if r.sensor == "encoders":
+                self._encoder(r)
+            elif r.sensor == "wrench":
+                self._force(r)
+            else:
+                insort(self.buffer, r, key=lambda x: (x.stamp, x.sensor != "imu"))
+        ekf = self.ekf
+        t_filter = t - self.horizon
+        while self.buffer and self.buffer[0].stamp <= t_filter + 1e-9:
+            r = self.buffer.pop(0)
+            ekf.propagate(r.stamp, r if r.sensor == "imu" else next((b for b in self.buffer if b.sensor == "imu"), None))
+            if r.sensor == "imu":
+                ekf.take_imu(r)
+            elif r.sensor == "dvl":
+                ekf.update(r, None)
+            else:
+                ekf.update(r, self.sigma[r.sensor])
+        ekf.propagate(max(ekf.t, t_filter))
+        imus = [r for r in self.buffer if r.sensor == "imu"]
+        p, v_W, R = ekf.predicted(imus, t)
+        held = imus[-1].value if imus else ekf.imu
+        omega = held[:3] - ekf.b_g if held is not None else np.zeros(3)
+        quat = Rotation.from_matrix(R).as_quat()
+        dt = t - self.enc_t
+        qj = self.enc.x + self.enc.dx * dt
+        return p, quat, R.T @ v_W, omega, qj, np.array(self.enc.dx, dtype=float), self.force_E()
+
+    def _encoder(self, r: Reading) -> None:
+        self.enc.dt = max(r.stamp - self.enc_t, 1e-9) if self.enc_t > 0.0 else self.enc.dt
+        self.enc.update(r.value)
+        self.enc_t = r.stamp
+
+    def _force(self, r: Reading) -> None:
+        if self.tare is None:
+            if r.stamp <= self.tuning.tare_s + 1e-9:
+                self.tare_sum += r.value
+                self.tare_n += 1
+                return
+            self.tare = self.tare_sum / max(self.tare_n, 1)
+        x = r.value - self.tare
+        if self.f_t is None:
+            self.f_E = x
+        else:
+            a = math.exp(-2.0 * math.pi * self.tuning.force_cutoff_hz * (r.stamp - self.f_t))
+            self.f_E = a * self.f_E + (1.0 - a) * x
+        self.f_t = r.stamp
+
+    def force_E(self) -> np.ndarray:
+        """The tared, filtered wrist force (zero until the tare is taken)."""
+        return np.array(self.f_E, dtype=float)
