@@ -179,7 +179,7 @@ def cmd_run(args) -> int:
         files = write_run_files(folder.tmp, cfg, res, summary, plots=args.plots,
                                 animation=not args.no_animation)
         if args.mcap and res is not None:
-            from uvms.sensing.mcap import write_mcap
+            from uvms.viz.mcap import write_mcap
 
             files.append(write_mcap(folder.tmp / "run.mcap", plant, res, sensing=sim.sensing))
         files = folder.commit(files)

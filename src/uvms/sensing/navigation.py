@@ -74,7 +74,7 @@ def rpy_to_world_rates(rpy) -> np.ndarray:
 class NavTuning:
     """The filter's own choices (docs/sensing.md)."""
 
-    model_accel_noise: float = 0.02  # m/s^2/sqrt(Hz): process noise beyond the IMU's own, for the truth between
+    model_accel_noise: float = 0.005  # m/s^2/sqrt(Hz): process noise beyond the IMU's own, for the truth between
     # two control ticks being interpolated (a piecewise-linear velocity the IMU sees as piecewise-constant force)
     encoder_theta: float = 0.5  # g-h filter: critically damped, theta 0.5 (g = 0.75, h = 0.25) at the encoders'
     # 20 Hz: a velocity bandwidth of ~2 Hz, below the 5 Hz Nyquist of the 10 Hz controller
