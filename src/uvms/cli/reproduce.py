@@ -15,6 +15,9 @@ def add_parser(sub) -> None:
     p.add_argument("--quick", action="store_true", help="only the paper's two cases, both strategies")
     p.add_argument("--force", "--overwrite", dest="force", action="store_true",
                    help="replace the runs of another reproduction (quick or full) in --out; shared runs are kept")
+    p.add_argument("--sensing", action="store_true",
+                   help="instead: the strategies under real sensing (noise x0-x5, latency 0-200 ms, both models; "
+                   "docs/sensing.md) into OUT/sensing; with --quick the stiff case of nessie-hdt only")
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(func=cmd_reproduce)
 
@@ -27,6 +30,12 @@ def cmd_reproduce(args) -> int:
 
     compile_notice(warm=args.scheduler is None)  # once here, not once per worker
 
+    if args.sensing:
+        from uvms.experiments.reproduce import run_sensing_study
+
+        md = run_sensing_study(out / "sensing", workers=args.workers, quick=args.quick, progress=not args.no_progress)
+        print(f"report: {md}")
+        return 0
     paths = reproduce(out, workers=args.workers, scheduler=args.scheduler, quick=args.quick,
                       progress=not args.no_progress, force=args.force)
     print(f"report: {paths['report_md']}")

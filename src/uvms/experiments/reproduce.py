@@ -424,3 +424,16 @@ def run_experiments(out, workers=None, scheduler=None, quick: bool = False, prog
     (out / "findings.json").write_text(json.dumps(finds, indent=2, default=str))
     return {"runs": runs, "table1": t1, "table1_md": md_table, "findings": finds}
 
+
+
+def run_sensing_study(out, workers=None, quick: bool = False, progress: bool = True):
+    """``uvms reproduce --sensing``: the paper's strategies under real sensing
+    (uvms.experiments.sensing_study; ``quick``: nessie-hdt's stiff case only). Returns the path
+    of its Markdown tables (beside them: the runs as CSV and the figure)."""
+    from pathlib import Path
+
+    from uvms.experiments.sensing_study import run_study, sensing_configs
+
+    specs = sensing_configs(models=("nessie-hdt",), cases=("stiff",)) if quick else sensing_configs()
+    run_study(out, specs, workers=workers, progress=progress)
+    return Path(out) / "sensing.md"
