@@ -106,3 +106,27 @@ def test_tf_tree_puts_the_end_effector_where_frame_pose_does(run):
     b = _in_map(_tf_lookup(msgs["/tf"], static, int(round(result.t[-1] * 1e9))), "base_link")
     o = odo.pose.pose.orientation
     assert np.allclose(matrix_from_quat([o.x, o.y, o.z, o.w]), b[0], atol=1e-9)
+
+
+def test_cli_run_writes_mcap_and_rejects_bad_sensor_flags(tmp_path, capsys):
+    """``uvms run --sensors nominal --mcap`` writes run.mcap beside the summary, whose nav_* keys
+    report the estimate's error; a negative noise scale is one line on stderr, exit status 2."""
+    import json
+
+    from uvms.cli import main
+
+    out = tmp_path / "run"
+    rc = main(["run", "--strategy", "coupled", "--goal", "2", "0", "-2", "--stiffness", "1e3", "--force", "50",
+               "--sensors", "nominal", "--sensor-latency", "0.05", "--mcap", "--duration", "2", "--no-animation",
+               "--out", str(out)])
+    assert rc == 0
+    assert (out / "run.mcap").stat().st_size > 0
+    s = json.loads((out / "summary.json").read_text())
+    assert 0 < s["nav_position_rms_m"] < 0.1
+    capsys.readouterr()
+    with pytest.raises(SystemExit) as exc:
+        main(["run", "--strategy", "coupled", "--goal", "2", "0", "-2", "--stiffness", "1e3", "--force", "50",
+              "--sensor-noise-scale", "-1"])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--sensor-noise-scale" in err[0]
