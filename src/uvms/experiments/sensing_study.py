@@ -99,6 +99,8 @@ def plot_study(df: pd.DataFrame, path) -> None:
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(2, 2, figsize=(11, 7.5))
+    groups = sorted({(m, c, s) for m, c, s in zip(df["model"], df["case"], df["strategy"])})
+    color = {g: f"C{i}" for i, g in enumerate(groups)}  # one colour per line in every panel
     for col, (exp, key, label) in enumerate((("sensing_noise", "sensor_noise_scale", "noise scale (x nominal)"),
                                              ("sensing_latency", "sensor_latency_s", "latency of every sensor (s)"))):
         sub = df[df["experiment"] == exp]
@@ -106,15 +108,17 @@ def plot_study(df: pd.DataFrame, path) -> None:
             g = g.sort_values(key)
             for row, metric in enumerate(("position_grms_m", "force_grms_n")):
                 ax = axes[row, col]
-                line, = ax.plot(g[key], g[metric], "-", label=f"{model} {case} {strategy}")
+                c = color[(model, case, strategy)]
+                ax.plot(g[key], g[metric], "-", color=c, label=f"{model} {case} {strategy}")
                 ok = g["success"].astype(bool)
-                ax.plot(g[key][ok], g[metric][ok], "o", color=line.get_color())
-                ax.plot(g[key][~ok], g[metric][~ok], "o", mfc="none", color=line.get_color())
+                ax.plot(g[key][ok], g[metric][ok], "o", color=c)
+                ax.plot(g[key][~ok], g[metric][~ok], "o", mfc="none", color=c)
                 ax.set_xlabel(label)
                 ax.set_ylabel({"position_grms_m": "position GRMS (m)", "force_grms_n": "force GRMS (N)"}[metric])
                 ax.set_yscale("log")
                 ax.grid(True, which="both", alpha=0.3)
     axes[0, 0].legend(fontsize=7)
+    axes[0, 1].legend(fontsize=7)
     fig.suptitle("The paper's strategies under real sensing (filled: success, open: failed)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
