@@ -14,6 +14,9 @@ Measured in one run, medians over ``--repeats``:
   next to the plant alone measured in the same run;
 * the whole ``uvms run`` command of that 150 s scenario as a user runs it (a new process:
   imports, cached kernels, simulation, default outputs; :func:`run_command_times`).
+* batched stepping (:class:`uvms.sim.batch.BatchPhysics`, 64 environments, dt = 1 ms, 10 Hz)
+  next to the single-environment compiled rate, and each public dynamics function from Python
+  next to ``mj_forward`` from Python (:func:`time_batch_and_api`; docs/contact.md).
 
 The MuJoCo model is built from :meth:`uvms.Model.to_urdf` with the ``mujoco.MjSpec`` API:
 a free joint on the vehicle, the URDF inertials unchanged (geoms carry no mass and collide
@@ -23,9 +26,21 @@ viscosity 1e-3), buoyancy as per-body gravity compensation (rho V / m), the uvms
 friction as joint damping. It is the same tree doing comparable work, not the same
 hydrodynamic model; the comparison is one of cost.
 
-Targets: our RK4 step <= 0.5 x MuJoCo's RK4 step; >= 100x real time at dt = 1 ms; the closed
-loop of both strategies >= 150x real time and ``uvms run`` of the 150 s scenario within 2 s
-(issue 9). A miss is printed (MISS), never raised: benchmarks print, tests never time.
+* MuJoCo simulating the same tree for the scenario's 150 s, RK4 at 1 ms, in one
+  ``mj_step(nstep=150000)`` (:func:`mujoco_scenario_time`), right after each whole ``uvms
+  run``: a shared machine's load changes by the minute, so each ratio is a median over pairs
+  timed back to back (the closed loop's over its own physics: every ``Simulator.step`` of the
+  same run timed);
+* the first command after an install (:func:`first_compile_times`): ``uvms run`` of the paper's
+  coupled case in a new process whose numba cache is empty (``NUMBA_CACHE_DIR`` a temporary
+  folder: the kernels cached beside the package are left alone), then a decoupled run on that
+  cache, which must compile nothing.
+
+Targets: our RK4 step <= 0.5 x MuJoCo's RK4 step; >= 100x real time at dt = 1 ms (issue 9); and
+(issue 16) as ratios measured in the same run: the closed loop of both strategies at >= 90% of the
+plant alone's rate, the whole ``uvms run`` of the 150 s case in <= 0.7x the time MuJoCo takes to
+simulate it, and the first command compiling every kernel once in <= 30 s of wall time. A miss is
+printed (MISS), never raised: benchmarks print, tests never time.
 """
 from __future__ import annotations
 
@@ -41,8 +56,9 @@ import numpy as np
 DT = 1e-3
 STEP_RATIO_TARGET = 0.5  # our RK4 step / MuJoCo's RK4 step
 RTF_TARGET = 100.0  # simulated seconds per wall second at dt = 1 ms
-CLOSED_LOOP_TARGET = 150.0  # closed loop (plant + compiled controller + log), x real time
-RUN_COMMAND_TARGET_S = 2.0  # the whole `uvms run` process for the 150 s scenario
+CLOSED_LOOP_RATIO_TARGET = 0.9  # closed loop (plant + compiled controller + log) / plant alone, rates
+RUN_VS_MUJOCO_TARGET = 0.7  # the whole `uvms run` process / MuJoCo simulating the same 150 s, RK4, 1 ms
+FIRST_COMPILE_TARGET_S = 30.0  # the first command after an install: every kernel compiled, wall time
 SCENARIO_DURATION = 150.0
 Q_ARM = (0.0, -0.4, 1.2, 0.0, -0.8, 0.0)
 # batch sizes: calls (or steps) timed together in one repeat
@@ -246,7 +262,7 @@ def time_uvms(model, repeats: int) -> dict:
     q0, v0, tau = bench_state(model)
     fext = np.zeros(6)
     dv = np.zeros(model.nv)
-    C = np.zeros(K.C_N)
+    C = np.zeros((0, K.C_N))
     f_out = np.zeros(3)
     loop = _fd_loop()
     # warm-up: compile (or load from cache) every kernel on these argument types
@@ -334,6 +350,139 @@ def time_mujoco(model, mjm, repeats: int) -> dict:
     )
 
 
+# ---------------------------------------------------------------------- batched stepping, Python API
+BATCH_ENVS = 64  # issue 14: a vector of 64 nessie-hdt, dt 1 ms, actions at 10 Hz
+BATCH_SUBSTEPS = 100
+BATCH_PERIODS = 5  # control periods per timed repeat (64 x 100 x 5 = 32,000 physics steps)
+BATCH_SPEEDUP_TARGET = 1.7  # aggregate rate / single-environment compiled rate, 2 cores
+BATCH_RATE_TARGET = 250_000.0  # physics steps per second (MarineGym's GPU figure)
+API_RATIO_TARGET = 2.0  # each Python API call / mj_forward from Python
+
+
+def time_batch_and_api(model, mjm, repeats: int) -> dict:
+    """Issue 14, section 4. (1) :class:`uvms.sim.batch.BatchPhysics` of BATCH_ENVS environments
+    (the bench state with seeded perturbations, the paper's plane in each) next to the same
+    physics steps of one environment by :func:`uvms.dynamics.kernels.rk4_steps` (the
+    single-environment compiled rate), each repeat timing both back to back. (2) Each public
+    dynamics function called from Python next to ``mj_forward`` called from Python on the
+    same tree, interleaved per repeat; the ratio is the median of the per-repeat ratios (the
+    machine may be shared: a ratio from one moment is steadier than two medians)."""
+    import numba
+
+    import uvms
+    from uvms.dynamics import kernels as K
+    from uvms.sim.batch import BatchPhysics
+
+    mujoco = _require_mujoco()
+    n = BATCH_ENVS
+    q0, v0, tau0 = bench_state(model)
+    rng = np.random.default_rng(14)
+    Q0 = np.tile(q0, (n, 1))
+    Q0[:, :3] += rng.normal(scale=0.01, size=(n, 3))
+    Q0[:, 7:] += rng.normal(scale=0.01, size=(n, model.nj))
+    V0 = np.tile(v0, (n, 1))
+    tau = np.zeros((n, model.nv))
+    plane = uvms.PlaneContact((2.0, 0.0, -2.0), stiffness=1e5)
+    batch = BatchPhysics(model, n, DT, BATCH_SUBSTEPS, contacts=[plane] * n)
+    q, v = Q0.copy(), V0.copy()
+    batch.step(q, v, tau)  # warm-up: compile or load
+    data = model.create_data()
+    P, W, C = data.P, data.W, plane.array()
+    f_out = np.zeros(3)
+    steps = n * BATCH_SUBSTEPS * BATCH_PERIODS
+
+    def single():
+        for _ in range(BATCH_PERIODS):
+            for i in range(n):
+                if K.rk4_steps(P, W, C, q[i], v[i], tau[i], DT, BATCH_SUBSTEPS, f_out, 100.0) != 0:
+                    raise RuntimeError("rk4_steps failed in the batch bench")
+
+    def batched():
+        for _ in range(BATCH_PERIODS):
+            if np.any(batch.step(q, v, tau)[1] != 0):
+                raise RuntimeError("BatchPhysics.step failed in the batch bench")
+
+    rate_single, rate_batch, cpu_single, cpu_batch = [], [], [], []
+    for _ in range(repeats):
+        for run, out, cpu in ((single, rate_single, cpu_single), (batched, rate_batch, cpu_batch)):
+            q[:], v[:] = Q0, V0
+            t0, c0 = time.perf_counter(), time.process_time()
+            run()
+            wall = time.perf_counter() - t0
+            out.append(steps / wall)
+            cpu.append((time.process_time() - c0) / wall)  # cores this process got, on average
+    speedups = [b / a for a, b in zip(rate_single, rate_batch)]
+
+    # Python API next to mj_forward from Python
+    d = mujoco.MjData(mjm)
+    _mj_set_state(mujoco, mjm, d, q0, v0, tau0)
+    ee = model.ee_frame
+    calls = {
+        "forward_dynamics": lambda: uvms.forward_dynamics(model, data, q0, v0, tau0),
+        "mass_matrix": lambda: uvms.mass_matrix(model, data, q0),
+        "bias_forces": lambda: uvms.bias_forces(model, data, q0, v0),
+        "frame_pose": lambda: uvms.frame_pose(model, data, q0, ee),
+        "frame_jacobian": lambda: uvms.frame_jacobian(model, data, q0, ee),
+    }
+
+    def per_call(f):
+        f()
+        t0 = time.perf_counter()
+        for _ in range(N_FD_PYTHON):
+            f()
+        return (time.perf_counter() - t0) / N_FD_PYTHON
+
+    api = {name: [] for name in calls}
+    mj = []
+    for _ in range(repeats):
+        mj.append(per_call(lambda: mujoco.mj_forward(mjm, d)))
+        for name, f in calls.items():
+            api[name].append(per_call(f))
+    api_ratio = {name: statistics.median([a / b for a, b in zip(t, mj)]) for name, t in api.items()}
+    worst = max(api_ratio, key=api_ratio.get)
+    speedup = statistics.median(speedups)
+    rate = statistics.median(rate_batch)
+    return dict(
+        envs=n, substeps=BATCH_SUBSTEPS, periods=BATCH_PERIODS, threads=numba.get_num_threads(),
+        cpus=os.cpu_count(), physics_steps=steps,
+        single_rate_steps_per_s=statistics.median(rate_single), batch_rate_steps_per_s=rate,
+        speedup=speedup, cores_single=statistics.median(cpu_single), cores_batch=statistics.median(cpu_batch),
+        api_s={k: statistics.median(t) for k, t in api.items()},
+        mj_forward_python_s=statistics.median(mj), api_ratio=api_ratio,
+        samples=dict(single_rate=rate_single, batch_rate=rate_batch, speedup=speedups, api_s=api, mj_forward_s=mj),
+        targets=[
+            dict(name=f"batch of {n}: >= {BATCH_SPEEDUP_TARGET:g} x the single-environment rate", value=speedup,
+                 limit=BATCH_SPEEDUP_TARGET, unit="x", passed=bool(speedup >= BATCH_SPEEDUP_TARGET)),
+            dict(name=f"batch of {n}: >= {BATCH_RATE_TARGET:,.0f} physics steps/s", value=rate,
+                 limit=BATCH_RATE_TARGET, unit="steps/s", passed=bool(rate >= BATCH_RATE_TARGET)),
+            dict(name=f"Python API <= {API_RATIO_TARGET:g} x mj_forward from Python (worst: {worst})",
+                 value=api_ratio[worst], limit=API_RATIO_TARGET, unit="x",
+                 passed=bool(api_ratio[worst] <= API_RATIO_TARGET)),
+        ],
+    )
+
+
+def format_batch_and_api(b: dict | None) -> list[str]:
+    """Report lines of :func:`time_batch_and_api`."""
+    if not b:
+        return []
+    return [
+        "",
+        f"batched stepping: {b['envs']} environments, dt = {DT * 1e3:g} ms, {b['substeps']} steps per action "
+        f"(10 Hz), {b['physics_steps']:,} physics steps per repeat; {b['threads']} numba threads, {b['cpus']} CPUs:",
+        f"  {'one environment (rk4_steps, one after another)':52s}{b['single_rate_steps_per_s']:12,.0f} steps/s"
+        f"   (on {b['cores_single']:.2f} cores: CPU time / wall time; "
+        f"{b['single_rate_steps_per_s'] / max(b['cores_single'], 1e-9):,.0f} per CPU-second)",
+        f"  {'BatchPhysics.step (one prange call per action)':52s}{b['batch_rate_steps_per_s']:12,.0f} steps/s"
+        f"   (on {b['cores_batch']:.2f} cores; {b['batch_rate_steps_per_s'] / max(b['cores_batch'], 1e-9):,.0f} "
+        f"per CPU-second)   {b['speedup']:.2f} x",
+        *(["  (the machine is busy: this process got fewer cores than it asked for; the rates are of that share)"]
+          if b["cores_batch"] < 0.9 * min(b["threads"], b["cpus"] or 1) else []),
+        f"Python API next to mj_forward from Python ({_us(b['mj_forward_python_s']).strip()} per call here):",
+        *[f"  {name:38s}{_us(b['api_s'][name]):>12s}   {b['api_ratio'][name]:.2f} x" for name in b["api_s"]],
+    ]
+
+
 def scenario_realtime_factor(model_name: str = "nessie-hdt", repeats: int = 1,
                              duration: float = SCENARIO_DURATION) -> dict:
     """Real-time factor of a :class:`uvms.Simulator` run (dt = 1 ms, 10 Hz control) with
@@ -357,36 +506,61 @@ def scenario_realtime_factor(model_name: str = "nessie-hdt", repeats: int = 1,
 
 
 def full_scenario_times(repeats: int = 1, duration: float = SCENARIO_DURATION) -> list[dict]:
-    """Wall time of a full reach-and-push scenario (controllers included) per strategy.
+    """Wall time of the closed loop of a reach-and-push scenario (``Simulator.run`` with the
+    strategy's controller: physics, ticks, sensing, log) per strategy, and within the same run
+    the time its physics alone took (every ``Simulator.step``, timed around each call): on a
+    shared machine whose load changes by the minute, the plant alone's rate measured in the same
+    instants as the loop's. ``ratio`` = physics time / loop time (the closed loop's rate over the
+    plant alone's), median over ``repeats``.
 
-    The paper's stiff case, goal (2, 0, -2) m, Ke = 1e5 N/m, nessie-hdt; median over ``repeats``
-    after a warm-up run that loads (or compiles) every kernel. Target: 150x real time.
-    """
-    from uvms.experiments.scenario import run_scenario
+    The paper's stiff case, goal (2, 0, -2) m, Ke = 1e5 N/m, nessie-hdt, after a warm-up run
+    that loads (or compiles) every kernel. Target: ratio >= 0.9."""
+    from uvms.experiments.scenario import build, parse_config, run_scenario
 
     out = []
     for strategy in ("coupled", "decoupled"):
         cfg = dict(strategy=strategy, goal=(2.0, 0.0, -2.0), stiffness=1e5, duration=duration)
         run_scenario({**cfg, "duration": 1.0})  # warm-up
-        walls = []
+        walls, plants = [], []
         for _ in range(repeats):
+            _, _, sim, ctrl, q0 = build(parse_config(cfg))  # the loop alone is timed, not the set-up
+            physics = _time_steps(sim)
             t0 = time.perf_counter()
-            run_scenario(cfg)
+            sim.run(ctrl, duration, q0=q0)
             walls.append(time.perf_counter() - t0)
+            plants.append(physics[0])
         wall = statistics.median(walls)
         out.append(dict(label=f"closed loop, {strategy}", duration_s=duration, wall_s=wall, rtf=duration / wall,
-                        samples_wall_s=walls))
+                        samples_wall_s=walls, plant_wall_s=plants,
+                        ratio=statistics.median(p / w for p, w in zip(plants, walls))))
     return out
+
+
+def _time_steps(sim) -> list[float]:
+    """Make ``sim.step`` add its wall time to the returned one-element list."""
+    step, acc = sim.step, [0.0]
+
+    def timed(*args, **kw):
+        t0 = time.perf_counter()
+        try:
+            return step(*args, **kw)
+        finally:
+            acc[0] += time.perf_counter() - t0
+
+    sim.step = timed
+    return acc
 
 
 RUN_ARGS = ("run", "--strategy", "coupled", "--goal", "2", "0", "-2", "--stiffness", "1e5", "--force", "50")
 
 
-def run_command_times(repeats: int = 3) -> dict:
+def run_command_times(repeats: int = 3, mjm=None, model=None) -> dict:
     """Wall time of the whole ``uvms run`` process for the 150 s coupled scenario (a new Python
     each time, as a user runs it: start-up, imports, cached kernels, simulation, the default
     outputs written), median over ``repeats`` after one run that fills the caches. Next to it,
-    the same process doing nothing but ``uvms --version`` (the interpreter's floor)."""
+    the same process doing nothing but ``uvms --version`` (the interpreter's floor). With the
+    MuJoCo model ``mjm`` (of ``model``), each run is paired with MuJoCo simulating the same 150 s
+    right after it (:func:`mujoco_scenario_time`); ``ratio`` is the median of the pairs' ratios."""
     import subprocess
     import sys
     import tempfile
@@ -400,10 +574,72 @@ def run_command_times(repeats: int = 3) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "run")
         once([*RUN_ARGS, "--out", out])  # caches: kernels, feasibility, capacity posture
-        walls = [once([*RUN_ARGS, "--out", out]) for _ in range(repeats)]  # same configuration: replaced
+        walls, mj = [], []
+        for _ in range(repeats):
+            walls.append(once([*RUN_ARGS, "--out", out]))  # same configuration: replaced
+            if mjm is not None:
+                mj.append(mujoco_scenario_time(mjm, model)["wall_s"])
     floor = statistics.median(once(["--version"]) for _ in range(repeats))
     return dict(label="uvms run, coupled, 150 s (whole process)", wall_s=statistics.median(walls),
-                samples_wall_s=walls, version_wall_s=floor)
+                samples_wall_s=walls, version_wall_s=floor, mujoco_wall_s=mj,
+                ratio=statistics.median(w / m for w, m in zip(walls, mj)) if mj else None)
+
+
+def mujoco_scenario_time(mjm, model, repeats: int = 1, duration: float = SCENARIO_DURATION) -> dict:
+    """Wall time of MuJoCo simulating ``duration`` s of the same tree from the bench state, RK4 at
+    1 ms, in one ``mj_step(nstep=N)`` (a loop in C), median over ``repeats``."""
+    mujoco = _require_mujoco()
+    d = mujoco.MjData(mjm)
+    q0, v0, tau = bench_state(model)
+    n = int(round(duration / mjm.opt.timestep))
+    walls = []
+    for _ in range(repeats):
+        _mj_set_state(mujoco, mjm, d, q0, v0, tau)
+        t0 = time.perf_counter()
+        mujoco.mj_step(mjm, d, nstep=n)
+        walls.append(time.perf_counter() - t0)
+    return dict(label=f"MuJoCo, {duration:g} s, RK4 at {mjm.opt.timestep * 1e3:g} ms", wall_s=statistics.median(walls),
+                samples_wall_s=walls)
+
+
+def first_compile_times() -> dict:
+    """The first commands after an install, each a new process on an empty numba cache of its own
+    (``NUMBA_CACHE_DIR``, a temporary folder): ``uvms run`` of the paper's coupled case for 1 s
+    (wall time: start-up, the compilation of every kernel, the run), then the decoupled one on the
+    cache the first left, which should compile nothing (its wall time, and whether it said it
+    compiled)."""
+    import subprocess
+    import sys
+    import tempfile
+
+    from uvms.cli.common import NOTICE
+
+    with tempfile.TemporaryDirectory() as tmp:
+        env = {**os.environ, "NUMBA_CACHE_DIR": os.path.join(tmp, "numba")}
+
+        def once(strategy):
+            args = [sys.executable, "-m", "uvms", *RUN_ARGS, "--duration", "1", "--out", os.path.join(tmp, strategy)]
+            args[args.index("coupled")] = strategy
+            cpu0 = _children_cpu()
+            t0 = time.perf_counter()
+            p = subprocess.run(args, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+            wall = time.perf_counter() - t0
+            if p.returncode != 0:
+                raise RuntimeError(f"first-command bench: uvms run --strategy {strategy} failed: {p.stderr.strip()}")
+            return wall, _children_cpu() - cpu0, NOTICE.split("...")[0] in p.stderr
+
+        first, cpu, _ = once("coupled")
+        second, _, compiled_again = once("decoupled")
+    return dict(label="first command after an install (uvms run, empty numba cache)", wall_s=first, cpu_s=cpu,
+                second_wall_s=second, second_compiled=compiled_again)
+
+
+def _children_cpu() -> float:
+    """CPU seconds of this process's finished children (and theirs), user + system."""
+    import resource
+
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
 
 
 def run_bench(model_name: str = "nessie-hdt", repeats: int = 5, log=None) -> dict:
@@ -442,7 +678,11 @@ def run_bench(model_name: str = "nessie-hdt", repeats: int = 5, log=None) -> dic
     say(f"timing full {SCENARIO_DURATION:g} s scenarios with the controllers ...")
     full = full_scenario_times(max(1, min(repeats, 3)))
     say("timing the whole `uvms run` command ...")
-    cmd = run_command_times(max(1, min(repeats, 3)))
+    cmd = run_command_times(max(1, min(repeats, 3)), mjm, model)  # each paired with MuJoCo's 150 s
+    say("timing the first command after an install (compiling every kernel into an empty cache) ...")
+    first = first_compile_times()
+    say(f"timing batched stepping ({BATCH_ENVS} environments) and the Python API ...")
+    batch_api = time_batch_and_api(model, mjm, repeats)
 
     step_ratio = ours["rk4_step_s"] / theirs["mj_step_rk4_s"]
     plant_rtf = DT / ours["rk4_step_s"]
@@ -456,6 +696,7 @@ def run_bench(model_name: str = "nessie-hdt", repeats: int = 5, log=None) -> dic
         mujoco_model=check,
         uvms=ours,
         mujoco=theirs,
+        batch_api=batch_api,
         ratios=dict(
             forward_dynamics_compiled=ours["forward_dynamics_kernel_s"] / theirs["mj_forward_compiled_s"],
             forward_dynamics_python=ours["forward_dynamics_python_s"] / theirs["mj_forward_python_s"],
@@ -467,6 +708,7 @@ def run_bench(model_name: str = "nessie-hdt", repeats: int = 5, log=None) -> dic
             scenario=scen,
             full_scenarios=full,
             run_command=cmd,
+            first_command=first,
         ),
         targets=[
             dict(name=f"RK4 step <= {STEP_RATIO_TARGET:g} x MuJoCo's RK4 step", value=step_ratio,
@@ -475,11 +717,17 @@ def run_bench(model_name: str = "nessie-hdt", repeats: int = 5, log=None) -> dic
                  limit=RTF_TARGET, unit="x real time", passed=bool(plant_rtf >= RTF_TARGET)),
             dict(name=f">= {RTF_TARGET:g}x real time, {scen['duration_s']:g} s scenario ({scen['label']})",
                  value=scen["rtf"], limit=RTF_TARGET, unit="x real time", passed=bool(scen["rtf"] >= RTF_TARGET)),
-            *[dict(name=f">= {CLOSED_LOOP_TARGET:g}x real time, {f['label']}", value=f["rtf"],
-                   limit=CLOSED_LOOP_TARGET, unit="x real time", passed=bool(f["rtf"] >= CLOSED_LOOP_TARGET))
+            *[dict(name=f"{f['label']} >= {CLOSED_LOOP_RATIO_TARGET:g} x the plant alone's rate",
+                   value=f["ratio"], limit=CLOSED_LOOP_RATIO_TARGET, unit="x",
+                   passed=bool(f["ratio"] >= CLOSED_LOOP_RATIO_TARGET))
               for f in full],
-            dict(name=f"{cmd['label']} <= {RUN_COMMAND_TARGET_S:g} s", value=cmd["wall_s"],
-                 limit=RUN_COMMAND_TARGET_S, unit="s", passed=bool(cmd["wall_s"] <= RUN_COMMAND_TARGET_S)),
+            dict(name=f"whole `uvms run`, 150 s <= {RUN_VS_MUJOCO_TARGET:g} x MuJoCo simulating it",
+                 value=cmd["ratio"], limit=RUN_VS_MUJOCO_TARGET, unit="x",
+                 passed=bool(cmd["ratio"] <= RUN_VS_MUJOCO_TARGET)),
+            dict(name=f"first command, every kernel compiled once <= {FIRST_COMPILE_TARGET_S:g} s wall",
+                 value=first["wall_s"], limit=FIRST_COMPILE_TARGET_S, unit="s",
+                 passed=bool(first["wall_s"] <= FIRST_COMPILE_TARGET_S and not first["second_compiled"])),
+            *batch_api["targets"],
         ],
     )
 
@@ -533,16 +781,26 @@ def format_report(res: dict) -> str:
         f"  {rt['scenario']['label'] + ', ' + format(rt['scenario']['duration_s'], 'g') + ' s':38s}"
         f"{rt['scenario']['rtf']:10.0f}x   (wall {rt['scenario']['wall_s']:.2f} s)",
         *[f"  {f['label'] + ', ' + format(f['duration_s'], 'g') + ' s':38s}{f['rtf']:10.0f}x   (wall {f['wall_s']:.2f} s; "
-          f"{f['rtf'] / rt['plant_rtf']:.0%} of the plant alone's rate)"
+          f"{f['ratio']:.0%} of the plant alone's rate: its physics' share of the same run)"
           for f in rt.get("full_scenarios", [])],
         *([f"  {rt['run_command']['label']}: {rt['run_command']['wall_s']:.2f} s wall "
            f"(`uvms --version` in the same run: {rt['run_command']['version_wall_s']:.2f} s)"]
           if rt.get("run_command") else []),
+        *([f"  MuJoCo simulating the same tree 150 s, RK4 at 1 ms, after each run: "
+           f"{statistics.median(rt['run_command']['mujoco_wall_s']):.2f} s wall; the run / MuJoCo: "
+           f"{rt['run_command']['ratio']:.2f} (median of the pairs)"]
+          if rt.get("run_command", {}).get("mujoco_wall_s") else []),
+        *([f"  {rt['first_command']['label']}: {rt['first_command']['wall_s']:.1f} s wall "
+           f"({rt['first_command']['cpu_s']:.0f} s of CPU in its processes); then a decoupled run: "
+           f"{rt['first_command']['second_wall_s']:.1f} s, "
+           f"{'COMPILED AGAIN' if rt['first_command']['second_compiled'] else 'compiled nothing'}"]
+          if rt.get("first_command") else []),
+        *format_batch_and_api(res.get("batch_api")),
         "",
         "targets:",
     ]
     for t in res["targets"]:
         val = (f"{t['value']:.2f} x" if t["unit"] == "x" else f"{t['value']:.2f} s" if t["unit"] == "s"
-               else f"{t['value']:.0f}x")
+               else f"{t['value']:,.0f}" if t["unit"] == "steps/s" else f"{t['value']:.0f}x")
         lines.append(f"  {t['name']:70s}{val:>10s}   {'PASS' if t['passed'] else 'MISS'}")
     return "\n".join(lines)

@@ -5,12 +5,61 @@ quaternion (x, y, z, w), one coordinate per joint (Pinocchio's joint order). ``v
 v_B and omega_B (vehicle body frame, FRD), one rate per joint. ``tau`` (nv): generalised forces
 in the layout of ``v``. Every input is checked: a wrong shape or a NaN/Inf raises ValueError
 naming the argument and the index.
+
+Checks cost little on the common path: a float64 C-contiguous array of the right length goes to
+the kernel as it is (``_ok``), and the compiled entry (``kernels.api_*``) checks finiteness and
+the quaternion in the same call that does the work; only when something is wrong do the full
+NumPy checks (``_arr``, ``_q``) run, to say which argument and index.
 """
 from __future__ import annotations
 
 import numpy as np
 
 from uvms.dynamics import kernels as K
+from uvms.dynamics.data import Data
+
+_F64 = np.dtype(np.float64)
+_EYE4 = np.eye(4)
+
+
+def _ok(x, n: int) -> bool:
+    """x is already what the kernels take: a float64 C-contiguous vector of length n."""
+    return type(x) is np.ndarray and x.dtype is _F64 and x.shape == (n,) and x.strides == (8,)
+
+
+class _Entry:
+    """A compiled kernel called through its compiled overload for the argument types it was
+    first called with, skipping numba's type resolution of every argument on each call.
+
+    Measured: resolving the types of the P and W named tuples (43 arrays) is ~80 % of a kernel
+    call from Python (``api_kinematics`` 22.5 us through the dispatcher, 2.8 us through the
+    entry point, on the shared 2-core machine). Safe because every call site passes the same
+    types: P and W are built by uvms.dynamics.params with fixed dtypes and layouts, the outputs
+    are allocated here, and the inputs are float64 C-contiguous vectors (``_ok`` or ``_arr``;
+    the kernels only read them, so a read-only input is no different). The entry point is
+    numba's ``overloads[types].entry_point``; without it, the dispatcher is called."""
+
+    __slots__ = ("kernel", "call")
+
+    def __init__(self, kernel):
+        self.kernel = kernel
+        self.call = self._first
+
+    def _first(self, *args):
+        out = self.kernel(*args)  # compiles or loads the overload, checks the types
+        try:
+            types = tuple(self.kernel.typeof_pyval(a) for a in args)
+            self.call = self.kernel.overloads[types].entry_point
+        except Exception:  # noqa: BLE001 - numba internals moved: keep the dispatcher
+            self.call = self.kernel
+        return out
+
+
+_FORWARD = _Entry(K.api_forward_dynamics)
+_MASS = _Entry(K.api_mass_matrix)
+_INVERSE = _Entry(K.api_inverse_dynamics)
+_KINEMATICS = _Entry(K.api_kinematics)
+_JACOBIAN = _Entry(K.api_frame_jacobian)
 
 
 def _arr(name: str, x, shape) -> np.ndarray:
@@ -39,10 +88,24 @@ def _q(model, q, name: str = "q") -> np.ndarray:
     return q
 
 
-def _check(model, data) -> None:
-    from uvms.model import Model
+def _diagnose(model, **inputs) -> None:
+    """The full checks of ``inputs`` (name -> value; ``q`` is a configuration), in order: raises
+    the ValueError naming the first bad argument and index. A kernel refused them, so reaching
+    the end (a quaternion too small to square) is also an error."""
+    for name, x in inputs.items():
+        if name == "q":
+            _q(model, x)
+        else:
+            _arr(name, x, model.nv)
+    raise ValueError("q[3:7]: the attitude quaternion (x, y, z, w) is too close to zero")
 
-    if not isinstance(model, Model):
+
+def _check(model, data) -> None:
+    if type(data) is Data and data._model is model:  # the fast path: this model's own Data
+        return
+    # what a uvms Model gives the kernels, asked of the object itself: the dynamics do not import
+    # the model description (uvms.model builds the dynamics' Data and KernelModel: it imports them)
+    if not all(hasattr(model, a) for a in ("kernel", "nq", "nv", "create_data")):
         raise TypeError(f"model: expected a uvms Model (uvms.load_model), got {type(model).__name__}")
     if data is None or not hasattr(data, "check"):
         raise TypeError(f"data: expected the Data of this model (model.create_data()), got {type(data).__name__}")
@@ -52,26 +115,34 @@ def _check(model, data) -> None:
 def mass_matrix(model, data, q) -> np.ndarray:
     """Generalised inertia M(q), nv x nv: rigid body plus added mass when the model has it."""
     _check(model, data)
-    K.kinematics(data.P, data.W, _q(model, q))
-    K.crba(data.P, data.W)
-    return data.W.M.copy()
+    model.require_dynamics("mass_matrix")  # a kinematic description (no inertials) has none
+    W = data.W
+    nv = W.tq.shape[0]
+    if not _ok(q, nv + 1):
+        q = _q(model, q)
+    M = np.empty((nv, nv))
+    if _MASS.call(data.P, W, q, M):
+        _diagnose(model, q=q)
+    return M
 
 
 def inverse_dynamics(model, data, q, v, a) -> np.ndarray:
     """tau = M(q) a + C(v) v + D(v) v + g(q) (RNEA with all enabled terms)."""
     _check(model, data)
-    q = _q(model, q)
-    v = _arr("v", v, model.nv)
-    a = _arr("a", a, model.nv)
-    tau = np.zeros(model.nv)
-    K.kinematics(data.P, data.W, q)
-    K.rnea(data.P, data.W, q, v, a, data.zero6, tau)
+    model.require_dynamics("inverse_dynamics")
+    W = data.W
+    nv = W.tq.shape[0]
+    if not (_ok(q, nv + 1) and _ok(v, nv) and _ok(a, nv)):
+        q, v, a = _q(model, q), _arr("v", v, nv), _arr("a", a, nv)
+    tau = np.empty(nv)
+    if _INVERSE.call(data.P, W, q, v, a, data.zero6, tau):
+        _diagnose(model, q=q, v=v, a=a)
     return tau
 
 
 def bias_forces(model, data, q, v) -> np.ndarray:
     """b(q, v) = C(v) v + D(v) v + g(q) with the model's enabled terms (joint friction included)."""
-    return inverse_dynamics(model, data, q, v, np.zeros(model.nv))
+    return inverse_dynamics(model, data, q, v, np.zeros(data.W.tq.shape[0]))
 
 
 def forward_dynamics(model, data, q, v, tau, f_ee_W=None) -> np.ndarray:
@@ -80,15 +151,19 @@ def forward_dynamics(model, data, q, v, tau, f_ee_W=None) -> np.ndarray:
     ``f_ee_W`` is an optional force (3) applied at the end-effector point, world frame.
     """
     _check(model, data)
-    q = _q(model, q)
-    v = _arr("v", v, model.nv)
-    tau = _arr("tau", tau, model.nv)
+    model.require_dynamics("forward_dynamics")
+    W = data.W
+    nv = W.tq.shape[0]
+    if not (_ok(q, nv + 1) and _ok(v, nv) and _ok(tau, nv)):
+        q, v, tau = _q(model, q), _arr("v", v, nv), _arr("tau", tau, nv)
     fe = np.zeros(6)
     if f_ee_W is not None:
         fe[:3] = _arr("f_ee_W", f_ee_W, 3)
-    dv = np.zeros(model.nv)
-    ok = K.forward_dynamics(data.P, data.W, q, v, tau, fe, dv)
-    if not ok:
+    dv = np.empty(nv)
+    code = _FORWARD.call(data.P, W, q, v, tau, fe, dv)
+    if code == 1:
+        _diagnose(model, q=q, v=v, tau=tau)
+    if code:
         raise ValueError("q: the mass matrix is not positive definite at this configuration")
     return dv
 
@@ -97,10 +172,13 @@ def frame_pose(model, data, q, name: str) -> np.ndarray:
     """4x4 homogeneous pose T_WF of the frame ``name`` (any of ``model.frame_names``), world frame."""
     _check(model, data)
     k = model._frame_index(name)
-    K.kinematics(data.P, data.W, _q(model, q))
+    if not _ok(q, data.W.tq.shape[0] + 1):
+        q = _q(model, q)
+    if _KINEMATICS.call(data.P, data.W, q):
+        _diagnose(model, q=q)
     b = int(model.frame_body[k])
     Rw, pw = data.W.Rw[b], data.W.pw[b]
-    T = np.eye(4)
+    T = _EYE4.copy()  # the same NumPy products as ever below: capacity's optimum depends on them to the bit
     T[:3, :3] = Rw @ model.frame_R[k]
     T[:3, 3] = pw + Rw @ model.frame_p[k]
     return T
@@ -111,10 +189,13 @@ def frame_jacobian(model, data, q, name: str) -> np.ndarray:
     world-aligned (Pinocchio's LOCAL_WORLD_ALIGNED), with ``v`` in uvms' layout."""
     _check(model, data)
     k = model._frame_index(name)
-    K.kinematics(data.P, data.W, _q(model, q))
+    W = data.W
+    if not _ok(q, W.tq.shape[0] + 1):
+        q = _q(model, q)
     p = model.frame_p[k]
-    K.point_jacobian(data.P, data.W, int(model.frame_body[k]), p[0], p[1], p[2], data.W.J)
-    return data.W.J.copy()
+    if _JACOBIAN.call(data.P, W, q, int(model.frame_body[k]), p[0], p[1], p[2], W.J):
+        _diagnose(model, q=q)
+    return W.J.copy()
 
 
 def end_effector_pose(model, data, q) -> np.ndarray:
@@ -154,6 +235,7 @@ def simulate_prescribed(model, data, q0, v0, dt: float, qj, qdj, qddj, max_speed
     the state becomes non-finite or faster than ``max_speed``.
     """
     _check(model, data)
+    model.require_dynamics("simulate_prescribed")
     if not (np.isfinite(dt) and dt > 0):
         raise ValueError(f"dt: expected a positive step in s, got {dt!r}")
     qj = np.asarray(qj, dtype=float)

@@ -7,6 +7,7 @@ travels with it. Unknown keys are errors, not silently ignored.
 from __future__ import annotations
 
 from typing import Any, ClassVar, Generic, TypeVar
+from typing import Any, Generic, Literal, TypeVar
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
@@ -180,13 +181,120 @@ class Actuation(_Strict):
         return v
 
 
-class ModelFile(_Strict):
+# ---------------------------------------------------------------------------------------------
+# Robot descriptions as published (docs/model-files.md, "Descriptions as published"): xacro
+# arguments, package search paths, arms attached to the vehicle, locked joints, inertials for
+# links that have none.
+
+class Attach(_Strict):
+    """A description (an arm) mounted on a link of the model's URDF."""
+
+    urdf: str = Field(min_length=1, description="URDF or xacro file, relative to the model file")
+    parent: str = Field(min_length=1, description="link of the vehicle's description it is mounted on")
+    xyz: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    prefix: str = ""
+    xacro_args: dict[str, str] = Field(default_factory=dict)
+
+
+class Inertial(_Strict):
+    """A link's inertial given in the model file: mass, centre of gravity and rotational inertia
+    about it, in the link frame (URDF's <inertial> with an identity rotation)."""
+
+    mass: float = Field(gt=0.0, description="kg")
+    com: tuple[float, float, float] = Field(description="m, link frame")
+    inertia: tuple[float, float, float, float, float, float] = Field(
+        description="ixx, ixy, ixz, iyy, iyz, izz about the centre of gravity, kg m^2")
+
+    @field_validator("inertia")
+    @classmethod
+    def _psd(cls, v):
+        I = np.array([[v[0], v[1], v[2]], [v[1], v[3], v[4]], [v[2], v[4], v[5]]])
+        if np.linalg.eigvalsh(I).min() < 0.0:
+            raise ValueError("expected a positive semi-definite inertia matrix")
+        return v
+
+    def matrix(self) -> np.ndarray:
+        v = self.inertia
+        return np.array([[v[0], v[1], v[2]], [v[1], v[3], v[4]], [v[2], v[4], v[5]]])
+
+
+class DescriptionKeys(_Strict):
+    package_paths: list[str] = Field(default_factory=list, description="folders searched for ROS packages "
+                                     "(package://, $(find)), relative to the model file")
+    xacro_args: dict[str, str] = Field(default_factory=dict)
+    attach: list[Attach] = Field(default_factory=list)
+    locked_joints: dict[str, float] = Field(default_factory=dict, description="joint -> value, rad or m")
+    inertials: dict[str, Sourced[Inertial]] = Field(default_factory=dict)
+
+
+# ---------------------------------------------------------------------- scenario block
+# What a scenario needs to know of this robot beyond its physics (docs/model-files.md, "Scenario"):
+# its postures, its hull for clearance and its defaults of the scenario keys. Kept apart from the
+# blocks above: the generic scenario code (uvms.experiments.scenario) names no robot.
+
+
+class Hull(_Strict):
+    """The vehicle's clearance envelope in its body frame (FRD, m): a goal inside it at t = 0 is
+    refused. ``cylinder``: ``radius`` and ``length`` along the body x axis; ``box``: full extents
+    ``size`` along x, y, z. Both about ``center``."""
+
+    shape: Literal["cylinder", "box"]
+    center: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    radius: float | None = Field(None, gt=0.0)
+    length: float | None = Field(None, gt=0.0)
+    size: tuple[float, float, float] | None = None
+
+    @model_validator(mode="after")
+    def _shape(self):
+        need = {"cylinder": ("radius", "length"), "box": ("size",)}[self.shape]
+        other = {"cylinder": ("size",), "box": ("radius", "length")}[self.shape]
+        missing = [k for k in need if getattr(self, k) is None]
+        extra = [k for k in other if getattr(self, k) is not None]
+        if missing or extra:
+            raise ValueError(f"a {self.shape} hull takes {' and '.join(need)}"
+                             + (f"; missing {', '.join(missing)}" if missing else "")
+                             + (f"; {', '.join(extra)} belongs to the other shape" if extra else ""))
+        if self.size is not None and not min(self.size) > 0.0:
+            raise ValueError(f"expected 3 positive extents (m), got {list(self.size)}")
+        return self
+
+    def contains(self, r_B) -> bool:
+        """Whether the point ``r_B`` (body frame, m) lies inside the envelope."""
+        r = np.asarray(r_B, dtype=float) - np.asarray(self.center, dtype=float)
+        if self.shape == "cylinder":
+            return bool(abs(r[0]) <= self.length / 2 and float(np.hypot(r[1], r[2])) <= self.radius)
+        return bool(np.all(np.abs(r) <= np.asarray(self.size) / 2))
+
+    def describe(self) -> str:
+        if self.shape == "cylinder":
+            return f"cylinder r = {self.radius:g} m, L = {self.length:g} m"
+        return f"box {' x '.join(f'{x:g}' for x in self.size)} m"
+
+
+class ScenarioBlock(_Strict):
+    """The model file's ``scenario:`` block (every entry optional, each with its source).
+
+    ``stowed_posture``: the arm's joint angles at t = 0 (rad, the URDF's joint order; default:
+    the middle of every joint's range); ``working_posture``: the decoupled strategy's null-space
+    posture (default: the capacity posture); ``hull``: the clearance envelope (default: none, no
+    goal is refused for it); ``defaults``: scenario keys this robot changes when a scenario leaves
+    them out (validated with the scenario, ``uvms.experiments.scenario.ScenarioConfig``)."""
+
+    stowed_posture: Sourced[tuple[float, ...]] | None = None
+    working_posture: Sourced[tuple[float, ...]] | None = None
+    hull: Sourced[Hull] | None = None
+    defaults: Sourced[dict[str, Any]] | None = None
+
+
+class ModelFile(DescriptionKeys):
     name: str = Field(min_length=1)
     urdf: str = Field(min_length=1)
     end_effector_frame: str = Field(min_length=1)
     environment: Environment
     links: dict[str, LinkHydro]
     actuation: Actuation
+    scenario: ScenarioBlock | None = None
     sensors: "Sensors | None" = None  # the sensor suite (docs/sensing.md); none: the model has no sensor models
 
 

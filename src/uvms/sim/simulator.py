@@ -2,7 +2,8 @@
 
 The plant is integrated with RK4 at ``dt`` (default 1 ms); the controller runs every
 ``1 / control_rate`` s (default 10 Hz) and its command is held in between. The contact with the
-environment is a compliant frictionless plane (paper Eq. 3). The state is checked after every
+environment is compliant and frictionless (paper Eq. 3): one or several objects of
+:mod:`uvms.sim.contact` (plane, cylinder, sphere), their forces summed. The state is checked after every
 control period: a NaN, an Inf or a speed above ``max_speed`` stops the run with
 :class:`uvms.SimulationError`.
 """
@@ -15,45 +16,10 @@ from typing import Callable, Protocol
 import numpy as np
 
 from uvms.dynamics import kernels as K
+from uvms.dynamics.fastcall import bind, f64, is_f64
 from uvms.errors import ConfigError, SimulationError
-from uvms.sim.result import Result
-
-
-@dataclass(frozen=True)
-class PlaneContact:
-    """A compliant frictionless plane: F = Ke * penetration along the normal (paper Eq. 3).
-
-    ``normal_W`` points into the object, the direction in which the end-effector pushes.
-    ``damping`` (N s/m) is optional contact damping; the force never pulls.
-    """
-
-    point_W: tuple[float, float, float]
-    normal_W: tuple[float, float, float] = (1.0, 0.0, 0.0)
-    stiffness: float = 1e3
-    damping: float = 0.0
-
-    def __post_init__(self):
-        p = np.asarray(self.point_W, dtype=float)
-        n = np.asarray(self.normal_W, dtype=float)
-        if p.shape != (3,) or not np.all(np.isfinite(p)):
-            raise ConfigError(f"contact point_W: expected 3 finite numbers (m), got {self.point_W!r}")
-        if n.shape != (3,) or not np.all(np.isfinite(n)) or np.linalg.norm(n) == 0:
-            raise ConfigError(f"contact normal_W: expected a non-zero 3-vector, got {self.normal_W!r}")
-        if not (np.isfinite(self.stiffness) and self.stiffness > 0):
-            raise ConfigError(f"contact stiffness: expected a positive value in N/m, got {self.stiffness!r}")
-        if not (np.isfinite(self.damping) and self.damping >= 0):
-            raise ConfigError(f"contact damping: expected a value >= 0 in N s/m, got {self.damping!r}")
-
-    def array(self) -> np.ndarray:
-        n = np.asarray(self.normal_W, dtype=float)
-        n = n / np.linalg.norm(n)
-        C = np.zeros(K.C_N)
-        C[K.C_ON] = 1.0
-        C[K.C_PX:K.C_PZ + 1] = self.point_W
-        C[K.C_NX:K.C_NZ + 1] = n
-        C[K.C_KE] = self.stiffness
-        C[K.C_KD] = self.damping
-        return C
+from uvms.sim.contact import PlaneContact, contact_array  # noqa: F401 (PlaneContact: its former home)
+from uvms.sim.result import Recorder as _Log, Result
 
 
 @dataclass(frozen=True)
@@ -76,6 +42,39 @@ class ThrusterLag:
             raise ConfigError(f"thruster cutoff_hz: expected a positive frequency in Hz, got {self.cutoff_hz!r}")
         if not (isinstance(self.delay_ticks, int) and self.delay_ticks >= 0):
             raise ConfigError(f"thruster delay_ticks: expected a whole number >= 0, got {self.delay_ticks!r}")
+
+    def start(self, period: float) -> "_LagState":
+        """The response at rest, for a control loop of ``period`` s: ``.apply(tau)`` gives the
+        command with its vehicle part lagged and delayed (a copy), one call per control period."""
+        return _LagState(math.exp(-2.0 * math.pi * self.cutoff_hz * period), self.delay_ticks)
+
+
+class _LagState:
+    def __init__(self, a: float, delay_ticks: int):
+        self.a = a
+        self.pending = [np.zeros(6) for _ in range(delay_ticks)]
+        self.applied = np.zeros(6)
+
+    def apply(self, tau: np.ndarray) -> np.ndarray:
+        self.pending.append(tau[:6].copy())
+        self.applied = self.a * self.applied + (1.0 - self.a) * self.pending.pop(0)
+        tau = tau.copy()
+        tau[:6] = self.applied
+        return tau
+
+
+def checked_command(tau, nv: int, t: float) -> np.ndarray:
+    """A controller's command as a float array of shape (nv,), every entry finite; else a
+    :class:`uvms.SimulationError` naming the shape or the entry and the time."""
+    tau = np.asarray(tau, dtype=float)
+    if tau.shape != (nv,):
+        raise SimulationError(f"controller returned a command of shape {tau.shape}, expected ({nv},)",
+                              time_s=t, what="command shape")
+    if not math.isfinite(tau @ tau) and not np.all(np.isfinite(tau)):  # a NaN or Inf makes tau.tau one
+        j = int(np.flatnonzero(~np.isfinite(tau))[0])
+        raise SimulationError(f"non-finite command tau[{j}] = {tau[j]} at t = {t:.3f} s",
+                              time_s=t, what=f"command tau[{j}]")
+    return tau
 
 
 @dataclass(frozen=True)
@@ -158,6 +157,10 @@ class ZeroController:
 class Simulator:
     """Plant simulator: ``Simulator(model, dt=1e-3, control_rate=10.0, contact=None)``.
 
+    ``contact`` is None, one object of :mod:`uvms.sim.contact` (``PlaneContact``,
+    ``CylinderContact``, ``SphereContact``) or a sequence of them; the wrist force is the sum of
+    their forces.
+
     ``max_speed`` bounds every generalised velocity (m/s, rad/s); beyond it the state is
     considered to have blown up.
     """
@@ -165,13 +168,14 @@ class Simulator:
     model: object
     dt: float = 1e-3
     control_rate: float = 10.0
-    contact: PlaneContact | None = None
+    contact: object = None  # None, a contact object or a sequence of them
     max_speed: float = 100.0
     thrusters: ThrusterLag | None = None
     sensing: object = None  # uvms.sensing.Sensing: the controller sees its estimate (docs/sensing.md); None: the truth
     _data: object = field(default=None, init=False, repr=False)
 
     def __post_init__(self):
+        self.model.require_dynamics("simulation")  # one line for a kinematic description (no inertials)
         if not (np.isfinite(self.dt) and self.dt > 0):
             raise ConfigError(f"dt: expected a positive physics step in s, got {self.dt!r}")
         if not (np.isfinite(self.control_rate) and self.control_rate > 0):
@@ -184,14 +188,21 @@ class Simulator:
             )
         self.substeps = int(round(n))
         self._data = self.model.create_data()
-        self._C = self.contact.array() if self.contact is not None else np.zeros(K.C_N)
+        self._C = contact_array(self.contact)  # (objects, K.C_N), one row per object
+        # the kernels of every period, bound to their argument types at the first call
+        # (uvms.dynamics.fastcall), and the end-effector frame's indices
+        self._rk4 = self._kin = None
+        self._ee_body, self._R_ee = int(self.model.ee_body), self.model.R_ee
 
     # ------------------------------------------------------------------ pieces
     def sense(self, t: float, q: np.ndarray, v: np.ndarray, f_W: np.ndarray) -> Measurement:
         """Sensor readings of the true state. The wrist sensor reads in the end-effector frame."""
         P, W = self._data.P, self._data.W
-        K.kinematics(P, W, q)
-        R_WE = W.Rw[self.model.ee_body] @ self.model.R_ee
+        q_k = f64(q)
+        if self._kin is None:
+            self._kin = bind(K.kinematics, P, W, q_k)
+        self._kin(P, W, q_k)
+        R_WE = W.Rw[self._ee_body] @ self._R_ee
         if self.sensing is not None:
             return self.sensing.measure(t, q, v, f_W, R_WE)
         wrench = np.zeros(6)
@@ -204,8 +215,12 @@ class Simulator:
         Returns the contact force on the end-effector (world frame) at the end of the period.
         """
         f_W = np.zeros(3)
-        rc = K.rk4_steps(self._data.P, self._data.W, self._C, q, v, tau, self.dt, self.substeps, f_W,
-                         self.max_speed)
+        args = (self._data.P, self._data.W, self._C, q, v, f64(tau), float(self.dt), self.substeps, f_W,
+                float(self.max_speed))
+        if self._rk4 is None:
+            self._rk4 = bind(K.rk4_steps, *args)
+        # q and v are advanced in place: the bound kernel only for float64 C arrays (else numba's dispatcher)
+        rc = (self._rk4 if is_f64(q) and is_f64(v) else K.rk4_steps)(*args)
         if rc != 0:
             k = abs(rc) - 1
             ts = t + (k + 1) * self.dt
@@ -241,31 +256,18 @@ class Simulator:
         f_W = _initial_contact(self, q, v)
         meas = self.sense(0.0, q, v, f_W)
         controller.reset(meas)
-        if self.thrusters is not None:
-            a = math.exp(-2.0 * math.pi * self.thrusters.cutoff_hz * period)
-            pending = [np.zeros(6) for _ in range(self.thrusters.delay_ticks)]
-            applied = np.zeros(6)
+        lag = self.thrusters.start(period) if self.thrusters is not None else None
         for k in range(n_ticks + 1):
             t = k * period
-            tau = np.asarray(controller(meas), dtype=float)
-            if tau.shape != (model.nv,):
-                raise SimulationError(f"controller returned a command of shape {tau.shape}, expected ({model.nv},)",
-                                      time_s=t, what="command shape")
-            if not np.all(np.isfinite(tau)):
-                j = int(np.flatnonzero(~np.isfinite(tau))[0])
-                raise SimulationError(f"non-finite command tau[{j}] = {tau[j]} at t = {t:.3f} s",
-                                      time_s=t, what=f"command tau[{j}]")
+            tau = checked_command(controller(meas), model.nv, t)
             extra = controller.log()
             if self.sensing is not None:  # the estimate and its error beside the truth
                 extra = {**extra, **self.sensing.log()}
             log.record(k, t, q, v, tau, f_W, self._data, extra)
             if k == n_ticks:
                 break
-            if self.thrusters is not None:  # the vehicle gets the lagged, delayed command
-                pending.append(tau[:6].copy())
-                applied = a * applied + (1.0 - a) * pending.pop(0)
-                tau = tau.copy()
-                tau[:6] = applied
+            if lag is not None:  # the vehicle gets the lagged, delayed command
+                tau = lag.apply(tau)
             try:
                 f_W = self.step(q, v, tau, t)
             except SimulationError as exc:
@@ -297,42 +299,3 @@ def _what_diverged(q, v, max_speed) -> str:
         if abs(x) > max_speed:
             return f"state v[{i}] = {x:.3g} exceeds {max_speed:g} (blow-up)"
     return "state left the admissible set"
-
-
-class _Log:
-    """Pre-allocated log of one run at the control rate."""
-
-    def __init__(self, model, n: int):
-        self.model = model
-        self.t = np.zeros(n)
-        self.q = np.zeros((n, model.nq))
-        self.v = np.zeros((n, model.nv))
-        self.tau = np.zeros((n, model.nv))
-        self.f = np.zeros((n, 3))
-        self.p_ee = np.zeros((n, 3))
-        self.extra: dict[str, np.ndarray] = {}
-        self.n = 0
-        self.ie, self.r_ee = model.ee_body, np.asarray(model.p_ee, dtype=float)
-
-    def record(self, k, t, q, v, tau, f_W, data, extra):
-        """Row k; ``data`` holds the kinematics at q (Simulator.sense computed them)."""
-        self.t[k], self.q[k], self.v[k], self.tau[k], self.f[k] = t, q, v, tau, f_W
-        W = data.W
-        self.p_ee[k] = W.pw[self.ie] + W.Rw[self.ie] @ self.r_ee
-        cols = self.extra
-        for key, val in extra.items():
-            arr = cols.get(key)
-            if arr is None:
-                arr = cols[key] = np.full(len(self.t), np.nan)
-            arr[k] = val
-        self.n = k + 1
-
-    def result(self, dt, control_rate) -> Result:
-        n = self.n
-        return Result(
-            model_name=self.model.name,
-            joint_names=self.model.joint_names,
-            t=self.t[:n], q=self.q[:n], v=self.v[:n], tau=self.tau[:n], f_contact_W=self.f[:n],
-            p_WE=self.p_ee[:n], extra={k: a[:n] for k, a in self.extra.items()},
-            dt=dt, control_rate=control_rate,
-        )

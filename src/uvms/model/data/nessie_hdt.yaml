@@ -139,3 +139,7 @@ sensors:
     force_noise_n: {value: 0.3, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): 0.3 N per axis, a waterproof wrist load cell of ~200 N range at ~0.15% of full scale"}
     force_bias_n: {value: 2.0, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): 2 N per axis, the drift of a sealed strain-gauge sensor with depth and temperature; removed by taring at the start of the approach"}
     cutoff_hz: {value: 20.0, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): the sensor's own anti-alias low-pass at 20 Hz, below its 50 Hz rate"}
+scenario:
+  stowed_posture: {value: [0.0, -1.4, 0.0, 0.0, 1.4, 0.0], source: "ours: the arm hanging below the vehicle like the paper's Fig. 3 (docs/scenario.md)"}
+  working_posture: {value: [0.0, -0.6, 1.1, 0.0, -0.5, 0.0], source: "ours: the decoupled strategy's null-space posture, the arm bent forward below the vehicle (docs/scenario.md)"}
+  hull: {value: {shape: cylinder, center: [0.0, 0.0, 0.0], radius: 0.15, length: 1.7}, source: "the lab's cylinder approximation of Nessie VII, r 0.150 m, L 1.700 m (vehicle_core conf/vehicle_model.yaml, ../shared/reference/PARAMETERS.md), about the vehicle's origin along its x axis"}
