@@ -119,7 +119,7 @@ def test_cli_run_writes_mcap_and_rejects_bad_sensor_flags(tmp_path, capsys):
     rc = main(["run", "--strategy", "coupled", "--goal", "2", "0", "-2", "--stiffness", "1e3", "--force", "50",
                "--sensors", "nominal", "--sensor-latency", "0.05", "--mcap", "--duration", "2", "--no-animation",
                "--out", str(out)])
-    assert rc == 0
+    assert rc == 1  # a 2 s run never reaches the object: a failed run (docs/conventions.md), its files written
     assert (out / "run.mcap").stat().st_size > 0
     s = json.loads((out / "summary.json").read_text())
     assert 0 < s["nav_position_rms_m"] < 0.1
