@@ -45,7 +45,8 @@ FLAGS = {
     "strategy": "strategy", "goal": "goal", "stiffness": "stiffness", "force": "force_des",
     "threshold": "threshold", "decomposition": "decomposition", "arm_path": "arm_path",
     "current": "current_W", "thruster_lag": "thruster_lag", "duration": "duration", "model": "model",
-    "strict": "strict_force",
+    "strict": "strict_force", "sensors": "sensors", "sensor_noise_scale": "sensor_noise_scale",
+    "sensor_latency": "sensor_latency_s",
 }
 REQUIRED_WITHOUT_CONFIG = ("strategy", "goal", "stiffness", "force")
 
@@ -76,6 +77,15 @@ def add_parser(sub) -> None:
     r.add_argument("--model", default=None, help="built-in model name or model YAML (default nessie-hdt)")
     r.add_argument("--controller", type=T.module_attr, default=None, metavar="MODULE:NAME",
                    help="your controller: a class Name(model, task) or a function f(meas) -> tau")
+    r.add_argument("--sensors", choices=["off", "nominal"], default=None,
+                   help="nominal: the controllers see the navigation's estimate from the model's sensors "
+                   "(docs/sensing.md); off (default): the true state")
+    r.add_argument("--sensor-noise-scale", dest="sensor_noise_scale", type=T.nonnegative_float, default=None,
+                   help="multiplies every sensor noise figure (default 1)")
+    r.add_argument("--sensor-latency", dest="sensor_latency", type=T.nonnegative_float, default=None,
+                   help="every sensor's latency, s (default: the model file's)")
+    r.add_argument("--mcap", action="store_true",
+                   help="also write run.mcap: the run as ROS 2 messages (sensors, odometry, TF; docs/sensing.md)")
     r.add_argument("--task", type=T.module_attr, default=None, metavar="MODULE:NAME",
                    help="your uvms.Task subclass, built as Name(config), in place of the reach-and-push")
     r.add_argument("--out", default=None, help="output folder (default out/run-<strategy>)")
@@ -182,7 +192,7 @@ def cmd_run(args) -> int:
 
 
 #: the names ``uvms run`` may write into its folder (besides the figures of --plots)
-RUN_FILES = ("summary.json", "config.json", "timeseries.csv", "animation.html")
+RUN_FILES = ("summary.json", "config.json", "timeseries.csv", "animation.html", "run.mcap")
 
 
 def _run_in(folder, args, cfg, spec, task_spec, compile_notice) -> int:
@@ -220,6 +230,11 @@ def _run_in(folder, args, cfg, spec, task_spec, compile_notice) -> int:
         summary["task"] = task_spec
     files = write_run_files(folder.tmp, cfg, episode.result, summary, plots=args.plots,
                             animation=not args.no_animation)
+    if args.mcap and episode.result is not None:
+        from uvms.viz.mcap import write_mcap
+
+        files.append(write_mcap(folder.tmp / "run.mcap", setup.plant, episode.result,
+                                sensing=setup.physics.simulator.sensing))
     files = folder.commit(files)
     _report(summary, setup.task.report(episode), label, files, folder.out, args.json)
     return 0 if episode.success else 1  # docs/conventions.md: exit statuses

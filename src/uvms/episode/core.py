@@ -351,6 +351,9 @@ class Episode:
             ph.error, row = exc, {}
         for key, val in self.task.log(ph).items():
             row.setdefault(key, val)
+        sensing = ph.simulator.sensing
+        if sensing is not None:  # the navigation's estimate and its error beside the truth
+            row.update(sensing.log())
         ph._kinematics()
         rec.record(k, ph.t, ph.q, ph.v, tau, ph.f_W, ph.simulator._data, row)
 
