@@ -411,7 +411,7 @@ def test_times_print_as_times():
 #: the layers of the package, top to bottom (README, "Imports point one way"); the leaves
 #: (errors, files, rotations) and the package's own __init__ (uvms.__version__) sit outside
 LAYERS = {"cli": 8, "bench": 7, "demo": 7, "envs": 7, "policies": 8, "viz": 6, "experiments": 5, "episode": 4,
-          "sensing": 3, "control": 3, "sim": 3, "model": 2, "dynamics": 1}
+          "sensing": 4, "control": 3, "sim": 3, "model": 2, "dynamics": 1}
 LEAVES = {"errors", "files", "rotations"}
 
 
