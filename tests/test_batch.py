@@ -107,3 +107,34 @@ def test_changing_an_environments_objects(nessie):
         assert np.array_equal(q[i], qs) and np.array_equal(v[i], vs)
     with pytest.raises(ConfigError, match=r"^i: "):
         batch.set_env_contacts(2, None)
+
+
+def test_a_batch_of_one_and_both_simulator_paths_agree(nessie):
+    """A batch of one (stepped without threads) is Simulator.step bit for bit; Simulator.step
+    gives the same numbers through its compiled entry (contiguous float64 vectors) and through
+    numba's dispatcher (a strided command), with a plane the tool touches."""
+    model = nessie
+    p_E = uvms.end_effector_pose(model, model.create_data(), model.neutral())[:3, 3]
+    plane = PlaneContact(tuple(p_E - [0.01, 0.0, 0.0]), (1.0, 0.0, 0.0), stiffness=2000.0, damping=30.0)
+    rng = np.random.default_rng(7)
+    q0 = model.neutral()
+    q0[7:] += rng.normal(scale=0.002, size=model.nj)
+    v0 = rng.normal(scale=0.02, size=model.nv)
+    taus = rng.normal(scale=2.0, size=(3, 2 * model.nv))  # every other column: a strided command
+    one = BatchPhysics(model, 1, dt=1e-3, substeps=50, contacts=[plane])
+    sim = uvms.Simulator(model, dt=1e-3, control_rate=20.0, contact=plane)
+    qb, vb = q0[None, :].copy(), v0[None, :].copy()
+    qf, vf, qs, vs = q0.copy(), v0.copy(), q0.copy(), v0.copy()
+    forces = []
+    for k in range(3):
+        strided = taus[k, ::2]
+        assert not strided.flags.c_contiguous
+        fb, rc = one.step(qb, vb, strided[None, :])
+        ff = sim.step(qf, vf, strided.copy(), 0.05 * k)  # the compiled entry
+        fs = sim.step(qs, vs, strided, 0.05 * k)  # the dispatcher
+        assert rc[0] == 0
+        assert np.array_equal(fb[0], ff) and np.array_equal(ff, fs), k
+        assert np.array_equal(qb[0], qf) and np.array_equal(qf, qs) and np.array_equal(vb[0], vf), k
+        assert np.array_equal(vf, vs), k
+        forces.append(ff)
+    assert np.any(np.asarray(forces) != 0)  # the plane was touched

@@ -470,6 +470,147 @@ def format_batch_and_api(b: dict | None) -> list[str]:
     ]
 
 
+# ---------------------------------------------------------------------- environments
+ENV_TASKS = ("Reach", "StationKeep", "Push")
+ENV_STEPS = 40  # env.step calls per timed repeat (4 s of an episode at 10 Hz)
+ENV_OVERHEAD_TARGET = 1.10  # env.step / the physics of its substeps
+VECTOR_STEPS = 3  # vector steps per timed repeat (64 x 100 x 3 = 19,200 physics steps)
+
+
+def time_env_steps(model_name: str, repeats: int) -> list[dict]:
+    """Issue 14, section 4: each task's ``env.step`` (zero action) next to the physics of its
+    substeps, ``Simulator.step`` from a copy of the same state with the command the step held,
+    timed alternately in one loop; the ratio is the median over repeats of (sum of env.step
+    times) / (sum of physics times) of ENV_STEPS steps (paired: the machine's load hits both)."""
+    import gymnasium as gym
+
+    import uvms.envs  # noqa: F401 - registers the environments
+
+    out = []
+    for name in ENV_TASKS:
+        env = gym.make(f"uvms/{name}-v0", model=model_name).unwrapped
+        sim = env.simulator.simulator
+        a = np.zeros(env.action_space.shape)
+        env.reset(seed=0)
+        env.step(a)  # warm-up: compile or load the kernels
+        env.reset(seed=0)
+        ratios, t_env, t_phys = [], [], []
+        for r in range(repeats):
+            se = sp = 0.0
+            for _ in range(ENV_STEPS):
+                q, v = env.physics.q.copy(), env.physics.v.copy()
+                t0 = time.perf_counter()
+                _, _, terminated, truncated, _ = env.step(a)
+                t1 = time.perf_counter()
+                tau = env.result().tau[-1].copy()  # the command the step held
+                t2 = time.perf_counter()
+                sim.step(q, v, tau)
+                t3 = time.perf_counter()
+                se, sp = se + t1 - t0, sp + t3 - t2
+                t_env.append(t1 - t0)
+                t_phys.append(t3 - t2)
+                if terminated or truncated:
+                    env.reset(seed=r)
+            ratios.append(se / sp)
+        ratio = statistics.median(ratios)
+        out.append(dict(task=name, env_step_s=statistics.median(t_env), physics_s=statistics.median(t_phys),
+                        ratio=ratio, substeps=sim.substeps, samples=ratios,
+                        target=dict(name=f"{name}: env.step <= {ENV_OVERHEAD_TARGET:.2f} x its physics", value=ratio,
+                                    limit=ENV_OVERHEAD_TARGET, unit="x", passed=bool(ratio <= ENV_OVERHEAD_TARGET))))
+    return out
+
+
+def time_vector_env(model_name: str, repeats: int, single_rate: float) -> dict:
+    """Issue 14, section 4: the whole ``step`` of a vector of BATCH_ENVS Push environments
+    (``gymnasium.make_vec``, zero actions, dt = 1 ms, 10 Hz) in physics steps per second, with the
+    share of its batched compiled call, next to ``single_rate`` (one environment's ``rk4_steps``,
+    measured in the same run by :func:`time_batch_and_api`); and one-environment BatchPhysics
+    next to ``Simulator.step`` (what a batch of one costs over no batch)."""
+    import gymnasium as gym
+
+    import uvms.envs  # noqa: F401
+    from uvms.sim.batch import BatchPhysics
+
+    vec = gym.make_vec("uvms/Push-v0", num_envs=BATCH_ENVS, vectorization_mode="vector_entry_point",
+                       model=model_name)
+    vec = getattr(vec, "unwrapped", vec)
+    if vec._batch is None:
+        raise RuntimeError("the vector environment of the bench is not batched")
+    batch_call = []
+    stepped = vec._batch.step
+
+    def timed(q, v, tau):  # the batched compiled call inside the vector step
+        t0 = time.perf_counter()
+        res = stepped(q, v, tau)
+        batch_call.append(time.perf_counter() - t0)
+        return res
+
+    vec._batch.step = timed
+    a = np.zeros(vec.action_space.shape)
+    vec.reset(seed=0)
+    vec.step(a)  # warm-up
+    steps = BATCH_ENVS * vec.envs[0].simulator.substeps * VECTOR_STEPS
+    rates, cores, call_share = [], [], []
+    for _ in range(repeats):
+        batch_call.clear()
+        t0, c0 = time.perf_counter(), time.process_time()
+        for _ in range(VECTOR_STEPS):
+            vec.step(a)
+        wall = time.perf_counter() - t0
+        rates.append(steps / wall)
+        cores.append((time.process_time() - c0) / wall)
+        call_share.append(sum(batch_call) / wall)
+    vec.close()
+
+    # a batch of one next to Simulator.step: the same rk4_steps, without threads
+    env = vec.envs[0]
+    sim = env.simulator.simulator
+    one = BatchPhysics(env.plant, 1, sim.dt, sim.substeps, contacts=[env.contacts])
+    q0, v0 = env.physics.q.copy(), env.physics.v.copy()
+    tau = np.zeros((1, env.plant.nv))
+    one.step(q0[None, :].copy(), v0[None, :].copy(), tau)  # warm-up
+    one_ratio = []
+    for _ in range(repeats):
+        q, v = q0[None, :].copy(), v0[None, :].copy()
+        t0 = time.perf_counter()
+        one.step(q, v, tau)
+        t1 = time.perf_counter()
+        q1, v1 = q0.copy(), v0.copy()
+        sim.step(q1, v1, tau[0])
+        one_ratio.append((t1 - t0) / (time.perf_counter() - t1))
+    rate, core = statistics.median(rates), statistics.median(cores)
+    speedup = rate / single_rate
+    return dict(envs=BATCH_ENVS, steps=steps, rate_steps_per_s=rate, cores=core, rate_per_cpu_s=rate / max(core, 1e-9),
+                batch_call_share=statistics.median(call_share), single_rate_steps_per_s=single_rate, speedup=speedup,
+                batch_of_one_ratio=statistics.median(one_ratio),
+                samples=dict(rate=rates, cores=cores, batch_of_one_ratio=one_ratio),
+                targets=[
+                    dict(name=f"vector env of {BATCH_ENVS} (whole step): >= {BATCH_SPEEDUP_TARGET:g} x the single rate",
+                         value=speedup, limit=BATCH_SPEEDUP_TARGET, unit="x", passed=bool(speedup >= BATCH_SPEEDUP_TARGET)),
+                    dict(name=f"vector env of {BATCH_ENVS} (whole step): >= {BATCH_RATE_TARGET:,.0f} physics steps/s",
+                         value=rate, limit=BATCH_RATE_TARGET, unit="steps/s", passed=bool(rate >= BATCH_RATE_TARGET)),
+                ])
+
+
+def format_envs(envs: list | None, vector: dict | None) -> list[str]:
+    """Report lines of :func:`time_env_steps` and :func:`time_vector_env`."""
+    lines = []
+    if envs:
+        lines += ["", f"environments (nessie-hdt, zero action, 10 Hz; env.step next to Simulator.step of its "
+                      f"{envs[0]['substeps']} substeps, medians):"]
+        lines += [f"  {e['task']:14s} env.step {_us(e['env_step_s'])}   physics {_us(e['physics_s'])}   "
+                  f"{e['ratio']:.2f} x (target <= {ENV_OVERHEAD_TARGET:.2f})" for e in envs]
+    if vector:
+        lines += [
+            f"vector env of {vector['envs']} Push (gymnasium.make_vec, whole step):",
+            f"  {vector['rate_steps_per_s']:12,.0f} physics steps/s on {vector['cores']:.2f} cores "
+            f"({vector['rate_per_cpu_s']:,.0f} per CPU-second); {vector['speedup']:.2f} x the single rate "
+            f"({vector['single_rate_steps_per_s']:,.0f}); the batched call {vector['batch_call_share']:.0%} of it",
+            f"  a batch of one: {vector['batch_of_one_ratio']:.2f} x Simulator.step",
+        ]
+    return lines
+
+
 def scenario_realtime_factor(model_name: str = "nessie-hdt", repeats: int = 1,
                              duration: float = SCENARIO_DURATION) -> dict:
     """Real-time factor of a :class:`uvms.Simulator` run (dt = 1 ms, 10 Hz control) with
@@ -581,6 +722,9 @@ def run_bench(model_name: str = "nessie-hdt", repeats: int = 5, log=None) -> dic
     cmd = run_command_times(max(1, min(repeats, 3)))
     say(f"timing batched stepping ({BATCH_ENVS} environments) and the Python API ...")
     batch_api = time_batch_and_api(model, mjm, repeats)
+    say("timing the environments and the vector environment ...")
+    envs = time_env_steps(model_name, repeats)
+    vector = time_vector_env(model_name, repeats, batch_api["single_rate_steps_per_s"])
 
     step_ratio = ours["rk4_step_s"] / theirs["mj_step_rk4_s"]
     plant_rtf = DT / ours["rk4_step_s"]
@@ -595,6 +739,9 @@ def run_bench(model_name: str = "nessie-hdt", repeats: int = 5, log=None) -> dic
         uvms=ours,
         mujoco=theirs,
         batch_api=batch_api,
+        envs=envs,
+        vector_env=vector,
+        load_average=list(os.getloadavg()) if hasattr(os, "getloadavg") else None,
         ratios=dict(
             forward_dynamics_compiled=ours["forward_dynamics_kernel_s"] / theirs["mj_forward_compiled_s"],
             forward_dynamics_python=ours["forward_dynamics_python_s"] / theirs["mj_forward_python_s"],
@@ -620,6 +767,8 @@ def run_bench(model_name: str = "nessie-hdt", repeats: int = 5, log=None) -> dic
             dict(name=f"{cmd['label']} <= {RUN_COMMAND_TARGET_S:g} s", value=cmd["wall_s"],
                  limit=RUN_COMMAND_TARGET_S, unit="s", passed=bool(cmd["wall_s"] <= RUN_COMMAND_TARGET_S)),
             *batch_api["targets"],
+            *[e["target"] for e in envs],
+            *vector["targets"],
         ],
     )
 
@@ -679,6 +828,9 @@ def format_report(res: dict) -> str:
            f"(`uvms --version` in the same run: {rt['run_command']['version_wall_s']:.2f} s)"]
           if rt.get("run_command") else []),
         *format_batch_and_api(res.get("batch_api")),
+        *format_envs(res.get("envs"), res.get("vector_env")),
+        *([f"load average at the end (1, 5, 15 min): {', '.join(f'{x:.2f}' for x in res['load_average'])}"]
+          if res.get("load_average") else []),
         "",
         "targets:",
     ]

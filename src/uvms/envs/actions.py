@@ -37,6 +37,12 @@ def _finite_limits(name: str, lim: np.ndarray, model) -> np.ndarray:
     return lim
 
 
+def _clip(a, low, high) -> np.ndarray:
+    """``np.clip(a, low, high)`` of finite actions (the environment checks them), in two ufunc
+    calls: the same numbers without np.clip's dispatch."""
+    return np.minimum(np.maximum(a, low), high)
+
+
 class GeneralizedActuation:
     """``"generalized"`` actions: ``tau = clip(a) * scale`` (see the module docstring)."""
 
@@ -54,7 +60,7 @@ class GeneralizedActuation:
         pass
 
     def __call__(self, action: np.ndarray) -> np.ndarray:
-        a = np.clip(action, self.low, self.high)
+        a = _clip(action, self.low, self.high)
         return a * self.limits if self.normalize else a
 
     def state(self) -> dict:
@@ -93,7 +99,7 @@ class ThrusterCommands:
 
     def __call__(self, action: np.ndarray) -> np.ndarray:
         T = self.thrusters
-        a = np.clip(action, self.low, self.high)
+        a = _clip(action, self.low, self.high)
         u_cmd, tj = a[:T.n], a[T.n:]
         if self.normalize:
             u_cmd = np.where(u_cmd >= 0.0, u_cmd * T.max_thrust, u_cmd * T.max_reverse)

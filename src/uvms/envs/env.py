@@ -176,9 +176,14 @@ class _PresetSimulator:
     bit): ``preset(q, v, f_W)`` then ``step`` takes them instead of integrating. A batched period
     that failed is not preset: the simulator integrates it again and raises its own error."""
 
+    # read every period: looked up once here rather than through __getattr__ at every use
+    _COPIED = ("model", "dt", "control_rate", "substeps", "contact", "thrusters", "max_speed", "_data", "sense")
+
     def __init__(self, simulator):
         self.simulator = simulator
         self._next = None
+        for name in self._COPIED:
+            self.__dict__[name] = getattr(simulator, name)
 
     def __getattr__(self, name):
         return getattr(self.__dict__["simulator"], name)
@@ -371,7 +376,7 @@ class UVMSEnv(gym.Env):
         a = np.asarray(action, dtype=float)
         if a.shape != self.action_space.shape:
             raise ValueError(f"action: expected shape {self.action_space.shape}, got {a.shape}")
-        if not np.all(np.isfinite(a)):
+        if not np.isfinite(a).all():
             raise ValueError("action: expected finite numbers")
         return np.asarray(self.task.before_step(self.actuation(a), self._physics), dtype=float)
 

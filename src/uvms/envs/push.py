@@ -5,7 +5,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uvms.envs.tasks import StateCache, _weights, ee_state, effort
+from uvms.envs.tasks import Effort, StateCache, _weights, ee_state, norm
 from uvms.experiments.scenario import PushTask, parse_config
 
 
@@ -64,6 +64,7 @@ class Push(PushTask):
         self._data = physics.model.create_data()
         self._cache = StateCache()
         self._tau = np.zeros(physics.model.nv)
+        self._effort = Effort(physics.model)
         super().initialize_episode(physics, rng)
 
     def _ee(self, physics):
@@ -92,6 +93,6 @@ class Push(PushTask):
     def get_reward(self, physics):
         w, p = self.weights, self._ee(physics)
         f_n = self.pushing_force(physics)
-        return (-w.distance * float(np.linalg.norm(self.goal - p))
+        return (-w.distance * norm(self.goal - p)
                 - w.force * abs(self.config.force_des - f_n) / self.config.force_des
-                - w.effort * effort(self._tau, physics.model))
+                - w.effort * self._effort(self._tau))

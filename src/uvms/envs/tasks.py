@@ -13,8 +13,11 @@ from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
+from uvms.dynamics import kernels as K
+from uvms.dynamics.api import _Entry, _ok
 from uvms.episode import Task
 from uvms.errors import ConfigError
+from uvms.sim.simulator import kinematics
 
 
 def _weights(cls, given) -> object:
@@ -41,11 +44,23 @@ def _positive(name: str, x) -> float:
     return float(x)
 
 
-def effort(tau, model) -> float:
-    """Mean square of the command relative to the model's limits (actuated axes only)."""
-    lim = np.concatenate([model.vehicle_force_limits, model.effort_limit])
-    act = (lim > 0) & np.isfinite(lim)
-    return float(np.mean((np.asarray(tau)[act] / lim[act]) ** 2))
+def norm(x) -> float:
+    """``np.linalg.norm`` of a float64 vector as NumPy computes it (``sqrt(x.dot(x))``), without
+    its argument handling: the same number, bit for bit, at a fraction of the cost."""
+    return math.sqrt(x.dot(x))
+
+
+class Effort:
+    """``Effort(model)(tau)``: the mean square of the command relative to the model's limits
+    (actuated axes only), the limits gathered once."""
+
+    def __init__(self, model):
+        lim = np.concatenate([model.vehicle_force_limits, model.effort_limit])
+        self.actuated = (lim > 0) & np.isfinite(lim)
+        self.limits = lim[self.actuated]
+
+    def __call__(self, tau) -> float:
+        return float(np.mean((np.asarray(tau)[self.actuated] / self.limits) ** 2))
 
 
 def tilt_deg(quat) -> float:
@@ -70,15 +85,24 @@ class StateCache:
         return self.value
 
 
-def ee_state(data, q, v) -> tuple[np.ndarray, np.ndarray]:
-    """End-effector position and velocity, world NED, by the compiled kinematics on ``data``."""
-    from uvms.dynamics import kernels as K
+_VELOCITIES = _Entry(K.velocities)
+_EE_STATE = _Entry(K.ee_state)
 
+
+def ee_state(data, q, v) -> tuple[np.ndarray, np.ndarray]:
+    """End-effector position and velocity, world NED, by the compiled kinematics on ``data``
+    (through the kernels' compiled entries for float64 C-contiguous ``q`` and ``v``, as
+    ``Simulator.step``; else through numba's dispatcher: the same numbers)."""
     P, W = data.P, data.W
-    K.kinematics(P, W, q)
-    K.velocities(P, W, v)
     p, u = np.zeros(3), np.zeros(3)
-    K.ee_state(P, W, v, p, u)
+    if _ok(q, W.tq.shape[0] + 1) and _ok(v, W.tq.shape[0]):
+        kinematics(data, q)
+        _VELOCITIES.call(P, W, v)
+        _EE_STATE.call(P, W, v, p, u)
+    else:
+        K.kinematics(P, W, q)
+        K.velocities(P, W, v)
+        K.ee_state(P, W, v, p, u)
     return p, u
 
 
@@ -164,6 +188,7 @@ class Reach(Task):
         self.goal = goal
         self._cache = StateCache()  # the hold counts from the start with the goal known
         self._tau = np.zeros(model.nv)
+        self._effort = Effort(model)
 
     def _ee(self, physics):
         return self._cache.get(physics, self._ee_state)
@@ -173,7 +198,7 @@ class Reach(Task):
         p, v = ee_state(self._data, physics.q, physics.v)
         # the hold: once per new state (this is cached per state), so before any reward or termination
         if self.goal is not None:
-            inside = np.linalg.norm(self.goal - p) <= self.radius and np.linalg.norm(v) <= self.speed_tolerance
+            inside = norm(self.goal - p) <= self.radius and norm(v) <= self.speed_tolerance
             self._held = self._held + 1 if inside else 0
             self.success = self._held / physics.simulator.control_rate >= self.hold_s - 1e-9
         return p, v
@@ -188,9 +213,9 @@ class Reach(Task):
 
     def get_reward(self, physics):
         p, v = self._ee(physics)
-        d, s = float(np.linalg.norm(self.goal - p)), float(np.linalg.norm(v))
+        d, s = norm(self.goal - p), norm(v)
         w = self.weights
-        r = -w.distance * d - w.speed * s - w.effort * effort(self._tau, physics.model)
+        r = -w.distance * d - w.speed * s - w.effort * self._effort(self._tau)
         if self.success:
             return r + w.success
         if self.get_termination(physics)[0]:
@@ -210,7 +235,7 @@ class Reach(Task):
 
     def log(self, physics):
         p, v = self._ee(physics)
-        return {"distance_m": float(np.linalg.norm(self.goal - p)), "ee_speed": float(np.linalg.norm(v))}
+        return {"distance_m": norm(self.goal - p), "ee_speed": norm(v)}
 
     def metrics(self, result):
         if result.result is None:
@@ -244,10 +269,17 @@ class JointReference:
 
     def __init__(self, fn, nj: int, source: str):
         self.fn, self.nj, self.source = fn, nj, source
+        self._t, self._value = None, None
 
     def __call__(self, t: float):
-        q, qd = self.fn(np.array([t]))
-        return q[0], qd[0]
+        """The reference at ``t``; the last time's is kept (a period asks for it up to four times:
+        command, observation, log), as read-only arrays so that no caller can change it."""
+        if t != self._t:
+            q, qd = self.fn(np.array([t]))
+            q, qd = q[0], qd[0]
+            q.flags.writeable = qd.flags.writeable = False
+            self._t, self._value = t, (q, qd)
+        return self._value
 
     @classmethod
     def recording(cls, prefix, model) -> "JointReference":
@@ -343,6 +375,7 @@ class StationKeep(Task):
         self._period = 1.0 / physics.simulator.control_rate
         self._cache = StateCache()
         self._tau = np.zeros(model.nv)
+        self._effort = Effort(model)
 
     def before_step(self, action, physics):
         model = physics.model
@@ -376,8 +409,8 @@ class StationKeep(Task):
     def get_reward(self, physics):
         e_p, e_R = self._errors(physics)
         w = self.weights
-        r = (-w.position * float(np.linalg.norm(e_p)) - w.attitude * float(np.linalg.norm(e_R))
-             - w.velocity * float(np.linalg.norm(physics.v[:6])) - w.effort * effort(self._tau, physics.model))
+        r = (-w.position * norm(e_p) - w.attitude * norm(e_R)
+             - w.velocity * norm(physics.v[:6]) - w.effort * self._effort(self._tau))
         if self.get_termination(physics)[0]:
             r -= w.failure * periods_left(self, physics)
         return r
@@ -387,8 +420,8 @@ class StationKeep(Task):
             return super().get_termination(physics)
         e_p, _ = self._errors(physics)
         reasons = []
-        if np.linalg.norm(e_p) > self.max_position_error_m:
-            reasons.append(f"drifted {np.linalg.norm(e_p):.2f} m from the pose (> {self.max_position_error_m:g} m)")
+        if norm(e_p) > self.max_position_error_m:
+            reasons.append(f"drifted {norm(e_p):.2f} m from the pose (> {self.max_position_error_m:g} m)")
         tilt = tilt_deg(physics.q[3:7])
         if tilt > self.max_tilt_deg:
             reasons.append(f"attitude beyond {self.max_tilt_deg:g} deg (the vehicle tilted {tilt:.0f} deg)")
@@ -397,7 +430,7 @@ class StationKeep(Task):
     def log(self, physics):
         e_p, e_R = self._errors(physics)
         q_ref, _ = self.reference(physics.t)
-        return {"position_error_m": float(np.linalg.norm(e_p)), "attitude_error_rad": float(np.linalg.norm(e_R)),
+        return {"position_error_m": norm(e_p), "attitude_error_rad": norm(e_R),
                 "arm_error_rad": float(np.max(np.abs(q_ref - physics.q[7:])))}
 
     def metrics(self, result):

@@ -119,10 +119,9 @@ class Physics:
 
     def _kinematics(self) -> None:
         """The simulator's kinematics at the current state (for the log's end-effector position)."""
-        from uvms.dynamics import kernels as K
+        from uvms.sim.simulator import kinematics
 
-        d = self.simulator._data
-        K.kinematics(d.P, d.W, self.q)
+        kinematics(self.simulator._data, self.q)
 
 
 class Task:

@@ -9,6 +9,7 @@ on environment i bit for bit: both run the same compiled ``rk4_steps``.
 """
 from __future__ import annotations
 
+import numba
 import numpy as np
 from numba.typed import List
 
@@ -43,9 +44,10 @@ class BatchPhysics:
         self.substeps = int(substeps)
         self.max_speed = float(max_speed)
         self._P = model.kernel
+        self._ws = [new_workspace(model.nb, model.nv) for _ in range(self.num_envs)]  # for a batch of one
         ws = List()
-        for _ in range(self.num_envs):
-            ws.append(new_workspace(model.nb, model.nv))
+        for w in self._ws:
+            ws.append(w)
         self._W = ws
         self._C = np.zeros((self.num_envs, 0, K.C_N))
         self.set_contacts(contacts)
@@ -101,6 +103,17 @@ class BatchPhysics:
         tau = np.ascontiguousarray(tau, dtype=np.float64)
         if tau.shape != (self.num_envs, m.nv):
             raise ValueError(f"tau: expected an array of shape {(self.num_envs, m.nv)}, got shape {tau.shape}")
-        K.rk4_batch(self._P, self._W, self._C, q, v, tau, self.dt, self.substeps, self._f, self.max_speed,
-                    self._rc)
+        if self.num_envs == 1:  # no threads to start and join for one environment: rk4_batch's row 0 itself
+            self._f[0] = 0.0
+            self._rc[0] = K.rk4_steps(self._P, self._ws[0], self._C[0], q[0], v[0], tau[0], self.dt, self.substeps,
+                                      self._f[0], self.max_speed)
+        else:
+            # environments handed out one at a time (dynamic scheduling) rather than in one block per
+            # thread: on a shared machine a thread that loses its core would hold up a whole block
+            chunk = numba.set_parallel_chunksize(1)
+            try:
+                K.rk4_batch(self._P, self._W, self._C, q, v, tau, self.dt, self.substeps, self._f,
+                            self.max_speed, self._rc)
+            finally:
+                numba.set_parallel_chunksize(chunk)
         return self._f.copy(), self._rc.copy()

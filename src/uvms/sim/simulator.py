@@ -16,6 +16,7 @@ from typing import Callable, Protocol
 import numpy as np
 
 from uvms.dynamics import kernels as K
+from uvms.dynamics.api import _Entry, _ok
 from uvms.errors import ConfigError, SimulationError
 from uvms.sim.contact import PlaneContact, contact_array  # noqa: F401 (PlaneContact: its former home)
 from uvms.sim.result import Recorder as _Log, Result
@@ -46,6 +47,27 @@ class ThrusterLag:
         """The response at rest, for a control loop of ``period`` s: ``.apply(tau)`` gives the
         command with its vehicle part lagged and delayed (a copy), one call per control period."""
         return _LagState(math.exp(-2.0 * math.pi * self.cutoff_hz * period), self.delay_ticks)
+
+
+# The kernels a period calls from Python, through their compiled overloads (uvms.dynamics.api._Entry:
+# numba's type resolution of the P and W named tuples costs ~20 us a call, more than the kinematics
+# themselves). Called only with arguments of the types the entries were made for (_fast_state
+# checks them); anything else goes through the dispatcher, which gives the same numbers.
+_RK4 = _Entry(K.rk4_steps)
+_KINEMATICS = _Entry(K.kinematics)
+
+
+def _fast_state(q, v, tau, nv: int) -> bool:
+    """q, v, tau are the writable float64 C-contiguous vectors the entries were made for."""
+    return _ok(q, nv + 1) and _ok(v, nv) and _ok(tau, nv) and q.flags.writeable and v.flags.writeable
+
+
+def kinematics(data, q) -> None:
+    """``kernels.kinematics`` on ``data`` at ``q`` (the compiled entry for a float64 C-contiguous ``q``)."""
+    if _ok(q, data.W.tq.shape[0] + 1):
+        _KINEMATICS.call(data.P, data.W, q)
+    else:
+        K.kinematics(data.P, data.W, q)
 
 
 class _LagState:
@@ -184,12 +206,16 @@ class Simulator:
         self.substeps = int(round(n))
         self._data = self.model.create_data()
         self._C = contact_array(self.contact)  # (objects, K.C_N), one row per object
+        # the compiled entry of step takes this contact array as it is (contact_array makes it so)
+        self._nv = self.model.nv
+        C = self._C
+        self._fast = C.dtype == np.float64 and C.ndim == 2 and C.flags.c_contiguous and C.flags.writeable
 
     # ------------------------------------------------------------------ pieces
     def sense(self, t: float, q: np.ndarray, v: np.ndarray, f_W: np.ndarray) -> Measurement:
         """Sensor readings of the true state. The wrist sensor reads in the end-effector frame."""
-        P, W = self._data.P, self._data.W
-        K.kinematics(P, W, q)
+        W = self._data.W
+        kinematics(self._data, q)
         R_WE = W.Rw[self.model.ee_body] @ self.model.R_ee
         wrench = np.zeros(6)
         wrench[:3] = R_WE.T @ f_W
@@ -201,8 +227,10 @@ class Simulator:
         Returns the contact force on the end-effector (world frame) at the end of the period.
         """
         f_W = np.zeros(3)
-        rc = K.rk4_steps(self._data.P, self._data.W, self._C, q, v, tau, self.dt, self.substeps, f_W,
-                         self.max_speed)
+        d = self._data
+        step = _RK4.call if self._fast and _fast_state(q, v, tau, self._nv) else K.rk4_steps
+        rc = step(d.P, d.W, self._C, q, v, tau, float(self.dt), int(self.substeps), f_W,
+                  float(self.max_speed))
         if rc != 0:
             k = abs(rc) - 1
             ts = t + (k + 1) * self.dt
