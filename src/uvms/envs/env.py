@@ -295,6 +295,7 @@ class UVMSEnv(gym.Env):
             self.observation_layout[k] = slice(i, i + n)
             i += n
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, shape=(i,), dtype=np.float64)
+        self._obs_size = i
         self._needs_reset = True
 
     # ------------------------------------------------------------------ plant
@@ -364,9 +365,14 @@ class UVMSEnv(gym.Env):
         self._obs = self._flat(obs)
         return self._obs.copy(), {"t": ph.t}
 
-    @staticmethod
-    def _flat(obs: dict) -> np.ndarray:
-        return np.concatenate([np.asarray(x, dtype=float).ravel() for x in obs.values()])
+    def _flat(self, obs: dict) -> np.ndarray:
+        """The observation dict as the Box's vector: each entry into its slice of the layout (the
+        values of concatenating them, without the temporaries)."""
+        out = np.empty(self._obs_size)
+        layout = self.observation_layout
+        for k, x in obs.items():
+            out[layout[k]] = np.ravel(x) if np.ndim(x) > 1 else x
+        return out
 
     def command(self, action) -> np.ndarray:
         """The generalised command (nv) of ``action`` for the coming period: the actuation

@@ -60,7 +60,8 @@ class Effort:
         self.limits = lim[self.actuated]
 
     def __call__(self, tau) -> float:
-        return float(np.mean((np.asarray(tau)[self.actuated] / self.limits) ** 2))
+        e = (np.asarray(tau)[self.actuated] / self.limits) ** 2
+        return float(e.sum() / e.size)  # np.mean's own sum and division, without its dispatch
 
 
 def tilt_deg(quat) -> float:
@@ -187,6 +188,7 @@ class Reach(Task):
             goal = goal + rng.uniform(-self.goal_noise_m, self.goal_noise_m, 3)
         self.goal = goal
         self._cache = StateCache()  # the hold counts from the start with the goal known
+        self._ended = StateCache()
         self._tau = np.zeros(model.nv)
         self._effort = Effort(model)
 
@@ -225,6 +227,9 @@ class Reach(Task):
     def get_termination(self, physics):
         if physics.error is not None:
             return super().get_termination(physics)
+        return self._ended.get(physics, self._termination)  # once per state: the reward asks again
+
+    def _termination(self, physics):
         self._ee(physics)
         if self.success:
             return True, []
@@ -373,7 +378,7 @@ class StationKeep(Task):
         self._b = np.asarray(model.joint_friction, dtype=float)
         self._integral = np.zeros(model.nj)
         self._period = 1.0 / physics.simulator.control_rate
-        self._cache = StateCache()
+        self._cache, self._ended = StateCache(), StateCache()
         self._tau = np.zeros(model.nv)
         self._effort = Effort(model)
 
@@ -418,6 +423,9 @@ class StationKeep(Task):
     def get_termination(self, physics):
         if physics.error is not None:
             return super().get_termination(physics)
+        return self._ended.get(physics, self._termination)  # once per state: the reward asks again
+
+    def _termination(self, physics):
         e_p, _ = self._errors(physics)
         reasons = []
         if norm(e_p) > self.max_position_error_m:
