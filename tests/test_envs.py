@@ -357,3 +357,29 @@ def test_batched_vector_env_of_odd_size_equals_single_envs_and_survives_a_bad_ac
     assert [e.physics.t for e in ve.unwrapped.envs] == t
     assert all(np.array_equal(e.physics.q, qi) for e, qi in zip(ve.unwrapped.envs, q))
     ve.close()
+
+
+def test_station_keep_errors_through_scipys_backend_equal_rotation_bit_for_bit():
+    """StationKeep's pose errors through SciPy's compiled quaternion backend are those of the public
+    ``scipy.spatial.transform.Rotation`` chain, bit for bit, over seeded random poses (tiny and
+    large rotations, unnormalised quaternions), and a known case: a yaw of 0.3 rad."""
+    from scipy.spatial.transform import Rotation
+
+    from uvms.envs.tasks import _ROT, pose_errors
+
+    if _ROT is None:
+        pytest.skip("this SciPy has no quaternion backend: the public API is used")
+    rng = np.random.default_rng(31)
+    for k in range(500):
+        q = rng.normal(size=13)
+        q[3:7] *= 10.0 ** rng.uniform(-1, 1)
+        if k % 3 == 0:
+            q[3:7] = [1e-5 * rng.normal(), 1e-5 * rng.normal(), 1e-6 * rng.normal(), 1.0]
+        p0, quat0 = rng.normal(size=3), rng.normal(size=4)
+        fast, public = pose_errors(q, p0, quat0), pose_errors(q, p0, quat0, backend=None)
+        assert np.array_equal(fast[0], public[0]) and np.array_equal(fast[1], public[1]), k
+    q = np.zeros(13)
+    q[3:7] = Rotation.from_rotvec([0.0, 0.0, 0.3]).as_quat()
+    e_p, e_R = pose_errors(q, np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 0.0, 1.0]))
+    np.testing.assert_allclose(e_R, [0.0, 0.0, -0.3], atol=1e-15)
+    np.testing.assert_allclose(e_p, [np.cos(0.3), -np.sin(0.3), 0.0], atol=1e-15)

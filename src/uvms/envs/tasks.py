@@ -325,6 +325,49 @@ class JointReference:
         return cls(fn, model.nj, f"sweep {period_s:g} s")
 
 
+def _rotation_backend():
+    """SciPy's compiled quaternion functions behind ``Rotation`` for single NumPy rotations (its
+    backend for them), or None where SciPy has no such backend. ``Rotation``'s own array-API
+    checks cost ~190 us for the five operations of :func:`pose_errors`; its backend does the
+    arithmetic in a few us, and the very same arithmetic (tests/test_envs.py checks the two bit
+    for bit)."""
+    try:
+        from scipy._lib._array_api import array_namespace
+        from scipy.spatial.transform import _rotation
+
+        backend = _rotation.select_backend(array_namespace(np.empty(0)), cython_compatible=True)
+        if all(callable(getattr(backend, f, None)) for f in ("from_quat", "apply", "inv", "compose_quat", "as_rotvec")):
+            return backend
+    except Exception:  # noqa: BLE001 - SciPy's internals moved: the public API below
+        pass
+    return None
+
+
+_ROT = _rotation_backend()
+
+
+def pose_errors(q, p0, quat0, backend=_ROT):
+    """StationKeep's errors at ``q`` from the pose (``p0``, attitude quaternion ``quat0``, x, y, z,
+    w as uvms'): the position error ``R_WB^T (p0 - p_WB)`` (body frame, m) and the rotation vector
+    of ``R_WB^-1 R_0`` (rad), by ``scipy.spatial.transform.Rotation``; through its backend's
+    functions when there is one (the same numbers, bit for bit)."""
+    if backend is None:
+        from scipy.spatial.transform import Rotation
+
+        R_WB = Rotation.from_quat(q[3:7])
+        return R_WB.apply(p0 - q[:3], inverse=True), (R_WB.inv() * Rotation.from_quat(quat0)).as_rotvec()
+    b = backend
+
+    def rotation(x):  # Rotation.from_quat(x)'s quaternion, (1, 4)
+        return b.from_quat(np.asarray(x, dtype=np.float64)[None, :], normalize=True, copy=True, scalar_first=False)
+
+    quat = rotation(q[3:7])
+    e_p = b.apply(quat, np.asarray(p0 - q[:3], dtype=np.float64)[None, :], inverse=True)[0]
+    rel = b.compose_quat(b.inv(quat), rotation(quat0))
+    rel = b.from_quat(rel, normalize=True, copy=False, scalar_first=False)  # as Rotation(rel) normalises
+    return e_p, b.as_rotvec(rel, degrees=False)[0]
+
+
 class StationKeep(Task):
     """Hold the vehicle's start pose while the arm follows a joint trajectory.
 
@@ -372,9 +415,7 @@ class StationKeep(Task):
         q0 = start_state(model, ref(0.0)[0])
         physics.reset(q0, np.zeros(model.nv))
         self.p0 = q0[:3].copy()
-        from scipy.spatial.transform import Rotation
-
-        self._R0 = Rotation.from_quat(q0[3:7])
+        self._quat0 = q0[3:7].copy()
         self._b = np.asarray(model.joint_friction, dtype=float)
         self._integral = np.zeros(model.nj)
         self._period = 1.0 / physics.simulator.control_rate
@@ -398,12 +439,7 @@ class StationKeep(Task):
         return self._cache.get(physics, self._pose_errors)
 
     def _pose_errors(self, physics):
-        from scipy.spatial.transform import Rotation
-
-        R_WB = Rotation.from_quat(physics.q[3:7])  # one rotation for both errors (x, y, z, w as uvms)
-        e_p = R_WB.apply(self.p0 - physics.q[:3], inverse=True)
-        e_R = (R_WB.inv() * self._R0).as_rotvec()
-        return e_p, e_R
+        return pose_errors(physics.q, self.p0, self._quat0)
 
     def get_observation(self, physics):
         e_p, e_R = self._errors(physics)

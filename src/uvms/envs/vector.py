@@ -6,10 +6,12 @@ own task, generator and randomisation. ``reset(seed=s)`` seeds environment i wit
 Gymnasium's SyncVectorEnv), so environment i of the vector equals a single environment reset with
 ``seed=s + i``, bit for bit.
 
-Stepping: every environment's command first (its actuation and task), then the physics of all N
-in one compiled call (:class:`uvms.sim.batch.BatchPhysics`: numba ``prange`` over the
-environments, the interpreter lock released; row i is ``Simulator.step``'s result bit for bit),
-then every environment's observation, reward and termination. That needs one plant for all:
+Stepping: every environment's command (its actuation and task), the physics in compiled calls
+(:class:`uvms.sim.batch.BatchPhysics`: numba ``prange`` over the environments, the interpreter
+lock released; row i is ``Simulator.step``'s result bit for bit), then every environment's
+observation, reward and termination. The environments are stepped in two groups (halves), so
+that the Python of one group (its commands, its outcomes) runs while the other group's physics
+runs in a worker thread: on 2 cores the Python no longer leaves a core idle. That needs one plant for all:
 with randomised plant parameters (``randomize`` ``mismatch`` or ``current_W``) each environment
 has its own model and the vector steps them one after the other (``batched`` says which).
 Objects moved by the randomisation are per environment either way. Autoreset follows Gymnasium 1.x's default, ``NEXT_STEP``: the step
