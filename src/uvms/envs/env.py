@@ -371,7 +371,10 @@ class UVMSEnv(gym.Env):
         out = np.empty(self._obs_size)
         layout = self.observation_layout
         for k, x in obs.items():
-            out[layout[k]] = np.ravel(x) if np.ndim(x) > 1 else x
+            try:
+                out[layout[k]] = x
+            except ValueError:  # an entry of more than one dimension: flattened, as concatenate would
+                out[layout[k]] = np.ravel(x)
         return out
 
     def command(self, action) -> np.ndarray:
