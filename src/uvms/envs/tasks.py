@@ -328,8 +328,8 @@ class JointReference:
 def _rotation_backend():
     """SciPy's compiled quaternion functions behind ``Rotation`` for single NumPy rotations (its
     backend for them), or None where SciPy has no such backend. ``Rotation``'s own array-API
-    checks cost ~190 us for the five operations of :func:`pose_errors`; its backend does the
-    arithmetic in a few us, and the very same arithmetic (tests/test_envs.py checks the two bit
+    checks make the five operations of :func:`pose_errors` cost ~215 us; through its backend they
+    cost ~75 us (measured on the shared machine), and do the very same arithmetic (tests/test_envs.py checks the two bit
     for bit)."""
     try:
         from scipy._lib._array_api import array_namespace
