@@ -341,13 +341,12 @@ def test_a_model_file_path_and_its_defaults():
         make_env("Reach", model=str(path.with_name("no_such_robot.yaml")))
 
 
-def test_batched_vector_env_of_odd_size_equals_single_envs_and_survives_a_bad_action():
-    """Three environments: two groups (two, and a batch of one), the second's physics overlapping
-    the first's outcomes; bit for bit the single environments. A bad action in the second group
-    raises the action's error after the first group's physics finished, and steps nothing."""
+def test_batched_reach_vector_equals_single_envs_and_a_bad_action_steps_nothing():
+    """Three batched environments of Reach (no contact) equal the single environments bit for bit;
+    a bad action in the last one raises the action's error and steps no environment."""
     ve, _, _ = _vector_against_singles("Reach", 3, 4, model="bluerov2-alpha5", duration=1.0,
                                        randomize=dict(joint_noise_rad=0.1))
-    assert ve.batched and [sl.stop - sl.start for sl, _ in ve.unwrapped._groups] == [2, 1]
+    assert ve.batched
     t = [e.physics.t for e in ve.unwrapped.envs]
     q = [e.physics.q.copy() for e in ve.unwrapped.envs]
     bad = np.zeros((3, ve.single_action_space.shape[0]))

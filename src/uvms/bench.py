@@ -534,20 +534,18 @@ def time_vector_env(model_name: str, repeats: int, single_rate: float) -> dict:
     vec = gym.make_vec("uvms/Push-v0", num_envs=BATCH_ENVS, vectorization_mode="vector_entry_point",
                        model=model_name)
     vec = getattr(vec, "unwrapped", vec)
-    if not vec.batched:
+    if vec._batch is None:
         raise RuntimeError("the vector environment of the bench is not batched")
     batch_call = []
+    stepped = vec._batch.step
 
-    def timed(stepped):  # a batched compiled call inside the vector step
-        def step(q, v, tau):
-            t0 = time.perf_counter()
-            res = stepped(q, v, tau)
-            batch_call.append(time.perf_counter() - t0)
-            return res
-        return step
+    def timed(q, v, tau):  # the batched compiled call inside the vector step
+        t0 = time.perf_counter()
+        res = stepped(q, v, tau)
+        batch_call.append(time.perf_counter() - t0)
+        return res
 
-    for _, batch in vec._groups:
-        batch.step = timed(batch.step)
+    vec._batch.step = timed
     a = np.zeros(vec.action_space.shape)
     vec.reset(seed=0)
     vec.step(a)  # warm-up
@@ -607,7 +605,7 @@ def format_envs(envs: list | None, vector: dict | None) -> list[str]:
             f"vector env of {vector['envs']} Push (gymnasium.make_vec, whole step):",
             f"  {vector['rate_steps_per_s']:12,.0f} physics steps/s on {vector['cores']:.2f} cores "
             f"({vector['rate_per_cpu_s']:,.0f} per CPU-second); {vector['speedup']:.2f} x the single rate "
-            f"({vector['single_rate_steps_per_s']:,.0f}); its batched calls {vector['batch_call_share']:.0%} of its wall time",
+            f"({vector['single_rate_steps_per_s']:,.0f}); the batched call {vector['batch_call_share']:.0%} of it",
             f"  a batch of one: {vector['batch_of_one_ratio']:.2f} x Simulator.step",
         ]
     return lines
