@@ -176,9 +176,14 @@ class _PresetSimulator:
     bit): ``preset(q, v, f_W)`` then ``step`` takes them instead of integrating. A batched period
     that failed is not preset: the simulator integrates it again and raises its own error."""
 
+    # read every period: looked up once here rather than through __getattr__ at every use
+    _COPIED = ("model", "dt", "control_rate", "substeps", "contact", "thrusters", "max_speed", "_data", "sense")
+
     def __init__(self, simulator):
         self.simulator = simulator
         self._next = None
+        for name in self._COPIED:
+            self.__dict__[name] = getattr(simulator, name)
 
     def __getattr__(self, name):
         return getattr(self.__dict__["simulator"], name)
@@ -290,6 +295,7 @@ class UVMSEnv(gym.Env):
             self.observation_layout[k] = slice(i, i + n)
             i += n
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, shape=(i,), dtype=np.float64)
+        self._obs_size = i
         self._needs_reset = True
 
     # ------------------------------------------------------------------ plant
@@ -359,9 +365,17 @@ class UVMSEnv(gym.Env):
         self._obs = self._flat(obs)
         return self._obs.copy(), {"t": ph.t}
 
-    @staticmethod
-    def _flat(obs: dict) -> np.ndarray:
-        return np.concatenate([np.asarray(x, dtype=float).ravel() for x in obs.values()])
+    def _flat(self, obs: dict) -> np.ndarray:
+        """The observation dict as the Box's vector: each entry into its slice of the layout (the
+        values of concatenating them, without the temporaries)."""
+        out = np.empty(self._obs_size)
+        layout = self.observation_layout
+        for k, x in obs.items():
+            try:
+                out[layout[k]] = x
+            except ValueError:  # an entry of more than one dimension: flattened, as concatenate would
+                out[layout[k]] = np.ravel(x)
+        return out
 
     def command(self, action) -> np.ndarray:
         """The generalised command (nv) of ``action`` for the coming period: the actuation
@@ -371,7 +385,7 @@ class UVMSEnv(gym.Env):
         a = np.asarray(action, dtype=float)
         if a.shape != self.action_space.shape:
             raise ValueError(f"action: expected shape {self.action_space.shape}, got {a.shape}")
-        if not np.all(np.isfinite(a)):
+        if not np.isfinite(a).all():
             raise ValueError("action: expected finite numbers")
         return np.asarray(self.task.before_step(self.actuation(a), self._physics), dtype=float)
 

@@ -13,8 +13,11 @@ from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
+from uvms.dynamics import kernels as K
+from uvms.dynamics.api import _Entry, _ok
 from uvms.episode import Task
 from uvms.errors import ConfigError
+from uvms.sim.simulator import kinematics
 
 
 def _weights(cls, given) -> object:
@@ -41,11 +44,24 @@ def _positive(name: str, x) -> float:
     return float(x)
 
 
-def effort(tau, model) -> float:
-    """Mean square of the command relative to the model's limits (actuated axes only)."""
-    lim = np.concatenate([model.vehicle_force_limits, model.effort_limit])
-    act = (lim > 0) & np.isfinite(lim)
-    return float(np.mean((np.asarray(tau)[act] / lim[act]) ** 2))
+def norm(x) -> float:
+    """``np.linalg.norm`` of a float64 vector as NumPy computes it (``sqrt(x.dot(x))``), without
+    its argument handling: the same number, bit for bit, at a fraction of the cost."""
+    return math.sqrt(x.dot(x))
+
+
+class Effort:
+    """``Effort(model)(tau)``: the mean square of the command relative to the model's limits
+    (actuated axes only), the limits gathered once."""
+
+    def __init__(self, model):
+        lim = np.concatenate([model.vehicle_force_limits, model.effort_limit])
+        self.actuated = (lim > 0) & np.isfinite(lim)
+        self.limits = lim[self.actuated]
+
+    def __call__(self, tau) -> float:
+        e = (np.asarray(tau)[self.actuated] / self.limits) ** 2
+        return float(e.sum() / e.size)  # np.mean's own sum and division, without its dispatch
 
 
 def tilt_deg(quat) -> float:
@@ -70,15 +86,24 @@ class StateCache:
         return self.value
 
 
-def ee_state(data, q, v) -> tuple[np.ndarray, np.ndarray]:
-    """End-effector position and velocity, world NED, by the compiled kinematics on ``data``."""
-    from uvms.dynamics import kernels as K
+_VELOCITIES = _Entry(K.velocities)
+_EE_STATE = _Entry(K.ee_state)
 
+
+def ee_state(data, q, v) -> tuple[np.ndarray, np.ndarray]:
+    """End-effector position and velocity, world NED, by the compiled kinematics on ``data``
+    (through the kernels' compiled entries for float64 C-contiguous ``q`` and ``v``, as
+    ``Simulator.step``; else through numba's dispatcher: the same numbers)."""
     P, W = data.P, data.W
-    K.kinematics(P, W, q)
-    K.velocities(P, W, v)
     p, u = np.zeros(3), np.zeros(3)
-    K.ee_state(P, W, v, p, u)
+    if _ok(q, W.tq.shape[0] + 1) and _ok(v, W.tq.shape[0]):
+        kinematics(data, q)
+        _VELOCITIES.call(P, W, v)
+        _EE_STATE.call(P, W, v, p, u)
+    else:
+        K.kinematics(P, W, q)
+        K.velocities(P, W, v)
+        K.ee_state(P, W, v, p, u)
     return p, u
 
 
@@ -163,7 +188,9 @@ class Reach(Task):
             goal = goal + rng.uniform(-self.goal_noise_m, self.goal_noise_m, 3)
         self.goal = goal
         self._cache = StateCache()  # the hold counts from the start with the goal known
+        self._ended = StateCache()
         self._tau = np.zeros(model.nv)
+        self._effort = Effort(model)
 
     def _ee(self, physics):
         return self._cache.get(physics, self._ee_state)
@@ -173,7 +200,7 @@ class Reach(Task):
         p, v = ee_state(self._data, physics.q, physics.v)
         # the hold: once per new state (this is cached per state), so before any reward or termination
         if self.goal is not None:
-            inside = np.linalg.norm(self.goal - p) <= self.radius and np.linalg.norm(v) <= self.speed_tolerance
+            inside = norm(self.goal - p) <= self.radius and norm(v) <= self.speed_tolerance
             self._held = self._held + 1 if inside else 0
             self.success = self._held / physics.simulator.control_rate >= self.hold_s - 1e-9
         return p, v
@@ -188,9 +215,9 @@ class Reach(Task):
 
     def get_reward(self, physics):
         p, v = self._ee(physics)
-        d, s = float(np.linalg.norm(self.goal - p)), float(np.linalg.norm(v))
+        d, s = norm(self.goal - p), norm(v)
         w = self.weights
-        r = -w.distance * d - w.speed * s - w.effort * effort(self._tau, physics.model)
+        r = -w.distance * d - w.speed * s - w.effort * self._effort(self._tau)
         if self.success:
             return r + w.success
         if self.get_termination(physics)[0]:
@@ -200,6 +227,9 @@ class Reach(Task):
     def get_termination(self, physics):
         if physics.error is not None:
             return super().get_termination(physics)
+        return self._ended.get(physics, self._termination)  # once per state: the reward asks again
+
+    def _termination(self, physics):
         self._ee(physics)
         if self.success:
             return True, []
@@ -210,7 +240,7 @@ class Reach(Task):
 
     def log(self, physics):
         p, v = self._ee(physics)
-        return {"distance_m": float(np.linalg.norm(self.goal - p)), "ee_speed": float(np.linalg.norm(v))}
+        return {"distance_m": norm(self.goal - p), "ee_speed": norm(v)}
 
     def metrics(self, result):
         if result.result is None:
@@ -244,10 +274,17 @@ class JointReference:
 
     def __init__(self, fn, nj: int, source: str):
         self.fn, self.nj, self.source = fn, nj, source
+        self._t, self._value = None, None
 
     def __call__(self, t: float):
-        q, qd = self.fn(np.array([t]))
-        return q[0], qd[0]
+        """The reference at ``t``; the last time's is kept (a period asks for it up to four times:
+        command, observation, log), as read-only arrays so that no caller can change it."""
+        if t != self._t:
+            q, qd = self.fn(np.array([t]))
+            q, qd = q[0], qd[0]
+            q.flags.writeable = qd.flags.writeable = False
+            self._t, self._value = t, (q, qd)
+        return self._value
 
     @classmethod
     def recording(cls, prefix, model) -> "JointReference":
@@ -286,6 +323,49 @@ class JointReference:
             return mid + amp * (np.sin(arg) - np.sin(phase)), amp * w * np.cos(arg)
 
         return cls(fn, model.nj, f"sweep {period_s:g} s")
+
+
+def _rotation_backend():
+    """SciPy's compiled quaternion functions behind ``Rotation`` for single NumPy rotations (its
+    backend for them), or None where SciPy has no such backend. ``Rotation``'s own array-API
+    checks make the five operations of :func:`pose_errors` cost ~215 us; through its backend they
+    cost ~75 us (measured on the shared machine), and do the very same arithmetic (tests/test_envs.py checks the two bit
+    for bit)."""
+    try:
+        from scipy._lib._array_api import array_namespace
+        from scipy.spatial.transform import _rotation
+
+        backend = _rotation.select_backend(array_namespace(np.empty(0)), cython_compatible=True)
+        if all(callable(getattr(backend, f, None)) for f in ("from_quat", "apply", "inv", "compose_quat", "as_rotvec")):
+            return backend
+    except Exception:  # noqa: BLE001 - SciPy's internals moved: the public API below
+        pass
+    return None
+
+
+_ROT = _rotation_backend()
+
+
+def pose_errors(q, p0, quat0, backend=_ROT):
+    """StationKeep's errors at ``q`` from the pose (``p0``, attitude quaternion ``quat0``, x, y, z,
+    w as uvms'): the position error ``R_WB^T (p0 - p_WB)`` (body frame, m) and the rotation vector
+    of ``R_WB^-1 R_0`` (rad), by ``scipy.spatial.transform.Rotation``; through its backend's
+    functions when there is one (the same numbers, bit for bit)."""
+    if backend is None:
+        from scipy.spatial.transform import Rotation
+
+        R_WB = Rotation.from_quat(q[3:7])
+        return R_WB.apply(p0 - q[:3], inverse=True), (R_WB.inv() * Rotation.from_quat(quat0)).as_rotvec()
+    b = backend
+
+    def rotation(x):  # Rotation.from_quat(x)'s quaternion, (1, 4)
+        return b.from_quat(np.asarray(x, dtype=np.float64)[None, :], normalize=True, copy=True, scalar_first=False)
+
+    quat = rotation(q[3:7])
+    e_p = b.apply(quat, np.asarray(p0 - q[:3], dtype=np.float64)[None, :], inverse=True)[0]
+    rel = b.compose_quat(b.inv(quat), rotation(quat0))
+    rel = b.from_quat(rel, normalize=True, copy=False, scalar_first=False)  # as Rotation(rel) normalises
+    return e_p, b.as_rotvec(rel, degrees=False)[0]
 
 
 class StationKeep(Task):
@@ -335,14 +415,13 @@ class StationKeep(Task):
         q0 = start_state(model, ref(0.0)[0])
         physics.reset(q0, np.zeros(model.nv))
         self.p0 = q0[:3].copy()
-        from scipy.spatial.transform import Rotation
-
-        self._R0 = Rotation.from_quat(q0[3:7])
+        self._quat0 = q0[3:7].copy()
         self._b = np.asarray(model.joint_friction, dtype=float)
         self._integral = np.zeros(model.nj)
         self._period = 1.0 / physics.simulator.control_rate
-        self._cache = StateCache()
+        self._cache, self._ended = StateCache(), StateCache()
         self._tau = np.zeros(model.nv)
+        self._effort = Effort(model)
 
     def before_step(self, action, physics):
         model = physics.model
@@ -360,12 +439,7 @@ class StationKeep(Task):
         return self._cache.get(physics, self._pose_errors)
 
     def _pose_errors(self, physics):
-        from scipy.spatial.transform import Rotation
-
-        R_WB = Rotation.from_quat(physics.q[3:7])  # one rotation for both errors (x, y, z, w as uvms)
-        e_p = R_WB.apply(self.p0 - physics.q[:3], inverse=True)
-        e_R = (R_WB.inv() * self._R0).as_rotvec()
-        return e_p, e_R
+        return pose_errors(physics.q, self.p0, self._quat0)
 
     def get_observation(self, physics):
         e_p, e_R = self._errors(physics)
@@ -376,8 +450,8 @@ class StationKeep(Task):
     def get_reward(self, physics):
         e_p, e_R = self._errors(physics)
         w = self.weights
-        r = (-w.position * float(np.linalg.norm(e_p)) - w.attitude * float(np.linalg.norm(e_R))
-             - w.velocity * float(np.linalg.norm(physics.v[:6])) - w.effort * effort(self._tau, physics.model))
+        r = (-w.position * norm(e_p) - w.attitude * norm(e_R)
+             - w.velocity * norm(physics.v[:6]) - w.effort * self._effort(self._tau))
         if self.get_termination(physics)[0]:
             r -= w.failure * periods_left(self, physics)
         return r
@@ -385,10 +459,13 @@ class StationKeep(Task):
     def get_termination(self, physics):
         if physics.error is not None:
             return super().get_termination(physics)
+        return self._ended.get(physics, self._termination)  # once per state: the reward asks again
+
+    def _termination(self, physics):
         e_p, _ = self._errors(physics)
         reasons = []
-        if np.linalg.norm(e_p) > self.max_position_error_m:
-            reasons.append(f"drifted {np.linalg.norm(e_p):.2f} m from the pose (> {self.max_position_error_m:g} m)")
+        if norm(e_p) > self.max_position_error_m:
+            reasons.append(f"drifted {norm(e_p):.2f} m from the pose (> {self.max_position_error_m:g} m)")
         tilt = tilt_deg(physics.q[3:7])
         if tilt > self.max_tilt_deg:
             reasons.append(f"attitude beyond {self.max_tilt_deg:g} deg (the vehicle tilted {tilt:.0f} deg)")
@@ -397,7 +474,7 @@ class StationKeep(Task):
     def log(self, physics):
         e_p, e_R = self._errors(physics)
         q_ref, _ = self.reference(physics.t)
-        return {"position_error_m": float(np.linalg.norm(e_p)), "attitude_error_rad": float(np.linalg.norm(e_R)),
+        return {"position_error_m": norm(e_p), "attitude_error_rad": norm(e_R),
                 "arm_error_rad": float(np.max(np.abs(q_ref - physics.q[7:])))}
 
     def metrics(self, result):

@@ -16,6 +16,7 @@ from typing import Callable, Protocol
 import numpy as np
 
 from uvms.dynamics import kernels as K
+from uvms.dynamics.api import _Entry, _ok
 from uvms.dynamics.fastcall import bind, f64, is_f64
 from uvms.errors import ConfigError, SimulationError
 from uvms.sim.contact import PlaneContact, contact_array  # noqa: F401 (PlaneContact: its former home)
@@ -47,6 +48,21 @@ class ThrusterLag:
         """The response at rest, for a control loop of ``period`` s: ``.apply(tau)`` gives the
         command with its vehicle part lagged and delayed (a copy), one call per control period."""
         return _LagState(math.exp(-2.0 * math.pi * self.cutoff_hz * period), self.delay_ticks)
+
+
+# The kinematics for the episode core and the tasks, through the compiled overload
+# (uvms.dynamics.api._Entry: numba's type resolution of the P and W named tuples costs ~20 us a
+# call, more than the kinematics themselves); any other q goes through the dispatcher, which gives
+# the same numbers. (Simulator.step and sense bind theirs with uvms.dynamics.fastcall.)
+_KINEMATICS = _Entry(K.kinematics)
+
+
+def kinematics(data, q) -> None:
+    """``kernels.kinematics`` on ``data`` at ``q`` (the compiled entry for a float64 C-contiguous ``q``)."""
+    if _ok(q, data.W.tq.shape[0] + 1):
+        _KINEMATICS.call(data.P, data.W, q)
+    else:
+        K.kinematics(data.P, data.W, q)
 
 
 class _LagState:
