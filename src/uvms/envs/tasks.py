@@ -141,7 +141,17 @@ class ReachWeights:
     failure: float = 2.0
 
 
-class Reach(Task):
+class _EndsOncePerState(Task):
+    """A task whose termination (its ``_termination(physics)``) is judged once per state: the
+    reward asks for it again in the same state. A diverged physics ends it as the base Task says."""
+
+    def get_termination(self, physics):
+        if physics.error is not None:
+            return super().get_termination(physics)
+        return self._ended.get(physics, self._termination)
+
+
+class Reach(_EndsOncePerState):
     """The end-effector to a point, then hold still there, no contact.
 
     ``goal_W`` (m, NED) or, by default, ``offset`` from the end-effector's start in units of the
@@ -223,11 +233,6 @@ class Reach(Task):
         if self.get_termination(physics)[0]:
             r -= w.failure * periods_left(self, physics)
         return r
-
-    def get_termination(self, physics):
-        if physics.error is not None:
-            return super().get_termination(physics)
-        return self._ended.get(physics, self._termination)  # once per state: the reward asks again
 
     def _termination(self, physics):
         self._ee(physics)
@@ -368,7 +373,7 @@ def pose_errors(q, p0, quat0, backend=_ROT):
     return e_p, b.as_rotvec(rel, degrees=False)[0]
 
 
-class StationKeep(Task):
+class StationKeep(_EndsOncePerState):
     """Hold the vehicle's start pose while the arm follows a joint trajectory.
 
     The trajectory: ``recording`` (a pool recording's prefix, e.g.
@@ -455,11 +460,6 @@ class StationKeep(Task):
         if self.get_termination(physics)[0]:
             r -= w.failure * periods_left(self, physics)
         return r
-
-    def get_termination(self, physics):
-        if physics.error is not None:
-            return super().get_termination(physics)
-        return self._ended.get(physics, self._termination)  # once per state: the reward asks again
 
     def _termination(self, physics):
         e_p, _ = self._errors(physics)
