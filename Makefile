@@ -25,7 +25,7 @@ demo: install
 	$(VENV)/bin/uvms reproduce --quick --out $(OUT) --force
 
 test: install-test
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q --durations=15
 
 bench: install-test
 	$(VENV)/bin/uvms bench
