@@ -16,6 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from uvms.dynamics import kernels as K
+from uvms.dynamics.fastcall import Entry
 from uvms.dynamics.data import Data
 
 _F64 = np.dtype(np.float64)
@@ -27,39 +28,11 @@ def _ok(x, n: int) -> bool:
     return type(x) is np.ndarray and x.dtype is _F64 and x.shape == (n,) and x.strides == (8,)
 
 
-class _Entry:
-    """A compiled kernel called through its compiled overload for the argument types it was
-    first called with, skipping numba's type resolution of every argument on each call.
-
-    Measured: resolving the types of the P and W named tuples (43 arrays) is ~80 % of a kernel
-    call from Python (``api_kinematics`` 22.5 us through the dispatcher, 2.8 us through the
-    entry point, on the shared 2-core machine). Safe because every call site passes the same
-    types: P and W are built by uvms.dynamics.params with fixed dtypes and layouts, the outputs
-    are allocated here, and the inputs are float64 C-contiguous vectors (``_ok`` or ``_arr``;
-    the kernels only read them, so a read-only input is no different). The entry point is
-    numba's ``overloads[types].entry_point``; without it, the dispatcher is called."""
-
-    __slots__ = ("kernel", "call")
-
-    def __init__(self, kernel):
-        self.kernel = kernel
-        self.call = self._first
-
-    def _first(self, *args):
-        out = self.kernel(*args)  # compiles or loads the overload, checks the types
-        try:
-            types = tuple(self.kernel.typeof_pyval(a) for a in args)
-            self.call = self.kernel.overloads[types].entry_point
-        except Exception:  # noqa: BLE001 - numba internals moved: keep the dispatcher
-            self.call = self.kernel
-        return out
-
-
-_FORWARD = _Entry(K.api_forward_dynamics)
-_MASS = _Entry(K.api_mass_matrix)
-_INVERSE = _Entry(K.api_inverse_dynamics)
-_KINEMATICS = _Entry(K.api_kinematics)
-_JACOBIAN = _Entry(K.api_frame_jacobian)
+_FORWARD = Entry(K.api_forward_dynamics)
+_MASS = Entry(K.api_mass_matrix)
+_INVERSE = Entry(K.api_inverse_dynamics)
+_KINEMATICS = Entry(K.api_kinematics)
+_JACOBIAN = Entry(K.api_frame_jacobian)
 
 
 def _arr(name: str, x, shape) -> np.ndarray:

@@ -20,12 +20,37 @@ def bind(dispatcher, *example_args):
     """The compiled function of the numba ``dispatcher`` for the types of ``example_args``
     (compiled, or loaded from numba's cache, if it is not yet), or the dispatcher itself where
     numba keeps no overload under those types."""
-    types = tuple(dispatcher.typeof_pyval(a) for a in example_args)
-    cres = dispatcher.overloads.get(types)
-    if cres is None:
-        dispatcher.compile(types)
+    try:
+        types = tuple(dispatcher.typeof_pyval(a) for a in example_args)
         cres = dispatcher.overloads.get(types)
+        if cres is None:
+            dispatcher.compile(types)
+            cres = dispatcher.overloads.get(types)
+    except AttributeError:  # numba's internals moved: keep the dispatcher
+        return dispatcher
     return dispatcher if cres is None else cres.entry_point
+
+
+class Entry:
+    """A compiled kernel called through the overload bound (:func:`bind`) to the argument types
+    of its first call, skipping numba's type resolution of every argument on each later call.
+
+    Measured: resolving the types of the P and W named tuples (43 arrays) is ~80 % of a kernel
+    call from Python (``api_kinematics`` 22.5 us through the dispatcher, 2.8 us through the
+    entry point, on the shared 2-core machine). Safe where every call site passes the same
+    types: P and W are built by uvms.dynamics.params with fixed dtypes and layouts, and the
+    callers pass float64 C-contiguous vectors (checked before the call)."""
+
+    __slots__ = ("kernel", "call")
+
+    def __init__(self, kernel):
+        self.kernel = kernel
+        self.call = self._first
+
+    def _first(self, *args):
+        out = self.kernel(*args)  # compiles or loads the overload, checks the types
+        self.call = bind(self.kernel, *args)
+        return out
 
 
 _F64 = np.dtype(np.float64)

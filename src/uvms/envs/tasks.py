@@ -14,7 +14,8 @@ from dataclasses import dataclass, fields, replace
 import numpy as np
 
 from uvms.dynamics import kernels as K
-from uvms.dynamics.api import _Entry, _ok
+from uvms.dynamics.api import _ok
+from uvms.dynamics.fastcall import Entry
 from uvms.episode import Task
 from uvms.errors import ConfigError
 from uvms.sim.simulator import kinematics
@@ -86,8 +87,8 @@ class StateCache:
         return self.value
 
 
-_VELOCITIES = _Entry(K.velocities)
-_EE_STATE = _Entry(K.ee_state)
+_VELOCITIES = Entry(K.velocities)
+_EE_STATE = Entry(K.ee_state)
 
 
 def ee_state(data, q, v) -> tuple[np.ndarray, np.ndarray]:

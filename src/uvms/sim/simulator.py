@@ -16,8 +16,8 @@ from typing import Callable, Protocol
 import numpy as np
 
 from uvms.dynamics import kernels as K
-from uvms.dynamics.api import _Entry, _ok
-from uvms.dynamics.fastcall import bind, f64, is_f64
+from uvms.dynamics.api import _ok
+from uvms.dynamics.fastcall import Entry, bind, f64, is_f64
 from uvms.errors import ConfigError, SimulationError
 from uvms.sim.contact import PlaneContact, contact_array  # noqa: F401 (PlaneContact: its former home)
 from uvms.sim.result import Recorder as _Log, Result
@@ -51,10 +51,10 @@ class ThrusterLag:
 
 
 # The kinematics for the episode core and the tasks, through the compiled overload
-# (uvms.dynamics.api._Entry: numba's type resolution of the P and W named tuples costs ~20 us a
+# (uvms.dynamics.fastcall.Entry: numba's type resolution of the P and W named tuples costs ~20 us a
 # call, more than the kinematics themselves); any other q goes through the dispatcher, which gives
-# the same numbers. (Simulator.step and sense bind theirs with uvms.dynamics.fastcall.)
-_KINEMATICS = _Entry(K.kinematics)
+# the same numbers. (Simulator.sense uses it too; Simulator.step binds rk4_steps with uvms.dynamics.fastcall.bind.)
+_KINEMATICS = Entry(K.kinematics)
 
 
 def kinematics(data, q) -> None:
@@ -205,19 +205,16 @@ class Simulator:
         self.substeps = int(round(n))
         self._data = self.model.create_data()
         self._C = contact_array(self.contact)  # (objects, K.C_N), one row per object
-        # the kernels of every period, bound to their argument types at the first call
+        # the physics kernel of every period, bound to its argument types at the first call
         # (uvms.dynamics.fastcall), and the end-effector frame's indices
-        self._rk4 = self._kin = None
+        self._rk4 = None
         self._ee_body, self._R_ee = int(self.model.ee_body), self.model.R_ee
 
     # ------------------------------------------------------------------ pieces
     def sense(self, t: float, q: np.ndarray, v: np.ndarray, f_W: np.ndarray) -> Measurement:
         """Sensor readings of the true state. The wrist sensor reads in the end-effector frame."""
-        P, W = self._data.P, self._data.W
-        q_k = f64(q)
-        if self._kin is None:
-            self._kin = bind(K.kinematics, P, W, q_k)
-        self._kin(P, W, q_k)
+        W = self._data.W
+        kinematics(self._data, q)
         R_WE = W.Rw[self._ee_body] @ self._R_ee
         if self.sensing is not None:
             return self.sensing.measure(t, q, v, f_W, R_WE)
