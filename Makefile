@@ -24,8 +24,11 @@ lock:
 demo: install
 	$(VENV)/bin/uvms reproduce --quick --out $(OUT) --force
 
+# the kernels compile once (on both cores) before the tests, which then run in two processes
+# (pytest-xdist, one file per process at a time, so a file's shared fixtures are built once)
 test: install-test
-	$(PY) -m pytest -q --durations=15
+	$(PY) -c "from uvms.cli.common import compile_notice; compile_notice(warm=True)"
+	$(PY) -m pytest -q -n 2 --dist loadfile --durations=15
 
 bench: install-test
 	$(VENV)/bin/uvms bench

@@ -23,6 +23,7 @@ import pytest
 
 import uvms
 from uvms.cli import main
+from uvms.files import read_manifest, recorded_files, verify_manifest
 from uvms.viz import animate as A
 
 DATA = Path(__file__).parent / "data"
@@ -498,6 +499,13 @@ def test_uvms_run_writes_the_animation(tmp_path, capsys):
     assert (tmp_path / "a" / "animation.html").read_text() == html
     assert main([*run, "--out", str(tmp_path / "c"), "--no-animation"]) == 1
     assert not (tmp_path / "c" / "animation.html").exists()
+    # an animation written later into the run folder is recorded in its run.json: the manifest stays
+    # true, and a rerun (which writes none) removes it with the earlier run's other files
+    assert main(["animate", str(tmp_path / "c")]) == 0
+    assert verify_manifest(tmp_path / "c") == (True, "ok")
+    assert "animation.html" in recorded_files(read_manifest(tmp_path / "c"))
+    assert main([*run, "--out", str(tmp_path / "c"), "--no-animation"]) == 1
+    assert not (tmp_path / "c" / "animation.html").exists() and verify_manifest(tmp_path / "c")[0]
 
 
 def test_resample_q_interpolates_poses():

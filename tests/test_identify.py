@@ -146,3 +146,26 @@ def test_dask_scheduler_gives_the_same_residuals(doc):
 def test_unreachable_scheduler_is_one_line():
     with pytest.raises(ConfigError, match="--scheduler tcp://127.0.0.1:9: cannot connect"):
         I.Pool(scheduler="tcp://127.0.0.1:9")
+
+
+def test_a_run_the_fit_cannot_replay_exits_1_and_keeps_the_results(tmp_path, capsys, monkeypatch):
+    """Exit status 1 (docs/conventions.md) when the final fit's replay of a run fails, with the run
+    named in one line and the results still written; the published values' replay succeeded."""
+    real_fit = I.fit
+
+    def fit_whose_replay_fails(*a, **k):
+        f = real_fit(*a, **k)
+        f.metrics[0] = {"run": f.metrics[0]["run"], "status": "error", "error": "simulation diverged at t = 1.2 s"}
+        return f
+
+    monkeypatch.setattr(I, "fit", fit_whose_replay_fails)
+    p = tmp_path / "spec.yaml"
+    p.write_text(yaml.safe_dump({"parameters": {"cob_z": SPEC["parameters"]["cob_z"]}, "folds": 0,
+                                 "max_iterations": 2}))
+    rc = main(["identify", str(EXCERPT), "--params", str(p), "--out", str(tmp_path / "o"), "--no-progress",
+               "--workers", "1"])
+    out = capsys.readouterr().out
+    assert rc == 1, out
+    assert "FAILED: 1 of 1 runs could not be replayed with the fitted parameters: traj012-3" in out
+    summary = pd.read_csv(tmp_path / "o" / "summary.csv")
+    assert len(summary) == 1 and (tmp_path / "o" / "report.html").exists()

@@ -267,6 +267,21 @@ def write_manifest(folder: Path, files: list[Path], root: Path | None = None, **
     return atomic_write_text(folder / MANIFEST, dumps(doc) + "\n")
 
 
+def record_in_manifest(folder: str | Path, path: str | Path) -> bool:
+    """Add (or update) ``path``, a file inside ``folder``, in ``folder/run.json`` with its sha256,
+    so that a file a later command writes into a run folder (``uvms animate``'s default
+    ``animation.html``) keeps the manifest true: :func:`verify_manifest` still passes, and a rerun
+    of the run replaces or removes it like its own files. Returns False (and changes nothing) when
+    ``folder`` holds no readable manifest."""
+    folder = Path(folder)
+    m = read_manifest(folder)
+    if m is None or not isinstance(m.get("files"), dict):
+        return False
+    m["files"][Path(path).resolve().relative_to(folder.resolve()).as_posix()] = sha256(path)
+    atomic_write_text(folder / MANIFEST, dumps(m) + "\n")
+    return True
+
+
 def recorded_files(manifest: dict | None) -> set[str]:
     """The file names (relative, ``/``-separated) a manifest lists, ``run.json`` itself included."""
     files = (manifest or {}).get("files")

@@ -117,7 +117,10 @@ def cmd_identify(args) -> int:
         raise
     f = res["fit"]
     held = res["held_out"]
-    med = lambda rows, k: float(np.median([r[k] for r in rows if r and r.get("status") == "ok"]))  # noqa: E731
+    def med(rows, k):  # over the runs that replayed (nan when none did)
+        v = [r[k] for r in rows if r and r.get("status") == "ok"]
+        return float(np.median(v)) if v else float("nan")
+
     print(f"identified {len(spec.parameters)} parameters on {len(runs)} runs in {time.perf_counter() - t0:.0f} s "
           f"({f.nfev} evaluations of the final fit): median RMSE roll/pitch/depth published "
           f"{med(res['published'], 'rmse_roll_deg'):.2f} deg / {med(res['published'], 'rmse_pitch_deg'):.2f} deg / "
@@ -126,6 +129,16 @@ def cmd_identify(args) -> int:
           + (f", held out {med(held, 'rmse_roll_deg'):.2f} / {med(held, 'rmse_pitch_deg'):.2f} / "
              f"{med(held, 'rmse_z_m'):.3f}" if held else ""))
     print(f"report: {Path(args.out) / 'report.html'}")
+    # a run that the final fit or its held-out fold could not replay: the identification did not
+    # do what was asked for that run (exit status 1, docs/conventions.md); the results are kept
+    failed = sorted({m["run"] for m in list(f.metrics) + list(held or []) if m and m.get("status") != "ok"})
+    if failed:
+        print(f"FAILED: {len(failed)} of {len(runs)} runs could not be replayed with the fitted parameters: "
+              f"{', '.join(failed)} (see summary.csv)")
+        return 1
+    if f.status <= 0:
+        print(f"note: the final fit stopped at its evaluation limit ({spec.max_iterations}) before converging: "
+              f"raise max_iterations in {args.params}")
     return 0
 
 
@@ -141,7 +154,10 @@ def write_outputs(out: Path, spec, res: dict, model_doc: dict, model_path: Path,
     files: list[Path] = []
     names = res["names"]
     f = res["fit"]
-    med = lambda rows, k: float(np.median([r[k] for r in rows if r and r.get("status") == "ok"]))  # noqa: E731
+    def med(rows, k):  # over the runs that replayed (nan when none did)
+        v = [r[k] for r in rows if r and r.get("status") == "ok"]
+        return float(np.median(v)) if v else float("nan")
+
     train_med = {k: med(f.metrics, k) for k in METRIC_KEYS}
     # the URDF (and licences) beside the fitted model file
     urdf = Path(model_doc["urdf"])

@@ -636,13 +636,22 @@ def _ghost(path: Path, t: np.ndarray, model) -> np.ndarray:
 def write_animation(run_dir, out=None) -> tuple[Path, int]:
     """Write the animation of a run folder; returns the path (default ``RUN_DIR/animation.html``)
     and its size in bytes. The file is written beside its place and moved in complete."""
+    from uvms.files import FolderLock, atomic_write_text, read_manifest, record_in_manifest
+
     model, kw = load_run(run_dir)
     out = Path(out) if out is not None else Path(run_dir) / "animation.html"
     text = animation_html(model, **kw)
+    # into a uvms output folder (the default): under its lock, and recorded in its run.json, so the
+    # manifest stays true and a rerun of the run replaces the animation with its own files
+    inside = out.resolve().parent == Path(run_dir).resolve() and read_manifest(run_dir) is not None
+    lock = FolderLock(run_dir, "RUN_DIR") if inside else None
     try:
-        from uvms.files import atomic_write_text
-
         atomic_write_text(out, text)  # a temporary file beside it, moved in complete
+        if inside:
+            record_in_manifest(run_dir, out)
     except OSError as exc:
         raise ConfigError(f"-o: cannot write {out}: {exc.strerror or exc}") from None
+    finally:
+        if lock is not None:
+            lock.release()
     return out, len(text.encode())
