@@ -23,7 +23,7 @@ from uvms.errors import ModelError
 from uvms.rotations import matrix_from_rpy
 
 from conftest import DATA, random_q, random_v
-from test_tree import _close, pin_perm, to_pin_q, to_pin_v
+from test_tree import _close, assert_frames_match, pin_perm, to_pin_q, to_pin_v
 
 DESC = DATA / "descriptions"
 OBERON = DATA / "oberon7" / "model.urdf"
@@ -73,14 +73,7 @@ def assert_matches_pinocchio(model, pm: pin.Model, seed: int = 3, n: int = 3, dy
             taup = np.zeros(pm.nv)
             taup[perm] = tau
             _close(uvms.forward_dynamics(model, data, q, v, tau), pin.aba(pm, pd, qp, vp, taup)[perm], what="ABA")
-        pin.computeJointJacobians(pm, pd, qp)
-        pin.updateFramePlacements(pm, pd)
-        for name in model.frame_names:
-            fid = pm.getFrameId(name, pin.FrameType.BODY)
-            assert fid < pm.nframes, name
-            _close(uvms.frame_pose(model, data, q, name), pd.oMf[fid].homogeneous, what=f"pose {name}")
-            Jp = pin.getFrameJacobian(pm, pd, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
-            _close(uvms.frame_jacobian(model, data, q, name), Jp[:, perm], what=f"J {name}")
+        assert_frames_match(model, data, q, pm, pd, qp, lambda J: J[:, perm])
 
 
 # ------------------------------------------------------------------------------ as published
@@ -230,12 +223,23 @@ def _edit(tmp_path, src: Path, old: str, new: str, name="bad.urdf") -> Path:
     return f
 
 
+def assert_refused_in_one_line(f: Path, words) -> None:
+    """Loading ``f`` is a one-line ModelError containing every one of ``words``."""
+    with pytest.raises(ModelError) as e:
+        uvms.load_model(f)
+    msg = str(e.value)
+    assert "\n" not in msg
+    for w in words:
+        assert w in msg, (w, msg)
+
+
 TREE_END = "</robot>"
 REFUSALS = {
     "massless moving link": (DATA / "tree.urdf", None, ["link 'jaw_left'", "joint 'jaw_left_joint'",
                                                          "locked_joints", "inertials"]),
-    "mimic of a moving leader": (DESC / "cases.urdf", ("", ""), ["joint 'jaw1_joint'", "'push_rod'",
-                                                                 "locked_joints"]),
+    # its leader moves, so the massless jaw moves: lock it or give it an inertial (test_mimic.py: moving mimics)
+    "massless mimic follower": (DESC / "cases.urdf", ("", ""), ["link 'jaw1'", "joint 'jaw1_joint'",
+                                                                "locked_joints", "inertials"]),
     "link not connected": (DATA / "tree.urdf", (TREE_END, '<link name="stray"/></robot>'),
                            ["link 'stray'", "not connected", "'vehicle'"]),
     "cycle": (DATA / "tree.urdf", (TREE_END, '<link name="a"/><link name="b"/>'
@@ -267,12 +271,7 @@ def test_each_refusal_is_one_line_naming_the_link_joint_or_path(case, tmp_path, 
         f = src
     else:
         f = _edit(tmp_path, src, *edit)
-    with pytest.raises(ModelError) as e:
-        uvms.load_model(f)
-    msg = str(e.value)
-    assert "\n" not in msg
-    for w in words:
-        assert w in msg, (w, msg)
+    assert_refused_in_one_line(f, words)
     # the CLI: one line on stderr, exit status 2, and nothing the C++ parser printed
     capfd.readouterr()
     from uvms.cli import main

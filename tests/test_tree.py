@@ -77,6 +77,19 @@ def to_pin_v(model, pm, v) -> np.ndarray:
     return out
 
 
+def assert_frames_match(model, data, q, pm, pd, qp, columns) -> None:
+    """Every frame's pose and Jacobian at q equal Pinocchio's at qp; ``columns`` maps
+    Pinocchio's Jacobian to uvms' v (a permutation, or the mimic map J G)."""
+    pin.computeJointJacobians(pm, pd, qp)
+    pin.updateFramePlacements(pm, pd)
+    for fname in model.frame_names:
+        fid = pm.getFrameId(fname, pin.FrameType.BODY)
+        assert fid < pm.nframes, fname
+        _close(uvms.frame_pose(model, data, q, fname), pd.oMf[fid].homogeneous, what=f"pose {fname}")
+        Jp = pin.getFrameJacobian(pm, pd, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        _close(uvms.frame_jacobian(model, data, q, fname), columns(Jp), what=f"J {fname}")
+
+
 def pin_perm(model, pm) -> np.ndarray:
     """Index of each uvms v entry in Pinocchio's v."""
     return np.r_[np.arange(6), [pm.joints[pm.getJointId(n)].idx_v for n in model.joint_names]]
@@ -121,13 +134,7 @@ def test_rigid_dynamics_match_pinocchio_from_file(name, gravity):
         taup[perm] = tau
         ap = pin.aba(pm, pd, qp, vp, taup)
         _close(uvms.forward_dynamics(model, data, q, v, tau), ap[perm], what="ABA")
-        pin.computeJointJacobians(pm, pd, qp)
-        pin.updateFramePlacements(pm, pd)
-        for fname in model.frame_names:
-            fid = pm.getFrameId(fname, pin.FrameType.BODY)
-            _close(uvms.frame_pose(model, data, q, fname), pd.oMf[fid].homogeneous, what=f"pose {fname}")
-            Jp = pin.getFrameJacobian(pm, pd, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
-            _close(uvms.frame_jacobian(model, data, q, fname), Jp[:, perm], what=f"J {fname}")
+        assert_frames_match(model, data, q, pm, pd, qp, lambda J: J[:, perm])
 
 
 def test_bare_urdf_is_a_dry_model():

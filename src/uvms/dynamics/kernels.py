@@ -13,6 +13,12 @@ by one joint, revolute or prismatic (``P.jtype``), whose coordinate is ``q[6 + i
 ``v[5 + i]`` (Pinocchio's order for the URDF: depth first, so any tree, branches included).
 Fixed joints were merged into their parent body when the model was loaded. The joint's motion
 subspace is ``S_i = [0; axis_i]`` (revolute) or ``[axis_i; 0]`` (prismatic) in body i's frame.
+A mimic follower (``P.mimic``) has no coordinate of its own: body i moves with
+``q_i = coord_scale[i] q[coord[i] + 1] + coord_offset[i]`` (``_joint_q``, ``_joint_v``), and the
+algorithms work on the reduced coordinates: Jacobian columns and joint forces of followers add
+into their leader's (J G, G^T tau), the CRBA gives M_r = G^T M G, and the forward dynamics
+solve M_r by Cholesky instead of the ABA (``_fd_mimic``). Without mimics every path is the one
+it always was (the same operations: bit-identical results).
 
 Per body ``i`` the Newton-Euler force balance is (Fossen 2011, Eq. 6.3, applied link by link):
 
@@ -418,6 +424,24 @@ def _motion_subspace(P, i):
 
 
 @njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
+def _joint_q(P, q, i):
+    """Joint coordinate of body i: q[6 + i], or for a mimic follower m q_leader + offset."""
+    x = q[P.coord[i] + 1]
+    if P.mimic:
+        x = P.coord_scale[i] * x + P.coord_offset[i]
+    return x
+
+
+@njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
+def _joint_v(P, v, i):
+    """Joint rate (or acceleration, from a v-layout vector) of body i: v[5 + i], or m v_leader."""
+    x = v[P.coord[i]]
+    if P.mimic:
+        x = P.coord_scale[i] * x
+    return x
+
+
+@njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
 def _local(P, i, x):
     """Pose (R 9-tuple, p 3-tuple) of body i in its parent at joint coordinate ``x``."""
     Rp = _get3x3(P.R_parent, i)
@@ -722,7 +746,7 @@ def kinematics(P, W, q):
         pl[0, k] = q[k]
     for i in range(1, nb):
         pi = P.parent[i]
-        R, p = _local(P, i, q[6 + i])
+        R, p = _local(P, i, _joint_q(P, q, i))
         _set3x3(Rl, i, R)
         x, y, z = p
         pl[i, 0] = x
@@ -744,7 +768,7 @@ def rnea(P, W, q, v, a, fext_ee, tau):
     """
     Rl, pl, Rw, vb, ab, fb = W.Rl, W.pl, W.Rw, W.vb, W.ab, W.fb
     nb = P.parent.shape[0]
-    nj = nb - 1
+    nj = P.joint_friction.shape[0]
     sc = P.scalars
     cx, cy, cz = sc[S_CX], sc[S_CY], sc[S_CZ]
     cur, added, rest_on, damp, lift_on = _flags(sc)
@@ -757,11 +781,11 @@ def rnea(P, W, q, v, a, fext_ee, tau):
             R = _get3x3(Rl, i)
             p = (pl[i, 0], pl[i, 1], pl[i, 2])
             S = _motion_subspace(P, i)
-            qd = v[5 + i]
+            qd = _joint_v(P, v, i)
             Sqd = (S[0] * qd, S[1] * qd, S[2] * qd, S[3] * qd, S[4] * qd, S[5] * qd)
             V = _add6(_motion_to_child(R, p, _get6(vb, pi)), Sqd)
             # a = X a_p + S qdd + v x (S qd)
-            Ac = _add6(_axpy6(a[5 + i], S, _motion_to_child(R, p, _get6(ab, pi))), _cross_motion(V, Sqd))
+            Ac = _add6(_axpy6(_joint_v(P, a, i), S, _motion_to_child(R, p, _get6(ab, pi))), _cross_motion(V, Sqd))
         _set6(vb, i, V)
         _set6(ab, i, Ac)
         Rwi = _get3x3(Rw, i)
@@ -770,9 +794,16 @@ def rnea(P, W, q, v, a, fext_ee, tau):
         _set6(fb, i, _add6(_sym_mv(P.IM6, i, Ac), _body_bias(P, i, V, cb, z, cur, added, rest_on, damp, lift_on)))
     if fext_ee[0] != 0.0 or fext_ee[1] != 0.0 or fext_ee[2] != 0.0:
         _apply_ee_force(P, W, fext_ee[0], fext_ee[1], fext_ee[2])
-    # backward pass
+    # backward pass; a mimic follower's joint force adds into its leader's (tau_r = G^T tau)
+    if P.mimic:
+        for k in range(6, tau.shape[0]):
+            tau[k] = 0.0
     for i in range(nb - 1, 0, -1):
-        tau[5 + i] = _dot6(_motion_subspace(P, i), _get6(fb, i))
+        t = _dot6(_motion_subspace(P, i), _get6(fb, i))
+        if P.mimic:
+            tau[P.coord[i]] += P.coord_scale[i] * t
+        else:
+            tau[5 + i] = t
         p = (pl[i, 0], pl[i, 1], pl[i, 2])
         _add_to6(fb, P.parent[i], _force_to_parent(_get3x3(Rl, i), p, _get6(fb, i)))
     for k in range(6):
@@ -796,6 +827,13 @@ def crba(P, W):
         p = (pl[i, 0], pl[i, 1], pl[i, 2])
         A2, B2, D2 = _inertia_to_parent(_get3x3(Rl, i), p, A, B, D)
         _add_inertia(Ic, parent[i], A2, B2, D2)
+    for r in range(6):
+        for c in range(r, 6):
+            M[r, c] = Ic[0, r, c]
+            M[c, r] = Ic[0, r, c]
+    if P.mimic:
+        _crba_mimic_columns(P, W)
+        return
     # columns: F = Ic_i S_i, carried to the root through the ancestors
     for i in range(nb - 1, 0, -1):
         S = _motion_subspace(P, i)
@@ -819,16 +857,51 @@ def crba(P, W):
         for r in range(6):
             M[r, ci] = F[r]
             M[ci, r] = F[r]
-    for r in range(6):
-        for c in range(r, 6):
-            M[r, c] = Ic[0, r, c]
-            M[c, r] = Ic[0, r, c]
+
+
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def _crba_mimic_columns(P, W):
+    """The joint columns of M_r = G^T M G for a model with mimic joints (``crba``, composite
+    inertias done): body i's column of the full M, scaled by its multiplier, adds into its
+    coordinate's column, and each entry into its mirror (a follower below its leader meets its
+    own coordinate twice, as G^T M G does)."""
+    Rl, pl, Ic, M = W.Rl, W.pl, W.Ic, W.M
+    parent = P.parent
+    nv = M.shape[0]
+    for r in range(nv):
+        for c in range(6, nv):
+            M[r, c] = 0.0
+            M[c, r] = 0.0
+    for i in range(parent.shape[0] - 1, 0, -1):
+        S = _motion_subspace(P, i)
+        A, B, D = _get_inertia(Ic, i)
+        mi = P.coord_scale[i]
+        F = _sym_blocks_mv(A, B, D, (mi * S[0], mi * S[1], mi * S[2], mi * S[3], mi * S[4], mi * S[5]))
+        ci = P.coord[i]
+        M[ci, ci] += mi * _dot6(S, F)
+        j = i
+        while parent[j] > 0:
+            F = _force_to_parent(_get3x3(Rl, j), (pl[j, 0], pl[j, 1], pl[j, 2]), F)
+            j = parent[j]
+            s = P.coord_scale[j] * _dot6(_motion_subspace(P, j), F)
+            cj = P.coord[j]
+            M[cj, ci] += s
+            M[ci, cj] += s
+        F = _force_to_parent(_get3x3(Rl, j), (pl[j, 0], pl[j, 1], pl[j, 2]), F)
+        for r in range(6):
+            M[r, ci] += F[r]
+            M[ci, r] += F[r]
 
 
 @njit(fastmath=_FAST, cache=_CACHE, **_RC)
 def cholesky_solve(M, L, rhs, out):
     """Solve M x = rhs for symmetric positive-definite M; L is scratch. Returns False if not PD."""
-    n = M.shape[0]
+    return _cholesky_n(M, L, rhs, out, M.shape[0])
+
+
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def _cholesky_n(M, L, rhs, out, n):
+    """``cholesky_solve`` on the leading n x n block of M (and the first n entries of rhs, out)."""
     for j in range(n):
         s = M[j, j]
         for k in range(j):
@@ -877,7 +950,7 @@ def velocities(P, W, v):
     for i in range(1, P.parent.shape[0]):
         p = (pl[i, 0], pl[i, 1], pl[i, 2])
         m = _motion_to_child(_get3x3(Rl, i), p, _get6(vb, P.parent[i]))
-        _set6(vb, i, _axpy6(v[5 + i], _motion_subspace(P, i), m))
+        _set6(vb, i, _axpy6(_joint_v(P, v, i), _motion_subspace(P, i), m))
 
 
 @njit(fastmath=_FAST, cache=_CACHE, **_RC)
@@ -907,7 +980,7 @@ def actuator_torque(P, v, tau_cmd, tau_out):
     Joint end stops add a stiff spring-damper beyond the position limits (needs q: see
     ``joint_stop_torque``).
     """
-    nj = P.parent.shape[0] - 1
+    nj = P.velocity_limit.shape[0]
     vlim = P.velocity_limit
     for k in range(6):
         tau_out[k] = tau_cmd[k]
@@ -923,7 +996,7 @@ def actuator_torque(P, v, tau_cmd, tau_out):
 @njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
 def joint_stop_torque(P, q, v, tau):
     """tau += end-stop spring-damper torques (forces) for joints beyond their position limits."""
-    nj = P.parent.shape[0] - 1
+    nj = P.lower.shape[0]
     K = P.scalars[S_STOPK]
     D = P.scalars[S_STOPD]
     lower, upper = P.lower, P.upper
@@ -935,6 +1008,51 @@ def joint_stop_torque(P, q, v, tau):
         elif x < lower[j]:
             t = -K * (x - lower[j]) - D * v[6 + j]
             tau[6 + j] += t if t > 0.0 else 0.0
+
+
+@njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
+def _ee_contact(P, W, C, f_contact):
+    """Contact force (world frame) of the objects of C on the end-effector point, into
+    ``f_contact`` and returned; needs W's world poses and body velocities."""
+    ex, ey, ez = _ee_point(P, W)
+    ux, uy, uz = _ee_velocity(P, W)
+    gx, gy, gz, d = _contacts(C, ex, ey, ez, ux, uy, uz)
+    f_contact[0] = gx
+    f_contact[1] = gy
+    f_contact[2] = gz
+    return gx, gy, gz
+
+
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def _fd_mimic(P, W, q, v, tau, fx, fy, fz, C, contact, f_contact, prescribed, qdd_p, dv):
+    """``_aba``'s forward dynamics for a model with mimic joints (the same arguments and
+    results): M_r dv = tau - b_r + J_r^T f with M_r = G^T M G (``crba``), b_r = G^T b
+    (``rnea``), solved by Cholesky; ``prescribed``: the joints' accelerations are given and
+    only the vehicle's 6 x 6 block is solved. Leaves W's kinematics (all of it) valid."""
+    nv = v.shape[0]
+    a, b, rhs, fe = W.fd[0], W.fd[1], W.fd[2], W.fe
+    kinematics(P, W, q)
+    if contact:
+        velocities(P, W, v)
+        gx, gy, gz = _ee_contact(P, W, C, f_contact)
+        fx += gx
+        fy += gy
+        fz += gz
+    fe[0] = fx
+    fe[1] = fy
+    fe[2] = fz
+    n = 6 if prescribed else nv
+    for k in range(nv):
+        a[k] = qdd_p[k - 6] if (prescribed and k >= 6) else 0.0
+    rnea(P, W, q, v, a, fe, b)  # b + M a - J^T f
+    crba(P, W)
+    for k in range(n):
+        rhs[k] = tau[k] - b[k]
+    if not _cholesky_n(W.M, W.L, rhs, dv, n):
+        return False
+    for k in range(n, nv):
+        dv[k] = qdd_p[k - 6]
+    return True
 
 
 @njit(fastmath=_FAST, cache=_CACHE, **_RC)
@@ -958,7 +1076,12 @@ def _aba(P, W, q, v, tau, fx, fy, fz, C, contact, f_contact, prescribed, qdd_p, 
     Call sites pass ``contact`` and ``prescribed`` as run-time booleans, never as the constants
     True / False: numba types a constant as a literal, and each literal pattern would compile
     this function once more (~6 s each).
+
+    A model with mimic joints (``P.mimic``) has coupled joints the ABA cannot eliminate one by
+    one: it goes to ``_fd_mimic`` (CRBA, RNEA and a Cholesky factorisation of M_r).
     """
+    if P.mimic:
+        return _fd_mimic(P, W, q, v, tau, fx, fy, fz, C, contact, f_contact, prescribed, qdd_p, dv)
     Rl, pl, Rw, pw, vb, ab, fb, Ic, L, zc, Ub, Du = (W.Rl, W.pl, W.Rw, W.pw, W.vb, W.ab, W.fb,
                                                      W.Ic, W.L, W.zc, W.Ub, W.Du)
     parent = P.parent
@@ -1017,12 +1140,7 @@ def _aba(P, W, q, v, tau, fx, fy, fz, C, contact, f_contact, prescribed, qdd_p, 
     # ---- end-effector force: contact (needs the end-effector state) plus the given force
     if world:
         if contact:
-            ex, ey, ez = _ee_point(P, W)
-            ux, uy, uz = _ee_velocity(P, W)
-            gx, gy, gz, d = _contacts(C, ex, ey, ez, ux, uy, uz)
-            f_contact[0] = gx
-            f_contact[1] = gy
-            f_contact[2] = gz
+            gx, gy, gz = _ee_contact(P, W, C, f_contact)
             fx += gx
             fy += gy
             fz += gz
@@ -1432,13 +1550,23 @@ def point_jacobian(P, W, body, px, py, pz, J):
         d0 = e0 - pw[i, 0]
         d1 = e1 - pw[i, 1]
         d2 = e2 - pw[i, 2]
-        c = 5 + i
-        J[0, c] = lx + sy * d2 - sz * d1
-        J[1, c] = ly + sz * d0 - sx * d2
-        J[2, c] = lz + sx * d1 - sy * d0
-        J[3, c] = sx
-        J[4, c] = sy
-        J[5, c] = sz
+        if P.mimic:  # a follower's column adds into its leader's (J_r = J G)
+            c = P.coord[i]
+            m = P.coord_scale[i]
+            J[0, c] += m * (lx + sy * d2 - sz * d1)
+            J[1, c] += m * (ly + sz * d0 - sx * d2)
+            J[2, c] += m * (lz + sx * d1 - sy * d0)
+            J[3, c] += m * sx
+            J[4, c] += m * sy
+            J[5, c] += m * sz
+        else:
+            c = 5 + i
+            J[0, c] = lx + sy * d2 - sz * d1
+            J[1, c] = ly + sz * d0 - sx * d2
+            J[2, c] = lz + sx * d1 - sy * d0
+            J[3, c] = sx
+            J[4, c] = sy
+            J[5, c] = sz
         i = P.parent[i]
 
 

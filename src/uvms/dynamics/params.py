@@ -18,6 +18,12 @@ class KernelModel(NamedTuple):
     """Parameters of the kernels (SI; per body ``nb``, per hydrodynamic element ``ne``, per joint ``nj``)."""
 
     parent: np.ndarray  # (nb,) int64, -1 for the vehicle; parent[i] < i
+    # which coordinate moves body i: q_i = coord_scale[i] q[coord[i] + 1] + coord_offset[i],
+    # qd_i = coord_scale[i] v[coord[i]] (coord indexes v); 5 + i, 1, 0 but for mimic followers
+    coord: np.ndarray  # (nb,) int64 (row 0 unused)
+    coord_scale: np.ndarray  # (nb,)
+    coord_offset: np.ndarray  # (nb,)
+    mimic: bool  # some body is a mimic follower: the reduced algorithms (CRBA + Cholesky, not the ABA)
     jtype: np.ndarray  # (nb,) int64, K.J_REVOLUTE or K.J_PRISMATIC (row 0 unused)
     R_parent: np.ndarray  # (nb, 3, 3) joint frame in the parent body frame at q = 0
     p_parent: np.ndarray  # (nb, 3)
@@ -65,6 +71,8 @@ class Workspace(NamedTuple):
     rkv: np.ndarray  # (5, nv) RK4 scratch, velocity; rows 3-4: speed-limit impulse
     pl: np.ndarray  # (nb, 3) position of each body in its parent (prismatic joints move it)
     J: np.ndarray  # (6, nv) Jacobian
+    fd: np.ndarray  # (3, nv) forward dynamics of a model with mimics: accelerations, bias, right-hand side
+    fe: np.ndarray  # (6,) its end-effector force (world frame, first three entries)
 
 
 def skew(p) -> np.ndarray:
@@ -139,7 +147,10 @@ def kernel_model(model, governor_gain: np.ndarray | None = None) -> KernelModel:
     eb = np.asarray(model.element_body, dtype=np.int64)
     start = np.searchsorted(eb, np.arange(nb + 1)).astype(np.int64)
     P = KernelModel(
-        parent=c_array(model.parent, np.int64), jtype=c_array(model.jtype, np.int64),
+        parent=c_array(model.parent, np.int64),
+        coord=c_array(np.where(np.arange(nb) > 0, 6 + np.asarray(model.body_coord), 0), np.int64),
+        coord_scale=c_array(model.body_multiplier), coord_offset=c_array(model.body_offset),
+        mimic=bool(model.mimics), jtype=c_array(model.jtype, np.int64),
         R_parent=c_array(model.R_parent), p_parent=c_array(model.p_parent), axis=c_array(model.axis),
         I6=c_array(I6), MA6=c_array(MA6), IM6=c_array(IM6), rest=rest, elem_start=start,
         R_hydro=c_array(model.R_hydro).reshape(-1, 3, 3), p_hydro=c_array(model.p_hydro).reshape(-1, 3),
@@ -167,5 +178,5 @@ def new_workspace(nb: int, nv: int) -> Workspace:
         ab=np.zeros((nb, 6)), fb=np.zeros((nb, 6)), Ic=np.zeros((nb, 6, 6)), M=np.zeros((nv, nv)),
         L=np.zeros((nv, nv)), scr=np.zeros((3, 6)), zc=np.zeros((nb, 6)), Ub=np.zeros((nb, 6)),
         Du=np.zeros((nb, 2)), tq=np.zeros(nv), rkq=np.zeros((3, nv + 1)), rkv=np.zeros((5, nv)),
-        pl=np.zeros((nb, 3)), J=np.zeros((6, nv)),
+        pl=np.zeros((nb, 3)), J=np.zeros((6, nv)), fd=np.zeros((3, nv)), fe=np.zeros(6),
     )

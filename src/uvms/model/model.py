@@ -127,6 +127,14 @@ class Model:
     notes: tuple[str, ...] = ()  # what the loader assumed (links without hydrodynamics, ...)
     kinematic_only: bool = False  # a description without inertials: kinematics only
     locked_joints: dict = field(default_factory=dict)  # joint -> the value it is locked at (now fixed)
+    # per body i >= 1: its joint (mimic followers included) and how the coordinates move it,
+    # q_body = body_multiplier q[7 + body_coord] + body_offset (1, own coordinate, 0 but for mimics)
+    body_joint_names: tuple[str, ...] = ()
+    body_joint_types: tuple[str, ...] = ()
+    body_coord: np.ndarray | None = None  # (nb,) int, index into joint_names (-1 for the vehicle)
+    body_multiplier: np.ndarray | None = None  # (nb,)
+    body_offset: np.ndarray | None = None  # (nb,)
+    mimics: dict = field(default_factory=dict)  # follower joint -> (its root leader, multiplier, offset)
 
     # ------------------------------------------------------------------ sizes
     @property
@@ -316,14 +324,18 @@ class Model:
 
         lines += [f'  <link name="{self.body_names[0]}">', *inertial(0), "  </link>"]
         for i in range(1, self.nb):
-            j = i - 1
-            kind = self.joint_types[j]
-            lim = (f'    <limit effort="{_urdf_num(self.effort_limit[j])}" velocity="{_urdf_num(self.velocity_limit[j])}"/>'
-                   if kind == "continuous" else
-                   f'    <limit lower="{self.lower[j]:.17g}" upper="{self.upper[j]:.17g}" '
-                   f'effort="{_urdf_num(self.effort_limit[j])}" velocity="{_urdf_num(self.velocity_limit[j])}"/>')
+            j, name = int(self.body_coord[i]), self.body_joint_names[i - 1]
+            kind = self.body_joint_types[i - 1]
+            m, o = float(self.body_multiplier[i]), float(self.body_offset[i])
+            # a mimic follower: the limits its leader's coordinate allows it (the intersection)
+            lo, hi = sorted((m * self.lower[j] + o, m * self.upper[j] + o))
+            eff, vel = _urdf_num(self.effort_limit[j]), _urdf_num(abs(m) * self.velocity_limit[j])
+            lim = (f'    <limit effort="{eff}" velocity="{vel}"/>' if kind == "continuous" or not np.isfinite(lo + hi)
+                   else f'    <limit lower="{lo:.17g}" upper="{hi:.17g}" effort="{eff}" velocity="{vel}"/>')
+            if name in self.mimics:
+                lim += (f'\n    <mimic joint="{self.joint_names[j]}" multiplier="{m:.17g}" offset="{o:.17g}"/>')
             lines += [
-                f'  <joint name="{self.joint_names[j]}" type="{kind}">',
+                f'  <joint name="{name}" type="{kind}">',
                 f'    <parent link="{self.body_names[int(self.parent[i])]}"/>',
                 f'    <child link="{self.body_names[i]}"/>',
                 f'    <origin xyz="{g(self.p_parent[i])}" rpy="{g(matrix_to_rpy(self.R_parent[i]))}"/>',
@@ -354,6 +366,9 @@ class Model:
             f"arm length {self.arm_length:.2f} m, end-effector frame {self.ee_frame!r}",
             f"joints: {joints}",
         ]
+        if self.mimics:
+            lines.append("mimic joints (not in q, v; q = multiplier q_leader + offset): " + ", ".join(
+                f"{f} = {m:.6g} {l} {'+' if o >= 0 else '-'} {abs(o):.6g}" for f, (l, m, o) in self.mimics.items()))
         lines += [f"note: {n}" for n in self.notes]
         return "\n".join(lines)
 
@@ -402,6 +417,12 @@ class _Tree:
     frame_R: np.ndarray
     frame_p: np.ndarray
     notes: list
+    body_joint_names: list = field(default_factory=list)  # the joint of each body i >= 1 (followers included)
+    body_joint_types: list = field(default_factory=list)
+    body_coord: np.ndarray = None  # (nb,) the coordinate (index into joint_names) that moves body i
+    body_multiplier: np.ndarray = None  # (nb,) q_body = multiplier q_coord + offset (1, 0 but for mimics)
+    body_offset: np.ndarray = None
+    mimics: dict = field(default_factory=dict)  # follower -> (root leader, multiplier, offset)
     kinematic_only: bool = False
     urdf_file: str = ""  # the URDF Pinocchio read (a prepared copy when it was changed)
     files: list = field(default_factory=list)  # every file the description was read from
@@ -437,11 +458,6 @@ def tree_of(d: Description) -> _Tree:
     urdf_path = d.source
     _check_urdf_numbers(d.root, urdf_path)
     xml_joints = {j.get("name"): j for j in d.root.findall("joint")}
-    for name, j in xml_joints.items():
-        mm = mimic_of(j)
-        if mm is not None and j.get("type") in MOVING:
-            raise ModelError(f"{urdf_path}: joint '{name}' mimics joint '{mm[0]}': mimic joints move only when "
-                             f"their leader is locked (locked_joints: {{{mm[0]}: value}} in the model file)")
     kinematic_only = not any(l.find("inertial") is not None for l in d.root.findall("link"))
     with captured_stderr() as err:
         try:
@@ -501,7 +517,8 @@ def tree_of(d: Description) -> _Tree:
             notes.append(f"joint '{pm.names[jid]}' has no velocity limit in the URDF: none is applied")
         if not (0.0 < eff[j] < 1e300):
             eff[j] = np.inf
-            notes.append(f"joint '{pm.names[jid]}' has no effort limit in the URDF: none is applied")
+            if mimic_of(xml_joints[pm.names[jid]]) is None:  # a follower's is never applied (_reduce_mimics)
+                notes.append(f"joint '{pm.names[jid]}' has no effort limit in the URDF: none is applied")
     if kinematic_only:
         notes.append("no link has an <inertial>: a kinematic model (frame poses, Jacobians, animation); "
                      "dynamics need an inertial on every moving link (the model file's 'inertials')")
@@ -522,15 +539,69 @@ def tree_of(d: Description) -> _Tree:
         if w.max() > w.sum() - w.max() + 1e-12:
             raise ModelError(f"{urdf_path}: link '{n}': inertia: violates the triangle inequality")
     fr = [f for f in pm.frames if f.type == pin.FrameType.BODY]
+    red = _reduce_mimics(xml_joints, jnames, jtypes, lower, upper, vel, eff, urdf_path)
+    notes += red.pop("notes")
     return _Tree(
-        robot=pm.name, body_names=names, joint_names=jnames, joint_types=jtypes, parent=parent,
-        R_parent=Rp, p_parent=pp, axis=ax, mass=mass, com=com, inertia_com=Ic, lower=lower,
-        upper=upper, velocity=vel, effort=eff, frame_names=[f.name for f in fr],
+        robot=pm.name, body_names=names, parent=parent,
+        R_parent=Rp, p_parent=pp, axis=ax, mass=mass, com=com, inertia_com=Ic, **red,
+        frame_names=[f.name for f in fr],
         frame_body=np.array([f.parentJoint - 1 for f in fr], dtype=np.int64),
         frame_R=np.array([f.placement.rotation for f in fr]),
         frame_p=np.array([f.placement.translation for f in fr]), notes=notes,
         kinematic_only=kinematic_only, urdf_file=str(d.write()), files=list(d.files), locked=dict(d.locked),
     )
+
+
+def _reduce_mimics(xml_joints: dict, jnames: list, jtypes: list, lower, upper, vel, eff, where) -> dict:
+    """The joints' coordinates once mimic joints follow their leaders: the _Tree fields
+    ``joint_*`` (one per coordinate), ``body_joint_*`` (one per moving body), ``body_coord``,
+    ``body_multiplier``, ``body_offset`` (q of body i = multiplier q[7 + coord] + offset), and
+    ``mimics`` (follower -> (leader, multiplier, offset)), with the notes for ``describe()``.
+
+    A chain of mimics is folded to its root leader: q_2 = m_2 (m_1 q_l + o_1) + o_2. A
+    follower's position and velocity limits bound its leader (the intersection; the URDF gives
+    them for the follower's own motion). A follower has no effort limit of its own: it is
+    driven through the linkage by its leader's actuator, whose limit is the coordinate's."""
+    follows: dict[str, tuple[str, float, float]] = {}
+    for name in jnames:
+        m, o, cur, seen = 1.0, 0.0, name, [name]
+        while (mm := mimic_of(xml_joints[cur])) is not None:
+            leader, mk, ok = mm
+            if leader not in xml_joints:
+                raise ModelError(f"{where}: joint '{cur}': mimics joint '{leader}', which is not defined")
+            if leader in seen:
+                raise ModelError(f"{where}: joint '{name}': its mimic chain {' -> '.join(seen + [leader])} is a cycle")
+            if leader not in jnames:
+                raise ModelError(f"{where}: joint '{cur}': mimics joint '{leader}', which is "
+                                 f"{xml_joints[leader].get('type')}, not a moving joint")
+            m, o = m * mk, m * ok + o  # q_name = m q_cur + o, q_cur = mk q_leader + ok
+            seen.append(leader)
+            cur = leader
+        if cur != name:
+            follows[name] = (cur, m, o)
+    coords = [n for n in jnames if n not in follows]
+    k_of = {n: k for k, n in enumerate(coords)}
+    pos = {n: j for j, n in enumerate(jnames)}
+    lo, hi, ve, ef = (np.array([a[pos[n]] for n in coords], dtype=float) for a in (lower, upper, vel, eff))
+    notes = []
+    for f, (l, m, o) in follows.items():
+        j, k = pos[f], k_of[l]
+        a, b = sorted(((lower[j] - o) / m, (upper[j] - o) / m))
+        lo[k], hi[k], ve[k] = max(lo[k], a), min(hi[k], b), min(ve[k], vel[j] / abs(m))
+        if not lo[k] < hi[k]:
+            raise ModelError(f"{where}: joint '{f}' mimics '{l}' (q = {m:g} q_{l} + {o:g}): its limits "
+                             f"[{lower[j]:.6g}, {upper[j]:.6g}] leave its leader no range of motion")
+        notes.append(f"joint '{f}' mimics '{l}': q = {m:.6g} q_{l} {'+' if o >= 0 else '-'} {abs(o):.6g}; "
+                     f"its limits [{lower[j]:.6g}, {upper[j]:.6g}] bound '{l}' within [{a:.6g}, {b:.6g}], "
+                     f"its effort limit is not applied (the leader's actuator drives it)")
+    nb = len(jnames) + 1
+    coord = np.array([-1] + [k_of[follows[n][0] if n in follows else n] for n in jnames], dtype=np.int64)
+    mult = np.array([1.0] + [follows[n][1] if n in follows else 1.0 for n in jnames])
+    off = np.array([0.0] + [follows[n][2] if n in follows else 0.0 for n in jnames])
+    assert coord.shape == (nb,)
+    return dict(joint_names=coords, joint_types=[jtypes[pos[n]] for n in coords], lower=lo, upper=hi,
+                velocity=ve, effort=ef, body_joint_names=list(jnames), body_joint_types=list(jtypes),
+                body_coord=coord, body_multiplier=mult, body_offset=off, mimics=follows, notes=notes)
 
 
 def _check_urdf_numbers(root, urdf_path: Path) -> None:
@@ -685,11 +756,15 @@ def _load(path: Path, package_paths=(), xacro_args=None) -> Model:
         raise ModelError(f"{path}: key 'end_effector_frame': no link named '{mf.end_effector_frame}' in "
                          f"{urdf_path}; links: {', '.join(t.frame_names)}")
     act = mf.actuation
-    bad = [n for n in act.joint_friction.value if n not in t.joint_names]
+    bad = [n for n in act.joint_friction.value if n not in t.body_joint_names]
     if bad:
         raise ModelError(f"{path}: key 'actuation.joint_friction': unknown joint(s) {bad}; "
-                         f"the URDF's joints are {t.joint_names}")
-    friction = np.array([act.joint_friction.value.get(n, 0.0) for n in t.joint_names])
+                         f"the URDF's joints are {t.body_joint_names}")
+    # a mimic follower's viscous friction b_f acts on its leader's coordinate as m^2 b_f (G^T B G)
+    friction = np.zeros(nj)
+    for n, b_f in act.joint_friction.value.items():
+        i = t.body_joint_names.index(n) + 1
+        friction[t.body_coord[i]] += t.body_multiplier[i] ** 2 * b_f
 
     fidx = {n: k for k, n in enumerate(t.frame_names)}
     mass, com, Ic = t.mass.copy(), t.com.copy(), t.inertia_com.copy()
@@ -767,9 +842,12 @@ def _file_tree(path: Path, mf: ModelFile, urdf_path: Path) -> _Tree:
 
 
 def _tree_fields(t: _Tree) -> dict:
-    jt = np.array([0] + [1 if k == "prismatic" else 0 for k in t.joint_types], dtype=np.int64)
+    jt = np.array([0] + [1 if k == "prismatic" else 0 for k in t.body_joint_types], dtype=np.int64)
     return dict(
         body_names=tuple(t.body_names), joint_names=tuple(t.joint_names), joint_types=tuple(t.joint_types),
+        body_joint_names=tuple(t.body_joint_names), body_joint_types=tuple(t.body_joint_types),
+        body_coord=_ro(t.body_coord, dtype=np.int64), body_multiplier=_ro(t.body_multiplier),
+        body_offset=_ro(t.body_offset), mimics=dict(t.mimics),
         parent=_ro(t.parent, dtype=np.int64), jtype=_ro(jt), R_parent=_ro(t.R_parent), p_parent=_ro(t.p_parent),
         axis=_ro(t.axis), frame_names=tuple(t.frame_names), frame_body=_ro(t.frame_body, dtype=np.int64),
         frame_R=_ro(t.frame_R), frame_p=_ro(t.frame_p), lower=_ro(t.lower), upper=_ro(t.upper),

@@ -429,6 +429,10 @@ def lock_joints(d: Description, requested: dict | None, where: str) -> None:
                 locked[name] = mm[1] * locked[mm[0]] + mm[2]
                 d.notes.append(f"joint '{name}' locked at {locked[name]:g}: it mimics '{mm[0]}', which is locked")
                 grew = True
+            elif mm[1] == 0.0:  # q_f = 0 q_l + offset: it does not move
+                locked[name] = mm[2]
+                d.notes.append(f"joint '{name}' locked at {mm[2]:g}: it mimics '{mm[0]}' with multiplier 0")
+                grew = True
     for name, value in locked.items():
         lock_joint(joints[name], value)
     if locked:

@@ -1,0 +1,163 @@
+"""Mimic joints whose leader moves: q_f = multiplier q_l + offset, the leader's coordinate alone
+in q and v (issue 17, section 3).
+
+Oracle: Pinocchio's *full* model of the same URDF (every joint its own coordinate; Pinocchio
+reads the <mimic> tags as ordinary joints), with the constant map applied here: q_full = G q + b,
+v_full = G v, so M_r = G^T M G, h_r = G^T h, dv_r = M_r^-1 (tau - h_r), frame poses at q_full
+and Jacobians J_full G. Tolerance 1e-9 relative (test_tree.py's). The physics invariant: a free,
+dry, undamped swing of the reduced model keeps its kinetic energy.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import uvms
+
+from conftest import DATA, random_q, random_v
+from test_descriptions import _edit, assert_refused_in_one_line
+from test_tree import _close, assert_frames_match
+
+DESC = DATA / "descriptions"
+GRIPPER = DESC / "mimic_gripper.urdf"  # inertials: dynamics
+BRAVO = DESC / "bravo_like.urdf"  # no inertials: kinematics only
+
+
+def full_map(model, pm: pin.Model):
+    """G (pm.nv x model.nv) and the function q -> Pinocchio's q_full, built from the URDF's
+    mimic tags as Pinocchio's model names its joints (chains folded here, independently)."""
+    import xml.etree.ElementTree as ET
+
+    tags = {}
+    for j in ET.parse(model.source_path).getroot().iter("joint"):
+        m = j.find("mimic")
+        if m is not None:
+            tags[j.get("name")] = (m.get("joint"), float(m.get("multiplier", "1")), float(m.get("offset", "0")))
+
+    def root(name):  # (coordinate, multiplier, offset) of joint name
+        if name not in tags:
+            return model.joint_names.index(name), 1.0, 0.0
+        leader, m, o = tags[name]
+        k, m2, o2 = root(leader)
+        return k, m * m2, m * o2 + o
+
+    G = np.zeros((pm.nv, model.nv))
+    G[:6, :6] = np.eye(6)
+    cols = []
+    for jid in range(2, pm.njoints):
+        k, m, o = root(pm.names[jid])
+        G[pm.joints[jid].idx_v, 6 + k] = m
+        cols.append((pm.joints[jid], pm.joints[jid].nq, k, m, o))
+
+    def q_full(q):
+        out = np.zeros(pm.nq)
+        out[:7] = q[:7]
+        for jm, nq, k, m, o in cols:
+            x = m * q[7 + k] + o
+            out[jm.idx_q:jm.idx_q + nq] = (np.cos(x), np.sin(x)) if nq == 2 else x
+        return out
+
+    return G, q_full
+
+
+def check_against_full_pinocchio(model, urdf, dynamics: bool, seed: int = 7, n: int = 3):
+    model = model.rigid()
+    data = model.create_data()
+    pm = pin.buildModelFromUrdf(str(urdf), pin.JointModelFreeFlyer())
+    pm.gravity = pin.Motion.Zero()
+    pd = pm.createData()
+    assert pm.nv == model.nv + len(model.mimics)  # the followers are Pinocchio's own joints
+    G, q_full = full_map(model, pm)
+    rng = np.random.default_rng(seed)
+    for _ in range(n):
+        q, v = random_q(model, rng, margin=0.002), random_v(model, rng)
+        qp, vp = q_full(q), G @ v
+        if dynamics:
+            Mp = pin.crba(pm, pd, qp)
+            Mp = np.triu(Mp) + np.triu(Mp, 1).T
+            Mr = G.T @ Mp @ G
+            _close(uvms.mass_matrix(model, data, q), Mr, what="M_r")
+            hr = G.T @ pin.rnea(pm, pd, qp, vp, np.zeros(pm.nv))
+            _close(uvms.bias_forces(model, data, q, v), hr, what="h_r")
+            tau = rng.normal(size=model.nv)
+            _close(uvms.forward_dynamics(model, data, q, v, tau), np.linalg.solve(Mr, tau - hr), what="dv")
+            a = rng.normal(size=model.nv)
+            _close(uvms.inverse_dynamics(model, data, q, v, a),
+                   G.T @ pin.rnea(pm, pd, qp, vp, G @ a), what="RNEA")
+        assert_frames_match(model, data, q, pm, pd, qp, lambda J: J @ G)
+
+
+def test_gripper_with_a_chain_of_mimic_jaws_matches_full_pinocchio_reduced_by_the_map():
+    """A push rod (prismatic) drives jaw1 (25 rod + 0.05), jaw2 mimics jaw1 (-1 jaw1 + 0.02,
+    folded to -25 rod - 0.03) and a pad on jaw1 mimics the rod (-0.4 rod + 0.001): mass matrix,
+    bias, forward and inverse dynamics, every frame's pose and Jacobian to 1e-9."""
+    model = uvms.load_model(GRIPPER)
+    assert model.joint_names == ("axis_e", "axis_d", "push_rod")
+    want = {"jaw1_joint": ("push_rod", 25.0, 0.05), "jaw2_joint": ("push_rod", -25.0, -0.03),
+            "pad_joint": ("push_rod", -0.4, 0.001)}
+    assert set(model.mimics) == set(want)
+    for f, (leader, m, o) in want.items():
+        assert model.mimics[f][0] == leader and model.mimics[f][1:] == pytest.approx((m, o), abs=1e-15)
+    # jaw1's upper limit 0.4 rad bounds the rod to (0.4 - 0.05) / 25 = 14 mm (its own 15 mm)
+    assert model.upper[2] == pytest.approx(0.014, abs=1e-15) and model.lower[2] == 0.0
+    assert model.velocity_limit[2] == pytest.approx(0.05)  # min(0.05, 2/25, 2/25, 0.1/0.4)
+    assert "jaw2_joint = -25 push_rod - 0.03" in model.describe()
+    check_against_full_pinocchio(model, GRIPPER, dynamics=True)
+
+
+def test_a_kinematic_bravo_like_description_with_mimic_jaws_matches_pinocchio():
+    """The Bravo 7's structure without inertials: poses and Jacobians (kinematics only)."""
+    model = uvms.load_model(BRAVO)
+    assert model.kinematic_only
+    assert model.joint_names == ("axis_g", "axis_f", "axis_b", "axis_a")
+    assert set(model.mimics) == {"jaw_outside_joint", "jaw_inside_joint"}
+    check_against_full_pinocchio(model, BRAVO, dynamics=False)
+
+
+def test_a_mimic_jaw_opens_with_its_leader():
+    """Moving the push rod by dx turns jaw1 by 25 dx about its axis."""
+    model = uvms.load_model(GRIPPER)
+    data = model.create_data()
+    q = model.neutral()
+    q[9] = 0.004
+    T0 = {n: uvms.frame_pose(model, data, q, n) for n in ("rod", "jaw1")}
+    q[9] += 0.006
+    T1 = {n: uvms.frame_pose(model, data, q, n) for n in ("rod", "jaw1")}
+    R = (T0["rod"][:3, :3].T @ T0["jaw1"][:3, :3]).T @ (T1["rod"][:3, :3].T @ T1["jaw1"][:3, :3])
+    assert np.arctan2(R[1, 0], R[0, 0]) == pytest.approx(25 * 0.006, abs=1e-12)
+
+
+def test_free_dry_undamped_swing_of_the_reduced_model_conserves_energy():
+    """No gravity, water or friction: 1/2 v^T M_r v is an invariant of the reduced motion (the
+    RK4 plant's forward dynamics by CRBA + Cholesky of M_r). A missing or doubled follower term
+    in M_r or in the bias shows as spurious power at the 1e-3 level; RK4 at 1 ms keeps ~1e-15 here."""
+    model = uvms.load_model(GRIPPER).rigid()
+    data = model.create_data()
+    q0 = model.neutral()
+    q0[7:] = [0.3, 0.2, 0.007]
+    v0 = np.zeros(model.nv)
+    v0[:6] = [0.05, -0.03, 0.02, 0.2, -0.1, 0.15]
+    v0[6:] = [0.6, -0.5, -0.01]
+    res = uvms.Simulator(model, control_rate=100.0, dt=1e-3).run(uvms.ZeroController(model.nv), 0.3, q0=q0, v0=v0)
+    assert np.all(res.q[:, 9] > model.lower[2]) and np.all(res.q[:, 9] < model.upper[2])  # stops never touched
+    assert np.all(np.abs(res.v[:, 6:]) < model.velocity_limit)  # nor the speed governor
+    E = np.array([uvms.kinetic_energy(model, data, q, v) for q, v in zip(res.q, res.v)])
+    assert np.abs(E - E[0]).max() < 1e-9 * E[0], (E.min(), E.max())
+    assert np.ptp(res.v[:, 8]) > 1e-3  # the rod's rate changed: the coupling is exercised
+
+
+MIMIC_REFUSALS = {
+    "cycle": ('<mimic joint="push_rod" multiplier="25" offset="0.05"/>',
+              '<mimic joint="jaw2_joint" multiplier="25" offset="0.05"/>', ["jaw1_joint", "jaw2_joint", "cycle"]),
+    "fixed leader": ('<mimic joint="push_rod" multiplier="25" offset="0.05"/>',
+                     '<mimic joint="mount" multiplier="25" offset="0.05"/>', ["joint 'jaw1_joint'", "'mount'", "fixed"]),
+    "no range left": ('lower="0" upper="0.4" effort="10"', 'lower="0.6" upper="0.9" effort="10"',
+                      ["joint 'jaw1_joint'", "'push_rod'", "no range"]),
+}
+
+
+@pytest.mark.parametrize("case", list(MIMIC_REFUSALS))
+def test_mimic_refusals_are_one_line_naming_the_joints(case, tmp_path):
+    old, new, words = MIMIC_REFUSALS[case]
+    assert_refused_in_one_line(_edit(tmp_path, GRIPPER, old, new), words)
