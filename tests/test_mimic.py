@@ -161,3 +161,97 @@ MIMIC_REFUSALS = {
 def test_mimic_refusals_are_one_line_naming_the_joints(case, tmp_path):
     old, new, words = MIMIC_REFUSALS[case]
     assert_refused_in_one_line(_edit(tmp_path, GRIPPER, old, new), words)
+
+
+def test_export_urdf_keeps_the_mimic_map(tmp_path):
+    """``Model.to_urdf`` (uvms export-urdf) writes each follower with its <mimic> to its root
+    leader and the limits its leader allows it: reading it back gives the same coordinates,
+    limits, map and mass matrix."""
+    model = uvms.load_model(GRIPPER)
+    f = tmp_path / "exported.urdf"
+    f.write_text(model.to_urdf())
+    back = uvms.load_model(f)
+    assert back.joint_names == model.joint_names and set(back.mimics) == set(model.mimics)
+    for n, (leader, m, o) in model.mimics.items():
+        assert back.mimics[n][0] == leader and back.mimics[n][1:] == pytest.approx((m, o), abs=1e-15)
+    np.testing.assert_allclose(back.upper, model.upper, rtol=1e-15)
+    np.testing.assert_allclose(back.lower, model.lower, rtol=1e-15)
+    q = random_q(model, np.random.default_rng(1), margin=0.002)
+    _close(uvms.mass_matrix(back, back.create_data(), q), uvms.mass_matrix(model, model.create_data(), q), what="M")
+
+
+def test_the_animation_draws_the_followers_where_pinocchio_puts_them():
+    """``uvms animate``'s body poses (every body, followers included) at q_full of the map."""
+    from uvms.viz import animate as A
+
+    model = uvms.load_model(BRAVO)
+    rb = A.robot(model)  # the URDF's joints, followers included, are the model's bodies
+    assert rb.body_names == tuple(model.body_names)
+    pm = pin.buildModelFromUrdf(str(BRAVO), pin.JointModelFreeFlyer())
+    pd = pm.createData()
+    G, q_full = full_map(model, pm)
+    rng = np.random.default_rng(5)
+    qs = np.array([random_q(model, rng, margin=0.002) for _ in range(4)])
+    P = A.body_trajectories(model, qs)
+    for k, q in enumerate(qs):
+        pin.forwardKinematics(pm, pd, q_full(q))
+        for b in range(model.nb):
+            np.testing.assert_allclose(P[k, b, :3], pd.oMi[b + 1].translation, atol=1e-12)
+
+
+def test_a_followers_friction_and_water_act_through_the_map():
+    """In the model file: viscous friction b on a follower acts on its leader's coordinate as
+    G^T diag(b) G (m^2 b); the bias with friction minus without is exactly that times v. With
+    water on a follower (jaw1), the dissipative terms only take power: v^T (b - b_conservative)
+    >= 0 (damping and friction), and the reduced M with added mass stays above the rigid one."""
+    model = uvms.load_model(DESC / "mimic_gripper.yaml")
+    assert model.joint_friction == pytest.approx([0.0, 0.0, 3.0 + 25.0 ** 2 * 0.01], rel=1e-15)
+    no_friction = model.with_hydrodynamics(joint_friction=False)
+    conservative = model.with_hydrodynamics(damping=False, joint_friction=False)
+    rigid_inertia = model.with_hydrodynamics(added_mass=False)
+
+    def b(m, q, v):
+        return uvms.bias_forces(m, m.create_data(), q, v)
+
+    rng = np.random.default_rng(11)
+    for _ in range(3):
+        q, v = random_q(model, rng, margin=0.002), random_v(model, rng)
+        _close(b(model, q, v) - b(no_friction, q, v), np.r_[np.zeros(8), model.joint_friction[2] * v[8]],
+               what="friction")
+        assert v @ (b(model, q, v) - b(conservative, q, v)) > 0.0
+        dM = (uvms.mass_matrix(model, model.create_data(), q)
+              - uvms.mass_matrix(rigid_inertia, rigid_inertia.create_data(), q))
+        assert np.linalg.eigvalsh(0.5 * (dM + dM.T)).min() > -1e-12
+
+
+def test_prescribed_joint_motion_of_a_mimic_model_matches_the_reference():
+    """``simulate_prescribed`` (hybrid dynamics: the vehicle's 6 x 6 block of M_r solved for the
+    given joint accelerations) against conftest's RK4 written on mass_matrix and bias_forces
+    (themselves checked against Pinocchio above), in water with the jaws moving."""
+    from conftest import reference_prescribed
+
+    model = uvms.load_model(DESC / "mimic_gripper.yaml")
+    data = model.create_data()
+    dt, n = 0.01, 40
+    t = 0.5 * dt * np.arange(2 * n + 1)[:, None]
+    amp, w = np.array([0.5, 0.4, 0.006]), np.array([3.0, 4.0, 6.0])
+    mid = np.array([0.0, 0.0, 0.007])
+    qj, qdj, qddj = mid + amp * np.sin(w * t), amp * w * np.cos(w * t), -amp * w ** 2 * np.sin(w * t)
+    q0 = np.r_[0.1, -0.2, 0.3, 0.0, 0.0, 0.0, 1.0, qj[0]]
+    v0 = np.r_[0.05, -0.02, 0.01, 0.1, -0.05, 0.02, qdj[0]]
+    qc, vc = uvms.simulate_prescribed(model, data, q0, v0, dt, qj, qdj, qddj)
+    qr, vr = reference_prescribed(model, data, q0, v0, dt, qj, qdj, qddj)
+    np.testing.assert_allclose(qc, qr, atol=1e-10)
+    np.testing.assert_allclose(vc, vr, atol=1e-9)
+    assert np.ptp(vc[:, 3:6], axis=0).max() > 1e-3  # the jaws and the arm shake the vehicle
+
+
+def test_bench_refuses_a_model_with_mimic_joints_in_one_line():
+    """MuJoCo would take the followers as free joints: ``uvms bench``'s model says so instead."""
+    pytest.importorskip("mujoco")
+    from uvms.bench import mujoco_spec
+    from uvms.errors import ConfigError
+
+    with pytest.raises(ConfigError) as e:
+        mujoco_spec(uvms.load_model(GRIPPER))
+    assert "\n" not in str(e.value) and "jaw1_joint" in str(e.value) and "mimic" in str(e.value)

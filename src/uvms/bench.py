@@ -100,6 +100,11 @@ def _require_mujoco():
 def mujoco_spec(model):
     """``mujoco.MjSpec`` of the uvms body tree (see the module docstring for what is added)."""
     mujoco = _require_mujoco()
+    from uvms.errors import ConfigError
+
+    if model.mimics:  # MuJoCo would take them as free joints (or soft equality constraints), not the map
+        raise ConfigError(f"model {model.name!r}: uvms bench compares with MuJoCo on models without mimic "
+                          f"joints; this one has {', '.join(model.mimics)}")
     spec = mujoco.MjSpec.from_string(model.to_urdf())
     spec.compiler.inertiafromgeom = mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_FALSE
     vehicle = spec.body(model.body_names[0])
@@ -138,10 +143,10 @@ def mujoco_spec(model):
             g.size = [LINK_RADIUS, 0.0, 0.0]
             g.mass, g.contype, g.conaffinity, g.fluid_ellipsoid = 0.0, 0, 0, 1.0
         body.gravcomp = rho * model.volume[i] / model.mass[i]  # buoyancy at the centre of mass
-        joint = spec.joint(model.joint_names[i - 1])
+        joint = spec.joint(model.body_joint_names[i - 1])
         if joint is not None:
             damping = np.zeros(len(joint.damping))  # MuJoCo 4: [linear, higher-order terms]
-            damping[0] = float(model.joint_friction[i - 1])
+            damping[0] = float(model.joint_friction[model.body_coord[i]])
             joint.damping = damping
     o = spec.option
     o.density = MJ_DENSITY

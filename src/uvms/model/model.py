@@ -15,7 +15,9 @@ any tree (branches such as two jaws) is allowed. Layout (Pinocchio's free-flyer 
   ``nv = 6 + nj``; ``tau`` has the layout of ``v``.
 
 Joints are in Pinocchio's order for the URDF (``model.joint_names``); body ``i >= 1`` is
-carried by joint ``i - 1``. A model file (YAML) adds the water to a URDF: per-link
+carried by joint ``body_joint_names[i - 1]``, which is joint ``i - 1`` of ``joint_names``
+unless the model has mimic joints: a mimic follower has no coordinate, its body moves with
+``q = body_multiplier[i] q[7 + body_coord[i]] + body_offset[i]``. A model file (YAML) adds the water to a URDF: per-link
 hydrodynamics keyed by link name, ballast, the vehicle's actuation, the end-effector frame.
 """
 from __future__ import annotations
@@ -79,7 +81,7 @@ class Model:
     source_path: str
     urdf_path: str
     body_names: tuple[str, ...]  # the URDF link of each body (body 0: the vehicle)
-    joint_names: tuple[str, ...]  # Pinocchio's order; joint j carries body j + 1
+    joint_names: tuple[str, ...]  # the coordinates' joints, Pinocchio's order (mimic followers not among them)
     joint_types: tuple[str, ...]  # 'revolute' | 'continuous' | 'prismatic'
     parent: np.ndarray  # (nb,) int, -1 for the vehicle
     jtype: np.ndarray  # (nb,) int, kernels' code: 0 rotation, 1 translation (row 0 unused)

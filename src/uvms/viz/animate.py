@@ -66,7 +66,7 @@ class Robot:
     pin_model: object
     body_names: tuple[str, ...]
     shapes: tuple[dict, ...]
-    joint_q: tuple[tuple[int, int], ...]  # per uvms joint: (index in Pinocchio's q, nq 1 or 2)
+    joint_q: tuple[tuple[int, int], ...]  # per moving body's joint (mimic followers too): (index in Pinocchio's q, nq 1 or 2)
 
 
 @lru_cache(maxsize=8)
@@ -105,7 +105,8 @@ def _robot_cached(urdf: str, joint_names: tuple[str, ...]) -> Robot:
 
 def robot(model) -> Robot:
     """The drawable :class:`Robot` of a uvms model (cached per URDF and joint list)."""
-    return _robot_cached(str(urdf_path(model)), tuple(model.joint_names))
+    # every moving body's joint, mimic followers included (the URDF's joints; body_poses moves them)
+    return _robot_cached(str(urdf_path(model)), tuple(model.body_joint_names))
 
 
 def _color(o, body: int) -> list[float]:
