@@ -319,7 +319,7 @@ class JointReference:
         vehicle axis."""
         lo, hi = model.lower, model.upper
         finite = np.isfinite(lo) & np.isfinite(hi)
-        mid = np.where(finite, 0.5 * (lo + hi), 0.0)
+        mid = model.joint_middle()  # 0 for a continuous joint (no inf - inf warning)
         amp = np.where(finite, np.minimum(0.25 * (hi - lo), 0.6), 0.5)
         phase = 0.5 * np.pi * np.arange(model.nj)
         w = 2.0 * np.pi / period_s
