@@ -82,6 +82,13 @@ def check_against_full_pinocchio(model, urdf, dynamics: bool, seed: int = 7, n: 
             _close(uvms.bias_forces(model, data, q, v), hr, what="h_r")
             tau = rng.normal(size=model.nv)
             _close(uvms.forward_dynamics(model, data, q, v, tau), np.linalg.solve(Mr, tau - hr), what="dv")
+            f_W = rng.normal(size=3)  # a force at the end-effector point: + (J_full G)^T f
+            pin.computeJointJacobians(pm, pd, qp)
+            pin.updateFramePlacements(pm, pd)
+            fid = pm.getFrameId(model.ee_frame, pin.FrameType.BODY)
+            Je = pin.getFrameJacobian(pm, pd, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)[:3] @ G
+            _close(uvms.forward_dynamics(model, data, q, v, tau, f_W), np.linalg.solve(Mr, tau - hr + Je.T @ f_W),
+                   what="dv with an end-effector force")
             a = rng.normal(size=model.nv)
             _close(uvms.inverse_dynamics(model, data, q, v, a),
                    G.T @ pin.rnea(pm, pd, qp, vp, G @ a), what="RNEA")
@@ -255,3 +262,31 @@ def test_bench_refuses_a_model_with_mimic_joints_in_one_line():
     with pytest.raises(ConfigError) as e:
         mujoco_spec(uvms.load_model(GRIPPER))
     assert "\n" not in str(e.value) and "jaw1_joint" in str(e.value) and "mimic" in str(e.value)
+
+
+def test_an_undamped_contact_bounce_of_the_reduced_model_conserves_energy():
+    """The plant's contact path with mimics (``_fd_mimic``): dry and undamped, the gripper
+    coasts into an undamped sphere and bounces off; 1/2 v^T M_r v + 1/2 Ke d^2 stays constant
+    (to the RK4 kinks at touch and release, as in test_contact_shapes.py: 1e-5 relative)."""
+    from uvms.sim.contact import SphereContact
+
+    model = uvms.load_model(GRIPPER).rigid()
+    data = model.create_data()
+    q0 = model.neutral()
+    q0[7:] = [0.2, 0.1, 0.007]
+    T_WE = uvms.end_effector_pose(model, data, q0)
+    rod_W = T_WE[:3, :3] @ model.axis[3]  # the tool frame is the rod's: its axis in the world
+    d_W = np.cross(rod_W, [0.0, 0.0, 1.0])
+    d_W /= np.linalg.norm(d_W)  # across the rod, so the push does not drive it into its stops
+    Ke = 2000.0
+    sphere = SphereContact(tuple(T_WE[:3, 3] + 0.52 * d_W), 0.5, stiffness=Ke)  # ~2 cm beside the tool
+    v0 = np.zeros(model.nv)
+    v0[:3], v0[8] = 0.05 * d_W, 0.002  # the vehicle (level, at the origin) coasts toward it, the jaws opening
+    res = uvms.Simulator(model, contact=sphere, control_rate=100.0).run(uvms.ZeroController(model.nv), 1.0,
+                                                                        q0=q0, v0=v0)
+    assert np.all(res.q[:, 9] > model.lower[2]) and np.all(res.q[:, 9] < model.upper[2])
+    E = np.array([uvms.kinetic_energy(model, data, q, v) + 0.5 * Ke * max(sphere.penetration(p), 0.0) ** 2
+                  for q, v, p in zip(res.q, res.v, res.p_WE)])
+    touching = np.array([sphere.penetration(p) > 0 for p in res.p_WE])
+    assert touching.sum() >= 3 and not touching[0] and not touching[-1], "it should touch and leave"
+    np.testing.assert_allclose(E, E[0], rtol=1e-5)
