@@ -158,7 +158,8 @@ MIMIC_REFUSALS = {
     "cycle": ('<mimic joint="push_rod" multiplier="25" offset="0.05"/>',
               '<mimic joint="jaw2_joint" multiplier="25" offset="0.05"/>', ["jaw1_joint", "jaw2_joint", "cycle"]),
     "fixed leader": ('<mimic joint="push_rod" multiplier="25" offset="0.05"/>',
-                     '<mimic joint="mount" multiplier="25" offset="0.05"/>', ["joint 'jaw1_joint'", "'mount'", "fixed"]),
+                     '<mimic joint="mount" multiplier="25" offset="0.05"/>',
+                     ["joint 'jaw1_joint'", "'mount'", "fixed"]),
     "no range left": ('lower="0" upper="0.4" effort="10"', 'lower="0.6" upper="0.9" effort="10"',
                       ["joint 'jaw1_joint'", "'push_rod'", "no range"]),
 }

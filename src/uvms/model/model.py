@@ -17,8 +17,9 @@ any tree (branches such as two jaws) is allowed. Layout (Pinocchio's free-flyer 
 Joints are in Pinocchio's order for the URDF (``model.joint_names``); body ``i >= 1`` is
 carried by joint ``body_joint_names[i - 1]``, which is joint ``i - 1`` of ``joint_names``
 unless the model has mimic joints: a mimic follower has no coordinate, its body moves with
-``q = body_multiplier[i] q[7 + body_coord[i]] + body_offset[i]``. A model file (YAML) adds the water to a URDF: per-link
-hydrodynamics keyed by link name, ballast, the vehicle's actuation, the end-effector frame.
+``q = body_multiplier[i] q[7 + body_coord[i]] + body_offset[i]``. A model file (YAML) adds
+the water to a URDF: per-link hydrodynamics keyed by link name, ballast, the vehicle's
+actuation, the end-effector frame.
 """
 from __future__ import annotations
 
@@ -596,11 +597,10 @@ def _reduce_mimics(xml_joints: dict, jnames: list, jtypes: list, lower, upper, v
         notes.append(f"joint '{f}' mimics '{l}': q = {m:.6g} q_{l} {'+' if o >= 0 else '-'} {abs(o):.6g}; "
                      f"its limits [{lower[j]:.6g}, {upper[j]:.6g}] bound '{l}' within [{a:.6g}, {b:.6g}], "
                      f"its effort limit is not applied (the leader's actuator drives it)")
-    nb = len(jnames) + 1
+    # per body (body 0, the vehicle, has none): its coordinate, multiplier and offset
     coord = np.array([-1] + [k_of[follows[n][0] if n in follows else n] for n in jnames], dtype=np.int64)
     mult = np.array([1.0] + [follows[n][1] if n in follows else 1.0 for n in jnames])
     off = np.array([0.0] + [follows[n][2] if n in follows else 0.0 for n in jnames])
-    assert coord.shape == (nb,)
     return dict(joint_names=coords, joint_types=[jtypes[pos[n]] for n in coords], lower=lo, upper=hi,
                 velocity=ve, effort=ef, body_joint_names=list(jnames), body_joint_types=list(jtypes),
                 body_coord=coord, body_multiplier=mult, body_offset=off, mimics=follows, notes=notes)

@@ -66,7 +66,8 @@ class Robot:
     pin_model: object
     body_names: tuple[str, ...]
     shapes: tuple[dict, ...]
-    joint_q: tuple[tuple[int, int], ...]  # per moving body's joint (mimic followers too): (index in Pinocchio's q, nq 1 or 2)
+    # per moving body's joint (mimic followers too): (index in Pinocchio's q, nq 1 or 2)
+    joint_q: tuple[tuple[int, int], ...]
 
 
 @lru_cache(maxsize=8)
