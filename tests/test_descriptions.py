@@ -223,14 +223,21 @@ def _edit(tmp_path, src: Path, old: str, new: str, name="bad.urdf") -> Path:
     return f
 
 
-def assert_refused_in_one_line(f: Path, words) -> None:
-    """Loading ``f`` is a one-line ModelError containing every one of ``words``."""
+def assert_refused_in_one_line(f: Path, words, capfd) -> None:
+    """Loading ``f`` is a one-line ModelError containing every one of ``words``; on the CLI one
+    line on stderr with the first word, exit status 2, and nothing the C++ parser printed."""
     with pytest.raises(ModelError) as e:
         uvms.load_model(f)
     msg = str(e.value)
     assert "\n" not in msg
     for w in words:
         assert w in msg, (w, msg)
+    capfd.readouterr()
+    from uvms.cli import main
+
+    assert main(["export-urdf", str(f)]) == 2
+    err = capfd.readouterr().err
+    assert err.count("\n") == 1 and words[0] in err
 
 
 TREE_END = "</robot>"
@@ -271,14 +278,7 @@ def test_each_refusal_is_one_line_naming_the_link_joint_or_path(case, tmp_path, 
         f = src
     else:
         f = _edit(tmp_path, src, *edit)
-    assert_refused_in_one_line(f, words)
-    # the CLI: one line on stderr, exit status 2, and nothing the C++ parser printed
-    capfd.readouterr()
-    from uvms.cli import main
-
-    assert main(["export-urdf", str(f)]) == 2
-    err = capfd.readouterr().err
-    assert err.count("\n") == 1 and words[0] in err
+    assert_refused_in_one_line(f, words, capfd)
 
 
 def test_model_file_keys_are_checked(tmp_path, oberon_meshes):

@@ -166,9 +166,9 @@ MIMIC_REFUSALS = {
 
 
 @pytest.mark.parametrize("case", list(MIMIC_REFUSALS))
-def test_mimic_refusals_are_one_line_naming_the_joints(case, tmp_path):
+def test_mimic_refusals_are_one_line_naming_the_joints(case, tmp_path, capfd):
     old, new, words = MIMIC_REFUSALS[case]
-    assert_refused_in_one_line(_edit(tmp_path, GRIPPER, old, new), words)
+    assert_refused_in_one_line(_edit(tmp_path, GRIPPER, old, new), words, capfd)
 
 
 def test_export_urdf_keeps_the_mimic_map(tmp_path):
