@@ -1,10 +1,10 @@
 """Public dynamics functions, ``f(model, data, q, v, ...)`` in Pinocchio's style.
 
 All quantities are SI. ``q`` (nq = 7 + nj): vehicle position p_WB (NED world), vehicle attitude
-quaternion (x, y, z, w), one coordinate per joint (Pinocchio's joint order). ``v`` (nv = 6 + nj):
-v_B and omega_B (vehicle body frame, FRD), one rate per joint. ``tau`` (nv): generalised forces
-in the layout of ``v``. Every input is checked: a wrong shape or a NaN/Inf raises ValueError
-naming the argument and the index.
+quaternion (x, y, z, w), one coordinate per joint (Pinocchio's joint order; a mimic joint has
+none, it follows its leader's). ``v`` (nv = 6 + nj): v_B and omega_B (vehicle body frame, FRD),
+one rate per joint. ``tau`` (nv): generalised forces in the layout of ``v``. Every input is
+checked: a wrong shape or a NaN/Inf raises ValueError naming the argument and the index.
 
 Checks cost little on the common path: a float64 C-contiguous array of the right length goes to
 the kernel as it is (``_ok``), and the compiled entry (``kernels.api_*``) checks finiteness and
