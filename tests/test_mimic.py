@@ -4,8 +4,10 @@ in q and v (issue 17, section 3).
 Oracle: Pinocchio's *full* model of the same URDF (every joint its own coordinate; Pinocchio
 reads the <mimic> tags as ordinary joints), with the constant map applied here: q_full = G q + b,
 v_full = G v, so M_r = G^T M G, h_r = G^T h, dv_r = M_r^-1 (tau - h_r), frame poses at q_full
-and Jacobians J_full G. Tolerance 1e-9 relative (test_tree.py's). The physics invariant: a free,
-dry, undamped swing of the reduced model keeps its kinetic energy.
+and Jacobians J_full G. Tolerance 1e-9 relative (test_tree.py's). Physics invariants: a free,
+dry, undamped swing of the reduced model keeps its kinetic energy, an undamped contact bounce its
+kinetic plus contact energy; the prescribed-motion kernel agrees with conftest's RK4 written on
+the public functions.
 """
 from __future__ import annotations
 
