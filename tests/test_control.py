@@ -343,6 +343,20 @@ def test_four_joint_arm_reaches_and_holds_still(strategy):
     assert abs(s["steady_force_n"] - F_DES) <= 0.05 * F_DES
 
 
+TREE = str(__import__("pathlib").Path(__file__).parent / "data" / "tree.yaml")
+
+
+@pytest.mark.parametrize("strategy", ["coupled", "decoupled"])
+def test_frictionless_joints_and_a_prismatic_one_run_both_strategies(strategy):
+    """tests/data/tree.*: a prismatic joint and two frictionless jaws (a model file that names no
+    friction for a joint). Both strategies run the approach with finite commands; the decoupled
+    arm's discrete inertia divided by the zero friction (ZeroDivisionError, a traceback)."""
+    out = run_scenario(dict(strategy=strategy, goal=(1.0, 0.0, 0.5), stiffness=1e4, force_des=10.0, duration=3.0,
+                            model=TREE))
+    assert np.all(np.isfinite(out.result.tau)) and out.result.t[-1] >= 2.9
+    assert "diverged" not in out.summary["reason"], out.summary["reason"]
+
+
 def test_posture_of_the_wrong_length_names_the_key():
     from uvms.experiments.scenario import build
 

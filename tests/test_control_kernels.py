@@ -136,3 +136,26 @@ def test_warm_up_compiles_the_signatures_a_run_uses(strategy):
         checked.add(name)
     assert checked >= ({"coupled_tick"} if strategy == "coupled" else
                        {"decoupled_tick", "smc_reset"})
+
+
+@pytest.mark.parametrize("friction", [[2.0, 0.5, 1.5, 0.8], [2.0, 0.0, 1.5, 0.0], [0.0, 0.0, 0.0, 0.0]],
+                         ids=["all-positive", "two-frictionless", "no-friction"])
+def test_discrete_inertia_is_the_exact_held_torque_map(friction):
+    """kernels.discrete_inertia(M, F, T) is the torque per unit mean acceleration over a period T
+    of M qdd + F qdot = tau held from rest: tau = M_T (v(T) - v0) / T. The independent value comes
+    from the matrix exponential (Van Loan): v(T) = Gamma M^-1 tau, Gamma = int_0^T exp(-M^-1 F s) ds,
+    so M_T = T M Gamma^-1, valid for frictionless joints too (a bare URDF names no friction; the
+    kernel divided by zero there)."""
+    from scipy.linalg import expm
+
+    from uvms.control.kernels import discrete_inertia
+
+    rng = np.random.default_rng(3)
+    B = rng.normal(size=(4, 4))
+    M = B @ B.T + 0.5 * np.eye(4)
+    F, T = np.diag(friction), 0.1
+    A = np.linalg.solve(M, F)
+    E = expm(np.block([[-A, np.eye(4)], [np.zeros((4, 4)), np.zeros((4, 4))]]) * T)
+    expect = T * M @ np.linalg.inv(E[:4, 4:])
+    got = discrete_inertia(M, np.asarray(friction, dtype=float), T)
+    np.testing.assert_allclose(got, expect, rtol=1e-8, atol=1e-10 * np.abs(M).max())

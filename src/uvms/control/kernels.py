@@ -635,9 +635,15 @@ def discrete_inertia(Mm, friction, T):
     """M (T Phi^-1) of the arm's joint-space model M qdd + F qdot held over T (the decoupled
     strategy's feedback linearisation, exact over the control period: see
     DecoupledController._arm)."""
-    f = np.sqrt(friction)
+    # the symmetrising scale F^1/2; a joint without friction (a bare URDF, a model file that
+    # names none) gets a floor, 1e-9 N m s/rad, far below any drive's, instead of dividing by 0
+    # below: the map x / (1 - exp(-x)) is smooth at 0, so the result is that of F = 0 to round-off
+    # (the scale's ratios f_c / f_r stay below ~1e5). Positive frictions are used as they are.
+    n = friction.shape[0]
+    f = np.empty(n)
+    for i in range(n):
+        f[i] = math.sqrt(max(friction[i], 1e-9))
     Minv = np.linalg.inv(Mm)
-    n = f.shape[0]
     S = np.empty((n, n))
     for r in range(n):
         for c in range(n):
