@@ -14,6 +14,7 @@ import gymnasium as gym
 import numpy as np
 
 from uvms.envs.actions import actuation
+from uvms.envs.tasks import StateCache
 from uvms.episode import Task
 from uvms.errors import ConfigError
 
@@ -138,6 +139,7 @@ class _Commanded(Task):
     def __init__(self, inner: Task):
         super().__init__(getattr(inner, "config", None))
         self.inner = inner
+        self._logged = StateCache()  # the log of the last state, for a task whose log is of the state
 
     def before_step(self, action, physics):
         return action
@@ -146,6 +148,7 @@ class _Commanded(Task):
         return self.inner.contacts(model)
 
     def initialize_episode(self, physics, rng):
+        self._logged = StateCache()  # a new episode: its task's options may differ at the same state
         return self.inner.initialize_episode(physics, rng)
 
     def get_observation(self, physics):
@@ -158,6 +161,11 @@ class _Commanded(Task):
         return self.inner.get_termination(physics)
 
     def log(self, physics):
+        """The task's log; once per state when it is of the state alone (``Task.log_of_state``:
+        the environment asks at the end of a period for ``info`` and the episode again when it
+        records the next period's row). The same dict both times: read it, do not change it."""
+        if self.inner.log_of_state:
+            return self._logged.get(physics, self.inner.log)
         return self.inner.log(physics)
 
     def metrics(self, result):
@@ -407,7 +415,7 @@ class UVMSEnv(gym.Env):
         terminated = out.terminated
         truncated = not terminated and self._steps >= self.max_steps
         # the task's log columns that have a value here (a NaN "no reference" is left out)
-        logged = {k: x for k, x in self.task.log(ph).items() if not (isinstance(x, float) and math.isnan(x))}
+        logged = {k: x for k, x in self.episode.task.log(ph).items() if not (isinstance(x, float) and math.isnan(x))}
         info = {"t": ph.t, **logged, **self.actuation.state(), "reason": "; ".join(out.reasons)}
         if terminated or truncated:
             self._needs_reset = True

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from uvms.envs.tasks import Effort, StateCache, _weights, ee_state, norm
-from uvms.experiments.scenario import PushTask, parse_config
+from uvms.experiments.scenario import NO_REFERENCE, PushTask, parse_config
 
 
 @dataclass(frozen=True)
@@ -38,6 +38,7 @@ class Push(PushTask):
     # scenario keys that are also environment options: make_env gives them to the scenario, and the
     # environment takes them back from env_defaults
     scenario_keys = ("model", "duration", "dt", "control_rate", "mismatch", "current_W")
+    log_of_state = True  # its log is of the state alone (uvms.Task.log_of_state)
 
     def __init__(self, model="nessie-hdt", weights=None, **scenario):
         super().__init__(parse_config({**scenario, "model": str(model)}))
@@ -65,34 +66,38 @@ class Push(PushTask):
         self._cache = StateCache()
         self._tau = np.zeros(physics.model.nv)
         self._effort = Effort(physics.model)
+        self._force_des = np.array([cfg.force_des])
+        self._force_des.flags.writeable = False  # one array for every observation: nobody may change it
         super().initialize_episode(physics, rng)
 
     def _ee(self, physics):
-        return self._cache.get(physics, lambda ph: ee_state(self._data, ph.q, ph.v)[0])
+        """The end-effector position and the pushing force of this state, computed once per state."""
+        return self._cache.get(physics, self._of_state)
+
+    def _of_state(self, physics):
+        return ee_state(self._data, physics.q, physics.v)[0], -float(self._n_W @ physics.f_W)
 
     def before_step(self, action, physics):
         self._tau = np.asarray(action, dtype=float)
         return self._tau
 
     def get_observation(self, physics):
-        p = self._ee(physics)
+        p, f_n = self._ee(physics)
         return {**super().get_observation(physics), "p_WE": p, "error_W": self.goal - p, "goal_W": self.goal,
-                "normal_W": self._n_W, "force_des": np.array([self.config.force_des]),
-                "f_n": np.array([self.pushing_force(physics)])}
+                "normal_W": self._n_W, "force_des": self._force_des, "f_n": np.array([f_n])}
 
     def pushing_force(self, physics) -> float:
         """The force the end-effector exerts on the object along the normal, N (``f_W`` is the
         object's force on the end-effector, hence the sign)."""
-        return -float(self._n_W @ physics.f_W)
+        return self._ee(physics)[1]
 
     def log(self, physics):
         """PushTask's columns with ``f_n`` positive when pushing, as the controllers log it."""
-        f_n = self.pushing_force(physics)
-        return {**super().log(physics), "f_n": f_n, "force_active": float(f_n > 0.0)}
+        f_n = self._ee(physics)[1]
+        return {"f_n": f_n, "force_active": float(f_n > 0.0), **NO_REFERENCE}
 
     def get_reward(self, physics):
-        w, p = self.weights, self._ee(physics)
-        f_n = self.pushing_force(physics)
+        w, (p, f_n) = self.weights, self._ee(physics)
         return (-w.distance * norm(self.goal - p)
                 - w.force * abs(self.config.force_des - f_n) / self.config.force_des
                 - w.effort * self._effort(self._tau))

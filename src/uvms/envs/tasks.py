@@ -165,6 +165,8 @@ class Reach(_EndsOncePerState):
     (goal - p_WE, m), ``v_WE`` (end-effector velocity, m/s), world NED.
     """
 
+    log_of_state = True  # distance and speed of the state (uvms.Task.log_of_state)
+
     def __init__(self, goal_W=None, offset=(0.3, 0.0, 0.15), goal_noise_m: float = 0.0, radius: float = 0.05,
                  speed_tolerance: float = 0.05, hold_s: float = 2.0, max_tilt_deg: float = 30.0,
                  duration: float = 20.0, start_posture=None, weights=None):
@@ -394,6 +396,8 @@ class StationKeep(_EndsOncePerState):
     the position, body frame, m), ``attitude_error_B`` (rotation vector from the attitude to the
     start attitude, body frame, rad), ``q_ref`` and ``qdot_ref`` (the arm's reference).
     """
+
+    log_of_state = True  # errors of the state and the reference at its time (uvms.Task.log_of_state)
 
     def __init__(self, recording=None, duration: float = 30.0, servo_time_constant: float = 0.2,
                  servo_integral_time: float = 1.0,

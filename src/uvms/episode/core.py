@@ -118,10 +118,9 @@ class Physics:
             return None
 
     def _kinematics(self) -> None:
-        """The simulator's kinematics at the current state (for the log's end-effector position)."""
-        from uvms.sim.simulator import kinematics
-
-        kinematics(self.simulator._data, self.q)
+        """The simulator's kinematics at the current state (for the log's end-effector position):
+        those the measurement of this state computed, else computed here."""
+        self.simulator.ensure_kinematics(self.q)
 
 
 class Task:
@@ -131,6 +130,11 @@ class Task:
 
     ``config`` is whatever the task is built from (``uvms run --task module:Class`` passes the
     run's validated :class:`uvms.experiments.scenario.ScenarioConfig`)."""
+
+    #: Whether :meth:`log` is a function of the physics state alone (its time, ``q``, ``v`` and
+    #: what the task set at :meth:`initialize_episode`), never of the last action: an environment
+    #: then computes it once per state, for the row it records and for its step's ``info``.
+    log_of_state: bool = False
 
     def __init__(self, config: Any = None):
         self.config = config

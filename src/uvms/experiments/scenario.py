@@ -373,7 +373,7 @@ def run_scenario(cfg: ScenarioConfig | dict, progress: Callable[[float, float], 
     return ScenarioOutput(config=s.config, summary=ep.to_dict(), result=ep.result, episode=ep)
 
 
-_NO_REFERENCE = {"ref_x": float("nan"), "ref_y": float("nan"), "ref_z": float("nan")}
+NO_REFERENCE = {"ref_x": float("nan"), "ref_y": float("nan"), "ref_z": float("nan")}
 
 
 class PushTask(Task):
@@ -413,7 +413,7 @@ class PushTask(Task):
 
     def log(self, physics: Physics) -> dict[str, float]:
         f_n = float(self._n_W @ physics.f_W)
-        return {"f_n": f_n, "force_active": float(f_n > 0.0), **_NO_REFERENCE}
+        return {"f_n": f_n, "force_active": float(f_n > 0.0), **NO_REFERENCE}
 
     def metrics(self, result: EpisodeResult) -> dict:
         """The figures of docs/scenario.md (:func:`push_metrics`)."""
