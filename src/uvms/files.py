@@ -102,6 +102,32 @@ def atomic_write_text(path: str | Path, text: str) -> Path:
     return atomic_write(path, lambda p: p.write_text(text))
 
 
+def cache_dir() -> Path | None:
+    """The per-user cache folder (uvms.control.cache, uvms.model.cache): ``$UVMS_CACHE_DIR`` if
+    set, else ``$XDG_CACHE_HOME/uvms`` (default ``~/.cache/uvms``); None when ``UVMS_NO_CACHE`` is
+    set (to anything but "" or "0")."""
+    if os.environ.get("UVMS_NO_CACHE", "") not in ("", "0"):
+        return None
+    d = os.environ.get("UVMS_CACHE_DIR")
+    if d:
+        return Path(d)
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "uvms"
+
+
+def hash_sources(h, parts) -> None:
+    """Feed the hash ``h`` the name and bytes of every uvms source in ``parts`` (package-relative
+    files, or folders: every ``.py`` below them): what a cached result depends on of the code."""
+    import uvms
+
+    root = Path(uvms.__file__).parent
+    for rel in parts:
+        p = root / rel
+        for f in sorted(p.rglob("*.py")) if p.is_dir() else [p]:
+            h.update(str(f.relative_to(root)).encode())
+            h.update(f.read_bytes() if f.exists() else b"<missing>")
+
+
 # ---------------------------------------------------------------------- checks
 def _nonempty_arg(path, arg: str) -> Path:
     if path is None or not str(path).strip():

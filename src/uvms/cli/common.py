@@ -334,3 +334,42 @@ def light_exit() -> None:
 
         atexit.register(_collect_and_freeze)
         _LIGHT_EXIT.append(True)
+
+
+class Prefetch:
+    """``with Prefetch(modules):`` imports ``modules`` in a thread of their own while the block
+    runs, for a command that needs them only after it (``uvms run``: the simulation, then the
+    CSV, the rotations of its columns and the animation). The simulation spends most of its time
+    in compiled physics that releases the interpreter lock, so on a second core the imports cost
+    the command no wall time (~0.5 s of a cached ``uvms run``, measured; done after the block they
+    would add it). Leaving the block waits for the imports to finish; a module that does not
+    import is left to the command's own import, which then says why.
+
+    While the thread runs, the interpreter's switch interval is 0.5 ms (default 5 ms): when the
+    simulation comes back from its compiled physics it waits at most that long for the lock."""
+
+    SWITCH_INTERVAL_S = 5e-4
+
+    def __init__(self, modules):
+        self.modules = tuple(modules)
+        self._thread = None
+
+    def _work(self) -> None:
+        for name in self.modules:
+            try:
+                importlib.import_module(name)
+            except Exception:  # noqa: BLE001 -- the command imports it again and reports
+                pass
+
+    def __enter__(self):
+        import threading
+
+        self._interval = sys.getswitchinterval()
+        sys.setswitchinterval(min(self._interval, self.SWITCH_INTERVAL_S))
+        self._thread = threading.Thread(target=self._work, name="uvms-prefetch", daemon=True)
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self._thread.join()
+        sys.setswitchinterval(self._interval)

@@ -102,11 +102,14 @@ def scenario_from_args(args):
     """The validated ScenarioConfig of ``--config`` and the flags (flags win)."""
     from pydantic import ValidationError
 
-    from uvms.experiments.sweep import load_yaml_mapping
     from uvms.errors import format_validation_error
     from uvms.experiments.scenario import ScenarioConfig
 
-    data = load_yaml_mapping(args.config, "--config") if args.config is not None else {}
+    data = {}
+    if args.config is not None:  # (uvms.experiments.sweep, its reader, is imported only for a file)
+        from uvms.experiments.sweep import load_yaml_mapping
+
+        data = load_yaml_mapping(args.config, "--config")
     if args.config is None:
         missing = [f"--{f}" for f in REQUIRED_WITHOUT_CONFIG if getattr(args, f) is None
                    and not (f == "strategy" and args.controller is not None)]
@@ -240,10 +243,16 @@ def _run_in(folder, args, cfg, spec, task_spec, compile_notice) -> int:
     return 0 if episode.success else 1  # docs/conventions.md: exit statuses
 
 
+#: modules the outputs of a run import (timeseries.csv: pyarrow, its roll-pitch-yaw columns:
+#: SciPy's rotations; animation.html: uvms.viz.animate, Pinocchio's geometry)
+AFTER_RUN = ("scipy.spatial.transform", "pyarrow", "pyarrow.csv", "pinocchio", "uvms.viz.animate")
+
+
 def _run(cfg, setup, ctrl, label, quiet):
     """The scenario's episode, with a progress bar on stderr."""
     from tqdm import tqdm
 
+    from uvms.cli.common import Prefetch
     from uvms.experiments.scenario import run_episode
 
     bar = tqdm(total=round(cfg.duration, 1), unit="s sim", desc=label, file=sys.stderr, disable=quiet,
@@ -256,7 +265,8 @@ def _run(cfg, setup, ctrl, label, quiet):
 
     completed = False
     try:
-        episode = run_episode(setup, ctrl, progress)
+        with Prefetch(AFTER_RUN):  # what writing the outputs imports, imported while the run simulates
+            episode = run_episode(setup, ctrl, progress)
         completed = not episode.error and not episode.termination
     finally:
         if completed:  # a failure or Ctrl-C leaves the bar where the run stopped

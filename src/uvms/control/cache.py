@@ -28,27 +28,17 @@ import hashlib
 import json
 import os
 import platform
-from pathlib import Path
 from typing import Any, Callable
 
 import numpy as np
+
+from uvms.files import cache_dir, hash_sources
 
 # the sources a cached result depends on (package-relative): the optimiser, the dynamics it
 # evaluates, the model's derived quantities and the thruster sets
 CODE = ("control/capacity.py", "control/allocation.py", "control/cache.py", "dynamics", "model/model.py",
         "rotations.py")
 _SKIP_FIELDS = frozenset({"sources", "notes", "source_path", "urdf_path"})  # provenance, not numbers
-
-
-def cache_dir() -> Path | None:
-    """The cache folder, or None when ``UVMS_NO_CACHE`` is set (to anything but "" or "0")."""
-    if os.environ.get("UVMS_NO_CACHE", "") not in ("", "0"):
-        return None
-    d = os.environ.get("UVMS_CACHE_DIR")
-    if d:
-        return Path(d)
-    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    return Path(base) / "uvms"
 
 
 def _feed(h, x: Any) -> None:
@@ -100,12 +90,7 @@ def code_version() -> str:
     import uvms
 
     h = hashlib.sha256()
-    root = Path(uvms.__file__).parent
-    for rel in CODE:
-        p = root / rel
-        for f in sorted(p.rglob("*.py")) if p.is_dir() else [p]:
-            h.update(str(f.relative_to(root)).encode())
-            h.update(f.read_bytes() if f.exists() else b"<missing>")
+    hash_sources(h, CODE)
     for v in (uvms.__version__, np.__version__, scipy.__version__, numba.__version__, platform.machine()):
         h.update(f"{v};".encode())
     return h.hexdigest()

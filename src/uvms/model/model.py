@@ -614,7 +614,9 @@ def load_model(name_or_path: str | Path = "nessie-hdt", package_paths=(), xacro_
 
     Loaded models are kept per process (a Model is immutable): loading the same file again,
     unchanged (same size and modification time of the model file and its URDF), returns the
-    same object without parsing.
+    same object without parsing. They are kept on disk too (:mod:`uvms.model.cache`): a new
+    process loading an unchanged file (the same content of every file it reads) gets the same
+    model without parsing.
 
     Raises
     ------
@@ -628,7 +630,12 @@ def load_model(name_or_path: str | Path = "nessie-hdt", package_paths=(), xacro_
     hit = _LOADED.get(key)
     if hit is not None and all(_stamp(f) == st for f, st in hit[1]):
         return hit[0]
-    model = _load(path, package_paths, xacro_args)
+    from uvms.model import cache
+
+    model = cache.load(path, opts)  # the same model, kept on disk by an earlier process
+    if model is None:
+        model = _load(path, package_paths, xacro_args)
+        cache.store(path, opts, model)
     files = list(dict.fromkeys([path, *(Path(f) for f in model.sources.get("files", ()))]))
     _LOADED[key] = (model, [(f, _stamp(f)) for f in files])
     return model
