@@ -393,7 +393,7 @@ class UVMSEnv(gym.Env):
         a = np.asarray(action, dtype=float)
         if a.shape != self.action_space.shape:
             raise ValueError(f"action: expected shape {self.action_space.shape}, got {a.shape}")
-        if not np.isfinite(a).all():
+        if not math.isfinite(a @ a) and not np.isfinite(a).all():  # a NaN or Inf makes a.a one
             raise ValueError("action: expected finite numbers")
         return np.asarray(self.task.before_step(self.actuation(a), self._physics), dtype=float)
 

@@ -16,6 +16,7 @@ import numpy as np
 from uvms.dynamics import kernels as K
 from uvms.dynamics.api import _ok
 from uvms.dynamics.fastcall import Entry
+from uvms.envs.actions import _clip
 from uvms.episode import Task
 from uvms.errors import ConfigError
 from uvms.sim.simulator import kinematics
@@ -427,6 +428,7 @@ class StationKeep(_EndsOncePerState):
         self.p0 = q0[:3].copy()
         self._quat0 = q0[3:7].copy()
         self._b = np.asarray(model.joint_friction, dtype=float)
+        self._low = -model.effort_limit
         self._integral = np.zeros(model.nj)
         self._period = 1.0 / physics.simulator.control_rate
         self._cache, self._ended = StateCache(), StateCache()
@@ -441,7 +443,7 @@ class StationKeep(_EndsOncePerState):
         self._integral += e * self._period
         Ts = self.servo_time_constant
         servo = self._b * (qd_ref + e / Ts + self._integral / (Ts * self.servo_integral_time))
-        tau[6:] = np.clip(tau[6:] + servo, -model.effort_limit, model.effort_limit)
+        tau[6:] = _clip(tau[6:] + servo, self._low, model.effort_limit)
         self._tau = tau
         return tau
 
