@@ -255,6 +255,11 @@ def _run(cfg, setup, ctrl, label, quiet):
     from uvms.cli.common import Prefetch
     from uvms.experiments.scenario import run_episode
 
+    import threading
+
+    # one process draws this bar: a thread lock rather than tqdm's default one, shared between
+    # processes (its multiprocessing import and semaphore cost the command ~0.1 s)
+    tqdm.set_lock(threading.RLock())
     bar = tqdm(total=round(cfg.duration, 1), unit="s sim", desc=label, file=sys.stderr, disable=quiet,
                bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} s [{elapsed}]", mininterval=0.25)
 
