@@ -763,7 +763,7 @@ def first_compile_times() -> dict:
             t0 = time.perf_counter()
             p = subprocess.run(args, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
             wall = time.perf_counter() - t0
-            if p.returncode != 0:
+            if p.returncode not in (0, 1):  # 1: a run that ran and failed its criteria, as 1 s of this case does
                 raise RuntimeError(f"first-command bench: uvms run --strategy {strategy} failed: {p.stderr.strip()}")
             return wall, _children_cpu() - cpu0, "uvms: compiling" in p.stderr  # the compile notice (uvms.cli.common.NOTICE)
 
