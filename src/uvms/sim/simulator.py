@@ -307,7 +307,7 @@ class Simulator:
 
 def _initial_contact(sim: Simulator, q, v) -> np.ndarray:
     P, W = sim._data.P, sim._data.W
-    K.kinematics(P, W, q)
+    sim.ensure_kinematics(q)  # (and the simulator knows whose kinematics its data now holds)
     K.velocities(P, W, v)
     pe, ve, f = np.zeros(3), np.zeros(3), np.zeros(3)
     K.ee_state(P, W, v, pe, ve)
