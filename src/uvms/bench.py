@@ -714,7 +714,7 @@ def run_command_times(repeats: int = 3, mjm=None, model=None) -> dict:
 
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "run")
-        once([*RUN_ARGS, "--out", out])  # caches: kernels, feasibility, capacity posture
+        once([*RUN_ARGS, "--out", out])  # caches: kernels, feasibility, capacity posture, the model
         walls, mj = [], []
         for _ in range(repeats):
             walls.append(once([*RUN_ARGS, "--out", out]))  # same configuration: replaced
