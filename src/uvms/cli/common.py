@@ -340,10 +340,11 @@ class Prefetch:
     """``with Prefetch(modules):`` imports ``modules`` in a thread of their own while the block
     runs, for a command that needs them only after it (``uvms run``: the simulation, then the
     CSV, the rotations of its columns and the animation). The simulation spends most of its time
-    in compiled physics that releases the interpreter lock, so on a second core the imports cost
-    the command no wall time (~0.5 s of a cached ``uvms run``, measured; done after the block they
-    would add it). Leaving the block waits for the imports to finish; a module that does not
-    import is left to the command's own import, which then says why.
+    in compiled physics that releases the interpreter lock, so on a free second core the imports
+    (~0.5 s of CPU in a cached ``uvms run``) cost the command no wall time; on a machine with no
+    free core they take that time from the simulation instead (measured on the loaded 2-core
+    machine: the whole command unchanged). Leaving the block waits for the imports to finish; a
+    module that does not import is left to the command's own import, which then says why.
 
     While the thread runs, the interpreter's switch interval is 0.5 ms (default 5 ms): when the
     simulation comes back from its compiled physics it waits at most that long for the lock."""
