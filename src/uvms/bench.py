@@ -494,7 +494,9 @@ def time_env_steps(model_name: str, repeats: int) -> list[dict]:
     """Issue 14, section 4: each task's ``env.step`` (zero action) next to the physics of its
     substeps, ``Simulator.step`` from a copy of the same state with the command the step held,
     timed alternately in one loop; the ratio is the median over repeats of (sum of env.step
-    times) / (sum of physics times) of ENV_STEPS steps (paired: the machine's load hits both)."""
+    times) / (sum of physics times) of ENV_STEPS steps (paired: the machine's load hits both).
+    ``cpu_ratio`` is the same ratio of the thread's CPU time (``time.thread_time``): on a loaded
+    machine the wall times take the preemptions of whichever call was running, the CPU times not."""
     import gymnasium as gym
 
     import uvms.envs  # noqa: F401 - registers the environments
@@ -507,27 +509,30 @@ def time_env_steps(model_name: str, repeats: int) -> list[dict]:
         env.reset(seed=0)
         env.step(a)  # warm-up: compile or load the kernels
         env.reset(seed=0)
-        ratios, t_env, t_phys = [], [], []
+        ratios, cpu_ratios, t_env, t_phys = [], [], [], []
+        cpu = time.thread_time  # this thread's CPU time: what the load's preemptions leave out
         for r in range(repeats):
-            se = sp = 0.0
+            se = sp = ce = cp = 0.0
             for _ in range(ENV_STEPS):
                 q, v = env.physics.q.copy(), env.physics.v.copy()
-                t0 = time.perf_counter()
+                c0, t0 = cpu(), time.perf_counter()
                 _, _, terminated, truncated, _ = env.step(a)
-                t1 = time.perf_counter()
+                t1, c1 = time.perf_counter(), cpu()
                 tau = env.result().tau[-1].copy()  # the command the step held
-                t2 = time.perf_counter()
+                c2, t2 = cpu(), time.perf_counter()
                 sim.step(q, v, tau)
-                t3 = time.perf_counter()
-                se, sp = se + t1 - t0, sp + t3 - t2
+                t3, c3 = time.perf_counter(), cpu()
+                se, sp, ce, cp = se + t1 - t0, sp + t3 - t2, ce + c1 - c0, cp + c3 - c2
                 t_env.append(t1 - t0)
                 t_phys.append(t3 - t2)
                 if terminated or truncated:
                     env.reset(seed=r)
             ratios.append(se / sp)
+            cpu_ratios.append(ce / cp if cp > 0 else float("nan"))
         ratio = statistics.median(ratios)
         out.append(dict(task=name, env_step_s=statistics.median(t_env), physics_s=statistics.median(t_phys),
-                        ratio=ratio, substeps=sim.substeps, samples=ratios,
+                        ratio=ratio, cpu_ratio=statistics.median(cpu_ratios), substeps=sim.substeps,
+                        samples=ratios, cpu_samples=cpu_ratios,
                         target=dict(name=f"{name}: env.step <= {ENV_OVERHEAD_TARGET:.2f} x its physics", value=ratio,
                                     limit=ENV_OVERHEAD_TARGET, unit="x", passed=bool(ratio <= ENV_OVERHEAD_TARGET))))
     return out
@@ -612,7 +617,8 @@ def format_envs(envs: list | None, vector: dict | None) -> list[str]:
         lines += ["", f"environments (nessie-hdt, zero action, 10 Hz; env.step next to Simulator.step of its "
                       f"{envs[0]['substeps']} substeps, medians):"]
         lines += [f"  {e['task']:14s} env.step {_us(e['env_step_s'])}   physics {_us(e['physics_s'])}   "
-                  f"{e['ratio']:.2f} x (target <= {ENV_OVERHEAD_TARGET:.2f})" for e in envs]
+                  f"{e['ratio']:.2f} x (target <= {ENV_OVERHEAD_TARGET:.2f}; in CPU time of the thread: "
+                  f"{e.get('cpu_ratio', float('nan')):.2f} x)" for e in envs]
     if vector:
         lines += [
             f"vector env of {vector['envs']} Push (gymnasium.make_vec, whole step):",
