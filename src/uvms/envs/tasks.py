@@ -16,6 +16,7 @@ import numpy as np
 from uvms.dynamics import kernels as K
 from uvms.dynamics.api import _ok
 from uvms.dynamics.fastcall import Entry
+from uvms.envs.actions import _clip
 from uvms.episode import Task
 from uvms.errors import ConfigError
 from uvms.sim.simulator import kinematics
@@ -164,6 +165,8 @@ class Reach(_EndsOncePerState):
     Observation entries beyond the measurement: ``p_WE`` (end-effector position, m), ``error_W``
     (goal - p_WE, m), ``v_WE`` (end-effector velocity, m/s), world NED.
     """
+
+    log_of_state = True  # distance and speed of the state (uvms.Task.log_of_state)
 
     def __init__(self, goal_W=None, offset=(0.3, 0.0, 0.15), goal_noise_m: float = 0.0, radius: float = 0.05,
                  speed_tolerance: float = 0.05, hold_s: float = 2.0, max_tilt_deg: float = 30.0,
@@ -395,6 +398,8 @@ class StationKeep(_EndsOncePerState):
     start attitude, body frame, rad), ``q_ref`` and ``qdot_ref`` (the arm's reference).
     """
 
+    log_of_state = True  # errors of the state and the reference at its time (uvms.Task.log_of_state)
+
     def __init__(self, recording=None, duration: float = 30.0, servo_time_constant: float = 0.2,
                  servo_integral_time: float = 1.0,
                  max_position_error_m: float = 1.0, max_tilt_deg: float = 30.0, weights=None):
@@ -423,6 +428,7 @@ class StationKeep(_EndsOncePerState):
         self.p0 = q0[:3].copy()
         self._quat0 = q0[3:7].copy()
         self._b = np.asarray(model.joint_friction, dtype=float)
+        self._low = -model.effort_limit
         self._integral = np.zeros(model.nj)
         self._period = 1.0 / physics.simulator.control_rate
         self._cache, self._ended = StateCache(), StateCache()
@@ -437,7 +443,7 @@ class StationKeep(_EndsOncePerState):
         self._integral += e * self._period
         Ts = self.servo_time_constant
         servo = self._b * (qd_ref + e / Ts + self._integral / (Ts * self.servo_integral_time))
-        tau[6:] = np.clip(tau[6:] + servo, -model.effort_limit, model.effort_limit)
+        tau[6:] = _clip(tau[6:] + servo, self._low, model.effort_limit)
         self._tau = tau
         return tau
 
