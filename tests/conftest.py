@@ -1,12 +1,28 @@
 """Shared fixtures of the uvms test suite: the shipped model, the single-body fixture, random states."""
 from __future__ import annotations
 
+import os
+import shutil
+import tempfile
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-import uvms
+# The suite's own per-user cache (uvms.files.cache_dir, set before uvms is imported): the user's
+# ~/.cache/uvms does not fill with entries for the tests' temporary files. One folder per test run:
+# the process that starts the run chooses it, its xdist workers inherit it, and it removes it at the end.
+_OWN_CACHE = "UVMS_CACHE_DIR" not in os.environ
+if _OWN_CACHE:
+    os.environ["UVMS_CACHE_DIR"] = tempfile.mkdtemp(prefix="uvms-tests-")
+
+import uvms  # noqa: E402 -- after the cache folder is chosen
+
+
+def pytest_sessionfinish(session):
+    if _OWN_CACHE and not hasattr(session.config, "workerinput"):  # the run's own process, not a worker
+        shutil.rmtree(os.environ["UVMS_CACHE_DIR"], ignore_errors=True)
+
 
 DATA = Path(__file__).parent / "data"
 
