@@ -43,12 +43,17 @@ def oberon_meshes(tmp_path, monkeypatch):
 
 
 def reduced(pm: pin.Model, locked: dict) -> pin.Model:
-    """Pinocchio's reduced model with the joints ``locked`` at their values."""
+    """Pinocchio's reduced model with the joints ``locked`` at their values (a continuous
+    joint's coordinates are the cosine and sine of its angle)."""
     q = pin.neutral(pm)
     ids = []
     for name, value in locked.items():
         jid = pm.getJointId(name)
-        q[pm.joints[jid].idx_q] = value
+        j = pm.joints[jid]
+        if j.nq == 2:
+            q[j.idx_q:j.idx_q + 2] = np.cos(value), np.sin(value)
+        else:
+            q[j.idx_q] = value
         ids.append(jid)
     return pin.buildReducedModel(pm, ids, q)
 

@@ -38,8 +38,8 @@ from pydantic import ValidationError
 
 from uvms.errors import ModelError, format_validation_error
 from uvms.model.schema import ModelFile
-from uvms.model.urdf import (MOVING, Description, attach, captured_stderr, joint_axis, lock_joints, mimic_of,
-                             one_line, read_description, set_inertials)
+from uvms.model.urdf import (MOVING, Description, attach, captured_stderr, frd_root, joint_axis, lock_joints,
+                             mimic_of, one_line, read_description, set_inertials)
 from uvms.rotations import matrix_from_rpy, rpy_from_matrix
 
 BUILTIN_MODELS = {"nessie-hdt": "nessie_hdt.yaml", "bluerov2-alpha5": "bluerov2_alpha5.yaml"}
@@ -831,6 +831,8 @@ def _file_tree(path: Path, mf: ModelFile, urdf_path: Path) -> _Tree:
     where = str(path)
     pk = [str((path.parent / p)) for p in mf.package_paths]
     d = read_description(urdf_path, pk, mf.xacro_args)
+    if mf.root_frame == "FLU":
+        frd_root(d, where)
     for k, a in enumerate(mf.attach):
         arm_path = (path.parent / a.urdf).resolve()
         if not arm_path.is_file():

@@ -226,6 +226,8 @@ class DescriptionKeys(_Strict):
     attach: list[Attach] = Field(default_factory=list)
     locked_joints: dict[str, float] = Field(default_factory=dict, description="joint -> value, rad or m")
     inertials: dict[str, Sourced[Inertial]] = Field(default_factory=dict)
+    root_frame: Literal["FRD", "FLU"] = Field("FRD", description="axes of the URDF's root link: FRD (uvms's "
+                                              "vehicle frame) or FLU (ROS, REP 103), given an FRD frame above it")
 
 
 # ---------------------------------------------------------------------- scenario block

@@ -24,6 +24,7 @@ import copy
 import hashlib
 import math
 import os
+import re
 import tempfile
 import warnings
 import xml.etree.ElementTree as ET
@@ -214,8 +215,31 @@ def _expand_xacro(path: Path, packages: _Packages, args: dict) -> tuple[ET.Eleme
         sa._eval_find = saved
     if bad is not None:
         detail = one_line(f"{bad} {' '.join(err)}")
-        raise ModelError(f"{path}: cannot expand xacro: {detail}") from None
+        raise ModelError(f"{path}: cannot expand xacro: {_missing_arg_file(path, str(bad))}{detail}") from None
     return ET.fromstring(doc.toxml()), [Path(f) for f in dict.fromkeys(xacro.all_includes)]
+
+
+def _missing_arg_file(path: Path, message: str) -> str:
+    """What to give when xacro stopped at a file that does not exist and a xacro argument's
+    default names it (a published description's config, installed by ROS beside it): the
+    argument and the three ways to pass it; '' otherwise."""
+    m = re.search(r"No such file or directory: '([^']+)'", message)
+    if m is None:
+        return ""
+    try:
+        root = ET.parse(path).getroot()
+    except (ET.ParseError, OSError):
+        return ""
+    for el in root.iter():
+        if not str(el.tag).endswith("}arg") or "default" not in el.attrib:
+            continue
+        tail = re.sub(r"^\$\(find [^)]+\)", "", el.get("default")).lstrip("/")
+        if tail and Path(m.group(1)).as_posix().endswith(tail):
+            n = el.get("name")
+            return (f"its xacro argument '{n}' (default {el.get('default')}) names the missing file {m.group(1)}: "
+                    f"give it (model file: xacro_args: {{{n}: FILE}}; --xacro-arg {n}:=FILE; "
+                    f"load_model(..., xacro_args={{'{n}': FILE}})); ")
+    return ""
 
 
 def read_description(path, package_paths=(), xacro_args=None) -> Description:
@@ -459,6 +483,27 @@ def set_inertials(d: Description, inertials: dict, where: str) -> None:
                                              izz=(2, 2)).items()})
         d.notes.append(f"link '{name}': inertial from the model file")
         d.changed = True
+
+
+def frd_root(d: Description, where: str) -> None:
+    """Give a vehicle described in ROS's body axes (REP 103, FLU: x forward, y left, z up) the
+    FRD vehicle frame uvms works in: a new root link ``<root>_frd`` without inertial, joined to
+    the description's root link by a fixed joint turned by pi about x. The description's root
+    link, its values and its children stay as published (a frame of the merged vehicle body)."""
+    root = check_tree(d.root, d.source)
+    name = f"{root}_frd"
+    taken = {el.get("name") for el in d.root if el.tag in ("link", "joint")}
+    if name in taken or f"{name}_joint" in taken:
+        raise ModelError(f"{where}: key 'root_frame': the link or joint name '{name}' is already in "
+                         f"{d.source.name}")
+    d.root.insert(0, ET.Element("link", name=name))
+    j = ET.SubElement(d.root, "joint", name=f"{name}_joint", type="fixed")
+    ET.SubElement(j, "parent", link=name)
+    ET.SubElement(j, "child", link=root)
+    _set_origin(j, np.diag([1.0, -1.0, -1.0]), np.zeros(3))
+    d.notes.append(f"root_frame FLU: vehicle frame '{name}' (FRD) added above '{root}' (FLU), "
+                   f"turned by pi about x")
+    d.changed = True
 
 
 def attach(d: Description, arm: Description, parent: str, xyz, rpy, prefix: str, where: str) -> None:
