@@ -177,3 +177,23 @@ def test_model_init_reads_xacro_with_package_paths_and_arguments(tmp_path):
     m = uvms.load_model(out)
     assert m.mass[0] == pytest.approx(3.25, rel=1e-15)
     assert m.volume[0] == pytest.approx(0.45 * 0.33 * 0.25, rel=1e-12)
+
+
+def test_a_collada_mesh_with_a_scale_gives_its_volume(tmp_path):
+    """COLLADA (.dae, through pycollada), the format of the published BlueROV2's and Oberon 7's
+    meshes, with the URDF's scale: an icosphere of radius R written as .dae and scaled by 2
+    displaces the sphere of radius 2 R, within 1%, its centroid scaled too."""
+    import trimesh
+
+    ball = trimesh.creation.icosphere(subdivisions=4, radius=R_BALL)
+    ball.apply_translation([0.01, 0.0, 0.0])
+    (tmp_path / "ball.dae").write_bytes(trimesh.exchange.dae.export_collada(ball))
+    (tmp_path / "dae.urdf").write_text(
+        '<robot name="dae"><link name="hull"><inertial><mass value="2"/><inertia ixx="1" iyy="1" izz="1" ixy="0" '
+        'ixz="0" iyz="0"/></inertial><collision><geometry><mesh filename="ball.dae" scale="2 2 2"/></geometry>'
+        '</collision></link></robot>')
+    out = tmp_path / "dae.yaml"
+    assert main(["model-init", str(tmp_path / "dae.urdf"), "-o", str(out), "--estimate-vehicle"]) == 0
+    hull = {k: v["value"] for k, v in yaml.safe_load(out.read_text())["links"]["hull"].items()}
+    assert hull["volume"] == pytest.approx(4.0 / 3.0 * math.pi * (2 * R_BALL) ** 3, rel=0.01)
+    np.testing.assert_allclose(hull["center_of_buoyancy"], [0.02, 0.0, 0.0], atol=1e-9)
