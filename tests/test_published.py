@@ -23,8 +23,9 @@ import uvms
 from uvms.errors import ModelError
 from uvms.rotations import matrix_from_rpy
 
-from conftest import DATA
+from conftest import DATA, random_q
 from test_descriptions import OBERON, assert_matches_pinocchio, assert_refused_in_one_line, reduced
+from test_tree import _close
 
 HONU = DATA / "bluerov2_honu"
 XACRO = HONU / "bluerov2_description" / "urdf" / "bluerov2.urdf.xacro"
@@ -173,3 +174,26 @@ def test_a_short_coupled_run_states_its_outcome(meshes, tmp_path, capfd):
     err = capfd.readouterr().err
     assert rc == 1 and "Traceback" not in err
     assert err.count("\n") == 1 and "coupled: FAILED: posture: no posture holds any force" in err, err
+
+
+def test_export_urdf_of_the_composed_model_loads_back_to_the_same_tree(meshes, tmp_path, capfd):
+    """export-urdf writes the composed tree in one line on stderr; the file loads back to the
+    same mass matrix and bodies (export-urdf writes one link per body, its merged links lumped).
+    Its thruster joints, 2e-4 rad from pitch 90 deg, are where SciPy warned of gimbal lock
+    (test_rotations.py)."""
+    from uvms.cli import main
+
+    capfd.readouterr()
+    out = tmp_path / "composed.urdf"
+    assert main(["export-urdf", str(MODEL), "-o", str(out)]) == 0
+    err = capfd.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("wrote "), err
+    a, b = uvms.load_model(MODEL).rigid(), uvms.load_model(out)
+    assert a.joint_names == b.joint_names and a.body_names == b.body_names
+    q = random_q(a, np.random.default_rng(5))
+    da, db = a.create_data(), b.create_data()
+    # to 1e-9 of the largest entry: the written rpy of the thrusters' joints, 2e-4 rad from
+    # pitch 90 deg, give their rotations back to ~1e-12 only
+    _close(uvms.mass_matrix(b, db, q), uvms.mass_matrix(a, da, q), what="M")
+    for f in a.body_names:
+        _close(uvms.frame_pose(b, db, q, f), uvms.frame_pose(a, da, q, f), what=f)

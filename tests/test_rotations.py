@@ -67,3 +67,17 @@ def test_bad_quaternions_name_the_argument():
             Rt.tilt(bad)
     with pytest.raises(ValueError, match="quat: expected shape"):
         Rt.matrix_from_quat([1.0, 2.0, 3.0])
+
+
+def test_rpy_at_gimbal_lock_gives_the_matrix_back_without_a_warning():
+    """At pitch +-90 deg (the published BlueROV2's thruster joints, rpy -1.571 1.571 ...,
+    within 1e-3 of it; here exactly) the angles reproduce R to round-off, and SciPy's gimbal
+    lock warning is not passed on (export-urdf printed it)."""
+    import warnings
+
+    for rpy in ([-np.pi / 2, np.pi / 2, -np.pi / 4], [0.3, -np.pi / 2, 1.1]):
+        R = Rt.matrix_from_rpy(rpy)
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            back = Rt.rpy_from_matrix(R)
+        np.testing.assert_allclose(Rt.matrix_from_rpy(back), R, atol=1e-14)

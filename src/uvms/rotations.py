@@ -14,6 +14,8 @@ on its own; after numba has loaded SciPy's linear algebra, ~0.05 s more in a ``u
 """
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
 __all__ = ["rpy_from_quat", "quat_from_rpy", "matrix_from_rpy", "rpy_from_matrix", "matrix_from_quat",
@@ -63,9 +65,13 @@ def matrix_from_rpy(rpy) -> np.ndarray:
 
 
 def rpy_from_matrix(R) -> np.ndarray:
-    """Roll, pitch, yaw (rad) of rotation matrices (inverse of :func:`matrix_from_rpy`)."""
+    """Roll, pitch, yaw (rad) of rotation matrices (inverse of :func:`matrix_from_rpy`). At pitch
+    +-90 deg (gimbal lock) yaw is 0 and roll takes the whole turn about the vertical: the angles
+    still give R exactly, so SciPy's warning that it chose them is not passed on."""
     m = np.asarray(R, dtype=float)
-    e = _rotation().from_matrix(m.reshape(-1, 3, 3)).as_euler("ZYX")[:, ::-1]
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="Gimbal lock detected", category=UserWarning)
+        e = _rotation().from_matrix(m.reshape(-1, 3, 3)).as_euler("ZYX")[:, ::-1]
     return _out(np.ascontiguousarray(e), m.ndim == 2)
 
 

@@ -26,7 +26,6 @@ import math
 import os
 import re
 import tempfile
-import warnings
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -372,10 +371,7 @@ def _set_origin(el, R, p) -> None:
     if o is None:
         o = ET.SubElement(el, "origin")
     o.set("xyz", " ".join(f"{v:.17g}" for v in p))
-    with warnings.catch_warnings():  # at pitch +-90 deg SciPy warns; the angles still give R exactly
-        warnings.simplefilter("ignore", UserWarning)
-        rpy = rpy_from_matrix(R)
-    o.set("rpy", " ".join(f"{v:.17g}" for v in rpy))
+    o.set("rpy", " ".join(f"{v:.17g}" for v in rpy_from_matrix(R)))
 
 
 def joint_axis(j) -> np.ndarray:
