@@ -238,3 +238,23 @@ def test_feasibility_does_not_import_the_scenario():
     names = {a.name for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module for a in n.names} | {
         n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module}
     assert not any("scenario" in x for x in names), names
+
+
+def test_a_joint_without_an_effort_limit_bounds_nothing(model):
+    """A URDF joint without an effort limit (the published Oberon 7's wrist) has an infinite
+    one: it is no constraint, so the answer is that of a limit too large to bind, and the
+    optimiser's finite differences see no inf - inf (SciPy warned "invalid value" before)."""
+    import dataclasses
+
+    def with_wrist(limit):
+        eff = np.array(model.effort_limit, dtype=float)
+        eff[-1] = limit
+        eff.setflags(write=False)
+        return dataclasses.replace(model, effort_limit=eff)
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        free = F.feasible_force(with_wrist(np.inf), (2.0, 0.0, -2.0), strategy="coupled", reserve=0.0)
+    big = F.feasible_force(with_wrist(1e9), (2.0, 0.0, -2.0), strategy="coupled", reserve=0.0)
+    assert free.force_n == pytest.approx(big.force_n, rel=1e-9)
+    assert free.force_n == pytest.approx(LIM[0], rel=1e-6)

@@ -176,15 +176,20 @@ def max_contact_force(model, goal_W, normal_W=(1.0, 0.0, 0.0), *, free_attitude=
         return cache[key]
 
     act = lim_v > 0
+    # only finite limits are constraints: an unlimited axis or joint (a URDF without an effort
+    # limit) bounds nothing, and inf - inf in the finite differences would be NaN
+    act_lim, eff_lim = act & np.isfinite(lim_v), np.isfinite(eff)
     ineq, eq = [], []
     if thrusters is None:
-        ineq.append(lambda x: np.concatenate([lim_v[act] - statics(x)[1][:6][act], lim_v[act] + statics(x)[1][:6][act]]))
+        ineq.append(lambda x: np.concatenate([lim_v[act_lim] - statics(x)[1][:6][act_lim],
+                                              lim_v[act_lim] + statics(x)[1][:6][act_lim]]))
         if (~act).any():
             eq.append(lambda x: statics(x)[1][:6][~act])
     else:
         B = thrusters.matrix
         eq.append(lambda x: B @ x[-nt:] - statics(x)[1][:6])
-    ineq.append(lambda x: np.concatenate([eff - statics(x)[1][6:], eff + statics(x)[1][6:]]))
+    ineq.append(lambda x: np.concatenate([eff[eff_lim] - statics(x)[1][6:][eff_lim],
+                                          eff[eff_lim] + statics(x)[1][6:][eff_lim]]))
     ineq.append(lambda x: -(statics(x)[2] - goal) @ n - clearance)
     if vehicle_position is not None:
         eq.append(lambda x: statics(x)[3] - goal)
