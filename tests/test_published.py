@@ -197,3 +197,24 @@ def test_export_urdf_of_the_composed_model_loads_back_to_the_same_tree(meshes, t
     _close(uvms.mass_matrix(b, db, q), uvms.mass_matrix(a, da, q), what="M")
     for f in a.body_names:
         _close(uvms.frame_pose(b, db, q, f), uvms.frame_pose(a, da, q, f), what=f)
+
+
+def test_the_composed_model_in_an_ideal_fluid_keeps_its_energy(meshes):
+    """Added mass on (the vehicle's published set and the arm's estimates), no damping, lift,
+    gravity, buoyancy or friction: 1/2 v^T (M_RB + M_A) v is an invariant (Kirchhoff's ideal
+    fluid). A wrong added-mass Coriolis term or a frame error of the FLU root shows as power."""
+    model = uvms.load_model(MODEL).with_hydrodynamics(damping=False, lift=False, restoring=False,
+                                                      joint_friction=False)
+    assert model.added_mass_h.any()
+    data = model.create_data()
+    q0 = model.neutral()
+    lo, hi = model.lower, model.upper
+    fin = np.isfinite(lo) & np.isfinite(hi)
+    q0[7:][fin] = 0.5 * (lo[fin] + hi[fin])
+    v0 = np.r_[0.05, -0.03, 0.02, 0.1, -0.05, 0.08, 0.05, -0.05, 0.04, 0.03, -0.1, 0.3]
+    res = uvms.Simulator(model, control_rate=100.0, dt=1e-3).run(uvms.ZeroController(model.nv), 0.3, q0=q0, v0=v0)
+    assert np.all(res.q[:, 7:][:, fin] > lo[fin]) and np.all(res.q[:, 7:][:, fin] < hi[fin])  # no stop touched
+    assert np.all(np.abs(res.v[:, 6:]) < model.velocity_limit)  # nor the speed governor (0.085-0.26 rad/s)
+    E = np.array([uvms.kinetic_energy(model, data, q, v) for q, v in zip(res.q, res.v)])
+    assert np.abs(E - E[0]).max() < 1e-9 * E[0], (E.min(), E.max())
+    assert np.ptp(res.v[:, 6]) > 1e-3  # the coupling is exercised
