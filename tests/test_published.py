@@ -218,3 +218,13 @@ def test_the_composed_model_in_an_ideal_fluid_keeps_its_energy(meshes):
     E = np.array([uvms.kinetic_energy(model, data, q, v) for q, v in zip(res.q, res.v)])
     assert np.abs(E - E[0]).max() < 1e-9 * E[0], (E.min(), E.max())
     assert np.ptp(res.v[:, 6]) > 1e-3  # the coupling is exercised
+
+
+def test_a_config_file_argument_that_names_no_file_is_one_line(tmp_path):
+    """A relative config_file is read by xacro relative to the xacro file: given as if relative
+    to the working folder, the line names the argument, the file looked for and the rule."""
+    with pytest.raises(ModelError) as e:
+        uvms.load_model(XACRO, xacro_args={"config_file": "heavy_config.yaml"})
+    msg = str(e.value)
+    assert "\n" not in msg and "its xacro argument config_file:=heavy_config.yaml names the missing file" in msg
+    assert str(XACRO.parent / "heavy_config.yaml") in msg and "relative to the xacro file" in msg, msg

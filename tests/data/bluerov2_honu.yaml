@@ -7,7 +7,7 @@
 # What URDFs do not have is added here, each value with its source:
 #   * the vehicle (base_link, the root: its eight thrusters are merged into it, locked below):
 #     `uvms model-init` leaves a vehicle's values to fill; they are filled from von Benzon et al.
-#     2022, Table A1 (BlueROV2 Heavy, ../../shared/reference/BLUEROV2-ALPHA5.md) and, for the
+#     2022, Table A1 (BlueROV2 Heavy, ../shared/reference/BLUEROV2-ALPHA5.md) and, for the
 #     displaced volume and centre of buoyancy, from the description's own buoyancy design;
 #   * the arm links: `uvms model-init` run on the Oberon 7's primitive collision shapes (the
 #     published file with its mesh geometries removed, their files not being published with it),
@@ -37,7 +37,7 @@ links:
     volume: {value: 0.0152054, source: "the description's buoyancy design (bluerov2.urdf.xacro): rho V = total mass x (1 + 0.0002), total 12.75 + 8 x 0.344 + 0.08 (camera) = 15.582 kg, rho 1025: its collision box 0.457 x 0.575 x 0.0578632 m"}
     center_of_buoyancy: {value: [0.0, 0.0, 0.06], source: "the description's buoyancy_cob_z (its collision box centre), base_link axes (FLU: 6 cm above the origin)"}
     hydro_frame: {value: {xyz: [0.0, 0.0, 0.0], rpy: [0.0, 0.0, 0.0]}, source: "base_link (the published coefficients are about the body axes; a diagonal is the same in FLU and FRD)"}
-    added_mass: {value: [6.36, 7.12, 18.68, 0.189, 0.135, 0.222], source: "von Benzon et al. 2022, Table A1, BlueROV2 Heavy (../../shared/reference/BLUEROV2-ALPHA5.md)"}
+    added_mass: {value: [6.36, 7.12, 18.68, 0.189, 0.135, 0.222], source: "von Benzon et al. 2022, Table A1, BlueROV2 Heavy (../shared/reference/BLUEROV2-ALPHA5.md)"}
     linear_damping: {value: [13.7, 0.0, 33.0, 0.0, 0.8, 0.0], source: "von Benzon et al. 2022, Table A1, BlueROV2 Heavy"}
     quadratic_damping: {value: [141.0, 217.0, 190.0, 1.19, 0.47, 1.5], source: "von Benzon et al. 2022, Table A1, BlueROV2 Heavy"}
     lift: {value: {coefficient: 0.0, center_of_pressure: [0.0, 0.0, 0.0]}, source: "none published (a bluff open frame, no lifting body)"}

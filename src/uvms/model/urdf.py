@@ -214,17 +214,22 @@ def _expand_xacro(path: Path, packages: _Packages, args: dict) -> tuple[ET.Eleme
         sa._eval_find = saved
     if bad is not None:
         detail = one_line(f"{bad} {' '.join(err)}")
-        raise ModelError(f"{path}: cannot expand xacro: {_missing_arg_file(path, str(bad))}{detail}") from None
+        raise ModelError(f"{path}: cannot expand xacro: {_missing_arg_file(path, str(bad), args or {})}{detail}") from None
     return ET.fromstring(doc.toxml()), [Path(f) for f in dict.fromkeys(xacro.all_includes)]
 
 
-def _missing_arg_file(path: Path, message: str) -> str:
-    """What to give when xacro stopped at a file that does not exist and a xacro argument's
-    default names it (a published description's config, installed by ROS beside it): the
-    argument and the three ways to pass it; '' otherwise."""
+def _missing_arg_file(path: Path, message: str, args: dict) -> str:
+    """What to give when xacro stopped at a file that does not exist and a xacro argument names
+    it: the value given (a relative one is read relative to the xacro file that reads it), or
+    the default (a published description's config, installed by ROS beside it), with the three
+    ways to pass it; '' otherwise."""
     m = re.search(r"No such file or directory: '([^']+)'", message)
     if m is None:
         return ""
+    for n, v in args.items():
+        if str(v) and Path(m.group(1)).as_posix().endswith(Path(str(v)).as_posix().lstrip("./")):
+            return (f"its xacro argument {n}:={v} names the missing file {m.group(1)} (xacro reads a relative "
+                    f"path relative to the xacro file that reads it); ")
     try:
         root = ET.parse(path).getroot()
     except (ET.ParseError, OSError):
