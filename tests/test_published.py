@@ -110,7 +110,8 @@ def test_without_its_config_the_load_says_what_to_add(capfd):
 def test_root_frame_is_checked(tmp_path):
     f = tmp_path / "m.yaml"
     text = MODEL.read_text().replace("root_frame: FLU", "root_frame: NED")
-    f.write_text(text.replace("urdf: bluerov2_honu/", f"urdf: {HONU}/").replace("urdf: oberon7/", f"urdf: {OBERON.parent}/"))
+    text = text.replace("urdf: bluerov2_honu/", f"urdf: {HONU}/")
+    f.write_text(text.replace("urdf: oberon7/", f"urdf: {OBERON.parent}/"))
     with pytest.raises(ModelError) as e:
         uvms.load_model(f)
     assert "\n" not in str(e.value) and "root_frame" in str(e.value) and "FLU" in str(e.value), str(e.value)

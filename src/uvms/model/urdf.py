@@ -214,7 +214,8 @@ def _expand_xacro(path: Path, packages: _Packages, args: dict) -> tuple[ET.Eleme
         sa._eval_find = saved
     if bad is not None:
         detail = one_line(f"{bad} {' '.join(err)}")
-        raise ModelError(f"{path}: cannot expand xacro: {_missing_arg_file(path, str(bad), args or {})}{detail}") from None
+        hint = _missing_arg_file(path, str(bad), args or {})
+        raise ModelError(f"{path}: cannot expand xacro: {hint}{detail}") from None
     return ET.fromstring(doc.toxml()), [Path(f) for f in dict.fromkeys(xacro.all_includes)]
 
 
