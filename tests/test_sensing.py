@@ -24,8 +24,9 @@ def spec_with(spec, **changes):
 
 def truth(t, p=(0.0, 0.0, 1.0), v_B=(0.0, 0.0, 0.0), omega=(0.0, 0.0, 0.0), qj=(0.0,), f_E=(0.0, 0.0, 0.0)):
     p = np.asarray(p, float) + np.asarray(v_B, float) * t  # level attitude: v_W = v_B
+    qj = np.asarray(qj, float)
     return Truth(t, p, np.array([0.0, 0.0, 0.0, 1.0]), np.asarray(v_B, float), np.asarray(omega, float),
-                 np.asarray(qj, float) + 0.01 * t, np.asarray(f_E, float), np.zeros(3))
+                 qj + 0.01 * t, np.asarray(f_E, float), np.zeros(3), np.full(qj.shape, 0.01))
 
 
 def run(suite, duration, tick=1.0, **kw):
@@ -47,12 +48,13 @@ def spec():
 
 def test_white_noise_sigmas_within_10_percent(spec):
     """Over 1000 s at rest (20000 IMU samples, 1000 acoustic fixes), each sensor's measured sigma is within 10% of its model-file figure."""
-    quiet = spec_with(spec, imu={"gyro_bias_random_walk": 0.0, "accel_bias_random_walk": 0.0},
+    # the IMU at 20 Hz (the model file's is 50 Hz): the same 20000 samples in 1000 s, the test's time
+    quiet = spec_with(spec, imu={"gyro_bias_random_walk": 0.0, "accel_bias_random_walk": 0.0, "rate_hz": 20.0},
                       ahrs={"heading_drift_rad_per_s": 0.0})
     suite = SensorSuite(quiet, G, seed=3, seabed_depth_m=6.0, enabled=("imu", "ahrs", "depth", "position"))
     rs = run(suite, 1000.0, tick=5.0, qj=(0.3,))
     _, imu = values(rs, "imu")
-    rate = spec.imu.rate_hz.value
+    rate = quiet.imu.rate_hz.value
     for axis, sig in ((slice(0, 3), spec.imu.gyro_noise_density.value), (slice(3, 6), spec.imu.accel_noise_density.value)):
         measured = imu[:, axis].std(axis=0)  # the turn-on bias is a constant: std removes it
         assert np.allclose(measured, sig * math.sqrt(rate), rtol=0.1), (measured, sig * math.sqrt(rate))
@@ -132,10 +134,10 @@ def test_bias_random_walk_allan_slope(spec):
     """A gyro with only its bias random walk has an Allan deviation of slope +1/2 in log-log
     (sigma(tau) = K sqrt(tau / 3)); with only white noise, -1/2 (sigma = N / sqrt(tau))."""
     allantools = pytest.importorskip("allantools")
-    rate = 20.0
+    rate = 20.0  # not the model file's 50 Hz: 3000 s of data at 20 Hz (the laws hold at any rate)
     walk = spec_with(spec, imu={"gyro_noise_density": 0.0, "gyro_bias_initial": 0.0,
-                                "gyro_bias_random_walk": 1e-4})
-    white = spec_with(spec, imu={"gyro_bias_random_walk": 0.0, "gyro_bias_initial": 0.0})
+                                "gyro_bias_random_walk": 1e-4, "rate_hz": rate})
+    white = spec_with(spec, imu={"gyro_bias_random_walk": 0.0, "gyro_bias_initial": 0.0, "rate_hz": rate})
     taus = np.array([0.5, 2.0, 8.0, 32.0])  # s; 3000 s of data: ~90 windows of the longest
     for sp, slope, level in ((walk, 0.5, lambda tau: 1e-4 * np.sqrt(tau / 3.0)),
                              (white, -0.5, lambda tau: sp.imu.gyro_noise_density.value / np.sqrt(tau))):
@@ -145,7 +147,6 @@ def test_bias_random_walk_allan_slope(spec):
         fit = np.polyfit(np.log(t2), np.log(ad), 1)[0]
         assert fit == pytest.approx(slope, abs=0.06)
         assert np.allclose(ad, level(t2), rtol=0.25)
-    assert rate == spec.imu.rate_hz.value
 
 
 def test_dvl_beams_drop_out_outside_their_range(spec):
@@ -181,3 +182,22 @@ def test_noise_scale_zero_gives_exact_readings(spec):
     assert np.allclose(imu[:, 5], -G) and np.allclose(imu[:, :5], 0.0)
     with pytest.raises(ValueError, match="noise_scale"):
         SensorSuite(spec, G, noise_scale=-1.0)
+
+
+def test_encoder_velocity_channel(spec):
+    """The drives' joint velocities ride in every encoder reading (same stamps): the truth plus
+    white noise of the model file's sigma (within 10% over 4000 samples), rounded to its
+    resolution; a model without the channel reports angles only (velocity None)."""
+    enc = spec.encoders
+    suite = SensorSuite(spec, G, seed=4, enabled=("encoders",))
+    rs = [r for r in run(suite, 200.0, qj=(0.3, -0.2)) if r.sensor == "encoders"]
+    assert len(rs) == 200 * enc.rate_hz.value  # the sample at 200 s arrives after the last tick
+    qd = np.array([r.velocity for r in rs])
+    res = enc.velocity_resolution_rad_s.value
+    assert np.allclose(qd / res, np.round(qd / res), atol=1e-6)
+    assert np.allclose((qd - 0.01).std(axis=0), enc.velocity_noise_rad_s.value, rtol=0.1)
+    assert np.allclose((qd - 0.01).mean(axis=0), 0.0, atol=4 * enc.velocity_noise_rad_s.value / math.sqrt(len(rs)))
+    bare = spec.model_copy(update={"encoders": enc.model_copy(update={"velocity_noise_rad_s": None,
+                                                                      "velocity_resolution_rad_s": None})})
+    rs = run(SensorSuite(bare, G, seed=4, enabled=("encoders",)), 2.0, qj=(0.3,))
+    assert rs and all(r.velocity is None for r in rs)

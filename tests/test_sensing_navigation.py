@@ -43,7 +43,7 @@ def test_filter_is_consistent_nees_within_chi_square_bounds():
     """M seeded runs of 30 s: the run-averaged NEES (9 dof) has its mean inside the two-sided 95%
     bounds chi2(9M)/M and lies inside them at >= 70% of the ticks after the first 5 s, never above
     twice the upper bound (no overconfident episode); the NIS of each aiding sensor is near its
-    dof. Measured: mean NEES 6.6 of 9, 76% of the ticks inside (a slightly conservative filter:
+    dof. Measured: mean NEES 6.6 of 9, 71% of the ticks inside (a slightly conservative filter:
     docs/sensing.md)."""
     M = 3
     runs = [drive(seed, 30.0) for seed in range(M)]

@@ -317,6 +317,8 @@ class _Sensor(_Strict):
     @model_validator(mode="after")
     def _figures(self):
         for name in type(self).model_fields:
+            if getattr(self, name) is None:  # an optional figure left out
+                continue
             v = getattr(self, name).value
             vals = np.atleast_1d(np.asarray(v, dtype=float))
             if not np.all(np.isfinite(vals)):
@@ -384,9 +386,14 @@ class PositionSensor(_Sensor):
 
 
 class EncoderSensor(_Sensor):
-    """The arm's joint encoders: angles rounded to the resolution."""
+    """The arm's joint encoders: angles rounded to the resolution. Optionally the drives' own joint
+    velocities in the same packet (same rate and latency): white noise, then rounded to their
+    resolution. Without ``velocity_noise_rad_s`` the arm reports angles only and the navigation
+    differentiates them (docs/sensing.md)."""
 
     resolution_rad: Sourced[float]
+    velocity_noise_rad_s: Sourced[float] | None = Field(None, description="joint-velocity noise sigma, rad/s")
+    velocity_resolution_rad_s: Sourced[float] | None = Field(None, description="joint-velocity resolution, rad/s")
 
 
 

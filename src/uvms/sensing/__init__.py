@@ -48,14 +48,16 @@ class Sensing:
             self._start(truth)
         readings = self.suite.tick(truth)
         self.readings_log.extend(readings)
-        p, quat, v_B, w_B, qj, qdj, f_E = self.nav.step(t, readings)
+        e = self.nav.step(t, readings)
         self._prev = truth
         self._history = [h for h in self._history if h.t >= t - self.nav.horizon - 0.2] + [truth]
-        q_hat = np.concatenate([p, quat, qj])
-        v_hat = np.concatenate([v_B, w_B, qdj])
-        self._record(truth, q_hat, v_hat, f_E)
-        return Measurement(t=t, q=q_hat, v=v_hat, wrench_E=np.concatenate([f_E, np.zeros(3)]),
-                           readings=tuple(readings))
+        q_hat = np.concatenate([e.p_WB, e.quat_WB, e.q_joint])
+        v_hat = np.concatenate([e.v_B, e.omega_B, e.qd_joint])
+        q_odom = np.concatenate([e.p_OB, e.quat_OB, e.q_joint])
+        v_odom = np.concatenate([e.v_B_odom, e.omega_B, e.qd_joint])
+        self._record(truth, q_hat, v_hat, e.f_E, q_odom)
+        return Measurement(t=t, q=q_hat, v=v_hat, wrench_E=np.concatenate([e.f_E, np.zeros(3)]),
+                           readings=tuple(readings), q_odom=q_odom, v_odom=v_odom)
 
     def log(self) -> dict[str, float]:
         """Columns of this tick for the run's log: the estimate, its error and NEES."""
@@ -68,7 +70,7 @@ class Sensing:
         a_W = np.zeros(3)
         if self._prev is not None and t > self._prev.t:
             a_W = (R @ v[:3] - self._prev.R_WB() @ self._prev.v_B) / (t - self._prev.t)
-        return Truth(t, q[:3].copy(), quat, v[:3].copy(), v[3:6].copy(), q[7:].copy(), f_E, a_W)
+        return Truth(t, q[:3].copy(), quat, v[:3].copy(), v[3:6].copy(), q[7:].copy(), f_E, a_W, v[6:].copy())
 
     def _start(self, truth: Truth) -> None:
         """A new run: the suite restarts and the filter starts from a draw of its prior around the
@@ -103,7 +105,7 @@ class Sensing:
                 return interpolate(a, b, t)
         return hist[-1]
 
-    def _record(self, truth: Truth, q_hat, v_hat, f_E) -> None:
+    def _record(self, truth: Truth, q_hat, v_hat, f_E, q_odom) -> None:
         rpy = rpy_of(truth.R_WB())
         rpy_hat = rpy_of(Truth(0, q_hat[:3], q_hat[3:7], v_hat[:3], v_hat[3:6], q_hat[7:], f_E, f_E).R_WB())
         cols = {}
@@ -116,6 +118,8 @@ class Sensing:
         for k, name in enumerate(("u", "v", "w", "p", "q", "r")):
             cols[f"nav_{name}"] = float(v_hat[k])
             cols[f"nav_err_{name}"] = float(v_hat[k] - (truth.v_B if k < 3 else truth.omega_B)[k % 3])
+        for k, name in enumerate("xyz"):  # the odometry's position (its own frame: the world's at the start)
+            cols[f"odom_{name}"] = float(q_odom[k])
         cols["nav_f_E_x"], cols["nav_f_E_y"], cols["nav_f_E_z"] = (float(x) for x in f_E)
         cols["nav_nees"] = self.nees()
         self._log = cols

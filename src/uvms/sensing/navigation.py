@@ -7,12 +7,18 @@
   is propagated on the IMU; the covariance with filterpy's ``kalman.predict`` and every aiding
   reading (DVL, depth, attitude, acoustic position) is an update with filterpy's
   ``kalman.update`` (Joseph form) on the error state, which is then injected and reset.
+* Odometry (REP 105): a second filter of the same kind takes every reading but the absolute
+  position fixes (IMU, DVL, depth, attitude): its position is continuous and drifts slowly, the
+  frame the controllers hold still in once in contact (``Measurement.q_odom``).
 * Latency: a delayed state. The filter runs ``horizon`` seconds behind the newest tick (the
   largest latency of the aiding sensors), where every reading has arrived, and takes them in
   the order of their time stamps; the estimate handed to the controller is that state
   propagated to the tick on the buffered IMU readings.
-* Joints: the encoders through a critically damped g-h filter (filterpy's ``GHFilter``), its
-  estimate extrapolated to the tick.
+* Joints: where the arm's drives report their joint velocities (the encoders' velocity
+  channel), those velocities, and a Kalman filter of the angles (filterpy's ``KalmanFilter``,
+  one state per joint) that integrates the velocities (trapezoid) and is corrected by the
+  encoders' quantised angles (variance resolution^2 / 12), extrapolated to the tick; otherwise the encoders' angles through a critically damped g-h filter (filterpy's
+  ``GHFilter``), its estimate extrapolated to the tick.
 * Wrist force: a first-order low-pass of the readings, its bias (tare) the mean of the readings
   over the first ``tare_s`` of the run, before the approach touches anything.
 """
@@ -21,12 +27,13 @@ from __future__ import annotations
 import math
 from bisect import insort
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from filterpy.gh import GHFilter, critical_damping_parameters
-from filterpy.kalman import predict as kf_predict, update as kf_update
-from scipy.spatial.transform import Rotation
+from filterpy.kalman import KalmanFilter, predict as kf_predict, update as kf_update
 
+from uvms.sensing.kernels import exp_so3, nominal_path, nominal_step, quat_of_matrix
 from uvms.sensing.sensors import Reading, rpy_of
 
 
@@ -35,15 +42,6 @@ NX = 16  # error state: dp (3), dv (3), dtheta (3), db_g (3), db_a (3), the AHRS
 
 def skew(a) -> np.ndarray:
     return np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
-
-
-def exp_so3(phi) -> np.ndarray:
-    """Rotation matrix of the rotation vector ``phi`` (Rodrigues)."""
-    th = math.sqrt(float(phi[0] * phi[0] + phi[1] * phi[1] + phi[2] * phi[2]))
-    if th < 1e-12:
-        return np.eye(3) + skew(phi)
-    K = skew(np.asarray(phi) / th)
-    return np.eye(3) + math.sin(th) * K + (1.0 - math.cos(th)) * (K @ K)
 
 
 def log_so3(R) -> np.ndarray:
@@ -74,10 +72,15 @@ def rpy_to_world_rates(rpy) -> np.ndarray:
 class NavTuning:
     """The filter's own choices (docs/sensing.md)."""
 
-    model_accel_noise: float = 0.005  # m/s^2/sqrt(Hz): process noise beyond the IMU's own, for the truth between
-    # two control ticks being interpolated (a piecewise-linear velocity the IMU sees as piecewise-constant force)
+    model_accel_noise: float = 0.001  # m/s^2/sqrt(Hz): process noise beyond the IMU's own (about as much again),
+    # for the truth between two control ticks being interpolated (a piecewise-linear velocity the IMU sees as
+    # piecewise-constant force). 0.005 with the IMU at 20 Hz; at 50 Hz that left the filter conservative (mean
+    # NEES 5.2 of 9, 51% of the ticks inside the 95% bounds); 0.001: 6.6, 71% (tests/test_sensing_navigation.py)
     encoder_theta: float = 0.5  # g-h filter: critically damped, theta 0.5 (g = 0.75, h = 0.25) at the encoders'
     # 20 Hz: a velocity bandwidth of ~2 Hz, below the 5 Hz Nyquist of the 10 Hz controller
+    joint_rates: bool = True  # take the drives' joint velocities where the encoders report them (the g-h
+    # filter differentiates 20 Hz angles: its ~2 Hz lag limit-cycles the decoupled arm's force loop against
+    # Ke = 1e5 N/m, docs/results/sensing/sensing.md); False: differentiate the angles even so
     force_cutoff_hz: float = 5.0  # low-pass of the wrist force: the 10 Hz controller's Nyquist frequency
     tare_s: float = 1.0  # the first second of the run, out of contact: its mean force is the bias
     initial_position_sigma_m: float = 0.02  # the run starts at a surveyed launch point (a dock, a frame on the rig):
@@ -110,13 +113,14 @@ class VehicleEKF:
         self.imu: np.ndarray | None = None  # the last IMU reading taken, and its stamp
         self.imu_t = 0.0
         self.nis: list[tuple[str, float, int]] = []  # (sensor, normalised innovation squared, dof)
+        # the propagation's constant parts: F's identity, Q's rates per second (the drift's term is set per step)
+        self._F, self._Q, self._x0, self._I3, self._zero6 = np.eye(NX), np.zeros((NX, NX)), np.zeros(NX), np.eye(3), \
+            np.zeros(6)
+        self._q_rate = np.concatenate([np.zeros(3), np.full(3, self.n_a ** 2), np.full(3, self.n_g ** 2),
+                                       np.full(3, self.w_g ** 2), np.full(3, self.w_a ** 2)])
+        self._diag = np.arange(15)
 
     # ------------------------------------------------------------------ propagation
-    def _nominal(self, p, v, R, imu, dt):
-        w = imu[:3] - self.b_g
-        a_W = R @ (imu[3:] - self.b_a) + self.g_W
-        return p + v * dt + 0.5 * a_W * dt * dt, v + a_W * dt, R @ exp_so3(w * dt)
-
     def _input(self, t0: float, t1: float, held: np.ndarray, held_t: float, nxt: Reading | None) -> np.ndarray:
         """The IMU reading at the middle of [t0, t1], interpolated between the held reading and the
         next one (the midpoint rule; holding the last reading would lag the attitude by half a sample)."""
@@ -134,19 +138,16 @@ class VehicleEKF:
             return
         u = self._input(self.t, t, self.imu, self.imu_t, nxt)
         R, f = self.R, u[3:] - self.b_a
-        F = np.eye(NX)
-        F[0:3, 3:6] = np.eye(3) * dt
+        F = self._F  # the identity but for the blocks set here (the same blocks every time)
+        F[0:3, 3:6] = self._I3 * dt
         F[3:6, 6:9] = -skew(R @ f) * dt
         F[3:6, 12:15] = -R * dt
         F[6:9, 9:12] = -R * dt
-        Q = np.zeros((NX, NX))
-        Q[3:6, 3:6] = np.eye(3) * self.n_a ** 2 * dt
-        Q[6:9, 6:9] = np.eye(3) * self.n_g ** 2 * dt
-        Q[9:12, 9:12] = np.eye(3) * self.w_g ** 2 * dt
-        Q[12:15, 12:15] = np.eye(3) * self.w_a ** 2 * dt
+        Q = self._Q
+        Q[self._diag, self._diag] = self._q_rate * dt
         Q[15, 15] = 2.0 * self.heading_drift ** 2 * (self.t + 0.5 * dt) * dt  # var(d t) = d^2 t^2 grows 2 d^2 t dt
-        _, self.P = kf_predict(np.zeros(NX), self.P, F=F, Q=Q)
-        self.p, self.v, self.R = self._nominal(self.p, self.v, self.R, u, dt)
+        _, self.P = kf_predict(self._x0, self.P, F=F, Q=Q)
+        self.p, self.v, self.R = nominal_step(self.p, self.v, self.R, u, self.b_g, self.b_a, self.g_W, dt)
         self.t = t
 
     def take_imu(self, r: Reading) -> None:
@@ -154,15 +155,12 @@ class VehicleEKF:
 
     def predicted(self, imus: list[Reading], t: float):
         """(p_W, v_W, R_WB) propagated from the filter's time to ``t`` on ``imus`` (nominal only)."""
-        p, v, R, s, held, held_t = self.p, self.v, self.R, self.t, self.imu, self.imu_t
-        for r in imus:
-            if held is not None and r.stamp > s:
-                p, v, R = self._nominal(p, v, R, self._input(s, r.stamp, held, held_t, r), r.stamp - s)
-                s = r.stamp
-            held, held_t = r.value, r.stamp
-        if held is not None and t > s:
-            p, v, R = self._nominal(p, v, R, held, t - s)
-        return p, v, R
+        has = self.imu is not None
+        held = self.imu if has else self._zero6
+        stamps = np.array([r.stamp for r in imus], dtype=float)
+        values = np.array([r.value for r in imus], dtype=float).reshape(-1, 6)
+        return nominal_path(self.p, self.v, self.R, self.b_g, self.b_a, self.g_W, self.t, held, self.imu_t, has,
+                            stamps, values, float(t))
 
     # ------------------------------------------------------------------ updates
     def _correct(self, name: str, z, H, Rz) -> None:
@@ -210,6 +208,23 @@ class VehicleEKF:
         return np.concatenate([self.p, self.v, rpy_of(self.R), self.b_g, self.b_a])
 
 
+class NavEstimate(NamedTuple):
+    """The navigation's estimate at a control tick: the map estimate (every reading, the absolute
+    position fixes too) of the vehicle, its angular rate (bias-corrected gyro), the joints, the
+    tared wrist force, and the odometry estimate of the vehicle (no absolute fixes; REP 105)."""
+
+    p_WB: np.ndarray
+    quat_WB: np.ndarray  # x, y, z, w
+    v_B: np.ndarray
+    omega_B: np.ndarray
+    q_joint: np.ndarray
+    qd_joint: np.ndarray
+    f_E: np.ndarray
+    p_OB: np.ndarray  # odometry: the vehicle in the odom frame (the world frame at the start)
+    quat_OB: np.ndarray
+    v_B_odom: np.ndarray
+
+
 class Navigator:
     """Readings in, the controller's (q, v, wrench_E) out (module docstring).
 
@@ -223,6 +238,9 @@ class Navigator:
         spec = model.sensors
         self.spec, self.tuning, self.nj = spec, tuning, model.nj
         self.ekf = VehicleEKF(spec, model.gravity, x0[:3], P0, spec.dvl.xyz.value, noise_scale, tuning)
+        # the odometry (REP 105): the same filter on every reading but the absolute position fixes;
+        # continuous, its position drifting slowly
+        self.odom = VehicleEKF(spec, model.gravity, x0[:3], P0, spec.dvl.xyz.value, noise_scale, tuning)
         lat = lambda n: float(getattr(spec, n).latency_s.value) if latency_s is None else float(latency_s)  # noqa: E731
         self.horizon = max(lat(n) for n in ("imu", "ahrs", "depth", "dvl", "position"))
         s = noise_scale
@@ -234,17 +252,25 @@ class Navigator:
             self.sigma[k] = np.maximum(v, 1e-6)
         self.buffer: list[Reading] = []  # arrived, not yet taken by the filter (sorted by stamp)
         self.imu_ahead: list[Reading] = []  # IMU readings the filter has taken ... kept for the prediction
+        self.joint_rates = tuning.joint_rates and spec.encoders.velocity_noise_rad_s is not None  # drives report them
         g, h = critical_damping_parameters(tuning.encoder_theta)
         self.enc = GHFilter(x=np.array(x0[3], dtype=float), dx=np.zeros(self.nj),
                             dt=1.0 / float(spec.encoders.rate_hz.value), g=g, h=h)
         self.enc_t = 0.0
+        if self.joint_rates:  # the angles' filter on the drives' velocities
+            s_v = noise_scale * float(spec.encoders.velocity_noise_rad_s.value)
+            res = noise_scale * float(spec.encoders.resolution_rad.value)
+            kf = KalmanFilter(dim_x=self.nj, dim_z=self.nj, dim_u=self.nj)
+            kf.x = np.array(x0[3], dtype=float)
+            kf.P = np.eye(self.nj) * max(res ** 2 / 12.0, 1e-12)
+            kf.R = np.eye(self.nj) * max(res ** 2 / 12.0, 1e-12)  # noise x0: exact angles, a gain of ~1
+            self.joint_kf, self.joint_sigma_v = kf, s_v
         self.f_raw, self.f_E = None, np.zeros(3)
         self.f_t = None
         self.tare_sum, self.tare_n, self.tare = np.zeros(3), 0, None
 
-    def step(self, t: float, readings: list[Reading]):
-        """Take the readings arrived by tick ``t``; return (p_W, quat_WB, v_B, omega_B, q_joint,
-        qdot_joint, f_E), the estimate at ``t``."""
+    def step(self, t: float, readings: list[Reading]) -> "NavEstimate":
+        """Take the readings arrived by tick ``t``; return the estimate at ``t`` (NavEstimate)."""
         for r in readings:
             if r.sensor == "encoders":
                 self._encoder(r)
@@ -252,28 +278,43 @@ class Navigator:
                 self._force(r)
             else:
                 insort(self.buffer, r, key=lambda x: (x.stamp, x.sensor != "imu"))
-        ekf = self.ekf
+        ekf, odom = self.ekf, self.odom
         t_filter = t - self.horizon
         while self.buffer and self.buffer[0].stamp <= t_filter + 1e-9:
             r = self.buffer.pop(0)
-            ekf.propagate(r.stamp, r if r.sensor == "imu" else next((b for b in self.buffer if b.sensor == "imu"), None))
+            nxt = r if r.sensor == "imu" else next((b for b in self.buffer if b.sensor == "imu"), None)
+            for f in (ekf, odom):
+                f.propagate(r.stamp, nxt)
             if r.sensor == "imu":
                 ekf.take_imu(r)
-            elif r.sensor == "dvl":
-                ekf.update(r, None)
+                odom.take_imu(r)
+            elif r.sensor == "position":  # the absolute fixes: the map estimate only
+                ekf.update(r, self.sigma["position"])
             else:
-                ekf.update(r, self.sigma[r.sensor])
-        ekf.propagate(max(ekf.t, t_filter))
+                sigma = None if r.sensor == "dvl" else self.sigma[r.sensor]
+                ekf.update(r, sigma)
+                odom.update(r, sigma)
         imus = [r for r in self.buffer if r.sensor == "imu"]
-        p, v_W, R = ekf.predicted(imus, t)
+        out = []
+        for f in (ekf, odom):
+            f.propagate(max(f.t, t_filter))
+            p, v_W, R = f.predicted(imus, t)
+            out += [p, quat_of_matrix(R), R.T @ v_W]
         held = imus[-1].value if imus else ekf.imu
         omega = held[:3] - ekf.b_g if held is not None else np.zeros(3)
-        quat = Rotation.from_matrix(R).as_quat()
-        dt = t - self.enc_t
-        qj = self.enc.x + self.enc.dx * dt
-        return p, quat, R.T @ v_W, omega, qj, np.array(self.enc.dx, dtype=float), self.force_E()
+        qj = self.enc.x + self.enc.dx * (t - self.enc_t)
+        return NavEstimate(*out[:3], omega, qj, np.array(self.enc.dx, dtype=float), self.force_E(), *out[3:])
 
     def _encoder(self, r: Reading) -> None:
+        if self.joint_rates and r.velocity is not None:  # the drives' own velocities: nothing to differentiate
+            kf, qd = self.joint_kf, np.array(r.velocity, dtype=float)
+            dt = r.stamp - self.enc_t
+            if dt > 0.0:  # the angles on the velocities' trapezoid, the velocity noise as process noise
+                kf.predict(u=0.5 * (self.enc.dx + qd), B=np.eye(self.nj) * dt, F=np.eye(self.nj),
+                           Q=np.eye(self.nj) * max((self.joint_sigma_v * dt) ** 2, 1e-14))
+            kf.update(np.asarray(r.value, dtype=float))
+            self.enc.x, self.enc.dx, self.enc_t = np.array(kf.x, dtype=float), qd, r.stamp
+            return
         self.enc.dt = max(r.stamp - self.enc_t, 1e-9) if self.enc_t > 0.0 else self.enc.dt
         self.enc.update(r.value)
         self.enc_t = r.stamp

@@ -31,7 +31,9 @@ class Reading:
     ``value`` by sensor (SI): imu [omega_B (3), f_B (3)] (angular rate, specific force, body
     FRD); ahrs [roll, pitch, yaw]; depth [z] (NED, m); dvl v_D (3), the velocity of the DVL's mount
     in body axes, with ``covariance`` (3x3) from its valid beams; position p_WB (3, NED);
-    encoders the joint angles (nj); wrench the force on the end-effector in its frame E (3).
+    encoders the joint angles (nj), with ``velocity`` the drives' joint velocities (nj) where the
+    model file gives the encoders a velocity channel (None otherwise); wrench the force on the
+    end-effector in its frame E (3).
     """
 
     sensor: str
@@ -39,6 +41,7 @@ class Reading:
     arrival: float
     value: np.ndarray
     covariance: np.ndarray | None = None
+    velocity: np.ndarray | None = None
 
     def __lt__(self, other: "Reading") -> bool:  # heap order: arrival, then stamp
         return (self.arrival, self.stamp) < (other.arrival, other.stamp)
@@ -56,9 +59,15 @@ class Truth:
     q_joint: np.ndarray
     f_E: np.ndarray  # contact force on the end-effector, frame E
     a_W: np.ndarray  # linear acceleration of the vehicle origin, world (mean over the period)
+    qd_joint: np.ndarray | None = None  # joint velocities (None: not known; the encoders' velocity channel needs them)
 
     def R_WB(self) -> np.ndarray:
-        return _matrix(self.quat_WB)
+        """The attitude's rotation matrix (computed once per state; do not modify it)."""
+        R = self.__dict__.get("_R")
+        if R is None:
+            R = _matrix(self.quat_WB)
+            object.__setattr__(self, "_R", R)
+        return R
 
 
 def _matrix(quat) -> np.ndarray:
@@ -84,10 +93,16 @@ def interpolate(a: Truth, b: Truth, s: float) -> Truth:
     qa, qb = a.quat_WB, b.quat_WB
     if float(qa @ qb) < 0.0:
         qb = -qb
-    quat = (1 - w) * qa + w * qb
-    lerp = lambda x, y: (1 - w) * x + w * y  # noqa: E731
-    return Truth(s, lerp(a.p_WB, b.p_WB), quat / np.linalg.norm(quat), lerp(a.v_B, b.v_B),
-                 lerp(a.omega_B, b.omega_B), lerp(a.q_joint, b.q_joint), lerp(a.f_E, b.f_E), b.a_W)
+    u = 1 - w
+    quat = u * qa + w * qb
+    qd = None if a.qd_joint is None or b.qd_joint is None else u * a.qd_joint + w * b.qd_joint
+    return Truth(s, u * a.p_WB + w * b.p_WB, quat / math.sqrt(float(quat @ quat)), u * a.v_B + w * b.v_B,
+                 u * a.omega_B + w * b.omega_B, u * a.q_joint + w * b.q_joint, u * a.f_E + w * b.f_E, b.a_W, qd)
+
+
+def quantised(x: np.ndarray, resolution: float) -> np.ndarray:
+    """``x`` rounded to a multiple of ``resolution`` (unchanged for a resolution of 0)."""
+    return np.round(x / resolution) * resolution if resolution > 0 else np.array(x, dtype=float)
 
 
 def beam_directions(beam_angle: float) -> np.ndarray:
@@ -199,10 +214,15 @@ class SensorSuite:
         if self._prev is not None and truth.t < self._prev.t - _EPS:
             self.reset()  # a new run from an earlier time
         prev = self._prev if self._prev is not None else truth
+        seen: dict[float, Truth] = {}  # the sensors share sample times: each state interpolated once
         for name, ch in self.channels.items():
             stamps = ch.stamps_until(truth.t)
             if stamps:
-                states = [interpolate(prev, truth, s) for s in stamps]
+                states = []
+                for s in stamps:
+                    if s not in seen:
+                        seen[s] = interpolate(prev, truth, s)
+                    states.append(seen[s])
                 for r in getattr(self, "_" + name)(ch, states):
                     heapq.heappush(self._pending, r)
         self._prev = truth
@@ -251,7 +271,19 @@ class SensorSuite:
 
     def _encoders(self, ch: _Channel, states: list[Truth]) -> list[Reading]:
         res = self.value("encoders", "resolution_rad")
-        return [self._reading(ch, s, np.round(s.q_joint / res) * res if res > 0 else s.q_joint) for s in states]
+        spec = self.spec.encoders
+        out = []
+        for s in states:
+            r = self._reading(ch, s, quantised(s.q_joint, res))
+            if spec.velocity_noise_rad_s is not None:  # the drives' velocities, in the same packet
+                if s.qd_joint is None:
+                    raise ValueError("truth: the encoders' velocity channel needs the joint velocities (qd_joint)")
+                w = ch.rng.standard_normal(s.qd_joint.size)
+                qd = s.qd_joint + self.value("encoders", "velocity_noise_rad_s") * w
+                vres = self.value("encoders", "velocity_resolution_rad_s") if spec.velocity_resolution_rad_s else 0.0
+                r = Reading(r.sensor, r.stamp, r.arrival, r.value, None, quantised(qd, vres))
+            out.append(r)
+        return out
 
     def _wrench(self, ch: _Channel, states: list[Truth]) -> list[Reading]:
         sf = self.value("wrench", "force_noise_n")

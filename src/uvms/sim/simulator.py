@@ -102,7 +102,9 @@ class Measurement:
     wrist force/torque sensor: the force the environment exerts on the end-effector, in the
     end-effector frame E, [f (3), n (3)]. With sensing on (``Simulator(..., sensing=...)``),
     ``q``, ``v`` and ``wrench_E`` are the navigation's estimate and ``readings`` the sensor
-    readings that arrived since the last tick, each with its time stamp (uvms.sensing.Reading).
+    readings that arrived since the last tick, each with its time stamp (uvms.sensing.Reading),
+    and ``q_odom``/``v_odom`` the same with the vehicle from the navigation's odometry (REP 105:
+    no absolute position fixes; continuous, drifting slowly; None without sensing).
     """
 
     t: float
@@ -110,6 +112,8 @@ class Measurement:
     v: np.ndarray
     wrench_E: np.ndarray
     readings: tuple = ()
+    q_odom: np.ndarray | None = None
+    v_odom: np.ndarray | None = None
 
 
 class Controller(Protocol):

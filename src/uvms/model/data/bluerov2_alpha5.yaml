@@ -117,7 +117,7 @@ actuation:
 # figures are the chips' own; "chosen" ones are our choices where no figure was found, with the reason.
 sensors:
   imu:
-    rate_hz: {value: 20.0, source: "chosen: the truth is sampled at the 10 Hz control ticks and interpolated linearly between them, so a faster IMU would only oversample that interpolation (ArduSub itself samples the Navigator's IMU at ~1 kHz); the noise density sets the noise at any rate"}
+    rate_hz: {value: 50.0, source: "chosen: the rate the companion computer reads the IMU at (the Navigator samples it at ~1 kHz; 50 Hz is a common MAVLink IMU stream rate); the controllers take the newest gyro reading as the angular rate, up to 1/rate + latency old at a control tick: at 20 Hz that 55 ms lag destabilised the coupled strategy's passive roll once the arm's joint rates came from its drives (38 deg tilt; 5 deg at 50 Hz; docs/results/sensing/sensing.md). Between the 10 Hz control ticks the truth is interpolated linearly; the noise density sets the noise at any rate"}
     latency_s: {value: 0.005, source: "chosen: one 200 Hz autopilot loop between the sample and its output"}
     gyro_noise_density: {value: 6.98e-05, source: "data sheet: TDK ICM-20602 (the Navigator's IMU), rate noise spectral density 0.004 dps/sqrt(Hz) = 6.98e-5 rad/s/sqrt(Hz)"}
     gyro_bias_random_walk: {value: 4.0e-06, source: "chosen: not in the ICM-20602 data sheet; Kalibr's example value for a consumer MEMS IMU (gyroscope_random_walk 4e-6 rad/s^2/sqrt(Hz))"}
@@ -152,6 +152,8 @@ sensors:
     rate_hz: {value: 20.0, source: "chosen: the Reach Alpha 5's serial protocol polled for 5 joints' positions and velocities at 20 Hz"}
     latency_s: {value: 0.01, source: "chosen: one request-reply over the Alpha 5's RS-485 link"}
     resolution_rad: {value: 0.00153, source: "chosen: a 12-bit absolute encoder on the output side, 2 pi / 4096 rad"}
+    velocity_noise_rad_s: {value: 0.002, source: "chosen: the Alpha 5 reports each joint's velocity from its drive in the same serial packets as the angles (Reach's ros2_control interface, Robotic-Decision-Making-Lab/reach reach_hardware/README.md: a velocity state interface per axis); no noise figure is published: 0.002 rad/s (0.1 deg/s), the drive's velocity from its motor-side encoder averaged over the 20 Hz report period, well below the 0.03 rad/s one 1.5 mrad encoder step makes over 0.05 s"}
+    velocity_resolution_rad_s: {value: 1.4e-05, source: "chosen: a 12-bit motor-side encoder behind the 2253.54:1 gearbox (reference/BLUEROV2-ALPHA5.md) counted over the 0.05 s report period: 2 pi / 4096 / 2253.54 / 0.05 = 1.4e-5 rad/s"}
   wrench:
     rate_hz: {value: 50.0, source: "chosen: a wrist force sensor read at 50 Hz (the truth is interpolated between the 10 Hz control ticks)"}
     latency_s: {value: 0.01, source: "chosen: one read of the sensor's serial output"}

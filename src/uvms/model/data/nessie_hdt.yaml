@@ -98,7 +98,7 @@ actuation:
 # of sensors (MEMS IMU, pressure depth, a DVL, an acoustic fix), with the DVL at the vehicle origin.
 sensors:
   imu:
-    rate_hz: {value: 20.0, source: "chosen, as bluerov2-alpha5: the truth is sampled at the 10 Hz control ticks and interpolated linearly between them, so a faster IMU would only oversample that interpolation; the noise density sets the noise at any rate"}
+    rate_hz: {value: 50.0, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): the rate the companion computer reads the IMU at (the Navigator samples it at ~1 kHz; 50 Hz is a common MAVLink IMU stream rate); the controllers take the newest gyro reading as the angular rate, up to 1/rate + latency old at a control tick: at 20 Hz that 55 ms lag destabilised the coupled strategy's passive roll once the arm's joint rates came from its drives (38 deg tilt; 5 deg at 50 Hz; docs/results/sensing/sensing.md). Between the 10 Hz control ticks the truth is interpolated linearly; the noise density sets the noise at any rate"}
     latency_s: {value: 0.005, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): one 200 Hz autopilot loop between the sample and its output"}
     gyro_noise_density: {value: 6.98e-05, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): data sheet: TDK ICM-20602 (the Navigator's IMU), rate noise spectral density 0.004 dps/sqrt(Hz) = 6.98e-5 rad/s/sqrt(Hz)"}
     gyro_bias_random_walk: {value: 4.0e-06, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): not in the ICM-20602 data sheet; Kalibr's example value for a consumer MEMS IMU (gyroscope_random_walk 4e-6 rad/s^2/sqrt(Hz))"}
@@ -133,6 +133,8 @@ sensors:
     rate_hz: {value: 20.0, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): the Reach Alpha 5's serial protocol polled for 5 joints' positions and velocities at 20 Hz"}
     latency_s: {value: 0.01, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): one request-reply over the Alpha 5's RS-485 link"}
     resolution_rad: {value: 0.00153, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): a 12-bit absolute encoder on the output side, 2 pi / 4096 rad (the HDT arm's resolution is not published)"}
+    velocity_noise_rad_s: {value: 0.002, source: "chosen (the HDT arm's drives are not documented publicly): HDT's Adroit actuators are brushless servo drives with a motor-side encoder behind their gearbox, and a servo drive reports the velocity its own loop uses; the same figure as bluerov2-alpha5 (0.002 rad/s)"}
+    velocity_resolution_rad_s: {value: 1.4e-05, source: "chosen (the HDT arm's drives are not documented publicly): HDT's Adroit actuators are brushless servo drives with a motor-side encoder behind their gearbox, and a servo drive reports the velocity its own loop uses; the same figure as bluerov2-alpha5 (1.4e-5 rad/s: a 12-bit motor-side encoder behind a ~2000:1 gearbox counted over the 0.05 s report period)"}
   wrench:
     rate_hz: {value: 50.0, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): a wrist force sensor read at 50 Hz (the truth is interpolated between the 10 Hz control ticks)"}
     latency_s: {value: 0.01, source: "chosen, as bluerov2-alpha5 (no Nessie figure found): one read of the sensor's serial output"}
