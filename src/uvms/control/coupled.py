@@ -36,7 +36,7 @@ from __future__ import annotations
 import numpy as np
 
 from uvms.control import kernels as CK
-from uvms.control.estimate import ModelView
+from uvms.control.estimate import ModelView, OdometryHold
 from uvms.control.posture import PostureLaw, require_translation
 from uvms.control.sliding import smc_params
 from uvms.control.trajectory import Cycloid
@@ -62,13 +62,16 @@ class CoupledController:
         :mod:`uvms.control.sliding`.
     posture : the arm's working posture (joint angles), ``None`` (the posture at the start) or
         ``"capacity"`` (:func:`capacity_posture`).
+    odometry_hold : with sensing, hold still in contact in the odometry frame
+        (:class:`uvms.control.estimate.OdometryHold`); False: on the map estimate.
     """
 
     strategy = "coupled"
 
     def __init__(self, est_model, task, gains, period: float, normal_priority: str = "force",
-                 posture=None):
+                 posture=None, odometry_hold: bool = True):
         self.view = ModelView(est_model)
+        self.hold = OdometryHold(odometry_hold)
         self.model = est_model
         self.task = task
         self.gains = gains
@@ -113,6 +116,8 @@ class CoupledController:
 
     def reset(self, meas):
         s = self.view.snapshot(meas.q, meas.v, meas.wrench_E)
+        self.hold.reset()
+        self._log = {}
         self._tick = None
         self.smc = CK.new_smc_state()
         traj = np.zeros((3, 3))
@@ -130,6 +135,7 @@ class CoupledController:
 
     def __call__(self, meas) -> np.ndarray:
         view = self.view
+        meas = self.hold(meas, self._log.get("force_active", 0.0) > 0.5)  # in contact since the last tick
         q, v = f64(meas.q), f64(meas.v)
         ts = view.task_state(q, v)
         W = view.data.W
@@ -140,6 +146,8 @@ class CoupledController:
         tau = self._tick(*args)
         self._log = dict(zip(LOG_KEYS, self._log_buf.tolist()))
         self._log["phase"] = 2.0
+        if meas.q_odom is not None:  # with sensing: whether it holds still in the odometry frame
+            self._log["odometry_hold"] = float(self.hold.active)
         return tau
 
     def log(self) -> dict[str, float]:

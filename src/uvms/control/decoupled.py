@@ -39,7 +39,7 @@ import math
 import numpy as np
 
 from uvms.control import kernels as CK
-from uvms.control.estimate import ModelView
+from uvms.control.estimate import ModelView, OdometryHold
 from uvms.control.gains import sized_m_min, sized_pilim
 from uvms.control.posture import PostureLaw, require_translation
 from uvms.control.reach import arm_ik
@@ -139,13 +139,16 @@ class DecoupledController:
         end-effector to the goal) or ``"joint"`` (ours: a cycloid in joint space to an inverse
         kinematics solution for the goal, see _joint_ref; falls back to ``"cartesian"`` when the
         inverse kinematics fails).
+    odometry_hold : with sensing, hold still in contact in the odometry frame
+        (:class:`uvms.control.estimate.OdometryHold`); False: on the map estimate.
     """
 
     strategy = "decoupled"
 
     def __init__(self, est_model, task, gains, period: float, threshold: float | None = None,
                  normal_priority: str = "force", posture=None, decomposition: str = "distance",
-                 arm_path: str = "cartesian"):
+                 arm_path: str = "cartesian", odometry_hold: bool = True):
+        self.hold = OdometryHold(odometry_hold)
         if arm_path not in ("cartesian", "joint"):
             raise ValueError(f"arm_path: expected 'cartesian' or 'joint', got {arm_path!r}")
         self.arm_path = arm_path
@@ -192,6 +195,8 @@ class DecoupledController:
 
     def reset(self, meas):
         s = self.view.snapshot(meas.q, meas.v, meas.wrench_E)
+        self.hold.reset()
+        self._log = {}
         self._tick = None
         self._smc_reset()
         M_v = np.diag(s.M)[:6].copy()
@@ -357,6 +362,7 @@ class DecoupledController:
         when it asks (Algorithm 1's switch, the reachability test, the joint-space path's
         reference, the approach bound's bounded least-squares correction)."""
         m, view, S = self.model, self.view, self.state
+        meas = self.hold(meas, self._log.get("force_active", 0.0) > 0.5)  # in contact since the last tick
         q, v, t = f64(meas.q), f64(meas.v), float(meas.t)
         ts = view.task_state(q, v)
         D, W = self._params(), view.data.W
@@ -391,6 +397,8 @@ class DecoupledController:
                                              S.r_uf, S.r_Lam, S.r_MT, S.sc[CK.D_F_REF])
         self.pilim._last = True  # PILIM.account (thrusters) may take back this tick's integral step
         self._log = dict(zip(LOG_KEYS, log.tolist()))
+        if meas.q_odom is not None:  # with sensing: whether it holds still in the odometry frame
+            self._log["odometry_hold"] = float(self.hold.active)
         return tau
 
 

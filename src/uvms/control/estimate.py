@@ -6,6 +6,7 @@ sensor readings of :class:`uvms.sim.Measurement`.
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -88,3 +89,41 @@ class ModelView:
                                                               v, ts.h, np.asarray(wrench_E, dtype=float))
         return Snapshot(p_WE=p_WE, v_WE=v_WE, J=ts.J.copy(), Jdot_v=Jdot_v, M=ts.M.copy(), b=ts.b.copy(), R_WB=R_WB,
                         rpy=rpy, p_WA=W.pw[0] + R_WB @ m.p_parent[1], f_W=f_W)
+
+
+class OdometryHold:
+    """Where a controller holds still in contact (REP 105's map and odom frames).
+
+    With sensing on, the measurement carries two estimates of the vehicle: ``q``/``v`` on the map
+    (with the absolute position fixes: bounded error, but it jumps and wanders with every 1 Hz
+    fix) and ``q_odom``/``v_odom`` on the odometry (no fixes: continuous, drifting slowly). The
+    approach uses the map, to find the goal. From the first tick in contact on, the map-to-odom
+    offset is frozen and the controller sees the odometry shifted by it: the same pose at that
+    tick, then the odometry's smooth motion, so its references are held still in the odom frame.
+    The offset is a translation: both estimates take the same attitude readings (the AHRS), and
+    the fixes are positions only. ``enabled=False`` (or a measurement without odometry) passes the
+    map estimate through."""
+
+    def __init__(self, enabled: bool = True):
+        self.enabled = bool(enabled)
+        self.offset_W: np.ndarray | None = None
+
+    def reset(self) -> None:
+        self.offset_W = None
+
+    @property
+    def active(self) -> bool:
+        return self.offset_W is not None
+
+    def __call__(self, meas, in_contact: bool):
+        """The measurement the controller acts on: ``meas`` itself before contact, afterwards the
+        odometry shifted by the offset frozen at the first tick with ``in_contact``."""
+        if not self.enabled or getattr(meas, "q_odom", None) is None:
+            return meas
+        if self.offset_W is None:
+            if not in_contact:
+                return meas
+            self.offset_W = meas.q[:3] - meas.q_odom[:3]
+        q = np.array(meas.q_odom, dtype=float)
+        q[:3] += self.offset_W
+        return dataclasses.replace(meas, q=q, v=np.array(meas.v_odom, dtype=float))

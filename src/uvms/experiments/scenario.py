@@ -107,6 +107,11 @@ class ScenarioConfig(BaseModel):
     sensor_noise_scale: float = Field(1.0, ge=0, description="multiplies every sensor noise figure (0: exact readings)")
     sensor_latency_s: float | None = Field(None, ge=0, description="every sensor's latency, s (default: the model file's)")
     sensor_seed: int = Field(0, ge=0, description="seed of the sensors' noise")
+    sensor_joint_rates: Literal["drives", "encoders"] = Field(
+        "drives", description="the arm's joint rates: 'drives' the drives' velocity channel where the model file's "
+        "encoders have one; 'encoders' differentiated from the encoder angles (g-h filter; docs/sensing.md)")
+    odometry_hold: bool = Field(True, description="with sensors: in contact the controllers hold still in the "
+                                "navigation's odometry frame (no acoustic fixes; REP 105); false: on the map estimate")
     seabed_depth: float = Field(5.0, description="depth of a flat seabed under the scenario, world NED z, m (the DVL's "
                                 "beams range to it; ours: 5 m below the arm base at t = 0, 6.5-7 m below the vehicle)")
     strict_force: bool = Field(False, description="F_des above the strategy's feasible force at the goal is an error "
@@ -208,11 +213,12 @@ def _sensing(cfg: ScenarioConfig, plant, est, task):
     if plant.sensors is None:
         raise ConfigError(f"key 'sensors': model {plant.name!r} has no sensors: block in its model file "
                           "(docs/sensing.md)")
-    from uvms.sensing import Sensing
+    from uvms.sensing import NavTuning, Sensing
 
     planes = [(c.point_W, c.normal_W) for c in task.contacts(plant) if isinstance(c, PlaneContact)]
     return Sensing(plant, est, seed=cfg.sensor_seed, noise_scale=cfg.sensor_noise_scale,
-                   latency_s=cfg.sensor_latency_s, seabed_depth_m=cfg.seabed_depth, planes=planes)
+                   latency_s=cfg.sensor_latency_s, seabed_depth_m=cfg.seabed_depth, planes=planes,
+                   tuning=NavTuning(joint_rates=cfg.sensor_joint_rates == "drives"))
 
 
 def _block_value(model, key: str):
@@ -310,13 +316,15 @@ def strategy_controller(s: Setup):
     try:
         if cfg.strategy == "coupled":
             ctrl = CoupledController(est, task, sized_gains(cfg.gains, est, period), period,
-                                     normal_priority=cfg.normal_priority, posture=working)
+                                     normal_priority=cfg.normal_priority, posture=working,
+                                     odometry_hold=cfg.odometry_hold)
         else:
             from uvms.control.decoupled import DecoupledController  # with SciPy's optimisers: ~0.4 s
 
             ctrl = DecoupledController(est, task, cfg.gains, period, threshold=cfg.threshold,
                                        normal_priority=cfg.normal_priority, posture=working,
-                                       decomposition=cfg.decomposition, arm_path=cfg.arm_path)
+                                       decomposition=cfg.decomposition, arm_path=cfg.arm_path,
+                                       odometry_hold=cfg.odometry_hold)
     except ValueError as exc:  # a gain sized for another joint count, an axis the model lacks
         raise ConfigError(f"scenario: {exc}") from None
     if cfg.thrusters:
@@ -489,7 +497,10 @@ def push_metrics(cfg: ScenarioConfig, plant, result: Result | None,
     ref = np.column_stack([result.extra[k] for k in ("ref_x", "ref_y", "ref_z")])
     out["position_grms_m"] = grms(ref - ee)
     out["relative_position_error"] = out["position_grms_m"] / float(np.linalg.norm(goal))
-    f_n = np.asarray(result.extra["f_n"], dtype=float)
+    f_n = np.asarray(result.extra["f_n"], dtype=float)  # what the controller measured: the truth without sensors
+    if cfg.sensors != "off":  # the controller's f_n is the navigation's filtered estimate: judge the true force
+        n_W = np.asarray(contact_task(cfg).normal_W, dtype=float)
+        f_n = np.maximum(0.0, -(np.asarray(result.f_contact_W, dtype=float) @ (n_W / np.linalg.norm(n_W))))
     active = np.asarray(result.extra["force_active"]) > 0.5
     free = ~active if active.any() else np.ones_like(active)
     if active.any():

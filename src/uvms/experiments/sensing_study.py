@@ -15,7 +15,7 @@ LATENCIES_S = [0.0, 0.05, 0.1, 0.2]
 CASES = {"flexible": dict(goal=(4.0, 2.0, -3.0), stiffness=1e3), "stiff": dict(goal=(2.0, 0.0, -2.0), stiffness=1e5)}
 MODELS = {"nessie-hdt": {}, "bluerov2-alpha5": {"thrusters": True}}
 COLUMNS = ["model", "case", "strategy", "sensor_noise_scale", "sensor_latency_s", "position_grms_m", "force_grms_n",
-           "tangential_p2p_m", "force_ripple_n", "saturated_fraction", "success", "reason",
+           "tangential_p2p_m", "force_ripple_n", "max_tilt_deg", "saturated_fraction", "success", "reason",
            "nav_position_rms_m", "nav_attitude_rms_deg", "nav_velocity_rms_mps", "nav_nees_mean"]
 
 
@@ -54,11 +54,12 @@ def study_markdown(df: pd.DataFrame) -> str:
         key = "sensor_noise_scale" if exp == "sensing_noise" else "sensor_latency_s"
         lines += [f"### {model}, {case} case, {'noise scale' if exp == 'sensing_noise' else 'latency (s)'}", "",
                   f"| strategy | {key} | position GRMS (m) | force GRMS (N) | tangential p2p (m) | ripple (N) | "
-                  "nav pos RMS (m) | nav NEES | success | reason |", "|---|---|---|---|---|---|---|---|---|---|"]
+                  "tilt (deg) | nav pos RMS (m) | nav NEES | success | reason |", "|---|---|---|---|---|---|---|---|---|---|---|"]
         for _, r in g.sort_values(["strategy", key]).iterrows():
             lines.append(f"| {r['strategy']} | {fmt(r[key], 'g')} | {fmt(r['position_grms_m'], '.3f')} | "
                          f"{fmt(r['force_grms_n'], '.2f')} | {fmt(r['tangential_p2p_m'], '.4f')} | "
-                         f"{fmt(r['force_ripple_n'], '.2f')} | {fmt(r['nav_position_rms_m'], '.3f')} | "
+                         f"{fmt(r['force_ripple_n'], '.2f')} | {fmt(r['max_tilt_deg'], '.1f')} | "
+                         f"{fmt(r['nav_position_rms_m'], '.3f')} | "
                          f"{fmt(r['nav_nees_mean'], '.1f')} | {bool(r['success'])} | {r['reason'] or ''} |")
         lines.append("")
     return "\n".join(lines)
