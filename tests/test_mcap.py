@@ -130,3 +130,51 @@ def test_cli_run_writes_mcap_and_rejects_bad_sensor_flags(tmp_path, capsys):
     assert exc.value.code == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--sensor-noise-scale" in err[0]
+
+
+def test_joint_states_carry_the_drives_velocities(run):
+    """The encoders' velocity channel (the drives' joint rates) fills JointState.velocity, within
+    a few sigma of the logged true joint rates at the sample times."""
+    plant, result, msgs = run
+    js = msgs["/uvms/joint_states"]
+    sigma = plant.sensors.encoders.velocity_noise_rad_s.value
+    k = len(js) // 2
+    m = js[k].ros_msg
+    t = stamp(m)
+    i = int(np.argmin(np.abs(result.t - t)))
+    assert len(m.velocity) == plant.nj
+    if abs(result.t[i] - t) < 1e-9:  # a sample at a control tick: the log holds its truth
+        assert np.all(np.abs(np.array(m.velocity) - result.v[i, 6:]) < 6 * sigma + 1e-4)
+
+
+def test_cli_sweep_mcap_writes_each_runs_mcap(tmp_path, capsys):
+    """``uvms sweep SPEC --mcap`` writes run.mcap into every run's folder (listed in its manifest,
+    decodable); a resumed sweep keeps it; --mcap with another runner is one line, exit status 2."""
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    from uvms.cli import main
+
+    spec = tmp_path / "s.yaml"
+    spec.write_text("name: m\nbase: {strategy: coupled, goal: [2.0, 0.0, -2.0], stiffness: 1.0e+3, force_des: 50.0, "
+                    "sensors: nominal, duration: 1.0}\ngrid: {sensor_seed: [0, 1]}\n")
+    out = tmp_path / "out"
+    args = ["sweep", str(spec), "--out", str(out), "--workers", "1", "--no-progress", "--mcap"]
+    assert main(args) == 0
+    runs = sorted((out / "runs").iterdir())
+    assert len(runs) == 2
+    for d in runs:
+        assert "run.mcap" in (d / "run.json").read_text()  # in the manifest: verified on resume
+        with open(d / "run.mcap", "rb") as f:
+            topics = {ch.topic for _, ch, _, _ in make_reader(f, decoder_factories=[DecoderFactory()])
+                      .iter_decoded_messages()}
+        assert {"/tf", "/uvms/imu", "/uvms/joint_states", "/uvms/odometry/estimate"} <= topics
+    before = {d.name: (d / "run.mcap").stat().st_mtime_ns for d in runs}
+    assert main(args) == 0  # resumed: nothing runs again
+    assert {d.name: (d / "run.mcap").stat().st_mtime_ns for d in runs} == before
+    settle = tmp_path / "settle.yaml"
+    settle.write_text("name: s\nrunner: settle\nbase: {duration: 1.0}\n")
+    capsys.readouterr()
+    assert main(["sweep", str(settle), "--out", str(tmp_path / "s"), "--mcap", "--no-progress"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--mcap" in err[0]

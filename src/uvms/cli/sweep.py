@@ -22,6 +22,9 @@ def add_parser(sub):
                    help="local worker processes (default: number of CPUs; 1 runs in-process)")
     p.add_argument("--scheduler", metavar="ADDRESS", default=None,
                    help="run on a Dask distributed scheduler, e.g. tcp://host:8786 (pip install 'uvms[dask]')")
+    p.add_argument("--mcap", action="store_true",
+                   help="also write each run's run.mcap (ROS 2 messages, as uvms run --mcap; docs/sensing.md); "
+                        "scenario runner only")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--retry-failed", action="store_true", help="re-run runs recorded as errors")
     p.add_argument("--force", "--overwrite", dest="force", action="store_true",
@@ -35,6 +38,11 @@ def cmd_sweep(args) -> int:
     from uvms.files import check_output_dir
 
     spec = load_spec(args.spec)
+    if args.mcap and spec.runner != "scenario":
+        from uvms.errors import ConfigError
+
+        raise ConfigError(f"--mcap: writes the scenario runner's runs as MCAP; the specification's runner is "
+                          f"{spec.runner!r}")
     configs = expand(spec)
     out = Path(args.out) if args.out is not None else Path("sweeps") / spec.name
     check_output_dir(args.out if args.out is not None else out, "--out")
@@ -63,10 +71,15 @@ def _run(args, spec, configs, out, run_sweep) -> int:
         from uvms.cli.common import compile_notice
 
         compile_notice(warm=True)  # once here, not once per worker
+    runner, extra = spec.runner, {}
+    if getattr(args, "mcap", False):
+        from uvms.viz.mcap import scenario_mcap_runner
+
+        runner, extra = scenario_mcap_runner, {"require_files": ("run.mcap",)}
     try:
-        table = run_sweep(configs, out, runner=spec.runner, workers=args.workers, scheduler=args.scheduler,
+        table = run_sweep(configs, out, runner=runner, workers=args.workers, scheduler=args.scheduler,
                           progress=not args.no_progress, retry_failed=args.retry_failed, name=spec.name,
-                          force=args.force, spec_text=Path(args.spec).read_text())
+                          force=args.force, spec_text=Path(args.spec).read_text(), **extra)
     except KeyboardInterrupt:
         print(f"uvms sweep: interrupted; finished runs are kept in {out}, rerun the same command to resume",
               file=sys.stderr)

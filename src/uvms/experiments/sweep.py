@@ -636,6 +636,8 @@ def _runner_name(fn: Callable) -> str:
     for name, f in RUNNERS.items():
         if f is fn:
             return name
+    if isinstance(getattr(fn, "runner_name", None), str):  # a variant of a named runner (uvms sweep --mcap)
+        return fn.runner_name
     return f"{getattr(fn, '__module__', '?')}:{getattr(fn, '__qualname__', repr(fn))}"
 
 
@@ -664,8 +666,12 @@ def validate_configs(configs: list[dict], runner: str | Callable | None, source:
 def _execute(runner: Callable, config: dict) -> dict:
     """Run one configuration (in a worker); an exception becomes an error outcome."""
     t0 = time.perf_counter()
+    files: dict = {}
     try:
-        summary, ts = runner(config)
+        out = runner(config)
+        summary, ts = out[0], out[1]
+        if len(out) > 2:  # a runner's extra files, {name: bytes} (the MCAP of uvms sweep --mcap)
+            files = dict(out[2] or {})
     except (Exception, SystemExit) as exc:  # noqa: BLE001 -- recorded, the sweep goes on
         return {"summary": {}, "timeseries": None, "status": "error",
                 "error": str(exc) or type(exc).__name__, "error_type": type(exc).__name__,
@@ -681,7 +687,7 @@ def _execute(runner: Callable, config: dict) -> dict:
         error = err if isinstance(err, str) and err else "simulation diverged"
         error_type = summary.get("error_type") if isinstance(summary.get("error_type"), str) else "SimulationError"
     return {"summary": summary, "timeseries": ts, "status": status, "error": error, "error_type": error_type,
-            "wall_time_s": wall}
+            "wall_time_s": wall, "files": files}
 
 
 def _died_outcome(detail: str) -> dict:
@@ -777,6 +783,11 @@ class _Store:
             files.append(d / "timeseries.parquet")
         else:
             (d / "timeseries.parquet").unlink(missing_ok=True)
+        for fname, data in (outcome.get("files") or {}).items():  # a runner's extra files (run.mcap)
+            if Path(fname).name != fname or fname in (MANIFEST, "summary.json", "config.json", "timeseries.parquet"):
+                raise ValueError(f"runner file {fname!r}: expected a plain file name of its own")
+            atomic_write(d / fname, lambda p, b=data: Path(p).write_bytes(b))
+            files.append(d / fname)
         rec: dict = {"run_key": key, "status": outcome["status"], "error": outcome["error"],
                      "error_type": outcome["error_type"], "wall_time_s": outcome["wall_time_s"]}
         for k, v in outcome["summary"].items():
@@ -1035,6 +1046,7 @@ def run_sweep(
     name: str | None = None,
     force: bool = False,
     spec_text: str | None = None,
+    require_files: tuple[str, ...] = (),
 ):
     """Run ``configs`` (e.g. from :func:`expand`) and return the summary table.
 
@@ -1055,6 +1067,9 @@ def run_sweep(
         the runs both share are kept, the others are removed.
     spec_text : str, optional
         Written to ``out_dir/spec.yaml`` once the folder is claimed.
+    require_files : names of files every run's folder must hold (a runner that returns
+        ``(summary, timeseries, {name: bytes})`` writes them; ``uvms sweep --mcap``: ``run.mcap``):
+        a cached run without one is run again.
 
     Files are written under ``out_dir`` as described in the module docstring; the returned
     DataFrame is also written to ``out_dir/summary.csv``.
@@ -1074,12 +1089,13 @@ def run_sweep(
     lock = FolderLock(out_dir, "--out")  # a second sweep into the same folder: refused
     try:
         return _run_claimed(configs, keys, out_dir, fn, workers, scheduler, progress, retry_failed, name, force,
-                            spec_text)
+                            spec_text, tuple(require_files))
     finally:
         lock.release()
 
 
-def _run_claimed(configs, keys, out_dir, fn, workers, scheduler, progress, retry_failed, name, force, spec_text):
+def _run_claimed(configs, keys, out_dir, fn, workers, scheduler, progress, retry_failed, name, force, spec_text,
+                 require_files=()):
     removed = _claim(Path(out_dir), keys, name, _runner_name(fn), force)
     if removed:
         print(f"uvms sweep: --force: removed {len(removed)} runs of the previous sweep in {out_dir}", file=sys.stderr)
@@ -1097,7 +1113,10 @@ def _run_claimed(configs, keys, out_dir, fn, workers, scheduler, progress, retry
         rec, reason = store.cached(key)
         if reason is not None:
             recomputed.append((key, reason))
-        if rec is not None and (rec.get("status") == "ok" or (rec.get("status") == "error" and not retry_failed)):
+        missing = rec is not None and rec.get("status") == "ok" and any(
+            not (store.run_dir(key) / f).is_file() for f in require_files)
+        if rec is not None and not missing and (rec.get("status") == "ok" or (rec.get("status") == "error"
+                                                                              and not retry_failed)):
             continue
         todo.append((key, cfg))
     if recomputed:

@@ -241,10 +241,35 @@ def _readings(model, sensing) -> list:
                                                                "covariance": _cov6(c)}}
             out.append((r.arrival, 13, "/uvms/dvl", "geometry_msgs/msg/TwistWithCovarianceStamped", msg))
         elif r.sensor == "encoders":
+            qd = [] if r.velocity is None else [float(a) for a in r.velocity]  # the drives' velocities, if any
             msg = {"header": _header(t, ""), "name": list(model.joint_names), "position": [float(a) for a in x],
-                   "velocity": [], "effort": []}
+                   "velocity": qd, "effort": []}
             out.append((r.arrival, 14, "/uvms/joint_states", "sensor_msgs/msg/JointState", msg))
         elif r.sensor == "wrench":
             msg = {"header": _header(t, model.ee_frame), "wrench": {"force": _vec(x), "torque": _vec((0, 0, 0))}}
             out.append((r.arrival, 15, "/uvms/wrench", "geometry_msgs/msg/WrenchStamped", msg))
     return out
+
+
+def scenario_mcap_runner(config: dict):
+    """The sweep's scenario runner that also writes each run's MCAP (``uvms sweep --mcap``):
+    ``(summary, timeseries, {"run.mcap": bytes})``, the run as :func:`write_mcap` writes it
+    for ``uvms run --mcap``."""
+    import tempfile
+
+    from uvms.experiments.scenario import ScenarioConfig, run_episode, setup, strategy_controller
+
+    cfg = config if isinstance(config, ScenarioConfig) else ScenarioConfig.model_validate(config)
+    s = setup(cfg)
+    ep = run_episode(s, strategy_controller(s))
+    summary, result = ep.to_dict(), ep.result
+    if result is None:
+        return summary, None
+    with tempfile.TemporaryDirectory() as tmp:
+        path = write_mcap(Path(tmp) / "run.mcap", s.plant, result, sensing=s.physics.simulator.sensing)
+        data = path.read_bytes()
+    return summary, result.to_pandas(), {"run.mcap": data}
+
+
+
+scenario_mcap_runner.runner_name = "scenario"  # its sweep folders are the scenario runner's (uvms.experiments.sweep)
