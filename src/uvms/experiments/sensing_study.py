@@ -12,7 +12,7 @@ import pandas as pd
 
 NOISE_SCALES = [0.0, 1.0, 2.0, 5.0]
 LATENCIES_S = [0.0, 0.05, 0.1, 0.2]
-CASES = {"flexible": dict(goal=(4.0, 2.0, -3.0), stiffness=1e3), "stiff": dict(goal=(2.0, 0.0, -2.0), stiffness=1e5)}
+CASES = {"stiff": dict(goal=(2.0, 0.0, -2.0), stiffness=1e5), "flexible": dict(goal=(4.0, 2.0, -3.0), stiffness=1e3)}
 MODELS = {"nessie-hdt": {}, "bluerov2-alpha5": {"thrusters": True}}
 COLUMNS = ["model", "case", "strategy", "sensor_noise_scale", "sensor_latency_s", "position_grms_m", "force_grms_n",
            "tangential_p2p_m", "force_ripple_n", "max_tilt_deg", "saturated_fraction", "success", "reason",
@@ -92,14 +92,19 @@ def run_study(out, specs: list[dict] | None = None, workers: int | None = None, 
 
 
 def plot_study(df: pd.DataFrame, path) -> None:
-    """Position and force GRMS against the noise scale and the latency, one line per model, case
-    and strategy; a failed run is an open marker."""
+    """Position GRMS, force GRMS and the true end-effector's tangential excursion (the hold-still
+    metric, its 1 cm bound dashed) against the noise scale and the latency, one line per model,
+    case and strategy; a failed run is an open marker."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(2, 2, figsize=(11, 7.5))
+    from uvms.experiments.scenario import CRITERIA
+
+    metrics = {"position_grms_m": "position GRMS (m)", "force_grms_n": "force GRMS (N)",
+               "tangential_p2p_m": "tangential excursion p2p (m)"}
+    fig, axes = plt.subplots(len(metrics), 2, figsize=(11, 10.5), sharex="col")
     groups = sorted({(m, c, s) for m, c, s in zip(df["model"], df["case"], df["strategy"])})
     color = {g: f"C{i}" for i, g in enumerate(groups)}  # one colour per line in every panel
     for col, (exp, key, label) in enumerate((("sensing_noise", "sensor_noise_scale", "noise scale (x nominal)"),
@@ -107,20 +112,24 @@ def plot_study(df: pd.DataFrame, path) -> None:
         sub = df[df["experiment"] == exp]
         for (model, case, strategy), g in sub.groupby(["model", "case", "strategy"]):
             g = g.sort_values(key)
-            for row, metric in enumerate(("position_grms_m", "force_grms_n")):
+            c = color[(model, case, strategy)]
+            ls = "-" if strategy == "coupled" else "--"
+            ok = g["success"].astype(bool)
+            for row, metric in enumerate(metrics):
                 ax = axes[row, col]
-                c = color[(model, case, strategy)]
-                ax.plot(g[key], g[metric], "-", color=c, label=f"{model} {case} {strategy}")
-                ok = g["success"].astype(bool)
+                ax.plot(g[key], g[metric], ls, color=c, label=f"{model} {case} {strategy}")
                 ax.plot(g[key][ok], g[metric][ok], "o", color=c)
                 ax.plot(g[key][~ok], g[metric][~ok], "o", mfc="none", color=c)
-                ax.set_xlabel(label)
-                ax.set_ylabel({"position_grms_m": "position GRMS (m)", "force_grms_n": "force GRMS (N)"}[metric])
-                ax.set_yscale("log")
-                ax.grid(True, which="both", alpha=0.3)
+        for row, metric in enumerate(metrics):
+            ax = axes[row, col]
+            ax.set_ylabel(metrics[metric])
+            ax.set_yscale("log")
+            ax.grid(True, which="both", alpha=0.3)
+        axes[-1, col].set_xlabel(label)
+        axes[2, col].axhline(CRITERIA.tangential_p2p_m, color="k", ls=":", lw=1)
     axes[0, 0].legend(fontsize=7)
-    axes[0, 1].legend(fontsize=7)
-    fig.suptitle("The paper's strategies under real sensing (filled: success, open: failed)")
+    fig.suptitle("The paper's strategies under real sensing (filled: success, open: failed; dotted: the 1 cm "
+                 "hold-still bound)", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
