@@ -15,9 +15,7 @@
   the order of their time stamps; the estimate handed to the controller is that state
   propagated to the tick on the buffered IMU readings.
 * Joints: where the arm's drives report their joint velocities (the encoders' velocity
-  channel), those velocities, and a Kalman filter of the angles (filterpy's ``KalmanFilter``,
-  one state per joint) that integrates the velocities (trapezoid) and is corrected by the
-  encoders' quantised angles (variance resolution^2 / 12), extrapolated to the tick; otherwise the encoders' angles through a critically damped g-h filter (filterpy's
+  channel), those velocities and the latest angles extrapolated to the tick on them; otherwise the encoders' angles through a critically damped g-h filter (filterpy's
   ``GHFilter``), its estimate extrapolated to the tick.
 * Wrist force: a first-order low-pass of the readings, its bias (tare) the mean of the readings
   over the first ``tare_s`` of the run, before the approach touches anything.
@@ -31,7 +29,7 @@ from typing import NamedTuple
 
 import numpy as np
 from filterpy.gh import GHFilter, critical_damping_parameters
-from filterpy.kalman import KalmanFilter, predict as kf_predict, update as kf_update
+from filterpy.kalman import predict as kf_predict, update as kf_update
 
 from uvms.sensing.kernels import exp_so3, nominal_path, nominal_step, quat_of_matrix
 from uvms.sensing.sensors import Reading, rpy_of
@@ -257,14 +255,6 @@ class Navigator:
         self.enc = GHFilter(x=np.array(x0[3], dtype=float), dx=np.zeros(self.nj),
                             dt=1.0 / float(spec.encoders.rate_hz.value), g=g, h=h)
         self.enc_t = 0.0
-        if self.joint_rates:  # the angles' filter on the drives' velocities
-            s_v = noise_scale * float(spec.encoders.velocity_noise_rad_s.value)
-            res = noise_scale * float(spec.encoders.resolution_rad.value)
-            kf = KalmanFilter(dim_x=self.nj, dim_z=self.nj, dim_u=self.nj)
-            kf.x = np.array(x0[3], dtype=float)
-            kf.P = np.eye(self.nj) * max(res ** 2 / 12.0, 1e-12)
-            kf.R = np.eye(self.nj) * max(res ** 2 / 12.0, 1e-12)  # noise x0: exact angles, a gain of ~1
-            self.joint_kf, self.joint_sigma_v = kf, s_v
         self.f_raw, self.f_E = None, np.zeros(3)
         self.f_t = None
         self.tare_sum, self.tare_n, self.tare = np.zeros(3), 0, None
@@ -307,13 +297,7 @@ class Navigator:
 
     def _encoder(self, r: Reading) -> None:
         if self.joint_rates and r.velocity is not None:  # the drives' own velocities: nothing to differentiate
-            kf, qd = self.joint_kf, np.array(r.velocity, dtype=float)
-            dt = r.stamp - self.enc_t
-            if dt > 0.0:  # the angles on the velocities' trapezoid, the velocity noise as process noise
-                kf.predict(u=0.5 * (self.enc.dx + qd), B=np.eye(self.nj) * dt, F=np.eye(self.nj),
-                           Q=np.eye(self.nj) * max((self.joint_sigma_v * dt) ** 2, 1e-14))
-            kf.update(np.asarray(r.value, dtype=float))
-            self.enc.x, self.enc.dx, self.enc_t = np.array(kf.x, dtype=float), qd, r.stamp
+            self.enc.x, self.enc.dx, self.enc_t = np.array(r.value, dtype=float), np.array(r.velocity), r.stamp
             return
         self.enc.dt = max(r.stamp - self.enc_t, 1e-9) if self.enc_t > 0.0 else self.enc.dt
         self.enc.update(r.value)
