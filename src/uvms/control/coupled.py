@@ -146,7 +146,7 @@ class CoupledController:
         tau = self._tick(*args)
         self._log = dict(zip(LOG_KEYS, self._log_buf.tolist()))
         self._log["phase"] = 2.0
-        if meas.q_odom is not None:  # with sensing: whether it holds still in the odometry frame
+        if getattr(meas, "q_odom", None) is not None:  # with sensing: whether it holds still in the odometry frame
             self._log["odometry_hold"] = float(self.hold.active)
         return tau
 

@@ -397,7 +397,7 @@ class DecoupledController:
                                              S.r_uf, S.r_Lam, S.r_MT, S.sc[CK.D_F_REF])
         self.pilim._last = True  # PILIM.account (thrusters) may take back this tick's integral step
         self._log = dict(zip(LOG_KEYS, log.tolist()))
-        if meas.q_odom is not None:  # with sensing: whether it holds still in the odometry frame
+        if getattr(meas, "q_odom", None) is not None:  # with sensing: whether it holds still in the odometry frame
             self._log["odometry_hold"] = float(self.hold.active)
         return tau
 
