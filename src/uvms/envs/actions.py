@@ -47,6 +47,9 @@ class GeneralizedActuation:
     """``"generalized"`` actions: ``tau = clip(a) * scale`` (see the module docstring)."""
 
     kind = "generalized"
+    #: No state between periods: a call on an (N, nv) array of N environments' actions is N calls
+    #: on its rows, bit for bit (elementwise operations), so a vector of environments calls it once.
+    stateless = True
 
     def __init__(self, model, period: float, normalize: bool = True):
         self.limits = np.concatenate([_finite_limits("vehicle_force_limits", model.vehicle_force_limits, model),
@@ -71,6 +74,7 @@ class ThrusterCommands:
     """``"thrusters"`` actions on the plant's thrusters (see the module docstring)."""
 
     kind = "thrusters"
+    stateless = False  # the thrusters' response: one call per environment
 
     def __init__(self, model, period: float, normalize: bool = True):
         from uvms.control.allocation import thruster_set

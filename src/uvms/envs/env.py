@@ -395,7 +395,13 @@ class UVMSEnv(gym.Env):
             raise ValueError(f"action: expected shape {self.action_space.shape}, got {a.shape}")
         if not math.isfinite(a @ a) and not np.isfinite(a).all():  # a NaN or Inf makes a.a one
             raise ValueError("action: expected finite numbers")
-        return np.asarray(self.task.before_step(self.actuation(a), self._physics), dtype=float)
+        return self.task_command(self.actuation(a))
+
+    def task_command(self, tau) -> np.ndarray:
+        """The generalised command of the actuated (checked, clipped, scaled) action ``tau``: the
+        task's ``before_step``. A vector of environments actuates all its actions at once, then
+        calls this per environment."""
+        return np.asarray(self.task.before_step(tau, self._physics), dtype=float)
 
     def step(self, action):
         return self.finish(self.command(action))

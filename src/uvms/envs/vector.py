@@ -23,6 +23,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
@@ -112,11 +113,7 @@ class UVMSVectorEnv(VectorEnv):
         rewards = np.zeros(n)
         terminated = np.zeros(n, dtype=bool)
         truncated = np.zeros(n, dtype=bool)
-        infos: dict = {}
-        taus = np.zeros((n, self.envs[0].plant.nv))
-        for i, env in enumerate(self.envs):
-            if not self._autoreset[i]:
-                taus[i] = env.command(actions[i])
+        taus = self._commands(actions)
         if self._batch is not None:
             q = np.array([env.physics.q for env in self.envs])
             v = np.array([env.physics.v for env in self.envs])
@@ -125,17 +122,75 @@ class UVMSVectorEnv(VectorEnv):
                 if not self._autoreset[i] and rc[i] == 0:  # a failed period is integrated again, and raises
                     env.simulator.preset(q[i], v[i], f_W[i])
         same = self.autoreset_mode == AutoresetMode.SAME_STEP
+        env_infos: list = [None] * n
+        final: list = [None] * n
         for i, env in enumerate(self.envs):
             if self._autoreset[i]:
-                obs[i], info = self._reset_one(i)
+                obs[i], env_infos[i] = self._reset_one(i)
             else:
                 obs[i], rewards[i], terminated[i], truncated[i], info = env.finish(taus[i])
                 if same and (terminated[i] or truncated[i]):  # as Gymnasium's SyncVectorEnv
-                    infos = self._add_info(infos, {"final_obs": obs[i].copy(), "final_info": info}, i)
+                    final[i] = {"final_obs": obs[i].copy(), "final_info": info}
                     obs[i], info = self._reset_one(i)
-            infos = self._add_info(infos, info, i)
+                env_infos[i] = info
+        infos = self._gather_infos(final)
+        infos = self._gather_infos(env_infos, infos)
         self._autoreset = (terminated | truncated) & (not same)
         return obs, rewards, terminated, truncated, infos
+
+    def _commands(self, actions: np.ndarray) -> np.ndarray:
+        """Every stepping environment's command (N, nv; zero for one about to reset). The actions
+        are checked all at once before any task sees its own (a bad action changes no
+        environment); a stateless actuation (``"generalized"``) acts on all N rows in one call
+        (elementwise: row i is ``env.actuation(actions[i])`` bit for bit), then each task's
+        ``before_step`` (:meth:`UVMSEnv.task_command`)."""
+        live = np.flatnonzero(~self._autoreset)
+        for i in live:
+            if self.envs[i]._needs_reset:
+                raise gym.error.ResetNeeded(f"step: environment {i} needs reset() (its episode ended)")
+        bad = ~np.isfinite(actions[live]).all(axis=1)
+        if bad.any():
+            raise ValueError(f"actions[{int(live[np.argmax(bad)])}]: expected finite numbers")
+        taus = np.zeros((self.num_envs, self.envs[0].plant.nv))
+        first = self.envs[0].actuation
+        actuated = first(actions) if first.stateless else None
+        for i in live:
+            env = self.envs[i]
+            taus[i] = env.task_command(actuated[i] if actuated is not None else env.actuation(actions[i]))
+        return taus
+
+    def _gather_infos(self, env_infos: list, infos: dict | None = None) -> dict:
+        """The N environments' ``info`` dicts (None: no info) as one, as ``VectorEnv._add_info``
+        called per environment makes it: per key an array over the environments (its dtype from
+        the first environment that has the key) and the mask ``_key``. A scalar key is gathered in
+        one assignment over the environments that have it; a nested dict or ``final_obs`` goes
+        through ``_add_info``."""
+        infos = {} if infos is None else infos
+        columns: dict = {}
+        for i, info in enumerate(env_infos):
+            if info is not None:
+                for key, value in info.items():
+                    columns.setdefault(key, []).append((i, value))
+        n = self.num_envs
+        for key, rows in columns.items():
+            value = rows[0][1]
+            scalar = type(value) in (int, float, bool) or isinstance(value, np.number)
+            if key in infos or not (scalar or isinstance(value, str)):
+                for i, v in rows:
+                    infos = self._add_info(infos, {key: v}, i)
+                continue
+            idx = [i for i, _ in rows]
+            if scalar:
+                array = np.zeros(n, dtype=type(value))
+                array[idx] = [v for _, v in rows]
+            else:  # an object array, as _add_info makes one for a string
+                array = np.full(n, fill_value=None, dtype=object)
+                for i, v in rows:
+                    array[i] = v
+            mask = np.zeros(n, dtype=np.bool_)
+            mask[idx] = True
+            infos[key], infos[f"_{key}"] = array, mask
+        return infos
 
     def render(self):
         return tuple(env.render() for env in self.envs)
