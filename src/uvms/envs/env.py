@@ -409,15 +409,22 @@ class UVMSEnv(gym.Env):
     def finish(self, tau):
         """The period with the command ``tau`` (from :meth:`command`): the episode's step and the
         five values of ``step``."""
-        out = self.episode.step(tau)
+        return self.conclude(self.episode.step(tau))
+
+    def conclude(self, out, obs=None, reward=None):
+        """The five values of ``step`` from the episode's step ``out``; ``obs`` (the flat
+        observation) and ``reward`` when the caller computed them (``Episode.step(observe=False)``:
+        a vector of environments, the task's ``batch_observation_reward``)."""
         self.simulator.clear()  # a preset period not taken (a command the physics refused) is gone
         ph = self._physics
         self._steps += 1
         if ph.error is not None:  # the last finite observation stays; the period is penalised
             reward = -self.divergence_penalty
-        else:
+        elif obs is None:
             reward = out.reward
             self._obs = self._flat(out.observation)
+        else:
+            self._obs = obs
         terminated = out.terminated
         truncated = not terminated and self._steps >= self.max_steps
         # the task's log columns that have a value here (a NaN "no reference" is left out)

@@ -5,7 +5,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uvms.envs.tasks import Effort, StateCache, _weights, ee_state, norm
+from uvms.envs.tasks import Effort, StateCache, _weights, ee_state, measured_batch, norm, row_norms
 from uvms.experiments.scenario import NO_REFERENCE, PushTask, parse_config
 
 
@@ -101,3 +101,23 @@ class Push(PushTask):
         return (-w.distance * norm(self.goal - p)
                 - w.force * abs(self.config.force_des - f_n) / self.config.force_des
                 - w.effort * self._effort(self._tau))
+
+    @staticmethod
+    def batch_observation_reward(tasks, physics):
+        """:meth:`get_observation` and :meth:`get_reward` of N tasks at their physics at once
+        (uvms.envs.vector): the observation entries as (N, ...) arrays and the rewards (N,), bit
+        for bit those of the per-task calls. The end-effector states stay per task (compiled
+        kinematics, cached per state for the log); the rest is arithmetic over the arrays."""
+        obs = measured_batch(physics)
+        ee = [t._ee(ph) for t, ph in zip(tasks, physics)]
+        p = np.array([x[0] for x in ee])
+        f_n = np.array([x[1] for x in ee])
+        goal = np.array([t.goal for t in tasks])
+        force_des = np.array([t.config.force_des for t in tasks])
+        error = goal - p
+        obs.update(p_WE=p, error_W=error, goal_W=goal, normal_W=np.array([t._n_W for t in tasks]),
+                   force_des=force_des, f_n=f_n)
+        w = np.array([(t.weights.distance, t.weights.force, t.weights.effort) for t in tasks])
+        effort = tasks[0]._effort.rows(np.array([t._tau for t in tasks]))  # one model's limits for all
+        reward = -w[:, 0] * row_norms(error) - w[:, 1] * np.abs(force_des - f_n) / force_des - w[:, 2] * effort
+        return obs, reward

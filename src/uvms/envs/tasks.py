@@ -65,6 +65,27 @@ class Effort:
         e = (np.asarray(tau)[self.actuated] / self.limits) ** 2
         return float(e.sum() / e.size)  # np.mean's own sum and division, without its dispatch
 
+    def rows(self, taus) -> np.ndarray:
+        """The effort of each row of ``taus`` (N, nv), bit for bit the calls on the rows: the
+        elementwise part over the array, then each row's own sum (a sum along axis 1 adds in
+        another order than NumPy's pairwise sum of one row and can differ in the last bit)."""
+        e = (np.asarray(taus)[:, self.actuated] / self.limits) ** 2
+        return np.array([r.sum() for r in e]) / e.shape[1]
+
+
+def row_norms(x) -> np.ndarray:
+    """The :func:`norm` of each row of ``x`` (N, 3) at once, bit for bit (``x.dot(x)`` of three
+    numbers adds their squares in order, as this sum along the rows does)."""
+    return np.sqrt((x * x).sum(axis=1))
+
+
+def measured_batch(physics) -> dict:
+    """``Task.get_observation``'s default entries (the measurement's ``t``, ``q``, ``v``,
+    ``wrench_E``) of a sequence of physics, each stacked over them: (N, ...) arrays."""
+    meas = [ph.measurement() for ph in physics]
+    return {"t": np.array([m.t for m in meas]), "q": np.array([m.q for m in meas]),
+            "v": np.array([m.v for m in meas]), "wrench_E": np.array([m.wrench_E for m in meas])}
+
 
 def tilt_deg(quat) -> float:
     """The vehicle's tilt from upright, deg (uvms.rotations.tilt from the quaternion's R[2, 2]:

@@ -74,6 +74,11 @@ class UVMSVectorEnv(VectorEnv):
         sim = first.simulator
         self.batched = not first.randomization.changes_model and sim.thrusters is None
         self._batch = None
+        # the task's batched observation and reward (one plant for all: its limits are everyone's)
+        kind = type(first.task)
+        hook = getattr(kind, "batch_observation_reward", None)
+        same_kind = all(type(e.task) is kind for e in self.envs)
+        self._batched_task = hook if (self.batched and same_kind and callable(hook)) else None
         if self.batched:
             from uvms.sim.batch import BatchPhysics
 
@@ -124,11 +129,16 @@ class UVMSVectorEnv(VectorEnv):
         same = self.autoreset_mode == AutoresetMode.SAME_STEP
         env_infos: list = [None] * n
         final: list = [None] * n
+        observed = self._observe_batch(taus)
         for i, env in enumerate(self.envs):
             if self._autoreset[i]:
                 obs[i], env_infos[i] = self._reset_one(i)
             else:
-                obs[i], rewards[i], terminated[i], truncated[i], info = env.finish(taus[i])
+                if observed is None:
+                    out = env.finish(taus[i])
+                else:
+                    out = env.conclude(*observed[i])
+                obs[i], rewards[i], terminated[i], truncated[i], info = out
                 if same and (terminated[i] or truncated[i]):  # as Gymnasium's SyncVectorEnv
                     final[i] = {"final_obs": obs[i].copy(), "final_info": info}
                     obs[i], info = self._reset_one(i)
@@ -137,6 +147,31 @@ class UVMSVectorEnv(VectorEnv):
         infos = self._gather_infos(env_infos, infos)
         self._autoreset = (terminated | truncated) & (not same)
         return obs, rewards, terminated, truncated, infos
+
+    def _observe_batch(self, taus: np.ndarray) -> list | None:
+        """With one plant for all and a task with a batched form (its ``batch_observation_reward``,
+        docs/environments.md): every stepping environment's episode step without its observation
+        and reward, then those of all of them in one call. Returns, per environment, the arguments
+        of :meth:`UVMSEnv.conclude` (None for one about to reset); None without a batched form
+        (each environment then finishes its own period)."""
+        if self._batched_task is None:
+            return None
+        live = np.flatnonzero(~self._autoreset)
+        observed: list = [None] * self.num_envs
+        ok = []
+        for i in live:
+            env = self.envs[i]
+            observed[i] = (env.episode.step(taus[i], observe=False),)
+            if env.physics.error is None:  # a diverged period keeps its last observation
+                ok.append(i)
+        if ok:
+            entries, rewards = self._batched_task([self.envs[i].task for i in ok], [self.envs[i].physics for i in ok])
+            flat = np.empty((len(ok), self.single_observation_space.shape[0]))
+            for key, x in entries.items():
+                flat[:, self.observation_layout[key]] = np.reshape(x, (len(ok), -1))
+            for j, i in enumerate(ok):
+                observed[i] += (flat[j], float(rewards[j]))
+        return observed
 
     def _commands(self, actions: np.ndarray) -> np.ndarray:
         """Every stepping environment's command (N, nv; zero for one about to reset). The actions

@@ -360,12 +360,17 @@ class Episode:
         ph._kinematics()
         rec.record(k, ph.t, ph.q, ph.v, tau, ph.f_W, ph.simulator._data, row)
 
-    def step(self, action=None) -> StepOutcome:
+    def step(self, action=None, observe: bool = True) -> StepOutcome:
         """One control period: the command (``action`` through the task's ``before_step``, or the
         controller's when ``action`` is None) is logged with the current state and held over the
-        period; then the observation, reward and termination at its end."""
+        period; then the observation, reward and termination at its end. ``observe=False`` leaves
+        the observation (None) and the reward (NaN) to the caller (a vector of environments
+        computes them for all its environments at once)."""
         tau, terminated, reasons = self._advance(action)
         ph = self.physics
+        if not observe:
+            return StepOutcome(observation=None, reward=math.nan, terminated=terminated, reasons=reasons, tau=tau,
+                               info={"t": ph.t})
         return StepOutcome(observation=self.task.get_observation(ph) if ph.error is None else None,
                            reward=float(self.task.get_reward(ph)), terminated=terminated,
                            reasons=reasons, tau=tau, info={"t": ph.t})
