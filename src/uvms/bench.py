@@ -559,13 +559,14 @@ def time_vector_env(model_name: str, repeats: int, single_rate: float) -> dict:
     vec = getattr(vec, "unwrapped", vec)
     if vec._batch is None:
         raise RuntimeError("the vector environment of the bench is not batched")
-    batch_call = []
+    batch_call, batch_cpu = [], []
     stepped = vec._batch.step
 
-    def timed(q, v, tau):  # the batched compiled call inside the vector step
-        t0 = time.perf_counter()
+    def timed(q, v, tau):  # the batched compiled call inside the vector step (wall, this thread's CPU)
+        t0, c0 = time.perf_counter(), time.thread_time()
         res = stepped(q, v, tau)
         batch_call.append(time.perf_counter() - t0)
+        batch_cpu.append(time.thread_time() - c0)
         return res
 
     vec._batch.step = timed
@@ -573,16 +574,20 @@ def time_vector_env(model_name: str, repeats: int, single_rate: float) -> dict:
     vec.reset(seed=0)
     vec.step(a)  # warm-up
     steps = BATCH_ENVS * vec.envs[0].simulator.substeps * VECTOR_STEPS
-    rates, cores, call_share = [], [], []
+    rates, cores, call_share, python_ms, python_cpu_ms = [], [], [], [], []
     for _ in range(repeats):
         batch_call.clear()
-        t0, c0 = time.perf_counter(), time.process_time()
+        batch_cpu.clear()
+        t0, c0, th0 = time.perf_counter(), time.process_time(), time.thread_time()
         for _ in range(VECTOR_STEPS):
             vec.step(a)
         wall = time.perf_counter() - t0
         rates.append(steps / wall)
         cores.append((time.process_time() - c0) / wall)
         call_share.append(sum(batch_call) / wall)
+        # the Python outside the batched call, per vector step: wall time and the stepping thread's CPU
+        python_ms.append((wall - sum(batch_call)) / VECTOR_STEPS * 1e3)
+        python_cpu_ms.append((time.thread_time() - th0 - sum(batch_cpu)) / VECTOR_STEPS * 1e3)
     vec.close()
 
     # a batch of one next to Simulator.step: the same rk4_steps, without threads
@@ -606,7 +611,9 @@ def time_vector_env(model_name: str, repeats: int, single_rate: float) -> dict:
     return dict(envs=BATCH_ENVS, steps=steps, rate_steps_per_s=rate, cores=core, rate_per_cpu_s=rate / max(core, 1e-9),
                 batch_call_share=statistics.median(call_share), single_rate_steps_per_s=single_rate, speedup=speedup,
                 batch_of_one_ratio=statistics.median(one_ratio),
-                samples=dict(rate=rates, cores=cores, batch_of_one_ratio=one_ratio),
+                python_ms_per_step=statistics.median(python_ms), python_cpu_ms_per_step=statistics.median(python_cpu_ms),
+                samples=dict(rate=rates, cores=cores, batch_of_one_ratio=one_ratio, python_ms=python_ms,
+                             python_cpu_ms=python_cpu_ms),
                 targets=[
                     dict(name=f"vector env of {BATCH_ENVS} (whole step): >= {BATCH_SPEEDUP_TARGET:g} x the single rate",
                          value=speedup, limit=BATCH_SPEEDUP_TARGET, unit="x", passed=bool(speedup >= BATCH_SPEEDUP_TARGET)),
@@ -630,6 +637,8 @@ def format_envs(envs: list | None, vector: dict | None) -> list[str]:
             f"  {vector['rate_steps_per_s']:12,.0f} physics steps/s on {vector['cores']:.2f} cores "
             f"({vector['rate_per_cpu_s']:,.0f} per CPU-second); {vector['speedup']:.2f} x the single rate "
             f"({vector['single_rate_steps_per_s']:,.0f}); the batched call {vector['batch_call_share']:.0%} of it",
+            f"  the Python outside the batched call: {vector['python_ms_per_step']:.1f} ms a vector step "
+            f"({vector['python_cpu_ms_per_step']:.1f} ms of the stepping thread's CPU)",
             f"  a batch of one: {vector['batch_of_one_ratio']:.2f} x Simulator.step",
         ]
     return lines
