@@ -163,7 +163,7 @@ def test_batched_vector_env_equals_single_envs():
     ve, _, vdone = _vector_against_singles(
         "Push", 4, 13, model="nessie-hdt", duration=1.0,
         randomize=dict(object_offset_m=0.3, stiffness=[1e3, 1e5], joint_noise_rad=0.2))
-    assert ve.batched and vdone.any()
+    assert ve.batched and ve.unwrapped._batched_task is not None and vdone.any()  # the batched Python too
     goals = [e.contacts[0].point_W for e in ve.envs]
     assert len(set(goals)) == 4
 
@@ -382,3 +382,16 @@ def test_station_keep_errors_through_scipys_backend_equal_rotation_bit_for_bit()
     e_p, e_R = pose_errors(q, np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 0.0, 1.0]))
     np.testing.assert_allclose(e_R, [0.0, 0.0, -0.3], atol=1e-15)
     np.testing.assert_allclose(e_p, [np.cos(0.3), -np.sin(0.3), 0.0], atol=1e-15)
+
+
+@pytest.mark.parametrize("opts", [dict(radius=10.0, speed_tolerance=10.0, hold_s=0.1),  # success at once
+                                  dict(max_tilt_deg=0.05)])  # failure within a few periods
+def test_batched_reach_success_and_failure_equal_single_envs(opts):
+    """Reach's batched observation and reward (its success bonus, its failure's cost) equal the
+    single environments bit for bit, through autoreset."""
+    ve, vr, vdone = _vector_against_singles("Reach", 2, 5, model="bluerov2-alpha5", duration=1.0,
+                                            randomize=dict(joint_noise_rad=0.1), **opts)
+    assert ve.unwrapped._batched_task is not None and vdone.any(axis=0).all()
+    bonus = "hold_s" in opts
+    assert (vr[vdone] > 5.0).all() if bonus else (vr[vdone] < -10.0).all()
+    ve.close()

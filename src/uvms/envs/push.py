@@ -5,7 +5,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uvms.envs.tasks import Effort, StateCache, _weights, ee_state, measured_batch, norm, row_norms
+from uvms.envs.tasks import Effort, StateCache, _weights, ee_state, measured_batch, norm, row_norms, stacked
 from uvms.experiments.scenario import NO_REFERENCE, PushTask, parse_config
 
 
@@ -109,9 +109,7 @@ class Push(PushTask):
         for bit those of the per-task calls. The end-effector states stay per task (compiled
         kinematics, cached per state for the log); the rest is arithmetic over the arrays."""
         obs = measured_batch(physics)
-        ee = [t._ee(ph) for t, ph in zip(tasks, physics)]
-        p = np.array([x[0] for x in ee])
-        f_n = np.array([x[1] for x in ee])
+        p, f_n = stacked(t._ee(ph) for t, ph in zip(tasks, physics))
         goal = np.array([t.goal for t in tasks])
         force_des = np.array([t.config.force_des for t in tasks])
         error = goal - p

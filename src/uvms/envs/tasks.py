@@ -79,6 +79,11 @@ def row_norms(x) -> np.ndarray:
     return np.sqrt((x * x).sum(axis=1))
 
 
+def stacked(rows) -> tuple[np.ndarray, ...]:
+    """Equal-length tuples (one per environment) as one array per position, stacked over them."""
+    return tuple(np.array(c) for c in zip(*rows))
+
+
 def measured_batch(physics) -> dict:
     """``Task.get_observation``'s default entries (the measurement's ``t``, ``q``, ``v``,
     ``wrench_E``) of a sequence of physics, each stacked over them: (N, ...) arrays."""
@@ -258,6 +263,25 @@ class Reach(_EndsOncePerState):
         if self.get_termination(physics)[0]:
             r -= w.failure * periods_left(self, physics)
         return r
+
+    @staticmethod
+    def batch_observation_reward(tasks, physics):
+        """:meth:`get_observation` and :meth:`get_reward` of N tasks at once (uvms.envs.vector),
+        bit for bit the per-task calls: the end-effector states (and with them the hold) per
+        task, the terms over the arrays, the success bonus and the failure's cost per task."""
+        obs = measured_batch(physics)
+        p, v = stacked(t._ee(ph) for t, ph in zip(tasks, physics))
+        error = np.array([t.goal for t in tasks]) - p
+        obs.update(p_WE=p, error_W=error, v_WE=v)
+        w = np.array([(t.weights.distance, t.weights.speed, t.weights.effort) for t in tasks])
+        effort = tasks[0]._effort.rows(np.array([t._tau for t in tasks]))  # one model's limits for all
+        reward = -w[:, 0] * row_norms(error) - w[:, 1] * row_norms(v) - w[:, 2] * effort
+        for j, (t, ph) in enumerate(zip(tasks, physics)):
+            if t.success:
+                reward[j] += t.weights.success
+            elif t.get_termination(ph)[0]:
+                reward[j] -= t.weights.failure * periods_left(t, ph)
+        return obs, reward
 
     def _termination(self, physics):
         self._ee(physics)
