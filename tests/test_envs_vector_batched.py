@@ -28,5 +28,10 @@ def test_gathered_infos_equal_gymnasiums_add_info_per_environment():
                 reference = ve._add_info(reference, d, i)
     got = ve._gather_infos(env_infos, ve._gather_infos(final))
     assert _same(got, reference)
+    same_keys = [{"t": 0.1 * i, "reason": "", "ok": i % 2 == 0} for i in range(4)]  # the usual step's infos
+    reference = {}
+    for i, d in enumerate(same_keys):
+        reference = ve._add_info(reference, d, i)
+    assert _same(ve._gather_infos(same_keys), reference) and ve._gather_infos([None] * 4) == {}
     assert got["distance_m"].dtype == np.float64 and got["distance_m"][3] == 1.0 and not got["_distance_m"][2]
     ve.close()

@@ -201,9 +201,16 @@ class UVMSVectorEnv(VectorEnv):
         one assignment over the environments that have it; a nested dict or ``final_obs`` goes
         through ``_add_info``."""
         infos = {} if infos is None else infos
+        present = [(i, info) for i, info in enumerate(env_infos) if info is not None]
+        if not present:
+            return infos
+        keys = present[0][1].keys()
         columns: dict = {}
-        for i, info in enumerate(env_infos):
-            if info is not None:
+        if all(info.keys() == keys for _, info in present):  # the usual step: every info has the same keys
+            for key in keys:
+                columns[key] = [(i, info[key]) for i, info in present]
+        else:
+            for i, info in present:
                 for key, value in info.items():
                     columns.setdefault(key, []).append((i, value))
         n = self.num_envs
