@@ -395,7 +395,13 @@ class UVMSEnv(gym.Env):
             raise ValueError(f"action: expected shape {self.action_space.shape}, got {a.shape}")
         if not math.isfinite(a @ a) and not np.isfinite(a).all():  # a NaN or Inf makes a.a one
             raise ValueError("action: expected finite numbers")
-        return np.asarray(self.task.before_step(self.actuation(a), self._physics), dtype=float)
+        return self.task_command(self.actuation(a))
+
+    def task_command(self, tau) -> np.ndarray:
+        """The generalised command of the actuated (checked, clipped, scaled) action ``tau``: the
+        task's ``before_step``. A vector of environments actuates all its actions at once, then
+        calls this per environment."""
+        return np.asarray(self.task.before_step(tau, self._physics), dtype=float)
 
     def step(self, action):
         return self.finish(self.command(action))
@@ -403,15 +409,22 @@ class UVMSEnv(gym.Env):
     def finish(self, tau):
         """The period with the command ``tau`` (from :meth:`command`): the episode's step and the
         five values of ``step``."""
-        out = self.episode.step(tau)
+        return self.conclude(self.episode.step(tau))
+
+    def conclude(self, out, obs=None, reward=None):
+        """The five values of ``step`` from the episode's step ``out``; ``obs`` (the flat
+        observation) and ``reward`` when the caller computed them (``Episode.step(observe=False)``:
+        a vector of environments, the task's ``batch_observation_reward``)."""
         self.simulator.clear()  # a preset period not taken (a command the physics refused) is gone
         ph = self._physics
         self._steps += 1
         if ph.error is not None:  # the last finite observation stays; the period is penalised
             reward = -self.divergence_penalty
-        else:
+        elif obs is None:
             reward = out.reward
             self._obs = self._flat(out.observation)
+        else:
+            self._obs = obs
         terminated = out.terminated
         truncated = not terminated and self._steps >= self.max_steps
         # the task's log columns that have a value here (a NaN "no reference" is left out)
