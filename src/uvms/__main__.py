@@ -1,6 +1,4 @@
 """``python -m uvms``: the ``uvms`` command line."""
-import sys
+from uvms.cli import entry
 
-from uvms.cli import main
-
-sys.exit(main())
+entry()

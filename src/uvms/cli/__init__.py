@@ -48,5 +48,25 @@ def main(argv: list[str] | None = None) -> int:
     return run_handler(args.func, args)
 
 
+def entry() -> None:
+    """The ``uvms`` program (console script and ``python -m uvms``): :func:`main`, then exit with its
+    status. An interrupted command (130) leaves at once with status 130, its output folder already
+    restored and its std streams flushed: the interpreter's own exit would instead end the process
+    by SIGINT (status -2 to a parent that is not a shell) whenever the Ctrl-C had landed while a C
+    extension was running Python code of its own (CPython keeps that KeyboardInterrupt's mark even
+    though uvms caught it), so the status a script sees would depend on where the Ctrl-C fell."""
+    rc = main()
+    if rc == 130:
+        import os
+
+        for stream in (sys.stdout, sys.stderr):
+            try:
+                stream.flush()
+            except (OSError, ValueError):
+                pass
+        os._exit(130)
+    sys.exit(rc)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    entry()
