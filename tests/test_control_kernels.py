@@ -138,6 +138,20 @@ def test_warm_up_compiles_the_signatures_a_run_uses(strategy):
                        {"decoupled_tick", "smc_reset"})
 
 
+@pytest.mark.parametrize("strategy", ["coupled", "decoupled"])
+def test_the_few_core_warm_up_order_compiles_every_staged_kernel_once(strategy):
+    """Below 4 cores the warm-up compiles a strategy in one process in WARM_ORDER_FEW_CORES; that
+    order must hold every kernel of its WARM_STAGES, each once, and put each stage's callers
+    after what they call (coupled_tick and decoupled_tick last)."""
+    from uvms.control import kernels as CK
+
+    order = CK.WARM_ORDER_FEW_CORES[strategy]
+    staged = [n for stage in CK.WARM_STAGES[strategy] for group in stage for n in group]
+    assert sorted(order) == sorted(staged)
+    assert order[-1] == f"{strategy}_tick"
+    assert set(order) <= set(CK.example_args(strategy))
+
+
 @pytest.mark.parametrize("friction", [[2.0, 0.5, 1.5, 0.8], [2.0, 0.0, 1.5, 0.0], [0.0, 0.0, 0.0, 0.0]],
                          ids=["all-positive", "two-frictionless", "no-friction"])
 def test_discrete_inertia_is_the_exact_held_torque_map(friction):

@@ -185,16 +185,17 @@ def compile_notice(warm: bool = False, strategies: tuple[str, ...] | None = None
 
 def _warm_stages(strategy: str):
     """A thread that runs ``strategy``'s WARM_STAGES (uvms.control.kernels): each stage's groups in
-    processes of their own at once, then the next stage. Below 4 cores, one process for all (the
-    dynamics compile meanwhile; more processes would only share the same cores)."""
+    processes of their own at once, then the next stage. Below 4 cores, one process for all, in
+    the order of WARM_ORDER_FEW_CORES (the dynamics and the other strategy compile meanwhile; more
+    processes would only share the same cores)."""
     import os
     import threading
 
-    from uvms.control.kernels import WARM_STAGES
+    from uvms.control.kernels import WARM_ORDER_FEW_CORES, WARM_STAGES
 
     stages = WARM_STAGES[strategy]
     if (os.cpu_count() or 1) < 4:
-        stages = (((*(n for stage in stages for group in stage for n in group),),),)
+        stages = ((WARM_ORDER_FEW_CORES[strategy],),)
 
     def run():
         for stage in stages:

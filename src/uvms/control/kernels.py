@@ -20,6 +20,10 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from uvms.compilation import pause_gc_while_compiling
+
+pause_gc_while_compiling()  # the garbage collector rests while a kernel here compiles
+
 _CACHE = True
 
 # scalars of SMCState.sc
@@ -57,6 +61,18 @@ def new_smc_state() -> SMCState:
 
 
 # ============================================================================ helpers
+
+@njit(cache=_CACHE)
+def _put(dst, src):
+    """``dst[...] = src`` element by element, for arrays of one shape. numba's own slice assignment
+    from an array compiles a formatted shape-mismatch message (string joins and reprs: ~2 s of
+    every cold compilation of these kernels, in each process that compiles them); this has the
+    check without the formatting, and copies the same values."""
+    if dst.shape != src.shape:
+        raise ValueError("control kernel: assignment between arrays of different shapes")
+    for idx in np.ndindex(dst.shape):
+        dst[idx] = src[idx]
+
 @njit(cache=_CACHE)
 def cycloid(p0, p1, T, t0, t, p, v, a):
     """The paper's cycloid (Eq. 21, uvms.control.trajectory.Cycloid) at t into p, v, a."""
@@ -145,25 +161,25 @@ def smc_position(G, S, e, e_dot, B):
     yield_normal = S.sc[FORCE_ON] != 0.0 and G.yield_normal
     if yield_normal:  # along n the position loop keeps only damping: drop e_n and the integral along n
         e = _remove_normal(n, e)
-        S.int_e[:] = _remove_normal(n, S.int_e)
+        _put(S.int_e, _remove_normal(n, S.int_e))
     sigma = e_dot + G.c1 * e + G.c2 * S.int_e
     u1 = G.k * (B @ sigma)
     if S.sc[Z_SET] == 0.0:
-        S.z[:] = sigma
+        _put(S.z, sigma)
         S.sc[Z_SET] = 1.0
     s = sigma - S.z
     u2 = G.rho1 * np.tanh(s / G.phi_s)
     if yield_normal:
         u2 = _remove_normal(n, u2)
-    S.int_e[:] = S.int_e + e * G.dt
+    _put(S.int_e, S.int_e + e * G.dt)
     z_dot = -u1 + G.c1 * e_dot + G.c2 * e
-    S.z[:] = S.z + z_dot * G.dt
+    _put(S.z, S.z + z_dot * G.dt)
     if yield_normal:  # keep s_n = 0 so nothing accumulates along n
-        S.z[:] = S.z - n * (n @ (S.z - sigma))
+        _put(S.z, S.z - n * (n @ (S.z - sigma)))
     u = u1 + u2
-    S.st_e[:] = e
-    S.st_u[:] = u
-    S.st_sigma[:] = sigma
+    _put(S.st_e, e)
+    _put(S.st_u, u)
+    _put(S.st_sigma, sigma)
     S.sc[STEP_VALID] = 1.0
     S.sc[STEP_YIELD] = 1.0 if yield_normal else 0.0
     S.sc[DELTA] = 0.0
@@ -175,12 +191,12 @@ def smc_account(G, S, u_applied, u_known):
     """The anti-windup both strategies share (uvms.control.sliding, "Anti-windup")."""
     if S.sc[STEP_VALID] == 0.0 or S.sc[Z_SET] == 0.0:
         return
-    S.z[:] = S.z - (u_applied - S.st_u) * G.dt
+    _put(S.z, S.z - (u_applied - S.st_u) * G.dt)
     short = S.st_u + u_known - u_applied
     if S.sc[STEP_YIELD] != 0.0:
         n = G.n
         short = _remove_normal(n, short)
-        S.z[:] = S.z - n * (n @ (S.z - S.st_sigma))
+        _put(S.z, S.z - n * (n @ (S.z - S.st_sigma)))
     for i in range(3):
         step = S.st_e[i] * G.dt
         if short[i] * step > 0.0 and abs(short[i]) > 1e-9:
@@ -306,14 +322,14 @@ def _spd_inverse(S):
     ok = True
     G = np.empty_like(S)
     try:
-        G[:] = np.linalg.inv(S)
+        _put(G, np.linalg.inv(S))
     except Exception:  # noqa: BLE001 - numba raises LinAlgError as a plain exception
         ok = False
     if ok:
         if not np.all(np.isfinite(G)) or _norm1(G) * _norm1(S) > 1e10:
             ok = False
     if not ok:
-        G[:] = np.linalg.pinv(S, rcond=1e-10)
+        _put(G, np.linalg.pinv(S, rcond=1e-10))
     return G
 
 
@@ -352,9 +368,9 @@ def _coupled_solve(C, A, c, a0, M, Minv, Winv, q_arm, qd):
     nu_dot = a0.copy()
     for _ in range(4):
         AA = np.zeros((m0 + nr, nv))
-        AA[:m0] = A
+        _put(AA[:m0], A)
         cc = np.zeros(m0 + nr)
-        cc[:m0] = c
+        _put(cc[:m0], c)
         for r in range(nr):
             AA[m0 + r, 6 + rows[r]] = 1.0
             cc[m0 + r] = vals[r]
@@ -438,11 +454,11 @@ def coupled_tick(C, S, smc, t, q, v, wrench_E, Rw, pw, ee_body, R_ee, p_ee, J, J
     Pa = C.passive
     n_p = Pa.shape[0]
     A = np.zeros((3 + n_p, nv))
-    A[:3] = J
+    _put(A[:3], J)
     cvec = np.zeros(3 + n_p)
-    cvec[:3] = a_x - Jdot_v
+    _put(cvec[:3], a_x - Jdot_v)
     for r in range(n_p):
-        A[3 + r] = M[Pa[r]]
+        _put(A[3 + r], M[Pa[r]])
         cvec[3 + r] = -b[Pa[r]] - JtF[Pa[r]]
     # nu_dot_0: the vehicle follows the end-effector's reference with the arm at its posture,
     # pitch levelled, yaw held, the arm pulled to its posture and away from its joint limits.
@@ -478,13 +494,13 @@ def coupled_tick(C, S, smc, t, q, v, wrench_E, Rw, pw, ee_body, R_ee, p_ee, J, J
     e_v = e_E - J_a @ (q_ref - q_arm)
     e_v_dot = v_ref - J_a @ qd_ref - R_WB @ v[:3].copy()
     if S.sc[4] != 0.0:
-        S.int_ev[:] = S.int_ev + e_v * C.period
-    acc[:3] = R_WB.T @ (a_ref + C.vehicle_kp * e_v + C.vehicle_kd * e_v_dot + C.vehicle_ki * S.int_ev)
+        _put(S.int_ev, S.int_ev + e_v * C.period)
+    _put(acc[:3], R_WB.T @ (a_ref + C.vehicle_kp * e_v + C.vehicle_kd * e_v_dot + C.vehicle_ki * S.int_ev))
     err = np.zeros(3)
     err[0] = 0.0 if C.roll_passive else rpy[0]
     err[1] = rpy[1]
     err[2] = wrap(rpy[2] - S.sc[2])
-    acc[3:6] = -C.attitude_kp * (euler_rate_to_body(rpy) @ err) - C.attitude_kd * v[3:6]
+    _put(acc[3:6], -C.attitude_kp * (euler_rate_to_body(rpy) @ err) - C.attitude_kd * v[3:6])
     scale = C.posture_contact_scale if force_on else 1.0
     tau0 = -scale * C.posture_kp * (q_arm - q_ref) - C.posture_kd * (qd - qd_ref)
     tau0 += C.limit_kp * C.posture_kp * (np.maximum(C.posture_lo - q_arm, 0.0) - np.maximum(q_arm - C.posture_hi, 0.0))
@@ -502,7 +518,8 @@ def coupled_tick(C, S, smc, t, q, v, wrench_E, Rw, pw, ee_body, R_ee, p_ee, J, J
             rhs[r] = cvec[3 + r] - M[Pa[r]] @ a0
             for c2 in range(n_p):
                 Mpp[r, c2] = M[Pa[r], Pa[c2]]
-        sol = np.linalg.solve(Mpp, rhs)
+        sol = np.linalg.inv(Mpp) @ rhs  # (at most 6x6, SPD) inv is compiled for this tick already; solve would
+        # add its own ~2 s to every cold compilation, for a path only models with 2+ passive axes take
         for r in range(n_p):
             a0[Pa[r]] = sol[r]
     nu_dot, AA, Winv_At, G, n_lim = _coupled_solve(C, A, cvec, a0, M, Minv, Winv, q_arm, qd)
@@ -579,14 +596,16 @@ def pilim_tick(G, integral, last_sat, last_step, p_des_W, att_des, p_WB, R_WB, r
     """PILIM (paper Eq. 5, uvms.control.decoupled.PILIM): the vehicle's generalised force.
     Updates ``integral`` and keeps this tick's command and integral step (for account)."""
     e = np.zeros(6)
-    e[:3] = R_WB.T @ (p_des_W - p_WB)
+    _put(e[:3], R_WB.T @ (p_des_W - p_WB))
     d_att = np.zeros(3)
     d_att[0] = att_des[0] - rpy[0] if G.lim[3] > 0.0 else 0.0
     d_att[1] = att_des[1] - rpy[1]
     d_att[2] = wrap(att_des[2] - rpy[2])
-    e[3:] = euler_rate_to_body(rpy) @ d_att
+    _put(e[3:], euler_rate_to_body(rpy) @ d_att)
     u = G.kpp * e
-    u[:3] += R_WB.T @ v_ff_W
+    u_ff = R_WB.T @ v_ff_W
+    for k in range(3):
+        u[k] += u_ff[k]
     u = np.minimum(np.maximum(u, -G.vmax), G.vmax)
     e_v = u - nu
     tau = G.kpv * e_v + G.kiv * integral
@@ -597,7 +616,7 @@ def pilim_tick(G, integral, last_sat, last_step, p_des_W, att_des, p_WB, R_WB, r
         integral[i] += last_step[i]
         if G.lim[i] <= 0.0:
             sat[i] = 0.0
-    last_sat[:] = sat
+    _put(last_sat, sat)
     return sat
 
 
@@ -825,7 +844,7 @@ def decoupled_tick(D, S, smc, t, q, v, wrench_E, Rw, pw, ee_body, R_ee, p_ee, J,
     A = D.arm
     nj = v.shape[0] - 6
     p_WE, v_WE, Jdot_v, R_WB, rpy, f_W = ee_quantities(Rw, pw, ee_body, R_ee, p_ee, J, Jn, v, h_fd, wrench_E)
-    S.p_WE[:] = p_WE
+    _put(S.p_WE, p_WE)
     n, goal = A.n_task, A.goal
     f_n = max(0.0, -(n @ f_W))
     p_WA = pw[0] + R_WB @ D.p_BA
@@ -854,17 +873,17 @@ def decoupled_tick(D, S, smc, t, q, v, wrench_E, Rw, pw, ee_body, R_ee, p_ee, J,
         a = D.stop_decel
         speed = np.linalg.norm(S.v_stop)
         if a <= 0.0 or speed == 0.0:
-            p_ref_v[:] = S.hold
+            _put(p_ref_v, S.hold)
         else:
             u = S.v_stop / speed
             t_stop = speed / a
             tau_s = min(t - S.sc[D_T_SWITCH], t_stop)
-            p_ref_v[:] = S.hold + u * (speed * tau_s - 0.5 * a * tau_s ** 2)
+            _put(p_ref_v, S.hold + u * (speed * tau_s - 0.5 * a * tau_s ** 2))
             if tau_s < t_stop:
-                v_ref_v[:] = u * (speed - a * tau_s)
-                a_ref_v[:] = -u * a
-    tau[:6] = pilim_tick(D.pilim, S.integral, S.sat, S.step, p_ref_v, S.att_des, q[:3].copy(), R_WB, rpy,
-                         v[:6].copy(), v_ref_v)
+                _put(v_ref_v, u * (speed - a * tau_s))
+                _put(a_ref_v, -u * a)
+    _put(tau[:6], pilim_tick(D.pilim, S.integral, S.sat, S.step, p_ref_v, S.att_des, q[:3].copy(), R_WB, rpy,
+                             v[:6].copy(), v_ref_v))
     qa = q[7:]
     if phase == 0.0:
         # arm station keeping: hold the end-effector where it is in the vehicle frame
@@ -881,10 +900,10 @@ def decoupled_tick(D, S, smc, t, q, v, wrench_E, Rw, pw, ee_body, R_ee, p_ee, J,
         p_ref, v_ref, a_ref = np.zeros(3), np.zeros(3), np.zeros(3)
         q_ref = np.zeros(nj)
         if S.sc[D_USE_EXT] != 0.0:
-            p_ref[:] = S.ext[0:3]
-            v_ref[:] = S.ext[3:6]
-            a_ref[:] = S.ext[6:9]
-            q_ref[:] = S.ext[9:]
+            _put(p_ref, S.ext[0:3])
+            _put(v_ref, S.ext[3:6])
+            _put(a_ref, S.ext[6:9])
+            _put(q_ref, S.ext[9:])
         else:
             cycloid(S.arm_traj[0], S.arm_traj[1], S.arm_traj[2, 0], S.arm_traj[2, 1], t, p_ref, v_ref, a_ref)
             qd_ref, qdd_ref = np.zeros(nj), np.zeros(nj)
@@ -910,8 +929,8 @@ def decoupled_tick(D, S, smc, t, q, v, wrench_E, Rw, pw, ee_body, R_ee, p_ee, J,
                 S.sc[D_T_STALL] = t
             elif t - S.sc[D_T_STALL] >= D.stall_time:
                 S.sc[D_STALLED] = 1.0
-                S.stall_p[:] = p_WE
-                S.stall_q[:] = qa
+                _put(S.stall_p, p_WE)
+                _put(S.stall_q, qa)
                 smc_reset(smc)
         if S.sc[D_STALLED] != 0.0:  # the arm cannot reach: it holds where it got stuck
             e = S.stall_p - p_WE
@@ -939,13 +958,19 @@ def decoupled_tick(D, S, smc, t, q, v, wrench_E, Rw, pw, ee_body, R_ee, p_ee, J,
     log[11] = smc.sc[DELTA]
     if not done:
         v_next, lo, hi, excess, qdd, u_p, u_f, Lam, M_T, _ = r
-        S.r_v[:], S.r_lo[:], S.r_hi[:], S.r_qdd[:] = v_next, lo, hi, qdd
-        S.r_up[:], S.r_uf[:], S.r_Lam[:], S.r_MT[:] = u_p, u_f, Lam, M_T
+        _put(S.r_v, v_next)
+        _put(S.r_lo, lo)
+        _put(S.r_hi, hi)
+        _put(S.r_qdd, qdd)
+        _put(S.r_up, u_p)
+        _put(S.r_uf, u_f)
+        _put(S.r_Lam, Lam)
+        _put(S.r_MT, M_T)
         S.sc[D_EXCESS] = excess
         S.sc[D_F_REF] = f_ref
         return TICK_APPROACH
     log[10] = out[1]
-    tau[6:] = tau_m
+    _put(tau[6:], tau_m)
     return TICK_DONE
 
 
@@ -1011,13 +1036,22 @@ def example_args(strategy: str, nv: int = 12, nb: int = 7) -> dict:
 # the order a parallel warm-up compiles a strategy's kernels in (uvms.cli.common.compile_notice): the
 # groups of a stage in processes of their own at once, the next stage once they are all cached
 # (a caller loads its callees from the cache, then compiles only its own code). CPU seconds of
-# each on this machine: coupled 5 + 5, then 10; decoupled 11 + 4, then 12.
+# each on a quiet 2-core machine: coupled 3.5 + 2, then 7; decoupled 8 + 1, then 4.
 WARM_STAGES = {
     "coupled": ((("_coupled_solve",), ("smc_position", "smc_force", "smc_account", "ee_quantities")),
                 (("coupled_tick",),)),
     "decoupled": ((("arm_torque", "arm_tick"), ("pilim_tick", "cycloid", "ee_quantities", "smc_reset",
                                                "smc_start_force")),
                   (("decoupled_tick",),)),
+}
+# Below 4 cores each strategy compiles in one process, in this order: the kernels both strategies
+# call with the same types (ee_quantities, smc_force, smc_account and their helpers) first in the
+# coupled process and last in the decoupled one, so that the decoupled process loads them from the
+# cache the coupled one has written by then instead of compiling them a second time.
+WARM_ORDER_FEW_CORES = {
+    "coupled": ("ee_quantities", "smc_force", "smc_account", "smc_position", "_coupled_solve", "coupled_tick"),
+    "decoupled": ("pilim_tick", "cycloid", "smc_reset", "smc_start_force", "arm_torque", "arm_tick",
+                  "ee_quantities", "decoupled_tick"),
 }
 
 

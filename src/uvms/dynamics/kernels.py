@@ -48,6 +48,10 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from uvms.compilation import pause_gc_while_compiling
+
+pause_gc_while_compiling()  # the garbage collector rests while a kernel here compiles
+
 # indices into the scalar array P[-1]
 S_G, S_RHO, S_ADDED, S_DAMP, S_LIFT, S_REST, S_JFRIC, S_CX, S_CY, S_CZ = range(10)
 S_STOPK, S_STOPD, S_NSCAL = 10, 11, 12

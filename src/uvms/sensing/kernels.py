@@ -11,6 +11,10 @@ from __future__ import annotations
 import math
 
 import numba as nb
+
+from uvms.compilation import pause_gc_while_compiling
+
+pause_gc_while_compiling()  # the garbage collector rests while a kernel here compiles
 import numpy as np
 
 

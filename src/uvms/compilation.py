@@ -1,0 +1,56 @@
+"""How the numba kernels of uvms compile: Python's cyclic garbage collector is paused while one
+of them compiles.
+
+numba's compiler builds and drops large graphs of Python objects (its IR, type constraints,
+lowering state), and the collector's full passes over them took 12-14% of the compilation of the
+dynamics kernels (sampled with py-spy: ``gc_collect_main``; 25.5 -> 21.7 s of CPU, medians of
+three, for a cold compile of uvms.dynamics.kernels). The pause lasts from the start of a ``uvms``
+kernel's compilation (numba's ``numba:compile`` event, which fires only when a kernel is really
+compiled, never when it loads from numba's cache) to its end, including the helpers it compiles on
+the way; then the collector is enabled again, as it was. The cost is memory for the
+pause: ~250 MB more at the peak of the dynamics kernels' compilation. A compilation of another
+package's kernel is left alone, and so is a collector the program had disabled itself.
+"""
+
+from __future__ import annotations
+
+import gc
+import threading
+
+_LOCK = threading.Lock()
+_STATE = {"registered": False}
+
+
+def pause_gc_while_compiling() -> None:
+    """Register (once per process) the numba event listener that pauses the garbage collector
+    while a kernel of a ``uvms`` module compiles. Called by each kernel module at import."""
+    with _LOCK:
+        if _STATE["registered"]:
+            return
+        _STATE["registered"] = True
+    from numba.core import event
+
+    class _GCPause(event.Listener):
+        def __init__(self):
+            self.depth = 0  # nested compilations (a kernel compiling its callees), ours outermost
+            self.paused = False
+
+        def on_start(self, ev):
+            if self.depth == 0:
+                func = getattr((ev.data or {}).get("dispatcher"), "py_func", None)
+                if not (getattr(func, "__module__", None) or "").startswith("uvms."):
+                    return
+                self.paused = gc.isenabled()
+                if self.paused:
+                    gc.disable()
+            self.depth += 1
+
+        def on_end(self, ev):
+            if self.depth == 0:
+                return  # the end of a compilation that is not ours
+            self.depth -= 1
+            if self.depth == 0 and self.paused:
+                self.paused = False
+                gc.enable()  # its own thresholds collect the compilation's garbage from here
+
+    event.register("numba:compile", _GCPause())
