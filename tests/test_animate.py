@@ -258,6 +258,43 @@ def test_rig_shapes_from_urdf_visuals():
     assert not any("(shape from inertia)" in s["name"] for s in rb.shapes)
 
 
+def test_drawing_is_kept_and_drawn_again_when_a_mesh_changes(tmp_path, monkeypatch):
+    """The animation's drawing (bodies and shapes) comes from the per-user cache once made: the
+    same objects as Pinocchio's (robot()), without building them again; a changed mesh file makes
+    it a miss (drawn again from the new mesh, and kept); with the cache off it is robot()'s."""
+    rig = tmp_path / "rig"
+    shutil.copytree(RIG, rig)
+    monkeypatch.setenv("UVMS_CACHE_DIR", str(tmp_path / "cache"))
+    monkeypatch.delenv("UVMS_NO_CACHE", raising=False)
+    model = uvms.load_model(rig / "rig.urdf")
+    built = A._robot_cached
+
+    def fresh():
+        A._drawing_cached.cache_clear()
+        A._robot_cached.cache_clear()
+
+    fresh()
+    made = A.drawing(model)
+    rb = A.robot(model)
+    assert made == (rb.body_names, rb.shapes)
+    assert str(rig / "wedge.obj") in rb.files and len(list((tmp_path / "cache" / "drawing").iterdir())) == 1
+    fresh()
+    monkeypatch.setattr(A, "_robot_cached", lambda *a: pytest.fail("a kept drawing was built again"))
+    assert A.drawing(model) == made
+    monkeypatch.setattr(A, "_robot_cached", built)
+    lines = [" ".join(["v", *(f"{2 * float(x):g}" for x in ln.split()[1:])]) if ln.startswith("v ") else ln
+             for ln in (rig / "wedge.obj").read_text().splitlines()]
+    (rig / "wedge.obj").write_text("\n".join(lines) + "\n")  # the wedge twice as large
+    fresh()
+    again = A.drawing(model)
+    mesh = lambda d: next(s for s in d[1] if s["kind"] == "mesh")  # noqa: E731
+    np.testing.assert_allclose(_f32(mesh(again)["vertices"]), 2 * _f32(mesh(made)["vertices"]), rtol=1e-6)
+    assert again == (A.robot(model).body_names, A.robot(model).shapes)
+    monkeypatch.setenv("UVMS_NO_CACHE", "1")
+    fresh()
+    assert A.drawing(model) == again
+
+
 def test_nessie_fallback_shapes_sized_from_inertia(nessie):
     """nessie-hdt has no visual geometry: its hull is the solid cylinder of its inertia (the
     URDF's r = 0.15 m, L = 1.7 m), each link a cylinder from its joint to the next."""

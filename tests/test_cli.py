@@ -78,6 +78,28 @@ def test_version_and_python_m_uvms():
     assert p.returncode == 0 and p.stdout.strip() == "[]", p.stdout + p.stderr
 
 
+def test_one_commands_parser_is_the_whole_parsers(capsys):
+    """COMMANDS names every subcommand of the whole parser, in its order; a command line that
+    starts with a command builds that command's parser alone, which parses it and prints its help
+    as the whole parser does."""
+    import argparse
+
+    from uvms.cli import COMMANDS
+
+    def subcommands(p):
+        (sub,) = [a for a in p._actions if isinstance(a, argparse._SubParsersAction)]
+        return sub.choices
+
+    whole = subcommands(build_parser())
+    assert list(whole) == list(COMMANDS)
+    for name in COMMANDS:
+        one = subcommands(build_parser(name))
+        assert list(one) == [name]
+        assert one[name].format_help() == whole[name].format_help()
+    argv = ["run", "--goal", "1", "0", "-2", "--stiffness", "1e4", "--force", "50", "--strategy", "coupled"]
+    assert vars(build_parser("run").parse_args(argv)) == vars(build_parser().parse_args(argv))
+
+
 def test_scientific_and_negative_numbers_parse():
     a = build_parser().parse_args(["run", "--goal", "1e0", "0", "-2e0", "--current", "-.1", "-1E-1", "0",
                                    "--stiffness", "1e4", "--force", "5e1"])

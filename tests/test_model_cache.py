@@ -104,6 +104,18 @@ def test_prefetch_imports_in_a_thread_and_restores_the_switch_interval(monkeypat
         assert sys.getswitchinterval() <= Prefetch.SWITCH_INTERVAL_S
     assert "colorsys" in sys.modules
     assert sys.getswitchinterval() == before
+    # deferred: nothing before start() (a block left before it imports nothing), then once
+    monkeypatch.delitem(sys.modules, "colorsys")
+    calls = []
+    with Prefetch(("colorsys",), deferred=True):
+        assert sys.getswitchinterval() == before and "colorsys" not in sys.modules
+    assert "colorsys" not in sys.modules
+    with Prefetch(("colorsys", lambda: calls.append(1)), deferred=True) as p:
+        p.start()
+        p.start()
+        assert sys.getswitchinterval() <= Prefetch.SWITCH_INTERVAL_S
+    assert "colorsys" in sys.modules and calls == [1]  # a function item is called, once
+    assert sys.getswitchinterval() == before
 
 
 def test_cache_key_follows_the_options(cache_dir):

@@ -116,6 +116,31 @@ def test_run_imports_no_pandas_nor_optimisers(tmp_path):
     assert json.loads(p.stdout)["duration_s"] == 1.0
 
 
+def test_run_program_imports_only_what_its_outputs_use(tmp_path):
+    """The ``uvms`` program's run, as a user runs it (:func:`uvms.cli.entry`), its drawing of the
+    model kept from a first run: it imports none of the modules it does not use (plots, pandas,
+    the optimisers, Pinocchio, MuJoCo, Gymnasium, filelock), other subcommands' modules neither;
+    its light exit still runs an exit handler registered before it (here the one that reports
+    the modules) and leaves with the run's status, its report complete."""
+    import os
+
+    env = {**os.environ, "UVMS_CACHE_DIR": str(tmp_path / "cache")}
+    env.pop("UVMS_NO_CACHE", None)
+    out = tmp_path / "run"
+    unused = ("matplotlib", "pandas", "scipy.optimize", "pinocchio", "mujoco", "gymnasium", "filelock",
+              "uvms.cli.sweep", "uvms.cli.replay", "uvms.experiments.sweep")
+    code = ("import atexit, sys\n"
+            f"atexit.register(lambda: print('MODULES', sorted(m for m in {unused!r} if m in sys.modules)))\n"
+            f"sys.argv = ['uvms', *{[*RUN, '--duration', '1', '--out', str(out)]!r}]\n"
+            "from uvms.cli import entry\nentry()\n")
+    for _ in range(2):  # the first fills the caches (optimisations, the drawing)
+        p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=600)
+        assert p.returncode == 1, p.stderr  # 1 s makes no contact: a failed run
+    lines = p.stdout.splitlines()
+    assert lines[-2:] == [f"wrote 5 files to {out}", "MODULES []"], p.stdout + p.stderr
+    assert verify_manifest(out, uvms.__version__) == (True, "ok")
+
+
 def test_compile_notice_says_so_once_when_a_uvms_kernel_really_compiles(capsys):
     """The notice comes from numba's compile event: a kernel of a ``uvms.`` module compiling (a
     cache miss) prints it once per process; other modules' kernels and later compilations do not."""

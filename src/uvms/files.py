@@ -115,6 +115,18 @@ def cache_dir() -> Path | None:
     return Path(base) / "uvms"
 
 
+def hash_versions(h, dists) -> None:
+    """Feed the hash ``h`` the installed version of each distribution in ``dists`` ("-" for one
+    not installed): what a cached result depends on of the libraries that made it."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    for dist in dists:
+        try:
+            h.update(f"{dist} {version(dist)};".encode())
+        except PackageNotFoundError:
+            h.update(f"{dist} -;".encode())
+
+
 def hash_sources(h, parts) -> None:
     """Feed the hash ``h`` the name and bytes of every uvms source in ``parts`` (package-relative
     files, or folders: every ``.py`` below them): what a cached result depends on of the code."""
@@ -126,6 +138,49 @@ def hash_sources(h, parts) -> None:
         for f in sorted(p.rglob("*.py")) if p.is_dir() else [p]:
             h.update(str(f.relative_to(root)).encode())
             h.update(f.read_bytes() if f.exists() else b"<missing>")
+
+
+# ---------------------------------------------------------------------- cache entries
+def file_digests(paths) -> list[tuple[str, str]] | None:
+    """``(path, sha256)`` of each file, or None when one cannot be read."""
+    out = []
+    for f in dict.fromkeys(map(str, paths)):
+        try:
+            out.append((f, sha256(f)))
+        except OSError:
+            return None
+    return out
+
+
+def files_unchanged(digests) -> bool:
+    """Whether every file of :func:`file_digests` still has the content it had."""
+    try:
+        return all(sha256(f) == digest for f, digest in digests)
+    except OSError:
+        return False
+
+
+def read_entry(path: str | Path) -> bytes | None:
+    """The payload of a cache entry of :func:`write_entry`, or None when it is missing or does not
+    verify (its recorded sha256 is not the payload's: truncated, damaged)."""
+    try:
+        blob = Path(path).read_bytes()
+    except OSError:
+        return None
+    payload = blob[65:]
+    return payload if blob[:64] == hashlib.sha256(payload).hexdigest().encode() else None
+
+
+def write_entry(path: str | Path, payload: bytes) -> None:
+    """Keep ``payload`` at ``path`` behind its sha256 and a newline, atomically (its folders
+    made); a place that cannot be written is not an error (the entry is not kept)."""
+    path = Path(path)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        blob = hashlib.sha256(payload).hexdigest().encode() + b"\n" + payload
+        atomic_write(path, lambda p: p.write_bytes(blob))
+    except (OSError, ConfigError):
+        pass
 
 
 # ---------------------------------------------------------------------- checks
@@ -187,14 +242,70 @@ def is_empty_dir(path: Path) -> bool:
 
 
 # ---------------------------------------------------------------------- locks
-#: the lock file inside an output folder (``filelock``: an OS lock, released when the process ends)
+#: the lock file inside an output folder (an OS lock, released when the process ends)
 LOCK = ".uvms.lock"
+
+
+class _OSLock:
+    """An exclusive OS lock on the file ``path``, taken at once or not at all: ``flock`` where the
+    system has it (what ``filelock`` takes there too, so the two exclude each other), else, or on
+    a file system without ``flock``, ``filelock``'s own (whose import, ~20 ms with asyncio, a
+    ``uvms run`` otherwise does not pay). The lock file stays after :meth:`release`."""
+
+    def __init__(self, path: Path):
+        self.path = path
+        self._fd = None
+        self._fallback = None
+
+    def acquire(self) -> bool:
+        """Take the lock; False when another process holds it."""
+        try:
+            import fcntl
+
+            fd = os.open(self.path, os.O_RDWR | os.O_CREAT | getattr(os, "O_NOFOLLOW", 0), 0o644)
+        except ImportError:
+            return self._acquire_fallback()
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError as exc:
+            os.close(fd)
+            if exc.errno in (_errno.EAGAIN, _errno.EACCES, _errno.EWOULDBLOCK):
+                return False
+            if exc.errno == _errno.ENOSYS:  # no flock on this file system
+                return self._acquire_fallback()
+            raise
+        self._fd = fd
+        return True
+
+    def _acquire_fallback(self) -> bool:
+        from filelock import FileLock, Timeout
+
+        lock = FileLock(self.path, timeout=0)
+        try:
+            lock.acquire()
+        except Timeout:
+            return False
+        self._fallback = lock
+        return True
+
+    def release(self) -> None:
+        if self._fd is not None:
+            import fcntl
+
+            fd, self._fd = self._fd, None
+            try:
+                fcntl.flock(fd, fcntl.LOCK_UN)
+            finally:
+                os.close(fd)
+        elif self._fallback is not None:
+            self._fallback.release()
+            self._fallback = None
 
 
 class FolderLock:
     """An exclusive lock on the output folder ``folder`` (made if missing), taken at once or never:
     a folder another uvms process is writing into is a :class:`uvms.ConfigError` naming ``arg``.
-    The lock is the operating system's (``filelock``), so a killed process holds it no longer.
+    The lock is the operating system's (:class:`_OSLock`), so a killed process holds it no longer.
     :meth:`release` removes the folder again when this process made it and left nothing in it.
     Within one process the lock is re-entrant: a command may take it before its cheap checks and
     the library function it calls (``run_sweep``) take it again."""
@@ -209,8 +320,6 @@ class FolderLock:
         return super().__new__(cls)
 
     def __init__(self, folder: str | Path, arg: str = "--out"):
-        from filelock import FileLock, Timeout
-
         if Path(folder).resolve() in self._held:  # taken again by this process: __new__ counted it
             return
         self.folder = Path(folder)
@@ -219,14 +328,14 @@ class FolderLock:
             self.folder.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
             raise ConfigError(f"{arg} {self.folder}: cannot write there: {exc.strerror or exc}") from None
-        self._lock = FileLock(self.folder / LOCK, timeout=0)
+        self._lock = _OSLock(self.folder / LOCK)
         try:
-            self._lock.acquire()
-        except Timeout:
-            raise ConfigError(f"{arg} {self.folder}: another uvms process is writing into this folder; wait for "
-                              f"it to finish or choose another folder") from None
+            taken = self._lock.acquire()
         except OSError as exc:
             raise ConfigError(f"{arg} {self.folder}: cannot lock it: {exc.strerror or exc}") from None
+        if not taken:
+            raise ConfigError(f"{arg} {self.folder}: another uvms process is writing into this folder; wait for "
+                              f"it to finish or choose another folder")
         self._key = self.folder.resolve()
         self._held[self._key] = [self, 1]
 

@@ -16,34 +16,39 @@ import uvms
 from uvms.cli.types import Parser
 from uvms.errors import run_handler
 
-# one module per subcommand (or group of subcommands), in the order of ``uvms --help``
-COMMANDS = (
-    "uvms.cli.run",
-    "uvms.cli.feasible",
-    "uvms.cli.reproduce",
-    "uvms.cli.sweep",
-    "uvms.cli.animate",
-    "uvms.cli.export_urdf",
-    "uvms.cli.demo",
-    "uvms.cli.bench",
-    "uvms.cli.replay",
-    "uvms.cli.identify",
-    "uvms.cli.model_init",
-)
+# each subcommand and the module that registers it, in the order of ``uvms --help``
+COMMANDS = {
+    "run": "uvms.cli.run",
+    "feasible": "uvms.cli.feasible",
+    "reproduce": "uvms.cli.reproduce",
+    "sweep": "uvms.cli.sweep",
+    "animate": "uvms.cli.animate",
+    "export-urdf": "uvms.cli.export_urdf",
+    "demo": "uvms.cli.demo",
+    "bench": "uvms.cli.bench",
+    "replay": "uvms.cli.replay",
+    "identify": "uvms.cli.identify",
+    "model-init": "uvms.cli.model_init",
+}
 
 
-def build_parser() -> Parser:
+def build_parser(command: str | None = None) -> Parser:
+    """The ``uvms`` parser; with ``command`` (a name of :data:`COMMANDS`), that subcommand's
+    alone (only its module imported): what it parses and prints is the same as the whole
+    parser's for a command line that starts with ``command``."""
     p = Parser(prog="uvms", description="Underwater vehicle-manipulator simulation and control")
     p.add_argument("--version", action="version", version=f"uvms {uvms.__version__}")
     sub = p.add_subparsers(dest="command", required=True, parser_class=Parser)
-    for entry in COMMANDS:
-        mod, _, fn = entry.partition(":")
-        getattr(importlib.import_module(mod), fn or "add_parser")(sub)
+    for mod in dict.fromkeys(COMMANDS.values()) if command is None else (COMMANDS[command],):
+        importlib.import_module(mod).add_parser(sub)
     return p
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    # a command line naming its subcommand first builds that subcommand's parser alone (~10 ms
+    # of imports less); any other (--help, --version, a misspelt command) the whole parser
+    parser = build_parser(argv[0] if argv and argv[0] in COMMANDS else None)
     args = parser.parse_args(argv)
     return run_handler(args.func, args)
 
@@ -57,15 +62,39 @@ def entry() -> None:
     though uvms caught it), so the status a script sees would depend on where the Ctrl-C fell."""
     rc = main()
     if rc == 130:
-        import os
-
-        for stream in (sys.stdout, sys.stderr):
-            try:
-                stream.flush()
-            except (OSError, ValueError):
-                pass
-        os._exit(130)
+        _flush_and_exit(130)
+    _light_exit(rc)
     sys.exit(rc)
+
+
+def _light_exit(rc) -> None:
+    """End the process now, without the interpreter's teardown, when the command asked for a light
+    exit (:func:`uvms.cli.common.light_exit`), its status is a number and no thread but daemon
+    ones runs: every atexit handler first (in the interpreter's order, whoever registered it),
+    then the flushed std streams. Otherwise return (the interpreter ends as usual)."""
+    import atexit
+    import threading
+
+    common = sys.modules.get("uvms.cli.common")
+    run_exitfuncs = getattr(atexit, "_run_exitfuncs", None)
+    if (common is None or not common._LIGHT_EXIT or run_exitfuncs is None or not isinstance(rc, int)
+            or isinstance(rc, bool)):
+        return
+    if any(t.is_alive() and not t.daemon for t in threading.enumerate() if t is not threading.main_thread()):
+        return  # the interpreter waits for them before its atexit handlers: so does the usual exit
+    run_exitfuncs()
+    _flush_and_exit(rc)
+
+
+def _flush_and_exit(rc: int) -> None:
+    import os
+
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError, AttributeError):
+            pass
+    os._exit(rc)
 
 
 if __name__ == "__main__":

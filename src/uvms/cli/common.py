@@ -318,17 +318,20 @@ _LIGHT_EXIT = []
 
 
 def light_exit() -> None:
-    """Make this process's exit ~0.15 s quicker (issue 9: a whole ``uvms run`` within 2 s): at exit
+    """Make this process's exit ~0.2 s quicker (issue 9: a whole ``uvms run`` within 2 s): at exit
     (``atexit``, once per process), collect the young garbage, then :func:`gc.freeze` what
     survives, so that the interpreter's final garbage collections do not walk the ~10^5 objects
-    NumPy, numba, Pinocchio and pydantic hold. Nothing that writes is skipped: the young
-    garbage's finalizers run in the collect, every other atexit handler runs, stdout and stderr are
-    flushed by the interpreter as always, and a command's files are closed before it returns.
-    What is skipped is only freeing, object by object, the memory the operating system takes
-    back anyway (no ``os._exit``), and the finalizers of objects that become garbage only during
-    the interpreter's teardown: uvms closes its files before that, but a user's code might not
-    (an open file in a reference cycle is flushed by the final collection), so commands call
-    this only when no user code is loaded (``uvms run`` without ``--controller``)."""
+    NumPy, numba and pydantic hold; and when the command leaves through :func:`uvms.cli.entry`
+    (the ``uvms`` program), end the process with ``os._exit`` once every atexit handler has run
+    and stdout and stderr are flushed, instead of the interpreter's teardown (~40 ms: freeing,
+    object by object, memory of NumPy, numba and LLVM that the operating system takes back
+    anyway). Nothing that writes is skipped: the young garbage's finalizers run in the collect,
+    every atexit handler runs, no thread but daemon ones may still run (else the exit is the
+    usual one), and a command's files are closed before it returns. What is skipped is only the
+    finalizers of objects still alive at the exit or that become garbage only during the
+    teardown: uvms closes its files before that, but a user's code might not (an open file in a
+    reference cycle is flushed by the final collection), so commands call this only when no
+    user code is loaded (``uvms run`` without ``--controller`` or ``--task``)."""
     if not _LIGHT_EXIT:
         import atexit
 
@@ -341,36 +344,53 @@ class Prefetch:
     runs, for a command that needs them only after it (``uvms run``: the simulation, then the
     CSV, the rotations of its columns and the animation). The simulation spends most of its time
     in compiled physics that releases the interpreter lock, so on a free second core the imports
-    (~0.5 s of CPU in a cached ``uvms run``) cost the command no wall time; on a machine with no
-    free core they take that time from the simulation instead (measured on the loaded 2-core
-    machine: the whole command unchanged). Leaving the block waits for the imports to finish; a
-    module that does not import is left to the command's own import, which then says why.
+    cost the command no wall time; on a machine with no free core they take that time from the
+    simulation instead. Leaving the block waits for the imports to finish; a module that does
+    not import is left to the command's own import, which then says why. An item that is not a
+    module name is a function, called in turn (a result the command reads later from a cache of
+    its own, such as the animation's drawing); its errors too are left to the command.
+
+    With ``deferred``, entering the block starts nothing: :meth:`start` does (``uvms run`` calls
+    it after the first control period, once numba has loaded the run's kernels: that loading
+    holds the interpreter lock most of the time, so imports beside it only slow it down, while
+    the periods after it leave the lock free for ~80 % of the time). A block left before
+    :meth:`start` imports nothing.
 
     While the thread runs, the interpreter's switch interval is 0.5 ms (default 5 ms): when the
     simulation comes back from its compiled physics it waits at most that long for the lock."""
 
     SWITCH_INTERVAL_S = 5e-4
 
-    def __init__(self, modules):
+    def __init__(self, modules, deferred: bool = False):
         self.modules = tuple(modules)
+        self.deferred = deferred
         self._thread = None
 
     def _work(self) -> None:
-        for name in self.modules:
+        for item in self.modules:
             try:
-                importlib.import_module(name)
-            except Exception:  # noqa: BLE001 -- the command imports it again and reports
+                item() if callable(item) else importlib.import_module(item)
+            except Exception:  # noqa: BLE001 -- the command does it again and reports
                 pass
 
-    def __enter__(self):
+    def start(self) -> None:
+        """Start the imports (once; later calls do nothing)."""
+        if self._thread is not None:
+            return
         import threading
 
         self._interval = sys.getswitchinterval()
         sys.setswitchinterval(min(self._interval, self.SWITCH_INTERVAL_S))
         self._thread = threading.Thread(target=self._work, name="uvms-prefetch", daemon=True)
         self._thread.start()
+
+    def __enter__(self):
+        if not self.deferred:
+            self.start()
         return self
 
     def __exit__(self, *exc) -> None:
+        if self._thread is None:
+            return
         self._thread.join()
         sys.setswitchinterval(self._interval)

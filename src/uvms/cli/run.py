@@ -225,7 +225,8 @@ def _run_in(folder, args, cfg, spec, task_spec, compile_notice) -> int:
         print(f"uvms run: {folder.out} holds a run of this configuration: replacing its files", file=sys.stderr)
     elif folder.replaced:
         print(f"uvms run: --overwrite: replacing the run of another configuration in {folder.out}", file=sys.stderr)
-    episode = _run(cfg, setup, ctrl, label, quiet=args.json and not sys.stderr.isatty())
+    episode = _run(cfg, setup, ctrl, label, quiet=args.json and not sys.stderr.isatty(),
+                   animation=not args.no_animation)
     summary = episode.to_dict()
     if spec:
         summary.update(strategy="custom", controller=spec)
@@ -244,11 +245,12 @@ def _run_in(folder, args, cfg, spec, task_spec, compile_notice) -> int:
 
 
 #: modules the outputs of a run import (timeseries.csv: pyarrow, its roll-pitch-yaw columns:
-#: SciPy's rotations; animation.html: uvms.viz.animate, Pinocchio's geometry)
-AFTER_RUN = ("scipy.spatial.transform", "pyarrow", "pyarrow.csv", "pinocchio", "uvms.viz.animate")
+#: SciPy's rotations); animation.html also imports uvms.viz.animate and reads its drawing of the
+#: model (uvms.viz.animate.drawing: from the cache, or made by Pinocchio)
+AFTER_RUN = ("scipy.spatial.transform", "pyarrow", "pyarrow.csv")
 
 
-def _run(cfg, setup, ctrl, label, quiet):
+def _run(cfg, setup, ctrl, label, quiet, animation=False):
     """The scenario's episode, with a progress bar on stderr."""
     from tqdm import tqdm
 
@@ -263,14 +265,27 @@ def _run(cfg, setup, ctrl, label, quiet):
     bar = tqdm(total=round(cfg.duration, 1), unit="s sim", desc=label, file=sys.stderr, disable=quiet,
                bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} s [{elapsed}]", mininterval=0.25)
 
+    # what writing the outputs imports, imported while the run simulates: from the end of the
+    # first control period on, when every kernel of the run is loaded (Prefetch, deferred)
+    after = AFTER_RUN
+    if animation:
+        def draw():
+            from uvms.viz.animate import drawing
+
+            drawing(setup.plant)
+
+        after += ("uvms.viz.animate", draw)
+    prefetch = Prefetch(after, deferred=True)
+
     def progress(t, total):
+        prefetch.start()
         if int(t * 10) % 50 == 0:
             bar.n = round(t, 1)
             bar.refresh()
 
     completed = False
     try:
-        with Prefetch(AFTER_RUN):  # what writing the outputs imports, imported while the run simulates
+        with prefetch:
             episode = run_episode(setup, ctrl, progress)
         completed = not episode.error and not episode.termination
     finally:

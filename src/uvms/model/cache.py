@@ -40,26 +40,13 @@ VERSIONS = ("scipy", "pin", "pydantic", "PyYAML")  # distributions whose behavio
 @functools.lru_cache(maxsize=1)
 def code_version() -> str:
     """sha256 of the loader's sources and the versions it depends on."""
-    from importlib.metadata import PackageNotFoundError, version
-
     import uvms
-    from uvms.files import hash_sources
+    from uvms.files import hash_sources, hash_versions
 
     h = hashlib.sha256(f"format {FORMAT};uvms {uvms.__version__};numpy {np.__version__};".encode())
-    for dist in VERSIONS:
-        try:
-            h.update(f"{dist} {version(dist)};".encode())
-        except PackageNotFoundError:
-            h.update(f"{dist} -;".encode())
+    hash_versions(h, VERSIONS)
     hash_sources(h, CODE)
     return h.hexdigest()
-
-
-def _sha256(path) -> str | None:
-    try:
-        return hashlib.sha256(Path(path).read_bytes()).hexdigest()
-    except OSError:
-        return None
 
 
 def _entry(path: Path, options: tuple) -> Path | None:
@@ -77,13 +64,14 @@ def load(path: Path, options: tuple):
     entry = _entry(path, options)
     if entry is None:
         return None
+    from uvms.files import files_unchanged, read_entry
+
+    payload = read_entry(entry)
+    if payload is None:
+        return None
     try:
-        blob = entry.read_bytes()
-        digest, payload = blob[:64].decode(), blob[65:]
-        if hashlib.sha256(payload).hexdigest() != digest:
-            return None
         files, fields, read_only, blocks = pickle.loads(payload)
-        if any(_sha256(f) != sha for f, sha in files) or not Path(fields["urdf_path"]).is_file():
+        if not files_unchanged(files) or not Path(fields["urdf_path"]).is_file():
             return None
         for name, (cls, data) in blocks.items():
             fields[name] = cls.model_validate(data)
@@ -103,12 +91,11 @@ def store(path: Path, options: tuple, model) -> None:
     read = model.sources.get("files") if isinstance(model.sources, dict) else None
     if entry is None or read is None:
         return
-    files = []
-    for f in dict.fromkeys([str(path), *map(str, read)]):
-        sha = _sha256(f)
-        if sha is None:
-            return
-        files.append((f, sha))
+    from uvms.files import file_digests, write_entry
+
+    files = file_digests([path, *read])
+    if files is None:
+        return
     fields, blocks = {}, {}
     for f in dataclasses.fields(model):
         v = getattr(model, f.name)
@@ -121,12 +108,4 @@ def store(path: Path, options: tuple, model) -> None:
         payload = pickle.dumps((files, fields, read_only, blocks), protocol=pickle.HIGHEST_PROTOCOL)
     except Exception:  # noqa: BLE001 - something in this model does not pickle: not kept
         return
-    from uvms.errors import ConfigError
-    from uvms.files import atomic_write
-
-    try:
-        entry.parent.mkdir(parents=True, exist_ok=True)
-        blob = hashlib.sha256(payload).hexdigest().encode() + b"\n" + payload
-        atomic_write(entry, lambda p: p.write_bytes(blob))
-    except (OSError, ConfigError):  # a read-only or full place: the model is used, not kept
-        pass
+    write_entry(entry, payload)  # a read-only or full place: the model is used, not kept

@@ -68,6 +68,8 @@ class Robot:
     shapes: tuple[dict, ...]
     # per moving body's joint (mimic followers too): (index in Pinocchio's q, nq 1 or 2)
     joint_q: tuple[tuple[int, int], ...]
+    # the files Pinocchio read: the URDF, then each visual mesh
+    files: tuple[str, ...] = ()
 
 
 @lru_cache(maxsize=8)
@@ -101,13 +103,67 @@ def _robot_cached(urdf: str, joint_names: tuple[str, ...]) -> Robot:
         r = 1.1 * _link_radius(pm, j)
         shapes.append(dict(body=j - 1, kind="sphere", radius=r, pos=[0.0, 0.0, 0.0], quat=[0.0, 0.0, 0.0, 1.0],
                            color=list(JOINT_COLOR), name=f"{pm.names[j]} (joint)"))
-    return Robot(pin_model=pm, body_names=tuple(bodies), shapes=tuple(shapes), joint_q=tuple(joint_q))
+    meshes = [o.meshPath for o in gm.geometryObjects if _is_mesh(o.geometry)]
+    return Robot(pin_model=pm, body_names=tuple(bodies), shapes=tuple(shapes), joint_q=tuple(joint_q),
+                 files=tuple(dict.fromkeys([urdf, *meshes])))
 
 
 def robot(model) -> Robot:
     """The drawable :class:`Robot` of a uvms model (cached per URDF and joint list)."""
     # every moving body's joint, mimic followers included (the URDF's joints; body_poses moves them)
     return _robot_cached(str(urdf_path(model)), tuple(model.body_joint_names))
+
+
+#: what a kept drawing depends on besides its files: this module and the readers of the files
+DRAWING_FORMAT = 1
+DRAWING_VERSIONS = ("pin", "coal", "cmeel-assimp", "numpy")
+
+
+def drawing(model) -> tuple[tuple[str, ...], tuple[dict, ...]]:
+    """The bodies and the shapes the page draws of a uvms model: :func:`robot`'s, kept in the
+    per-user cache (:func:`uvms.files.cache_dir`, as loaded models are, uvms.model.cache) so that
+    drawing a model already drawn needs no Pinocchio (its import alone is ~0.1 s of ``uvms run``).
+    The entry's key: sha256 of the URDF's path, the joint list, this module's source and the
+    versions of Pinocchio, Coal, Assimp and NumPy; it is used only when it verifies and the URDF
+    and every mesh Pinocchio read still have their content (else the drawing is made again and
+    kept). The same objects either way: a cached drawing gives the same page, byte for byte."""
+    return _drawing_cached(str(urdf_path(model)), tuple(model.body_joint_names))
+
+
+@lru_cache(maxsize=8)
+def _drawing_cached(urdf: str, joint_names: tuple[str, ...]) -> tuple[tuple[str, ...], tuple[dict, ...]]:
+    import pickle
+
+    from uvms.files import file_digests, files_unchanged, read_entry, write_entry
+
+    entry = _drawing_entry(urdf, joint_names)
+    payload = read_entry(entry) if entry is not None else None
+    if payload is not None:
+        try:
+            files, bodies, shapes = pickle.loads(payload)
+            if files_unchanged(files):
+                return bodies, shapes
+        except Exception:  # noqa: BLE001 - a damaged or outdated entry: draw it again
+            pass
+    rb = _robot_cached(urdf, joint_names)
+    files = file_digests(rb.files) if entry is not None else None
+    if files is not None:
+        write_entry(entry, pickle.dumps((files, rb.body_names, rb.shapes), protocol=pickle.HIGHEST_PROTOCOL))
+    return rb.body_names, rb.shapes
+
+
+def _drawing_entry(urdf: str, joint_names: tuple[str, ...]) -> Path | None:
+    import hashlib
+
+    from uvms.files import cache_dir, hash_sources, hash_versions
+
+    d = cache_dir()
+    if d is None:
+        return None
+    h = hashlib.sha256(f"format {DRAWING_FORMAT};{Path(urdf).resolve()};{joint_names!r};".encode())
+    hash_versions(h, DRAWING_VERSIONS)
+    hash_sources(h, ("viz/animate.py",))
+    return d / "drawing" / f"{h.hexdigest()}.pkl"
 
 
 def _color(o, body: int) -> list[float]:
@@ -145,11 +201,16 @@ def _shapes_of(o) -> list[dict]:
             p, qq = _pose_list(M)
             out.append(dict(base, kind="sphere", radius=float(g.radius), pos=p, quat=qq))
         return out
-    if hasattr(g, "vertices") and hasattr(g, "tri_indices"):  # a mesh (BVH or convex), already scaled
+    if _is_mesh(g):  # a mesh (BVH or convex), already scaled
         V = np.asarray(g.vertices(), dtype=np.float32).reshape(-1, 3)
         F = np.array([[tr[0], tr[1], tr[2]] for tr in map(g.tri_indices, range(g.num_tris))], dtype=np.uint32).reshape(-1, 3)
         return [dict(base, kind="mesh", vertices=_b64(V), faces=_b64(F), ntris=int(len(F)))]
     raise ModelError(f"model: visual '{o.name}': geometry type {type(g).__name__} is not drawable")
+
+
+def _is_mesh(g) -> bool:
+    """A Coal geometry that is a mesh (BVH or convex) rather than a primitive."""
+    return hasattr(g, "vertices") and hasattr(g, "tri_indices")
 
 
 def _link_radius(pm, j: int) -> float:
@@ -243,7 +304,8 @@ def body_trajectories(model, q: np.ndarray) -> np.ndarray:
     tests/test_animate.py checks them against Pinocchio's forward kinematics of the file).
     A row of ``q`` with a NaN gives NaN poses (not drawn). ``q`` may also hold only the vehicle
     pose (n, 7): then only the vehicle's body is returned, (n, 1, 7)."""
-    from uvms.dynamics import body_poses, kernels
+    from uvms.dynamics import body_poses
+    from uvms.sim.simulator import kinematics
 
     q = np.asarray(q, dtype=float)
     n = len(q)
@@ -260,9 +322,9 @@ def body_trajectories(model, q: np.ndarray) -> np.ndarray:
     if len(rows):
         body_poses(model, data, q[rows[0]])  # checks the configuration's size and values once
     Rs = np.empty((n, nb, 3, 3))
-    P, W = data.P, data.W
-    for k in rows:  # the compiled kinematics itself: body_poses' checks and copies cost 4x more
-        kernels.kinematics(P, W, np.ascontiguousarray(q[k]))
+    W = data.W
+    for k in rows:  # the compiled kinematics itself (its entry point: no type resolution per call)
+        kinematics(data, np.ascontiguousarray(q[k]))
         Rs[k], out[k, :, :3] = W.Rw, W.pw
     if ok.any():
         out[ok, :, 3:] = quat_from_matrix(Rs[ok].reshape(-1, 3, 3), canonical=False).reshape(-1, nb, 4)
@@ -358,7 +420,7 @@ def animation_data(model, times, q_sim, *, q_ghost=None, p_WE=None, ref_W=None, 
         force_des = force_des if force_des > 0 else 1.0
     elif not (math.isfinite(force_des) and force_des > 0):
         raise ConfigError(f"force_des: expected a positive force in N, got {force_des!r}")
-    rb = robot(model)
+    bodies, shapes = drawing(model)
     if overlay is None:
         overlay = []
         if f_W is not None:
@@ -373,7 +435,7 @@ def animation_data(model, times, q_sim, *, q_ghost=None, p_WE=None, ref_W=None, 
     pts = [poses[:, :, :3].reshape(-1, 3)]
     data = {
         "title": title, "speed": float(speed), "autoplay": bool(autoplay), "t": _b64(t[keep]),
-        "bodies": list(rb.body_names), "shapes": list(rb.shapes), "poses": _b64(poses.reshape(-1)),
+        "bodies": list(bodies), "shapes": list(shapes), "poses": _b64(poses.reshape(-1)),
         "ghost": None, "ee": None, "ref": None, "force": None, "forceDes": float(force_des),
         "forceLength": FORCE_ARROW_LENGTH, "plane": None,
         "overlay": [dict(label=str(lab), unit=str(u), values=_b64(np.asarray(v, dtype=float)[keep]), digits=int(dg))
@@ -405,7 +467,7 @@ def animation_data(model, times, q_sim, *, q_ghost=None, p_WE=None, ref_W=None, 
     P = np.concatenate(pts)
     P = P[np.isfinite(P).all(axis=1)]
     reach = max((float(np.max(np.abs(s.get("size", [0.0])))) if s["kind"] == "box" else
-                 float(s.get("length", 0.0)) / 2 + float(s.get("radius", 0.0))) for s in rb.shapes)
+                 float(s.get("length", 0.0)) / 2 + float(s.get("radius", 0.0))) for s in shapes)
     data["bounds"] = {"min": (P.min(axis=0) - reach).tolist(), "max": (P.max(axis=0) + reach).tolist()}
     return data
 
