@@ -141,6 +141,20 @@ def test_run_program_imports_only_what_its_outputs_use(tmp_path):
     assert verify_manifest(out, uvms.__version__) == (True, "ok")
 
 
+def test_a_tool_running_the_program_gets_the_usual_exit(tmp_path):
+    """Under a tool that runs ``uvms`` and acts after it (here ``python -m cProfile -o``, which
+    writes its profile once the program has returned), the light exit is not taken: the run's
+    folder is complete and the profile is written."""
+    import pstats
+
+    prof, out = tmp_path / "run.prof", tmp_path / "run"
+    p = subprocess.run([sys.executable, "-m", "cProfile", "-o", str(prof), "-m", "uvms", *RUN, "--duration", "1",
+                        "--out", str(out)], capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr  # cProfile's own status: it catches the program's SystemExit
+    assert verify_manifest(out, uvms.__version__) == (True, "ok")
+    assert pstats.Stats(str(prof)).total_calls > 0
+
+
 def test_compile_notice_says_so_once_when_a_uvms_kernel_really_compiles(capsys):
     """The notice comes from numba's compile event: a kernel of a ``uvms.`` module compiling (a
     cache miss) prints it once per process; other modules' kernels and later compilations do not."""

@@ -60,11 +60,30 @@ def entry() -> None:
     by SIGINT (status -2 to a parent that is not a shell) whenever the Ctrl-C had landed while a C
     extension was running Python code of its own (CPython keeps that KeyboardInterrupt's mark even
     though uvms caught it), so the status a script sees would depend on where the Ctrl-C fell."""
+    program = _is_program(sys._getframe(1))
     rc = main()
     if rc == 130:
         _flush_and_exit(130)
-    _light_exit(rc)
+    if program:
+        _light_exit(rc)
     sys.exit(rc)
+
+
+def _is_program(caller) -> bool:
+    """Whether :func:`entry` runs as the program itself: called by module-level code (the console
+    script, ``python -m uvms``) with nothing but runpy above it, and no profiler or tracer set.
+    Under a tool that runs the program and then acts (``python -m cProfile -m uvms``, coverage, a
+    debugger, a function calling ``entry``) the exit is the interpreter's own."""
+    if sys.gettrace() is not None or sys.getprofile() is not None:
+        return False
+    f = caller
+    while f is not None:
+        code = f.f_code
+        if code.co_name != "<module>" and code.co_filename != "<frozen runpy>" \
+                and not code.co_filename.endswith(("/runpy.py", "\\runpy.py")):
+            return False
+        f = f.f_back
+    return True
 
 
 def _light_exit(rc) -> None:

@@ -352,9 +352,9 @@ class Prefetch:
 
     With ``deferred``, entering the block starts nothing: :meth:`start` does (``uvms run`` calls
     it after the first control period, once numba has loaded the run's kernels: that loading
-    holds the interpreter lock most of the time, so imports beside it only slow it down, while
-    the periods after it leave the lock free for ~80 % of the time). A block left before
-    :meth:`start` imports nothing.
+    holds the interpreter lock most of the time, and beside the imports it took ~2.5x as long,
+    while the periods after it leave the lock free for about two thirds of the time). A block
+    left before :meth:`start` imports nothing.
 
     While the thread runs, the interpreter's switch interval is 0.5 ms (default 5 ms): when the
     simulation comes back from its compiled physics it waits at most that long for the lock."""

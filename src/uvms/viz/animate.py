@@ -10,8 +10,9 @@ Two levels (docs/animation.md):
 * :func:`load_run` / :func:`write_animation` read a run folder of ``uvms run``, ``uvms sweep`` or
   ``uvms replay`` (``timeseries.csv`` or ``.parquet`` with ``config.json`` or ``summary.json``).
 
-Link poses come from Pinocchio's forward kinematics on the model's URDF (free-flyer root), with
-joints matched by name. The world is NED (z down); the page's camera has -z as its up vector,
+Link poses come from the model's own forward kinematics (:func:`body_trajectories`), with joints
+matched by name; the shapes from Pinocchio's reading of the URDF, kept in the per-user cache
+(:func:`drawing`). The world is NED (z down); the page's camera has -z as its up vector,
 so the sea surface is up on the screen. The HTML inlines three.js (``static/three-uvms.min.js``,
 MIT licence beside it) and ``static/animate.js``: it opens from ``file://`` without network.
 """
