@@ -1,8 +1,9 @@
 """What ``uvms run`` writes without pandas (issue 9, "a fast uvms run"): ``timeseries.csv`` from the
 Result's arrays is byte for byte the file of ``Result.to_pandas()`` through the same writer; the
 animation drawn from the arrays is the one ``uvms animate`` draws from the file read back; the
-whole command imports neither pandas nor scipy.spatial (nor matplotlib) and its output is
-complete after its (quicker) exit. No timings are asserted."""
+whole command imports neither pandas nor the optimisers (nor matplotlib, Pinocchio, MuJoCo,
+Gymnasium, filelock, other subcommands) and its output is complete after its (quicker) exit;
+a tool running the program keeps the usual exit. No timings are asserted."""
 from __future__ import annotations
 
 import json
