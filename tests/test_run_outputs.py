@@ -1,8 +1,9 @@
 """What ``uvms run`` writes without pandas (issue 9, "a fast uvms run"): ``timeseries.csv`` from the
 Result's arrays is byte for byte the file of ``Result.to_pandas()`` through the same writer; the
 animation drawn from the arrays is the one ``uvms animate`` draws from the file read back; the
-whole command imports neither pandas nor scipy.spatial (nor matplotlib) and its output is
-complete after its (quicker) exit. No timings are asserted."""
+whole command imports neither pandas nor the optimisers (nor matplotlib, Pinocchio, MuJoCo,
+Gymnasium, filelock, other subcommands) and its output is complete after its (quicker) exit;
+a tool running the program keeps the usual exit. No timings are asserted."""
 from __future__ import annotations
 
 import json
@@ -114,6 +115,45 @@ def test_run_imports_no_pandas_nor_optimisers(tmp_path):
                        capture_output=True, text=True, env=env, timeout=600)
     assert p.returncode == 1, p.stderr
     assert json.loads(p.stdout)["duration_s"] == 1.0
+
+
+def test_run_program_imports_only_what_its_outputs_use(tmp_path):
+    """The ``uvms`` program's run, as a user runs it (:func:`uvms.cli.entry`), its drawing of the
+    model kept from a first run: it imports none of the modules it does not use (plots, pandas,
+    the optimisers, Pinocchio, MuJoCo, Gymnasium, filelock), other subcommands' modules neither;
+    its light exit still runs an exit handler registered before it (here the one that reports
+    the modules) and leaves with the run's status, its report complete."""
+    import os
+
+    env = {**os.environ, "UVMS_CACHE_DIR": str(tmp_path / "cache")}
+    env.pop("UVMS_NO_CACHE", None)
+    out = tmp_path / "run"
+    unused = ("matplotlib", "pandas", "scipy.optimize", "pinocchio", "mujoco", "gymnasium", "filelock",
+              "uvms.cli.sweep", "uvms.cli.replay", "uvms.experiments.sweep")
+    code = ("import atexit, sys\n"
+            f"atexit.register(lambda: print('MODULES', sorted(m for m in {unused!r} if m in sys.modules)))\n"
+            f"sys.argv = ['uvms', *{[*RUN, '--duration', '1', '--out', str(out)]!r}]\n"
+            "from uvms.cli import entry\nentry()\n")
+    for _ in range(2):  # the first fills the caches (optimisations, the drawing)
+        p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=600)
+        assert p.returncode == 1, p.stderr  # 1 s makes no contact: a failed run
+    lines = p.stdout.splitlines()
+    assert lines[-2:] == [f"wrote 5 files to {out}", "MODULES []"], p.stdout + p.stderr
+    assert verify_manifest(out, uvms.__version__) == (True, "ok")
+
+
+def test_a_tool_running_the_program_gets_the_usual_exit(tmp_path):
+    """Under a tool that runs ``uvms`` and acts after it (here ``python -m cProfile -o``, which
+    writes its profile once the program has returned), the light exit is not taken: the run's
+    folder is complete and the profile is written."""
+    import pstats
+
+    prof, out = tmp_path / "run.prof", tmp_path / "run"
+    p = subprocess.run([sys.executable, "-m", "cProfile", "-o", str(prof), "-m", "uvms", *RUN, "--duration", "1",
+                        "--out", str(out)], capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr  # cProfile's own status: it catches the program's SystemExit
+    assert verify_manifest(out, uvms.__version__) == (True, "ok")
+    assert pstats.Stats(str(prof)).total_calls > 0
 
 
 def test_compile_notice_says_so_once_when_a_uvms_kernel_really_compiles(capsys):
