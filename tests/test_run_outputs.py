@@ -2,7 +2,7 @@
 Result's arrays is byte for byte the file of ``Result.to_pandas()`` through the same writer; the
 animation drawn from the arrays is the one ``uvms animate`` draws from the file read back; the
 whole command imports neither pandas nor the optimisers (nor matplotlib, Pinocchio, MuJoCo,
-Gymnasium, filelock, other subcommands) and its output is complete after its (quicker) exit;
+Gymnasium, other subcommands) and its output is complete after its (quicker) exit;
 a tool running the program keeps the usual exit. No timings are asserted."""
 from __future__ import annotations
 
@@ -120,7 +120,7 @@ def test_run_imports_no_pandas_nor_optimisers(tmp_path):
 def test_run_program_imports_only_what_its_outputs_use(tmp_path):
     """The ``uvms`` program's run, as a user runs it (:func:`uvms.cli.entry`), its drawing of the
     model kept from a first run: it imports none of the modules it does not use (plots, pandas,
-    the optimisers, Pinocchio, MuJoCo, Gymnasium, filelock), other subcommands' modules neither;
+    the optimisers, Pinocchio, MuJoCo, Gymnasium), other subcommands' modules neither;
     its light exit still runs an exit handler registered before it (here the one that reports
     the modules) and leaves with the run's status, its report complete."""
     import os
@@ -128,7 +128,7 @@ def test_run_program_imports_only_what_its_outputs_use(tmp_path):
     env = {**os.environ, "UVMS_CACHE_DIR": str(tmp_path / "cache")}
     env.pop("UVMS_NO_CACHE", None)
     out = tmp_path / "run"
-    unused = ("matplotlib", "pandas", "scipy.optimize", "pinocchio", "mujoco", "gymnasium", "filelock",
+    unused = ("matplotlib", "pandas", "scipy.optimize", "pinocchio", "mujoco", "gymnasium",
               "uvms.cli.sweep", "uvms.cli.replay", "uvms.experiments.sweep")
     code = ("import atexit, sys\n"
             f"atexit.register(lambda: print('MODULES', sorted(m for m in {unused!r} if m in sys.modules)))\n"

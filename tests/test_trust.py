@@ -239,39 +239,6 @@ def test_folder_lock_api(tmp_path):
     assert (tmp_path / "x" / "kept.txt").exists()
     assert subprocess.run([sys.executable, "-c", other, str(tmp_path / "x")]).returncode == 0
 
-
-def test_folder_lock_excludes_filelock_both_ways(tmp_path):
-    """The folder's lock is the one ``filelock`` takes (uvms before took it through filelock): a
-    process holding either keeps the other out; released, it can be taken again."""
-    from filelock import FileLock
-
-    from uvms.errors import ConfigError
-    from uvms.files import LOCK, FolderLock
-
-    theirs = ("import sys\nfrom filelock import FileLock, Timeout\nlock = FileLock(sys.argv[1], timeout=0)\n"
-              "try:\n    lock.acquire()\nexcept Timeout:\n    sys.exit(3)\n"
-              "print('held', flush=True)\nsys.stdin.read()\n")
-    ours = FolderLock(tmp_path / "x", "--out")
-    p = subprocess.run([sys.executable, "-c", theirs, str(tmp_path / "x" / LOCK)], input="", text=True,
-                       capture_output=True)
-    assert p.returncode == 3, p.stdout + p.stderr
-    (tmp_path / "x" / "kept.txt").write_text("1")
-    ours.release()
-    other = subprocess.Popen([sys.executable, "-c", theirs, str(tmp_path / "x" / LOCK)], stdin=subprocess.PIPE,
-                             stdout=subprocess.PIPE, text=True)
-    try:
-        assert other.stdout.readline() == "held\n"
-        with pytest.raises(ConfigError, match="--out .*another uvms process"):
-            FolderLock(tmp_path / "x", "--out")
-    finally:
-        other.communicate("")
-    FolderLock(tmp_path / "x", "--out").release()
-    lock = FileLock(tmp_path / "x" / LOCK, timeout=0)
-    lock.acquire()  # free again
-    lock.release()
-
-
-# ====================================================================== 2. cheap checks first, no traceback
 def test_bad_out_is_refused_before_anything_compiles_or_runs(tmp_path):
     """A wrong --out (a file, an empty string) and an impossible log size: one line, exit 2, and no
     compile notice nor simulation on the way (the compile notice would be printed before it)."""

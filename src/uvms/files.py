@@ -242,70 +242,14 @@ def is_empty_dir(path: Path) -> bool:
 
 
 # ---------------------------------------------------------------------- locks
-#: the lock file inside an output folder (an OS lock, released when the process ends)
+#: the lock file inside an output folder (``filelock``: an OS lock, released when the process ends)
 LOCK = ".uvms.lock"
-
-
-class _OSLock:
-    """An exclusive OS lock on the file ``path``, taken at once or not at all: ``flock`` where the
-    system has it (what ``filelock`` takes there too, so the two exclude each other), else, or on
-    a file system without ``flock``, ``filelock``'s own (whose import, ~20 ms with asyncio, a
-    ``uvms run`` otherwise does not pay). The lock file stays after :meth:`release`."""
-
-    def __init__(self, path: Path):
-        self.path = path
-        self._fd = None
-        self._fallback = None
-
-    def acquire(self) -> bool:
-        """Take the lock; False when another process holds it."""
-        try:
-            import fcntl
-
-            fd = os.open(self.path, os.O_RDWR | os.O_CREAT | getattr(os, "O_NOFOLLOW", 0), 0o644)
-        except ImportError:
-            return self._acquire_fallback()
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError as exc:
-            os.close(fd)
-            if exc.errno in (_errno.EAGAIN, _errno.EACCES, _errno.EWOULDBLOCK):
-                return False
-            if exc.errno == _errno.ENOSYS:  # no flock on this file system
-                return self._acquire_fallback()
-            raise
-        self._fd = fd
-        return True
-
-    def _acquire_fallback(self) -> bool:
-        from filelock import FileLock, Timeout
-
-        lock = FileLock(self.path, timeout=0)
-        try:
-            lock.acquire()
-        except Timeout:
-            return False
-        self._fallback = lock
-        return True
-
-    def release(self) -> None:
-        if self._fd is not None:
-            import fcntl
-
-            fd, self._fd = self._fd, None
-            try:
-                fcntl.flock(fd, fcntl.LOCK_UN)
-            finally:
-                os.close(fd)
-        elif self._fallback is not None:
-            self._fallback.release()
-            self._fallback = None
 
 
 class FolderLock:
     """An exclusive lock on the output folder ``folder`` (made if missing), taken at once or never:
     a folder another uvms process is writing into is a :class:`uvms.ConfigError` naming ``arg``.
-    The lock is the operating system's (:class:`_OSLock`), so a killed process holds it no longer.
+    The lock is the operating system's (``filelock``), so a killed process holds it no longer.
     :meth:`release` removes the folder again when this process made it and left nothing in it.
     Within one process the lock is re-entrant: a command may take it before its cheap checks and
     the library function it calls (``run_sweep``) take it again."""
@@ -320,6 +264,8 @@ class FolderLock:
         return super().__new__(cls)
 
     def __init__(self, folder: str | Path, arg: str = "--out"):
+        from filelock import FileLock, Timeout
+
         if Path(folder).resolve() in self._held:  # taken again by this process: __new__ counted it
             return
         self.folder = Path(folder)
@@ -328,14 +274,14 @@ class FolderLock:
             self.folder.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
             raise ConfigError(f"{arg} {self.folder}: cannot write there: {exc.strerror or exc}") from None
-        self._lock = _OSLock(self.folder / LOCK)
+        self._lock = FileLock(self.folder / LOCK, timeout=0)
         try:
-            taken = self._lock.acquire()
+            self._lock.acquire()
+        except Timeout:
+            raise ConfigError(f"{arg} {self.folder}: another uvms process is writing into this folder; wait for "
+                              f"it to finish or choose another folder") from None
         except OSError as exc:
             raise ConfigError(f"{arg} {self.folder}: cannot lock it: {exc.strerror or exc}") from None
-        if not taken:
-            raise ConfigError(f"{arg} {self.folder}: another uvms process is writing into this folder; wait for "
-                              f"it to finish or choose another folder")
         self._key = self.folder.resolve()
         self._held[self._key] = [self, 1]
 
