@@ -208,12 +208,22 @@ def _warm_stages(strategy: str):
     return t
 
 
+WARM_NICENESS = 10  # how much lower the strategies' warm-up processes run than the command (_start_warm)
+
+
 def _start_warm(strategy: str, names):
     """A process compiling ``strategy``'s control kernels ``names`` into numba's cache (None if it
-    cannot start: the kernels then compile where they are first called, as without it)."""
+    cannot start: the kernels then compile where they are first called, as without it).
+
+    It runs at a lower priority (``nice`` + WARM_NICENESS): the dynamics kernels compile in this
+    process, in one piece of ~23 s of CPU, the longest of the warm-up; when the processes are more
+    than the cores, the scheduler then gives that piece a core of its own and the strategies'
+    processes share the other, instead of all three sharing both (which left the dynamics
+    compiling alone for its last third: ~29 s of wall time where the core-sharing bound is ~25)."""
     import subprocess
 
-    code = f"from uvms.control.kernels import warm; warm({strategy!r}, {list(names)!r})"
+    code = (f"import os\ntry:\n    os.nice({WARM_NICENESS})\nexcept (AttributeError, OSError):\n    pass\n"
+            f"from uvms.control.kernels import warm; warm({strategy!r}, {list(names)!r})")
     try:
         return subprocess.Popen([sys.executable, "-c", code], stdin=subprocess.DEVNULL,
                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
