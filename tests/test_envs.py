@@ -358,30 +358,104 @@ def test_batched_reach_vector_equals_single_envs_and_a_bad_action_steps_nothing(
     ve.close()
 
 
-def test_station_keep_errors_through_scipys_backend_equal_rotation_bit_for_bit():
-    """StationKeep's pose errors through SciPy's compiled quaternion backend are those of the public
+def test_station_keep_compiled_errors_equal_rotation_bit_for_bit():
+    """StationKeep's compiled pose errors (uvms.envs.kernels.pose_errors) are those of the public
     ``scipy.spatial.transform.Rotation`` chain, bit for bit, over seeded random poses (tiny and
-    large rotations, unnormalised quaternions), and a known case: a yaw of 0.3 rad."""
+    large rotations, unnormalised quaternions, the start attitude itself), and a known case: a
+    yaw of 0.3 rad; a zero quaternion is refused as Rotation refuses it."""
     from scipy.spatial.transform import Rotation
 
-    from uvms.envs.tasks import _ROT, pose_errors
+    from uvms.envs.tasks import pose_errors, pose_errors_scipy
 
-    if _ROT is None:
-        pytest.skip("this SciPy has no quaternion backend: the public API is used")
     rng = np.random.default_rng(31)
-    for k in range(500):
+    for k in range(3000):
         q = rng.normal(size=13)
         q[3:7] *= 10.0 ** rng.uniform(-1, 1)
         if k % 3 == 0:
             q[3:7] = [1e-5 * rng.normal(), 1e-5 * rng.normal(), 1e-6 * rng.normal(), 1.0]
         p0, quat0 = rng.normal(size=3), rng.normal(size=4)
-        fast, public = pose_errors(q, p0, quat0), pose_errors(q, p0, quat0, backend=None)
+        if k % 5 == 1:
+            quat0 = q[3:7].copy()
+        fast, public = pose_errors(q, p0, quat0), pose_errors_scipy(q, p0, quat0)
         assert np.array_equal(fast[0], public[0]) and np.array_equal(fast[1], public[1]), k
     q = np.zeros(13)
     q[3:7] = Rotation.from_rotvec([0.0, 0.0, 0.3]).as_quat()
     e_p, e_R = pose_errors(q, np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 0.0, 1.0]))
     np.testing.assert_allclose(e_R, [0.0, 0.0, -0.3], atol=1e-15)
     np.testing.assert_allclose(e_p, [np.cos(0.3), -np.sin(0.3), 0.0], atol=1e-15)
+    with pytest.raises(ValueError, match="quat"):
+        pose_errors(np.zeros(13), np.zeros(3), np.array([0.0, 0.0, 0.0, 1.0]))
+    with pytest.raises(ValueError, match="quat"):
+        Rotation.from_quat(np.zeros(4))
+
+
+def test_compiled_task_quantities_equal_the_numpy_expressions_bit_for_bit():
+    """The environments' compiled per-state quantities (uvms.envs.kernels) against the NumPy
+    expressions they replace, bit for bit, over seeded random inputs: the norms (x.dot(x)),
+    the tilt, Reach's and StationKeep's states, the effort term (np.mean of the squares: NumPy's
+    pairwise sum, every length to 40) and its rows, the joint servo, the normalised actuation,
+    and the sweep reference at one time against its array form."""
+    import uvms
+    from uvms.envs import kernels as EK
+    from uvms.envs.actions import GeneralizedActuation, _clip
+    from uvms.envs.tasks import Effort, JointReference, norm, pose_errors, tilt_deg
+
+    rng = np.random.default_rng(5)
+    same = np.array_equal
+    for k in range(2000):
+        scale = 10.0 ** rng.uniform(-3, 2)
+        q, v = rng.normal(size=13) * scale, rng.normal(size=12) * scale
+        p, u, goal = rng.normal(size=3), rng.normal(size=3), rng.normal(size=3)
+        error = np.empty(3)
+        d, s, tilt = EK.reach_state(q, p, u, goal, error)
+        assert same(error, goal - p) and d == norm(goal - p) and s == norm(u) and tilt == tilt_deg(q[3:7]), k
+        p0, quat0, q_ref = rng.normal(size=3), rng.normal(size=4), rng.normal(size=6)
+        e_p, e_R = np.empty(3), np.empty(3)
+        n_p, n_R, n_v, tilt, arm, rc = EK.station_state(q, v, p0, quat0, q_ref, e_p, e_R)
+        ref_p, ref_R = pose_errors(q, p0, quat0)
+        assert rc == 0 and same(e_p, ref_p) and same(e_R, ref_R)
+        assert (n_p, n_R, n_v, tilt) == (norm(ref_p), norm(ref_R), norm(v[:6]), tilt_deg(q[3:7])), k
+        assert arm == float(np.max(np.abs(q_ref - q[7:])))
+    for n in range(1, 41):  # the effort's sum: NumPy's pairwise order at every length
+        idx, lim, work = np.arange(n), rng.uniform(0.5, 100.0, n), np.empty(n)
+        for _ in range(50):
+            tau = rng.normal(size=n) * 10.0 ** rng.uniform(-3, 3)
+            assert EK.effort(tau, idx, lim, work) == float(np.mean((tau / lim) ** 2)), n
+    for name in ("nessie-hdt", "bluerov2-alpha5"):
+        model = uvms.load_model(name)
+        effort = Effort(model)
+        lim = np.concatenate([model.vehicle_force_limits, model.effort_limit])
+        taus = rng.normal(size=(20, model.nv)) * lim
+        rows = effort.rows(taus)
+        for r, tau in zip(rows, taus):
+            e = (tau[effort.actuated] / effort.limits) ** 2
+            assert effort(tau) == r == float(e.sum() / e.size)
+        act = GeneralizedActuation(model, 0.1)
+        for _ in range(200):
+            a = rng.uniform(-1.5, 1.5, model.nv)
+            assert same(act.checked(a), _clip(a, act.low, act.high) * act.limits)
+        a[3] = np.nan
+        assert act.checked(a) is None
+        # the joint servo, as StationKeep.before_step computed it with NumPy
+        nj, b = model.nj, np.asarray(model.joint_friction, dtype=float)
+        integral, expected_integral = rng.normal(size=nj), None
+        expected_integral = integral.copy()
+        for _ in range(50):
+            action, q = rng.normal(size=model.nv) * lim, rng.normal(size=model.nq)
+            q_ref, qd_ref = rng.normal(size=nj), rng.normal(size=nj)
+            e = q_ref - q[7:]
+            expected_integral += e * 0.1
+            servo = b * (qd_ref + e / 0.2 + expected_integral / (0.2 * 1.5))
+            want = np.array(action)
+            want[6:] = _clip(want[6:] + servo, -model.effort_limit, model.effort_limit)
+            got = EK.joint_servo(action, q, q_ref, qd_ref, integral, b, -model.effort_limit, model.effort_limit,
+                                 0.1, 0.2, 0.2 * 1.5, np.empty(model.nv))
+            assert same(got, want) and same(integral, expected_integral)
+        ref = JointReference.sweep(model, period_s=7.0)
+        for t in rng.uniform(0, 60, 50):
+            q1, qd1 = ref._at(t)
+            qa, qda = ref.fn(np.array([t]))
+            assert same(q1, qa[0]) and same(qd1, qda[0])
 
 
 @pytest.mark.parametrize("opts", [dict(radius=10.0, speed_tolerance=10.0, hold_s=0.1),  # success at once

@@ -23,7 +23,12 @@ import math
 
 import numpy as np
 
+from uvms.dynamics.api import _ok
+from uvms.dynamics.fastcall import Entry
+from uvms.envs import kernels as EK
 from uvms.errors import ConfigError
+
+_ACTUATE = Entry(EK.actuate)
 
 ACTION_TYPES = ("generalized", "thrusters")
 
@@ -58,13 +63,25 @@ class GeneralizedActuation:
         self.low = -np.ones(model.nv) if self.normalize else -self.limits
         self.high = np.ones(model.nv) if self.normalize else self.limits.copy()
         self.labels = tuple(f"tau_{c}" for c in "XYZKMN") + tuple(f"tau_{n}" for n in model.joint_names)
+        # checked: one compiled call, where its numbers are NumPy's (no bound is a zero)
+        self._scale = self.limits if self.normalize else np.ones(model.nv)
+        self._compiled = bool(np.all(self.low != 0.0) and np.all(self.high != 0.0))
 
     def reset(self) -> None:
         pass
 
     def __call__(self, action: np.ndarray) -> np.ndarray:
-        a = _clip(action, self.low, self.high)
+        a = np.minimum(np.maximum(action, self.low), self.high)  # _clip
         return a * self.limits if self.normalize else a
+
+    def checked(self, action: np.ndarray) -> np.ndarray | None:
+        """``self(action)`` of a float64 action of the space's shape, or None when an entry is
+        not finite; in one compiled call (uvms.envs.kernels.actuate) where that gives the same
+        numbers (multiplied by 1 without normalisation: the same number)."""
+        if not (self._compiled and _ok(action, self._scale.shape[0])):
+            return finite_then(self, action)
+        tau = np.empty(self._scale.shape[0])
+        return tau if _ACTUATE.call(action, self.low, self.high, self._scale, tau) else None
 
     def state(self) -> dict:
         return {}
@@ -101,6 +118,10 @@ class ThrusterCommands:
         self.u = np.zeros(self.thrusters.n)
         self.pending = [np.zeros(self.thrusters.n) for _ in range(self.delay)]
 
+    def checked(self, action: np.ndarray) -> np.ndarray | None:
+        """``self(action)``, or None (and no change of the thrusters' state) when an entry is not finite."""
+        return finite_then(self, action)
+
     def __call__(self, action: np.ndarray) -> np.ndarray:
         T = self.thrusters
         a = _clip(action, self.low, self.high)
@@ -114,6 +135,13 @@ class ThrusterCommands:
 
     def state(self) -> dict:
         return {f"thrust_{n}": float(v) for n, v in zip(self.thrusters.names, self.u)}
+
+
+def finite_then(actuation, a: np.ndarray) -> np.ndarray | None:
+    """``actuation(a)`` of a float array ``a`` whose entries are all finite, else None (not called)."""
+    if not math.isfinite(a @ a) and not np.isfinite(a).all():  # a NaN or Inf makes a.a one
+        return None
+    return actuation(a)
 
 
 def actuation(action_type: str, model, period: float, normalize: bool = True):

@@ -185,7 +185,8 @@ class _PresetSimulator:
     that failed is not preset: the simulator integrates it again and raises its own error."""
 
     # read every period: looked up once here rather than through __getattr__ at every use
-    _COPIED = ("model", "dt", "control_rate", "substeps", "contact", "thrusters", "max_speed", "_data", "sense")
+    _COPIED = ("model", "dt", "control_rate", "substeps", "contact", "thrusters", "max_speed", "_data", "sense",
+               "sensing", "ensure_kinematics")
 
     def __init__(self, simulator):
         self.simulator = simulator
@@ -393,9 +394,10 @@ class UVMSEnv(gym.Env):
         a = np.asarray(action, dtype=float)
         if a.shape != self.action_space.shape:
             raise ValueError(f"action: expected shape {self.action_space.shape}, got {a.shape}")
-        if not math.isfinite(a @ a) and not np.isfinite(a).all():  # a NaN or Inf makes a.a one
+        tau = self.actuation.checked(a)
+        if tau is None:
             raise ValueError("action: expected finite numbers")
-        return self.task_command(self.actuation(a))
+        return np.asarray(self.task.before_step(tau, self._physics), dtype=float)  # task_command
 
     def task_command(self, tau) -> np.ndarray:
         """The generalised command of the actuated (checked, clipped, scaled) action ``tau``: the

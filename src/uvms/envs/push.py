@@ -5,7 +5,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uvms.envs.tasks import Effort, StateCache, _weights, ee_state, measured_batch, norm, row_norms, stacked
+from uvms.envs.tasks import Effort, StateCache, _weights, measured_batch, norm, physics_ee_state, row_norms, stacked
 from uvms.experiments.scenario import NO_REFERENCE, PushTask, parse_config
 
 
@@ -62,7 +62,6 @@ class Push(PushTask):
             cfg = cfg.model_copy(update={"goal": tuple(c.point_W), "stiffness": float(c.stiffness)})
         self.config, self.contact_task = cfg, contact_task(cfg)
         self.goal = np.asarray(cfg.goal, dtype=float)
-        self._data = physics.model.create_data()
         self._cache = StateCache()
         self._tau = np.zeros(physics.model.nv)
         self._effort = Effort(physics.model)
@@ -72,19 +71,26 @@ class Push(PushTask):
 
     def _ee(self, physics):
         """The end-effector position and the pushing force of this state, computed once per state."""
+        return self._cache.get(physics, self._of_state)[:2]
+
+    def _state(self, physics):
+        """(p_WE, f_n, goal - p_WE, its norm, [f_n]) of this state, computed once."""
         return self._cache.get(physics, self._of_state)
 
     def _of_state(self, physics):
-        return ee_state(self._data, physics.q, physics.v)[0], -float(self._n_W @ physics.f_W)
+        p = physics_ee_state(physics, velocity=False)[0]
+        f_n = -float(self._n_W @ physics.f_W)
+        error = self.goal - p
+        return p, f_n, error, norm(error), np.array([f_n])
 
     def before_step(self, action, physics):
         self._tau = np.asarray(action, dtype=float)
         return self._tau
 
     def get_observation(self, physics):
-        p, f_n = self._ee(physics)
-        return {**super().get_observation(physics), "p_WE": p, "error_W": self.goal - p, "goal_W": self.goal,
-                "normal_W": self._n_W, "force_des": self._force_des, "f_n": np.array([f_n])}
+        p, _, error, _, f_n = self._state(physics)
+        return {**super().get_observation(physics), "p_WE": p, "error_W": error, "goal_W": self.goal,
+                "normal_W": self._n_W, "force_des": self._force_des, "f_n": f_n}
 
     def pushing_force(self, physics) -> float:
         """The force the end-effector exerts on the object along the normal, N (``f_W`` is the
@@ -97,8 +103,8 @@ class Push(PushTask):
         return {"f_n": f_n, "force_active": float(f_n > 0.0), **NO_REFERENCE}
 
     def get_reward(self, physics):
-        w, (p, f_n) = self.weights, self._ee(physics)
-        return (-w.distance * norm(self.goal - p)
+        w, (_, f_n, _, d, _) = self.weights, self._state(physics)
+        return (-w.distance * d
                 - w.force * abs(self.config.force_des - f_n) / self.config.force_des
                 - w.effort * self._effort(self._tau))
 

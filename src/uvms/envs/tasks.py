@@ -16,7 +16,7 @@ import numpy as np
 from uvms.dynamics import kernels as K
 from uvms.dynamics.api import _ok
 from uvms.dynamics.fastcall import Entry
-from uvms.envs.actions import _clip
+from uvms.envs import kernels as EK
 from uvms.episode import Task
 from uvms.errors import ConfigError
 from uvms.sim.simulator import kinematics
@@ -60,17 +60,29 @@ class Effort:
         lim = np.concatenate([model.vehicle_force_limits, model.effort_limit])
         self.actuated = (lim > 0) & np.isfinite(lim)
         self.limits = lim[self.actuated]
+        self._index = np.flatnonzero(self.actuated)
+        self._work = np.empty(self._index.shape[0])
+        self._nv = lim.shape[0]
+        self._compiled = self._index.shape[0] <= EK.PAIRWISE_MAX
 
     def __call__(self, tau) -> float:
+        """np.mean((tau[actuated] / limits) ** 2), bit for bit, in one compiled call
+        (uvms.envs.kernels.effort: NumPy's order of additions) for a float64 vector of nv."""
+        if self._compiled and _ok(tau, self._nv):
+            return _EFFORT.call(tau, self._index, self.limits, self._work)
         e = (np.asarray(tau)[self.actuated] / self.limits) ** 2
-        return float(e.sum() / e.size)  # np.mean's own sum and division, without its dispatch
+        return float(e.sum() / e.size)
 
     def rows(self, taus) -> np.ndarray:
-        """The effort of each row of ``taus`` (N, nv), bit for bit the calls on the rows: the
-        elementwise part over the array, then each row's own sum (a sum along axis 1 adds in
-        another order than NumPy's pairwise sum of one row and can differ in the last bit)."""
-        e = (np.asarray(taus)[:, self.actuated] / self.limits) ** 2
-        return np.array([r.sum() for r in e]) / e.shape[1]
+        """The effort of each row of ``taus`` (N, nv), bit for bit the calls on the rows (a sum
+        along axis 1 adds in another order than NumPy's pairwise sum of one row and can differ in
+        the last bit; the compiled rows add each in the order of one)."""
+        taus = np.ascontiguousarray(taus, dtype=float)
+        if taus.ndim != 2 or taus.shape[1] != self._nv:
+            raise ValueError(f"taus: expected an array of shape (N, {self._nv}), got {taus.shape}")
+        if not self._compiled:
+            return np.array([self(r) for r in taus])
+        return _EFFORT_ROWS.call(taus, self._index, self.limits, self._work, np.empty(taus.shape[0]))
 
 
 def row_norms(x) -> np.ndarray:
@@ -95,25 +107,26 @@ def measured_batch(physics) -> dict:
 def tilt_deg(quat) -> float:
     """The vehicle's tilt from upright, deg (uvms.rotations.tilt from the quaternion's R[2, 2]:
     1 - 2 (x^2 + y^2), without building a rotation)."""
-    x, y = float(quat[0]), float(quat[1])
-    n2 = float(np.dot(quat, quat))
+    x, y = quat[:2].tolist()
+    n2 = float(quat.dot(quat))
     return math.degrees(math.acos(max(-1.0, min(1.0, 1.0 - 2.0 * (x * x + y * y) / n2))))
 
 
 class StateCache:
     """Quantities of one physics state computed once: ``get(physics, fn)`` calls ``fn(physics)``
-    again only when the time or the configuration changed."""
+    again only when the state changed (``Physics.state_id``: new at every reset and step)."""
 
     def __init__(self):
         self.key, self.value = None, None
 
     def get(self, physics, fn):
-        key = (physics.t, physics.q.tobytes(), physics.v.tobytes())
-        if key != self.key:
-            self.key, self.value = key, fn(physics)
+        if physics.state_id != self.key:
+            self.key, self.value = physics.state_id, fn(physics)
         return self.value
 
 
+_EFFORT = Entry(EK.effort)
+_EFFORT_ROWS = Entry(EK.effort_rows)
 _VELOCITIES = Entry(K.velocities)
 _EE_STATE = Entry(K.ee_state)
 
@@ -133,6 +146,26 @@ def ee_state(data, q, v) -> tuple[np.ndarray, np.ndarray]:
         K.velocities(P, W, v)
         K.ee_state(P, W, v, p, u)
     return p, u
+
+
+def physics_ee_state(physics, velocity: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
+    """:func:`ee_state` at the physics' state on its simulator's data, whose kinematics the
+    state's measurement computed (``Simulator.ensure_kinematics``: computed again only when they
+    are of another configuration): the same numbers without computing the kinematics twice.
+    ``velocity=False``: the position only (None for the velocity; the position needs no body
+    velocities, so they are not computed)."""
+    sim = physics.simulator
+    q, v = physics.q, physics.v
+    data = sim._data
+    P, W = data.P, data.W
+    if not (_ok(q, W.tq.shape[0] + 1) and _ok(v, W.tq.shape[0])):
+        return ee_state(data, q, v)
+    sim.ensure_kinematics(q)
+    p, u = np.zeros(3), np.zeros(3)
+    if velocity:
+        _VELOCITIES.call(P, W, v)
+    _EE_STATE.call(P, W, v, p, u)
+    return (p, u) if velocity else (p, None)
 
 
 def periods_left(task, physics) -> float:
@@ -217,7 +250,6 @@ class Reach(_EndsOncePerState):
 
     def initialize_episode(self, physics, rng):
         model = physics.model
-        self._data = model.create_data()
         self._cache = StateCache()
         self.goal, self._held, self.success = None, 0, False
         q0 = start_state(model, self.start_posture)
@@ -226,36 +258,45 @@ class Reach(_EndsOncePerState):
         goal = self.goal_W if self.goal_W is not None else p0 + self.offset * model.arm_length
         if self.goal_noise_m > 0:
             goal = goal + rng.uniform(-self.goal_noise_m, self.goal_noise_m, 3)
-        self.goal = goal
+        self.goal = np.ascontiguousarray(goal, dtype=float)  # (the compiled reach_state reads it)
         self._cache = StateCache()  # the hold counts from the start with the goal known
         self._ended = StateCache()
         self._tau = np.zeros(model.nv)
         self._effort = Effort(model)
 
     def _ee(self, physics):
+        """End-effector position and velocity, world NED, of this state."""
+        return self._cache.get(physics, self._ee_state)[:2]
+
+    def _state(self, physics):
+        """(p_WE, v_WE, goal - p_WE, its norm, the norm of v_WE, tilt (deg)) of this state,
+        computed once."""
         return self._cache.get(physics, self._ee_state)
 
     def _ee_state(self, physics):
-        """End-effector position and velocity, world NED, and the hold."""
-        p, v = ee_state(self._data, physics.q, physics.v)
+        """End-effector position and velocity, world NED, the error, the norms and the tilt
+        (uvms.envs.kernels.reach_state), and the hold."""
+        p, v = physics_ee_state(physics)
+        if self.goal is None:  # initialize_episode: the goal from the start
+            return p, v, None, math.nan, math.nan, math.nan
+        error = np.empty(3)
+        d, s, tilt = _REACH_STATE.call(_vector("q", physics.q, physics.q.shape[0]), p, v, self.goal, error)
         # the hold: once per new state (this is cached per state), so before any reward or termination
-        if self.goal is not None:
-            inside = norm(self.goal - p) <= self.radius and norm(v) <= self.speed_tolerance
-            self._held = self._held + 1 if inside else 0
-            self.success = self._held / physics.simulator.control_rate >= self.hold_s - 1e-9
-        return p, v
+        inside = d <= self.radius and s <= self.speed_tolerance
+        self._held = self._held + 1 if inside else 0
+        self.success = self._held / physics.simulator.control_rate >= self.hold_s - 1e-9
+        return p, v, error, d, s, tilt
 
     def before_step(self, action, physics):
         self._tau = np.asarray(action, dtype=float)
         return self._tau
 
     def get_observation(self, physics):
-        p, v = self._ee(physics)
-        return {**super().get_observation(physics), "p_WE": p, "error_W": self.goal - p, "v_WE": v}
+        p, v, error = self._state(physics)[:3]
+        return {**super().get_observation(physics), "p_WE": p, "error_W": error, "v_WE": v}
 
     def get_reward(self, physics):
-        p, v = self._ee(physics)
-        d, s = norm(self.goal - p), norm(v)
+        _, _, _, d, s, _ = self._state(physics)
         w = self.weights
         r = -w.distance * d - w.speed * s - w.effort * self._effort(self._tau)
         if self.success:
@@ -270,8 +311,7 @@ class Reach(_EndsOncePerState):
         bit for bit the per-task calls: the end-effector states (and with them the hold) per
         task, the terms over the arrays, the success bonus and the failure's cost per task."""
         obs = measured_batch(physics)
-        p, v = stacked(t._ee(ph) for t, ph in zip(tasks, physics))
-        error = np.array([t.goal for t in tasks]) - p
+        p, v, error = stacked(t._state(ph)[:3] for t, ph in zip(tasks, physics))
         obs.update(p_WE=p, error_W=error, v_WE=v)
         w = np.array([(t.weights.distance, t.weights.speed, t.weights.effort) for t in tasks])
         effort = tasks[0]._effort.rows(np.array([t._tau for t in tasks]))  # one model's limits for all
@@ -284,17 +324,16 @@ class Reach(_EndsOncePerState):
         return obs, reward
 
     def _termination(self, physics):
-        self._ee(physics)
+        tilt = self._state(physics)[5]
         if self.success:
             return True, []
-        tilt = tilt_deg(physics.q[3:7])
         if tilt > self.max_tilt_deg:
             return True, [f"attitude beyond {self.max_tilt_deg:g} deg (the vehicle tilted {tilt:.0f} deg)"]
         return False, []
 
     def log(self, physics):
-        p, v = self._ee(physics)
-        return {"distance_m": norm(self.goal - p), "ee_speed": norm(v)}
+        _, _, _, d, s, _ = self._state(physics)
+        return {"distance_m": d, "ee_speed": s}
 
     def metrics(self, result):
         if result.result is None:
@@ -324,18 +363,23 @@ class StationKeepWeights:
 
 class JointReference:
     """A joint trajectory: ``ref(t) -> (q_ref, qdot_ref)`` (nj each) from ``fn(t)``, which
-    returns them for an array of times."""
+    returns them for an array of times; ``at(t)``, optional, returns them for one time (1-D
+    arrays, the numbers of ``fn`` at that time bit for bit, without its array of times)."""
 
-    def __init__(self, fn, nj: int, source: str):
+    def __init__(self, fn, nj: int, source: str, at=None):
         self.fn, self.nj, self.source = fn, nj, source
+        self._at = at
         self._t, self._value = None, None
 
     def __call__(self, t: float):
         """The reference at ``t``; the last time's is kept (a period asks for it up to four times:
         command, observation, log), as read-only arrays so that no caller can change it."""
         if t != self._t:
-            q, qd = self.fn(np.array([t]))
-            q, qd = q[0], qd[0]
+            if self._at is not None:
+                q, qd = self._at(t)
+            else:
+                q, qd = self.fn(np.array([t]))
+                q, qd = q[0], qd[0]
             q.flags.writeable = qd.flags.writeable = False
             self._t, self._value = t, (q, qd)
         return self._value
@@ -376,50 +420,60 @@ class JointReference:
             arg = w * t[:, None] + phase[None, :]
             return mid + amp * (np.sin(arg) - np.sin(phase)), amp * w * np.cos(arg)
 
-        return cls(fn, model.nj, f"sweep {period_s:g} s")
+        sin_phase, amp_w = np.sin(phase), amp * w
+
+        def at(t):  # fn's operations on one row, in place (IEEE + and * commute: the same numbers)
+            arg = phase + w * t
+            q = np.sin(arg)
+            q -= sin_phase
+            q *= amp
+            q += mid
+            qd = np.cos(arg)
+            qd *= amp_w
+            return q, qd
+
+        return cls(fn, model.nj, f"sweep {period_s:g} s", at)
 
 
-def _rotation_backend():
-    """SciPy's compiled quaternion functions behind ``Rotation`` for single NumPy rotations (its
-    backend for them), or None where SciPy has no such backend. ``Rotation``'s own array-API
-    checks make the five operations of :func:`pose_errors` cost ~215 us; through its backend they
-    cost ~75 us (measured on the shared machine), and do the very same arithmetic (tests/test_envs.py checks the two bit
-    for bit)."""
-    try:
-        from scipy._lib._array_api import array_namespace
-        from scipy.spatial.transform import _rotation
-
-        backend = _rotation.select_backend(array_namespace(np.empty(0)), cython_compatible=True)
-        if all(callable(getattr(backend, f, None)) for f in ("from_quat", "apply", "inv", "compose_quat", "as_rotvec")):
-            return backend
-    except Exception:  # noqa: BLE001 - SciPy's internals moved: the public API below
-        pass
-    return None
+_POSE_ERRORS = Entry(EK.pose_errors)
+_JOINT_SERVO = Entry(EK.joint_servo)
+_STATION_STATE = Entry(EK.station_state)
+_REACH_STATE = Entry(EK.reach_state)
 
 
-_ROT = _rotation_backend()
+def _vector(name: str, x, n: int) -> np.ndarray:
+    """``x`` as the compiled calls take it, a float64 C-contiguous vector of length ``n`` (itself
+    when it is one: no copy), else a ValueError naming it. (A read-only array is taken as it is:
+    numba's array is the same structure either way.)"""
+    if _ok(x, n):
+        return x
+    a = np.ascontiguousarray(x, dtype=float)
+    if a.shape != (n,):
+        raise ValueError(f"{name}: expected a vector of length {n}, got shape {a.shape}")
+    return a
 
 
-def pose_errors(q, p0, quat0, backend=_ROT):
+def pose_errors(q, p0, quat0) -> tuple[np.ndarray, np.ndarray]:
     """StationKeep's errors at ``q`` from the pose (``p0``, attitude quaternion ``quat0``, x, y, z,
     w as uvms'): the position error ``R_WB^T (p0 - p_WB)`` (body frame, m) and the rotation vector
-    of ``R_WB^-1 R_0`` (rad), by ``scipy.spatial.transform.Rotation``; through its backend's
-    functions when there is one (the same numbers, bit for bit)."""
-    if backend is None:
-        from scipy.spatial.transform import Rotation
+    of ``R_WB^-1 R_0`` (rad): ``scipy.spatial.transform.Rotation``'s numbers, bit for bit, by one
+    compiled call (uvms.envs.kernels.pose_errors; :func:`pose_errors_scipy` is the same through
+    Rotation, ~15 us a state more). A quaternion of zero or NaN norm is a ValueError, as Rotation's."""
+    q = _vector("q", q, len(q))
+    if q.shape[0] < 7:
+        raise ValueError(f"q: expected a configuration (p_WB, quaternion, joints), got {q.shape[0]} numbers")
+    e_p, e_R = np.empty(3), np.empty(3)
+    if _POSE_ERRORS.call(q, _vector("p0", p0, 3), _vector("quat0", quat0, 4), e_p, e_R) != 0:
+        raise ValueError("pose_errors: q[3:7], quat0: a quaternion of zero or NaN norm")
+    return e_p, e_R
 
-        R_WB = Rotation.from_quat(q[3:7])
-        return R_WB.apply(p0 - q[:3], inverse=True), (R_WB.inv() * Rotation.from_quat(quat0)).as_rotvec()
-    b = backend
 
-    def rotation(x):  # Rotation.from_quat(x)'s quaternion, (1, 4)
-        return b.from_quat(np.asarray(x, dtype=np.float64)[None, :], normalize=True, copy=True, scalar_first=False)
+def pose_errors_scipy(q, p0, quat0) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`pose_errors` through ``scipy.spatial.transform.Rotation`` (the independent check)."""
+    from scipy.spatial.transform import Rotation
 
-    quat = rotation(q[3:7])
-    e_p = b.apply(quat, np.asarray(p0 - q[:3], dtype=np.float64)[None, :], inverse=True)[0]
-    rel = b.compose_quat(b.inv(quat), rotation(quat0))
-    rel = b.from_quat(rel, normalize=True, copy=False, scalar_first=False)  # as Rotation(rel) normalises
-    return e_p, b.as_rotvec(rel, degrees=False)[0]
+    R_WB = Rotation.from_quat(q[3:7])
+    return R_WB.apply(p0 - q[:3], inverse=True), (R_WB.inv() * Rotation.from_quat(quat0)).as_rotvec()
 
 
 class StationKeep(_EndsOncePerState):
@@ -472,8 +526,9 @@ class StationKeep(_EndsOncePerState):
         physics.reset(q0, np.zeros(model.nv))
         self.p0 = q0[:3].copy()
         self._quat0 = q0[3:7].copy()
-        self._b = np.asarray(model.joint_friction, dtype=float)
-        self._low = -model.effort_limit
+        self._b = np.ascontiguousarray(model.joint_friction, dtype=float)
+        self._low = np.ascontiguousarray(-model.effort_limit, dtype=float)
+        self._high = np.ascontiguousarray(model.effort_limit, dtype=float)
         self._integral = np.zeros(model.nj)
         self._period = 1.0 / physics.simulator.control_rate
         self._cache, self._ended = StateCache(), StateCache()
@@ -481,53 +536,60 @@ class StationKeep(_EndsOncePerState):
         self._effort = Effort(model)
 
     def before_step(self, action, physics):
-        model = physics.model
+        """The action plus the joint servo, ``tau_j = clip(a_j + b_j (qdot_ref + e / T_s +
+        integral(e) / (T_s T_i)))``, in one compiled call (uvms.envs.kernels.joint_servo: NumPy's
+        operations on the arrays, element by element)."""
         q_ref, qd_ref = self.reference(physics.t)
-        tau = np.array(action, dtype=float)
-        e = q_ref - physics.q[7:]
-        self._integral += e * self._period
+        nj = self._integral.shape[0]
+        action = _vector("action", action, nj + 6)
         Ts = self.servo_time_constant
-        servo = self._b * (qd_ref + e / Ts + self._integral / (Ts * self.servo_integral_time))
-        tau[6:] = _clip(tau[6:] + servo, self._low, model.effort_limit)
-        self._tau = tau
-        return tau
+        self._tau = _JOINT_SERVO.call(action, _vector("q", physics.q, nj + 7), _vector("q_ref", q_ref, nj),
+                                      _vector("qdot_ref", qd_ref, nj), self._integral, self._b, self._low,
+                                      self._high, self._period, Ts, Ts * self.servo_integral_time,
+                                      np.empty(nj + 6))
+        return self._tau
 
-    def _errors(self, physics):
-        return self._cache.get(physics, self._pose_errors)
+    def _state(self, physics):
+        """(e_p, e_R, |e_p|, |e_R|, |v[:6]|, tilt (deg), max |q_ref - q_arm|) of this state,
+        computed once (uvms.envs.kernels.station_state: one compiled call)."""
+        return self._cache.get(physics, self._station_state)
 
-    def _pose_errors(self, physics):
-        return pose_errors(physics.q, self.p0, self._quat0)
+    def _station_state(self, physics):
+        q_ref, _ = self.reference(physics.t)
+        nj = self._integral.shape[0]
+        e_p, e_R = np.empty(3), np.empty(3)
+        *values, rc = _STATION_STATE.call(_vector("q", physics.q, nj + 7), _vector("v", physics.v, nj + 6), self.p0,
+                                          self._quat0, _vector("q_ref", q_ref, nj), e_p, e_R)
+        if rc != 0:
+            raise ValueError("pose_errors: q[3:7], quat0: a quaternion of zero or NaN norm")
+        return (e_p, e_R, *values)
 
     def get_observation(self, physics):
-        e_p, e_R = self._errors(physics)
+        e_p, e_R = self._state(physics)[:2]
         q_ref, qd_ref = self.reference(physics.t)
         return {**super().get_observation(physics), "position_error_B": e_p, "attitude_error_B": e_R,
                 "q_ref": q_ref, "qdot_ref": qd_ref}
 
     def get_reward(self, physics):
-        e_p, e_R = self._errors(physics)
+        _, _, n_p, n_R, n_v, _, _ = self._state(physics)
         w = self.weights
-        r = (-w.position * norm(e_p) - w.attitude * norm(e_R)
-             - w.velocity * norm(physics.v[:6]) - w.effort * self._effort(self._tau))
+        r = -w.position * n_p - w.attitude * n_R - w.velocity * n_v - w.effort * self._effort(self._tau)
         if self.get_termination(physics)[0]:
             r -= w.failure * periods_left(self, physics)
         return r
 
     def _termination(self, physics):
-        e_p, _ = self._errors(physics)
+        _, _, n_p, _, _, tilt, _ = self._state(physics)
         reasons = []
-        if norm(e_p) > self.max_position_error_m:
-            reasons.append(f"drifted {norm(e_p):.2f} m from the pose (> {self.max_position_error_m:g} m)")
-        tilt = tilt_deg(physics.q[3:7])
+        if n_p > self.max_position_error_m:
+            reasons.append(f"drifted {n_p:.2f} m from the pose (> {self.max_position_error_m:g} m)")
         if tilt > self.max_tilt_deg:
             reasons.append(f"attitude beyond {self.max_tilt_deg:g} deg (the vehicle tilted {tilt:.0f} deg)")
         return bool(reasons), reasons
 
     def log(self, physics):
-        e_p, e_R = self._errors(physics)
-        q_ref, _ = self.reference(physics.t)
-        return {"position_error_m": norm(e_p), "attitude_error_rad": norm(e_R),
-                "arm_error_rad": float(np.max(np.abs(q_ref - physics.q[7:])))}
+        _, _, n_p, n_R, _, _, arm = self._state(physics)
+        return {"position_error_m": n_p, "attitude_error_rad": n_R, "arm_error_rad": arm}
 
     def metrics(self, result):
         if result.result is None:

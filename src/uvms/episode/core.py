@@ -17,6 +17,7 @@ both give the same log, bit for bit.
 """
 from __future__ import annotations
 
+import itertools
 import math
 import time
 from dataclasses import dataclass, field
@@ -26,14 +27,18 @@ import numpy as np
 
 from uvms.errors import ConfigError, SimulationError
 from uvms.sim.result import Recorder, Result
-from uvms.sim.simulator import Measurement, Simulator, as_controller, checked_command
+from uvms.sim.simulator import Measurement, Simulator, as_controller, checked_command, frozen
+
+_STATES = itertools.count()  # Physics.state_id: one number per state, unique in the process
 
 
 class Physics:
     """A :class:`uvms.Simulator` and the state it advances: ``t`` (s), ``q`` (nq), ``v`` (nv),
     ``f_W`` (the contact force on the end-effector, world frame, N, at the end of the last period)
     and ``model`` (the plant). ``error`` is the :class:`uvms.SimulationError` that stopped the
-    physics (a blow-up, a bad command), else None.
+    physics (a blow-up, a bad command), else None. The state changes through :meth:`reset` and
+    :meth:`step` only; ``state_id`` is a number unique to the current state (in this process),
+    new at each of them: what a task keys quantities of the state on (uvms.envs.tasks.StateCache).
 
     The thrusters' response of ``simulator.thrusters`` (a :class:`uvms.ThrusterLag`) acts here,
     on the vehicle's part of each command, as in ``Simulator.run``."""
@@ -71,6 +76,7 @@ class Physics:
         self.q = _q(model, q0, "q0").copy()  # ValueError naming q0 / v0 and the index
         self.v = np.zeros(model.nv) if v0 is None else _arr("v0", v0, model.nv).copy()
         self.q[3:7] /= np.linalg.norm(self.q[3:7])
+        self.state_id = next(_STATES)
         self.tick = 0
         self._t_sensed = 0.0
         self._sensed: Measurement | None = None
@@ -104,7 +110,9 @@ class Physics:
             self.f_W = self.simulator.step(self.q, self.v, tau, t)
         except SimulationError as exc:
             self.error = exc
+            self.state_id = next(_STATES)  # the diverged state
             return
+        self.state_id = next(_STATES)
         self.tick += 1
         self._t_sensed = t + self.period
 
@@ -348,15 +356,18 @@ class Episode:
         k = ph.tick
         if k >= len(rec.t):
             _grow(rec, max(2 * len(rec.t), k + 1))
-        try:
-            row = dict(self.controller.log()) if self.controller is not None else {}
-        except SimulationError as exc:  # the controller's log failed: the row keeps the state only
-            ph.error, row = exc, {}
-        for key, val in self.task.log(ph).items():
-            row.setdefault(key, val)
+        if self.controller is None:  # the task's columns (read here, never changed: a task may keep the dict)
+            row = self.task.log(ph)
+        else:
+            try:
+                row = dict(self.controller.log())
+            except SimulationError as exc:  # the controller's log failed: the row keeps the state only
+                ph.error, row = exc, {}
+            for key, val in self.task.log(ph).items():
+                row.setdefault(key, val)
         sensing = ph.simulator.sensing
         if sensing is not None:  # the navigation's estimate and its error beside the truth
-            row.update(sensing.log())
+            row = {**row, **sensing.log()}
         ph._kinematics()
         rec.record(k, ph.t, ph.q, ph.v, tau, ph.f_W, ph.simulator._data, row)
 
@@ -369,11 +380,11 @@ class Episode:
         tau, terminated, reasons = self._advance(action)
         ph = self.physics
         if not observe:
-            return StepOutcome(observation=None, reward=math.nan, terminated=terminated, reasons=reasons, tau=tau,
-                               info={"t": ph.t})
-        return StepOutcome(observation=self.task.get_observation(ph) if ph.error is None else None,
-                           reward=float(self.task.get_reward(ph)), terminated=terminated,
-                           reasons=reasons, tau=tau, info={"t": ph.t})
+            return frozen(StepOutcome, observation=None, reward=math.nan, terminated=terminated, reasons=reasons,
+                          tau=tau, info={"t": ph.t})
+        return frozen(StepOutcome, observation=self.task.get_observation(ph) if ph.error is None else None,
+                      reward=float(self.task.get_reward(ph)), terminated=terminated, reasons=reasons, tau=tau,
+                      info={"t": ph.t})
 
     def _advance(self, action) -> tuple[np.ndarray, bool, list[str]]:
         """The period of :meth:`step` without its observation and reward: the command held (NaN

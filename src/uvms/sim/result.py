@@ -103,7 +103,7 @@ class Recorder:
         """Row k; ``data`` holds the kinematics at q (Simulator.sense computed them)."""
         self.t[k], self.q[k], self.v[k], self.tau[k], self.f[k] = t, q, v, tau, f_W
         W = data.W
-        self.p_ee[k] = W.pw[self.ie] + W.Rw[self.ie] @ self.r_ee
+        np.add(W.pw[self.ie], W.Rw[self.ie] @ self.r_ee, out=self.p_ee[k])  # (into the row: no temporary)
         cols = self.extra
         for key, val in extra.items():
             arr = cols.get(key)

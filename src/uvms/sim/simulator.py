@@ -116,6 +116,18 @@ class Measurement:
     v_odom: np.ndarray | None = None
 
 
+_NO_FORCE = np.zeros(3).tobytes()
+
+
+def frozen(cls, **fields):
+    """``cls(**fields)`` of a frozen dataclass with every field given (its defaults are not
+    applied), without the generated ``__init__``'s ``object.__setattr__`` per field (~0.5 us a
+    Measurement, once per control period): the same object, equal and as immutable."""
+    obj = object.__new__(cls)
+    obj.__dict__.update(fields)
+    return obj
+
+
 class Controller(Protocol):
     def reset(self, meas: Measurement) -> None: ...
 
@@ -223,12 +235,14 @@ class Simulator:
         W = self._data.W
         kinematics(self._data, q)
         self._kinematics_of = q.tobytes()
-        R_WE = W.Rw[self._ee_body] @ self._R_ee
         if self.sensing is not None:
-            return self.sensing.measure(t, q, v, f_W, R_WE)
+            return self.sensing.measure(t, q, v, f_W, W.Rw[self._ee_body] @ self._R_ee)
         wrench = np.zeros(6)
-        wrench[:3] = R_WE.T @ f_W
-        return Measurement(t=t, q=q.copy(), v=v.copy(), wrench_E=wrench)
+        # no contact (+0.0) on a finite state: the rotated force is +0.0 whatever the rotation (a
+        # matrix product adds its terms to +0.0), so neither product is needed for the same numbers
+        if not (type(f_W) is np.ndarray and f_W.tobytes() == _NO_FORCE and math.isfinite(q.dot(q))):
+            wrench[:3] = (W.Rw[self._ee_body] @ self._R_ee).T @ f_W
+        return frozen(Measurement, t=t, q=q.copy(), v=v.copy(), wrench_E=wrench, readings=(), q_odom=None, v_odom=None)
 
     def ensure_kinematics(self, q: np.ndarray) -> None:
         """The kinematics of ``q`` in ``_data`` (what the log's end-effector position is read
