@@ -18,6 +18,10 @@ class Data:
         self.W = new_workspace(model.nb, model.nv)
         self.J = self.W.J
         self.zero6 = np.zeros(6)
+        # the configuration whose kinematics W holds (its bytes; None: unknown): set by
+        # Simulator.sense and Simulator.ensure_kinematics, cleared by Simulator.step (the RK4
+        # stages use W as their workspace); kept here, so that simulators sharing one Data agree
+        self.kinematics_of = None
 
     def check(self, model) -> None:
         if self.model_id != id(model):

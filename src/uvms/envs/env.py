@@ -345,6 +345,19 @@ class UVMSEnv(gym.Env):
     def physics(self):
         return self._physics
 
+    def share_workspace(self, data) -> bool:
+        """Use ``data`` (a :class:`uvms.dynamics.data.Data` of this environment's plant) as the
+        simulator's workspace; False (nothing changed) for another plant's. A vector of
+        environments gives all of them one (uvms.envs.vector): their steps run one after the
+        other, each use of it computes what it reads, and the kinematics it holds are marked by
+        configuration (``Data.kinematics_of``), so the numbers are the same, while one workspace
+        stays in the cache where 64 would not."""
+        sim = self.simulator.simulator
+        if data.model_id != id(self.plant) or data.P is not sim._data.P:
+            return False
+        sim._data = self.simulator.__dict__["_data"] = data
+        return True
+
     def attach_log(self, log) -> None:
         """Record ``log()`` (a dict of scalars) with every period's command, as an episode records
         its controller's log: a policy's references and phases then reach the log and the metrics

@@ -10,6 +10,9 @@
 * :func:`station_state` and :func:`reach_state`: each task's quantities of one state (errors,
   their norms, the tilt) in one call.
 * :func:`actuate`: a ``"generalized"`` action's check and scaling (uvms.envs.actions).
+* :func:`sweep_at`: the generic joint sweep of StationKeep at one time (``math.sin`` and
+  ``math.cos`` are the C library's, as NumPy's ``sin`` and ``cos`` of float64 here: the test
+  checks the two bit for bit).
 * :func:`effort` and :func:`effort_rows`: the tasks' effort term (uvms.envs.tasks.Effort), its
   sum in the order of NumPy's pairwise summation (``np.add.reduce`` of a contiguous vector:
   in order below 8 terms, else eight running sums then the rest; tests/test_envs.py checks it
@@ -205,3 +208,14 @@ def effort_rows(taus, index, limits, work, out):
             work[j] = x * x
         out[r] = _pairwise_sum(work, n) / n
     return out
+
+
+@njit(cache=True, error_model="numpy")
+def sweep_at(t, w, phase, sin_phase, amp, mid, amp_w, q, qd):
+    """JointReference.sweep at time ``t`` into ``q`` and ``qd``: ``mid + amp (sin(w t + phase) -
+    sin(phase))`` and ``(amp w) cos(w t + phase)``, the operations of its array form."""
+    wt = w * t
+    for j in range(q.shape[0]):
+        arg = wt + phase[j]
+        q[j] = mid[j] + amp[j] * (math.sin(arg) - sin_phase[j])
+        qd[j] = amp_w[j] * math.cos(arg)

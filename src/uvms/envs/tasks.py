@@ -126,6 +126,7 @@ class StateCache:
 
 
 _EFFORT = Entry(EK.effort)
+_SWEEP_AT = Entry(EK.sweep_at)
 _EFFORT_ROWS = Entry(EK.effort_rows)
 _VELOCITIES = Entry(K.velocities)
 _EE_STATE = Entry(K.ee_state)
@@ -421,15 +422,11 @@ class JointReference:
             return mid + amp * (np.sin(arg) - np.sin(phase)), amp * w * np.cos(arg)
 
         sin_phase, amp_w = np.sin(phase), amp * w
+        phase, amp, mid = (np.ascontiguousarray(x, dtype=float) for x in (phase, amp, mid))
 
-        def at(t):  # fn's operations on one row, in place (IEEE + and * commute: the same numbers)
-            arg = phase + w * t
-            q = np.sin(arg)
-            q -= sin_phase
-            q *= amp
-            q += mid
-            qd = np.cos(arg)
-            qd *= amp_w
+        def at(t):  # fn's operations at one time, in one compiled call (uvms.envs.kernels.sweep_at)
+            q, qd = np.empty(model.nj), np.empty(model.nj)
+            _SWEEP_AT.call(float(t), w, phase, sin_phase, amp, mid, amp_w, q, qd)
             return q, qd
 
         return cls(fn, model.nj, f"sweep {period_s:g} s", at)
@@ -540,13 +537,13 @@ class StationKeep(_EndsOncePerState):
         integral(e) / (T_s T_i)))``, in one compiled call (uvms.envs.kernels.joint_servo: NumPy's
         operations on the arrays, element by element)."""
         q_ref, qd_ref = self.reference(physics.t)
-        nj = self._integral.shape[0]
-        action = _vector("action", action, nj + 6)
+        nj, q = self._integral.shape[0], physics.q
+        if not (_ok(action, nj + 6) and _ok(q, nj + 7) and _ok(q_ref, nj) and _ok(qd_ref, nj)):
+            action, q = _vector("action", action, nj + 6), _vector("q", q, nj + 7)
+            q_ref, qd_ref = _vector("q_ref", q_ref, nj), _vector("qdot_ref", qd_ref, nj)
         Ts = self.servo_time_constant
-        self._tau = _JOINT_SERVO.call(action, _vector("q", physics.q, nj + 7), _vector("q_ref", q_ref, nj),
-                                      _vector("qdot_ref", qd_ref, nj), self._integral, self._b, self._low,
-                                      self._high, self._period, Ts, Ts * self.servo_integral_time,
-                                      np.empty(nj + 6))
+        self._tau = _JOINT_SERVO.call(action, q, q_ref, qd_ref, self._integral, self._b, self._low, self._high,
+                                      self._period, Ts, Ts * self.servo_integral_time, np.empty(nj + 6))
         return self._tau
 
     def _state(self, physics):
@@ -556,10 +553,11 @@ class StationKeep(_EndsOncePerState):
 
     def _station_state(self, physics):
         q_ref, _ = self.reference(physics.t)
-        nj = self._integral.shape[0]
+        nj, q, v = self._integral.shape[0], physics.q, physics.v
+        if not (_ok(q, nj + 7) and _ok(v, nj + 6) and _ok(q_ref, nj)):
+            q, v, q_ref = _vector("q", q, nj + 7), _vector("v", v, nj + 6), _vector("q_ref", q_ref, nj)
         e_p, e_R = np.empty(3), np.empty(3)
-        *values, rc = _STATION_STATE.call(_vector("q", physics.q, nj + 7), _vector("v", physics.v, nj + 6), self.p0,
-                                          self._quat0, _vector("q_ref", q_ref, nj), e_p, e_R)
+        *values, rc = _STATION_STATE.call(q, v, self.p0, self._quat0, q_ref, e_p, e_R)
         if rc != 0:
             raise ValueError("pose_errors: q[3:7], quat0: a quaternion of zero or NaN norm")
         return (e_p, e_R, *values)

@@ -79,11 +79,15 @@ class UVMSVectorEnv(VectorEnv):
         hook = getattr(kind, "batch_observation_reward", None)
         same_kind = all(type(e.task) is kind for e in self.envs)
         self._batched_task = hook if (self.batched and same_kind and callable(hook)) else None
+        self._workspace = None
         if self.batched:
             from uvms.sim.batch import BatchPhysics
 
             self._batch = BatchPhysics(first.plant, num_envs, dt=sim.dt, substeps=sim.substeps,
                                        contacts=[e.contacts for e in self.envs], max_speed=sim.max_speed)
+            self._workspace = first.plant.create_data()  # one for all (UVMSEnv.share_workspace)
+            for env in self.envs:
+                env.share_workspace(self._workspace)
 
     def reset(self, *, seed=None, options=None):
         n = self.num_envs
@@ -107,6 +111,7 @@ class UVMSVectorEnv(VectorEnv):
         out = self.envs[i].reset(**kw)
         if self._batch is not None:  # its objects, as its randomisation drew them
             self._batch.set_env_contacts(i, self.envs[i].contacts)
+            self.envs[i].share_workspace(self._workspace)  # (a plant rebuilt with moved objects has its own)
         return out
 
     def step(self, actions):

@@ -225,16 +225,13 @@ class Simulator:
         # (uvms.dynamics.fastcall), and the end-effector frame's indices
         self._rk4 = None
         self._ee_body, self._R_ee = int(self.model.ee_body), self.model.R_ee
-        # the configuration whose kinematics ``_data`` holds (its bytes; None: unknown), set by
-        # sense and cleared by step (the RK4 stages use ``_data`` as their workspace)
-        self._kinematics_of = None
 
     # ------------------------------------------------------------------ pieces
     def sense(self, t: float, q: np.ndarray, v: np.ndarray, f_W: np.ndarray) -> Measurement:
         """Sensor readings of the true state. The wrist sensor reads in the end-effector frame."""
         W = self._data.W
         kinematics(self._data, q)
-        self._kinematics_of = q.tobytes()
+        self._data.kinematics_of = q.tobytes()  # (uvms.dynamics.data.Data.kinematics_of)
         if self.sensing is not None:
             return self.sensing.measure(t, q, v, f_W, W.Rw[self._ee_body] @ self._R_ee)
         wrench = np.zeros(6)
@@ -248,9 +245,10 @@ class Simulator:
         """The kinematics of ``q`` in ``_data`` (what the log's end-effector position is read
         from): computed again unless the last :meth:`sense` was of this very configuration and
         nothing has stepped since."""
-        if self._kinematics_of is None or self._kinematics_of != q.tobytes():
-            kinematics(self._data, q)
-            self._kinematics_of = q.tobytes()
+        data = self._data
+        if data.kinematics_of is None or data.kinematics_of != q.tobytes():
+            kinematics(data, q)
+            data.kinematics_of = q.tobytes()
 
     def step(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray, t: float = 0.0) -> np.ndarray:
         """Advance (q, v) in place by one control period with the held command ``tau``.
@@ -258,7 +256,7 @@ class Simulator:
         Returns the contact force on the end-effector (world frame) at the end of the period.
         """
         f_W = np.zeros(3)
-        self._kinematics_of = None  # the RK4 stages overwrite _data's kinematics
+        self._data.kinematics_of = None  # the RK4 stages overwrite _data's kinematics
         args = (self._data.P, self._data.W, self._C, q, v, f64(tau), float(self.dt), self.substeps, f_W,
                 float(self.max_speed))
         if self._rk4 is None:
