@@ -394,8 +394,10 @@ def test_compiled_task_quantities_equal_the_numpy_expressions_bit_for_bit():
     expressions they replace, bit for bit, over seeded random inputs: the norms (x.dot(x)),
     the tilt, Reach's and StationKeep's states, the effort term (np.mean of the squares: NumPy's
     pairwise sum, every length to 40) and its rows, the joint servo, the normalised actuation,
-    and the sweep reference at one time against its array form."""
+    the sweep reference at one time against its array form, and the end-effector's motion in
+    one call against the two kernels."""
     import uvms
+    from uvms.dynamics import kernels as K
     from uvms.envs import kernels as EK
     from uvms.envs.actions import GeneralizedActuation, _clip
     from uvms.envs.tasks import Effort, JointReference, norm, pose_errors, tilt_deg
@@ -423,6 +425,19 @@ def test_compiled_task_quantities_equal_the_numpy_expressions_bit_for_bit():
             assert EK.effort(tau, idx, lim, work) == float(np.mean((tau / lim) ** 2)), n
     for name in ("nessie-hdt", "bluerov2-alpha5"):
         model = uvms.load_model(name)
+        one, two = model.create_data(), model.create_data()  # velocities + ee_state fused, and apart
+        for _ in range(300):
+            q = model.neutral()
+            q[:3], q[3:7], q[7:] = rng.normal(size=3), rng.normal(size=4), rng.uniform(-3, 3, model.nj)
+            q[3:7] /= np.linalg.norm(q[3:7])
+            v = rng.normal(size=model.nv) * 10.0 ** rng.uniform(-3, 1)
+            p1, u1, p2, u2 = np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3)
+            for data in (one, two):
+                K.kinematics(data.P, data.W, q)
+            K.velocities(one.P, one.W, v)
+            K.ee_state(one.P, one.W, v, p1, u1)
+            EK.ee_motion(two.P, two.W, v, p2, u2)
+            assert same(p1, p2) and same(u1, u2) and same(one.W.vb, two.W.vb)
         effort = Effort(model)
         lim = np.concatenate([model.vehicle_force_limits, model.effort_limit])
         taus = rng.normal(size=(20, model.nv)) * lim

@@ -30,6 +30,8 @@ import math
 
 from numba import njit
 
+from uvms.dynamics import kernels as K
+
 
 @njit(cache=True, error_model="numpy")
 def _normalized(x, y, z, w):
@@ -219,3 +221,11 @@ def sweep_at(t, w, phase, sin_phase, amp, mid, amp_w, q, qd):
         arg = wt + phase[j]
         q[j] = mid[j] + amp[j] * (math.sin(arg) - sin_phase[j])
         qd[j] = amp_w[j] * math.cos(arg)
+
+
+@njit(fastmath=K._FAST, cache=True, **K._RC)
+def ee_motion(P, W, v, p, u):
+    """``kernels.velocities`` then ``kernels.ee_state`` in one call (their flags: one call's
+    argument unpacking instead of two, the same numbers: tests/test_envs.py)."""
+    K.velocities(P, W, v)
+    K.ee_state(P, W, v, p, u)

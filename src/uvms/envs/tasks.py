@@ -130,6 +130,7 @@ _SWEEP_AT = Entry(EK.sweep_at)
 _EFFORT_ROWS = Entry(EK.effort_rows)
 _VELOCITIES = Entry(K.velocities)
 _EE_STATE = Entry(K.ee_state)
+_EE_MOTION = Entry(EK.ee_motion)
 
 
 def ee_state(data, q, v) -> tuple[np.ndarray, np.ndarray]:
@@ -164,9 +165,10 @@ def physics_ee_state(physics, velocity: bool = True) -> tuple[np.ndarray, np.nda
     sim.ensure_kinematics(q)
     p, u = np.zeros(3), np.zeros(3)
     if velocity:
-        _VELOCITIES.call(P, W, v)
+        _EE_MOTION.call(P, W, v, p, u)  # velocities then ee_state, in one call
+        return p, u
     _EE_STATE.call(P, W, v, p, u)
-    return (p, u) if velocity else (p, None)
+    return p, None
 
 
 def periods_left(task, physics) -> float:
