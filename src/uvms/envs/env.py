@@ -410,7 +410,7 @@ class UVMSEnv(gym.Env):
         tau = self.actuation.checked(a)
         if tau is None:
             raise ValueError("action: expected finite numbers")
-        return np.asarray(self.task.before_step(tau, self._physics), dtype=float)  # task_command
+        return self.task_command(tau)
 
     def task_command(self, tau) -> np.ndarray:
         """The generalised command of the actuated (checked, clipped, scaled) action ``tau``: the
