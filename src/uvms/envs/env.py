@@ -185,7 +185,8 @@ class _PresetSimulator:
     that failed is not preset: the simulator integrates it again and raises its own error."""
 
     # read every period: looked up once here rather than through __getattr__ at every use
-    _COPIED = ("model", "dt", "control_rate", "substeps", "contact", "thrusters", "max_speed", "_data", "sense")
+    _COPIED = ("model", "dt", "control_rate", "substeps", "contact", "thrusters", "max_speed", "_data", "sense",
+               "sensing", "ensure_kinematics")
 
     def __init__(self, simulator):
         self.simulator = simulator
@@ -344,6 +345,19 @@ class UVMSEnv(gym.Env):
     def physics(self):
         return self._physics
 
+    def share_workspace(self, data) -> bool:
+        """Use ``data`` (a :class:`uvms.dynamics.data.Data` of this environment's plant) as the
+        simulator's workspace; False (nothing changed) for another plant's. A vector of
+        environments gives all of them one (uvms.envs.vector): their steps run one after the
+        other, each use of it computes what it reads, and the kinematics it holds are marked by
+        configuration (``Data.kinematics_of``), so the numbers are the same, while one workspace
+        stays in the cache where 64 would not."""
+        sim = self.simulator.simulator
+        if data.model_id != id(self.plant) or data.P is not sim._data.P:
+            return False
+        sim._data = self.simulator.__dict__["_data"] = data
+        return True
+
     def attach_log(self, log) -> None:
         """Record ``log()`` (a dict of scalars) with every period's command, as an episode records
         its controller's log: a policy's references and phases then reach the log and the metrics
@@ -393,9 +407,10 @@ class UVMSEnv(gym.Env):
         a = np.asarray(action, dtype=float)
         if a.shape != self.action_space.shape:
             raise ValueError(f"action: expected shape {self.action_space.shape}, got {a.shape}")
-        if not math.isfinite(a @ a) and not np.isfinite(a).all():  # a NaN or Inf makes a.a one
+        tau = self.actuation.checked(a)
+        if tau is None:
             raise ValueError("action: expected finite numbers")
-        return self.task_command(self.actuation(a))
+        return self.task_command(tau)
 
     def task_command(self, tau) -> np.ndarray:
         """The generalised command of the actuated (checked, clipped, scaled) action ``tau``: the
