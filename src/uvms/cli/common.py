@@ -144,7 +144,7 @@ def import_object(module: str, name: str, arg: str):
         raise ConfigError(f"{arg} {module}:{name}: {module} has no attribute {name!r}") from None
 
 
-NOTICE = "uvms: compiling the dynamics and control kernels, once after an install or a change (1-2 minutes on 2 cores)..."
+NOTICE = "uvms: compiling the dynamics and control kernels, once after an install or a change (about 30 s on 2 cores)..."
 
 
 def compile_notice(warm: bool = False, strategies: tuple[str, ...] | None = None) -> bool:
