@@ -4,6 +4,7 @@ from __future__ import annotations
 import importlib
 import importlib.util
 import sys
+import threading
 from pathlib import Path
 
 from uvms.errors import ConfigError, ModelError
@@ -171,25 +172,29 @@ def compile_notice(warm: bool = False, strategies: tuple[str, ...] | None = None
     if not cold:
         return False
     control_cold = any(n.startswith("uvms.control.kernels.") for n in cold)
-    stagers = [_warm_stages(s) for s in strategies] if control_cold else []
+    stop = threading.Event()
+    stagers = [_warm_stages(s, stop) for s in strategies] if control_cold else []
     if stagers:
         _ANNOUNCER[0].say()
     try:
         if warm or stagers:
             warm_dynamics()
+    except BaseException:  # Ctrl-C or a failure here: the warm-up processes stop too, at once
+        stop.set()
+        raise
     finally:
         for t in stagers:
             t.join()
     return True
 
 
-def _warm_stages(strategy: str):
+def _warm_stages(strategy: str, stop):
     """A thread that runs ``strategy``'s WARM_STAGES (uvms.control.kernels): each stage's groups in
     processes of their own at once, then the next stage. Below 4 cores, one process for all, in
     the order of WARM_ORDER_FEW_CORES (the dynamics and the other strategy compile meanwhile; more
-    processes would only share the same cores)."""
+    processes would only share the same cores). When the event ``stop`` is set (the command was
+    interrupted or failed) its processes are ended and no further stage starts."""
     import os
-    import threading
 
     from uvms.control.kernels import WARM_ORDER_FEW_CORES, WARM_STAGES
 
@@ -199,9 +204,17 @@ def _warm_stages(strategy: str):
 
     def run():
         for stage in stages:
+            if stop.is_set():
+                return
             procs = [p for p in (_start_warm(strategy, group) for group in stage) if p is not None]
-            for p in procs:
-                p.wait()
+            while any(p.poll() is None for p in procs):
+                if stop.wait(0.05):
+                    for p in procs:
+                        if p.poll() is None:
+                            p.kill()  # numba writes each cache file whole (through a rename): none is left half written
+                    for p in procs:
+                        p.wait()
+                    return
 
     t = threading.Thread(target=run, name=f"uvms-warm-{strategy}", daemon=True)
     t.start()
@@ -388,8 +401,6 @@ class Prefetch:
         """Start the imports (once; later calls do nothing)."""
         if self._thread is not None:
             return
-        import threading
-
         self._interval = sys.getswitchinterval()
         sys.setswitchinterval(min(self._interval, self.SWITCH_INTERVAL_S))
         self._thread = threading.Thread(target=self._work, name="uvms-prefetch", daemon=True)
