@@ -21,6 +21,13 @@ _LOCK = threading.Lock()
 _STATE = {"registered": False}
 
 
+def is_uvms_kernel(ev) -> bool:
+    """Whether the numba ``numba:compile`` event ``ev`` is the compilation of a kernel of a ``uvms``
+    module (its dispatcher's Python function)."""
+    func = getattr((ev.data or {}).get("dispatcher"), "py_func", None)
+    return (getattr(func, "__module__", None) or "").startswith("uvms.")
+
+
 def pause_gc_while_compiling() -> None:
     """Register (once per process) the numba event listener that pauses the garbage collector
     while a kernel of a ``uvms`` module compiles. Called by each kernel module at import."""
@@ -37,8 +44,7 @@ def pause_gc_while_compiling() -> None:
 
         def on_start(self, ev):
             if self.depth == 0:
-                func = getattr((ev.data or {}).get("dispatcher"), "py_func", None)
-                if not (getattr(func, "__module__", None) or "").startswith("uvms."):
+                if not is_uvms_kernel(ev):
                     return
                 self.paused = gc.isenabled()
                 if self.paused:

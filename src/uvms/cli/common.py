@@ -231,8 +231,9 @@ def _start_warm(strategy: str, names):
     It runs at a lower priority (``nice`` + WARM_NICENESS): the dynamics kernels compile in this
     process, in one piece of ~23 s of CPU, the longest of the warm-up; when the processes are more
     than the cores, the scheduler then gives that piece a core of its own and the strategies'
-    processes share the other, instead of all three sharing both (which left the dynamics
-    compiling alone for its last third: ~29 s of wall time where the core-sharing bound is ~25)."""
+    processes share the other, instead of all three sharing both (which, by the pieces' CPU times,
+    leaves the dynamics compiling alone for its last third: ~29 s of wall time on a quiet 2-core
+    machine where sharing the cores evenly would take ~25)."""
     import subprocess
 
     code = (f"import os\ntry:\n    os.nice({WARM_NICENESS})\nexcept (AttributeError, OSError):\n    pass\n"
@@ -277,6 +278,8 @@ def _announce_compilation() -> None:
         return
     from numba.core import event
 
+    from uvms.compilation import is_uvms_kernel
+
     class Announcer(event.Listener):
         said = False
 
@@ -286,8 +289,7 @@ def _announce_compilation() -> None:
                 print(NOTICE, file=sys.stderr, flush=True)
 
         def on_start(self, ev):
-            func = getattr((ev.data or {}).get("dispatcher"), "py_func", None)
-            if (getattr(func, "__module__", None) or "").startswith("uvms."):
+            if is_uvms_kernel(ev):
                 self.say()
 
         def on_end(self, ev):
