@@ -110,6 +110,45 @@ def test_to_urdf_round_trips_through_the_loader(nessie, tmp_path):
     np.testing.assert_allclose(back.R_ee, nessie.R_ee, rtol=0, atol=1e-15)
 
 
+def test_to_urdf_keeps_the_merged_frames(tmp_path):
+    """bluerov2-alpha5's URDF has fixed links (the arm's base, the jaws, the ballast, the cans)
+    that the loader merges into their bodies, and its model file gives hydrodynamics to one of
+    them (r5m_base_link). The export keeps each as a massless link on a fixed joint: reloaded
+    with the same model file, the model has the same bodies, masses, hydrodynamic elements and
+    every frame at the same place in its body. (The export writes each body's mass with its
+    model file's ballast lumped in, so the copy of the model file drops the ballast; the
+    buoyancy of the ballast goes with it and is not compared.)"""
+    m = uvms.load_model("bluerov2-alpha5")
+    merged = [f for f in m.frame_names if f not in m.body_names and f != "end_effector"]
+    assert {"r5m_base_link", "vehicle_ballast", "vehicle_cans"} <= set(merged)
+    src = Path(m.source_path)
+    (tmp_path / "exported.urdf").write_text(m.to_urdf())
+    raw = yaml.safe_load(src.read_text())
+    raw["urdf"] = "exported.urdf"
+    assert raw["links"]["vehicle_frame"].pop("ballast")
+    for key, value in list(raw.items()):  # files the model file names beside it (thrusters, ...)
+        if isinstance(value, str) and key != "urdf" and (src.parent / value).is_file():
+            shutil.copy(src.parent / value, tmp_path / value)
+    (tmp_path / "m.yaml").write_text(yaml.safe_dump(raw))
+    back = uvms.load_model(tmp_path / "m.yaml")
+    assert back.body_names == m.body_names and back.joint_names == m.joint_names
+    np.testing.assert_array_equal(back.parent, m.parent)
+    assert sorted(back.element_link) == sorted(m.element_link)
+    for link in m.element_link:  # each element on the same body, with the same coefficients
+        i, j = m.element_link.index(link), back.element_link.index(link)
+        assert back.element_body[j] == m.element_body[i], link
+        for name in ("added_mass_h", "linear_damping", "quadratic_damping", "R_hydro", "p_hydro"):
+            np.testing.assert_allclose(getattr(back, name)[j], getattr(m, name)[i], rtol=0, atol=1e-15,
+                                       err_msg=f"{link}: {name}")
+    np.testing.assert_allclose(back.mass, m.mass, rtol=1e-15, atol=0)
+    np.testing.assert_allclose(back.com, m.com, rtol=0, atol=1e-15)
+    for f in merged:
+        i, j = m.frame_names.index(f), back.frame_names.index(f)
+        assert back.frame_body[j] == m.frame_body[i], f
+        np.testing.assert_allclose(back.frame_p[j], m.frame_p[i], rtol=0, atol=1e-15, err_msg=f)
+        np.testing.assert_allclose(back.frame_R[j], m.frame_R[i], rtol=0, atol=1e-15, err_msg=f)
+
+
 def test_cli_export_urdf(nessie, tmp_path):
     """``uvms export-urdf nessie-hdt -o FILE`` writes a URDF Pinocchio loads with a free flyer."""
     from uvms import cli

@@ -307,8 +307,9 @@ class Model:
 
     # ------------------------------------------------------------------ export
     def to_urdf(self) -> str:
-        """URDF of the merged rigid-body tree: one link per body, the end-effector frame as a
-        fixed link named ``end_effector``."""
+        """URDF of the merged rigid-body tree: one link per body, each frame merged into a body
+        (a fixed link of the source) as a massless link on a fixed joint, and the end-effector
+        frame as a fixed link named ``end_effector``. Visuals and collision shapes are not kept."""
         lines = ['<?xml version="1.0"?>', f'<robot name="{self.name.replace("-", "_")}">']
 
         def g(x) -> str:
@@ -348,6 +349,25 @@ class Model:
                 f'  <link name="{self.body_names[i]}">',
                 *inertial(i),
                 "  </link>",
+            ]
+        # the frames merged into the bodies (fixed links of the source URDF: a camera, a jaw, the
+        # ballast), each a massless link on a fixed joint at its pose in its body (their inertia is
+        # in the body's already), so that a model file naming them loads the exported URDF too
+        taken = {*self.body_joint_names, "end_effector_joint"}
+        for f, b, R, p in zip(self.frame_names, self.frame_body, self.frame_R, self.frame_p):
+            if f in self.body_names or f == "end_effector":
+                continue
+            jn, k = f"{f}_fixed", 1
+            while jn in taken:
+                jn, k = f"{f}_fixed_{k}", k + 1
+            taken.add(jn)
+            lines += [
+                f'  <joint name="{jn}" type="fixed">',
+                f'    <parent link="{self.body_names[int(b)]}"/>',
+                f'    <child link="{f}"/>',
+                f'    <origin xyz="{g(p)}" rpy="{g(matrix_to_rpy(R))}"/>',
+                "  </joint>",
+                f'  <link name="{f}"/>',
             ]
         lines += [
             '  <joint name="end_effector_joint" type="fixed">',
