@@ -960,7 +960,9 @@ def format_report(res: dict) -> str:
         *([f"  {rt['first_command']['label']}: {rt['first_command']['wall_s']:.1f} s wall "
            f"({rt['first_command']['cpu_s']:.0f} s of CPU in its processes); then a decoupled run: "
            f"{rt['first_command']['second_wall_s']:.1f} s, "
-           f"{'COMPILED AGAIN' if rt['first_command']['second_compiled'] else 'compiled nothing'}"]
+           f"{'COMPILED AGAIN' if rt['first_command']['second_compiled'] else 'compiled nothing'}",
+           f"    (for scale, this run's RK4 step: {_us(u['rk4_step_s']).strip()}: compiling takes longer in proportion "
+           f"on a slower or busier machine)"]
           if rt.get("first_command") else []),
         *format_batch_and_api(res.get("batch_api")),
         *format_envs(res.get("envs"), res.get("vector_env")),
