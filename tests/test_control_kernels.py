@@ -173,3 +173,28 @@ def test_discrete_inertia_is_the_exact_held_torque_map(friction):
     expect = T * M @ np.linalg.inv(E[:4, 4:])
     got = discrete_inertia(M, np.asarray(friction, dtype=float), T)
     np.testing.assert_allclose(got, expect, rtol=1e-8, atol=1e-10 * np.abs(M).max())
+
+
+@pytest.mark.parametrize("strategy", ["coupled", "decoupled"])
+def test_a_run_resolves_no_kernel_after_its_first_second(strategy, monkeypatch):
+    """After a 1 s run has loaded the strategy's kernels, a run to contact (the approach bound
+    binding, force control starting) goes through numba's dispatcher for no new signature: every
+    kernel it calls was bound or resolved in the first second. (The decoupled tick once finished
+    the approach bound's correction through arm_torque's own entry point, which the run then
+    loaded from the cache mid-run, ~25-40 ms.)"""
+    from numba.core import dispatcher
+
+    from uvms.experiments.scenario import run_scenario
+
+    run_scenario(dict(strategy=strategy, duration=1.0, **STIFF))
+    resolved = []
+    original = dispatcher.Dispatcher._compile_for_args
+
+    def record(self, *args, **kws):
+        resolved.append(self.py_func.__qualname__)
+        return original(self, *args, **kws)
+
+    monkeypatch.setattr(dispatcher.Dispatcher, "_compile_for_args", record)
+    out = run_scenario(dict(strategy=strategy, duration=65.0, **STIFF))
+    assert out.result.extra["force_active"].max() == 1.0  # the run got to force control
+    assert resolved == []

@@ -293,3 +293,34 @@ def test_an_undamped_contact_bounce_of_the_reduced_model_conserves_energy():
     touching = np.array([sphere.penetration(p) > 0 for p in res.p_WE])
     assert touching.sum() >= 3 and not touching[0] and not touching[-1], "it should touch and leave"
     np.testing.assert_allclose(E, E[0], rtol=1e-5)
+
+
+def test_a_model_with_mimics_and_one_without_alternate_through_the_bound_entries(nessie):
+    """A model with mimic joints has a kernel model of its own class (MimicKernelModel), so the
+    kernels compile once for it with the mimic paths and once without them for every other model,
+    and the API's bound entry points (uvms.dynamics.fastcall.Entry, by model) pick the overload of
+    the P they are given: called in turn for the two models, each public function gives exactly
+    what numba's dispatcher gives (which resolves the types at every call)."""
+    from uvms.dynamics import kernels as K
+    from uvms.dynamics.params import KernelModel, MimicKernelModel
+
+    gripper = uvms.load_model(GRIPPER)
+    assert type(gripper.kernel) is MimicKernelModel and type(nessie.kernel) is KernelModel
+    rng = np.random.default_rng(17)
+    for model in (nessie, gripper, nessie, gripper):
+        data = model.create_data()
+        q, v, tau = random_q(model, rng), random_v(model, rng), rng.normal(size=model.nv)
+        dv = uvms.forward_dynamics(model, data, q, v, tau)
+        ref = np.empty(model.nv)
+        assert K.api_forward_dynamics(data.P, data.W, q, v, tau, np.zeros(6), ref) == 0
+        assert np.array_equal(dv, ref)
+        M = uvms.mass_matrix(model, data, q)
+        ref = np.empty((model.nv, model.nv))
+        assert K.api_mass_matrix(data.P, data.W, q, ref) == 0
+        assert np.array_equal(M, ref)
+        T = uvms.end_effector_pose(model, data, q)
+        K.kinematics(data.P, data.W, q)
+        b = int(model.ee_body)
+        assert np.array_equal(T[:3, 3], data.W.pw[b] + data.W.Rw[b] @ model.p_ee)
+    classes = {sig[0].instance_class for sig in K.api_forward_dynamics.signatures}
+    assert {KernelModel, MimicKernelModel} <= classes

@@ -248,7 +248,8 @@ def _start_warm(strategy: str, names):
 def warm_dynamics() -> None:
     """Compile (or load) the dynamics kernels every command calls: a 0.2 s simulation with a
     contact plane, the estimate's task state, the public dynamics functions. Their types are
-    the same for every model (uvms.dynamics.params), so one built-in model compiles them all."""
+    the same for every model without mimic joints (uvms.dynamics.params), so one built-in model
+    compiles them all; the first model with mimic joints compiles its own (``kernels.has_mimic``)."""
     import numpy as np
 
     import uvms

@@ -389,12 +389,10 @@ class DecoupledController:
                     K.kinematics(view.data.P, W, q)
             else:
                 break
-        if status == CK.TICK_APPROACH:
-            J = ts.J
-            v_next = self._approach_correction(J[:, 6:], S.r_v, S.r_lo, S.r_hi, S.sc[CK.D_EXCESS])
-            p_WE, v_WE, *_ = CK.ee_quantities(W.Rw, W.pw, m.ee_body, ts.R_ee, ts.p_ee, J, ts.Jn, v, ts.h, wrench)
-            tau[6:], log[10] = CK.arm_torque(self.arm_params, self.smc, v, J, ts.b, v_WE, v_next, S.r_qdd, S.r_up,
-                                             S.r_uf, S.r_Lam, S.r_MT, S.sc[CK.D_F_REF])
+        if status == CK.TICK_APPROACH:  # the approach bound's correction, then the tick finishes the arm's torques
+            S.r_v[:] = self._approach_correction(ts.J[:, 6:], S.r_v, S.r_lo, S.r_hi, S.sc[CK.D_EXCESS])
+            S.sc[CK.D_FINISH] = 1.0
+            self._tick(*args)
         self.pilim._last = True  # PILIM.account (thrusters) may take back this tick's integral step
         self._log = dict(zip(LOG_KEYS, log.tolist()))
         if getattr(meas, "q_odom", None) is not None:  # with sensing: whether it holds still in the odometry frame

@@ -766,8 +766,8 @@ def arm_tick(A, S, q, v, J, M, b, p_WE, v_WE, Jdot_v, e, e_dot, a_ref, q_ref, f_
 # ============================================================================ decoupled tick
 # scalars of DecoupledState.sc
 (D_PHASE, D_T_SWITCH, D_T_FORCE, D_STALLED, D_T_STALL, D_REACH_T, D_USE_EXT, D_POST_T, D_POST_T0, D_EXCESS,
- D_F_REF) = range(11)
-N_D_SC = 11
+ D_F_REF, D_FINISH) = range(12)
+N_D_SC = 12
 # what decoupled_tick returns
 TICK_DONE, TICK_SWITCH, TICK_REACH, TICK_APPROACH = range(4)
 
@@ -840,10 +840,21 @@ def decoupled_tick(D, S, smc, t, q, v, wrench_E, Rw, pw, ee_body, R_ee, p_ee, J,
     caller must do first (nothing is changed then but ``S.p_WE``): TICK_SWITCH (Algorithm 1's
     switch), TICK_REACH (the reachability test is due), or TICK_APPROACH (the approach bound
     binds: the vehicle's command is in ``tau``, the arm's rates in the ``S.r_*`` for the
-    caller's bounded least-squares correction and arm_torque)."""
+    caller's bounded least-squares correction, which it writes into ``S.r_v``, sets
+    ``S.sc[D_FINISH]`` and calls the tick again with the same arguments: that call only finishes
+    the arm's torques, arm_torque from the ``S.r_*``, and returns TICK_DONE. Finishing here
+    rather than through arm_torque's own entry point spares the run loading that entry from the
+    cache when the bound first binds, mid-run (~25-40 ms))."""
     A = D.arm
     nj = v.shape[0] - 6
     p_WE, v_WE, Jdot_v, R_WB, rpy, f_W = ee_quantities(Rw, pw, ee_body, R_ee, p_ee, J, Jn, v, h_fd, wrench_E)
+    if S.sc[D_FINISH] != 0.0:  # the second call of a TICK_APPROACH: the arm's torques from the corrected rates
+        S.sc[D_FINISH] = 0.0
+        tau_m, m_n = arm_torque(A, smc, v, J, b, v_WE, S.r_v, S.r_qdd, S.r_up, S.r_uf, S.r_Lam, S.r_MT,
+                                S.sc[D_F_REF])
+        log[10] = m_n
+        _put(tau[6:], tau_m)
+        return TICK_DONE
     _put(S.p_WE, p_WE)
     n, goal = A.n_task, A.goal
     f_n = max(0.0, -(n @ f_W))

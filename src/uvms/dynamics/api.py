@@ -28,11 +28,11 @@ def _ok(x, n: int) -> bool:
     return type(x) is np.ndarray and x.dtype is _F64 and x.shape == (n,) and x.strides == (8,)
 
 
-_FORWARD = Entry(K.api_forward_dynamics)
-_MASS = Entry(K.api_mass_matrix)
-_INVERSE = Entry(K.api_inverse_dynamics)
-_KINEMATICS = Entry(K.api_kinematics)
-_JACOBIAN = Entry(K.api_frame_jacobian)
+_FORWARD = Entry(K.api_forward_dynamics, by_model=True)
+_MASS = Entry(K.api_mass_matrix, by_model=True)
+_INVERSE = Entry(K.api_inverse_dynamics, by_model=True)
+_KINEMATICS = Entry(K.api_kinematics, by_model=True)
+_JACOBIAN = Entry(K.api_frame_jacobian, by_model=True)
 
 
 def _arr(name: str, x, shape) -> np.ndarray:

@@ -39,17 +39,31 @@ class Entry:
     call from Python (``api_kinematics`` 22.5 us through the dispatcher, 2.8 us through the
     entry point, on the shared 2-core machine). Safe where every call site passes the same
     types: P and W are built by uvms.dynamics.params with fixed dtypes and layouts, and the
-    callers pass float64 C-contiguous vectors (checked before the call)."""
+    callers pass float64 C-contiguous vectors (checked before the call).
 
-    __slots__ = ("kernel", "call")
+    With ``by_model``, for a kernel whose first argument is a kernel model ``P``: P has one of
+    two types (uvms.dynamics.params: ``MimicKernelModel`` for a model with mimic joints,
+    ``KernelModel`` for any other), and ``call`` picks the overload bound to the class of the
+    ``P`` it is given (one dictionary lookup, ~0.1 us)."""
 
-    def __init__(self, kernel):
+    __slots__ = ("kernel", "call", "_bound")
+
+    def __init__(self, kernel, by_model: bool = False):
         self.kernel = kernel
-        self.call = self._first
+        self._bound = {}
+        self.call = self._by_model if by_model else self._first
 
     def _first(self, *args):
         out = self.kernel(*args)  # compiles or loads the overload, checks the types
         self.call = bind(self.kernel, *args)
+        return out
+
+    def _by_model(self, *args):
+        f = self._bound.get(args[0].__class__)
+        if f is not None:
+            return f(*args)
+        out = self.kernel(*args)
+        self._bound[args[0].__class__] = bind(self.kernel, *args)
         return out
 
 

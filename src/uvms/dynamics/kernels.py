@@ -47,6 +47,7 @@ import math
 
 import numpy as np
 from numba import njit, prange
+from numba.extending import overload
 
 from uvms.compilation import pause_gc_while_compiling
 
@@ -427,11 +428,31 @@ def _motion_subspace(P, i):
     return (0.0, 0.0, 0.0, a0, a1, a2)
 
 
+def _mimic_type(P) -> bool:
+    """Whether the numba type of a kernel model ``P`` is that of a model with mimic joints
+    (:class:`uvms.dynamics.params.MimicKernelModel`, marked ``HAS_MIMIC``)."""
+    return bool(getattr(getattr(P, "instance_class", None), "HAS_MIMIC", False))
+
+
+def has_mimic(P) -> bool:
+    """``P.mimic``; compiled, a constant of ``P``'s type. A model with mimic joints has a kernel
+    model of its own class (uvms.dynamics.params.MimicKernelModel), so each kernel compiles once
+    for models without mimics, with none of the mimic paths in its code (~5 s less of the
+    dynamics' ~25 s to compile), and once more for the first model with mimics."""
+    return bool(P.mimic)
+
+
+@overload(has_mimic, inline="always")
+def _has_mimic_compiled(P):
+    flag = _mimic_type(P)
+    return lambda P: flag
+
+
 @njit(fastmath=_FAST, cache=_CACHE, inline='always', **_RC)
 def _joint_q(P, q, i):
     """Joint coordinate of body i: q[6 + i], or for a mimic follower m q_leader + offset."""
     x = q[P.coord[i] + 1]
-    if P.mimic:
+    if has_mimic(P):
         x = P.coord_scale[i] * x + P.coord_offset[i]
     return x
 
@@ -440,7 +461,7 @@ def _joint_q(P, q, i):
 def _joint_v(P, v, i):
     """Joint rate (or acceleration, from a v-layout vector) of body i: v[5 + i], or m v_leader."""
     x = v[P.coord[i]]
-    if P.mimic:
+    if has_mimic(P):
         x = P.coord_scale[i] * x
     return x
 
@@ -799,12 +820,12 @@ def rnea(P, W, q, v, a, fext_ee, tau):
     if fext_ee[0] != 0.0 or fext_ee[1] != 0.0 or fext_ee[2] != 0.0:
         _apply_ee_force(P, W, fext_ee[0], fext_ee[1], fext_ee[2])
     # backward pass; a mimic follower's joint force adds into its leader's (tau_r = G^T tau)
-    if P.mimic:
+    if has_mimic(P):
         for k in range(6, tau.shape[0]):
             tau[k] = 0.0
     for i in range(nb - 1, 0, -1):
         t = _dot6(_motion_subspace(P, i), _get6(fb, i))
-        if P.mimic:
+        if has_mimic(P):
             tau[P.coord[i]] += P.coord_scale[i] * t
         else:
             tau[5 + i] = t
@@ -815,6 +836,19 @@ def rnea(P, W, q, v, a, fext_ee, tau):
     if sc[S_JFRIC] > 0.5:
         for j in range(nj):
             tau[6 + j] += P.joint_friction[j] * v[6 + j]
+
+
+def _mimic_crba_columns(P, W):
+    """``_crba_mimic_columns`` for a model with mimic joints; nothing compiled for one without
+    (as ``_mimic_forward``)."""
+    _crba_mimic_columns(P, W)
+
+
+@overload(_mimic_crba_columns)
+def _mimic_crba_columns_compiled(P, W):
+    if _mimic_type(P):
+        return lambda P, W: _crba_mimic_columns(P, W)
+    return lambda P, W: None
 
 
 @njit(fastmath=_FAST, cache=_CACHE, **_RC)
@@ -835,8 +869,8 @@ def crba(P, W):
         for c in range(r, 6):
             M[r, c] = Ic[0, r, c]
             M[c, r] = Ic[0, r, c]
-    if P.mimic:
-        _crba_mimic_columns(P, W)
+    if has_mimic(P):
+        _mimic_crba_columns(P, W)
         return
     # columns: F = Ic_i S_i, carried to the root through the ancestors
     for i in range(nb - 1, 0, -1):
@@ -1059,6 +1093,20 @@ def _fd_mimic(P, W, q, v, tau, fx, fy, fz, C, contact, f_contact, prescribed, qd
     return True
 
 
+def _mimic_forward(P, W, q, v, tau, fx, fy, fz, C, contact, f_contact, prescribed, qdd_p, dv):
+    """``_fd_mimic`` for a model with mimic joints; compiled for one without, nothing (``_aba``
+    never calls it then), so that its code is not compiled into theirs."""
+    return _fd_mimic(P, W, q, v, tau, fx, fy, fz, C, contact, f_contact, prescribed, qdd_p, dv)
+
+
+@overload(_mimic_forward)
+def _mimic_forward_compiled(P, W, q, v, tau, fx, fy, fz, C, contact, f_contact, prescribed, qdd_p, dv):
+    if _mimic_type(P):
+        return lambda P, W, q, v, tau, fx, fy, fz, C, contact, f_contact, prescribed, qdd_p, dv: _fd_mimic(
+            P, W, q, v, tau, fx, fy, fz, C, contact, f_contact, prescribed, qdd_p, dv)
+    return lambda P, W, q, v, tau, fx, fy, fz, C, contact, f_contact, prescribed, qdd_p, dv: False
+
+
 @njit(fastmath=_FAST, cache=_CACHE, **_RC)
 def _aba(P, W, q, v, tau, fx, fy, fz, C, contact, f_contact, prescribed, qdd_p, dv):
     """Forward dynamics by the articulated-body algorithm (Featherstone 2008, Table 7.1).
@@ -1084,8 +1132,8 @@ def _aba(P, W, q, v, tau, fx, fy, fz, C, contact, f_contact, prescribed, qdd_p, 
     A model with mimic joints (``P.mimic``) has coupled joints the ABA cannot eliminate one by
     one: it goes to ``_fd_mimic`` (CRBA, RNEA and a Cholesky factorisation of M_r).
     """
-    if P.mimic:
-        return _fd_mimic(P, W, q, v, tau, fx, fy, fz, C, contact, f_contact, prescribed, qdd_p, dv)
+    if has_mimic(P):
+        return _mimic_forward(P, W, q, v, tau, fx, fy, fz, C, contact, f_contact, prescribed, qdd_p, dv)
     Rl, pl, Rw, pw, vb, ab, fb, Ic, L, zc, Ub, Du = (W.Rl, W.pl, W.Rw, W.pw, W.vb, W.ab, W.fb,
                                                      W.Ic, W.L, W.zc, W.Ub, W.Du)
     parent = P.parent
@@ -1554,7 +1602,7 @@ def point_jacobian(P, W, body, px, py, pz, J):
         d0 = e0 - pw[i, 0]
         d1 = e1 - pw[i, 1]
         d2 = e2 - pw[i, 2]
-        if P.mimic:  # a follower's column adds into its leader's (J_r = J G)
+        if has_mimic(P):  # a follower's column adds into its leader's (J_r = J G)
             c = P.coord[i]
             m = P.coord_scale[i]
             J[0, c] += m * (lx + sy * d2 - sz * d1)

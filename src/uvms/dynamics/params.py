@@ -50,6 +50,15 @@ class KernelModel(NamedTuple):
     scalars: np.ndarray  # (K.S_NSCAL,) gravity, density, switches, current, end-stop constants
 
 
+class MimicKernelModel(KernelModel):
+    """The :class:`KernelModel` of a model with mimic joints: the same fields, a class of its own,
+    so that numba compiles the kernels once more for it, with the mimic paths
+    (``kernels.has_mimic``), and once without them for every other model."""
+
+    __slots__ = ()
+    HAS_MIMIC = True
+
+
 class Workspace(NamedTuple):
     """Scratch space of the kernels. ``Rw``, ``pw`` (world poses) and ``M`` are read outside them."""
 
@@ -146,7 +155,7 @@ def kernel_model(model, governor_gain: np.ndarray | None = None) -> KernelModel:
     sc[K.S_STOPD] = model.joint_stop_damping
     eb = np.asarray(model.element_body, dtype=np.int64)
     start = np.searchsorted(eb, np.arange(nb + 1)).astype(np.int64)
-    P = KernelModel(
+    P = (MimicKernelModel if model.mimics else KernelModel)(
         parent=c_array(model.parent, np.int64),
         coord=c_array(np.where(np.arange(nb) > 0, 6 + np.asarray(model.body_coord), 0), np.int64),
         coord_scale=c_array(model.body_multiplier), coord_offset=c_array(model.body_offset),

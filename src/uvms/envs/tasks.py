@@ -128,9 +128,9 @@ class StateCache:
 _EFFORT = Entry(EK.effort)
 _SWEEP_AT = Entry(EK.sweep_at)
 _EFFORT_ROWS = Entry(EK.effort_rows)
-_VELOCITIES = Entry(K.velocities)
-_EE_STATE = Entry(K.ee_state)
-_EE_MOTION = Entry(EK.ee_motion)
+_VELOCITIES = Entry(K.velocities, by_model=True)
+_EE_STATE = Entry(K.ee_state, by_model=True)
+_EE_MOTION = Entry(EK.ee_motion, by_model=True)
 
 
 def ee_state(data, q, v) -> tuple[np.ndarray, np.ndarray]:

@@ -54,7 +54,7 @@ class ThrusterLag:
 # (uvms.dynamics.fastcall.Entry: numba's type resolution of the P and W named tuples costs ~20 us a
 # call, more than the kinematics themselves); any other q goes through the dispatcher, which gives
 # the same numbers. (Simulator.sense uses it too; Simulator.step binds rk4_steps with uvms.dynamics.fastcall.bind.)
-_KINEMATICS = Entry(K.kinematics)
+_KINEMATICS = Entry(K.kinematics, by_model=True)
 
 
 def kinematics(data, q) -> None:
