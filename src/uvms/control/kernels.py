@@ -748,21 +748,6 @@ def arm_torque(A, S, v, J, b, v_WE, v_next, qdd, u_p, u_f, Lam, M_T, f_ref):
     return np.minimum(np.maximum(tau_m, -A.effort_limit), A.effort_limit), m_n
 
 
-@njit(cache=_CACHE)
-def arm_tick(A, S, q, v, J, M, b, p_WE, v_WE, Jdot_v, e, e_dot, a_ref, q_ref, f_ref, f_n, approach, out):
-    """arm_rates then arm_torque in one call, unless the approach bound binds (``excess`` > 0):
-    then nothing is applied and the intermediates are returned for the caller's bounded
-    least-squares correction. ``out`` gets (sigma_min, m_x_n). Returns (done, tau_m, rates)."""
-    r = arm_rates(A, S, q, v, J, M, p_WE, v_WE, Jdot_v, e, e_dot, a_ref, q_ref, f_ref, f_n, approach)
-    v_next, lo, hi, excess, qdd, u_p, u_f, Lam, M_T, smin = r
-    out[0] = smin
-    if excess > 0.0:
-        return False, np.zeros(0), r
-    tau_m, m_n = arm_torque(A, S, v, J, b, v_WE, v_next, qdd, u_p, u_f, Lam, M_T, f_ref)
-    out[1] = m_n
-    return True, tau_m, r
-
-
 # ============================================================================ decoupled tick
 # scalars of DecoupledState.sc
 (D_PHASE, D_T_SWITCH, D_T_FORCE, D_STALLED, D_T_STALL, D_REACH_T, D_USE_EXT, D_POST_T, D_POST_T0, D_EXCESS,
@@ -954,9 +939,14 @@ def decoupled_tick(D, S, smc, t, q, v, wrench_E, Rw, pw, ee_body, R_ee, p_ee, J,
             a_arm = a_ref
         approach = smc.sc[FORCE_ON] == 0.0
     f_ref = _force_ref(D, S, smc, t)
-    out = np.zeros(2)
-    done, tau_m, r = arm_tick(A, smc, q, v, J, M, b, p_WE, v_WE, Jdot_v, e, e_dot, a_arm, q_ref, f_ref, f_n,
-                              approach, out)
+    # the arm: its rates, then (unless the approach bound binds: the caller corrects them first)
+    # its torques
+    v_next, lo, hi, excess, qdd, u_p, u_f, Lam, M_T, smin = arm_rates(A, smc, q, v, J, M, p_WE, v_WE, Jdot_v, e,
+                                                                      e_dot, a_arm, q_ref, f_ref, f_n, approach)
+    done = not excess > 0.0
+    tau_m, m_n = tau[6:], 0.0
+    if done:
+        tau_m, m_n = arm_torque(A, smc, v, J, b, v_WE, v_next, qdd, u_p, u_f, Lam, M_T, f_ref)
     force_on = smc.sc[FORCE_ON] != 0.0
     log[0], log[1], log[2] = p_ref[0], p_ref[1], p_ref[2]
     log[3] = f_n
@@ -965,10 +955,9 @@ def decoupled_tick(D, S, smc, t, q, v, wrench_E, Rw, pw, ee_body, R_ee, p_ee, J,
     log[6] = phase
     log[7] = d
     log[8] = S.sc[D_STALLED]
-    log[9] = out[0]
+    log[9] = smin
     log[11] = smc.sc[DELTA]
     if not done:
-        v_next, lo, hi, excess, qdd, u_p, u_f, Lam, M_T, _ = r
         _put(S.r_v, v_next)
         _put(S.r_lo, lo)
         _put(S.r_hi, hi)
@@ -980,7 +969,7 @@ def decoupled_tick(D, S, smc, t, q, v, wrench_E, Rw, pw, ee_body, R_ee, p_ee, J,
         S.sc[D_EXCESS] = excess
         S.sc[D_F_REF] = f_ref
         return TICK_APPROACH
-    log[10] = out[1]
+    log[10] = m_n
     _put(tau[6:], tau_m)
     return TICK_DONE
 
@@ -1037,7 +1026,7 @@ def example_args(strategy: str, nv: int = 12, nb: int = 7) -> dict:
                             integral=_z(6), sat=_z(6), step=_z(6), ext=_z(9 + nj), p_WE=x3, r_v=xj, r_lo=xj, r_hi=xj,
                             r_qdd=xj, r_up=x3, r_uf=x3, r_Lam=_z(3, 3), r_MT=_z(nj, nj))
         out["arm_torque"] = (A, S, v, J, v, x3, xj, xj, x3, x3, _z(3, 3), _z(nj, nj), 1.0)
-        out["arm_tick"] = (A, S, q, v, J, M, v, x3, x3, x3, x3, x3, x3, xj, 1.0, 1.0, True, _z(2))
+        out["arm_rates"] = (A, S, q, v, J, M, x3, x3, x3, x3, x3, x3, xj, 1.0, 1.0, True)
         out["decoupled_tick"] = (D, St, S, 0.0, q, v, _z(6), *ee, J, J, M, v, 1e-4, v, _z(12))
     else:
         raise ValueError(f"strategy: expected 'coupled' or 'decoupled', got {strategy!r}")
@@ -1051,7 +1040,7 @@ def example_args(strategy: str, nv: int = 12, nb: int = 7) -> dict:
 WARM_STAGES = {
     "coupled": ((("_coupled_solve",), ("smc_position", "smc_force", "smc_account", "ee_quantities")),
                 (("coupled_tick",),)),
-    "decoupled": ((("arm_torque", "arm_tick"), ("pilim_tick", "cycloid", "ee_quantities", "smc_reset",
+    "decoupled": ((("arm_torque", "arm_rates"), ("pilim_tick", "cycloid", "ee_quantities", "smc_reset",
                                                "smc_start_force")),
                   (("decoupled_tick",),)),
 }
@@ -1061,7 +1050,7 @@ WARM_STAGES = {
 # cache the coupled one has written by then instead of compiling them a second time.
 WARM_ORDER_FEW_CORES = {
     "coupled": ("ee_quantities", "smc_force", "smc_account", "smc_position", "_coupled_solve", "coupled_tick"),
-    "decoupled": ("pilim_tick", "cycloid", "smc_reset", "smc_start_force", "arm_torque", "arm_tick",
+    "decoupled": ("pilim_tick", "cycloid", "smc_reset", "smc_start_force", "arm_torque", "arm_rates",
                   "ee_quantities", "decoupled_tick"),
 }
 
