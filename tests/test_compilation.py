@@ -118,3 +118,40 @@ def test_ctrl_c_during_the_first_compile_ends_the_warm_up_processes(tmp_path):
         os.kill(k, signal.SIGKILL)
     assert not alive, "warm-up processes outlived the interrupted command"
     assert not (tmp_path / "run").exists()  # nothing written
+
+
+@pytest.mark.parametrize("rc, waits", [(0, True), (1, True), (2, False), (130, False)])
+def test_the_warm_up_a_command_left_running_is_waited_for_or_ended(monkeypatch, rc, waits):
+    """``uvms run`` starts its run once its own strategy's kernels are compiled and leaves the
+    other's compiling (compile_notice's ``wait_for``); at the command's end finish_warm_up waits
+    for that process when the command ended normally (status 0 or 1), so the next command
+    compiles nothing, and kills it at once after a usage error or an interrupt. The stand-in for
+    the warm-up process is a real one that would sleep for 3 s."""
+    import subprocess
+    import sys
+    import threading
+    import time
+
+    from uvms.cli import common
+
+    procs = []
+
+    def start(strategy, names):
+        p = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(3)"])
+        procs.append(p)
+        return p
+
+    monkeypatch.setattr(common, "_start_warm", start)
+    monkeypatch.setattr(common, "_PENDING", [])
+    stop = threading.Event()
+    common._PENDING.append((common._warm_stages("decoupled", stop), stop))
+    deadline = time.monotonic() + 10
+    while not procs and time.monotonic() < deadline:
+        time.sleep(0.01)
+    t0 = time.monotonic()
+    assert common.finish_warm_up(rc) == rc
+    took = time.monotonic() - t0
+    assert common._PENDING == []
+    assert procs[0].poll() is not None  # no process is left behind either way
+    assert (procs[0].returncode == 0) is waits  # waited for (it ended by itself) or killed
+    assert (took > 2.0) is waits

@@ -50,7 +50,10 @@ def main(argv: list[str] | None = None) -> int:
     # of imports less); any other (--help, --version, a misspelt command) the whole parser
     parser = build_parser(argv[0] if argv and argv[0] in COMMANDS else None)
     args = parser.parse_args(argv)
-    return run_handler(args.func, args)
+    rc = run_handler(args.func, args)
+    common = sys.modules.get("uvms.cli.common")
+    # the compilation the command left running (uvms run: the other strategy's), waited for or ended
+    return rc if common is None else common.finish_warm_up(rc)
 
 
 def entry() -> None:

@@ -148,7 +148,11 @@ def import_object(module: str, name: str, arg: str):
 NOTICE = "uvms: compiling the dynamics and control kernels, once after an install or a change (about 30 s on 2 cores)..."
 
 
-def compile_notice(warm: bool = False, strategies: tuple[str, ...] | None = None) -> bool:
+_PENDING: list = []  # (thread, stop event) of warm-up stages a command did not wait for (finish_warm_up)
+
+
+def compile_notice(warm: bool = False, strategies: tuple[str, ...] | None = None,
+                   wait_for: tuple[str, ...] | None = None) -> bool:
     """Say on stderr, in one line, when this process starts compiling a kernel of uvms: numba
     found no valid cache for it (once after an install or a kernel change). The line comes from
     numba's own ``numba:compile`` event, which fires only when a kernel is really compiled (never
@@ -161,7 +165,10 @@ def compile_notice(warm: bool = False, strategies: tuple[str, ...] | None = None
     stages of ``WARM_STAGES``), the dynamics kernels in this one (:func:`warm_dynamics`)
     meanwhile; then this waits for them. With ``warm`` the dynamics kernels are compiled even with no strategy, so that the
     worker processes of a sweep load the cache instead of each compiling the same kernels.
-    Returns whether a kernel was cold."""
+    With ``wait_for`` (the strategies the command runs: ``uvms run``), this waits only for
+    those; the others' compilation goes on while the command runs, and :func:`finish_warm_up`
+    (called by :func:`uvms.cli.main` when the command ends) waits for it, or ends it at once if
+    the command failed or was interrupted. Returns whether a kernel was cold."""
     import uvms.dynamics.kernels  # noqa: F401 -- importing compiles nothing; the first call does
     import uvms.experiments.scenario  # noqa: F401 -- and the controllers' modules
     import uvms.control.kernels  # noqa: F401
@@ -183,9 +190,33 @@ def compile_notice(warm: bool = False, strategies: tuple[str, ...] | None = None
         stop.set()
         raise
     finally:
-        for t in stagers:
-            t.join()
+        for strategy, t in zip(strategies, stagers):
+            if stop.is_set() or wait_for is None or strategy in wait_for:
+                t.join()
+            else:
+                _PENDING.append((t, stop))
     return True
+
+
+def finish_warm_up(rc: int) -> int:
+    """End of a command: wait for the warm-up stages it left running (compile_notice's
+    ``wait_for``), so that the next command compiles nothing; a command that ended with a usage
+    error or was interrupted (any status but 0 and 1) ends them at once instead, as does a Ctrl-C
+    while waiting (status 130). Returns the command's status."""
+    while _PENDING:
+        t, stop = _PENDING[0]
+        if rc not in (0, 1):
+            stop.set()
+        try:
+            while t.is_alive():
+                t.join(0.1)
+        except KeyboardInterrupt:
+            stop.set()
+            t.join()
+            print("uvms: interrupted", file=sys.stderr)
+            rc = 130
+        _PENDING.pop(0)
+    return rc
 
 
 def _warm_stages(strategy: str, stop):
@@ -229,7 +260,7 @@ def _start_warm(strategy: str, names):
     cannot start: the kernels then compile where they are first called, as without it).
 
     It runs at a lower priority (``nice`` + WARM_NICENESS): the dynamics kernels compile in this
-    process, in one piece of ~23 s of CPU, the longest of the warm-up; when the processes are more
+    process, in one piece of ~18 s of CPU, the longest of the warm-up; when the processes are more
     than the cores, the scheduler then gives that piece a core of its own and the strategies'
     processes share the other, instead of all three sharing both (which, by the pieces' CPU times,
     leaves the dynamics compiling alone for its last third: ~29 s of wall time on a quiet 2-core

@@ -201,8 +201,10 @@ RUN_FILES = ("summary.json", "config.json", "timeseries.csv", "animation.html", 
 def _run_in(folder, args, cfg, spec, task_spec, compile_notice) -> int:
     import warnings
 
-    # says so; on every core; every kernel once (both strategies'), so that no later command compiles again
-    compile_notice(warm=True)
+    # says so; on every core; every kernel once (both strategies'), so that no later command
+    # compiles again; the run starts once its own strategy's kernels are done (the other's
+    # compile meanwhile, and the command waits for them at its end: uvms.cli.common.finish_warm_up)
+    compile_notice(warm=True, wait_for=() if args.controller else (cfg.strategy,))
 
     from uvms.experiments import scenario as S
 
