@@ -1045,12 +1045,15 @@ WARM_STAGES = {
                   (("decoupled_tick",),)),
 }
 # Below 4 cores each strategy compiles in one process, in this order: the kernels both strategies
-# call with the same types (ee_quantities, smc_force, smc_account and their helpers) first in the
-# coupled process and last in the decoupled one, so that the decoupled process loads them from the
-# cache the coupled one has written by then instead of compiling them a second time.
+# call with the same types (smc_account, smc_force, ee_quantities and their helpers) first in the
+# coupled process, in the order the decoupled one needs them, and late in the decoupled one, after
+# what only it calls, so that it loads them from the cache the coupled one has written by then
+# instead of compiling them a second time. (smc_position is not shared: the strategies pass it
+# matrices of different layouts.) Measured, a first command's layout: with smc_account third in the
+# coupled process, the decoupled one reached it first and compiled it too.
 WARM_ORDER_FEW_CORES = {
-    "coupled": ("ee_quantities", "smc_force", "smc_account", "smc_position", "_coupled_solve", "coupled_tick"),
-    "decoupled": ("pilim_tick", "cycloid", "smc_reset", "smc_start_force", "arm_torque", "arm_rates",
+    "coupled": ("smc_account", "smc_force", "ee_quantities", "smc_position", "_coupled_solve", "coupled_tick"),
+    "decoupled": ("pilim_tick", "cycloid", "smc_reset", "smc_start_force", "arm_rates", "arm_torque",
                   "ee_quantities", "decoupled_tick"),
 }
 
