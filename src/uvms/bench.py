@@ -764,17 +764,18 @@ def mujoco_scenario_time(mjm, model, repeats: int = 1, duration: float = SCENARI
 
 
 def first_compile_times() -> dict:
-    """The first commands after an install, each a new process on an empty numba cache of its own
-    (``NUMBA_CACHE_DIR``, a temporary folder): ``uvms run`` of the paper's coupled case for 1 s
-    (wall time: start-up, the compilation of every kernel, the run), then the decoupled one on the
-    cache the first left, which should compile nothing (its wall time, and whether it said it
-    compiled)."""
+    """The first commands after an install, each a new process on empty caches of their own
+    (temporary folders: numba's, ``NUMBA_CACHE_DIR``, and uvms' per-user one, ``UVMS_CACHE_DIR``,
+    with the postures, feasibility figures and drawings a run caches): ``uvms run`` of the paper's
+    coupled case for 1 s (wall time: start-up, the compilation of every kernel, the run), then the
+    decoupled one on the caches the first left, which should compile nothing (its wall time, and
+    whether it said it compiled)."""
     import subprocess
     import sys
     import tempfile
 
     with tempfile.TemporaryDirectory() as tmp:
-        env = {**os.environ, "NUMBA_CACHE_DIR": os.path.join(tmp, "numba")}
+        env = {**os.environ, "NUMBA_CACHE_DIR": os.path.join(tmp, "numba"), "UVMS_CACHE_DIR": os.path.join(tmp, "uvms")}
 
         def once(strategy):
             args = [sys.executable, "-m", "uvms", *RUN_ARGS, "--duration", "1", "--out", os.path.join(tmp, strategy)]
@@ -789,7 +790,7 @@ def first_compile_times() -> dict:
 
         first, cpu, _ = once("coupled")
         second, _, compiled_again = once("decoupled")
-    return dict(label="first command after an install (uvms run, empty numba cache)", wall_s=first, cpu_s=cpu,
+    return dict(label="first command after an install (uvms run, empty numba and uvms caches)", wall_s=first, cpu_s=cpu,
                 second_wall_s=second, second_compiled=compiled_again)
 
 
