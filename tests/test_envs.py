@@ -484,3 +484,64 @@ def test_batched_reach_success_and_failure_equal_single_envs(opts):
     bonus = "hold_s" in opts
     assert (vr[vdone] > 5.0).all() if bonus else (vr[vdone] < -10.0).all()
     ve.close()
+
+
+def _outputs_equal(a, b) -> bool:
+    """Bit-identical: the same types, and arrays (and floats) of the same bytes, dicts in the same order."""
+    if type(a) is not type(b):
+        return False
+    if isinstance(a, np.ndarray):
+        return a.dtype == b.dtype and a.shape == b.shape and a.tobytes() == b.tobytes()
+    if isinstance(a, float):
+        return np.float64(a).tobytes() == np.float64(b).tobytes()
+    if isinstance(a, dict):
+        return list(a) == list(b) and all(_outputs_equal(a[k], b[k]) for k in a)
+    if isinstance(a, (list, tuple)):
+        return len(a) == len(b) and all(_outputs_equal(x, y) for x, y in zip(a, b))
+    return a == b
+
+
+@pytest.mark.parametrize("task", ["Reach", "StationKeep", "Push"])
+def test_step_equals_the_episode_steps_outcome_bit_for_bit(task):
+    """UVMSEnv.step (the episode's period, then the observation and reward, no StepOutcome) gives
+    what concluding the episode's own step gives (Episode.step, then UVMSEnv.conclude), bit for
+    bit: observations, rewards, flags, info (metrics at each episode's end) and the log, over
+    seeded random actions with the domain randomisation on."""
+    opts = dict(model="bluerov2-alpha5", duration=3.0,
+                randomize=dict(mismatch={"mass_scale": [0.9, 1.1]}, current_W=0.1, joint_noise_rad=0.1,
+                               position_noise_m=0.05, **({"object_offset_m": 0.05} if task == "Push" else {})))
+    fast, ref = make_env(task, **opts), make_env(task, **opts)
+    actions = np.random.default_rng(5).uniform(-1.0, 1.0, (80, fast.action_space.shape[0]))
+    assert _outputs_equal(fast.reset(seed=4), ref.reset(seed=4))
+    ends = 0
+    for a in actions:
+        out = fast.step(a)
+        assert _outputs_equal(out, ref.conclude(ref.episode.step(ref.command(a))))
+        if out[2] or out[3]:
+            ends += 1
+            assert "metrics" in out[4]
+            assert _outputs_equal(fast.result().columns(), ref.result().columns())
+            assert _outputs_equal(fast.reset(seed=ends), ref.reset(seed=ends))
+    assert ends >= 2
+    assert _outputs_equal(fast.result().columns(), ref.result().columns())
+
+
+def test_task_metrics_equal_the_numpy_expressions_bit_for_bit():
+    """Reach's and StationKeep's metrics (row norms and the RMS without np.linalg.norm's and
+    np.mean's wrappers) are those NumPy expressions' numbers."""
+    for name in ("Reach", "StationKeep"):
+        env = make_env(name, model="nessie-hdt", duration=2.0, randomize=dict(joint_noise_rad=0.2))
+        env.reset(seed=1)
+        rng = np.random.default_rng(1)
+        while True:
+            _, _, te, tr, info = env.step(rng.uniform(-1.0, 1.0, env.action_space.shape))
+            if te or tr:
+                break
+        res, task = env.result(), env.task
+        if name == "Reach":
+            d = np.linalg.norm(res.p_WE - task.goal, axis=1)
+            expected = {"final_distance_m": float(d[-1]), "min_distance_m": float(d.min())}
+        else:
+            e = np.linalg.norm(res.q[:, :3] - task.p0, axis=1)
+            expected = {"position_rms_m": float(np.sqrt(np.mean(e ** 2))), "position_max_m": float(e.max())}
+        assert _outputs_equal(info["metrics"], expected)

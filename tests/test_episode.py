@@ -139,3 +139,40 @@ def test_plot_draws_the_logged_series():
     lines = fig.axes[2].get_lines()
     np.testing.assert_array_equal(lines[0].get_ydata(), r.result.f_contact_W[:, 0])
     np.testing.assert_array_equal(fig.axes[0].get_lines()[2].get_ydata(), r.result.q[:, 2])
+
+
+def test_check_command_takes_a_finite_float_vector_as_it_is_and_refuses_as_checked_command():
+    """Physics.check_command returns a float64 vector of nv with a finite tau.tau without the
+    full check, and anything else as uvms.sim.simulator.checked_command does (the same array or
+    conversion, the same error)."""
+    from uvms.sim.simulator import checked_command
+
+    ph = uvms.Physics(uvms.Simulator(MODEL))
+    nv = MODEL.nv
+    tau = np.random.default_rng(3).uniform(-10.0, 10.0, nv)
+    assert ph.check_command(tau) is tau and ph.error is None
+    huge = np.full(nv, 1e200)  # finite entries whose tau.tau overflows: the full check accepts them
+    assert ph.check_command(huge) is huge and ph.error is None
+    for given in (list(tau), tau.astype(np.float32), tau[::1].reshape(1, nv)[0]):
+        np.testing.assert_array_equal(ph.check_command(given), checked_command(given, nv, 0.0))
+        assert ph.error is None
+    bad_ones = (np.zeros(nv + 1), np.zeros((1, nv)), np.r_[np.zeros(nv - 1), np.nan], np.r_[np.inf, np.zeros(nv - 1)])
+    for bad in bad_ones:
+        with pytest.raises(uvms.SimulationError) as exc:
+            checked_command(bad, nv, ph.t)
+        ph.error = None
+        assert ph.check_command(bad) is None and str(ph.error) == str(exc.value)
+
+
+def test_the_result_equals_the_dataclass_built_one():
+    """Episode.result builds its EpisodeResult without dataclasses.replace: the same fields, equal."""
+    import dataclasses
+
+    task = MidRange()
+    ep = uvms.Episode(uvms.Physics.for_task(MODEL, task), task, wiggle)
+    r = ep.run(0.5, seed=2)
+    built = uvms.EpisodeResult(**{f.name: getattr(r, f.name) for f in dataclasses.fields(r)})
+    assert r == built and repr(r) == repr(built) and r.to_dict() == built.to_dict()
+    assert dataclasses.replace(r, success=not r.success).success != r.success  # still a frozen dataclass
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        r.success = False

@@ -134,12 +134,17 @@ class _Commanded(Task):
     """The task as the episode sees it inside the environment: the environment turns the action
     into the command itself (:meth:`UVMSEnv.command`: the actuation, then the task's
     ``before_step``), so that a vector of environments knows every command before stepping them
-    together; everything else is the task's."""
+    together; everything else is the task's. The observation, reward and termination the episode
+    asks for every period are the task's own methods (bound here, as they are when the
+    environment builds its episode: no call in between)."""
 
     def __init__(self, inner: Task):
         super().__init__(getattr(inner, "config", None))
         self.inner = inner
         self._logged = StateCache()  # the log of the last state, for a task whose log is of the state
+        self.get_observation = inner.get_observation
+        self.get_reward = inner.get_reward
+        self.get_termination = inner.get_termination
 
     def before_step(self, action, physics):
         return action
@@ -151,22 +156,16 @@ class _Commanded(Task):
         self._logged = StateCache()  # a new episode: its task's options may differ at the same state
         return self.inner.initialize_episode(physics, rng)
 
-    def get_observation(self, physics):
-        return self.inner.get_observation(physics)
-
-    def get_reward(self, physics):
-        return self.inner.get_reward(physics)
-
-    def get_termination(self, physics):
-        return self.inner.get_termination(physics)
-
     def log(self, physics):
         """The task's log; once per state when it is of the state alone (``Task.log_of_state``:
         the environment asks at the end of a period for ``info`` and the episode again when it
         records the next period's row). The same dict both times: read it, do not change it."""
-        if self.inner.log_of_state:
-            return self._logged.get(physics, self.inner.log)
-        return self.inner.log(physics)
+        inner, c = self.inner, self._logged
+        if not inner.log_of_state:
+            return inner.log(physics)
+        if physics.state_id != c.key:  # (StateCache.get, without its call)
+            c.key, c.value = physics.state_id, inner.log(physics)
+        return c.value
 
     def metrics(self, result):
         return self.inner.metrics(result)
@@ -199,9 +198,6 @@ class _PresetSimulator:
 
     def preset(self, q, v, f_W) -> None:
         self._next = (q, v, f_W)
-
-    def clear(self) -> None:
-        self._next = None
 
     def step(self, q, v, tau, t=0.0):
         nxt, self._next = self._next, None
@@ -305,6 +301,7 @@ class UVMSEnv(gym.Env):
             i += n
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, shape=(i,), dtype=np.float64)
         self._obs_size = i
+        self._action_shape = self.action_space.shape  # (a property of the Box)
         self._needs_reset = True
 
     # ------------------------------------------------------------------ plant
@@ -405,12 +402,12 @@ class UVMSEnv(gym.Env):
         if self._needs_reset:
             raise gym.error.ResetNeeded("step: call reset() before step() (and after the episode ended)")
         a = np.asarray(action, dtype=float)
-        if a.shape != self.action_space.shape:
-            raise ValueError(f"action: expected shape {self.action_space.shape}, got {a.shape}")
+        if a.shape != self._action_shape:
+            raise ValueError(f"action: expected shape {self._action_shape}, got {a.shape}")
         tau = self.actuation.checked(a)
         if tau is None:
             raise ValueError("action: expected finite numbers")
-        return self.task_command(tau)
+        return np.asarray(self.task.before_step(tau, self._physics), dtype=float)  # (task_command)
 
     def task_command(self, tau) -> np.ndarray:
         """The generalised command of the actuated (checked, clipped, scaled) action ``tau``: the
@@ -419,7 +416,12 @@ class UVMSEnv(gym.Env):
         return np.asarray(self.task.before_step(tau, self._physics), dtype=float)
 
     def step(self, action):
-        return self.finish(self.command(action))
+        # finish: Episode.step's period, observation and reward, without the StepOutcome to unpack
+        ep, ph = self.episode, self._physics
+        _, terminated, reasons = ep.advance(self.command(action))
+        obs = ep.task.get_observation(ph) if ph.error is None else None
+        reward = float(ep.task.get_reward(ph))
+        return self._concluded(None if obs is None else self._flat(obs), reward, terminated, reasons)
 
     def finish(self, tau):
         """The period with the command ``tau`` (from :meth:`command`): the episode's step and the
@@ -430,21 +432,30 @@ class UVMSEnv(gym.Env):
         """The five values of ``step`` from the episode's step ``out``; ``obs`` (the flat
         observation) and ``reward`` when the caller computed them (``Episode.step(observe=False)``:
         a vector of environments, the task's ``batch_observation_reward``)."""
-        self.simulator.clear()  # a preset period not taken (a command the physics refused) is gone
+        if obs is None:
+            reward = out.reward
+            obs = None if out.observation is None else self._flat(out.observation)
+        return self._concluded(obs, reward, out.terminated, out.reasons)
+
+    def _concluded(self, obs, reward, terminated, reasons):
+        """The five values of ``step`` from the period's flat observation (None: the physics
+        diverged), reward and termination."""
+        self.simulator._next = None  # a preset period not taken (a command the physics refused) is gone
         ph = self._physics
         self._steps += 1
         if ph.error is not None:  # the last finite observation stays; the period is penalised
             reward = -self.divergence_penalty
-        elif obs is None:
-            reward = out.reward
-            self._obs = self._flat(out.observation)
         else:
             self._obs = obs
-        terminated = out.terminated
         truncated = not terminated and self._steps >= self.max_steps
+        info = {"t": ph.t}
         # the task's log columns that have a value here (a NaN "no reference" is left out)
-        logged = {k: x for k, x in self.episode.task.log(ph).items() if not (isinstance(x, float) and math.isnan(x))}
-        info = {"t": ph.t, **logged, **self.actuation.state(), "reason": "; ".join(out.reasons)}
+        for k, x in self.episode.task.log(ph).items():
+            if not (isinstance(x, float) and math.isnan(x)):
+                info[k] = x
+        if not self.actuation.stateless:  # (a stateless actuation's state is {})
+            info.update(self.actuation.state())
+        info["reason"] = "; ".join(reasons)
         if terminated or truncated:
             self._needs_reset = True
             res = self.episode.result(ph.t)

@@ -5,7 +5,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uvms.envs.tasks import Effort, StateCache, _weights, measured_batch, norm, physics_ee_state, row_norms, stacked
+from uvms.envs.tasks import (Effort, OfState, StateCache, _weights, measured_batch, norm, physics_ee_state, row_norms,
+                              stacked)
 from uvms.experiments.scenario import NO_REFERENCE, PushTask, parse_config
 
 
@@ -20,7 +21,7 @@ class PushWeights:
     effort: float = 0.01
 
 
-class Push(PushTask):
+class Push(PushTask, OfState):
     """The reach-and-push of ``uvms run``: every scenario key (docs/scenario.md: ``goal``,
     ``stiffness``, ``force_des``, ``duration``, ``dt``, ``mismatch``, ``current_W``...) is a task
     option; its ``dt``, ``control_rate``, ``mismatch`` and ``current_W`` become the environment's.
@@ -38,7 +39,6 @@ class Push(PushTask):
     # scenario keys that are also environment options: make_env gives them to the scenario, and the
     # environment takes them back from env_defaults
     scenario_keys = ("model", "duration", "dt", "control_rate", "mismatch", "current_W")
-    log_of_state = True  # its log is of the state alone (uvms.Task.log_of_state)
 
     def __init__(self, model="nessie-hdt", weights=None, **scenario):
         super().__init__(parse_config({**scenario, "model": str(model)}))
@@ -71,24 +71,23 @@ class Push(PushTask):
 
     def _ee(self, physics):
         """The end-effector position and the pushing force of this state, computed once per state."""
-        return self._cache.get(physics, self._of_state)[:2]
-
-    def _state(self, physics):
-        """(p_WE, f_n, goal - p_WE, its norm, [f_n]) of this state, computed once."""
-        return self._cache.get(physics, self._of_state)
+        return self._state(physics)[:2]
 
     def _of_state(self, physics):
+        """(p_WE, f_n, goal - p_WE, its norm, [f_n], log row) of this state (uvms.envs.tasks.OfState):
+        PushTask's columns with ``f_n`` positive when pushing, as the controllers log it."""
         p = physics_ee_state(physics, velocity=False)[0]
         f_n = -float(self._n_W @ physics.f_W)
         error = self.goal - p
-        return p, f_n, error, norm(error), np.array([f_n])
+        row = {"f_n": f_n, "force_active": float(f_n > 0.0), **NO_REFERENCE}
+        return p, f_n, error, norm(error), np.array([f_n]), row
 
     def before_step(self, action, physics):
         self._tau = np.asarray(action, dtype=float)
         return self._tau
 
     def get_observation(self, physics):
-        p, _, error, _, f_n = self._state(physics)
+        p, _, error, _, f_n = self._state(physics)[:5]
         return {**super().get_observation(physics), "p_WE": p, "error_W": error, "goal_W": self.goal,
                 "normal_W": self._n_W, "force_des": self._force_des, "f_n": f_n}
 
@@ -97,13 +96,10 @@ class Push(PushTask):
         object's force on the end-effector, hence the sign)."""
         return self._ee(physics)[1]
 
-    def log(self, physics):
-        """PushTask's columns with ``f_n`` positive when pushing, as the controllers log it."""
-        f_n = self._ee(physics)[1]
-        return {"f_n": f_n, "force_active": float(f_n > 0.0), **NO_REFERENCE}
+    log = OfState.log  # (PushTask's comes first in the order of the bases)
 
     def get_reward(self, physics):
-        w, (_, f_n, _, d, _) = self.weights, self._state(physics)
+        w, (_, f_n, _, d) = self.weights, self._state(physics)[:4]
         return (-w.distance * d
                 - w.force * abs(self.config.force_des - f_n) / self.config.force_des
                 - w.effort * self._effort(self._tau))

@@ -19,7 +19,6 @@ from uvms.dynamics.fastcall import Entry
 from uvms.envs import kernels as EK
 from uvms.episode import Task
 from uvms.errors import ConfigError
-from uvms.sim.simulator import kinematics
 
 
 def _weights(cls, given) -> object:
@@ -87,8 +86,10 @@ class Effort:
 
 def row_norms(x) -> np.ndarray:
     """The :func:`norm` of each row of ``x`` (N, 3) at once, bit for bit (``x.dot(x)`` of three
-    numbers adds their squares in order, as this sum along the rows does)."""
-    return np.sqrt((x * x).sum(axis=1))
+    numbers adds their squares in order, as this sum along the rows does); also
+    ``np.linalg.norm(x, axis=1)``'s numbers (the same sum of the same squares) without its
+    argument handling."""
+    return np.sqrt(np.add.reduce(x * x, axis=1))
 
 
 def stacked(rows) -> tuple[np.ndarray, ...]:
@@ -128,46 +129,28 @@ class StateCache:
 _EFFORT = Entry(EK.effort)
 _SWEEP_AT = Entry(EK.sweep_at)
 _EFFORT_ROWS = Entry(EK.effort_rows)
-_VELOCITIES = Entry(K.velocities, by_model=True)
 _EE_STATE = Entry(K.ee_state, by_model=True)
 _EE_MOTION = Entry(EK.ee_motion, by_model=True)
 
 
-def ee_state(data, q, v) -> tuple[np.ndarray, np.ndarray]:
-    """End-effector position and velocity, world NED, by the compiled kinematics on ``data``
-    (through the kernels' compiled entries for float64 C-contiguous ``q`` and ``v``, as
-    ``Simulator.step``; else through numba's dispatcher: the same numbers)."""
-    P, W = data.P, data.W
-    p, u = np.zeros(3), np.zeros(3)
-    if _ok(q, W.tq.shape[0] + 1) and _ok(v, W.tq.shape[0]):
-        kinematics(data, q)
-        _VELOCITIES.call(P, W, v)
-        _EE_STATE.call(P, W, v, p, u)
-    else:
-        K.kinematics(P, W, q)
-        K.velocities(P, W, v)
-        K.ee_state(P, W, v, p, u)
-    return p, u
-
-
 def physics_ee_state(physics, velocity: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
-    """:func:`ee_state` at the physics' state on its simulator's data, whose kinematics the
-    state's measurement computed (``Simulator.ensure_kinematics``: computed again only when they
-    are of another configuration): the same numbers without computing the kinematics twice.
+    """The end-effector position and velocity, world NED, at the physics' state, by the compiled
+    kernels on its simulator's data, whose kinematics the state's measurement computed
+    (``Simulator.ensure_kinematics``: computed again only when they are of another
+    configuration): the same numbers without computing the kinematics twice.
     ``velocity=False``: the position only (None for the velocity; the position needs no body
-    velocities, so they are not computed)."""
+    velocities, so they are not computed). The physics' ``q`` and ``v`` go to the compiled entries
+    as they are: :class:`uvms.episode.Physics` makes them float64 C-contiguous vectors at its reset
+    and its steps change them in place."""
     sim = physics.simulator
     q, v = physics.q, physics.v
     data = sim._data
-    P, W = data.P, data.W
-    if not (_ok(q, W.tq.shape[0] + 1) and _ok(v, W.tq.shape[0])):
-        return ee_state(data, q, v)
     sim.ensure_kinematics(q)
     p, u = np.zeros(3), np.zeros(3)
     if velocity:
-        _EE_MOTION.call(P, W, v, p, u)  # velocities then ee_state, in one call
+        _EE_MOTION.call(data.P, data.W, v, p, u)  # velocities then ee_state, in one call
         return p, u
-    _EE_STATE.call(P, W, v, p, u)
+    _EE_STATE.call(data.P, data.W, v, p, u)
     return p, None
 
 
@@ -205,14 +188,35 @@ class ReachWeights:
     failure: float = 2.0
 
 
-class _EndsOncePerState(Task):
-    """A task whose termination (its ``_termination(physics)``) is judged once per state: the
-    reward asks for it again in the same state. A diverged physics ends it as the base Task says."""
+class OfState(Task):
+    """A task whose quantities of a state are computed once per state: ``_of_state(physics)``,
+    a tuple whose last entry is the state's log row, kept in ``self._cache`` (a
+    :class:`StateCache`, keyed on ``Physics.state_id``) for the observation, reward, termination
+    and log to read (the row is the same dict at every read of the state: read it, do not change
+    it)."""
+
+    log_of_state = True  # its log is of the state alone (uvms.Task.log_of_state)
+
+    def _state(self, physics):
+        """This state's tuple of ``_of_state``, computed once (StateCache.get, without its call)."""
+        c = self._cache
+        if physics.state_id != c.key:
+            c.key, c.value = physics.state_id, self._of_state(physics)
+        return c.value
+
+    def log(self, physics):
+        return self._state(physics)[-1]
+
+
+class _EndsOncePerState(OfState):
+    """An :class:`OfState` task whose termination, ``(ended, reasons)``, is judged with the
+    state's quantities, the entry before the log row (the reward asks for it again in the same
+    state). A diverged physics ends it as the base Task says."""
 
     def get_termination(self, physics):
         if physics.error is not None:
             return super().get_termination(physics)
-        return self._ended.get(physics, self._termination)
+        return self._state(physics)[-2]
 
 
 class Reach(_EndsOncePerState):
@@ -227,8 +231,6 @@ class Reach(_EndsOncePerState):
     Observation entries beyond the measurement: ``p_WE`` (end-effector position, m), ``error_W``
     (goal - p_WE, m), ``v_WE`` (end-effector velocity, m/s), world NED.
     """
-
-    log_of_state = True  # distance and speed of the state (uvms.Task.log_of_state)
 
     def __init__(self, goal_W=None, offset=(0.3, 0.0, 0.15), goal_noise_m: float = 0.0, radius: float = 0.05,
                  speed_tolerance: float = 0.05, hold_s: float = 2.0, max_tilt_deg: float = 30.0,
@@ -263,32 +265,32 @@ class Reach(_EndsOncePerState):
             goal = goal + rng.uniform(-self.goal_noise_m, self.goal_noise_m, 3)
         self.goal = np.ascontiguousarray(goal, dtype=float)  # (the compiled reach_state reads it)
         self._cache = StateCache()  # the hold counts from the start with the goal known
-        self._ended = StateCache()
         self._tau = np.zeros(model.nv)
         self._effort = Effort(model)
 
     def _ee(self, physics):
         """End-effector position and velocity, world NED, of this state."""
-        return self._cache.get(physics, self._ee_state)[:2]
+        return self._state(physics)[:2]
 
-    def _state(self, physics):
-        """(p_WE, v_WE, goal - p_WE, its norm, the norm of v_WE, tilt (deg)) of this state,
-        computed once."""
-        return self._cache.get(physics, self._ee_state)
-
-    def _ee_state(self, physics):
-        """End-effector position and velocity, world NED, the error, the norms and the tilt
-        (uvms.envs.kernels.reach_state), and the hold."""
+    def _of_state(self, physics):
+        """(p_WE, v_WE, goal - p_WE, its norm, the norm of v_WE, tilt (deg), termination, log row)
+        of this state (uvms.envs.kernels.reach_state), and the hold."""
         p, v = physics_ee_state(physics)
         if self.goal is None:  # initialize_episode: the goal from the start
-            return p, v, None, math.nan, math.nan, math.nan
+            return p, v, None, math.nan, math.nan, math.nan, (False, []), {}
         error = np.empty(3)
-        d, s, tilt = _REACH_STATE.call(_vector("q", physics.q, physics.q.shape[0]), p, v, self.goal, error)
+        d, s, tilt = _REACH_STATE.call(physics.q, p, v, self.goal, error)
         # the hold: once per new state (this is cached per state), so before any reward or termination
         inside = d <= self.radius and s <= self.speed_tolerance
         self._held = self._held + 1 if inside else 0
         self.success = self._held / physics.simulator.control_rate >= self.hold_s - 1e-9
-        return p, v, error, d, s, tilt
+        if self.success:
+            ended = True, []
+        elif tilt > self.max_tilt_deg:
+            ended = True, [f"attitude beyond {self.max_tilt_deg:g} deg (the vehicle tilted {tilt:.0f} deg)"]
+        else:
+            ended = False, []
+        return p, v, error, d, s, tilt, ended, {"distance_m": d, "ee_speed": s}
 
     def before_step(self, action, physics):
         self._tau = np.asarray(action, dtype=float)
@@ -299,7 +301,7 @@ class Reach(_EndsOncePerState):
         return {**super().get_observation(physics), "p_WE": p, "error_W": error, "v_WE": v}
 
     def get_reward(self, physics):
-        _, _, _, d, s, _ = self._state(physics)
+        d, s = self._state(physics)[3:5]
         w = self.weights
         r = -w.distance * d - w.speed * s - w.effort * self._effort(self._tau)
         if self.success:
@@ -326,22 +328,10 @@ class Reach(_EndsOncePerState):
                 reward[j] -= t.weights.failure * periods_left(t, ph)
         return obs, reward
 
-    def _termination(self, physics):
-        tilt = self._state(physics)[5]
-        if self.success:
-            return True, []
-        if tilt > self.max_tilt_deg:
-            return True, [f"attitude beyond {self.max_tilt_deg:g} deg (the vehicle tilted {tilt:.0f} deg)"]
-        return False, []
-
-    def log(self, physics):
-        _, _, _, d, s, _ = self._state(physics)
-        return {"distance_m": d, "ee_speed": s}
-
     def metrics(self, result):
         if result.result is None:
             return {}
-        d = np.linalg.norm(np.asarray(result.result.p_WE) - self.goal, axis=1)
+        d = row_norms(np.asarray(result.result.p_WE) - self.goal)  # (np.linalg.norm(axis=1)'s numbers)
         return {"final_distance_m": float(d[-1]), "min_distance_m": float(d.min())}
 
     def verdict(self, result):
@@ -376,14 +366,17 @@ class JointReference:
 
     def __call__(self, t: float):
         """The reference at ``t``; the last time's is kept (a period asks for it up to four times:
-        command, observation, log), as read-only arrays so that no caller can change it."""
+        command, observation, log), as read-only float64 C-contiguous vectors of nj (what the
+        compiled calls take: a ValueError naming the one of another length) so that no caller can
+        change it."""
         if t != self._t:
             if self._at is not None:
                 q, qd = self._at(t)
             else:
                 q, qd = self.fn(np.array([t]))
-                q, qd = q[0], qd[0]
-            q.flags.writeable = qd.flags.writeable = False
+                q, qd = _vector("q_ref", q[0], self.nj), _vector("qdot_ref", qd[0], self.nj)
+            q.setflags(write=False)  # (flags.writeable = False, without the flags object)
+            qd.setflags(write=False)
             self._t, self._value = t, (q, qd)
         return self._value
 
@@ -425,9 +418,10 @@ class JointReference:
 
         sin_phase, amp_w = np.sin(phase), amp * w
         phase, amp, mid = (np.ascontiguousarray(x, dtype=float) for x in (phase, amp, mid))
+        nj = model.nj
 
         def at(t):  # fn's operations at one time, in one compiled call (uvms.envs.kernels.sweep_at)
-            q, qd = np.empty(model.nj), np.empty(model.nj)
+            q, qd = np.empty(nj), np.empty(nj)
             _SWEEP_AT.call(float(t), w, phase, sin_phase, amp, mid, amp_w, q, qd)
             return q, qd
 
@@ -496,8 +490,6 @@ class StationKeep(_EndsOncePerState):
     start attitude, body frame, rad), ``q_ref`` and ``qdot_ref`` (the arm's reference).
     """
 
-    log_of_state = True  # errors of the state and the reference at its time (uvms.Task.log_of_state)
-
     def __init__(self, recording=None, duration: float = 30.0, servo_time_constant: float = 0.2,
                  servo_integral_time: float = 1.0,
                  max_position_error_m: float = 1.0, max_tilt_deg: float = 30.0, weights=None):
@@ -530,72 +522,62 @@ class StationKeep(_EndsOncePerState):
         self._high = np.ascontiguousarray(model.effort_limit, dtype=float)
         self._integral = np.zeros(model.nj)
         self._period = 1.0 / physics.simulator.control_rate
-        self._cache, self._ended = StateCache(), StateCache()
+        self._cache = StateCache()
         self._tau = np.zeros(model.nv)
         self._effort = Effort(model)
 
     def before_step(self, action, physics):
         """The action plus the joint servo, ``tau_j = clip(a_j + b_j (qdot_ref + e / T_s +
         integral(e) / (T_s T_i)))``, in one compiled call (uvms.envs.kernels.joint_servo: NumPy's
-        operations on the arrays, element by element)."""
+        operations on the arrays, element by element). (The physics' ``q`` and the reference go
+        as they are: both are float64 C-contiguous vectors, see :func:`physics_ee_state` and
+        :class:`JointReference`.)"""
         q_ref, qd_ref = self.reference(physics.t)
-        nj, q = self._integral.shape[0], physics.q
-        if not (_ok(action, nj + 6) and _ok(q, nj + 7) and _ok(q_ref, nj) and _ok(qd_ref, nj)):
-            action, q = _vector("action", action, nj + 6), _vector("q", q, nj + 7)
-            q_ref, qd_ref = _vector("q_ref", q_ref, nj), _vector("qdot_ref", qd_ref, nj)
+        nj = self._integral.shape[0]
+        if not _ok(action, nj + 6):
+            action = _vector("action", action, nj + 6)
         Ts = self.servo_time_constant
-        self._tau = _JOINT_SERVO.call(action, q, q_ref, qd_ref, self._integral, self._b, self._low, self._high,
-                                      self._period, Ts, Ts * self.servo_integral_time, np.empty(nj + 6))
+        self._tau = _JOINT_SERVO.call(action, physics.q, q_ref, qd_ref, self._integral, self._b, self._low,
+                                      self._high, self._period, Ts, Ts * self.servo_integral_time, np.empty(nj + 6))
         return self._tau
 
-    def _state(self, physics):
-        """(e_p, e_R, |e_p|, |e_R|, |v[:6]|, tilt (deg), max |q_ref - q_arm|) of this state,
-        computed once (uvms.envs.kernels.station_state: one compiled call)."""
-        return self._cache.get(physics, self._station_state)
-
-    def _station_state(self, physics):
-        q_ref, _ = self.reference(physics.t)
-        nj, q, v = self._integral.shape[0], physics.q, physics.v
-        if not (_ok(q, nj + 7) and _ok(v, nj + 6) and _ok(q_ref, nj)):
-            q, v, q_ref = _vector("q", q, nj + 7), _vector("v", v, nj + 6), _vector("q_ref", q_ref, nj)
+    def _of_state(self, physics):
+        """(e_p, e_R, |e_p|, |e_R|, |v[:6]|, tilt (deg), max |q_ref - q_arm|, (q_ref, qdot_ref),
+        termination, log row) of this state (uvms.envs.kernels.station_state: one compiled call)."""
         e_p, e_R = np.empty(3), np.empty(3)
-        *values, rc = _STATION_STATE.call(q, v, self.p0, self._quat0, q_ref, e_p, e_R)
+        ref = self.reference(physics.t)
+        n_p, n_R, n_v, tilt, arm, rc = _STATION_STATE.call(physics.q, physics.v, self.p0, self._quat0, ref[0],
+                                                            e_p, e_R)
         if rc != 0:
             raise ValueError("pose_errors: q[3:7], quat0: a quaternion of zero or NaN norm")
-        return (e_p, e_R, *values)
+        reasons = []
+        if n_p > self.max_position_error_m:
+            reasons.append(f"drifted {n_p:.2f} m from the pose (> {self.max_position_error_m:g} m)")
+        if tilt > self.max_tilt_deg:
+            reasons.append(f"attitude beyond {self.max_tilt_deg:g} deg (the vehicle tilted {tilt:.0f} deg)")
+        return (e_p, e_R, n_p, n_R, n_v, tilt, arm, ref, (bool(reasons), reasons),
+                {"position_error_m": n_p, "attitude_error_rad": n_R, "arm_error_rad": arm})
 
     def get_observation(self, physics):
-        e_p, e_R = self._state(physics)[:2]
-        q_ref, qd_ref = self.reference(physics.t)
+        s = self._state(physics)
+        e_p, e_R, (q_ref, qd_ref) = s[0], s[1], s[7]
         return {**super().get_observation(physics), "position_error_B": e_p, "attitude_error_B": e_R,
                 "q_ref": q_ref, "qdot_ref": qd_ref}
 
     def get_reward(self, physics):
-        _, _, n_p, n_R, n_v, _, _ = self._state(physics)
+        n_p, n_R, n_v = self._state(physics)[2:5]
         w = self.weights
         r = -w.position * n_p - w.attitude * n_R - w.velocity * n_v - w.effort * self._effort(self._tau)
         if self.get_termination(physics)[0]:
             r -= w.failure * periods_left(self, physics)
         return r
 
-    def _termination(self, physics):
-        _, _, n_p, _, _, tilt, _ = self._state(physics)
-        reasons = []
-        if n_p > self.max_position_error_m:
-            reasons.append(f"drifted {n_p:.2f} m from the pose (> {self.max_position_error_m:g} m)")
-        if tilt > self.max_tilt_deg:
-            reasons.append(f"attitude beyond {self.max_tilt_deg:g} deg (the vehicle tilted {tilt:.0f} deg)")
-        return bool(reasons), reasons
-
-    def log(self, physics):
-        _, _, n_p, n_R, _, _, arm = self._state(physics)
-        return {"position_error_m": n_p, "attitude_error_rad": n_R, "arm_error_rad": arm}
-
     def metrics(self, result):
         if result.result is None:
             return {}
-        e = np.linalg.norm(np.asarray(result.result.q)[:, :3] - self.p0, axis=1)
-        return {"position_rms_m": float(np.sqrt(np.mean(e ** 2))), "position_max_m": float(e.max())}
+        e = row_norms(np.asarray(result.result.q)[:, :3] - self.p0)  # (np.linalg.norm(axis=1)'s numbers)
+        # np.sqrt(np.mean(e ** 2)): its sum then the division by the count, without np.mean's wrapping
+        return {"position_rms_m": float(np.sqrt(np.add.reduce(e ** 2) / e.shape[0])), "position_max_m": float(e.max())}
 
     def verdict(self, result):
         return not result.termination, list(result.termination)

@@ -30,6 +30,7 @@ from uvms.sim.result import Recorder, Result
 from uvms.sim.simulator import Measurement, Simulator, as_controller, checked_command, frozen
 
 _STATES = itertools.count()  # Physics.state_id: one number per state, unique in the process
+_F64 = np.dtype(np.float64)
 
 
 class Physics:
@@ -39,6 +40,9 @@ class Physics:
     physics (a blow-up, a bad command), else None. The state changes through :meth:`reset` and
     :meth:`step` only; ``state_id`` is a number unique to the current state (in this process),
     new at each of them: what a task keys quantities of the state on (uvms.envs.tasks.StateCache).
+    ``t`` is the time of the state, s: the tick count times the control period (set with the
+    tick, never a running sum). ``q`` and ``v`` are float64 C-contiguous vectors, made at
+    :meth:`reset` and changed in place by the steps (the compiled calls take them as they are).
 
     The thrusters' response of ``simulator.thrusters`` (a :class:`uvms.ThrusterLag`) acts here,
     on the vehicle's part of each command, as in ``Simulator.run``."""
@@ -49,6 +53,8 @@ class Physics:
         self.simulator = simulator
         self.model = simulator.model
         self.period = 1.0 / simulator.control_rate
+        self._nv = self.model.nv
+        self._shape_v = (self._nv,)
         self.reset(self.model.neutral())
 
     @classmethod
@@ -78,17 +84,13 @@ class Physics:
         self.q[3:7] /= np.linalg.norm(self.q[3:7])
         self.state_id = next(_STATES)
         self.tick = 0
+        self.t = self.tick * self.period
         self._t_sensed = 0.0
         self._sensed: Measurement | None = None
         self.error: SimulationError | None = None
         self.f_W = _initial_contact(self.simulator, self.q, self.v)
         lag = self.simulator.thrusters
         self._lag = lag.start(self.period) if lag is not None else None
-
-    @property
-    def t(self) -> float:
-        """Time of the current state, s (the tick count times the control period, never a running sum)."""
-        return self.tick * self.period
 
     def measurement(self) -> Measurement:
         """What the sensors read at the current state (``Simulator.sense``). Its time stamp is the
@@ -114,21 +116,21 @@ class Physics:
             return
         self.state_id = next(_STATES)
         self.tick += 1
+        self.t = self.tick * self.period
         self._t_sensed = t + self.period
 
     def check_command(self, tau) -> np.ndarray | None:
         """``tau`` as a float array, or None with ``error`` set when it has the wrong shape or a
-        non-finite entry (``uvms.sim.simulator.checked_command``, the checks of ``Simulator.run``)."""
+        non-finite entry (``uvms.sim.simulator.checked_command``, the checks of ``Simulator.run``).
+        A float64 array of nv whose ``tau.tau`` is finite (then every entry is) is returned as it
+        is, as checked_command returns it, without the call."""
+        if type(tau) is np.ndarray and tau.dtype is _F64 and tau.shape == self._shape_v and math.isfinite(tau.dot(tau)):
+            return tau
         try:
-            return checked_command(tau, self.model.nv, self.t)
+            return checked_command(tau, self._nv, self.t)
         except SimulationError as exc:
             self.error = exc
             return None
-
-    def _kinematics(self) -> None:
-        """The simulator's kinematics at the current state (for the log's end-effector position):
-        those the measurement of this state computed, else computed here."""
-        self.simulator.ensure_kinematics(self.q)
 
 
 class Task:
@@ -368,7 +370,7 @@ class Episode:
         sensing = ph.simulator.sensing
         if sensing is not None:  # the navigation's estimate and its error beside the truth
             row = {**row, **sensing.log()}
-        ph._kinematics()
+        ph.simulator.ensure_kinematics(ph.q)  # the log's end-effector position: the measurement's kinematics
         rec.record(k, ph.t, ph.q, ph.v, tau, ph.f_W, ph.simulator._data, row)
 
     def step(self, action=None, observe: bool = True) -> StepOutcome:
@@ -377,7 +379,7 @@ class Episode:
         period; then the observation, reward and termination at its end. ``observe=False`` leaves
         the observation (None) and the reward (NaN) to the caller (a vector of environments
         computes them for all its environments at once)."""
-        tau, terminated, reasons = self._advance(action)
+        tau, terminated, reasons = self.advance(action)
         ph = self.physics
         if not observe:
             return frozen(StepOutcome, observation=None, reward=math.nan, terminated=terminated, reasons=reasons,
@@ -386,9 +388,10 @@ class Episode:
                       reward=float(self.task.get_reward(ph)), terminated=terminated, reasons=reasons, tau=tau,
                       info={"t": ph.t})
 
-    def _advance(self, action) -> tuple[np.ndarray, bool, list[str]]:
+    def advance(self, action=None) -> tuple[np.ndarray, bool, list[str]]:
         """The period of :meth:`step` without its observation and reward: the command held (NaN
-        when it was refused), whether the episode ended and why."""
+        when it was refused), whether the episode ended and why (what an environment's step
+        takes, computing the observation and reward itself)."""
         if self._recorder is None:
             raise RuntimeError("Episode.step: call reset() first")
         if self._termination:
@@ -432,7 +435,7 @@ class Episode:
         self.reset(seed, capacity=n_ticks + 1)
         if not self._termination:  # (a controller whose reset failed ends the episode at once)
             for _ in range(n_ticks):
-                if self._advance(None)[1]:
+                if self.advance(None)[1]:
                     break
                 if progress is not None:
                     progress(ph.t, duration)
@@ -448,18 +451,15 @@ class Episode:
     def result(self, duration: float, wall_time_s: float = float("nan")) -> EpisodeResult:
         """The :class:`EpisodeResult` of the episode so far: the task's metrics and verdict."""
         res = self.log()
-        base = EpisodeResult(success=False, reasons=[], metrics={}, result=res if len(res.t) else None,
-                             duration_s=float(duration), wall_time_s=wall_time_s,
-                             termination=list(self._termination), error=self.physics.error)
-        base = _replace(base, metrics=dict(self.task.metrics(base)))
-        success, reasons = self.task.verdict(base)
-        return _replace(base, success=bool(success), reasons=list(reasons))
-
-
-def _replace(r: EpisodeResult, **changes) -> EpisodeResult:
-    import dataclasses
-
-    return dataclasses.replace(r, **changes)
+        # every field given, built as uvms.sim.simulator.frozen builds them (dataclasses.replace's
+        # field-by-field copy costs ~30 us an episode end on a cold cache): the same objects
+        fields = dict(success=False, reasons=[], metrics={}, result=res if len(res.t) else None,
+                      duration_s=float(duration), wall_time_s=wall_time_s, termination=list(self._termination),
+                      error=self.physics.error)
+        fields["metrics"] = dict(self.task.metrics(frozen(EpisodeResult, **fields)))
+        success, reasons = self.task.verdict(frozen(EpisodeResult, **fields))
+        fields.update(success=bool(success), reasons=list(reasons))
+        return frozen(EpisodeResult, **fields)
 
 
 def _grow(rec: Recorder, n: int) -> None:

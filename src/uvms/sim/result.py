@@ -98,12 +98,15 @@ class Recorder:
         self.extra: dict[str, np.ndarray] = {}
         self.n = 0
         self.ie, self.r_ee = model.ee_body, np.asarray(model.p_ee, dtype=float)
+        self._W = self._pw = self._Rw = None  # the end-effector body's rows of the last workspace recorded from
 
     def record(self, k, t, q, v, tau, f_W, data, extra):
         """Row k; ``data`` holds the kinematics at q (Simulator.sense computed them)."""
         self.t[k], self.q[k], self.v[k], self.tau[k], self.f[k] = t, q, v, tau, f_W
         W = data.W
-        np.add(W.pw[self.ie], W.Rw[self.ie] @ self.r_ee, out=self.p_ee[k])  # (into the row: no temporary)
+        if W is not self._W:  # (the kernels write the kinematics into W's arrays in place: these rows stay theirs)
+            self._W, self._pw, self._Rw = W, W.pw[self.ie], W.Rw[self.ie]
+        np.add(self._pw, self._Rw @ self.r_ee, out=self.p_ee[k])  # (into the row: no temporary)
         cols = self.extra
         for key, val in extra.items():
             arr = cols.get(key)
