@@ -152,7 +152,8 @@ def test_check_command_takes_a_finite_float_vector_as_it_is_and_refuses_as_check
     tau = np.random.default_rng(3).uniform(-10.0, 10.0, nv)
     assert ph.check_command(tau) is tau and ph.error is None
     huge = np.full(nv, 1e200)  # finite entries whose tau.tau overflows: the full check accepts them
-    assert ph.check_command(huge) is huge and ph.error is None
+    with np.errstate(over="ignore"):
+        assert ph.check_command(huge) is huge and ph.error is None
     for given in (list(tau), tau.astype(np.float32), tau[::1].reshape(1, nv)[0]):
         np.testing.assert_array_equal(ph.check_command(given), checked_command(given, nv, 0.0))
         assert ph.error is None
