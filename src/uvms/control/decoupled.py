@@ -361,7 +361,7 @@ class DecoupledController:
         """One tick: uvms.control.kernels.decoupled_tick, with what stays in Python done here
         when it asks (Algorithm 1's switch, the reachability test, the joint-space path's
         reference, the approach bound's bounded least-squares correction)."""
-        m, view, S = self.model, self.view, self.state
+        view, S = self.view, self.state
         meas = self.hold(meas, self._log.get("force_active", 0.0) > 0.5)  # in contact since the last tick
         q, v, t = f64(meas.q), f64(meas.v), float(meas.t)
         ts = view.task_state(q, v)
