@@ -160,12 +160,9 @@ class _Commanded(Task):
         """The task's log; once per state when it is of the state alone (``Task.log_of_state``:
         the environment asks at the end of a period for ``info`` and the episode again when it
         records the next period's row). The same dict both times: read it, do not change it."""
-        inner, c = self.inner, self._logged
-        if not inner.log_of_state:
-            return inner.log(physics)
-        if physics.state_id != c.key:  # (StateCache.get, without its call)
-            c.key, c.value = physics.state_id, inner.log(physics)
-        return c.value
+        if self.inner.log_of_state:
+            return self._logged.get(physics, self.inner.log)
+        return self.inner.log(physics)
 
     def metrics(self, result):
         return self.inner.metrics(result)
@@ -198,6 +195,9 @@ class _PresetSimulator:
 
     def preset(self, q, v, f_W) -> None:
         self._next = (q, v, f_W)
+
+    def clear(self) -> None:
+        self._next = None
 
     def step(self, q, v, tau, t=0.0):
         nxt, self._next = self._next, None
@@ -407,7 +407,7 @@ class UVMSEnv(gym.Env):
         tau = self.actuation.checked(a)
         if tau is None:
             raise ValueError("action: expected finite numbers")
-        return np.asarray(self.task.before_step(tau, self._physics), dtype=float)  # (task_command)
+        return self.task_command(tau)
 
     def task_command(self, tau) -> np.ndarray:
         """The generalised command of the actuated (checked, clipped, scaled) action ``tau``: the
@@ -440,7 +440,7 @@ class UVMSEnv(gym.Env):
     def _concluded(self, obs, reward, terminated, reasons):
         """The five values of ``step`` from the period's flat observation (None: the physics
         diverged), reward and termination."""
-        self.simulator._next = None  # a preset period not taken (a command the physics refused) is gone
+        self.simulator.clear()  # a preset period not taken (a command the physics refused) is gone
         ph = self._physics
         self._steps += 1
         if ph.error is not None:  # the last finite observation stays; the period is penalised

@@ -198,11 +198,8 @@ class OfState(Task):
     log_of_state = True  # its log is of the state alone (uvms.Task.log_of_state)
 
     def _state(self, physics):
-        """This state's tuple of ``_of_state``, computed once (StateCache.get, without its call)."""
-        c = self._cache
-        if physics.state_id != c.key:
-            c.key, c.value = physics.state_id, self._of_state(physics)
-        return c.value
+        """This state's tuple of ``_of_state``, computed once."""
+        return self._cache.get(physics, self._of_state)
 
     def log(self, physics):
         return self._state(physics)[-1]
