@@ -142,9 +142,9 @@ def test_plot_draws_the_logged_series():
 
 
 def test_check_command_takes_a_finite_float_vector_as_it_is_and_refuses_as_checked_command():
-    """Physics.check_command returns a float64 vector of nv with a finite tau.tau without the
-    full check, and anything else as uvms.sim.simulator.checked_command does (the same array or
-    conversion, the same error)."""
+    """Physics.check_command returns a finite float64 vector of nv as it is (checked_command
+    checks it without converting it), and anything else as uvms.sim.simulator.checked_command
+    does (the same array or conversion, the same error)."""
     from uvms.sim.simulator import checked_command
 
     ph = uvms.Physics(uvms.Simulator(MODEL))

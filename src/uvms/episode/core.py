@@ -30,7 +30,6 @@ from uvms.sim.result import Recorder, Result
 from uvms.sim.simulator import Measurement, Simulator, as_controller, checked_command, frozen
 
 _STATES = itertools.count()  # Physics.state_id: one number per state, unique in the process
-_F64 = np.dtype(np.float64)
 
 
 class Physics:
@@ -54,7 +53,6 @@ class Physics:
         self.model = simulator.model
         self.period = 1.0 / simulator.control_rate
         self._nv = self.model.nv
-        self._shape_v = (self._nv,)
         self.reset(self.model.neutral())
 
     @classmethod
@@ -121,11 +119,7 @@ class Physics:
 
     def check_command(self, tau) -> np.ndarray | None:
         """``tau`` as a float array, or None with ``error`` set when it has the wrong shape or a
-        non-finite entry (``uvms.sim.simulator.checked_command``, the checks of ``Simulator.run``).
-        A float64 array of nv whose ``tau.tau`` is finite (then every entry is) is returned as it
-        is, as checked_command returns it, without the call."""
-        if type(tau) is np.ndarray and tau.dtype is _F64 and tau.shape == self._shape_v and math.isfinite(tau.dot(tau)):
-            return tau
+        non-finite entry (``uvms.sim.simulator.checked_command``, the checks of ``Simulator.run``)."""
         try:
             return checked_command(tau, self._nv, self.t)
         except SimulationError as exc:

@@ -79,10 +79,15 @@ class _LagState:
         return tau
 
 
+_F64 = np.dtype(np.float64)
+
+
 def checked_command(tau, nv: int, t: float) -> np.ndarray:
     """A controller's command as a float array of shape (nv,), every entry finite; else a
-    :class:`uvms.SimulationError` naming the shape or the entry and the time."""
-    tau = np.asarray(tau, dtype=float)
+    :class:`uvms.SimulationError` naming the shape or the entry and the time. A float64 array
+    is checked as it is (np.asarray would return it unchanged, at a call's cost)."""
+    if type(tau) is not np.ndarray or tau.dtype is not _F64:
+        tau = np.asarray(tau, dtype=float)
     if tau.shape != (nv,):
         raise SimulationError(f"controller returned a command of shape {tau.shape}, expected ({nv},)",
                               time_s=t, what="command shape")
