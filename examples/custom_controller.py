@@ -58,7 +58,7 @@ class HoldPose:
         return np.clip(tau, -self.lim, self.lim)
 
     def log(self) -> dict[str, float]:
-        """Scalars recorded at every tick (columns of ``Result.to_pandas()``)."""
+        """Scalars recorded at every tick (columns of ``TimeSeries.to_pandas()``)."""
         return {"hold_error_m": self._err}
 
 
@@ -70,7 +70,7 @@ def main(duration: float = 20.0) -> dict:
     sim = uvms.Simulator(plant, dt=1e-3, control_rate=10.0)
     out = {}
     for name, ctrl in (("held", HoldPose(model)), ("uncontrolled", uvms.ZeroController(plant.nv))):
-        res = uvms.Episode(sim, uvms.StartAt(q0), ctrl).run(duration).result  # the log (uvms.Result)
+        res = uvms.Episode(sim, uvms.StartAt(q0), ctrl).run(duration).result  # the log (uvms.TimeSeries)
         out[name] = {
             "drift_m": float(np.linalg.norm(res.q[-1, :3] - q0[:3])),
             "tilt_deg": float(np.degrees(Rotation.from_quat(res.q[-1, 3:7]).magnitude())),

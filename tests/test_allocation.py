@@ -10,7 +10,7 @@ import pytest
 
 import uvms
 from uvms.control.allocation import ThrusterActuation, thruster_set
-from uvms.experiments.scenario import build, parse_config, run_scenario
+from uvms.scenario import build, parse_config, run_scenario
 
 # the BlueROV2 Heavy's configuration matrix as published (edxmorgan/diff_uv usage/blue_rov.py, via
 # ../shared/reference/BLUEROV2-ALPHA5.md), rows Fx, Fy, Fz, Mx, My, Mz, columns thrusters 1-8
@@ -287,7 +287,7 @@ def test_bluerov2_coupled_limit_cycles_with_nessies_tangential_damping():
 def test_model_defaults_merge_key_by_key():
     """A user's gains keep the rig's tangential damping unless they set it; the rest of the
     defaults stay."""
-    from uvms.experiments.scenario import parse_config
+    from uvms.scenario import parse_config
 
     c = parse_config(dict(model="bluerov2-alpha5", gains={"smc": {"k": [1.0, 2.0, 3.0]}}))
     assert c.gains.smc.tangent_damping == 3.0 and c.gains.smc.k == (1.0, 2.0, 3.0) and c.force_des == 20.0

@@ -55,7 +55,7 @@ def _same_rotation(qa: np.ndarray, R: np.ndarray) -> float:
 @pytest.fixture(scope="module")
 def nessie_run(tmp_path_factory):
     """A 12 s coupled run of nessie-hdt, written as `uvms run` writes it; the arm unfolds in it."""
-    from uvms.experiments.scenario import run_scenario
+    from uvms.scenario import run_scenario
 
     out = run_scenario(dict(strategy="coupled", goal=(2.0, 0.0, -2.0), stiffness=1e4, force_des=50.0, duration=12.0))
     d = tmp_path_factory.mktemp("run")

@@ -9,7 +9,7 @@ import pytest
 
 import uvms
 from uvms.control.gains import Gains, PILIMGains, band_scale, sized_gains, sized_m_min, sized_pilim
-from uvms.experiments.scenario import CRITERIA, parse_config, postures, run_scenario
+from uvms.scenario import CRITERIA, parse_config, postures, run_scenario
 
 
 @pytest.mark.parametrize("strategy", ["coupled", "decoupled"])

@@ -16,7 +16,7 @@ import pytest
 
 import uvms
 from uvms.control.trajectory import Cycloid
-from uvms.experiments.scenario import grms, parse_config, run_scenario
+from uvms.scenario import grms, parse_config, run_scenario
 
 F_DES = 50.0
 FLEXIBLE = dict(goal=(4.0, 2.0, -3.0), stiffness=1e3)
@@ -76,7 +76,7 @@ def test_pilim_pushes_toward_the_setpoint():
 def test_controllers_use_only_their_estimate():
     """A controller built on a perturbed estimate holds no reference to the plant model."""
     cfg = parse_config(dict(strategy="coupled", **STIFF))
-    from uvms.experiments.scenario import build
+    from uvms.scenario import build
 
     plant, est, sim, ctrl, q0 = build(cfg)
     assert ctrl.model is est and ctrl.model is not plant
@@ -166,7 +166,7 @@ def test_bad_scenario_names_the_key(bad, key):
 
 
 def test_goal_inside_vehicle_is_rejected():
-    from uvms.experiments.scenario import build
+    from uvms.scenario import build
 
     with pytest.raises(uvms.ConfigError, match="inside the vehicle"):
         build(parse_config(dict(goal=(-0.3, 0.0, -0.15))))
@@ -324,7 +324,8 @@ def test_decoupled_lateral_mode_decays_at_the_stiff_goal():
 def test_growing_tangential_motion_is_unstable_however_small():
     """A tangential oscillation that grows tenfold over the window fails as unstable even at
     1e-7 m; a decaying one, or one growing at round-off (below 1e-9 m), does not."""
-    from uvms.experiments.scenario import CRITERIA, _growth
+    from uvms.scenario import CRITERIA
+    from uvms.scenario.metrics import _growth
 
     t = np.arange(120.0, 150.05, 0.1)
     for amp0, rate, unstable in ((1e-11, 0.3, True), (1e-3, -0.1, False), (1e-16, 0.3, False)):
@@ -340,8 +341,8 @@ def test_growing_tangential_motion_is_unstable_however_small():
 def test_hold_metrics_against_a_constructed_log():
     """The metrics of a synthetic log: a 2 cm sine along world z (the contact plane) and a 1 N
     force ripple over the last 30 s are measured exactly and fail the 1 cm criterion."""
-    from uvms.experiments.scenario import hold_metrics
-    from uvms.sim import Result
+    from uvms.scenario import hold_metrics
+    from uvms.sim import TimeSeries
 
     model = uvms.load_model("nessie-hdt")
     cfg = parse_config(dict(force_des=50.0))
@@ -355,7 +356,7 @@ def test_hold_metrics_against_a_constructed_log():
     active = t >= 40.0
     tau = np.zeros((n, model.nv))
     tau[t >= 90.0, 0] = model.vehicle_force_limits[0]  # surge saturated for the last 10 s of 30
-    r = Result(model.name, model.joint_names, t, q, np.zeros((n, model.nv)), tau, np.zeros((n, 3)), ee)
+    r = TimeSeries(model.name, model.joint_names, t, q, np.zeros((n, model.nv)), tau, np.zeros((n, 3)), ee)
     m = hold_metrics(cfg, model, r, t, ee, f_n, active)
     win = t >= 70.0
     assert m["tangential_p2p_m"] == pytest.approx(np.ptp(ee[win, 2]), rel=1e-12)
@@ -404,7 +405,7 @@ def test_frictionless_joints_and_a_prismatic_one_run_both_strategies(strategy):
 
 
 def test_posture_of_the_wrong_length_names_the_key():
-    from uvms.experiments.scenario import build
+    from uvms.scenario import build
 
     with pytest.raises(uvms.ConfigError, match=r"working_posture.*4 joint angles.*got 6"):
         build(parse_config(dict(model=ARM4, working_posture=(0.0, -0.6, 1.1, 0.0, -0.5, 0.0))))
@@ -417,7 +418,7 @@ def test_model_without_a_needed_axis_is_one_line_error(tmp_path, strategy):
     """A vehicle with no sway authority cannot carry the end-effector sideways: one line naming it."""
     import shutil
 
-    from uvms.experiments.scenario import build
+    from uvms.scenario import build
 
     data = __import__("pathlib").Path(ARM4).parent
     shutil.copy(data / "arm4.urdf", tmp_path / "arm4.urdf")
@@ -440,7 +441,7 @@ def test_holds_still_at_the_feasible_force(strategy, goal, stiffness):
     reserve) both strategies hold still over the last 30 s: excursion along the contact plane
     <= 1 cm peak-to-peak, force ripple <= 5% of F_des, the force held within 5%. Before the fix the
     coupled strategy limit-cycled with 0.4-0.5 m and the decoupled one rippled 5-12 N here."""
-    from uvms.experiments.feasibility import feasible_force
+    from uvms.scenario.feasibility import feasible_force
 
     f_max = feasible_force(uvms.load_model("nessie-hdt"), goal, strategy=strategy).force_n
     s = run_scenario(dict(strategy=strategy, goal=goal, stiffness=stiffness, force_des=f_max)).summary

@@ -10,7 +10,7 @@ import pytest
 
 import reference_control as REF
 import uvms
-from uvms.experiments.scenario import ScenarioConfig, build
+from uvms.scenario import ScenarioConfig, build
 
 STIFF = dict(goal=(2.0, 0.0, -2.0), stiffness=1e5)
 RTOL = 1e-9  # relative to 1 + |reference|: round-off of two implementations over ~700 ticks
@@ -151,7 +151,7 @@ def test_warm_up_compiles_the_signatures_a_run_uses(strategy):
     from numba import typeof
 
     from uvms.control import kernels as CK
-    from uvms.experiments.scenario import run_scenario
+    from uvms.scenario import run_scenario
 
     run_scenario(dict(strategy=strategy, duration=65.0, **STIFF))  # to contact
     checked = set()
@@ -214,7 +214,7 @@ def test_a_run_resolves_no_kernel_after_its_first_second(strategy, monkeypatch):
     loaded from the cache mid-run, ~25-40 ms.)"""
     from numba.core import dispatcher
 
-    from uvms.experiments.scenario import run_scenario
+    from uvms.scenario import run_scenario
 
     run_scenario(dict(strategy=strategy, duration=1.0, **STIFF))
     resolved = []

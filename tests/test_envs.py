@@ -279,7 +279,7 @@ def test_a_users_task_outside_src_runs_through_the_environment():
     from gymnasium.utils.env_checker import check_env
 
     from uvms.envs import UVMSEnv
-    from uvms.experiments.scenario import parse_config
+    from uvms.scenario import parse_config
 
     sys.path.insert(0, str(Path(__file__).parent / "user_tasks"))
     try:

@@ -1,4 +1,4 @@
-"""Policy evaluation across processes and on a Dask cluster (uvms.envs.evaluate)."""
+"""Policy evaluation across processes and on a Dask cluster (uvms.experiments.evaluate)."""
 
 from __future__ import annotations
 
@@ -7,8 +7,8 @@ import pytest
 
 pytest.importorskip("gymnasium")
 
-from uvms.envs.evaluate import episode_runner, evaluate  # noqa: E402
 from uvms.errors import ConfigError  # noqa: E402
+from uvms.experiments.evaluate import episode_runner, evaluate  # noqa: E402
 
 OPTIONS = {"model": "bluerov2-alpha5", "duration": 1.0, "randomize": {"joint_noise_rad": 0.2, "current_W": 0.1}}
 COLUMNS = ["return", "steps", "terminated", "success", "metric.final_distance_m"]

@@ -126,7 +126,7 @@ def test_a_users_task_reward_is_one_term():
         from depth_task import KeepDepth
     finally:
         sys.path.remove(str(ROOT / "tests" / "user_tasks"))
-    from uvms.experiments.scenario import parse_config
+    from uvms.scenario import parse_config
 
     env = UVMSEnv(KeepDepth(parse_config({})), duration=0.3)
     env.reset(seed=0)

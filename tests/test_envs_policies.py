@@ -40,8 +40,8 @@ def _run_policy(env, policy):
     ],
 )
 def test_policies_give_the_commands_and_summary_of_uvms_run(strategy, model, action_type):
-    from uvms.experiments.scenario import run_scenario
     from uvms.policies import Coupled, Decoupled
+    from uvms.scenario import run_scenario
 
     # the scenario of uvms run; its key thrusters: true makes the environment's actions thrusters
     sc = dict(

@@ -1,4 +1,4 @@
-"""The reach-and-push as a Task (PushTask) on the episode core: the paper's summaries unchanged
+"""The reach-and-push as a Task (ReachAndPush) on the episode core: the paper's summaries unchanged
 to 1e-9 (stored from the code before the core), the episode's log equal to the reference loop
 (tests/reference_loop.py) bit for bit, a user's Task through ``uvms run --task``, the robot's scenario
 block (postures, hull, defaults) read from its model file."""
@@ -14,9 +14,10 @@ import pytest
 
 import uvms
 from reference_loop import reference_loop
+from uvms import scenario as S
 from uvms.cli import main
 from uvms.errors import ConfigError, ModelError
-from uvms.experiments import scenario as S
+from uvms.scenario.runs import _check_goal as check_goal
 
 HERE = Path(__file__).parent
 STORED = json.loads((HERE / "data" / "paper_summaries.json").read_text())["runs"]
@@ -60,7 +61,7 @@ def test_paper_summaries_unchanged(case, tmp_path, capsys):
     ],
 )
 def test_episode_log_equals_the_reference_loop(cfg):
-    """run_scenario (an Episode of PushTask) and the control loop written out from build()'s
+    """run_scenario (an Episode of ReachAndPush) and the control loop written out from build()'s
     pieces (tests/reference_loop.py: the loop the code had before) give the same log bit for bit,
     hence the same metrics."""
     out = S.run_scenario(cfg)
@@ -134,7 +135,7 @@ def test_user_task_through_uvms_run(tmp_path, capsys):
     cfg = S.parse_config(dict(strategy="coupled", stiffness=1e4, force_des=50.0, duration=6.0))
     setup = S.setup(cfg, mod.KeepDepth(cfg))
     assert setup.physics.simulator.contact is None  # the user's task has no object in the water
-    ep = S.run_episode(setup, S.strategy_controller(setup))
+    ep = S.run_episode(setup, S.strategy_controller(setup.config, setup.estimate, setup.plant))
     assert s["max_depth_error_m"] == ep.max_depth_error_m > 0.0
     assert s["success"] == ep.success == (ep.max_depth_error_m <= 0.5)
     import csv
@@ -181,8 +182,8 @@ def test_postures_and_defaults_come_from_the_model_file():
     start, working = S.postures(S.parse_config(dict(strategy="decoupled")), nessie)
     np.testing.assert_array_equal(start, nessie.scenario.stowed_posture.value)
     np.testing.assert_array_equal(working, nessie.scenario.working_posture.value)
-    assert S.PushTask(dict())._model is None
-    q0 = S.PushTask(dict()).initial_q(nessie)
+    assert S.ReachAndPush(dict())._model is None
+    q0 = S.ReachAndPush(dict()).initial_q(nessie)
     np.testing.assert_array_equal(q0[7:], nessie.scenario.stowed_posture.value)
     assert np.allclose(q0[:3], -nessie.arm_base_B)
     start, working = S.postures(S.parse_config(dict(strategy="decoupled", model="bluerov2-alpha5")), rov)
@@ -223,8 +224,8 @@ def test_a_model_file_without_or_with_a_bad_scenario_block(tmp_path):
     (tmp_path / "bare.yaml").write_text(yaml.safe_dump(raw))
     bare = uvms.load_model(tmp_path / "bare.yaml")
     assert bare.scenario is None
-    np.testing.assert_array_equal(S.PushTask(dict()).initial_q(bare)[7:], 0.5 * (bare.lower + bare.upper))
-    S._check_goal(S.parse_config(dict(goal=(-0.3, 0.0, -0.15))), bare)  # no hull: nothing refused
+    np.testing.assert_array_equal(S.ReachAndPush(dict()).initial_q(bare)[7:], 0.5 * (bare.lower + bare.upper))
+    check_goal(S.parse_config(dict(goal=(-0.3, 0.0, -0.15))), bare)  # no hull: nothing refused
     raw["scenario"] = {"hull": {"value": {"shape": "box", "radius": 0.1}, "source": "test"}}
     (tmp_path / "bad.yaml").write_text(yaml.safe_dump(raw))
     with pytest.raises(ModelError, match="scenario.hull.*box hull takes size"):
@@ -234,7 +235,7 @@ def test_a_model_file_without_or_with_a_bad_scenario_block(tmp_path):
 def test_a_user_controller_does_not_build_the_strategys(tmp_path, capsys, monkeypatch):
     """``--controller``: the built-in controller (its start-up optimisations) is never built."""
 
-    def refuse(setup):
+    def refuse(*args, **kwargs):
         raise AssertionError("the strategy's controller was built")
 
     monkeypatch.setattr(S, "strategy_controller", refuse)

@@ -54,7 +54,7 @@ def test_a_missing_extra_is_one_line_naming_it(tmp_path, extra, module, args, wh
 API_CASES = [
     ("viz", "matplotlib", "import uvms.viz.plots"),
     ("studies", "pandas", "import uvms.experiments.reproduce"),
-    ("studies", "pandas", "from uvms.sim.result import Result\nResult.to_pandas(None)"),
+    ("studies", "pandas", "from uvms.sim.result import TimeSeries\nTimeSeries.to_pandas(None)"),
     ("gym", "gymnasium", "import uvms.envs\nuvms.envs.register_envs()"),
     ("gym", "gymnasium", "import uvms.envs.vector"),
     ("urdf", "xacro", "from uvms.model.urdf import _expand_xacro\n_expand_xacro('r.xacro', None, {})"),

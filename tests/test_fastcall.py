@@ -57,10 +57,10 @@ def test_a_controller_fed_lists_gives_the_same_command(nessie):
     """A measurement built by hand (lists, not arrays) reaches the bound tick converted."""
     from uvms.control.coupled import CoupledController
     from uvms.control.gains import Gains, sized_gains
-    from uvms.control.task import ContactTask
+    from uvms.control.task import ContactGoal
     from uvms.sim import Measurement
 
-    task = ContactTask(goal_W=(2.0, 0.0, -2.0), force_des=50.0)
+    task = ContactGoal(goal_W=(2.0, 0.0, -2.0), force_des=50.0)
     q = nessie.neutral()
     q[7:] = (0.0, -0.6, 1.1, 0.0, -0.5, 0.0)
     taus = []

@@ -139,7 +139,7 @@ def test_gate_rejects_every_injected_outlier_and_counts_it(nessie):
 
 
 def fallback_run(strategy, duration):
-    from uvms.experiments.scenario import run_scenario
+    from uvms.scenario import run_scenario
 
     return run_scenario(
         dict(
@@ -183,7 +183,7 @@ def test_summary_navigation_block_of_a_nominal_run():
     """A nominal sensing run: the summary's navigation block has every figure, the DVL never
     missing for long, nothing rejected, the position std positive and within the bound, not
     degraded; without sensors there is no block."""
-    from uvms.experiments.scenario import parse_config, push_metrics, run_scenario
+    from uvms.scenario import parse_config, push_metrics, run_scenario
 
     out = run_scenario(
         dict(
@@ -214,7 +214,7 @@ def test_summary_navigation_block_of_a_nominal_run():
 def test_fault_keys_at_their_defaults_leave_a_scenario_as_it_was():
     """dvl_faults off and no failed thrusters are left out of a scenario's dump (run folders' and
     caches' identities unchanged); a mapping and a list of {name, at_s} give the same failures."""
-    from uvms.experiments.scenario import parse_config
+    from uvms.scenario import parse_config
 
     dump = parse_config({}).model_dump()
     assert "dvl_faults" not in dump and "failed_thrusters" not in dump
@@ -274,7 +274,7 @@ def test_feasible_force_with_a_failed_thruster_does_not_rise(nessie):
     paper's goal with one thruster out is at most the one with all of them; with one of Nessie's
     two surge thrusters out (half the surge authority) it is lower."""
     from uvms.control.allocation import thruster_set
-    from uvms.experiments.feasibility import feasible_force
+    from uvms.scenario.feasibility import feasible_force
 
     name = thruster_set(nessie).names[0]
     full = feasible_force(nessie, (2.0, 0.0, -2.0), thrusters=True)

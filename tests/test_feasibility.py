@@ -13,8 +13,8 @@ import pytest
 
 import uvms
 from uvms.control.capacity import max_contact_force
-from uvms.experiments import feasibility as F
-from uvms.experiments.scenario import build, parse_config
+from uvms.scenario import build, parse_config
+from uvms.scenario import feasibility as F
 
 LIM = np.array([78.48, 63.21, 61.33, 0.0, 41.40, 51.97])  # Nessie's, PARAMETERS.md
 
@@ -309,8 +309,12 @@ def test_cli_feasible_on_a_dry_urdf_says_it_has_no_actuator_limits(tmp_path):
 
 
 def test_feasibility_does_not_import_the_scenario():
-    """Imports point one way: experiments.scenario uses experiments.feasibility, never the reverse."""
-    code = "import sys, uvms.experiments.feasibility; print('uvms.experiments.scenario' in sys.modules)"
+    """Imports point one way: the scenario's setup uses its feasibility, never the reverse (the
+    package's names load on first use, so the check alone loads no configuration or setup)."""
+    code = (
+        "import sys, uvms.scenario.feasibility; "
+        "print(any(m in sys.modules for m in ('uvms.scenario.config', 'uvms.scenario.runs', 'uvms.scenario.push')))"
+    )
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert p.returncode == 0 and p.stdout.strip() == "False", p.stderr
     import ast
@@ -320,7 +324,7 @@ def test_feasibility_does_not_import_the_scenario():
     names = {a.name for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module for a in n.names} | {
         n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module
     }
-    assert not any("scenario" in x for x in names), names
+    assert not any(x.startswith("uvms.scenario") for x in names), names
 
 
 def test_a_joint_without_an_effort_limit_bounds_nothing(model):
@@ -341,3 +345,19 @@ def test_a_joint_without_an_effort_limit_bounds_nothing(model):
     big = F.feasible_force(with_wrist(1e9), (2.0, 0.0, -2.0), strategy="coupled", reserve=0.0)
     assert free.force_n == pytest.approx(big.force_n, rel=1e-9)
     assert free.force_n == pytest.approx(LIM[0], rel=1e-6)
+
+
+def test_the_scenario_package_names_what_its_modules_define():
+    """``uvms.scenario.X`` is the function or class of its submodule, whichever submodules were
+    imported first (a submodule named like one of the names would shadow it)."""
+    import importlib
+    import inspect
+
+    import uvms.scenario as S
+
+    for mod in ("config", "metrics", "push", "runs", "feasibility"):
+        importlib.import_module(f"uvms.scenario.{mod}")
+    for name in S.__all__:
+        obj = getattr(S, name)
+        assert not inspect.ismodule(obj), name
+        assert obj is getattr(importlib.import_module(S._WHERE[name]), name), name

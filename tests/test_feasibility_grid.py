@@ -25,9 +25,9 @@ import numpy as np
 import pytest
 
 import uvms
-from uvms.experiments import feasibility as F
-from uvms.experiments import scenario as S
-from uvms.experiments.scenario import run_scenario
+from uvms import scenario as S
+from uvms.scenario import feasibility as F
+from uvms.scenario import run_scenario
 
 DURATION = 100.0
 STIFFNESS = 1e4
@@ -129,8 +129,13 @@ def _holds_with_normal(monkeypatch, model, goal, normal, strategy, force) -> tup
     """The scenario with the object's plane normal to ``normal`` (the scenario's own is world x):
     the controllers, the contact and the verdict all take it from the scenario's contact task. A
     strategy that cannot even start (no posture holds any force) holds nothing."""
-    base = S.contact_task
-    monkeypatch.setattr(S, "contact_task", lambda cfg: dataclasses.replace(base(cfg), normal_W=normal))
+    import importlib
+
+    base = S.contact_goal
+    # every scenario module that uses the name holds its own binding
+    users = [importlib.import_module(f"uvms.scenario.{m}") for m in ("config", "metrics", "push", "runs")]
+    for mod in users:
+        monkeypatch.setattr(mod, "contact_goal", lambda cfg: dataclasses.replace(base(cfg), normal_W=normal))
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", F.FeasibilityWarning)  # the feasibility check's normal is x
@@ -140,7 +145,8 @@ def _holds_with_normal(monkeypatch, model, goal, normal, strategy, force) -> tup
     except ValueError as exc:
         return False, {"reason": str(exc), "steady_force_n": 0.0}
     finally:
-        monkeypatch.setattr(S, "contact_task", base)
+        for mod in users:
+            monkeypatch.setattr(mod, "contact_goal", base)
     return bool(s["success"]), s
 
 

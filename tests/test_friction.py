@@ -250,11 +250,11 @@ def test_scenario_friction_key():
     """``friction`` is a number or [mu_s, mu_k]; the plane gets it; a bad one is a one-line
     error naming the key; the frictionless default is left out of the configuration's dump
     (config.json, run folders' identities and cache keys stay those written before the key)."""
-    from uvms.experiments.scenario import PushTask, ScenarioConfig, parse_config
+    from uvms.scenario import ReachAndPush, ScenarioConfig, parse_config
 
-    assert PushTask(parse_config({"friction": [0.5, 0.3]})).contacts(None)[0].friction == (0.5, 0.3)
-    assert PushTask(parse_config({"friction": 0.4})).contacts(None)[0].friction == (0.4, 0.4)
-    assert PushTask(parse_config({})).contacts(None)[0].friction == (0.0, 0.0)
+    assert ReachAndPush(parse_config({"friction": [0.5, 0.3]})).contacts(None)[0].friction == (0.5, 0.3)
+    assert ReachAndPush(parse_config({"friction": 0.4})).contacts(None)[0].friction == (0.4, 0.4)
+    assert ReachAndPush(parse_config({})).contacts(None)[0].friction == (0.0, 0.0)
     for bad in ([0.3, 0.5], -1.0, [0.1, 0.1, 0.1], "x"):
         with pytest.raises(ConfigError, match="friction") as exc:
             parse_config({"friction": bad})
@@ -305,10 +305,10 @@ def test_cli_friction_errors(capsys, tmp_path, argv, word):
 def test_friction_zero_is_the_frictionless_path(nessie):
     """The scenario's plane with friction 0 runs the frictionless code: a contact-rich stretch of
     the paper's push, friction 0 against no friction key, bit for bit."""
-    from uvms.experiments.scenario import PushTask, parse_config
+    from uvms.scenario import ReachAndPush, parse_config
 
     def run(extra):
-        task = PushTask(parse_config({"stiffness": 1e5, **extra}))
+        task = ReachAndPush(parse_config({"stiffness": 1e5, **extra}))
         (plane,) = task.contacts(nessie)
         sim = uvms.Simulator(nessie, contact=plane)
         q = nessie.neutral()

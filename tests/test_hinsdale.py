@@ -12,7 +12,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from uvms.errors import ConfigError
-from uvms.experiments import hinsdale as H
+from uvms.recordings import hinsdale as H
 
 EXCERPT = Path(__file__).parent / "data" / "hinsdale" / "traj012-3"
 

@@ -14,9 +14,9 @@ import yaml
 from uvms.cli import main
 from uvms.cli.identify import model_document
 from uvms.errors import ConfigError
-from uvms.experiments import hinsdale as H
 from uvms.experiments import identify as I
 from uvms.experiments import replay as RP
+from uvms.recordings import hinsdale as H
 
 EXCERPT = Path(__file__).parent / "data" / "hinsdale" / "traj012-3"
 

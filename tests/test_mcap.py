@@ -11,8 +11,8 @@ pytest.importorskip("mcap_ros2")
 
 import uvms  # noqa: E402
 from uvms.dynamics.api import frame_pose  # noqa: E402
-from uvms.experiments.scenario import build, parse_config  # noqa: E402
 from uvms.rotations import matrix_from_quat  # noqa: E402
+from uvms.scenario import build, parse_config  # noqa: E402
 from uvms.viz.mcap import R_ENU_NED, R_FRD_FLU, UNMEASURED_VARIANCE, write_bag  # noqa: E402
 
 DURATION = 4.0

@@ -15,7 +15,7 @@ pytest.importorskip("toppra")
 import uvms  # noqa: E402
 from uvms.control.coupled import capacity_posture  # noqa: E402
 from uvms.control.planner import plan_approach  # noqa: E402
-from uvms.experiments.scenario import ScenarioConfig, contact_task, run_scenario, setup  # noqa: E402
+from uvms.scenario import ScenarioConfig, contact_goal, run_scenario, setup  # noqa: E402
 
 STIFF = dict(goal=(2.0, 0.0, -2.0), stiffness=1e5, force_des=50.0)
 FLEXIBLE = dict(goal=(4.0, 2.0, -3.0), stiffness=1e3, force_des=50.0)
@@ -25,7 +25,7 @@ VEHICLE = ("tau_X", "tau_Y", "tau_Z", "tau_K", "tau_M", "tau_N")
 def _plan(case):
     cfg = ScenarioConfig(strategy="coupled", **case)
     s = setup(cfg)
-    task = contact_task(cfg)
+    task = contact_goal(cfg)
     q0 = s.task.initial_q(s.plant)
     plan = plan_approach(s.estimate, q0, task.goal_W, capacity_posture(s.estimate, task), cfg.gains.pilim.speed_limit)
     return s.estimate, q0, task, plan

@@ -15,8 +15,8 @@ import uvms
 import uvms.dynamics
 from conftest import reference_prescribed
 from uvms.cli import main
-from uvms.experiments import hinsdale as H
 from uvms.experiments import replay as RP
+from uvms.recordings import hinsdale as H
 
 HERE = Path(__file__).parent / "data" / "hinsdale"
 EXCERPT = HERE / "traj012-3"

@@ -51,7 +51,7 @@ def test_default_gains_are_designed_for_the_default_model():
     gains are scaled from) is the default model's estimated plant, within 5%: the numbers in the
     gain defaults are that model's, not another robot's."""
     from uvms.control.gains import Gains
-    from uvms.experiments.scenario import Mismatch
+    from uvms.scenario import Mismatch
 
     model = uvms.load_model(DEFAULT_MODEL)
     est = model.perturbed(**Mismatch().model_dump())  # the controller's estimate of a scenario
@@ -67,7 +67,7 @@ def test_default_gains_are_designed_for_the_default_model():
 def test_posture_gains_per_joint_come_from_the_model_file():
     """The default model's arm has its per-joint posture gains in its model file; any other model
     gets the generic one value per joint (what it got before: the median of those)."""
-    from uvms.experiments.scenario import ScenarioConfig
+    from uvms.scenario import ScenarioConfig
 
     base = dict(strategy="coupled", goal=(2.0, 0.0, -2.0), stiffness=1e5, force_des=20.0)
     own = ScenarioConfig.model_validate(base).gains.null
@@ -84,7 +84,7 @@ def test_posture_gains_per_joint_come_from_the_model_file():
 def test_feasibility_clearance_is_the_model_files_hull():
     """The feasibility check keeps the nose and tail of the model file's hull behind the object's
     surface: the same figure as giving the hull's length by hand, and another without it."""
-    from uvms.experiments.feasibility import feasible_force
+    from uvms.scenario.feasibility import feasible_force
 
     model = uvms.load_model(DEFAULT_MODEL)
     hull = model.scenario_value("hull")
@@ -109,9 +109,9 @@ def test_thruster_lag_of_model_reads_its_file():
 def test_replay_model_is_the_rig_named_by_its_model_file():
     import yaml
 
-    from uvms.experiments import hinsdale as H
     from uvms.experiments.replay import default_model
     from uvms.model.model import recording_model
+    from uvms.recordings import hinsdale as H
 
     rig = default_model()
     doc = yaml.safe_load((SRC / "model" / "data" / builtin_models()[rig]).read_text(encoding="utf-8"))
@@ -124,7 +124,7 @@ def test_replay_model_is_the_rig_named_by_its_model_file():
 def test_animate_refuses_a_run_that_names_no_model(tmp_path):
     """A folder whose configuration names no model is an error; a scenario's configuration without
     the key (a sweep's run) ran the default model, by the scenario's own rule."""
-    from uvms.experiments.scenario import ScenarioConfig
+    from uvms.scenario import ScenarioConfig
     from uvms.viz.animate import load_run
 
     d = tmp_path / "run"

@@ -1,5 +1,5 @@
 """uvms.rotations against independent implementations: Pinocchio's rpy and elementary rotations
-composed by hand; Result.rpy and the model loader use this module, so they are checked by
+composed by hand; TimeSeries.rpy and the model loader use this module, so they are checked by
 round trips."""
 
 from __future__ import annotations
@@ -33,7 +33,7 @@ def test_matrix_from_rpy_is_rz_ry_rx(rpys):
 
 
 def test_quaternion_round_trips_and_result_rpy(rpys):
-    from uvms.sim.result import Result
+    from uvms.sim.result import TimeSeries
 
     q = Rt.quat_from_rpy(rpys)
     np.testing.assert_allclose(np.linalg.norm(q, axis=1), 1.0, atol=1e-12)
@@ -41,7 +41,7 @@ def test_quaternion_round_trips_and_result_rpy(rpys):
     np.testing.assert_allclose(Rt.matrix_from_quat(q), Rt.matrix_from_rpy(rpys), atol=1e-12)
     qq = np.zeros((len(q), 13))
     qq[:, 3:7] = q
-    res = Result(
+    res = TimeSeries(
         model_name="m",
         joint_names=[],
         t=np.zeros(len(q)),

@@ -1,5 +1,5 @@
 """What ``uvms run`` writes without pandas (issue 9, "a fast uvms run"): ``timeseries.csv`` from the
-Result's arrays is byte for byte the file of ``Result.to_pandas()`` through the same writer; the
+TimeSeries's arrays is byte for byte the file of ``TimeSeries.to_pandas()`` through the same writer; the
 animation drawn from the arrays is the one ``uvms animate`` draws from the file read back; the
 whole command imports neither pandas nor the optimisers (nor matplotlib, Pinocchio, MuJoCo,
 Gymnasium, other subcommands) and its output is complete after its (quicker) exit;
@@ -26,7 +26,7 @@ RUN = ["run", "--strategy", "coupled", "--goal", "2", "0", "-2", "--stiffness", 
 
 @pytest.fixture
 def captured(monkeypatch):
-    """The Result each ``uvms run`` in this process hands to write_run_files."""
+    """The TimeSeries each ``uvms run`` in this process hands to write_run_files."""
     got = []
     orig = run_cli.write_run_files
 
@@ -39,7 +39,7 @@ def captured(monkeypatch):
 
 
 def test_write_csv_of_arrays_is_the_dataframes_file(tmp_path):
-    """Every dtype a Result's columns can have: NaN (an empty field, as pandas' null), Inf, -0,
+    """Every dtype a TimeSeries's columns can have: NaN (an empty field, as pandas' null), Inf, -0,
     integers, booleans, float32 and strided views."""
     rng = np.random.default_rng(3)
     x = rng.normal(size=40) * 10.0 ** rng.integers(-12, 12, 40)
@@ -63,7 +63,7 @@ def test_write_csv_of_arrays_is_the_dataframes_file(tmp_path):
 
 
 def test_run_timeseries_and_animation_as_before(tmp_path, capsys, captured):
-    """The CSV ``uvms run`` writes is the one of ``Result.to_pandas()`` (the writer's DataFrame
+    """The CSV ``uvms run`` writes is the one of ``TimeSeries.to_pandas()`` (the writer's DataFrame
     path, what the command wrote before), it reads back bit for bit, and ``uvms animate`` of the
     folder (pandas reading that file) redraws the run's animation.html byte for byte."""
     from uvms.viz.animate import write_animation

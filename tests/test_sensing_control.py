@@ -104,8 +104,8 @@ def test_hold_metrics_judge_the_true_force(sensors):
     """With sensing the controller's logged f_n is the filtered estimate: force GRMS, ripple and
     the steady force are computed from the true contact force; without, from the log (the
     paper's loop, unchanged)."""
-    from uvms.experiments.scenario import parse_config, push_metrics
-    from uvms.sim.result import Result
+    from uvms.scenario import parse_config, push_metrics
+    from uvms.sim.result import TimeSeries
 
     cfg = parse_config(
         dict(strategy="coupled", goal=[2.0, 0.0, -2.0], stiffness=1e5, force_des=50.0, sensors=sensors, duration=60.0)
@@ -124,7 +124,7 @@ def test_hold_metrics_judge_the_true_force(sensors):
         "f_n": f_est * active,
         "force_active": active,
     }
-    res = Result(
+    res = TimeSeries(
         model_name=plant.name,
         joint_names=plant.joint_names,
         t=t,

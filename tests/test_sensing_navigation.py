@@ -69,7 +69,7 @@ def test_controller_sees_the_estimate_and_reruns_are_bit_identical():
     """A short scenario run with sensors on: the Measurement the controller gets differs from the
     plant's state (estimate, not truth), carries time-stamped readings, and the log keeps the truth
     beside the estimate; two runs with the same seed are bit-identical, another seed is not."""
-    from uvms.experiments.scenario import build, parse_config, run_scenario
+    from uvms.scenario import build, parse_config, run_scenario
 
     cfg = dict(
         strategy="coupled", goal=[2.0, 0.0, -2.0], stiffness=1e3, force_des=50.0, sensors="nominal", duration=3.0
@@ -115,7 +115,7 @@ def test_controller_sees_the_estimate_and_reruns_are_bit_identical():
 
 def test_sensors_off_is_the_paper_loop():
     """Without sensing, the Measurement is the truth (the reproduction's loop, unchanged)."""
-    from uvms.experiments.scenario import build, parse_config
+    from uvms.scenario import build, parse_config
 
     plant, est, sim, ctrl, q0 = build(
         parse_config(dict(strategy="coupled", goal=[2.0, 0.0, -2.0], stiffness=1e3, force_des=50.0))

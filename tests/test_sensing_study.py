@@ -2,8 +2,8 @@
 both cases, both models, noise x0-x5 at the sensors' latencies and latency 0-0.2 s at x1, every
 configuration a valid scenario; the tables from a table of runs."""
 
-from uvms.experiments.scenario import parse_config
 from uvms.experiments.sensing_study import COLUMNS, sensing_configs, study_markdown, study_table
+from uvms.scenario import parse_config
 
 
 def test_grid_is_the_issues_study():

@@ -142,8 +142,8 @@ def test_cache_folder_follows_xdg(tmp_path, monkeypatch):
 
 
 def test_summary_from_arrays_matches_the_dataframe(cache_dir):
-    """The metrics (PushTask.metrics) read the Result's arrays; the same figures from Result.to_pandas's columns."""
-    from uvms.experiments.scenario import grms, run_scenario
+    """The metrics (ReachAndPush.metrics) read the TimeSeries's arrays; the same figures from TimeSeries.to_pandas's columns."""
+    from uvms.scenario import grms, run_scenario
 
     out = run_scenario(dict(strategy="coupled", goal=GOAL, duration=3.0))
     df = out.result.to_pandas()
@@ -158,7 +158,7 @@ def test_coupled_scenario_defers_heavy_imports(cache_dir):
     """Building a coupled scenario whose optimisations are cached loads neither scipy.optimize nor
     pandas (each ~0.2-0.4 s of a `uvms run`)."""
     code = (
-        "import sys; from uvms.experiments.scenario import build, parse_config; "
+        "import sys; from uvms.scenario import build, parse_config; "
         f"build(parse_config(dict(strategy='coupled', goal={GOAL!r}))); "
         "print(sorted(m for m in ('scipy.optimize', 'pandas') if m in sys.modules))"
     )

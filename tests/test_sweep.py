@@ -256,9 +256,9 @@ def test_run_sweep_validates_before_running(tmp_path):
 
 def test_scenario_runner_validation():
     if not sweep._scenario_available():
-        with pytest.raises(uvms.ConfigError, match="uvms.experiments.scenario"):
+        with pytest.raises(uvms.ConfigError, match="uvms.scenario"):
             run_sweep([{"duration": 1.0}], "unused", runner=None, progress=False)
-        pytest.skip("uvms.experiments.scenario is not there yet")
+        pytest.skip("uvms.scenario is not there yet")
     spec = sweep.parse_spec({"name": "t", "base": {}, "grid": {"gains.not_a_gain": [1.0]}}, source="s.yaml")
     with pytest.raises(uvms.ConfigError, match=r"s.yaml: run 0: .*unknown parameter 'gains.not_a_gain'"):
         expand(spec)
@@ -632,7 +632,7 @@ def _nan_runner(config):
 
 
 def test_list_element_paths_start_from_the_defaults(tmp_path):
-    from uvms.experiments.scenario import ScenarioConfig
+    from uvms.scenario import ScenarioConfig
 
     spec = write_spec(
         tmp_path, "name: e\nbase: {duration: 1.0}\ngrid:\n  gains.smc.c2.0: [0.25, 1.0]\n  current_W.1: [0.1]\n"

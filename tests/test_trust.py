@@ -432,7 +432,7 @@ def test_empty_names_and_files_are_usage_errors(tmp_path):
 
 def test_api_refuses_what_the_user_did_not_mean():
     from uvms.errors import ConfigError
-    from uvms.experiments.scenario import parse_config
+    from uvms.scenario import parse_config
 
     for bad, words in (
         ({"force_des": True}, "force_des"),
@@ -469,23 +469,25 @@ def test_times_print_as_times():
 
 # ====================================================================== 6. words that match the code
 #: the layers of the package, top to bottom (docs/design/architecture.md); the leaves
-#: (errors, extras, files, rotations, validate) and the package's own __init__ (uvms.__version__) sit outside
+#: (errors, extras, files, lazy, rotations, validate) and the package's own __init__ (uvms.__version__) sit outside
 LAYERS = {
-    "cli": 9,
-    "bench": 8,
-    "demo": 7,
-    "envs": 7,
+    "cli": 10,
+    "bench": 9,
+    "demo": 8,
+    "experiments": 8,
     "policies": 8,
+    "envs": 7,
     "viz": 6,
-    "experiments": 5,
+    "scenario": 5,
     "episode": 4,
     "sensing": 4,
     "control": 3,
     "sim": 3,
     "model": 2,
+    "recordings": 2,
     "dynamics": 1,
 }
-LEAVES = {"errors", "extras", "files", "rotations", "validate"}
+LEAVES = {"errors", "extras", "files", "lazy", "rotations", "validate"}
 
 
 def test_imports_point_one_way():

@@ -335,7 +335,7 @@ def test_feasible_takes_any_nonzero_normal_as_a_direction(capsys):
 
 
 def test_sensor_noise_scale_is_bounded_and_says_the_bound(capsys, tmp_path):
-    from uvms.experiments.scenario import ScenarioConfig
+    from uvms.scenario import ScenarioConfig
     from uvms.sensing.sensors import MAX_NOISE_SCALE
 
     assert ScenarioConfig.model_fields["sensor_noise_scale"].metadata[-1].le == MAX_NOISE_SCALE
@@ -445,7 +445,7 @@ def test_required_options_are_checked_before_the_scenario_imports():
 
     code = (
         "import sys\nfrom uvms.cli import main\nrc = main(['run', '--out', 'x'])\n"
-        "assert 'uvms.experiments.scenario' not in sys.modules and 'numba' not in sys.modules, rc\n"
+        "assert 'uvms.scenario' not in sys.modules and 'numba' not in sys.modules, rc\n"
         "sys.exit(rc)\n"
     )
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)

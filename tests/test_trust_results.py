@@ -197,7 +197,7 @@ def test_a_sweep_refuses_sensor_parameters_with_the_sensors_off(tmp_path, capsys
 
 @pytest.mark.parametrize("strategy", ["coupled", "free"])
 def test_feasible_refuses_a_threshold_as_run_does(capsys, strategy):
-    """One rule (uvms.experiments.feasibility.decoupled_only): the words of uvms run's refusal."""
+    """One rule (uvms.scenario.feasibility.decoupled_only): the words of uvms run's refusal."""
     rc, _, err = cli(capsys, "feasible", "--goal", "2", "0", "-2", "--strategy", strategy, "--threshold", "0.5")
     line = refused(rc, err, "--threshold", "only the decoupled strategy uses it", f"the {strategy} strategy")
     if strategy == "coupled":
@@ -413,8 +413,8 @@ def test_reset_refuses_unknown_options():
 def test_no_nees_without_noise():
     """At noise x0 the filter's covariance is its floor: the NEES is NaN (null in summary.json);
     with noise it is a finite, positive figure."""
-    from uvms.experiments.scenario import run_scenario
     from uvms.experiments.sensing_study import study_table
+    from uvms.scenario import run_scenario
 
     base = dict(sensors="nominal", duration=0.5)
     exact = run_scenario({**base, "sensor_noise_scale": 0.0})

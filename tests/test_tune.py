@@ -219,8 +219,8 @@ def test_a_trial_is_pruned_at_its_first_failed_scenario(tmp_path, capsys):
 def test_best_yaml_is_a_scenario_file_uvms_run_takes(tmp_path, capsys):
     """best.yaml loads as a scenario (the reader of uvms run --config) with the best trial's
     gains, and uvms run --config best.yaml runs it."""
-    from uvms.experiments.scenario import parse_config
     from uvms.experiments.sweep import load_yaml_mapping
+    from uvms.scenario import parse_config
 
     spec_path = spec_file(tmp_path)
     out = tmp_path / "out"

@@ -240,7 +240,7 @@ def test_gauss_markov_current_is_stationary_and_seeded():
 # ---------------------------------------------------------------------- scenario keys and the CLI
 def test_scenario_waves_block_and_keys_are_validated():
     from uvms.errors import ConfigError
-    from uvms.experiments.scenario import parse_config
+    from uvms.scenario import parse_config
 
     base = dict(strategy="coupled", goal=[2.0, 0.0, -2.0], stiffness=1e3)
     cfg = parse_config({**base, "waves": {"kind": "jonswap", "hs": 0.5, "tp": 6.0, "seed": 3}})

@@ -39,10 +39,11 @@ API_MODULES: list[tuple[tuple[str, ...], str]] = [
     (("uvms.dynamics.api",), "Rigid-body and hydrodynamic algorithms: f(model, data, q, ...)"),
     (("uvms.episode",), "The episode core: physics, task, episode, result"),
     (("uvms.sim",), "The simulator, contacts, the thruster lag and the run result"),
-    (
-        ("uvms.scenario", "uvms.experiments.scenario"),
-        "The reach-and-push scenario: configuration, setup, task, metrics",
-    ),
+    (("uvms.scenario.config",), "The scenario: every key of a run, validated"),
+    (("uvms.scenario.runs",), "A scenario built and run: plant, estimate, task, physics, controller"),
+    (("uvms.scenario.push",), "The paper's reach-and-push as an episode task"),
+    (("uvms.scenario.metrics",), "A run's metrics and its verdict"),
+    (("uvms.scenario.feasibility",), "The largest force a strategy can hold at a goal, before simulating"),
     (("uvms.experiments.tune",), "Gain tuning with Optuna: specification, objective, study (uvms tune)"),
     (("uvms.control.task",), "The contact task the controllers are given"),
     (("uvms.control.coupled",), "The coupled strategy (operational-space sliding-mode control)"),
@@ -334,12 +335,7 @@ def keys_page(root, title: str, intro: str) -> str:
 
 
 def _scenario_module():
-    for name in ("uvms.scenario", "uvms.experiments.scenario"):
-        if _exists(name):
-            mod = importlib.import_module(name)
-            if hasattr(mod, "ScenarioConfig"):
-                return mod
-    raise ImportError("ScenarioConfig not found in uvms.scenario or uvms.experiments.scenario")
+    return importlib.import_module("uvms.scenario.config")
 
 
 def config_pages() -> dict[str, str]:

@@ -10,6 +10,7 @@ Quick start::
 """
 
 from uvms.errors import ConfigError, ModelError, SimulationError, UVMSError
+from uvms.lazy import lazy_names
 
 __version__ = "0.1.0"
 
@@ -31,7 +32,7 @@ _LAZY = {
         "simulate_prescribed",
     ),
     "uvms.model": ("HydroFlags", "Model", "load_model"),
-    "uvms.sim": ("Measurement", "PlaneContact", "Result", "Simulator", "ThrusterLag", "ZeroController"),
+    "uvms.sim": ("Measurement", "PlaneContact", "TimeSeries", "Simulator", "ThrusterLag", "ZeroController"),
     "uvms.sim.simulator": ("Controller", "as_controller"),
     "uvms.episode": ("Episode", "EpisodeResult", "Physics", "StartAt", "StepOutcome", "Task", "simulate"),
     "uvms.sim.contact": ("CylinderContact", "SphereContact"),
@@ -58,7 +59,7 @@ __all__ = [
     "PlaneContact",
     "ThrusterLag",
     "Measurement",
-    "Result",
+    "TimeSeries",
     "Controller",
     "ZeroController",
     "as_controller",
@@ -78,16 +79,4 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str) -> object:
-    mod = _WHERE.get(name)
-    if mod is None:
-        raise AttributeError(f"module 'uvms' has no attribute {name!r}")
-    import importlib
-
-    value = getattr(importlib.import_module(mod), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = lazy_names("uvms", globals(), _WHERE)

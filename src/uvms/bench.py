@@ -768,7 +768,7 @@ def scenario_realtime_factor(
 
 def full_scenario_times(repeats: int = 1, duration: float = SCENARIO_DURATION) -> list[dict]:
     """Wall time of the closed loop of a reach-and-push scenario (the episode of ``uvms run``,
-    :func:`uvms.experiments.scenario.run_episode`, with the strategy's controller: physics, ticks,
+    :func:`uvms.scenario.run_episode`, with the strategy's controller: physics, ticks,
     sensing, log, the task's columns, metrics and verdict) per strategy, and within the same run
     the time its physics alone took (every ``Simulator.step``, timed around each call): on a
     shared machine whose load changes by the minute, the plant alone's rate measured in the same
@@ -777,7 +777,7 @@ def full_scenario_times(repeats: int = 1, duration: float = SCENARIO_DURATION) -
 
     The paper's stiff case, goal (2, 0, -2) m, Ke = 1e5 N/m, the default model, after a warm-up run
     that loads (or compiles) every kernel. Target: ratio >= 0.9."""
-    from uvms.experiments.scenario import parse_config, run_episode, run_scenario, setup, strategy_controller
+    from uvms.scenario import parse_config, run_episode, run_scenario, setup, strategy_controller
 
     out = []
     for strategy in ("coupled", "decoupled"):
@@ -786,7 +786,7 @@ def full_scenario_times(repeats: int = 1, duration: float = SCENARIO_DURATION) -
         walls, plants = [], []
         for _ in range(repeats):
             s = setup(parse_config(cfg))  # the loop alone is timed, not the set-up
-            ctrl = strategy_controller(s)
+            ctrl = strategy_controller(s.config, s.estimate, s.plant)
             physics = _time_steps(s.physics.simulator)
             t0 = time.perf_counter()
             run_episode(s, ctrl)

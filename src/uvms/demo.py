@@ -35,9 +35,9 @@ def _make_dir(out_dir) -> Path:
 def settle(out_dir="out/settle", duration: float = 30.0, progress: bool = True, verbose: bool = True) -> dict:
     """Simulate the UVMS settling in water with :class:`uvms.ZeroController`.
 
-    Writes ``settle.csv`` (columns of :meth:`uvms.Result.to_pandas`) and ``settle.png``
+    Writes ``settle.csv`` (columns of :meth:`uvms.TimeSeries.to_pandas`) and ``settle.png``
     (vehicle position, attitude and arm joint angles against time) into ``out_dir``, prints a
-    summary when ``verbose`` and returns it as a dict (with the :class:`uvms.Result` under
+    summary when ``verbose`` and returns it as a dict (with the :class:`uvms.TimeSeries` under
     ``"result"``, the file paths under ``"csv"`` and ``"png"``).
     """
     import uvms

@@ -21,7 +21,7 @@ from uvms.errors import UVMSError
 #: each extra and the top-level modules it installs (pyproject.toml's optional-dependencies)
 EXTRAS: dict[str, tuple[str, ...]] = {
     "viz": ("matplotlib", "mpl_toolkits", "cycler", "markdown", "pandas", "pyarrow"),  # figures, reports
-    "studies": ("pandas", "pyarrow"),  # tables: sweep, animate of a run folder, Result.to_pandas
+    "studies": ("pandas", "pyarrow"),  # tables: sweep, animate of a run folder, TimeSeries.to_pandas
     "urdf": ("xacro", "rospkg", "trimesh", "collada"),  # xacro, package paths, meshes, model-init
     "mcap": ("mcap", "mcap_ros2"),  # uvms run --mcap
     "gym": ("gymnasium", "cma"),  # uvms.envs, examples/train_cma.py

@@ -711,7 +711,7 @@ def _remove_empty_parents(folder: Path, root: Path) -> None:
 def write_csv(table, path: str | Path) -> Path:
     """A table as CSV: floats with the shortest repr that reads back exactly, NaN as an empty
     field, the header quoted, no index column. ``table`` is a DataFrame or a mapping of column
-    name to 1-D array (e.g. :meth:`uvms.Result.columns`): the same bytes either way. With pyarrow
+    name to 1-D array (e.g. :meth:`uvms.TimeSeries.columns`): the same bytes either way. With pyarrow
     installed its writer writes them (about 10x pandas' ``to_csv``); a mapping needs neither
     pandas nor pyarrow: without pyarrow :func:`csv_text` writes the same bytes."""
     path = Path(path)

@@ -48,12 +48,12 @@ class StrategyPolicy:
 
     def _build(self, config) -> None:
         from uvms.control.allocation import ThrusterActuation, thruster_set
-        from uvms.experiments.scenario import Setup, parse_config, strategy_controller
+        from uvms.scenario import parse_config, strategy_controller
 
         u = self.env
         cfg = parse_config({**config.model_dump(), **self.overrides})
         # the controller's own model for everything it knows (postures and limits are kinematic)
-        ctrl = strategy_controller(Setup(config=cfg, plant=u.estimate, estimate=u.estimate, task=None, physics=None))
+        ctrl = strategy_controller(cfg, u.estimate)
         self.thrusts = None
         if u.actuation.kind == "thrusters":
             est = thruster_set(u.estimate)

@@ -13,9 +13,9 @@ class KeepDepth(uvms.Task):
     tolerance_m = 0.5
 
     def initialize_episode(self, physics, rng):
-        from uvms.experiments.scenario import PushTask
+        from uvms.scenario import ReachAndPush
 
-        q0 = PushTask(self.config).initial_q(physics.model)
+        q0 = ReachAndPush(self.config).initial_q(physics.model)
         self.z0 = q0[2]
         physics.reset(q0)
 

@@ -304,7 +304,7 @@ def compile_notice(
     the command failed or was interrupted. Returns whether a kernel was cold."""
     import uvms.control.kernels  # noqa: F401
     import uvms.dynamics.kernels  # noqa: F401 -- importing compiles nothing; the first call does
-    import uvms.experiments.scenario  # noqa: F401 -- and the controllers' modules
+    import uvms.scenario  # noqa: F401 -- and the controllers' modules
 
     _announce_compilation()
     strategies = (("coupled", "decoupled") if warm else ()) if strategies is None else tuple(strategies)

@@ -1,7 +1,7 @@
 """``uvms feasible``: the largest contact force a strategy can hold at a goal.
 
 Prints the force, the posture and attitude that hold it and the limit that binds
-(uvms.experiments.feasibility, docs/scenario.md "Feasible force").
+(uvms.scenario.feasibility, docs/scenario.md "Feasible force").
 """
 
 from __future__ import annotations
@@ -67,7 +67,7 @@ def _check(name, values, positive=False):
 
 def cmd_feasible(args) -> int:
     from uvms.cli.common import check_model_arg
-    from uvms.experiments import feasibility as F
+    from uvms.scenario import feasibility as F
 
     _check("--goal", args.goal)
     _check("--normal", args.normal)

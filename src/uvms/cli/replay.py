@@ -118,7 +118,7 @@ def add_parser(sub) -> None:
 
 def expand_runs(items) -> list[Path]:
     """Prefixes as given; a folder expands to every run in it. Duplicates are an error."""
-    from uvms.experiments.hinsdale import find_runs
+    from uvms.recordings.hinsdale import find_runs
 
     out = []
     for s in items:

@@ -1,5 +1,5 @@
 """``uvms reproduce``: the paper's Table 1 and Figures 5-14 with a report: the experiments
-(uvms.experiments.reproduce.run_experiments), then their report (uvms.viz.report.write_report)."""
+(uvms.experiments.reproduce.run_experiments), then their report (uvms.experiments.report.write_report)."""
 
 from __future__ import annotations
 
@@ -33,7 +33,7 @@ def add_parser(sub) -> None:
     p.set_defaults(func=cmd_reproduce)
 
 
-#: what ``uvms reproduce`` writes beside its sweep store (uvms.experiments.reproduce, uvms.viz.report)
+#: what ``uvms reproduce`` writes beside its sweep store (uvms.experiments.reproduce, uvms.experiments.report)
 OUTPUTS = ("runs.csv", "table1.csv", "table1.md", "findings.json", "report.md", "report.html", "figures", "sensing")
 
 
@@ -101,8 +101,8 @@ def reproduce(
     ``report.md`` and ``report.html``, the runs, Table 1, the findings and the wall time."""
     import time
 
+    from uvms.experiments.report import write_report
     from uvms.experiments.reproduce import run_experiments
-    from uvms.viz.report import write_report
 
     t0 = time.perf_counter()
     res = run_experiments(out, workers=workers, scheduler=scheduler, quick=quick, progress=progress, force=force)

@@ -1,7 +1,7 @@
 """``uvms run``: one reach-and-push scenario, its summary, time series and (on request) figures.
 
 The scenario comes from flags, from ``--config scenario.yaml`` (the keys of
-``uvms.experiments.scenario.ScenarioConfig``, docs/scenario.md), or both: a flag given on the
+``uvms.scenario.ScenarioConfig``, docs/scenario.md), or both: a flag given on the
 command line overrides the file's key. Without ``--config`` (and without ``--task``),
 ``--strategy``, ``--goal``, ``--stiffness`` and ``--force`` are required.
 
@@ -22,16 +22,16 @@ uvms output is never written into. Exit status: 0 the summary says success, 1 a 
 ``--controller module:Name`` (or ``path/file.py:Name``) runs your own controller on the
 scenario's plant, contact and initial state: a class is instantiated as ``Name(model, task)``
 with the controller's estimated model (never the plant) and the
-:class:`uvms.control.task.ContactTask`; a function is used as ``f(meas) -> tau``
+:class:`uvms.control.task.ContactGoal`; a function is used as ``f(meas) -> tau``
 (docs/controllers.md). ``--task module:Name`` runs your own :class:`uvms.Task` subclass, built as
 ``Name(config)`` with the run's validated scenario (or ``Name()`` when its constructor takes no
-``config``), in place of the reach-and-push (:class:`uvms.experiments.scenario.PushTask`): its
+``config``), in place of the reach-and-push (:class:`uvms.scenario.ReachAndPush`): its
 objects, initial state, log columns, metrics, verdict and, unless --duration or the file gives
 one, its own ``duration``; a contact-free task without --strategy or --controller runs on a zero
 command (docs/tasks.md).
 
 The run is one episode (:class:`uvms.Episode`): this module parses, calls
-:func:`uvms.experiments.scenario.run_episode` and prints.
+:func:`uvms.scenario.run_episode` and prints.
 """
 
 from __future__ import annotations
@@ -226,7 +226,7 @@ def scenario_from_args(args):
             raise ConfigError(f"{', '.join(missing)}: required (or give a scenario file with --config)")
 
     from uvms.errors import format_validation_error
-    from uvms.experiments.scenario import ScenarioConfig, unused_keys
+    from uvms.scenario import ScenarioConfig, unused_keys
 
     data = {}
     if args.config is not None:  # (uvms.experiments.sweep, its reader, is imported only for a file)
@@ -448,7 +448,7 @@ def _run_in(folder, args, cfg, spec, task_spec, compile_notice, where=None) -> i
     # compile meanwhile, and the command waits for them at its end: uvms.cli.common.finish_warm_up)
     compile_notice(warm=True, wait_for=() if args.controller else (cfg.strategy,))
 
-    from uvms.experiments import scenario as S
+    from uvms import scenario as S
 
     task = getattr(args, "_task_object", None)
     zero = False
@@ -463,11 +463,11 @@ def _run_in(folder, args, cfg, spec, task_spec, compile_notice, where=None) -> i
         try:
             setup = S.setup(cfg, task)  # a goal inside the vehicle... before any output
             ctrl = (
-                _user_controller(args.controller, setup.estimate, S.contact_task(cfg))
+                _user_controller(args.controller, setup.estimate, S.contact_goal(cfg))
                 if args.controller
                 else _ZeroCommand(setup.plant.nv)
                 if zero
-                else S.strategy_controller(setup)
+                else S.strategy_controller(setup.config, setup.estimate, setup.plant)
             )
         except ConfigError:
             raise
@@ -517,7 +517,7 @@ def _run(cfg, setup, ctrl, label, quiet, animation=False):
     from tqdm import tqdm
 
     from uvms.cli.common import Prefetch
-    from uvms.experiments.scenario import run_episode
+    from uvms.scenario import run_episode
 
     # one process draws this bar: a thread lock rather than tqdm's default one, shared between
     # processes (its multiprocessing import and semaphore cost the command ~0.1 s)

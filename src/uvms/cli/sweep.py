@@ -101,8 +101,8 @@ def _run(args, spec, configs, out, run_sweep) -> int:
     if spec.runner == "scenario":  # F_des above the feasible force: one line each (or an error, strict_force)
         import warnings
 
-        from uvms.experiments.feasibility import FeasibilityWarning, check_sweep
-        from uvms.experiments.scenario import parse_config
+        from uvms.scenario import parse_config
+        from uvms.scenario.feasibility import FeasibilityWarning, check_sweep
 
         for msg in check_sweep([parse_config(c) for c in configs]):
             print(f"uvms sweep: warning: {msg}", file=sys.stderr)

@@ -1,5 +1,5 @@
 """``uvms tune SPEC``: tune a strategy's gains with Optuna (uvms.experiments.tune), then write
-``trials.csv``, ``best.yaml`` and ``report.md`` with its figures (uvms.viz.tune_report).
+``trials.csv``, ``best.yaml`` and ``report.md`` with its figures (uvms.experiments.tune_report).
 
 Exit status: 0 the study ran and its outputs are written, 2 a bad argument or specification,
 130 interrupted (the study and every finished run are kept in OUT/study; the same command
@@ -152,8 +152,8 @@ def _write_outputs(out: Path, spec_path, spec, res, wall) -> None:
     import yaml
 
     from uvms.experiments.tune import best_config
+    from uvms.experiments.tune_report import write_tune_report
     from uvms.files import atomic_write, atomic_write_text
-    from uvms.viz.tune_report import write_tune_report
 
     atomic_write_text(out / "spec.yaml", Path(spec_path).read_text())
     atomic_write(out / "trials.csv", lambda p: res["trials"].to_csv(p, index=False))

@@ -196,7 +196,7 @@ class ThrusterActuation:
     with a ``use_thrusters(thrusters, cutoff_hz)`` hook (decoupled: PILIM's lag bound) is given
     the ``estimate`` and ITS cut-off: controllers see their own estimated model, never the
     plant's. ``estimate`` defaults to ``thrusters`` (pass the estimated model's set,
-    ``thruster_set(est)``, as uvms.experiments.scenario does). Logged per tick: every thrust
+    ``thruster_set(est)``, as uvms.scenario does). Logged per tick: every thrust
     (``thrust_<name>``), the allocation residual's norm (``alloc_residual``: N and N m together),
     ``alloc_exact`` and the commanded generalised force (``cmd_X`` ... ``cmd_N``).
 

@@ -1,7 +1,7 @@
 """On-disk cache of the deterministic optimisations a run makes before it simulates.
 
 ``uvms run`` solves two SLSQP problems at start-up (the feasible force of
-uvms.experiments.feasibility and the coupled controller's capacity posture,
+uvms.scenario.feasibility and the coupled controller's capacity posture,
 uvms.control.capacity), ~1.7 s of a 4 s command. Their results depend only on their inputs, so
 they are kept in a per-user cache and reused:
 

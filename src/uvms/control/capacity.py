@@ -112,7 +112,7 @@ def max_contact_force(
     contact_radius : with ``vehicle_position`` given and the goal beyond the arm's reach from there
         (no start's inverse kinematics comes within ``REACH_TOL``), the end-effector touches the
         object's plane anywhere within this distance of the goal (m): the strategies start force
-        control within ``ContactTask.force_start_radius`` of it, and an arm that cannot reach the
+        control within ``ContactGoal.force_start_radius`` of it, and an arm that cannot reach the
         goal pushes where it stops, a few mm beside it. 0, or a goal within reach: at the goal.
     reserve : fraction of every actuator limit kept back, in [0, 1).
     joint_margin : the joints stay this far inside their position limits, rad.

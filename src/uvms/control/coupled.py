@@ -67,7 +67,7 @@ class CoupledController:
     Parameters
     ----------
     est_model : the controller's own (estimated) model.
-    task : :class:`uvms.control.task.ContactTask` (goal, normal, F_des, trajectory time).
+    task : :class:`uvms.control.task.ContactGoal` (goal, normal, F_des, trajectory time).
     gains : :class:`uvms.control.gains.Gains`.
     period : control period, s.
     normal_priority : ``"force"`` (ours) or ``"position"`` (the paper's literal law), see

@@ -158,7 +158,7 @@ class DecoupledController:
     Parameters
     ----------
     est_model : the controller's own (estimated) model.
-    task : :class:`uvms.control.task.ContactTask`.
+    task : :class:`uvms.control.task.ContactGoal`.
     gains : :class:`uvms.control.gains.Gains`.
     period : control period, s.
     threshold : task-decomposition threshold L, m (default: the arm's length).

@@ -1,7 +1,7 @@
 """What a controller computes from measurements with its own estimated model.
 
 Controllers never see the plant's model: they are given an estimate (by default the nominal
-model with documented parameter errors, see ``uvms.experiments.scenario.Mismatch``) and the
+model with documented parameter errors, see ``uvms.scenario.Mismatch``) and the
 sensor readings of :class:`uvms.sim.Measurement`.
 """
 

@@ -10,7 +10,7 @@ from uvms.rotations import unit_vector
 
 
 @dataclass(frozen=True)
-class ContactTask:
+class ContactGoal:
     """Reach ``goal_W`` along a cycloid, then push on the object with ``force_des``.
 
     The object is a plane through the goal whose normal ``normal_W`` points into it (world x by

@@ -151,7 +151,7 @@ def _model(model):
 
 def _default_dt(model) -> float:
     """The model's physics step of ``uvms run`` (its model file's scenario default, else 1 ms)."""
-    from uvms.experiments.scenario import model_defaults
+    from uvms.scenario import model_defaults
 
     return float(model_defaults(model.source_path).get("dt", 1e-3))
 
@@ -210,7 +210,7 @@ class UVMSEnv(gym.Env):
     mismatch : mapping, optional
         The estimated model handed to model-based policies (``env.estimate``): scale factors of
         :meth:`uvms.Model.perturbed`, default the paper's mismatch of ``uvms run``
-        (uvms.experiments.scenario.Mismatch).
+        (uvms.scenario.Mismatch).
     randomize : mapping or :class:`Randomization`, optional
     divergence_penalty : float
         Cost of the period in which the simulation diverged (the episode terminates); the periods
@@ -256,7 +256,7 @@ class UVMSEnv(gym.Env):
         from pydantic import ValidationError
 
         from uvms.errors import format_validation_error
-        from uvms.experiments.scenario import Mismatch
+        from uvms.scenario import Mismatch
 
         if not isinstance(task, Task):
             raise ConfigError(f"task: expected a uvms.Task, got {type(task).__name__}")
@@ -675,7 +675,7 @@ class UVMSEnv(gym.Env):
 
     # ------------------------------------------------------------------ record
     def result(self):
-        """The episode so far as a :class:`uvms.sim.Result` (control-rate samples: the state
+        """The episode so far as a :class:`uvms.sim.TimeSeries` (control-rate samples: the state
         at the start of each period and the command held over it)."""
         return self.episode.log()
 

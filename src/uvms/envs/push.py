@@ -1,4 +1,4 @@
-"""uvms/Push-v0: the paper's reach-and-push (uvms.experiments.scenario.PushTask) as an environment."""
+"""uvms/Push-v0: the paper's reach-and-push (uvms.scenario.ReachAndPush) as an environment."""
 
 from __future__ import annotations
 
@@ -18,8 +18,8 @@ from uvms.envs.tasks import (
     stacked,
     term_weights,
 )
-from uvms.experiments.scenario import NO_REFERENCE, PushTask, parse_config
 from uvms.model import DEFAULT_MODEL
+from uvms.scenario import NO_REFERENCE, ReachAndPush, parse_config
 
 
 @dataclass(frozen=True)
@@ -48,7 +48,7 @@ class PushBounds:
     effort: float = 10.0
 
 
-class Push(PushTask, OfState):
+class Push(ReachAndPush, OfState):
     """The reach-and-push of ``uvms run``: every scenario key (docs/scenario.md: ``goal``,
     ``stiffness``, ``force_des``, ``duration``, ``dt``, ``mismatch``, ``current_W``...) is a task
     option; its ``dt``, ``control_rate``, ``mismatch`` and ``current_W`` become the environment's.
@@ -93,14 +93,14 @@ class Push(PushTask, OfState):
         }
 
     def initialize_episode(self, physics, rng):
-        from uvms.experiments.scenario import contact_task
+        from uvms.scenario import contact_goal
 
         objects = physics.simulator.contact
         c = objects[0] if isinstance(objects, (tuple, list)) else objects
         cfg = self._nominal
         if tuple(c.point_W) != tuple(cfg.goal) or c.stiffness != cfg.stiffness:  # the randomisation moved it
             cfg = cfg.model_copy(update={"goal": tuple(c.point_W), "stiffness": float(c.stiffness)})
-        self.config, self.contact_task = cfg, contact_task(cfg)
+        self.config, self.contact_goal = cfg, contact_goal(cfg)
         self.goal = np.asarray(cfg.goal, dtype=float)
         self._cache = StateCache()
         self._tau = np.zeros(physics.model.nv)
@@ -115,7 +115,7 @@ class Push(PushTask, OfState):
 
     def _of_state(self, physics):
         """(p_WE, f_n, goal - p_WE, its norm, [f_n], log row) of this state (uvms.envs.tasks.OfState):
-        PushTask's columns with ``f_n`` positive when pushing, as the controllers log it."""
+        ReachAndPush's columns with ``f_n`` positive when pushing, as the controllers log it."""
         p = physics_ee_state(physics, velocity=False)[0]
         f_n = -float(self._n_W @ physics.f_W)
         error = self.goal - p
@@ -160,7 +160,7 @@ class Push(PushTask, OfState):
         object's force on the end-effector, hence the sign)."""
         return self._ee(physics)[1]
 
-    log = OfState.log  # (PushTask's comes first in the order of the bases)
+    log = OfState.log  # (ReachAndPush's comes first in the order of the bases)
 
     def get_reward(self, physics):
         w, b, (_, f_n, _, d) = self.weights, self.bounds, self._state(physics)[:4]

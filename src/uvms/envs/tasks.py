@@ -532,12 +532,12 @@ class JointReference:
 
     @classmethod
     def recording(cls, prefix, model) -> JointReference:
-        """The joint angles of a pool recording (uvms.experiments.hinsdale), as the replays fit
+        """The joint angles of a pool recording (uvms.recordings.hinsdale), as the replays fit
         them (uvms.experiments.replay.fit_joints: a smoothing spline within 0.25 deg RMS, held at
         its ends), from the start of its commanded trajectory (its metadata's start_time, else its
         first sample)."""
-        from uvms.experiments import hinsdale
-        from uvms.experiments.replay import fit_joints
+        from uvms.recordings import hinsdale
+        from uvms.recordings.joints import fit_joints
 
         run = hinsdale.read_run(prefix)
         fit = fit_joints(run, model.joint_names)

@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 
 from uvms.errors import ConfigError, SimulationError
-from uvms.sim.result import Recorder, Result
+from uvms.sim.result import Recorder, TimeSeries
 from uvms.sim.simulator import Measurement, Simulator, as_controller, checked_command, frozen
 from uvms.validate import configuration, vector
 
@@ -199,7 +199,7 @@ class Task:
     metrics, termination and the verdict. Override what you need; every default is documented.
 
     ``config`` is whatever the task is built from (``uvms run --task module:Class`` passes the
-    run's validated :class:`uvms.experiments.scenario.ScenarioConfig`)."""
+    run's validated :class:`uvms.scenario.ScenarioConfig`)."""
 
     #: Whether :meth:`log` is a function of the physics state alone (its time, ``q``, ``v`` and
     #: what the task set at :meth:`initialize_episode`), never of the last action: an environment
@@ -292,14 +292,14 @@ class StepOutcome:
 class EpisodeResult:
     """The outcome of :meth:`Episode.run` (python-control style): ``success`` and ``reasons`` (every
     failed criterion; empty on success), the task's metrics as attributes (``r.steady_force_n``)
-    and in ``metrics``, the log ``result`` (a :class:`uvms.sim.Result`), ``termination`` (the
+    and in ``metrics``, the log ``result`` (a :class:`uvms.sim.TimeSeries`), ``termination`` (the
     reasons the task ended the episode early, empty if it ran its duration), ``error`` (the
     :class:`uvms.SimulationError` that stopped the physics, else None) and ``wall_time_s``."""
 
     success: bool
     reasons: list[str]
     metrics: dict
-    result: Result | None
+    result: TimeSeries | None
     duration_s: float
     wall_time_s: float
     termination: list[str] = field(default_factory=list)
@@ -347,7 +347,7 @@ class EpisodeResult:
         return dumps(self.to_dict())
 
     def to_pandas(self):
-        """The log as a :class:`pandas.DataFrame` (columns: :class:`uvms.sim.Result`)."""
+        """The log as a :class:`pandas.DataFrame` (columns: :class:`uvms.sim.TimeSeries`)."""
         if self.result is None:
             raise ValueError("result: the episode recorded no samples")
         return self.result.to_pandas()
@@ -557,7 +557,7 @@ class Episode:
             self._termination = list(reasons)
         return tau, bool(terminated), list(reasons)
 
-    def log(self) -> Result:
+    def log(self) -> TimeSeries:
         """The log so far (rows at the control rate)."""
         if self._recorder is None:
             raise RuntimeError("Episode.log: call reset() first")
@@ -621,7 +621,7 @@ def simulate(
     q0=None,
     v0=None,
     progress: Callable[[float, float], None] | None = None,
-) -> Result:
+) -> TimeSeries:
     """The log of ``controller`` run for ``duration`` s from ``q0``, ``v0`` on ``simulator``: the
     episode ``Episode(simulator, StartAt(q0, v0), controller).run(duration)``'s log. A failure
     (a divergence, a bad command) raises its :class:`uvms.SimulationError`, the log up to it in the

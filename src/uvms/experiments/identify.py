@@ -54,9 +54,9 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from uvms.errors import ConfigError, SimulationError
-from uvms.experiments import hinsdale as H
 from uvms.experiments import replay as RP
 from uvms.experiments.replay import Pool
+from uvms.recordings import hinsdale as H
 
 __all__ = [
     "ParamSpec",

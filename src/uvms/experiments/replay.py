@@ -6,7 +6,7 @@ For one run (:func:`replay_run`):
    (:func:`scipy.interpolate.make_smoothing_spline`, penalty ``lam`` on the integrated squared
    second derivative): per joint the smoothest of ``lam`` = :data:`JOINT_SMOOTHING`,
    ``JOINT_SMOOTHING / 3``, ... (down to 1e-8 s^3) whose RMS misfit to the recording is at most
-   :data:`JOINT_FIT_TARGET_DEG`, half the 0.5 deg the issue allows
+   :data:`JOINT_FIT_TARGET_DEG`, half the 0.5 deg allowed
    (:data:`JOINT_FIT_LIMIT_DEG`). Positions, rates and accelerations come from the spline,
    held constant (rates and accelerations zero) outside the record; the jaw is fixed in the model.
 2. The vehicle starts from the mocap pose at the run's first sample and its velocity there,
@@ -30,12 +30,18 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
-from scipy.interpolate import make_smoothing_spline
 from scipy.spatial.transform import Rotation, Slerp
 
 import uvms
 from uvms.errors import ConfigError, SimulationError, plain
-from uvms.experiments import hinsdale as H
+from uvms.recordings import hinsdale as H
+from uvms.recordings.joints import (
+    JOINT_FIT_LIMIT_DEG,
+    JOINT_FIT_TARGET_DEG,
+    JOINT_SMOOTHING,
+    JointFit,
+    fit_joints,
+)
 
 __all__ = [
     "ReplayConfig",
@@ -58,9 +64,6 @@ __all__ = [
     "Pool",
 ]
 
-JOINT_SMOOTHING = 1.0e-4  # s^3, the smoothest spline tried (accelerations <= ~20 rad/s^2)
-JOINT_FIT_TARGET_DEG = 0.25  # RMS misfit aimed at per joint
-JOINT_FIT_LIMIT_DEG = 0.5  # the target: the recorded angles are reproduced to 0.5 deg RMS or better
 CHANNELS = ("roll", "pitch", "yaw", "x", "y", "z")
 
 
@@ -114,46 +117,6 @@ class ReplayConfig:
             except (TypeError, ValueError):
                 raise ConfigError(f"{where}: key '{k}': expected {want}, got {plain(v)}") from None
         return cls(**kw)
-
-
-# ---------------------------------------------------------------------- joints
-@dataclass(frozen=True)
-class JointFit:
-    """Smoothing-spline fit of the recorded joint angles, in the model's joint order."""
-
-    names: tuple[str, ...]
-    splines: tuple
-    t0: float
-    t1: float
-    rms_deg: np.ndarray  # (nj,) RMS of fit minus recording
-
-    def __call__(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(q, qd, qdd) at times ``t`` (n,), each (n, nj); held outside the record."""
-        t = np.asarray(t, dtype=float)
-        tc = np.clip(t, self.t0, self.t1)
-        inside = ((t >= self.t0) & (t <= self.t1))[:, None]
-        q = np.column_stack([s(tc) for s in self.splines])
-        qd = np.column_stack([s(tc, 1) for s in self.splines]) * inside
-        qdd = np.column_stack([s(tc, 2) for s in self.splines]) * inside
-        return q, qd, qdd
-
-
-def fit_joints(run: H.Run, joint_names, lam: float = JOINT_SMOOTHING) -> JointFit:
-    """Fit every model joint's recorded angle, on the recorder's clock (module docstring)."""
-    Q = run.joint_matrix(joint_names)
-    t = run.t_joint
-    splines, rms = [], []
-    for k in range(Q.shape[1]):
-        lk = lam
-        while True:
-            s = make_smoothing_spline(t, Q[:, k], lam=lk)
-            e = math.degrees(float(np.sqrt(np.mean((s(t) - Q[:, k]) ** 2))))
-            if e <= JOINT_FIT_TARGET_DEG or lk < 1e-8:
-                break
-            lk /= 3.0
-        splines.append(s)
-        rms.append(e)
-    return JointFit(tuple(joint_names), tuple(splines), float(t[0]), float(t[-1]), np.array(rms))
 
 
 _FITS: dict = {}
@@ -329,8 +292,8 @@ def recorded_vehicle_pose(run: H.Run, cfg: ReplayConfig) -> np.ndarray:
 def default_model() -> str:
     """The model of the recordings' rig: the built-in model whose file names the Hinsdale data set
     among its ``recordings`` (:func:`uvms.model.model.recording_model`)."""
-    from uvms.experiments.hinsdale import DATASET
     from uvms.model.model import recording_model
+    from uvms.recordings.hinsdale import DATASET
 
     return recording_model(DATASET)
 

@@ -379,8 +379,8 @@ def force_capacity(runs: pd.DataFrame) -> pd.DataFrame:
 
 def capacity_limits(strategy: str = "coupled") -> tuple[float, float]:
     """(feasible force with the default reserve, physical maximum) at the stiff case's goal, N."""
-    from uvms.experiments.feasibility import DEFAULT_RESERVE, feasible_force
     from uvms.model import load_model
+    from uvms.scenario.feasibility import DEFAULT_RESERVE, feasible_force
 
     m = load_model(DEFAULT_MODEL)
     return (
@@ -426,7 +426,7 @@ def force_capacity_lines(table: pd.DataFrame) -> list[str]:
 
 def failure_lines(runs: pd.DataFrame) -> list[str]:
     """Markdown lines flagging every run that failed or does not hold still (summary ``success``
-    and ``reason``, uvms.experiments.scenario.hold_metrics)."""
+    and ``reason``, uvms.scenario.hold_metrics)."""
     if "success" not in runs:
         return []
     ok = runs["success"].fillna(False).astype(bool)
@@ -511,7 +511,7 @@ def run_experiments(
     """Run the paper's experiments (one sweep of :func:`experiment_configs` into ``out/sweep``) and
     write their tables: ``runs.csv`` (a row per run), ``table1.csv``, ``table1.md`` and
     ``findings.json``. Returns ``dict(runs, table1, table1_md, findings)``; drawing them is
-    uvms.viz.report's (``uvms reproduce`` does both)."""
+    uvms.experiments.report's (``uvms reproduce`` does both)."""
     import json
     from pathlib import Path
 

@@ -165,7 +165,7 @@ def plot_study(df: pd.DataFrame, path) -> None:
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
 
-    from uvms.experiments.scenario import CRITERIA
+    from uvms.scenario import CRITERIA
 
     metrics = {
         "position_grms_m": "position GRMS (m)",

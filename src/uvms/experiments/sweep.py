@@ -3,7 +3,7 @@
 Specification (YAML, validated; an unknown key is an error)::
 
     name: gain-robustness          # required
-    runner: scenario               # "scenario" (default: uvms.experiments.scenario) or "settle"
+    runner: scenario               # "scenario" (default: uvms.scenario) or "settle"
     base:                          # the scenario every run starts from (ScenarioConfig keys)
       strategy: coupled
       goal: [2.0, 0.0, -2.0]
@@ -514,7 +514,7 @@ def run_key(config: dict) -> str:
 # ============================================================================ runners
 def _scenario_available() -> bool:
     try:
-        return importlib.util.find_spec("uvms.experiments.scenario") is not None
+        return importlib.util.find_spec("uvms.scenario") is not None
     except (ImportError, ValueError):
         return False
 
@@ -522,7 +522,7 @@ def _scenario_available() -> bool:
 def _validate_scenario(config: dict):
     if not _scenario_available():
         return None  # scenario layer not installed yet: nothing to validate against
-    from uvms.experiments.scenario import ScenarioConfig, unused_keys
+    from uvms.scenario import ScenarioConfig, unused_keys
 
     cfg = ScenarioConfig.model_validate(config)
     for key, why in unused_keys(cfg, strategy=False):  # a run that would ignore its own parameter
@@ -540,7 +540,7 @@ def _default_config(runner: str | Callable | None) -> dict | None:
 def _scenario_defaults() -> dict | None:
     if not _scenario_available():
         return None
-    from uvms.experiments.scenario import ScenarioConfig
+    from uvms.scenario import ScenarioConfig
 
     return ScenarioConfig().model_dump(mode="json")
 
@@ -551,7 +551,7 @@ def default_runner(config: dict):
     Returns ``(summary, timeseries)`` with ``summary = output.summary`` and the time series of
     ``output.result`` as a DataFrame.
     """
-    from uvms.experiments.scenario import ScenarioConfig, run_scenario
+    from uvms.scenario import ScenarioConfig, run_scenario
 
     cfg = config if isinstance(config, ScenarioConfig) else ScenarioConfig.model_validate(config)
     out = run_scenario(cfg)
@@ -1188,7 +1188,7 @@ def run_sweep(
     fn = resolve_runner(runner)
     if fn is default_runner and not _scenario_available():
         raise ConfigError(
-            "runner 'scenario' needs uvms.experiments.scenario, which is not available; "
+            "runner 'scenario' needs uvms.scenario, which is not available; "
             "use runner 'settle' or give a runner callable"
         )
     if workers is None:

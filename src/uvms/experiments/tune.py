@@ -53,7 +53,6 @@ from typing import Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, field_validator, model_validator
 
 from uvms.errors import ConfigError, format_validation_error
-from uvms.experiments.scenario import CRITERIA
 from uvms.experiments.sweep import (
     ParamPath,
     get_path,
@@ -63,6 +62,7 @@ from uvms.experiments.sweep import (
     set_path,
     validate_configs,
 )
+from uvms.scenario import CRITERIA
 
 __all__ = [
     "TuneSpec",
@@ -293,7 +293,7 @@ def _merge(a: dict, b: dict) -> dict:
 
 def _resolved(config: dict) -> dict:
     """The scenario with every default (its model's included), as JSON data."""
-    from uvms.experiments.scenario import parse_config
+    from uvms.scenario import parse_config
 
     return parse_config(config).model_dump(mode="json")
 

@@ -246,7 +246,7 @@ class DescriptionKeys(_Strict):
 # ---------------------------------------------------------------------- scenario block
 # What a scenario needs to know of this robot beyond its physics (docs/model-files.md, "Scenario"):
 # its postures, its hull for clearance and its defaults of the scenario keys. Kept apart from the
-# blocks above: the generic scenario code (uvms.experiments.scenario) names no robot.
+# blocks above: the generic scenario code (uvms.scenario) names no robot.
 
 
 class Hull(_Strict):
@@ -295,7 +295,7 @@ class ScenarioBlock(_Strict):
     the middle of every joint's range); ``working_posture``: the decoupled strategy's null-space
     posture (default: the capacity posture); ``hull``: the clearance envelope (default: none, no
     goal is refused for it); ``defaults``: scenario keys this robot changes when a scenario leaves
-    them out (validated with the scenario, ``uvms.experiments.scenario.ScenarioConfig``)."""
+    them out (validated with the scenario, ``uvms.scenario.ScenarioConfig``)."""
 
     stowed_posture: Sourced[tuple[float, ...]] | None = None
     working_posture: Sourced[tuple[float, ...]] | None = None

@@ -1,7 +1,7 @@
 """Simulation: fixed-step RK4 plant, sampled controllers, contact, logging."""
 
 from uvms.sim.contact import CylinderContact, PlaneContact, SphereContact
-from uvms.sim.result import Result
+from uvms.sim.result import TimeSeries
 from uvms.sim.simulator import Measurement, Simulator, ThrusterLag, ZeroController
 
 __all__ = [
@@ -12,5 +12,5 @@ __all__ = [
     "ThrusterLag",
     "Measurement",
     "ZeroController",
-    "Result",
+    "TimeSeries",
 ]

@@ -13,7 +13,7 @@ TAU_COLUMNS = ["X", "Y", "Z", "K", "M", "N"]
 
 
 @dataclass
-class Result:
+class TimeSeries:
     """Time series of a run. Columns of :meth:`to_pandas` (SI units):
 
     ``t``; vehicle pose ``x, y, z`` (p_WB, NED, m) and ``qx, qy, qz, qw``; ``roll, pitch, yaw``
@@ -71,7 +71,7 @@ class Result:
         """The time series as a :class:`pandas.DataFrame` (columns: see the class docstring)."""
         from uvms.extras import require
 
-        with require("studies", "Result.to_pandas"):
+        with require("studies", "TimeSeries.to_pandas"):
             import pandas as pd
 
         return pd.DataFrame(self.columns())
@@ -91,7 +91,7 @@ class Result:
 
 class Recorder:
     """Pre-allocated log of one run at the control rate: :meth:`record` a row per control tick,
-    :meth:`result` the :class:`Result` of the rows recorded so far."""
+    :meth:`result` the :class:`TimeSeries` of the rows recorded so far."""
 
     def __init__(self, model, n: int):
         self.model = model
@@ -121,9 +121,9 @@ class Recorder:
             arr[k] = val
         self.n = k + 1
 
-    def result(self, dt, control_rate) -> Result:
+    def result(self, dt, control_rate) -> TimeSeries:
         n = self.n
-        return Result(
+        return TimeSeries(
             model_name=self.model.name,
             joint_names=self.model.joint_names,
             t=self.t[:n],

@@ -622,7 +622,7 @@ def load_run(run_dir) -> tuple[object, dict]:
     """Read a run folder: ``(model, kwargs)`` for :func:`animation_data` / :func:`animation_html`.
 
     The folder holds ``timeseries.parquet`` or ``timeseries.csv`` (columns of
-    :class:`uvms.Result`: ``t, x, y, z, qx, qy, qz, qw, q_<joint>``; optional ``ee_*``, ``ref_*``,
+    :class:`uvms.TimeSeries`: ``t, x, y, z, qx, qy, qz, qw, q_<joint>``; optional ``ee_*``, ``ref_*``,
     ``fx, fy, fz``, ``f_n``) and ``config.json`` or ``summary.json`` naming the model (key ``model``; a scenario's
     configuration without it ran the default model, ``uvms.model.DEFAULT_MODEL``; any other folder
     without it is an error) and, for a contact scenario, ``goal`` and ``force_des``. An optional ``ghost.csv``
@@ -671,7 +671,7 @@ def load_run(run_dir) -> tuple[object, dict]:
         raise ConfigError(f"RUN_DIR: {d} has neither config.json nor summary.json (which model ran?)")
     model_name = cfg.get("model")
     if model_name is None and "strategy" in cfg:  # a scenario (a sweep's run): one without the key runs
-        model_name = DEFAULT_MODEL  # the default model (uvms.experiments.scenario.ScenarioConfig.model)
+        model_name = DEFAULT_MODEL  # the default model (uvms.scenario.ScenarioConfig.model)
     if not isinstance(model_name, str) or not model_name:
         raise ConfigError(
             f"RUN_DIR: {d}: its config.json and summary.json name no model (key 'model'); "
@@ -703,8 +703,8 @@ def load_run(run_dir) -> tuple[object, dict]:
 
 def run_kwargs(df, config: dict, model, where: str = "timeseries") -> dict:
     """Keyword arguments of :func:`animation_data` / :func:`animation_html` for the time series
-    ``df`` of a run (columns of :class:`uvms.Result`: a DataFrame, or a mapping of column name to
-    1-D array such as :meth:`uvms.Result.columns`) of ``model`` with scenario ``config``
+    ``df`` of a run (columns of :class:`uvms.TimeSeries`: a DataFrame, or a mapping of column name to
+    1-D array such as :meth:`uvms.TimeSeries.columns`) of ``model`` with scenario ``config``
     (``goal``, ``force_des``, ``strategy``, ``stiffness`` are used where present). A run that
     diverged is drawn up to its last finite sample. ``where`` names the data in errors."""
     cfg = config or {}
@@ -760,9 +760,9 @@ def run_kwargs(df, config: dict, model, where: str = "timeseries") -> dict:
         if "f_n" in col:
             kw["overlay"] = _default_overlay(q, col["f_n"], "normal force")
     if cfg.get("goal") is not None:
-        from uvms.control.task import ContactTask
+        from uvms.control.task import ContactGoal
 
-        normal = cfg.get("normal_W") or ContactTask.__dataclass_fields__["normal_W"].default
+        normal = cfg.get("normal_W") or ContactGoal.__dataclass_fields__["normal_W"].default
         kw["plane"] = (cfg["goal"], normal)
     parts = [
         model.name,

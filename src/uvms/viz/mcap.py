@@ -378,7 +378,7 @@ class _Out:
 
 
 def write_mcap(path, model, result, sensing=None) -> Path:
-    """Write ``result`` (a uvms.sim.Result of ``model``) to ``path`` as MCAP; with ``sensing``
+    """Write ``result`` (a uvms.sim.TimeSeries of ``model``) to ``path`` as MCAP; with ``sensing``
     (the run's uvms.sensing.Sensing), its readings and the estimates too. Messages are written in
     order of their log time (their arrival). :func:`write_bag` also writes rosbag2's
     ``metadata.yaml``."""
@@ -607,11 +607,11 @@ def scenario_mcap_runner(config: dict):
     :func:`write_bag` writes it for ``uvms run --mcap``."""
     import tempfile
 
-    from uvms.experiments.scenario import ScenarioConfig, run_episode, setup, strategy_controller
+    from uvms.scenario import ScenarioConfig, run_episode, setup, strategy_controller
 
     cfg = config if isinstance(config, ScenarioConfig) else ScenarioConfig.model_validate(config)
     s = setup(cfg)
-    ep = run_episode(s, strategy_controller(s))
+    ep = run_episode(s, strategy_controller(s.config, s.estimate, s.plant))
     summary, result = ep.to_dict(), ep.result
     if result is None:
         return summary, None

@@ -1,7 +1,7 @@
 """Figures of simulation runs and of the paper reproduction (Barbalata et al. 2018).
 
 Every function takes plain data, one :class:`pandas.DataFrame` per run with the columns of
-:meth:`uvms.Result.to_pandas` (plus the optional controller columns ``ref_x, ref_y, ref_z,
+:meth:`uvms.TimeSeries.to_pandas` (plus the optional controller columns ``ref_x, ref_y, ref_z,
 f_n, f_des, force_active, phase``), and a small metadata dict; it returns a
 :class:`matplotlib.figure.Figure` and, when ``path`` is given, also writes it as a PNG.
 Nothing here depends on the controllers or the experiments: presentation depends on data only.

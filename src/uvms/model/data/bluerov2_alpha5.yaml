@@ -23,7 +23,7 @@
 name: bluerov2-alpha5
 urdf: bluerov2_alpha5.urdf
 end_effector_frame: r5m_jaw
-recordings: {value: [hinsdale-2023], source: "the pool trials of this rig at the O.H. Hinsdale Wave Research Laboratory, August 2023 (hkolano/UVMS-SysID-with-EAs, data/hinsdale-data-2023, MIT licence; read by uvms.experiments.hinsdale)"}
+recordings: {value: [hinsdale-2023], source: "the pool trials of this rig at the O.H. Hinsdale Wave Research Laboratory, August 2023 (hkolano/UVMS-SysID-with-EAs, data/hinsdale-data-2023, MIT licence; read by uvms.recordings.hinsdale)"}
 environment:
   gravity: {value: 9.81, source: "standard gravity, as in the source (ConstMagicNums.jl)"}
   water_density: {value: 997.0, source: "source (ConstMagicNums.jl): fresh water of the Hinsdale tank"}

@@ -51,7 +51,7 @@ from uvms.errors import ConfigError
 from uvms.extras import require
 from uvms.files import read_text, read_yaml
 
-with require("studies", "uvms.experiments.hinsdale"):
+with require("studies", "uvms.recordings.hinsdale"):
     import pandas as pd
 
 __all__ = [

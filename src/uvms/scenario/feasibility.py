@@ -95,6 +95,7 @@ def feasible_force(
     goal_W,
     normal_W=(1.0, 0.0, 0.0),
     strategy: str = "coupled",
+    *,
     reserve: float = DEFAULT_RESERVE,
     threshold: float | None = None,
     trajectory_time: float = 60.0,
@@ -207,7 +208,10 @@ def scenario_feasible_force(cfg, model=None) -> Capacity:
         _MEMO[key] = feasible_force(
             model,
             *key[1:4],
-            *key[4:8],
+            reserve=key[4],
+            threshold=key[5],
+            trajectory_time=key[6],
+            stop_decel=key[7],
             thrusters=cfg.thrusters,
             force_start_radius=cfg.force_start_radius,
             failed_thrusters=key[-1],
@@ -264,7 +268,7 @@ def describe(cap: Capacity, strategy: str, physical: Capacity | None = None) -> 
 def check_sweep(configs) -> list[str]:
     """The F_des check of a sweep, before it runs: one line per distinct (model, strategy, goal,
     F_des) above the feasible force; a configuration with ``strict_force`` raises ConfigError.
-    ``configs``: validated scenario configurations (``uvms.experiments.scenario.parse_config`` of
+    ``configs``: validated scenario configurations (``uvms.scenario.parse_config`` of
     ``uvms.experiments.sweep.expand``'s dicts; this module is below the scenario's and does not
     import it)."""
     seen, msgs = set(), []

@@ -13,7 +13,7 @@ from uvms.experiments import reproduce as R
 from uvms.extras import require
 from uvms.model import DEFAULT_MODEL
 
-with require("viz", "uvms.viz.report"):
+with require("viz", "uvms.experiments.report"):
     import pandas as pd
 
 
