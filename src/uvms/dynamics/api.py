@@ -210,22 +210,28 @@ def kinetic_energy(model, data, q, v) -> float:
     return e
 
 
-def simulate_prescribed(model, data, q0, v0, dt: float, qj, qdj, qddj, max_speed: float = 1e3):
+def simulate_prescribed(model, data, q0, v0, dt: float, qj, qdj, qddj, *, max_speed: float = 1e3, tether=None):
     """The vehicle moving freely while the joints follow a prescribed trajectory.
 
     The joints' positions ``qj``, rates ``qdj`` and accelerations ``qddj`` are sampled every
     ``dt / 2`` (arrays (2 n + 1, nj)); the vehicle, unactuated, moves under the coupled
     dynamics (hybrid forward dynamics in the compiled ABA), integrated by RK4 with step ``dt``
     from the vehicle state of ``q0`` (nq) and ``v0`` (nv; their joint entries are taken from
-    the first samples). Returns ``(q, v)``: (n + 1, nq) and (n + 1, nv), every ``dt``.
+    the first samples). ``tether``: a :class:`uvms.dynamics.tether.Tether` whose wrench acts on
+    the vehicle (held over each step: the module's docstring), or None. Returns ``(q, v)``:
+    (n + 1, nq) and (n + 1, nv), every ``dt``.
 
     Raises ValueError naming the argument for bad inputs, and ``uvms.SimulationError`` when
     the state becomes non-finite or faster than ``max_speed``.
     """
+    from uvms.dynamics.tether import NO_TETHER, Tether
+
     _check(model, data)
     model.require_dynamics("simulate_prescribed")
     if not (np.isfinite(dt) and dt > 0):
         raise ValueError(f"dt: expected a positive step in s, got {plain(dt)}")
+    if tether is not None and not isinstance(tether, Tether):
+        raise TypeError(f"tether: expected a uvms.dynamics.tether.Tether or None, got {type(tether).__name__}")
     qj = np.asarray(qj, dtype=float)
     if qj.ndim != 2 or qj.shape[1] != model.nj or qj.shape[0] < 3 or qj.shape[0] % 2 != 1:
         raise ValueError(f"qj: expected an array (2 n + 1, {model.nj}) with n >= 1, got shape {qj.shape}")
@@ -237,7 +243,9 @@ def simulate_prescribed(model, data, q0, v0, dt: float, qj, qdj, qddj, max_speed
     n = (qj.shape[0] - 1) // 2
     q_out = np.zeros((n + 1, model.nq))
     v_out = np.zeros((n + 1, model.nv))
-    code = K.rk4_prescribed(data.P, data.W, q, v, qj, qdj, qddj, float(dt), n, q_out, v_out, float(max_speed))
+    joints = K.PrescribedJoints(qj, qdj, qddj)
+    tk = NO_TETHER if tether is None else tether.kernel()
+    code = K.rk4_prescribed(data.P, data.W, (q, v), joints, (q_out, v_out), tk, float(dt), float(max_speed))
     if code != 0:
         from uvms.errors import SimulationError
 

@@ -49,6 +49,7 @@ and tuples are inlined by LLVM where it pays. Inlining ``_aba`` itself made it s
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit, prange
@@ -56,6 +57,7 @@ from numba.extending import overload
 
 from uvms.compilation import pause_gc_while_compiling
 from uvms.dynamics.fastcall import NO_REFCOUNT
+from uvms.dynamics.tether import tether_wrench
 
 pause_gc_while_compiling()  # the garbage collector rests while a kernel here compiles
 
@@ -1801,17 +1803,31 @@ def rk4_batch(P, Ws, C, q, v, tau_cmd, dt, nsteps, f_contact_out, max_speed, rc_
         rc_out[i] = rk4_steps(P, Ws[i], C[i], q[i], v[i], tau_cmd[i], dt, nsteps, f, max_speed)
 
 
+class PrescribedJoints(NamedTuple):
+    """The joints' positions, rates and accelerations, (2 nsteps + 1, nj) each, every dt / 2."""
+
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+
+
 @njit(fastmath=_FAST, cache=_CACHE, **_RC)
-def rk4_prescribed(P, W, q, v, qj, qdj, qddj, dt, nsteps, q_out, v_out, max_speed):
+def rk4_prescribed(P, W, state, joints, out, tether, dt, max_speed):
     """Vehicle motion with prescribed joints: RK4 on the vehicle's state, joints from samples.
 
-    ``qj``, ``qdj``, ``qddj`` (2 nsteps + 1, nj) sample the joints' positions, rates and
+    ``joints`` (:class:`PrescribedJoints`) samples the joints' positions, rates and
     accelerations every dt / 2, so that the RK4 stages of step k read rows 2k, 2k + 1, 2k + 2.
     The vehicle is unactuated (no thrust) and moves under the coupled dynamics (``_aba`` with
-    ``prescribed``). ``q``, ``v`` hold the initial state (their joint entries are overwritten
-    from row 0); ``q_out`` (nsteps + 1, nq) and ``v_out`` (nsteps + 1, nv) receive the states
-    every dt. Returns 0, or as ``rk4_steps`` 1 + k / -(1 + k) for a failure at step k.
+    ``prescribed``). ``state = (q, v)`` holds the initial state (their joint entries are overwritten
+    from row 0); ``out = (q_out, v_out)``, (nsteps + 1, nq) and (nsteps + 1, nv), receive the states
+    every dt. ``tether`` (:class:`uvms.dynamics.tether.TetherKernel`; ``enabled`` 0: none) adds its
+    wrench to the vehicle's generalised force, computed at the start of each step and held over
+    its four stages. Returns 0, or as ``rk4_steps`` 1 + k / -(1 + k) for a failure at step k.
     """
+    q, v = state
+    qj, qdj, qddj = joints
+    q_out, v_out = out
+    nsteps = q_out.shape[0] - 1
     rkq, rkv, scr = W.rkq, W.rkv, W.scr
     nq = q.shape[0]
     nv = v.shape[0]
@@ -1836,6 +1852,7 @@ def rk4_prescribed(P, W, q, v, qj, qdj, qddj, dt, nsteps, q_out, v_out, max_spee
         v_out[0, k] = v[k]
     for step in range(nsteps):
         ok = True
+        tether_wrench(tether, q, v, tau0)  # zero-order hold over the step
         for k in range(7):
             qs[k] = q[k]
         for k in range(6):
