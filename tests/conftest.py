@@ -81,18 +81,20 @@ def rand_state():
     return make
 
 
-def reference_prescribed(model, data, q0, v0, dt, qj, qdj, qddj):
+def reference_prescribed(model, data, q0, v0, dt, qj, qdj, qddj, *, wrench=None):
     """Test oracle of ``uvms.simulate_prescribed``: RK4 on the vehicle written on the public API,
-    M_vv a_v = -(M_vj qdd_j + b_v), joints from the samples (every dt / 2)."""
+    M_vv a_v = w - (M_vj qdd_j + b_v), joints from the samples (every dt / 2); ``w`` the vehicle
+    wrench ``wrench(q, v)`` (6) at each step's start, held over the step (default none)."""
     n = (qj.shape[0] - 1) // 2
     q, v = q0.copy(), v0.copy()
+    w_step = np.zeros(6)
 
     def deriv(qv, vv, g):
         qs, vs = qv.copy(), vv.copy()
         qs[7:], vs[6:] = qj[g], qdj[g]
         M = uvms.mass_matrix(model, data, qs)
         b = uvms.bias_forces(model, data, qs, vs)
-        av = np.linalg.solve(M[:6, :6], -(M[:6, 6:] @ qddj[g] + b[:6]))
+        av = np.linalg.solve(M[:6, :6], w_step - (M[:6, 6:] @ qddj[g] + b[:6]))
         R = uvms.body_poses(model, data, qs)[0][0]
         x, y, z, w = qs[3:7]
         wx, wy, wz = vs[3:6]
@@ -115,6 +117,8 @@ def reference_prescribed(model, data, q0, v0, dt, qj, qdj, qddj):
     out_q[0], out_v[0] = q.copy(), v.copy()
     for k in range(n):
         g0, g1, g2 = 2 * k, 2 * k + 1, 2 * k + 2
+        if wrench is not None:
+            w_step[:] = wrench(q, v)
         k1 = deriv(q, v, g0)
         q2, v2 = q.copy(), v.copy()
         q2[:7] += 0.5 * dt * k1[0]

@@ -39,6 +39,7 @@ from uvms.experiments import hinsdale as H
 
 __all__ = [
     "ReplayConfig",
+    "TetherConfig",
     "JointFit",
     "fit_joints",
     "initial_state",
@@ -65,6 +66,88 @@ CHANNELS = ("roll", "pitch", "yaw", "x", "y", "z")
 
 
 @dataclass(frozen=True)
+class TetherConfig:
+    """A tether from a fixed point to the vehicle (:mod:`uvms.dynamics.tether`), as a replay sets it.
+
+    ``anchor``: the fixed end, m, world frame (NED: z down); with ``anchor_relative`` (default) from
+    the attachment point's position at the run's first sample, else absolute. ``attach``: the
+    attachment point in the vehicle frame (FRD), m. ``length`` m, ``weight`` the wet weight per
+    metre (N/m, > 0 sinks), ``diameter`` m and the drag coefficients across and along the cable,
+    ``axial_stiffness`` (EA, N) once it is stretched."""
+
+    length: float
+    anchor: tuple[float, float, float]
+    attach: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    anchor_relative: bool = True
+    weight: float = 0.0
+    diameter: float = 0.0076
+    cd_normal: float = 1.2
+    cd_tangential: float = 0.01
+    axial_stiffness: float = 1.0e5
+
+    def tether(self, p_WE0, water_density: float):
+        """The :class:`uvms.dynamics.tether.Tether` of a run whose attachment point starts at ``p_WE0``."""
+        from uvms.dynamics.tether import Tether
+
+        a = np.asarray(self.anchor, dtype=float)
+        if self.anchor_relative:
+            a = a + np.asarray(p_WE0, dtype=float)
+        try:
+            return Tether(
+                anchor_W=(float(a[0]), float(a[1]), float(a[2])),
+                r_B=self.attach,
+                length=self.length,
+                weight=self.weight,
+                diameter=self.diameter,
+                cd_normal=self.cd_normal,
+                cd_tangential=self.cd_tangential,
+                axial_stiffness=self.axial_stiffness,
+                water_density=float(water_density),
+            )
+        except ValueError as exc:
+            raise ConfigError(f"tether: {exc}") from None
+
+    def as_dict(self) -> dict:
+        return {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(self).items()}
+
+    @classmethod
+    def from_dict(cls, d, where: str = "tether") -> TetherConfig:
+        if not isinstance(d, dict):
+            raise ConfigError(f"{where}: expected a mapping, got {plain(d)}")
+        fields = cls.__dataclass_fields__
+        unknown = set(d) - set(fields)
+        if unknown:
+            raise ConfigError(f"{where}: unknown key(s) {sorted(unknown)}; expected {sorted(fields)}")
+        missing = [k for k in ("length", "anchor") if k not in d]
+        if missing:
+            raise ConfigError(f"{where}: missing key(s) {missing}")
+        kw: dict = {}
+        for k, v in d.items():
+            if k == "anchor_relative":
+                if not isinstance(v, bool):
+                    raise ConfigError(f"{where}: key 'anchor_relative': expected true or false, got {plain(v)}")
+                kw[k] = v
+                continue
+            vec = k in ("anchor", "attach")
+            want = "a list of 3 numbers" if vec else "a number"
+            if v is None or isinstance(v, (bool, str)):
+                raise ConfigError(f"{where}: key '{k}': expected {want}, got {'nothing' if v is None else plain(v)}")
+            try:
+                x = tuple(float(e) for e in v) if vec else float(v)
+            except (TypeError, ValueError):
+                raise ConfigError(f"{where}: key '{k}': expected {want}, got {plain(v)}") from None
+            if (vec and (len(x) != 3 or not all(map(math.isfinite, x)))) or (not vec and not math.isfinite(x)):
+                raise ConfigError(f"{where}: key '{k}': expected {want}, finite, got {plain(v)}")
+            kw[k] = x
+        if not kw["length"] > 0:
+            raise ConfigError(f"{where}: key 'length': expected a positive length in m, got {plain(kw['length'])}")
+        for k in ("diameter", "cd_normal", "cd_tangential", "axial_stiffness"):
+            if k in kw and kw[k] < 0:
+                raise ConfigError(f"{where}: key '{k}': expected a number >= 0, got {plain(kw[k])}")
+        return cls(**kw)
+
+
+@dataclass(frozen=True)
 class ReplayConfig:
     """Named replay parameters (not properties of the robot model)."""
 
@@ -74,6 +157,7 @@ class ReplayConfig:
     clock_offset: float = 0.0  # s, added to the joint recorder's time stamps (joint time = mocap time - offset)
     joint_smoothing: float = JOINT_SMOOTHING
     velocity_window: float = 0.5  # s of mocap fitted for the initial velocity
+    tether: TetherConfig | None = None  # a tether on the vehicle (:class:`TetherConfig`); None: none
 
     def __post_init__(self):
         if not (math.isfinite(self.dt) and 0.0 < self.dt <= 0.1):
@@ -97,15 +181,22 @@ class ReplayConfig:
 
     def as_dict(self) -> dict:
         d = asdict(self)
-        return {k: (list(v) if isinstance(v, tuple) else v) for k, v in d.items()}
+        d.pop("tether")
+        out = {k: (list(v) if isinstance(v, tuple) else v) for k, v in d.items()}
+        if self.tether is not None:  # absent when off: the files of a replay without one are as they were
+            out["tether"] = self.tether.as_dict()
+        return out
 
     @classmethod
     def from_dict(cls, d: dict, where: str = "replay") -> ReplayConfig:
         unknown = set(d) - set(cls.__dataclass_fields__)
         if unknown:
             raise ConfigError(f"{where}: unknown key(s) {sorted(unknown)}; expected {sorted(cls.__dataclass_fields__)}")
-        kw = {}
+        kw: dict = {}
         for k, v in d.items():
+            if k == "tether":
+                kw[k] = None if v is None else TetherConfig.from_dict(v, f"{where}: key 'tether'")
+                continue
             want = "a list of 3 numbers" if k in ("p_BM", "rpy_BM") else "a number"
             if v is None or isinstance(v, bool) or isinstance(v, str):
                 raise ConfigError(f"{where}: key '{k}': expected {want}, got {'nothing' if v is None else plain(v)}")
@@ -236,7 +327,12 @@ def replay_run(
     p_WB, quat_WB, v_B, omega_B = initial_state(run, cfg)
     q0 = np.concatenate([p_WB, quat_WB, qj[0]])
     v0 = np.concatenate([v_B, omega_B, qdj[0]])
-    q, v = dynamics(model, data, q0, v0, cfg.dt, qj, qdj, qddj)
+    if cfg.tether is None:
+        q, v = dynamics(model, data, q0, v0, cfg.dt, qj, qdj, qddj)
+    else:
+        R_WB0 = Rotation.from_quat(quat_WB).as_matrix()
+        tether = cfg.tether.tether(p_WB + R_WB0 @ np.asarray(cfg.tether.attach), model.water_density)
+        q, v = dynamics(model, data, q0, v0, cfg.dt, qj, qdj, qddj, tether=tether)
     t_sim = ts[::2]
     # mocap body pose at the mocap stamps
     tq = run.t if at is None else run.t[at]
