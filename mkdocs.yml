@@ -79,6 +79,7 @@ nav:
       - "Controllers: measurements": design/2026-12-25-controllers.md
       - "Planned trajectories: measurements": design/2026-12-25-planned-trajectories.md
       - "Speed: measurements": design/2026-12-25-speed.md
+      - "A tether on the pool rig": design/2026-12-25-tether.md
   - Results:
       - The reproduction: results/report.md
       - Table 1: results/table1.md
