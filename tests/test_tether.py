@@ -213,3 +213,21 @@ def test_identify_sees_the_tether():
         th[j] += h
         g = (residual(th) - r0) / h
         assert np.isfinite(g).all() and np.abs(g).max() > 1e-3
+
+
+@pytest.mark.parametrize(
+    "tether, expect",
+    [
+        ("{length: 3, anchor: [0, 0]}", "key 'tether': key 'anchor'"),
+        ("{length: 0, anchor: [0, 0, 0]}", "key 'tether': key 'length'"),
+        ("[3]", "key 'tether': expected a mapping"),
+    ],
+)
+def test_replay_cli_bad_tether_one_line(tmp_path, capsys, tether, expect):
+    from uvms.cli import main
+
+    cfg = tmp_path / "replay.yaml"
+    cfg.write_text(f"tether: {tether}\n")
+    rc = main(["replay", str(EXCERPT), "--no-progress", "--out", str(tmp_path / "o"), "--replay-config", str(cfg)])
+    err = capsys.readouterr().err.strip()
+    assert rc == 2 and len(err.splitlines()) == 1 and expect in err, err

@@ -15,7 +15,9 @@ For one run (:func:`replay_run`):
    ``T_BM = (p_BM, rpy_BM)``, is a replay parameter (identified by ``uvms identify``).
 3. The vehicle's motion is integrated with RK4 (step ``dt``) under the model's dynamics with
    the thrusters off and the joints prescribed (the compiled
-   :func:`uvms.dynamics.simulate_prescribed`).
+   :func:`uvms.dynamics.simulate_prescribed`); with :attr:`ReplayConfig.tether`, a tether
+   (:mod:`uvms.dynamics.tether`) pulls on the vehicle (off by default, and in :data:`RIG`: fitted
+   to the 49 runs it did not improve the held-out errors, docs/design/2026-12-25-tether.md).
 4. The simulated pose of M is sampled at every mocap time stamp (linear in position, slerp in
    attitude between RK4 steps) and compared with the mocap: RMSE of roll, pitch, yaw (deg,
    ZYX Euler as in the mocap file) and of x, y, z (m), over the samples the reader trusted,
