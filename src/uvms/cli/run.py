@@ -62,6 +62,7 @@ FLAGS = {
     "sensors": "sensors",
     "sensor_noise_scale": "sensor_noise_scale",
     "sensor_latency": "sensor_latency_s",
+    "contact_navigation": "contact_navigation",
     "friction": "friction",
     "waves": "waves",
     "surface_z": "surface_z",
@@ -187,6 +188,14 @@ def add_parser(sub) -> None:
         type=T.nonnegative_float,
         default=None,
         help="every sensor's latency, s (default: the model file's)",
+    )
+    r.add_argument(
+        "--contact-navigation",
+        dest="contact_navigation",
+        action="store_true",
+        default=None,
+        help="with --sensors nominal: the arm as a navigation sensor while the end-effector sticks to "
+        "the object (docs/sensing.md)",
     )
     r.add_argument(
         "--mcap",

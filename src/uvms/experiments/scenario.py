@@ -231,6 +231,11 @@ class ScenarioConfig(BaseModel):
         "(the model file's sensors.dvl dropout_rate_per_s, dropout_mean_s, spike_rate_per_s, "
         "spike_mps; docs/sensing.md); false: the DVL fails only where its beams find no bottom",
     )
+    contact_navigation: bool = Field(
+        False,
+        description="with sensors: the arm as a navigation sensor while the end-effector sticks to the object "
+        "(entered and released from the wrist force; the model file's sensors.contact; docs/sensing.md)",
+    )
     failed_thrusters: tuple[str, ...] | dict[str, float] | tuple[dict[str, float | str], ...] = Field(
         (),
         description="thrusters that fail (names from the model file's actuation.thrusters; needs "
@@ -296,6 +301,8 @@ class ScenarioConfig(BaseModel):
                 data.pop("trajectory", None)
             if not self.dvl_faults:
                 data.pop("dvl_faults", None)
+            if not self.contact_navigation:
+                data.pop("contact_navigation", None)
             if not self.failed_thrusters:
                 data.pop("failed_thrusters", None)
         # the sea's keys at their defaults, likewise: still water under the default surface
@@ -449,6 +456,10 @@ def _sensing(cfg: ScenarioConfig, plant, est, task):
     from uvms.sensing import NavTuning, Sensing
 
     planes = [(c.point_W, c.normal_W) for c in task.contacts(plant) if isinstance(c, PlaneContact)]
+    if cfg.contact_navigation and getattr(est.sensors, "contact", None) is None:
+        raise ConfigError(
+            f"key 'contact_navigation': model {est.name!r} has no sensors.contact block in its model file (docs/sensing.md)"
+        )
     try:
         return Sensing(
             plant,
@@ -460,6 +471,7 @@ def _sensing(cfg: ScenarioConfig, plant, est, task):
             planes=planes,
             tuning=NavTuning(joint_rates=cfg.sensor_joint_rates == "drives"),
             faults=cfg.dvl_faults,
+            contact_normal_W=contact_task(cfg).normal_W if cfg.contact_navigation else None,
         )
     except ValueError as exc:  # faults asked of a model file without the DVL's fault figures
         raise ConfigError(f"key 'dvl_faults': {exc}") from None
@@ -485,6 +497,7 @@ SENSOR_KEYS = {
     "sensor_joint_rates": "drives",
     "odometry_hold": True,
     "dvl_faults": False,
+    "contact_navigation": False,
 }
 #: scenario keys only the built-in strategies' controllers use (not a user's ``--controller``)
 BUILT_IN_KEYS = {"normal_priority": "force", "working_posture": None, "thrusters": False, "failed_thrusters": ()}

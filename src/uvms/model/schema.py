@@ -457,6 +457,47 @@ class NavigationBlock(_Strict):
         return self
 
 
+class ContactAidBlock(_Strict):
+    """The arm as a navigation sensor (docs/sensing.md, "Contact-aided navigation"): while the
+    end-effector sticks to a fixed object, the encoders and the attitude give the vehicle's
+    position relative to the contact point. The figures of the measurement's noise beyond the
+    encoders' own resolution, and of the stick detector that enters and releases it from the
+    wrist force and the end-effector's estimated speed. Used only with ``contact_navigation``."""
+
+    kinematic_sigma_m: Sourced[float] = Field(
+        description="the arm's forward kinematics' error per axis beyond the encoders' resolution "
+        "(calibration, links bending under the push), m"
+    )
+    point_random_walk_m_sqrt_s: Sourced[float] = Field(
+        description="random walk of the contact point while stuck (the tangential spring's deflection changing), m/sqrt(s)"
+    )
+    stick_force_n: Sourced[float] = Field(description="the normal force above which a contact may stick, N")
+    release_force_n: Sourced[float] = Field(description="the normal force below which the contact is lost (lift-off), N")
+    stick_ratio: Sourced[float] = Field(description="tangential over normal force below which the contact may stick")
+    slip_ratio: Sourced[float] = Field(description="tangential over normal force above which the contact slips")
+    max_force_rate_n_s: Sourced[float] = Field(description="the normal force's rate above which it may not stick, N/s")
+    max_speed_mps: Sourced[float] = Field(
+        description="the end-effector's estimated speed above which it may not stick, and its tangential speed "
+        "above which a stuck contact slips, m/s"
+    )
+    dwell_s: Sourced[float] = Field(description="how long every stick condition must hold before the aiding starts, s")
+    release_rejections: Sourced[int] = Field(
+        description="consecutive contact measurements the gate rejects before the contact is released as slipping"
+    )
+
+    @model_validator(mode="after")
+    def _figures(self):
+        for name in type(self).model_fields:
+            v = getattr(self, name).value
+            if not (math.isfinite(v) and v > 0):
+                raise ValueError(f"key '{name}': expected a positive value, got {v}")
+        if self.release_force_n.value > self.stick_force_n.value:
+            raise ValueError("key 'release_force_n': expected at most stick_force_n")
+        if self.stick_ratio.value > self.slip_ratio.value:
+            raise ValueError("key 'stick_ratio': expected at most slip_ratio")
+        return self
+
+
 class Sensors(_Strict):
     imu: ImuSensor
     ahrs: AhrsSensor
@@ -466,6 +507,7 @@ class Sensors(_Strict):
     encoders: EncoderSensor
     wrench: WrenchSensor
     navigation: NavigationBlock | None = None  # none: no gate, no degradation bounds (docs/sensing.md)
+    contact: ContactAidBlock | None = None  # none: no contact-aided navigation (docs/sensing.md)
 
 
 ModelFile.model_rebuild()

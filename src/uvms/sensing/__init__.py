@@ -46,7 +46,9 @@ class Sensing:
     ``estimate`` the controller's model (its ``sensors:`` block tunes the filter); ``planes``
     the objects' surfaces ``(point_W, normal_W)`` the DVL's beams can hit; ``seabed_depth_m`` the
     depth (NED z, m) of a flat seabed; ``faults`` the DVL's random losses and outliers
-    (:class:`SensorSuite`). ``measure`` is called by ``Simulator.sense``; :meth:`navigation`
+    (:class:`SensorSuite`); ``contact_normal_W`` the object's normal as the controllers know it
+    turns on the contact-aided navigation (``Navigator``; the model file's ``sensors.contact``).
+    ``measure`` is called by ``Simulator.sense``; :meth:`navigation`
     sums up how the navigation fared (the summary's ``navigation`` block).
     """
 
@@ -61,6 +63,8 @@ class Sensing:
         planes=(),
         tuning: NavTuning = NavTuning(),
         faults: bool = False,
+        *,
+        contact_normal_W=None,
     ):
         for name, m in (("plant", plant), ("estimate", estimate)):
             if getattr(m, "sensors", None) is None:
@@ -78,6 +82,12 @@ class Sensing:
             faults=faults,
         )
         self.nav: Navigator | None = None
+        if contact_normal_W is not None and getattr(estimate.sensors, "contact", None) is None:
+            raise ValueError(
+                f"contact_normal_W: model {estimate.name!r} has no sensors.contact block in its model file "
+                "(docs/sensing.md)"
+            )
+        self.contact_normal_W = None if contact_normal_W is None else np.array(contact_normal_W, dtype=float)
         self._prev: Truth | None = None
         self._history: list[Truth] = []
         self._log: dict[str, float] = {}
@@ -152,6 +162,10 @@ class Sensing:
             "degraded_at_s": None,
             "degraded": None,
         }
+        if self.contact_normal_W is not None:  # the contact aiding (docs/sensing.md)
+            out.update(contact_summary(nav))
+            out["rejected"]["contact"] = int(nav.ekf.rejected.get("contact", 0)) if nav else 0
+            out["rejected_odometry"]["contact"] = int(nav.odom.rejected.get("contact", 0)) if nav else 0
         bounds = getattr(self.estimate.sensors, "navigation", None)
         if bounds is None or not self.nav_log:
             return out
@@ -208,7 +222,13 @@ class Sensing:
         R = truth.R_WB()
         x0 = (truth.p_WB + e[0:3], R @ truth.v_B + e[3:6], matrix_of_rpy(e[6:9]) @ R, truth.q_joint)
         self.nav = Navigator(
-            self.estimate, x0, np.diag(sig**2), noise_scale=s, latency_s=self.latency_s, tuning=self.tuning
+            self.estimate,
+            x0,
+            np.diag(sig**2),
+            noise_scale=s,
+            latency_s=self.latency_s,
+            tuning=self.tuning,
+            contact_normal_W=self.contact_normal_W,
         )
 
     def truth_at(self, t: float) -> Truth | None:
@@ -240,6 +260,10 @@ class Sensing:
             cols[f"odom_{name}"] = float(q_odom[k])
         cols["nav_f_E_x"], cols["nav_f_E_y"], cols["nav_f_E_z"] = (float(x) for x in f_E)
         cols["nav_nees"] = self.nees()
+        if self.contact_normal_W is not None:  # the contact aiding's state at this tick (its detector)
+            cols["nav_contact"] = float(self.nav.detector.stuck)
+            c = self.nav.odom.c
+            cols["nav_contact_held"] = float(c is not None)
         self._log = cols
 
     def nees(self) -> float:
@@ -256,6 +280,23 @@ class Sensing:
         R = tr.R_WB()
         e = np.concatenate([ekf.p - tr.p_WB, ekf.v - R @ tr.v_B, log_so3(ekf.R @ R.T)])
         return float(e @ np.linalg.solve(ekf.P[:9, :9], e))
+
+
+def contact_summary(nav) -> dict:
+    """The contact aiding over a run: ``contact_aided_s`` the seconds the map filter held a contact
+    point, ``contact_entries`` the stick intervals the detector entered, ``contact_releases`` why
+    each ended (``lift-off``, ``tangential force``, ``tangential speed``, ``gate``; one still open
+    at the end of the run is not counted)."""
+    if nav is None or nav.detector is None:
+        return {"contact_aided_s": 0.0, "contact_entries": 0, "contact_releases": {}}
+    whys: dict[str, int] = {}
+    for w in nav.detector.release_log:
+        whys[w] = whys.get(w, 0) + 1
+    return {
+        "contact_aided_s": float(nav.ekf.contact_seconds()),
+        "contact_entries": len(nav.detector.intervals),
+        "contact_releases": whys,
+    }
 
 
 def nav_metrics(result) -> dict:

@@ -23,6 +23,10 @@
   (:class:`uvms.sensing.filters.GHFilter`), its estimate extrapolated to the tick.
 * Wrist force: a first-order low-pass of the readings, its bias (tare) the mean of the readings
   over the first ``tare_s`` of the run, before the approach touches anything.
+* Contact aiding (``Navigator(..., contact_normal_W=...)``): while the end-effector sticks to a
+  fixed object, both filters carry the contact point c_W as three more error states and take
+  every encoder reading as the tool point's position in the vehicle frame, R_WB^T (c_W - p_W),
+  gated as every other reading (:mod:`uvms.sensing.contact`).
 """
 
 from __future__ import annotations
@@ -34,7 +38,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from uvms.rotations import cross3
+from uvms.rotations import cross3, matrix_from_quat
+from uvms.sensing.contact import ArmKinematics, ContactFigures, StickDetector
 from uvms.sensing.filters import GHFilter, critical_damping, kalman_predict, kalman_update
 from uvms.sensing.kernels import exp_so3, nominal_path, nominal_step, quat_of_matrix
 from uvms.sensing.sensors import Reading, rpy_of
@@ -154,6 +159,10 @@ class VehicleEKF:
             ]
         )
         self._diag = np.arange(15)
+        # the contact point (contact aiding): c_W, the error states NX..NX+2 while it is held
+        self.c: np.ndarray | None = None
+        self.q_c = 0.0  # its random walk's variance per second, m^2/s
+        self.contact_s, self.contact_t0 = 0.0, 0.0  # seconds held over the run, the current hold's start
 
     # ------------------------------------------------------------------ propagation
     def _input(self, t0: float, t1: float, held: np.ndarray, held_t: float, nxt: Reading | None) -> np.ndarray:
@@ -181,7 +190,13 @@ class VehicleEKF:
         Q = self._Q
         Q[self._diag, self._diag] = self._q_rate * dt
         Q[15, 15] = 2.0 * self.heading_drift**2 * (self.t + 0.5 * dt) * dt  # var(d t) = d^2 t^2 grows 2 d^2 t dt
-        self.P = kalman_predict(self.P, F, Q)
+        if self.c is None:
+            self.P = kalman_predict(self.P, F, Q)
+        else:  # the contact point stays where it is, up to its random walk
+            Fa, Qa = np.eye(NX + 3), np.zeros((NX + 3, NX + 3))
+            Fa[:NX, :NX], Qa[:NX, :NX] = F, Q
+            Qa[NX:, NX:] = np.eye(3) * (self.q_c * dt)
+            self.P = kalman_predict(self.P, Fa, Qa)
         self.p, self.v, self.R = nominal_step(self.p, self.v, self.R, u, self.b_g, self.b_a, self.g_W, dt)
         self.t = t
 
@@ -225,6 +240,8 @@ class VehicleEKF:
 
     def _correct(self, name: str, z, H, Rz) -> bool:
         y = np.asarray(z, dtype=float)  # the residual: the error state's prediction is 0
+        if H.shape[1] < self.P.shape[0]:  # the contact point's states: the reading does not see them
+            H = np.hstack([H, np.zeros((H.shape[0], self.P.shape[0] - H.shape[1]))])
         S = H @ self.P @ H.T + Rz
         nis = float(y @ np.linalg.solve(S, y))
         self.nis.append((name, nis, len(y)))
@@ -240,8 +257,46 @@ class VehicleEKF:
         self.b_g = self.b_g + dx[9:12]
         self.b_a = self.b_a + dx[12:15]
         self.b_h = self.b_h + dx[15]
+        if self.c is not None:
+            self.c = self.c + dx[NX : NX + 3]
         self.P = 0.5 * (self.P + self.P.T)
         return True
+
+    # ------------------------------------------------------------------ the contact point
+    def contact_enter(self, r_B, Rr: np.ndarray, q_c: float) -> None:
+        """Start holding a contact point at ``c_W = p_W + R_WB r_B`` (``r_B`` the tool point in the
+        vehicle frame, of covariance ``Rr``), its covariance and cross-covariance from the state's;
+        ``q_c`` its random walk's variance per second (m^2/s)."""
+        r_W = self.R @ np.asarray(r_B, dtype=float)
+        J = np.zeros((3, NX))  # dc = dp - [R r]x dtheta (+ R dr)
+        J[:, 0:3] = np.eye(3)
+        J[:, 6:9] = -skew(r_W)
+        Pxc = self.P @ J.T
+        P = np.zeros((NX + 3, NX + 3))
+        P[:NX, :NX], P[:NX, NX:], P[NX:, :NX] = self.P, Pxc, Pxc.T
+        P[NX:, NX:] = J @ Pxc + self.R @ Rr @ self.R.T
+        self.P, self.c, self.q_c, self.contact_t0 = 0.5 * (P + P.T), self.p + r_W, float(q_c), self.t
+
+    def contact_update(self, r_B, Rr: np.ndarray) -> bool:
+        """The tool point measured at ``r_B`` in the vehicle frame (covariance ``Rr``) against the
+        held contact point: ``r_B = R_WB^T (c_W - p_W)``. Whether it was taken (the gate)."""
+        assert self.c is not None
+        d = self.c - self.p
+        H = np.zeros((3, NX + 3))
+        H[:, 0:3] = -self.R.T
+        H[:, 6:9] = self.R.T @ skew(d)  # R true = exp(dtheta) R: R^T (I - [dtheta]x) d
+        H[:, NX:] = self.R.T
+        return self._correct("contact", np.asarray(r_B, dtype=float) - self.R.T @ d, H, Rr)
+
+    def contact_release(self) -> None:
+        """Stop holding the contact point: its states are marginalised out."""
+        if self.c is not None:
+            self.P, self.c = np.array(self.P[:NX, :NX]), None
+            self.contact_s += self.t - self.contact_t0
+
+    def contact_seconds(self) -> float:
+        """Seconds of the run (filter time) with a contact point held."""
+        return self.contact_s + (self.t - self.contact_t0 if self.c is not None else 0.0)
 
     def update(self, r: Reading, sigma) -> bool:
         """One aiding reading; ``sigma`` its 1-sigma noise figure(s) from the model file. Whether
@@ -300,11 +355,21 @@ class Navigator:
 
     ``Navigator(model, x0, P0, noise_scale=1.0, latency_s=None)``: ``model`` the controller's
     estimated model (its sensors block and gravity), ``x0 = (p_W, v_W, R_WB, q_joint)`` and ``P0``
-    the initial estimate and covariance (NX x NX) of the vehicle.
+    the initial estimate and covariance (NX x NX) of the vehicle; ``contact_normal_W`` the
+    object's normal as the controllers know it (the push's direction) turns on the contact
+    aiding with the model file's ``sensors.contact`` figures (None: off).
     """
 
     def __init__(
-        self, model, x0, P0, noise_scale: float = 1.0, latency_s: float | None = None, tuning: NavTuning = NavTuning()
+        self,
+        model,
+        x0,
+        P0,
+        noise_scale: float = 1.0,
+        latency_s: float | None = None,
+        tuning: NavTuning = NavTuning(),
+        *,
+        contact_normal_W=None,
     ):
         spec = model.sensors
         self.spec, self.tuning, self.nj = spec, tuning, model.nj
@@ -338,6 +403,15 @@ class Navigator:
         self.f_raw, self.f_E = None, np.zeros(3)
         self.f_t = None
         self.tare_sum, self.tare_n, self.tare = np.zeros(3), 0, None
+        self.detector: StickDetector | None = None
+        if contact_normal_W is not None:
+            if getattr(spec, "contact", None) is None:
+                raise ValueError(f"contact_normal_W: model {model.name!r} has no sensors.contact block (docs/sensing.md)")
+            fig = ContactFigures.of(spec.contact)
+            self.detector, self.arm, self.contact_fig = StickDetector(contact_normal_W, fig), ArmKinematics(model), fig
+            self.sigma_joint = max(s * float(spec.encoders.resolution_rad.value) / math.sqrt(12.0), 1e-9)
+            self.sigma_kin = max(s * fig.kinematic_sigma_m, 1e-6)
+            self.contact_log: list[tuple[float, bool]] = []  # (tick, stuck) at every tick
 
     def step(self, t: float, readings: list[Reading]) -> NavEstimate:
         """Take the readings arrived by tick ``t``; return the estimate at ``t`` (NavEstimate)."""
@@ -346,6 +420,8 @@ class Navigator:
         for r in readings:
             if r.sensor == "encoders":
                 self._encoder(r)
+                if self.detector is not None:  # also a contact measurement, at the filter's delayed time
+                    insort(self.buffer, r, key=lambda x: (x.stamp, x.sensor != "imu"))
             elif r.sensor == "wrench":
                 self._force(r)
             else:
@@ -362,6 +438,8 @@ class Navigator:
                 odom.take_imu(r)
             elif r.sensor == "position":  # the absolute fixes: the map estimate only
                 ekf.update(r, self.sigma["position"])
+            elif r.sensor == "encoders":
+                self._contact(r)
             else:
                 sigma = None if r.sensor == "dvl" else self.sigma[r.sensor]
                 ekf.update(r, sigma)
@@ -375,7 +453,38 @@ class Navigator:
         held = imus[-1].value if imus else ekf.imu
         omega = held[:3] - ekf.b_g if held is not None else np.zeros(3)
         qj = self.enc.x + self.enc.dx * (t - self.enc_t)
-        return NavEstimate(*out[:3], omega, qj, np.array(self.enc.dx, dtype=float), self.force_E(), *out[3:])
+        e = NavEstimate(*out[:3], omega, qj, np.array(self.enc.dx, dtype=float), self.force_E(), *out[3:])
+        if self.detector is not None:
+            self._detect(t, e)
+        return e
+
+    def _detect(self, t: float, e: NavEstimate) -> None:
+        """The stick detector at tick ``t``: the wrist force in world axes and the end-effector's
+        velocity, both from the estimate (the odometry's velocity: the one the controllers hold on)."""
+        p_BE, J_BE, R_BE = self.arm.pose(e.q_joint)
+        R_WB = matrix_from_quat(e.quat_OB)
+        v_WE = R_WB @ (e.v_B_odom + cross3(e.omega_B, p_BE) + J_BE @ e.qd_joint)
+        st = self.detector.update(t, R_WB @ (R_BE @ e.f_E), v_WE)
+        self.contact_log.append((t, st.stuck))
+
+    def _contact(self, r: Reading) -> None:
+        """An encoder reading as a contact measurement of both filters (or the hold's start or end)."""
+        det = self.detector
+        active = det.active_at(r.stamp)
+        if not active and self.ekf.c is None and self.odom.c is None:
+            return
+        p_BE, J_BE, _ = self.arm.pose(r.value)
+        Rr = self.arm.covariance(J_BE, self.sigma_joint, self.sigma_kin)
+        taken = True
+        for f in (self.ekf, self.odom):
+            if not active:
+                f.contact_release()
+            elif f.c is None:
+                f.contact_enter(p_BE, Rr, self.contact_fig.point_random_walk_m_sqrt_s**2)
+            else:
+                taken = f.contact_update(p_BE, Rr) and taken
+        if active:
+            det.gated(taken)
 
     def dvl_age(self, t: float) -> float:
         """Seconds at tick ``t`` since the stamp of the last DVL velocity the map filter took (since
