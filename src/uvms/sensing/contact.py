@@ -77,6 +77,7 @@ class StickState(NamedTuple):
     ratio: float  # tangential over normal force (inf without a push)
     f_rate: float  # the normal force's rate over the dwell, N/s
     speed: float  # the end-effector's estimated speed, m/s
+    v_t: float  # its tangential velocity's mean over the dwell, m/s
     why: str  # why the last release happened ("" before any)
 
 
@@ -92,7 +93,7 @@ class StickDetector:
         n = np.asarray(normal_W, dtype=float)
         self.n_W = n / np.linalg.norm(n)
         self.fig = figures
-        self.history: list[tuple[float, float, bool]] = []  # (t, f_n, every condition but the rate) over the dwell
+        self.history: list[tuple[float, float, bool, np.ndarray]] = []  # (t, f_n, the conditions, v_t) over the dwell
         self.stuck = False
         self.intervals: list[list] = []  # [start, end or None]
         self.why = ""
@@ -110,10 +111,12 @@ class StickDetector:
         ratio = f_t / f_n if f_n > 0.0 else math.inf
         v = np.asarray(v_WE, dtype=float)
         speed = float(np.linalg.norm(v))
-        v_t = float(np.linalg.norm(v - (v @ self.n_W) * self.n_W))
         ok = f_n > fig.stick_force_n and ratio <= fig.stick_ratio and speed <= fig.max_speed_mps
-        self.history = [h for h in self.history if h[0] >= t - fig.dwell_s - 1e-9] + [(t, f_n, ok)]
-        t0, f0, _ = self.history[0]
+        self.history = [h for h in self.history if h[0] >= t - fig.dwell_s - 1e-9]
+        self.history.append((t, f_n, ok, v - (v @ self.n_W) * self.n_W))
+        t0, f0 = self.history[0][:2]
+        # the tangential speed's mean over the dwell: the point's drift, not the estimate's noise
+        v_t = float(np.linalg.norm(np.mean([h[3] for h in self.history], axis=0)))
         span = t - t0
         rate = (f_n - f0) / span if span > 0 else 0.0
         if self.stuck:
@@ -122,7 +125,7 @@ class StickDetector:
                 why = "lift-off"
             elif ratio > fig.slip_ratio:
                 why = "tangential force"
-            elif v_t > fig.max_speed_mps:
+            elif v_t > fig.max_speed_mps and len(self.history) > 1:
                 why = "tangential speed"
             elif self.rejections >= fig.release_rejections:
                 why = "gate"
@@ -135,7 +138,7 @@ class StickDetector:
         ):
             self.stuck, self.rejections = True, 0
             self.intervals.append([t, None])
-        return StickState(self.stuck, f_n, ratio, rate, speed, self.why)
+        return StickState(self.stuck, f_n, ratio, rate, speed, v_t, self.why)
 
     def release(self, t: float, why: str) -> None:
         """End the stick interval at ``t``, for ``why``."""

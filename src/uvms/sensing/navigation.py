@@ -288,10 +288,15 @@ class VehicleEKF:
         H[:, NX:] = self.R.T
         return self._correct("contact", np.asarray(r_B, dtype=float) - self.R.T @ d, H, Rr)
 
-    def contact_release(self) -> None:
-        """Stop holding the contact point: its states are marginalised out."""
+    def contact_release(self, slip_speed: float = 0.0, slip_s: float = 0.0) -> None:
+        """Stop holding the contact point: its states are marginalised out, and the position's and
+        velocity's variances grow by what a slip the detector had not yet seen could have done
+        (``slip_speed`` m/s for ``slip_s`` s): otherwise the filter, sure of a velocity a slipping
+        contact has held wrong, rejects the DVL's readings after it."""
         if self.c is not None:
             self.P, self.c = np.array(self.P[:NX, :NX]), None
+            self.P[0:3, 0:3] += np.eye(3) * (slip_speed * slip_s) ** 2
+            self.P[3:6, 3:6] += np.eye(3) * slip_speed**2
             self.contact_s += self.t - self.contact_t0
 
     def contact_seconds(self) -> float:
@@ -477,8 +482,8 @@ class Navigator:
         Rr = self.arm.covariance(J_BE, self.sigma_joint, self.sigma_kin)
         taken = True
         for f in (self.ekf, self.odom):
-            if not active:
-                f.contact_release()
+            if not active:  # the slip's bound: the detector's speed over its dwell and the filter's lag
+                f.contact_release(self.contact_fig.max_speed_mps, self.contact_fig.dwell_s + self.horizon)
             elif f.c is None:
                 f.contact_enter(p_BE, Rr, self.contact_fig.point_random_walk_m_sqrt_s**2)
             else:

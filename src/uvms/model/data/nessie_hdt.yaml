@@ -151,13 +151,13 @@ sensors:
     max_position_std_m: {value: 0.5, source: "chosen: twice the acoustic fix sigma (0.25 m); the map estimate stays near 0.1 m while fixes arrive (docs/sensing.md)"}
   contact:
     kinematic_sigma_m: {value: 0.001, source: "chosen (no repeatability of the HDT arm under load is published): 1 mm per axis at the tool point for the arm's calibration and its links bending under the push, beyond the encoders' resolution (taken as rounding noise, resolution / sqrt 12 per joint, through the arm's Jacobian; docs/sensing.md)"}
-    point_random_walk_m_sqrt_s: {value: 0.0002, source: "chosen: the stuck contact point's creep, the tangential spring's deflection changing with the tangential load (a 2 N change against 1e5 N/m is 0.02 mm; against 1e3 N/m 2 mm): 1.1 mm over a 30 s hold"}
+    point_random_walk_m_sqrt_s: {value: 0.0001, source: "chosen: the stuck contact point's creep, the tangential spring's deflection changing with the tangential load (a 2 N change against 1e5 N/m is 0.02 mm, against 1e3 N/m 2 mm, bounded): 0.55 mm over a 30 s hold"}
     stick_force_n: {value: 5.0, source: "chosen: 17 times the wrist sensor's 0.3 N noise and 2.5 times its 2 N bias, so neither a tare error nor noise enters a stick"}
     release_force_n: {value: 2.0, source: "chosen: below it the push has lifted off (the wrist sensor's bias sigma, 2 N)"}
-    stick_ratio: {value: 0.3, source: "chosen: a tangential force within 0.3 of the normal one, inside the friction cone of a mu_s 0.5 contact with margin (the navigation does not know the object's friction)"}
-    slip_ratio: {value: 0.45, source: "chosen: 0.9 of a mu_s 0.5 contact's cone: the contact is released before it can slip; a contact of lower friction that slips is caught by the gate (release_rejections) and the end-effector's speed"}
+    stick_ratio: {value: 0.45, source: "chosen: a tangential force within 0.45 of the normal one, inside the friction cone of a contact of mu_s 0.5 or more (the navigation does not know the object's friction: it assumes that much; a contact of less friction that slips is caught by the gate and the end-effector's speed)"}
+    slip_ratio: {value: 0.5, source: "chosen: the edge of the assumed mu_s 0.5 cone: a stuck contact whose tangential force reaches it is about to slip and is released"}
     max_force_rate_n_s: {value: 20.0, source: "chosen: the normal force changing by less than 20 N/s over the dwell (the filtered force's noise gives ~0.5 N/s; the approach's ramp to F_des is faster): the push has settled"}
-    max_speed_mps: {value: 0.02, source: "chosen: the end-effector at rest to 2 cm/s by the encoders and the estimate (the estimated velocity's error is ~1 cm/s); a stuck contact whose estimated tangential speed passes it is released"}
+    max_speed_mps: {value: 0.02, source: "chosen: the end-effector at rest to 2 cm/s by the encoders and the estimate (the estimated velocity's error is ~1 cm/s); a stuck contact whose estimated tangential velocity, averaged over the dwell, passes it is released"}
     dwell_s: {value: 0.5, source: "chosen: every stick condition held for 5 control periods before the aiding starts"}
     release_rejections: {value: 3, source: "chosen: three consecutive contact measurements (0.15 s at the encoders' 20 Hz) rejected by the gate: the point has moved, the contact slips"}
 scenario:
