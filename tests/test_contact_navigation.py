@@ -256,3 +256,23 @@ class _Without:
 
     def __getattr__(self, name):
         return getattr(self._m, name)
+
+
+def test_the_contact_measurements_jacobian_is_that_of_its_prediction(nessie):
+    """H of contact_model against central differences of r_B = R^T (c - p) over the error state
+    injected as the filter injects it (p + dp, exp(dtheta) R, c + dc)."""
+    from uvms.sensing.navigation import VehicleEKF, matrix_of_rpy
+
+    R = matrix_of_rpy([0.2, -0.1, 1.0])
+    ekf = VehicleEKF(nessie.sensors, 9.81, (np.array([1.0, 2.0, 3.0]), np.zeros(3), R), np.eye(NX) * 1e-4, np.zeros(3))
+    ekf.contact_enter(np.array([0.7, -0.2, 0.4]), np.eye(3) * 1e-6, 0.0)
+    pred, H = ekf.contact_model()
+    np.testing.assert_allclose(pred, R.T @ (ekf.c - ekf.p), atol=1e-15)
+
+    def h(dx):
+        Rt = _exp(dx[6:9]) @ R
+        return Rt.T @ ((ekf.c + dx[NX:]) - (ekf.p + dx[:3]))
+
+    eps = 1e-6
+    num = np.column_stack([(h(eps * e) - h(-eps * e)) / (2 * eps) for e in np.eye(NX + 3)])
+    np.testing.assert_allclose(H, num, atol=1e-8)

@@ -280,13 +280,20 @@ class VehicleEKF:
     def contact_update(self, r_B, Rr: np.ndarray) -> bool:
         """The tool point measured at ``r_B`` in the vehicle frame (covariance ``Rr``) against the
         held contact point: ``r_B = R_WB^T (c_W - p_W)``. Whether it was taken (the gate)."""
-        assert self.c is not None
+        pred, H = self.contact_model()
+        return self._correct("contact", np.asarray(r_B, dtype=float) - pred, H, Rr)
+
+    def contact_model(self) -> tuple[np.ndarray, np.ndarray]:
+        """The contact measurement's prediction ``R_WB^T (c_W - p_W)`` and its Jacobian (3 x NX+3)
+        in the error state (global attitude error: R = exp(dtheta) R)."""
+        if self.c is None:
+            raise ValueError("contact_model: no contact point is held (contact_enter first)")
         d = self.c - self.p
         H = np.zeros((3, NX + 3))
         H[:, 0:3] = -self.R.T
-        H[:, 6:9] = self.R.T @ skew(d)  # R true = exp(dtheta) R: R^T (I - [dtheta]x) d
+        H[:, 6:9] = self.R.T @ skew(d)  # R^T (I - [dtheta]x) d
         H[:, NX:] = self.R.T
-        return self._correct("contact", np.asarray(r_B, dtype=float) - self.R.T @ d, H, Rr)
+        return self.R.T @ d, H
 
     def contact_release(self, slip_speed: float = 0.0, slip_s: float = 0.0) -> None:
         """Stop holding the contact point: its states are marginalised out, and the position's and
