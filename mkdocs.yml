@@ -79,6 +79,7 @@ nav:
       - "Controllers: measurements": design/2026-12-25-controllers.md
       - "Planned trajectories: measurements": design/2026-12-25-planned-trajectories.md
       - "Speed: measurements": design/2026-12-25-speed.md
+      - "Contact-aided navigation: measurements": design/2026-12-25-contact-navigation.md
   - Results:
       - The reproduction: results/report.md
       - Table 1: results/table1.md

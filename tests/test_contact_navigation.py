@@ -83,11 +83,15 @@ def test_a_stuck_contact_is_released_at_lift_off_or_beyond_the_slip_ratio(figure
 
 
 def test_a_stuck_contact_is_released_by_a_tangential_drift_or_the_gate(figures):
-    """The tangential velocity's mean over the dwell beyond max_speed_mps releases it; so do
-    release_rejections consecutive rejected measurements (one taken resets the count)."""
-    v = [np.zeros(3)] * 10 + [np.array([0.0, 0.06, 0.0])] * 10
-    det, stuck = detect(figures, [push(40.0)] * 20, v)
-    assert stuck[9] and not stuck[-1] and det.release_log == ["tangential speed"]
+    """The unaided tangential velocity's mean over slip_window_s beyond slip_speed_mps releases
+    it (not before the window has filled; 3 cm/s from 2.5 s: the mean passes 1 cm/s at 3.2 s);
+    so do release_rejections consecutive rejected measurements (one taken resets the count)."""
+    slide = np.array([0.0, 0.03, 0.0])
+    det = StickDetector(N_W, figures)
+    stuck = [det.update(0.1 * k, push(40.0), np.zeros(3), slide if k >= 25 else np.zeros(3)).stuck for k in range(40)]
+    assert stuck[24] and not stuck[-1] and det.release_log == ["tangential speed"]
+    assert det.intervals[0][1] == pytest.approx(3.2)
+    assert not any(det.update(4.0 + 0.1 * k, push(40.0), np.zeros(3), slide).stuck for k in range(20))  # not while it slides
     det, stuck = detect(figures, [push(40.0)] * 10)
     n = figures.release_rejections
     for _ in range(n - 1):
@@ -162,10 +166,17 @@ def _exp(w):
 # ---------------------------------------------------------------------- a scripted contact
 
 
-def scripted(model, contact: bool, slip_at: float | None = None, duration: float = 60.0, slip_ratio: float = 0.1):
+def scripted(
+    model,
+    contact: bool,
+    slip_at: float | None = None,
+    duration: float = 60.0,
+    slip_ratio: float = 0.1,
+    slip_speed: float = 0.03,
+):
     """Sensing on a scripted truth: the vehicle hovering level and still, the arm still,
     the end-effector pushed on a wall from 5 s (40 N, a 4 N tangential load); from ``slip_at`` on
-    the vehicle and the end-effector slide along the wall at 3 cm/s (a kinetic friction of
+    the vehicle and the end-effector slide along the wall at ``slip_speed`` (a kinetic friction of
     ``slip_ratio``). The estimate and the truth per tick, and the Sensing."""
     data = model.create_data()
     qj = np.array(model.scenario_value("working_posture"), dtype=float)
@@ -174,8 +185,8 @@ def scripted(model, contact: bool, slip_at: float | None = None, duration: float
     for k in range(int(duration * 10) + 1):
         t = 0.1 * k
         ts = 0.0 if slip_at is None else max(t - slip_at, 0.0)
-        p = np.array([0.0, 0.03 * ts, -2.0])
-        v = np.concatenate([[0.0, 0.03 if ts > 0 else 0.0, 0.0], np.zeros(3), np.zeros(model.nj)])
+        p = np.array([0.0, slip_speed * ts, -2.0])
+        v = np.concatenate([[0.0, slip_speed if ts > 0 else 0.0, 0.0], np.zeros(3), np.zeros(model.nj)])
         q = np.concatenate([p, [0.0, 0.0, 0.0, 1.0], qj])
         f_n = 0.0 if t < 5.0 else min(40.0, 20.0 * (t - 5.0))
         f_W = push(f_n, (slip_ratio if ts > 0 else 0.1) * f_n)
@@ -206,19 +217,24 @@ def test_in_contact_the_estimate_stays_within_5_mm_and_drifts_without_the_aiding
     assert nav["rejected"]["contact"] == 0 and nav["contact_entries"] == 1
 
 
-@pytest.mark.parametrize("ratio, why", [(0.1, {"tangential speed", "gate"}), (0.6, {"tangential force"})])
-def test_a_slip_is_detected_and_the_contact_released(nessie, ratio, why):
-    """At 20 s the end-effector starts sliding at 3 cm/s: on a low-friction wall (the force
-    stays inside the cone: caught by the measurements' gate or the tangential drift) and beyond
-    the slip ratio (caught by the force). The contact is released within 1.5 s, and the filter
-    then takes the DVL's readings again (none rejected)."""
-    rows, s = scripted(nessie, True, slip_at=20.0, duration=30.0, slip_ratio=ratio)
+@pytest.mark.parametrize(
+    "speed, ratio, why",
+    [(0.03, 0.1, "tangential speed"), (0.015, 0.1, "tangential speed"), (0.03, 0.6, "tangential force")],
+)
+def test_a_slip_is_detected_and_the_contact_released(nessie, speed, ratio, why):
+    """At 20 s the end-effector starts sliding along the wall: on a low-friction wall (the force
+    stays inside the cone, 0.1 of f_n: caught by the DVL's tangential velocity, which the aiding
+    does not touch) and beyond the slip ratio (0.6: caught by the force). The contact is released
+    within 2 s and not entered again while it slides, and the filter then takes the DVL's
+    readings (none rejected)."""
+    rows, s = scripted(nessie, True, slip_at=20.0, duration=30.0, slip_ratio=ratio, slip_speed=speed)
     det = s.nav.detector
-    assert det.intervals[0][1] is not None and 20.0 < det.intervals[0][1] < 21.5
-    assert set(det.release_log[:1]) <= why
+    assert len(det.intervals) == 1 and det.intervals[0][1] is not None and 20.0 < det.intervals[0][1] < 22.0
+    assert det.release_log == [why]
     assert s.nav.ekf.c is None and s.nav.odom.c is None
     nav = s.navigation()
     assert nav["rejected"]["dvl"] == 0 and nav["rejected_odometry"]["dvl"] == 0
+    assert nav["contact_entries"] == 1 and nav["contact_releases"] == {why: 1}
 
 
 # ---------------------------------------------------------------------- the scenario key

@@ -476,11 +476,13 @@ class ContactAidBlock(_Strict):
     stick_ratio: Sourced[float] = Field(description="tangential over normal force below which the contact may stick")
     slip_ratio: Sourced[float] = Field(description="tangential over normal force above which the contact slips")
     max_force_rate_n_s: Sourced[float] = Field(description="the normal force's rate above which it may not stick, N/s")
-    max_speed_mps: Sourced[float] = Field(
-        description="the end-effector's estimated speed above which it may not stick, and its tangential speed "
-        "above which a stuck contact slips, m/s"
-    )
+    max_speed_mps: Sourced[float] = Field(description="the end-effector's estimated speed above which it may not stick, m/s")
     dwell_s: Sourced[float] = Field(description="how long every stick condition must hold before the aiding starts, s")
+    slip_speed_mps: Sourced[float] = Field(
+        description="the end-effector's tangential velocity by readings the aiding does not touch (DVL, gyro, "
+        "drives), averaged over slip_window_s, above which a stuck contact slips, m/s"
+    )
+    slip_window_s: Sourced[float] = Field(description="the window of that average, s")
     release_rejections: Sourced[int] = Field(
         description="consecutive contact measurements the gate rejects before the contact is released as slipping"
     )

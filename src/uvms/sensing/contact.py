@@ -38,6 +38,8 @@ class ContactFigures(NamedTuple):
     max_force_rate_n_s: float
     max_speed_mps: float
     dwell_s: float
+    slip_speed_mps: float
+    slip_window_s: float
     release_rejections: int
 
     @classmethod
@@ -77,7 +79,7 @@ class StickState(NamedTuple):
     ratio: float  # tangential over normal force (inf without a push)
     f_rate: float  # the normal force's rate over the dwell, N/s
     speed: float  # the end-effector's estimated speed, m/s
-    v_t: float  # its tangential velocity's mean over the dwell, m/s
+    v_t: float  # its unaided tangential velocity's mean over the slip window, m/s
     why: str  # why the last release happened ("" before any)
 
 
@@ -93,17 +95,20 @@ class StickDetector:
         n = np.asarray(normal_W, dtype=float)
         self.n_W = n / np.linalg.norm(n)
         self.fig = figures
-        self.history: list[tuple[float, float, bool, np.ndarray]] = []  # (t, f_n, the conditions, v_t) over the dwell
+        self.history: list[tuple[float, float, bool]] = []  # (t, f_n, the conditions) over the dwell
+        self.slip: list[tuple[float, np.ndarray]] = []  # (t, the unaided tangential velocity) over the slip window
         self.stuck = False
         self.intervals: list[list] = []  # [start, end or None]
         self.why = ""
         self.release_log: list[str] = []  # why each release happened, in order
         self.rejections = 0  # consecutive contact measurements rejected by the gate (either filter)
 
-    def update(self, t: float, f_W, v_WE) -> StickState:
+    def update(self, t: float, f_W, v_WE, v_WE_unaided=None) -> StickState:
         """Take the tick ``t``: ``f_W`` the wrist force (the environment's on the end-effector,
         world axes, from the tared filtered reading and the estimated attitude), ``v_WE`` the
-        end-effector's estimated velocity (world)."""
+        end-effector's estimated velocity (world), ``v_WE_unaided`` the same from readings the
+        contact aiding does not touch (the DVL's, the gyro's and the drives'; default ``v_WE``):
+        the aided estimate holds the point still even as it slips."""
         fig = self.fig
         f_W = np.asarray(f_W, dtype=float)
         f_n = -float(f_W @ self.n_W)  # the object pushes back against the push direction
@@ -112,11 +117,13 @@ class StickDetector:
         v = np.asarray(v_WE, dtype=float)
         speed = float(np.linalg.norm(v))
         ok = f_n > fig.stick_force_n and ratio <= fig.stick_ratio and speed <= fig.max_speed_mps
-        self.history = [h for h in self.history if h[0] >= t - fig.dwell_s - 1e-9]
-        self.history.append((t, f_n, ok, v - (v @ self.n_W) * self.n_W))
+        self.history = [h for h in self.history if h[0] >= t - fig.dwell_s - 1e-9] + [(t, f_n, ok)]
+        u = v if v_WE_unaided is None else np.asarray(v_WE_unaided, dtype=float)
+        self.slip = [h for h in self.slip if h[0] >= t - fig.slip_window_s - 1e-9] + [(t, u - (u @ self.n_W) * self.n_W)]
         t0, f0 = self.history[0][:2]
-        # the tangential speed's mean over the dwell: the point's drift, not the estimate's noise
-        v_t = float(np.linalg.norm(np.mean([h[3] for h in self.history], axis=0)))
+        # the tangential velocity's mean over the window: the point's drift, not the readings' noise
+        v_t = float(np.linalg.norm(np.mean([h[1] for h in self.slip], axis=0)))
+        full = t - self.slip[0][0] >= fig.slip_window_s - 1e-9
         span = t - t0
         rate = (f_n - f0) / span if span > 0 else 0.0
         if self.stuck:
@@ -125,7 +132,7 @@ class StickDetector:
                 why = "lift-off"
             elif ratio > fig.slip_ratio:
                 why = "tangential force"
-            elif v_t > fig.max_speed_mps and len(self.history) > 1:
+            elif v_t > fig.slip_speed_mps and full:
                 why = "tangential speed"
             elif self.rejections >= fig.release_rejections:
                 why = "gate"
@@ -135,6 +142,7 @@ class StickDetector:
             span >= fig.dwell_s - 1e-9
             and all(h[2] for h in self.history)
             and abs(rate) <= fig.max_force_rate_n_s
+            and not (full and v_t > fig.slip_speed_mps)  # not while it slides
         ):
             self.stuck, self.rejections = True, 0
             self.intervals.append([t, None])

@@ -424,6 +424,7 @@ class Navigator:
             self.sigma_joint = max(s * float(spec.encoders.resolution_rad.value) / math.sqrt(12.0), 1e-9)
             self.sigma_kin = max(s * fig.kinematic_sigma_m, 1e-6)
             self.contact_log: list[tuple[float, bool]] = []  # (tick, stuck) at every tick
+            self.last_dvl: np.ndarray | None = None  # the newest DVL reading arrived (the detector's slip test)
 
     def step(self, t: float, readings: list[Reading]) -> NavEstimate:
         """Take the readings arrived by tick ``t``; return the estimate at ``t`` (NavEstimate)."""
@@ -438,6 +439,8 @@ class Navigator:
                 self._force(r)
             else:
                 insort(self.buffer, r, key=lambda x: (x.stamp, x.sensor != "imu"))
+                if r.sensor == "dvl" and self.detector is not None:
+                    self.last_dvl = np.array(r.value, dtype=float)
         ekf, odom = self.ekf, self.odom
         t_filter = t - self.horizon
         while self.buffer and self.buffer[0].stamp <= t_filter + 1e-9:
@@ -475,8 +478,12 @@ class Navigator:
         velocity, both from the estimate (the odometry's velocity: the one the controllers hold on)."""
         p_BE, J_BE, R_BE = self.arm.pose(e.q_joint)
         R_WB = matrix_from_quat(e.quat_OB)
-        v_WE = R_WB @ (e.v_B_odom + cross3(e.omega_B, p_BE) + J_BE @ e.qd_joint)
-        st = self.detector.update(t, R_WB @ (R_BE @ e.f_E), v_WE)
+        arm = cross3(e.omega_B, p_BE) + J_BE @ e.qd_joint
+        v_WE = R_WB @ (e.v_B_odom + arm)
+        # unaided: the vehicle's velocity from the newest DVL reading (its mount's, less the lever arm)
+        dvl = self.last_dvl
+        v_B = e.v_B_odom if dvl is None else dvl - cross3(e.omega_B, self.ekf.r_D)
+        st = self.detector.update(t, R_WB @ (R_BE @ e.f_E), v_WE, R_WB @ (v_B + arm))
         self.contact_log.append((t, st.stuck))
 
     def _contact(self, r: Reading) -> None:

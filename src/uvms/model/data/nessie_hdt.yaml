@@ -157,8 +157,10 @@ sensors:
     stick_ratio: {value: 0.45, source: "chosen: a tangential force within 0.45 of the normal one, inside the friction cone of a contact of mu_s 0.5 or more (the navigation does not know the object's friction: it assumes that much; a contact of less friction that slips is caught by the gate and the end-effector's speed)"}
     slip_ratio: {value: 0.5, source: "chosen: the edge of the assumed mu_s 0.5 cone: a stuck contact whose tangential force reaches it is about to slip and is released"}
     max_force_rate_n_s: {value: 20.0, source: "chosen: the normal force changing by less than 20 N/s over the dwell (the filtered force's noise gives ~0.5 N/s; the approach's ramp to F_des is faster): the push has settled"}
-    max_speed_mps: {value: 0.02, source: "chosen: the end-effector at rest to 2 cm/s by the encoders and the estimate (the estimated velocity's error is ~1 cm/s); a stuck contact whose estimated tangential velocity, averaged over the dwell, passes it is released"}
+    max_speed_mps: {value: 0.02, source: "chosen: the end-effector at rest to 2 cm/s by the encoders and the estimate (the estimated velocity's error is ~1 cm/s) before a stick is entered"}
     dwell_s: {value: 0.5, source: "chosen: every stick condition held for 5 control periods before the aiding starts"}
+    slip_speed_mps: {value: 0.01, source: "chosen: a stuck contact is released when the end-effector's tangential velocity by the DVL, the gyro and the drives (readings the aiding does not touch) averages more than 1 cm/s over slip_window_s: about 5 sigma of the 16 pings' mean of a DVL with 5 mm/s beams"}
+    slip_window_s: {value: 2.0, source: "chosen: 16 DVL pings at 8 Hz; a slip of 1 cm/s has moved the point 2 cm when it is released"}
     release_rejections: {value: 3, source: "chosen: three consecutive contact measurements (0.15 s at the encoders' 20 Hz) rejected by the gate: the point has moved, the contact slips"}
 scenario:
   stowed_posture: {value: [0.0, -1.4, 0.0, 0.0, 1.4, 0.0], source: "ours: the arm hanging below the vehicle like the paper's Fig. 3 (docs/scenario.md)"}
