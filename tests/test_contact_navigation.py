@@ -91,7 +91,9 @@ def test_a_stuck_contact_is_released_by_a_tangential_drift_or_the_gate(figures):
     stuck = [det.update(0.1 * k, push(40.0), np.zeros(3), slide if k >= 25 else np.zeros(3)).stuck for k in range(40)]
     assert stuck[24] and not stuck[-1] and det.release_log == ["tangential speed"]
     assert det.intervals[0][1] == pytest.approx(3.2)
-    assert not any(det.update(4.0 + 0.1 * k, push(40.0), np.zeros(3), slide).stuck for k in range(20))  # not while it slides
+    assert not any(
+        det.update(4.0 + 0.1 * k, push(40.0), np.zeros(3), slide).stuck for k in range(20)
+    )  # not while it slides
     det, stuck = detect(figures, [push(40.0)] * 10)
     n = figures.release_rejections
     for _ in range(n - 1):
@@ -260,7 +262,9 @@ def test_uvms_run_refuses_the_flag_with_the_sensors_off(capsys):
     args = ["run", "--strategy", "coupled", "--goal", "2", "0", "-2", "--stiffness", "1e5", "--force", "50"]
     code = main([*args, "--contact-navigation", "--duration", "1"])
     err = capsys.readouterr().err.strip()
-    assert code == 2 and "\n" not in err and err.startswith("uvms: error: --contact-navigation: only the sensors use it")
+    assert (
+        code == 2 and "\n" not in err and err.startswith("uvms: error: --contact-navigation: only the sensors use it")
+    )
 
 
 class _Without:

@@ -472,11 +472,15 @@ class ContactAidBlock(_Strict):
         description="random walk of the contact point while stuck (the tangential spring's deflection changing), m/sqrt(s)"
     )
     stick_force_n: Sourced[float] = Field(description="the normal force above which a contact may stick, N")
-    release_force_n: Sourced[float] = Field(description="the normal force below which the contact is lost (lift-off), N")
+    release_force_n: Sourced[float] = Field(
+        description="the normal force below which the contact is lost (lift-off), N"
+    )
     stick_ratio: Sourced[float] = Field(description="tangential over normal force below which the contact may stick")
     slip_ratio: Sourced[float] = Field(description="tangential over normal force above which the contact slips")
     max_force_rate_n_s: Sourced[float] = Field(description="the normal force's rate above which it may not stick, N/s")
-    max_speed_mps: Sourced[float] = Field(description="the end-effector's estimated speed above which it may not stick, m/s")
+    max_speed_mps: Sourced[float] = Field(
+        description="the end-effector's estimated speed above which it may not stick, m/s"
+    )
     dwell_s: Sourced[float] = Field(description="how long every stick condition must hold before the aiding starts, s")
     slip_speed_mps: Sourced[float] = Field(
         description="the end-effector's tangential velocity by readings the aiding does not touch (DVL, gyro, "

@@ -119,7 +119,9 @@ class StickDetector:
         ok = f_n > fig.stick_force_n and ratio <= fig.stick_ratio and speed <= fig.max_speed_mps
         self.history = [h for h in self.history if h[0] >= t - fig.dwell_s - 1e-9] + [(t, f_n, ok)]
         u = v if v_WE_unaided is None else np.asarray(v_WE_unaided, dtype=float)
-        self.slip = [h for h in self.slip if h[0] >= t - fig.slip_window_s - 1e-9] + [(t, u - (u @ self.n_W) * self.n_W)]
+        self.slip = [h for h in self.slip if h[0] >= t - fig.slip_window_s - 1e-9] + [
+            (t, u - (u @ self.n_W) * self.n_W)
+        ]
         t0, f0 = self.history[0][:2]
         # the tangential velocity's mean over the window: the point's drift, not the readings' noise
         v_t = float(np.linalg.norm(np.mean([h[1] for h in self.slip], axis=0)))

@@ -418,7 +418,9 @@ class Navigator:
         self.detector: StickDetector | None = None
         if contact_normal_W is not None:
             if getattr(spec, "contact", None) is None:
-                raise ValueError(f"contact_normal_W: model {model.name!r} has no sensors.contact block (docs/sensing.md)")
+                raise ValueError(
+                    f"contact_normal_W: model {model.name!r} has no sensors.contact block (docs/sensing.md)"
+                )
             fig = ContactFigures.of(spec.contact)
             self.detector, self.arm, self.contact_fig = StickDetector(contact_normal_W, fig), ArmKinematics(model), fig
             self.sigma_joint = max(s * float(spec.encoders.resolution_rad.value) / math.sqrt(12.0), 1e-9)
