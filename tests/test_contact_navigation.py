@@ -296,3 +296,24 @@ def test_the_contact_measurements_jacobian_is_that_of_its_prediction(nessie):
     eps = 1e-6
     num = np.column_stack([(h(eps * e) - h(-eps * e)) / (2 * eps) for e in np.eye(NX + 3)])
     np.testing.assert_allclose(H, num, atol=1e-8)
+
+
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        ({"dwell_s": 0.0}, "key 'dwell_s': expected a positive value"),
+        ({"release_force_n": 6.0}, "key 'release_force_n': expected at most stick_force_n"),
+        ({"stick_ratio": 0.6}, "key 'stick_ratio': expected at most slip_ratio"),
+    ],
+)
+def test_the_model_files_contact_block_is_checked(nessie, change, message):
+    from pydantic import ValidationError
+
+    from uvms.model.schema import ContactAidBlock
+
+    data = nessie.sensors.contact.model_dump()
+    for k, v in change.items():
+        data[k] = {**data[k], "value": v}
+    with pytest.raises(ValidationError, match=message):
+        ContactAidBlock.model_validate(data)
+    assert ContactAidBlock.model_validate(nessie.sensors.contact.model_dump()) == nessie.sensors.contact
