@@ -425,7 +425,6 @@ class Navigator:
             self.detector, self.arm, self.contact_fig = StickDetector(contact_normal_W, fig), ArmKinematics(model), fig
             self.sigma_joint = max(s * float(spec.encoders.resolution_rad.value) / math.sqrt(12.0), 1e-9)
             self.sigma_kin = max(s * fig.kinematic_sigma_m, 1e-6)
-            self.contact_log: list[tuple[float, bool]] = []  # (tick, stuck) at every tick
             self.last_dvl: np.ndarray | None = None  # the newest DVL reading arrived (the detector's slip test)
 
     def step(self, t: float, readings: list[Reading]) -> NavEstimate:
@@ -485,8 +484,7 @@ class Navigator:
         # unaided: the vehicle's velocity from the newest DVL reading (its mount's, less the lever arm)
         dvl = self.last_dvl
         v_B = e.v_B_odom if dvl is None else dvl - cross3(e.omega_B, self.ekf.r_D)
-        st = self.detector.update(t, R_WB @ (R_BE @ e.f_E), v_WE, R_WB @ (v_B + arm))
-        self.contact_log.append((t, st.stuck))
+        self.detector.update(t, R_WB @ (R_BE @ e.f_E), v_WE, R_WB @ (v_B + arm))
 
     def _contact(self, r: Reading) -> None:
         """An encoder reading as a contact measurement of both filters (or the hold's start or end)."""
