@@ -195,6 +195,11 @@ class ScenarioConfig(BaseModel):
         "(the model file's sensors.dvl dropout_rate_per_s, dropout_mean_s, spike_rate_per_s, "
         "spike_mps; docs/sensing.md); false: the DVL fails only where its beams find no bottom",
     )
+    contact_navigation: bool = Field(
+        False,
+        description="with sensors: the arm as a navigation sensor while the end-effector sticks to the object "
+        "(entered and released from the wrist force; the model file's sensors.contact; docs/sensing.md)",
+    )
     failed_thrusters: tuple[str, ...] | dict[str, float] | tuple[dict[str, float | str], ...] = Field(
         (),
         description="thrusters that fail (names from the model file's actuation.thrusters; needs "
@@ -260,6 +265,8 @@ class ScenarioConfig(BaseModel):
                 data.pop("trajectory", None)
             if not self.dvl_faults:
                 data.pop("dvl_faults", None)
+            if not self.contact_navigation:
+                data.pop("contact_navigation", None)
             if not self.failed_thrusters:
                 data.pop("failed_thrusters", None)
         # the sea's keys at their defaults, likewise: still water under the default surface
@@ -409,6 +416,7 @@ SENSOR_KEYS = {
     "sensor_joint_rates": "drives",
     "odometry_hold": True,
     "dvl_faults": False,
+    "contact_navigation": False,
 }
 
 

@@ -38,6 +38,10 @@ def _sensing(cfg: ScenarioConfig, plant, est, task):
     from uvms.sensing import NavTuning, Sensing
 
     planes = [(c.point_W, c.normal_W) for c in task.contacts(plant) if isinstance(c, PlaneContact)]
+    if cfg.contact_navigation and getattr(est.sensors, "contact", None) is None:
+        raise ConfigError(
+            f"key 'contact_navigation': model {est.name!r} has no sensors.contact block in its model file (docs/sensing.md)"
+        )
     try:
         return Sensing(
             plant,
@@ -49,6 +53,7 @@ def _sensing(cfg: ScenarioConfig, plant, est, task):
             planes=planes,
             tuning=NavTuning(joint_rates=cfg.sensor_joint_rates == "drives"),
             faults=cfg.dvl_faults,
+            contact_normal_W=contact_goal(cfg).normal_W if cfg.contact_navigation else None,
         )
     except ValueError as exc:  # faults asked of a model file without the DVL's fault figures
         raise ConfigError(f"key 'dvl_faults': {exc}") from None
