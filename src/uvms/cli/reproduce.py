@@ -29,6 +29,12 @@ def add_parser(sub) -> None:
         help="instead: the strategies under real sensing (noise x0-x5, latency 0-200 ms, both models; "
         "docs/sensing.md) into OUT/sensing; with --quick the stiff case of the default model only",
     )
+    p.add_argument(
+        "--sea",
+        action="store_true",
+        help="with --sensing: instead, friction 0/0.5 and waves off/on (JONSWAP Hs 0.5 m, Tp 6 s) at noise x1 "
+        "(x0 too on the default model) into OUT/sensing/sea",
+    )
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(func=cmd_reproduce)
 
@@ -39,9 +45,12 @@ OUTPUTS = ("runs.csv", "table1.csv", "table1.md", "findings.json", "report.md", 
 
 def cmd_reproduce(args) -> int:
     from uvms.cli.common import local_workers
+    from uvms.errors import ConfigError
     from uvms.extras import check
     from uvms.files import RunFolder
 
+    if args.sea and not args.sensing:
+        raise ConfigError("--sea: the sensing study's sea variant: give it with --sensing")
     check("viz", "uvms reproduce")
     if args.scheduler is not None:
         check("dask", "uvms reproduce --scheduler")
@@ -73,6 +82,7 @@ def cmd_reproduce(args) -> int:
                 progress=not args.no_progress,
                 scheduler=args.scheduler,
                 force=args.force,
+                sea=args.sea,
             )
             folder.commit()
             print(f"report: {md}")

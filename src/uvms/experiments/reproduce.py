@@ -588,16 +588,26 @@ def run_experiments(
 
 
 def run_sensing_study(
-    out, workers=None, quick: bool = False, progress: bool = True, scheduler=None, force: bool = False
+    out,
+    workers=None,
+    quick: bool = False,
+    progress: bool = True,
+    scheduler=None,
+    force: bool = False,
+    sea: bool = False,
 ):
     """``uvms reproduce --sensing``: the paper's strategies under real sensing
     (uvms.experiments.sensing_study; ``quick``: the default model's stiff case only), on ``scheduler`` (a
-    Dask address) when given. Returns the path of its Markdown tables (beside them: the runs as
-    CSV and the figure)."""
+    Dask address) when given; with ``sea``, instead, the study with friction and waves into
+    ``out/sea``. Returns the path of its Markdown tables (beside them: the runs as CSV and the figure)."""
     from pathlib import Path
 
-    from uvms.experiments.sensing_study import run_study, sensing_configs
+    from uvms.experiments.sensing_study import run_sea_study, run_study, sea_configs, sensing_configs
 
-    specs = sensing_configs(models=(DEFAULT_MODEL,), cases=("stiff",)) if quick else sensing_configs()
+    grid = sea_configs if sea else sensing_configs
+    specs = grid(models=(DEFAULT_MODEL,), cases=("stiff",)) if quick else grid()
+    if sea:
+        run_sea_study(Path(out) / "sea", specs, workers=workers, progress=progress, scheduler=scheduler, force=force)
+        return Path(out) / "sea" / "sea.md"
     run_study(out, specs, workers=workers, progress=progress, scheduler=scheduler, force=force)
     return Path(out) / "sensing.md"

@@ -282,6 +282,19 @@ class Hull(_Strict):
         c = self.center
         return ((c[0] + half, c[1], c[2]), (c[0] - half, c[1], c[2]))
 
+    def top_z(self, p_WB, R_WB) -> np.ndarray:
+        """World NED z of the envelope's highest point with the vehicle at ``p_WB`` (m, (3,) or
+        (n, 3)) and attitude ``R_WB`` ((3, 3) or (n, 3, 3)): exact for the tilted cylinder or box."""
+        p = np.asarray(p_WB, dtype=float).reshape(-1, 3)
+        R = np.asarray(R_WB, dtype=float).reshape(-1, 3, 3)
+        c_z = p[:, 2] + R[:, 2, :] @ np.asarray(self.center, dtype=float)
+        if self.shape == "cylinder":
+            a_z = np.abs(R[:, 2, 0])  # the axis' vertical component
+            reach = self.length / 2 * a_z + self.radius * np.sqrt(np.clip(1.0 - a_z**2, 0.0, None))
+        else:
+            reach = np.abs(R[:, 2, :]) @ (np.asarray(self.size, dtype=float) / 2)
+        return c_z - reach
+
     def describe(self) -> str:
         if self.shape == "cylinder":
             return f"cylinder r = {self.radius:g} m, L = {self.length:g} m"
