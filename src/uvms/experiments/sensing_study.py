@@ -119,6 +119,8 @@ def study_table(rows: list[dict]) -> pd.DataFrame:
     for c in COLUMNS:
         if c not in df:
             df[c] = float("nan")
+    text = ("model", "case", "strategy", "success", "reason")
+    df = df.astype({c: float for c in COLUMNS if c not in text})  # a null figure (no contact): NaN
     df.loc[df["sensor_noise_scale"] == 0, "nav_nees_mean"] = float("nan")  # no noise, no NEES (runs cached before)
     return df[COLUMNS + [c for c in ("experiment",) if c in df]]
 
@@ -213,7 +215,7 @@ def plot_study(df: pd.DataFrame, path) -> None:
 
     from uvms.experiments.scenario import CRITERIA
 
-    df = df.assign(ripple_fraction=ripple_fraction(df))
+    df = df.assign(ripple_fraction=ripple_fraction(df).where(lambda r: r > 0))  # no force held: no ripple drawn
     metrics = {
         "position_grms_m": "position GRMS (m)",
         "force_grms_n": "force GRMS (N)",
@@ -243,7 +245,8 @@ def plot_study(df: pd.DataFrame, path) -> None:
         for row, metric in enumerate(metrics):
             ax = axes[row, col]
             ax.set_ylabel(metrics[metric])
-            ax.set_yscale("log")
+            if (sub[metric] > 0).any():  # a log axis needs one positive figure (a short run may have none)
+                ax.set_yscale("log")
             ax.grid(True, which="both", alpha=0.3)
         axes[-1, col].set_xlabel(label)
         axes[2, col].axhline(CRITERIA.tangential_p2p_m, color="k", ls=":", lw=1)
@@ -268,7 +271,8 @@ def force_des(model: str, case: str) -> float:
 
 def ripple_fraction(df: pd.DataFrame) -> pd.Series:
     """Each run's force ripple (peak-to-peak, the summaries' ``force_ripple_n``) over its F_des:
-    the figures' ripple panel, against the criterion's ``ripple_ratio`` (5%)."""
+    the figures' ripple panel, against the criterion's ``ripple_ratio`` (5%; a run that holds no
+    force, ripple 0, is left out of the log-scale panel)."""
     f = {k: force_des(*k) for k in set(zip(df["model"], df["case"]))}
     return df["force_ripple_n"] / pd.Series([f[k] for k in zip(df["model"], df["case"])], index=df.index)
 
@@ -385,6 +389,8 @@ def run_sea_study(
             }
         )
     df = pd.DataFrame(rows)[SEA_COLUMNS]
+    text = ("model", "case", "strategy", "waves", "success", "reason", "experiment")
+    df = df.astype({c: float for c in SEA_COLUMNS if c not in text})  # a null figure (no contact): NaN
     df.loc[df["sensor_noise_scale"] == 0, "nav_nees_mean"] = float("nan")
     df.to_csv(out / "sea_runs.csv", index=False)
     (out / "sea.md").write_text(sea_markdown(df))
@@ -414,7 +420,7 @@ def plot_sea(df: pd.DataFrame, path) -> None:
 
     df = df.assign(
         x=sea_states(df),
-        ripple_fraction=ripple_fraction(df),
+        ripple_fraction=ripple_fraction(df).where(lambda r: r > 0),
         force_error=(df["steady_force_n"] - df["force_des"]).abs() / df["force_des"],
     )
     metrics = {
@@ -447,7 +453,8 @@ def plot_sea(df: pd.DataFrame, path) -> None:
             ax = axes[row, col]
             ax.axhline(bound, color="k", ls=":", lw=1)
             ax.set_ylabel(label)
-            ax.set_yscale("log" if row < 3 else "linear")
+            if row < 3 and (df.loc[df["sensor_noise_scale"] == n, list(metrics)[row]] > 0).any():
+                ax.set_yscale("log")
             ax.grid(True, which="both", alpha=0.3)
         axes[0, col].set_title(f"sensor noise x{n:g}", fontsize=10)
         axes[-1, col].set_xticks(range(len(FRICTIONS) * len(WAVES)))
