@@ -110,7 +110,7 @@ def test_sea_study_short_run(tmp_path):
     import numpy as np
     import pandas as pd
 
-    from uvms.experiments.sensing_study import ripple_fraction, run_sea_study, run_study, sea_configs
+    from uvms.experiments.sensing_study import SEA_COLUMNS, ripple_fraction, run_sea_study, run_study, sea_configs
     from uvms.experiments.sweep import run_key
 
     def short(specs):
@@ -123,8 +123,9 @@ def test_sea_study_short_run(tmp_path):
     ref = run_study(tmp_path / "old", old, workers=1, progress=False)
     assert len(df) == 4 and len(ref) == 1
     still = df[(df["friction"] == 0) & (df["waves"] == "off")]
-    for c in ("position_grms_m", "force_grms_n", "tangential_p2p_m", "force_ripple_n", "max_tilt_deg"):
-        assert still[c].iloc[0] == ref[c].iloc[0], c  # bit for bit
+    common = [c for c in COLUMNS if c in SEA_COLUMNS and c not in ("model", "case", "strategy", "success", "reason")]
+    assert np.array_equal(still[common].to_numpy(float), ref[common].to_numpy(float), equal_nan=True)  # bit for bit
+    assert still["reason"].iloc[0] == ref["reason"].iloc[0]
     (cell,) = [s["config"] for s in sea if s["friction"] == 0 and s["waves"] == "off"]
     assert cell == old[0]["config"]
     a = pd.read_parquet(tmp_path / "sea" / "sweep" / "runs" / run_key(cell) / "timeseries.parquet")
