@@ -72,7 +72,10 @@ def sensing_configs(
 #: coefficient (static = kinetic) and the waves, off or a JONSWAP sea of Hs 0.5 m, Tp 6 s
 #: travelling north, along the push into the object (seeded, as the sensors)
 FRICTIONS = [0.0, 0.5]
-WAVES = {"off": None, "on": {"kind": "jonswap", "hs": 0.5, "tp": 6.0, "gamma": 3.3, "direction": 0.0, "seed": 0}}
+WAVES: dict[str, dict | None] = {
+    "off": None,
+    "on": {"kind": "jonswap", "hs": 0.5, "tp": 6.0, "gamma": 3.3, "direction": 0.0, "seed": 0},
+}
 #: noise levels of the sea's grid: x1 on every model, x0 (exact readings) on these models only
 SEA_NOISE_SCALES = [0.0, 1.0]
 SEA_EXACT_MODELS = (DEFAULT_MODEL,)
@@ -105,8 +108,9 @@ def sea_configs(
                             cfg = {**base, "sensor_noise_scale": n}
                             if mu:
                                 cfg["friction"] = mu
-                            if WAVES[w] is not None:
-                                cfg["waves"] = dict(WAVES[w])
+                            sea = WAVES[w]
+                            if sea is not None:
+                                cfg["waves"] = dict(sea)
                             out.append(
                                 {"experiment": "sensing_sea", "case": case, "friction": mu, "waves": w, "config": cfg}
                             )
@@ -459,7 +463,7 @@ def plot_sea(df: pd.DataFrame, path) -> None:
         axes[0, col].set_title(f"sensor noise x{n:g}", fontsize=10)
         axes[-1, col].set_xticks(range(len(FRICTIONS) * len(WAVES)))
         axes[-1, col].set_xticklabels([f"mu {m:g}\nwaves {w}" for m in FRICTIONS for w in WAVES], fontsize=8)
-    handles = {}
+    handles: dict[str, object] = {}
     for ax in axes.ravel():
         for h, lab in zip(*ax.get_legend_handles_labels()):
             handles.setdefault(lab, h)
