@@ -154,6 +154,17 @@ def study_markdown(df: pd.DataFrame) -> str:
     return "\n".join(lines)
 
 
+def _sweep(specs: list[dict], store, name: str, **options) -> list:
+    """Run the ``specs``' configurations as one cached scenario sweep into ``store``
+    (:func:`uvms.experiments.sweep.run_sweep` with ``options``: workers, progress, scheduler,
+    force); the run folders, in the order of ``specs``."""
+    from uvms.experiments.sweep import run_key, run_sweep
+
+    configs = [s["config"] for s in specs]
+    run_sweep(configs, store, runner="scenario", name=name, **options)
+    return [store / "runs" / run_key(c) for c in configs]
+
+
 def run_study(
     out,
     specs: list[dict] | None = None,
@@ -169,25 +180,16 @@ def run_study(
     import json
     from pathlib import Path
 
-    from uvms.experiments.sweep import run_key, run_sweep
-
     out = Path(out)
     specs = sensing_configs() if specs is None else specs
-    configs = [s["config"] for s in specs]
-    run_sweep(
-        configs,
-        out / "sweep",
-        runner="scenario",
-        workers=workers,
-        scheduler=scheduler,
-        progress=progress,
-        name="sensing",
-        force=force,
+    folders = _sweep(
+        specs, out / "sweep", "sensing", workers=workers, progress=progress, scheduler=scheduler, force=force
     )
     out.mkdir(parents=True, exist_ok=True)
     rows = []
-    for spec, cfg in zip(specs, configs):
-        summ = json.loads((out / "sweep" / "runs" / run_key(cfg) / "summary.json").read_text())
+    for spec, d in zip(specs, folders):
+        cfg = spec["config"]
+        summ = json.loads((d / "summary.json").read_text())
         rows.append(
             {
                 "sensor_noise_scale": 1.0,
@@ -358,26 +360,17 @@ def run_sea_study(
     from pathlib import Path
 
     from uvms.experiments.scenario import parse_config
-    from uvms.experiments.sweep import run_key, run_sweep
     from uvms.model import load_model
 
     out = Path(out)
     specs = sea_configs() if specs is None else specs
-    configs = [s["config"] for s in specs]
-    run_sweep(
-        configs,
-        out / "sweep",
-        runner="scenario",
-        workers=workers,
-        scheduler=scheduler,
-        progress=progress,
-        name="sensing_sea",
-        force=force,
+    folders = _sweep(
+        specs, out / "sweep", "sensing_sea", workers=workers, progress=progress, scheduler=scheduler, force=force
     )
-    hulls = {m: load_model(m).scenario_value("hull") for m in {c["model"] for c in configs}}
+    hulls = {m: load_model(m).scenario_value("hull") for m in {s["config"]["model"] for s in specs}}
     rows = []
-    for spec, cfg in zip(specs, configs):
-        d = out / "sweep" / "runs" / run_key(cfg)
+    for spec, d in zip(specs, folders):
+        cfg = spec["config"]
         summ = json.loads((d / "summary.json").read_text())
         ts = pd.read_parquet(d / "timeseries.parquet", columns=["x", "y", "z", "qx", "qy", "qz", "qw", "ee_z"])
         depth = shallowest_depth(ts, hulls[cfg["model"]], parse_config(cfg).surface_z)
