@@ -68,6 +68,28 @@ def pd_params(kp: float = 0.3, kd: float = 0.3, ka: float = 0.3, kw: float = 0.3
     return np.sqrt(np.array([kp] * 3 + [ka] * 3 + [kd] * 3 + [kw] * 3))
 
 
+POLICY_FILE = Path(__file__).with_name("train_cma_policy.json")
+
+
+def benchmark_policy(env):
+    """The trained policy (``train_cma_policy.json``, written from this script's result.json) as a
+    ``uvms benchmark`` entry: ``benchmark_policy(env)(obs) -> action`` on a StationKeep environment."""
+    params = np.asarray(json.loads(POLICY_FILE.read_text())["params"], dtype=float)
+    k, c = params[:6] ** 2, params[6:] ** 2
+    u = getattr(env, "unwrapped", env)
+    act = np.zeros(u.action_space.shape)
+
+    def policy(obs):
+        f = features(obs, u.observation_layout)
+        act[:6] = np.clip(k * f[:6] - c * f[6:], -1.0, 1.0)
+        return act.copy()
+
+    return policy
+
+
+benchmark_policy.benchmark_tasks = ("station-keep",)
+
+
 def make(model: str, recording, duration: float):
     import uvms.envs  # noqa: F401  (registers the ids)
     from uvms.envs import make_env

@@ -27,6 +27,7 @@ COMMANDS = {
     "export-urdf": "uvms.cli.export_urdf",
     "demo": "uvms.cli.demo",
     "bench": "uvms.cli.bench",
+    "benchmark": "uvms.cli.benchmark",
     "replay": "uvms.cli.replay",
     "identify": "uvms.cli.identify",
     "model-init": "uvms.cli.model_init",
