@@ -61,6 +61,7 @@ nav:
       - Episodes and tasks: tasks.md
       - Sweeps and caches: sweeps.md
       - Gain tuning: tuning.md
+      - The benchmark: benchmark.md
       - Controllers: controllers.md
       - Control in depth: control.md
       - Contact: contact.md
@@ -84,6 +85,7 @@ nav:
       - Table 1: results/table1.md
       - Under real sensing: results/sensing/sensing.md
       - Sensing tables: results/sensing/tables.md
+      - Benchmark: results/benchmark/results.md
       - Replay: results/validation/replay/report.md
       - Replay (published parameters): results/validation/replay-published/report.md
       - Identification: results/validation/identify/report.md

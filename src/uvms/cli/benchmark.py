@@ -29,7 +29,9 @@ def add_parser(sub):
         "engine; then write results.csv and results.md (docs/benchmark.md).",
     )
     p.add_argument("--quick", action="store_true", help="one case per task, the nominal track only (minutes)")
-    p.add_argument("--out", metavar="DIR", default=None, help="output folder (default: benchmarks/quick or benchmarks/full)")
+    p.add_argument(
+        "--out", metavar="DIR", default=None, help="output folder (default: benchmarks/quick or benchmarks/full)"
+    )
     p.add_argument(
         "--entry",
         metavar="REF",
@@ -46,14 +48,20 @@ def add_parser(sub):
         help="the Hinsdale pool recordings' folder (docs/sources.md): the station-keep and replay tasks",
     )
     p.add_argument(
-        "--tuned", metavar="FILE", action="append", default=[], help="a uvms tune best.yaml: the tuned rows of its strategy"
+        "--tuned",
+        metavar="FILE",
+        action="append",
+        default=[],
+        help="a uvms tune best.yaml: the tuned rows of its strategy",
     )
     p.add_argument("--workers", metavar="N", type=T.workers, default=None, help="local worker processes (default 1)")
     p.add_argument(
         "--scheduler", metavar="ADDRESS", default=None, help="run on a Dask distributed scheduler, e.g. tcp://host:8786"
     )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.add_argument("--overwrite", action="store_true", help="replace a benchmark of another protocol or entries in --out")
+    p.add_argument(
+        "--overwrite", action="store_true", help="replace a benchmark of another protocol or entries in --out"
+    )
     p.set_defaults(func=cmd_benchmark)
     return p
 

@@ -38,7 +38,11 @@ HELD_OUT_GOALS: tuple[tuple[float, float, float], ...] = ((2.3, 0.4, -1.6), (1.8
 #: held-out sensor seeds, one per case
 HELD_OUT_SENSOR_SEEDS: tuple[int, ...] = (7301, 7302, 7303)
 #: held-out Reach goals: offsets from the end-effector's start in arm lengths (forward, starboard, down)
-HELD_OUT_REACH_OFFSETS: tuple[tuple[float, float, float], ...] = ((0.35, 0.1, 0.1), (0.25, -0.15, 0.2), (0.3, 0.2, -0.05))
+HELD_OUT_REACH_OFFSETS: tuple[tuple[float, float, float], ...] = (
+    (0.35, 0.1, 0.1),
+    (0.25, -0.15, 0.2),
+    (0.3, 0.2, -0.05),
+)
 #: held-out pool recordings (StationKeep's arm trajectories, the replays)
 HELD_OUT_RECORDINGS: tuple[str, ...] = ("traj012-2", "traj019-1", "traj026-1")
 #: the sea track's waves: a JONSWAP sea (docs/sea.md)
@@ -194,7 +198,9 @@ def baseline_entries(tuned: tuple[str, ...] = (), root: str | Path = ".") -> lis
     nav = None if contact_navigation_available() else "not available: the scenario has no key contact_navigation"
     for s in ("coupled", "decoupled"):
         out.append(Entry(s, "strategy", scenario={"strategy": s}))
-        out.append(Entry(f"{s} planned", "strategy", scenario={"strategy": s, "trajectory": "planned"}, unavailable=planned))
+        out.append(
+            Entry(f"{s} planned", "strategy", scenario={"strategy": s, "trajectory": "planned"}, unavailable=planned)
+        )
         if s in tuned_by:
             out.append(Entry(f"{s} tuned", "strategy", scenario={"strategy": s, "gains": tuned_by[s]}))
         else:
@@ -226,7 +232,9 @@ def baseline_entries(tuned: tuple[str, ...] = (), root: str | Path = ".") -> lis
         )
     )
     if out[-1].unavailable is None:  # no trained PPO policy ships: the row says so
-        out[-1] = Entry("ppo", "policy", unavailable="not available: no trained PPO policy is committed", tasks=("reach",))
+        out[-1] = Entry(
+            "ppo", "policy", unavailable="not available: no trained PPO policy is committed", tasks=("reach",)
+        )
     rig = _rig_model()
     out.append(Entry(f"{rig} model file", "model", ref=rig, tasks=("replay",)))
     return out
@@ -390,7 +398,12 @@ class HullPushTask:
                 centre = np.asarray(c.goal, dtype=float) + HULL_RADIUS * n / np.linalg.norm(n)
                 return (
                     CylinderContact(
-                        tuple(centre), (0.0, 1.0, 0.0), HULL_RADIUS, c.stiffness, c.contact_damping, friction=c.friction_pair
+                        tuple(centre),
+                        (0.0, 1.0, 0.0),
+                        HULL_RADIUS,
+                        c.stiffness,
+                        c.contact_damping,
+                        friction=c.friction_pair,
                     ),
                 )
 
@@ -563,13 +576,13 @@ def _number(v) -> float | None:
 
 def results_table(protocol: Protocol, entries: list[Entry], configs: list[dict], records: list[dict | None], data):
     """The rows (list of dicts, one per entry, task and track) and the timing rows."""
-    from uvms.experiments.sweep import _version
+    from uvms.experiments.sweep import code_version
 
     by = {}
     for cfg, rec in zip(configs, records):
         by.setdefault((cfg["entry"], cfg["task"], cfg["track"]), []).append((cfg, rec))
     rows, timing = [], []
-    version = _version()
+    version = code_version()
     for tname in protocol.tasks:
         task = TASKS[tname]
         tracks = ("nominal",) if task.kind == "replay" else protocol.tracks
@@ -585,7 +598,11 @@ def results_table(protocol: Protocol, entries: list[Entry], configs: list[dict],
                     rows.append(row)
                     continue
                 done = [(c, r) for c, r in runs if r is not None and r.get("status") == "ok"]
-                errors = [r.get("error", "no record") if r else "no record" for c, r in runs if r is None or r.get("status") != "ok"]
+                errors = [
+                    r.get("error", "no record") if r else "no record"
+                    for c, r in runs
+                    if r is None or r.get("status") != "ok"
+                ]
                 row["status"] = "ok" if not errors else f"error: {errors[0]}"
                 row["runs"] = len(runs)
                 row["success"] = f"{sum(bool(r.get('success')) for _, r in done)}/{len(runs)}"
@@ -644,12 +661,12 @@ def write_csv(path: Path, protocol: Protocol, rows: list[dict]) -> None:
 def markdown(protocol: Protocol, rows: list[dict], data_given: bool) -> str:
     """results.md: the protocol, then one table per task and track (no wall times: the file is
     reproducible bit for bit; they are in timing.csv)."""
-    from uvms.experiments.sweep import _version
+    from uvms.experiments.sweep import code_version
 
     lines = [
         f"# uvms benchmark: {PROTOCOL}, {protocol.name} protocol",
         "",
-        f"uvms {_version()}. Every run: nominal sensing (the model file's sensors), friction {FRICTION:g}; "
+        f"uvms {code_version()}. Every run: nominal sensing (the model file's sensors), friction {FRICTION:g}; "
         f"the sea track adds a JONSWAP sea (Hs {SEA_STATE['hs']} m, Tp {SEA_STATE['tp']} s, towards "
         f"{SEA_STATE['direction']} deg, seed {SEA_STATE['seed']}). Held-out cases only (docs/benchmark.md). "
         "Success: the runs that pass the task's verdict. Each run's sha256 is in results.csv.",

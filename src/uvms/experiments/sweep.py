@@ -788,6 +788,10 @@ def _version() -> str:
     return f"{uvms.__version__}+src.{h.hexdigest()[:12]}"
 
 
+#: the version a run records (the package version plus its sources' digest; uvms benchmark's rows)
+code_version = _version
+
+
 class _Store:
     """The on-disk layout of one sweep directory."""
 
