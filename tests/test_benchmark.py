@@ -163,3 +163,60 @@ def test_output_folder_rules(capsys, tmp_path):
     rc, out = cli(capsys, "benchmark", "--quick", "--out", foreign)
     assert rc == 2 and len(out.err.strip().splitlines()) == 1
     assert sorted(p.name for p in foreign.iterdir()) == ["notes.txt"]
+
+
+def test_an_output_folder_of_other_entries_is_refused_without_overwrite(capsys, tmp_path):
+    """A benchmark folder is reused by the same command, refused (one line, exit 2, untouched) for
+    other entries, replaced with --overwrite. (Model-file entries without --data: no run.)"""
+    from uvms.model import DEFAULT_MODEL, builtin_models
+
+    model_dir = Path(B.__file__).parents[1] / "model" / "data"
+    files = [model_dir / f for f in builtin_models().values()]
+    out = tmp_path / "bench"
+    first = ["benchmark", "--quick", "--no-baselines", "--entry", files[0], "--out", out]
+    rc, res = cli(capsys, *first)
+    assert rc == 0, res.err
+    rows = list(csv.DictReader((out / "results.csv").open()))
+    assert {r["task"] for r in rows} == set(B.QUICK.tasks) and all(r["runs"] == "0" for r in rows)
+    assert any("not available" in r["status"] for r in rows if r["task"] == "replay")
+    assert "--data" in (out / "results.md").read_text()
+    before = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file() and p.name != ".uvms.lock"}
+    assert cli(capsys, *first)[0] == 0  # the same command: a rerun
+    other = ["benchmark", "--quick", "--no-baselines", "--entry", files[-1], "--out", out]
+    rc, res = cli(capsys, *other)
+    assert rc == 2 and len(res.err.strip().splitlines()) == 1 and "--overwrite" in res.err, res.err
+    after = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file() and p.name != ".uvms.lock"}
+    assert after == before
+    assert cli(capsys, *other, "--overwrite")[0] == 0
+    assert DEFAULT_MODEL in builtin_models()
+
+
+def test_a_controller_and_a_policy_entry_run_on_the_episode_and_the_environment(tmp_path):
+    """Your entries: a function f(meas) -> tau on the scenario's episode (nominal sensing), a policy
+    NAME(env) on the task's environment; each run has its metrics and its time series' sha256."""
+    mod = tmp_path / "entries.py"
+    mod.write_text(
+        "import numpy as np\n\n"
+        "def still(meas):\n    return np.zeros(len(meas.v))\n\n"
+        "def zero_policy(env):\n    return lambda obs: np.zeros(env.action_space.shape)\n"
+    )
+    entries = [B.user_entry(f"{mod}:still"), B.user_entry(f"{mod}:zero_policy")]
+    assert [e.kind for e in entries] == ["controller", "policy"]
+    protocol = dataclasses.replace(B.QUICK, tasks=("reach", "push-hull"))
+    configs = B.case_configs(protocol, entries, None)
+    assert [(c["task"], c["entry"]) for c in configs] == [
+        ("reach", "still"),
+        ("reach", "zero_policy"),
+        ("push-hull", "still"),
+    ]
+    shas = []
+    for c in configs[:2]:
+        summary, ts = B.run_case(c)
+        assert summary["success"] is False and summary["final_distance_m"] > 0.05  # nothing moves toward the goal
+        assert len(ts) >= 300 and len(summary["sha256"]) == 64  # 30 s at 10 Hz
+        shas.append(summary["sha256"])
+    assert shas[0] != shas[1]  # the episode sees the sensors' estimate, the environment the truth
+    rows, _ = B.results_table(protocol, entries, configs, [None] * 3, None)
+    status = {(r["task"], r["entry"]): r["status"] for r in rows}
+    assert status[("push-hull", "zero_policy")].startswith("n/a")
+    assert status[("reach", "still")].startswith("error")  # no record of the run: the row says so

@@ -218,6 +218,7 @@ def test_feasible_refuses_a_threshold_as_run_does(capsys, strategy):
             ["--workers", "--scheduler"],
         ),
         (["tune", "t.yaml", "--workers", "2", "--scheduler", "tcp://127.0.0.1:1"], ["--workers", "--scheduler"]),
+        (["benchmark", "--quick", "--workers", "2", "--scheduler", "tcp://127.0.0.1:1"], ["--workers", "--scheduler"]),
     ],
 )
 def test_every_command_refuses_an_option_that_would_do_nothing(tmp_path, capsys, monkeypatch, args, words):
@@ -236,6 +237,7 @@ def test_every_command_refuses_an_option_that_would_do_nothing(tmp_path, capsys,
         ["replay", "x"],
         ["identify", "x", "--params", "p.yaml"],
         ["tune", "t.yaml"],
+        ["benchmark", "--quick"],
     ],
 )
 @pytest.mark.parametrize("n", ["0", "257", "99999", "1.5"])
@@ -294,6 +296,9 @@ def test_a_scheduler_that_does_not_answer_leaves_every_folder_as_it_was(tmp_path
         rc, err = _no_scheduler("reproduce", "--quick", *extra, "--out", "rep", cwd=tmp_path)
         refused(rc, err, "--scheduler", "cannot connect")
         assert not (tmp_path / "rep").exists()
+    rc, err = _no_scheduler("benchmark", "--quick", "--out", "bench", cwd=tmp_path)
+    refused(rc, err, "--scheduler", "cannot connect")
+    assert not (tmp_path / "bench").exists()
 
 
 # ====================================================================== a rerun refused before any work

@@ -106,7 +106,10 @@ def cmd_benchmark(args) -> int:
     configs = B.case_configs(protocol, entries, data)
     out = Path(args.out) if args.out is not None else Path("benchmarks") / protocol.name
     check_output_dir(args.out if args.out is not None else out, "--out")
-    identity = {"command": "benchmark", "protocol": protocol.as_dict(), "configs": configs}
+    import dataclasses
+
+    entries_id = [dataclasses.asdict(e) for e in entries]
+    identity = {"command": "benchmark", "protocol": protocol.as_dict(), "entries": entries_id, "configs": configs}
     folder = RunFolder(
         out, identity, "--out", args.overwrite, in_place=True, outputs=OUTPUTS, keep=STORE, inputs=_inputs(args)
     )

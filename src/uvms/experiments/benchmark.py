@@ -213,7 +213,7 @@ def baseline_entries(tuned: tuple[str, ...] = (), root: str | Path = ".") -> lis
                 unavailable=nav,
             )
         )
-    cma = Path(root) / CMA_EXAMPLE
+    cma = (Path(root) / CMA_EXAMPLE).resolve()
     out.append(
         Entry(
             "cma-es (example)",
@@ -240,7 +240,7 @@ def baseline_entries(tuned: tuple[str, ...] = (), root: str | Path = ".") -> lis
     return out
 
 
-def load_object(ref: str, arg: str = "--entry"):
+def load_object(ref: str, arg: str = "--entry") -> Any:
     """``MODULE:NAME`` or ``path/file.py:NAME``: the object; a bad one is a one-line ConfigError."""
     mod, sep, name = ref.rpartition(":")
     if not sep or not mod or not name:
@@ -293,6 +293,9 @@ def user_entry(ref: str) -> Entry:
             raise ConfigError(f"--entry {ref}: {str(exc).splitlines()[0]}") from None
         return Entry(Path(ref).stem, "model", ref=str(Path(ref).resolve()), tasks=("replay",))
     obj = load_object(ref)
+    mod, _, attr = ref.rpartition(":")
+    if mod.endswith(".py") or "/" in mod or "\\" in mod:  # a file: named absolutely, for the workers
+        ref = f"{Path(mod).resolve()}:{attr}"
     if not callable(obj):
         raise ConfigError(f"--entry {ref}: expected a controller, a policy or a model file, got {type(obj).__name__}")
     name = ref.rpartition(":")[2]
@@ -435,17 +438,18 @@ def _recording(config: dict) -> str:
 def _contact_free_task(config: dict, model):
     """The Reach or StationKeep task of a case, and the point the strategies aim at (the goal, or
     the end-effector's start for StationKeep)."""
+    from uvms.dynamics.api import end_effector_pose
     from uvms.envs.tasks import JointReference, Reach, StationKeep, start_state
 
     data = model.create_data()
     if config["task"] == "reach":
         q0 = start_state(model)
-        p0 = uvms.end_effector_pose(model, data, q0)[:3, 3]
+        p0 = end_effector_pose(model, data, q0)[:3, 3]
         goal = p0 + np.asarray(config["case"]["offset"], dtype=float) * model.arm_length
         return Reach(goal_W=goal, duration=config["case"]["duration"]), goal
     rec = _recording(config)
     q0 = start_state(model, JointReference.recording(rec, model)(0.0)[0])
-    p0 = uvms.end_effector_pose(model, data, q0)[:3, 3]
+    p0 = end_effector_pose(model, data, q0)[:3, 3]
     return StationKeep(recording=rec, duration=config["case"]["duration"]), p0
 
 
@@ -476,7 +480,8 @@ def _controller(config: dict, s):
         ctrl = strategy_controller(s)
     else:
         obj = load_object(config["ref"])
-        ctrl = as_controller(obj(s.estimate, contact_task(s.config)) if inspect.isclass(obj) else obj)
+        built = inspect.isclass(obj)  # a class NAME(model, task), else a function f(meas) -> tau
+        ctrl = as_controller(obj(s.estimate, contact_task(s.config)) if built else obj)
     return _VehicleOnly(ctrl) if config["task"] == "station-keep" else ctrl
 
 
@@ -578,7 +583,7 @@ def results_table(protocol: Protocol, entries: list[Entry], configs: list[dict],
     """The rows (list of dicts, one per entry, task and track) and the timing rows."""
     from uvms.experiments.sweep import code_version
 
-    by = {}
+    by: dict[tuple[str, str, str], list] = {}
     for cfg, rec in zip(configs, records):
         by.setdefault((cfg["entry"], cfg["task"], cfg["track"]), []).append((cfg, rec))
     rows, timing = [], []
