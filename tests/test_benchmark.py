@@ -13,7 +13,7 @@ import pytest
 import yaml
 
 from uvms.cli import main
-from uvms.experiments import benchmark as B
+from uvms import benchmark as B
 
 ROOT = Path(__file__).resolve().parents[1]
 COMMITTED = ROOT / "docs" / "results" / "benchmark" / "results.csv"

@@ -473,6 +473,7 @@ def test_times_print_as_times():
 LAYERS = {
     "cli": 9,
     "bench": 8,
+    "benchmark": 8,
     "demo": 7,
     "envs": 7,
     "policies": 8,

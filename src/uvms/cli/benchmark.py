@@ -1,5 +1,5 @@
 """``uvms benchmark``: the benchmark's protocol on the baselines and your entries
-(uvms.experiments.benchmark; docs/benchmark.md). Writes ``results.csv`` and ``results.md`` (one
+(uvms.benchmark; docs/benchmark.md). Writes ``results.csv`` and ``results.md`` (one
 row per entry, task and track, reproducible bit for bit), ``timing.csv`` (wall times against
 each task's budget) and ``protocol.json``; the runs are kept in OUT/store (a rerun reuses them).
 
@@ -88,7 +88,7 @@ def cmd_benchmark(args) -> int:
     args.workers = local_workers(args, 1)
     if args.data is not None and not Path(args.data).is_dir():
         raise ConfigError(f"--data {args.data}: not a folder (the pool recordings' folder)")
-    from uvms.experiments import benchmark as B
+    from uvms import benchmark as B
     from uvms.files import RunFolder, check_output_dir
 
     protocol = B.QUICK if args.quick else B.FULL
@@ -152,7 +152,10 @@ def cmd_benchmark(args) -> int:
         raise
     over = [t for t in timing if t["over_budget"]]
     for t in over:
-        print(f"over budget: {t['entry']} on {t['task']} ({t['track']}): {t['wall_s']:g} s > {t['budget_s']:g} s")
+        print(
+            f"over budget: {t['entry']} on {t['task']} ({t['track']}): a run took {t['max_run_wall_s']:g} s "
+            f"> {t['budget_s']:g} s"
+        )
     failed = [r for r in rows if str(r.get("status", "")).startswith("error")]
     print(f"benchmark {protocol.name}: {len(configs)} runs, {len(rows)} rows; wrote {len(files)} files to {folder.out}")
     return 1 if failed else 0
@@ -162,6 +165,8 @@ def _write_timing(path: Path, timing: list[dict]) -> None:
     import csv
 
     with open(path, "w", newline="", encoding="utf-8") as f:
-        w = csv.DictWriter(f, ["task", "track", "entry", "wall_s", "budget_s", "over_budget"], lineterminator="\n")
+        w = csv.DictWriter(
+            f, ["task", "track", "entry", "wall_s", "max_run_wall_s", "budget_s", "over_budget"], lineterminator="\n"
+        )
         w.writeheader()
         w.writerows(timing)

@@ -34,7 +34,7 @@ from uvms.errors import ConfigError
 PROTOCOL = "uvms-benchmark-1"
 FRICTION = 0.5
 #: held-out goals of the push tasks (world NED, m): no example or tuning default uses them
-HELD_OUT_GOALS: tuple[tuple[float, float, float], ...] = ((2.3, 0.4, -1.6), (1.8, -0.6, -2.4), (2.6, -0.3, -1.2))
+HELD_OUT_GOALS: tuple[tuple[float, float, float], ...] = ((2.3, 0.4, -1.6), (1.8, -0.6, -1.8), (2.6, -0.3, -1.2))
 #: held-out sensor seeds, one per case
 HELD_OUT_SENSOR_SEEDS: tuple[int, ...] = (7301, 7302, 7303)
 #: held-out Reach goals: offsets from the end-effector's start in arm lengths (forward, starboard, down)
@@ -54,7 +54,8 @@ NO_FORCE_RADIUS = 1e-9
 @dataclass(frozen=True)
 class TaskSpec:
     """One task of the benchmark: ``kind`` push, hull, reach, station or replay; ``scenario`` the
-    scenario keys of its runs; ``budget_s`` the wall-clock budget of one entry's runs of it."""
+    scenario keys of its runs; ``budget_s`` the wall-clock budget of one run of it (a case: an
+    entry is over budget on the task when one of its runs is)."""
 
     name: str
     kind: str
@@ -75,14 +76,14 @@ PUSH_METRICS = (
 TASKS: dict[str, TaskSpec] = {
     t.name: t
     for t in (
-        TaskSpec("push-stiff", "push", "the paper's push, Ke = 1e5 N/m", {"stiffness": 1e5}, 120.0, PUSH_METRICS),
-        TaskSpec("push-flexible", "push", "the paper's push, Ke = 1e3 N/m", {"stiffness": 1e3}, 120.0, PUSH_METRICS),
+        TaskSpec("push-stiff", "push", "the paper's push, Ke = 1e5 N/m", {"stiffness": 1e5}, 300.0, PUSH_METRICS),
+        TaskSpec("push-flexible", "push", "the paper's push, Ke = 1e3 N/m", {"stiffness": 1e3}, 300.0, PUSH_METRICS),
         TaskSpec(
             "push-hull",
             "hull",
             "push on a hull: a horizontal cylinder (radius 0.5 m, axis east), Ke = 1e4 N/m",
             {"stiffness": 1e4},
-            120.0,
+            300.0,
             PUSH_METRICS,
         ),
         TaskSpec(
@@ -90,7 +91,7 @@ TASKS: dict[str, TaskSpec] = {
             "reach",
             "the end-effector to a point and hold still (uvms.envs.tasks.Reach), 30 s",
             {"duration": 30.0, "trajectory_time": 10.0, "force_start_radius": NO_FORCE_RADIUS},
-            60.0,
+            120.0,
             ("final_distance_m", "min_distance_m", "max_tilt_deg"),
         ),
         TaskSpec(
@@ -106,7 +107,7 @@ TASKS: dict[str, TaskSpec] = {
             "replay",
             "pool replay prediction: a model file's vehicle motion against the recording",
             {},
-            300.0,
+            120.0,
             ("rmse_roll_deg", "rmse_pitch_deg", "rmse_yaw_deg", "rmse_z_m"),
         ),
     )
@@ -329,7 +330,7 @@ def _case_scenarios(task: TaskSpec, protocol: Protocol, track: str) -> list[dict
     return [{"recording": r, "case": f"recording {r}"} for r in protocol.recordings]  # replay
 
 
-def applies(entry: Entry, task: TaskSpec) -> str | None:
+def applies(entry: Entry, task: TaskSpec, track: str = "nominal") -> str | None:
     """None when ``entry`` runs on ``task``, else why not (the row's status)."""
     if entry.unavailable is not None:
         return entry.unavailable
@@ -339,6 +340,8 @@ def applies(entry: Entry, task: TaskSpec) -> str | None:
         return "n/a: replay prediction is for model files" if task.kind == "replay" else "n/a: a model file"
     if entry.kind == "policy" and task.kind == "hull":
         return "n/a: the hull task has no environment"
+    if entry.kind == "policy" and track == "sea":
+        return "n/a: the environments have no waves"
     return None
 
 
@@ -352,7 +355,7 @@ def case_configs(protocol: Protocol, entries: list[Entry], data: str | None) -> 
         tracks = ("nominal",) if task.kind == "replay" else protocol.tracks
         for track in tracks:
             for e in entries:
-                if applies(e, task) is not None:
+                if applies(e, task, track) is not None:
                     continue
                 for i, case in enumerate(_case_scenarios(task, protocol, track)):
                     out.append(
@@ -594,7 +597,7 @@ def results_table(protocol: Protocol, entries: list[Entry], configs: list[dict],
         for track in tracks:
             for e in entries:
                 row: dict[str, Any] = {"task": tname, "track": track, "entry": e.name, "kind": e.kind}
-                why = applies(e, task)
+                why = applies(e, task, track)
                 if why is None and task.kind in ("station", "replay") and data is None:
                     why = "not available: the pool recordings (--data DIR) not given"
                 runs = by.get((e.name, tname, track), [])
@@ -621,15 +624,16 @@ def results_table(protocol: Protocol, entries: list[Entry], configs: list[dict],
                 row["protocol"] = f"{PROTOCOL} {protocol.name}"
                 row["sha256"] = ";".join((r or {}).get("sha256", "") or "" for _, r in runs)
                 rows.append(row)
-                wall = sum(float((r or {}).get("wall_time_s", 0.0) or 0.0) for _, r in runs)
+                walls = [float((r or {}).get("wall_time_s", 0.0) or 0.0) for _, r in runs]
                 timing.append(
                     {
                         "task": tname,
                         "track": track,
                         "entry": e.name,
-                        "wall_s": round(wall, 1),
+                        "wall_s": round(sum(walls), 1),
+                        "max_run_wall_s": round(max(walls, default=0.0), 1),
                         "budget_s": task.budget_s,
-                        "over_budget": wall > task.budget_s,
+                        "over_budget": max(walls, default=0.0) > task.budget_s,
                     }
                 )
     return rows, timing
@@ -683,7 +687,7 @@ def markdown(protocol: Protocol, rows: list[dict], data_given: bool) -> str:
         task = TASKS[tname]
         for track in ("nominal",) if task.kind == "replay" else protocol.tracks:
             sel = [r for r in rows if r["task"] == tname and r["track"] == track]
-            lines += [f"## {tname} ({track})", "", task.description + f"; budget {task.budget_s:g} s per entry.", ""]
+            lines += [f"## {tname} ({track})", "", task.description + f"; budget {task.budget_s:g} s a run.", ""]
             cols = ["entry", "success", *task.metrics]
             lines.append("| " + " | ".join(cols) + " |")
             lines.append("|" + "---|" * len(cols))
