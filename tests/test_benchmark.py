@@ -12,8 +12,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from uvms.cli import main
 from uvms import benchmark as B
+from uvms.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
 COMMITTED = ROOT / "docs" / "results" / "benchmark" / "results.csv"
@@ -170,7 +170,7 @@ def test_an_output_folder_of_other_entries_is_refused_without_overwrite(capsys, 
     other entries, replaced with --overwrite. (Model-file entries without --data: no run.)"""
     from uvms.model import DEFAULT_MODEL, builtin_models
 
-    model_dir = Path(B.__file__).parents[1] / "model" / "data"
+    model_dir = Path(B.__file__).parent / "model" / "data"
     files = [model_dir / f for f in builtin_models().values()]
     out = tmp_path / "bench"
     first = ["benchmark", "--quick", "--no-baselines", "--entry", files[0], "--out", out]
