@@ -30,6 +30,8 @@ import numpy as np
 
 import uvms
 from uvms.errors import ConfigError
+from uvms.experiments.scenario import PushTask
+from uvms.sim.contact import CylinderContact
 
 PROTOCOL = "uvms-benchmark-1"
 FRICTION = 0.5
@@ -224,18 +226,8 @@ def baseline_entries(tuned: tuple[str, ...] = (), root: str | Path = ".") -> lis
             tasks=("station-keep",),
         )
     )
-    out.append(
-        Entry(
-            "ppo",
-            "policy",
-            unavailable=None if _has_module("stable_baselines3") else "not available: the rl extra is not installed",
-            tasks=("reach",),
-        )
-    )
-    if out[-1].unavailable is None:  # no trained PPO policy ships: the row says so
-        out[-1] = Entry(
-            "ppo", "policy", unavailable="not available: no trained PPO policy is committed", tasks=("reach",)
-        )
+    ppo = "no trained PPO policy is committed" if _has_module("stable_baselines3") else "the rl extra is not installed"
+    out.append(Entry("ppo", "policy", unavailable=f"not available: {ppo}", tasks=("reach",)))
     rig = _rig_model()
     out.append(Entry(f"{rig} model file", "model", ref=rig, tasks=("replay",)))
     return out
@@ -387,33 +379,19 @@ def _metrics_sha256(metrics: dict) -> str:
     return hashlib.sha256(json.dumps(metrics, sort_keys=True, default=str).encode()).hexdigest()
 
 
-class HullPushTask:
-    """Factory of the hull task: the scenario's push with the plane replaced by a horizontal
-    cylinder (axis east, radius :data:`HULL_RADIUS`) whose surface passes through the goal, its
-    outward normal there the push's (-x)."""
+class HullPushTask(PushTask):
+    """The hull task: the scenario's push with the plane replaced by a horizontal cylinder (axis
+    east, radius :data:`HULL_RADIUS`) whose surface passes through the goal, its outward normal
+    there the push's."""
 
-    @staticmethod
-    def make(cfg):
-        from uvms.experiments.scenario import PushTask
-        from uvms.sim.contact import CylinderContact
-
-        class _Hull(PushTask):
-            def contacts(self, model) -> tuple:
-                c = self.config
-                n = np.asarray(self.contact_task.normal_W, dtype=float)
-                centre = np.asarray(c.goal, dtype=float) + HULL_RADIUS * n / np.linalg.norm(n)
-                return (
-                    CylinderContact(
-                        tuple(centre),
-                        (0.0, 1.0, 0.0),
-                        HULL_RADIUS,
-                        c.stiffness,
-                        c.contact_damping,
-                        friction=c.friction_pair,
-                    ),
-                )
-
-        return _Hull(cfg)
+    def contacts(self, model) -> tuple:
+        c = self.config
+        n = np.asarray(self.contact_task.normal_W, dtype=float)
+        centre = np.asarray(c.goal, dtype=float) + HULL_RADIUS * n / np.linalg.norm(n)
+        hull = CylinderContact(
+            tuple(centre), (0.0, 1.0, 0.0), HULL_RADIUS, c.stiffness, c.contact_damping, friction=c.friction_pair
+        )
+        return (hull,)
 
 
 SCENARIO_ONLY = ("case", "offset", "recording")
@@ -498,7 +476,7 @@ def _episode_run(config: dict):
         if kind == "hull":
             from uvms.experiments.scenario import parse_config
 
-            s = setup(cfg, task=HullPushTask.make(parse_config(cfg)))
+            s = setup(cfg, task=HullPushTask(parse_config(cfg)))
         else:
             s = setup(cfg)
     else:
@@ -529,14 +507,14 @@ def _policy_run(config: dict):
         obs, _, terminated, truncated, info = env.step(policy(obs))
         if terminated or truncated:
             break
-    ep = env.unwrapped.episode_result() if hasattr(env.unwrapped, "episode_result") else None
-    return env, info, ep
+    return env, info
 
 
 def _replay_run(config: dict) -> tuple[dict, None]:
-    from uvms.experiments.replay import replay_task
+    from uvms.experiments.replay import RIG, replay_task
 
-    out = replay_task(_recording(config), config["ref"], {}, keep_series=False)
+    # the rig's identified replay parameters, as uvms replay's default
+    out = replay_task(_recording(config), config["ref"], RIG.as_dict(), keep_series=False)
     m = dict(out["metrics"])
     m.pop("wall_s", None)
     m.pop("real_time_factor", None)
@@ -553,10 +531,10 @@ def run_case(config: dict):
             m, _ = _replay_run(config)
             ok = m.get("status") == "ok"
             summary = {**m, "success": ok, "reason": m.get("error", "") or ""}
-            summary["sha256"] = _metrics_sha256({k: summary[k] for k in summary})
+            summary["sha256"] = _metrics_sha256(summary)
             return summary, None
         if config["kind"] == "policy":
-            env, info, _ = _policy_run(config)
+            env, info = _policy_run(config)
             result = env.unwrapped.result()
             metrics = dict(info.get("metrics", {}))
             success, reason = bool(info.get("success", False)), "; ".join(info.get("reasons", []))
