@@ -220,3 +220,32 @@ def test_a_controller_and_a_policy_entry_run_on_the_episode_and_the_environment(
     status = {(r["task"], r["entry"]): r["status"] for r in rows}
     assert status[("push-hull", "zero_policy")].startswith("n/a")
     assert status[("reach", "still")].startswith("error")  # no record of the run: the row says so
+
+
+def test_quick_command_on_one_entry_is_bit_reproducible(capsys, tmp_path):
+    """``uvms benchmark --quick`` through the sweep engine on a shortened protocol (one entry
+    limited to Reach by its ``benchmark_tasks``), into two folders: the same results.csv and
+    results.md bytes; the same command again into a folder it wrote is a rerun, the same table."""
+    mod = tmp_path / "still.py"
+    mod.write_text(
+        "import numpy as np\n\n"
+        "def still(meas):\n    return np.zeros(len(meas.v))\n\n"
+        "still.benchmark_tasks = ('reach',)\n"
+    )
+    outs = [tmp_path / "a", tmp_path / "b"]
+    for out in outs:
+        args = ["benchmark", "--quick", "--no-baselines", "--entry", f"{mod}:still", "--out", out, "--no-progress"]
+        rc, res = cli(capsys, *args, "--workers", "1")
+        assert rc == 0, res.err
+        assert "1 runs" in res.out
+    a, b = ([(o / f).read_bytes() for f in ("results.csv", "results.md")] for o in outs)
+    assert a == b
+    rows = {(r["task"], r["entry"]): r for r in csv.DictReader((outs[0] / "results.csv").open())}
+    row = rows[("reach", "still")]
+    assert row["status"] == "ok" and row["success"] == "0/1" and len(row["sha256"]) == 64
+    assert row["seeds"] == str(B.HELD_OUT_SENSOR_SEEDS[0])
+    assert rows[("push-stiff", "still")]["status"] == "n/a: the entry is for reach"
+    timing = list(csv.DictReader((outs[0] / "timing.csv").open()))
+    assert [t["over_budget"] for t in timing] == ["False"]
+    rc, res = cli(capsys, *args, "--workers", "1")  # the same command again, into b
+    assert rc == 0 and (outs[1] / "results.csv").read_bytes() == a[0]
