@@ -237,7 +237,7 @@ def test_quick_command_on_one_entry_is_bit_reproducible(capsys, tmp_path):
         args = ["benchmark", "--quick", "--no-baselines", "--entry", f"{mod}:still", "--out", out, "--no-progress"]
         rc, res = cli(capsys, *args, "--workers", "1")
         assert rc == 0, res.err
-        assert "1 runs" in res.out
+        assert "1 run," in res.out
     a, b = ([(o / f).read_bytes() for f in ("results.csv", "results.md")] for o in outs)
     assert a == b
     rows = {(r["task"], r["entry"]): r for r in csv.DictReader((outs[0] / "results.csv").open())}

@@ -656,7 +656,9 @@ def markdown(protocol: Protocol, rows: list[dict], data_given: bool) -> str:
         f"uvms {code_version()}. Every run: nominal sensing (the model file's sensors), friction {FRICTION:g}; "
         f"the sea track adds a JONSWAP sea (Hs {SEA_STATE['hs']} m, Tp {SEA_STATE['tp']} s, towards "
         f"{SEA_STATE['direction']} deg, seed {SEA_STATE['seed']}). Held-out cases only (docs/benchmark.md). "
-        "Success: the runs that pass the task's verdict. Each run's sha256 is in results.csv.",
+        "Success: the runs that pass the task's verdict. Each run's sha256 is in results.csv. "
+        "Policies run on the Gymnasium environments, which observe the true state (no sensing, no waves): "
+        "their rows are not under the sensing the controllers see.",
         "",
     ]
     if not data_given:

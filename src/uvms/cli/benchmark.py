@@ -157,7 +157,8 @@ def cmd_benchmark(args) -> int:
             f"> {t['budget_s']:g} s"
         )
     failed = [r for r in rows if str(r.get("status", "")).startswith("error")]
-    print(f"benchmark {protocol.name}: {len(configs)} runs, {len(rows)} rows; wrote {len(files)} files to {folder.out}")
+    runs = f"{len(configs)} run{'s' if len(configs) != 1 else ''}"
+    print(f"benchmark {protocol.name}: {runs}, {len(rows)} rows; wrote {len(files)} files to {folder.out}")
     return 1 if failed else 0
 
 
