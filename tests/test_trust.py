@@ -473,6 +473,7 @@ def test_times_print_as_times():
 LAYERS = {
     "cli": 10,
     "bench": 9,
+    "benchmark": 9,
     "demo": 8,
     "experiments": 8,
     "policies": 8,
