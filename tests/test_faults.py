@@ -284,3 +284,24 @@ def test_feasible_force_with_a_failed_thruster_does_not_rise(nessie):
     assert less.thrust is not None and len(less.thrust) == len(full.thrust) - 1
     with pytest.raises(ConfigError, match="needs the thrusters"):
         feasible_force(nessie, (2.0, 0.0, -2.0), failed_thrusters=(name,))
+
+
+def test_no_gate_without_noise():
+    """Exact readings (noise scale 0) are never rejected: the covariance is only its floor there,
+    so a gate would reject consistent readings for the model's own small errors (it rejected
+    hundreds of AHRS and DVL readings a run before); the filters' gate is off, as NEES is null."""
+    from uvms.scenario import run_scenario
+
+    out = run_scenario(
+        dict(
+            strategy="coupled",
+            goal=(2.0, 0.0, -2.0),
+            stiffness=1e5,
+            force_des=50.0,
+            sensors="nominal",
+            sensor_noise_scale=0.0,
+            duration=8.0,
+        )
+    )
+    nav = out.summary["navigation"]
+    assert not any(nav["rejected"].values()) and not any(nav["rejected_odometry"].values()), nav

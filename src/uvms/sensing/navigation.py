@@ -142,7 +142,9 @@ class VehicleEKF:
         self.nis: list[tuple[str, float, int]] = []  # (sensor, normalised innovation squared, dof), every reading
         if not (0.0 < gate_probability <= 1.0):
             raise ValueError(f"gate_probability: expected a probability in (0, 1], got {gate_probability!r}")
-        self.gate_probability = float(gate_probability)
+        # no gate without noise (noise_scale 0): the covariance is then only the floor that keeps it
+        # invertible, and a reading's innovation against it measures the model's error, not an outlier
+        self.gate_probability = float(gate_probability) if noise_scale > 0 else 1.0
         self._gate: dict[int, float] = {}  # dof -> the chi-square quantile
         self.rejected: dict[str, int] = {}  # readings rejected by the gate, per sensor
         self.accepted_t: dict[str, float] = {}  # the stamp of the last reading taken, per sensor
