@@ -860,10 +860,18 @@ def _cylinder_contact(C, r, px, py, pz, vx, vy, vz):
 @njit(fastmath=_FAST, cache=_CACHE, **_RC)
 def _friction(C, r, px, py, pz, vx, vy, vz, gx, gy, gz, update, store):
     """Coulomb friction force (3) of row r on the point (p, v) pressed with the normal force
-    g = (gx, gy, gz) (zero: not touching), by an anchored tangential spring (a bristle,
-    Gonthier et al. 2004): F_t = -Ke s - Kd v_t, with s the tangential part of p - anchor and
-    v_t that of v, while |F_t| <= mu f_n (mu = mu_s sticking, mu_k slipping); beyond it
-    mu_k f_n along F_t (sliding).
+    g = (gx, gy, gz) (zero: not touching): ``_bristle`` with the row's own state."""
+    return _bristle(C, r, r, (px, py, pz), (vx, vy, vz), (gx, gy, gz), update, store)
+
+
+@njit(fastmath=_FAST, cache=_CACHE, inline="always", **_RC)
+def _bristle(C, r, m, p, v, g, update, store):
+    """Coulomb friction force (3) of the object of row r of C on the point p (velocity v, both
+    3-tuples) pressed with the normal force g (zero: not touching), by an anchored tangential
+    spring (a bristle, Gonthier et al. 2004), with the contact's state in row m (r itself for the
+    end-effector point; a pair row of whole-body contact): F_t = -Ke s - Kd v_t, with s the
+    tangential part of p - anchor and v_t that of v, while |F_t| <= mu f_n (mu = mu_s sticking,
+    mu_k slipping); beyond it mu_k f_n along F_t (sliding).
 
     The anchor and the mode (C_AX..C_MODE) are held while they are read (``update`` False: the
     RK4 stages after the first). With ``update`` they are first brought to this point, as once
@@ -871,17 +879,20 @@ def _friction(C, r, px, py, pz, vx, vy, vz, gx, gy, gz, update, store):
     cleared when the normal force is zero, kept while |F_t| <= mu f_n (stick; a slip that
     slows to |F_t| <= mu_k f_n sticks again), and on a slip dragged toward p until the spring
     alone pulls with mu_k f_n."""
+    px, py, pz = p
+    vx, vy, vz = v
+    gx, gy, gz = g
     fn = math.sqrt(gx * gx + gy * gy + gz * gz)
-    mode = C[r, C_MODE]
+    mode = C[m, C_MODE]
     if fn <= 0.0:
         if store:
-            C[r, C_MODE] = FM_FREE
+            C[m, C_MODE] = FM_FREE
         return 0.0, 0.0, 0.0
     ux, uy, uz = gx / fn, gy / fn, gz / fn  # outward normal (the force on the point is along it)
     ke = C[r, C_KE]
     kd = C[r, C_KD]
     muk = C[r, C_MUK] * fn
-    ax, ay, az = C[r, C_AX], C[r, C_AY], C[r, C_AZ]
+    ax, ay, az = C[m, C_AX], C[m, C_AY], C[m, C_AZ]
     un = vx * ux + vy * uy + vz * uz
     tx, ty, tz = vx - un * ux, vy - un * uy, vz - un * uz  # tangential velocity
     if mode == FM_FREE:
@@ -907,10 +918,10 @@ def _friction(C, r, px, py, pz, vx, vy, vz, gx, gy, gz, update, store):
             else:
                 mode = FM_STICK
     if store:
-        C[r, C_AX] = ax
-        C[r, C_AY] = ay
-        C[r, C_AZ] = az
-        C[r, C_MODE] = mode
+        C[m, C_AX] = ax
+        C[m, C_AY] = ay
+        C[m, C_AZ] = az
+        C[m, C_MODE] = mode
     fx, fy, fz = -ke * sx - kd * tx, -ke * sy - kd * ty, -ke * sz - kd * tz
     lim = C[r, C_MUS] * fn if mode == FM_STICK else muk
     f2 = fx * fx + fy * fy + fz * fz
@@ -996,6 +1007,381 @@ def _apply_ee_force(P, W, fx, fy, fz):
     fb[ie, 3] -= pee[1] * bz - pee[2] * by
     fb[ie, 4] -= pee[2] * bx - pee[0] * bz
     fb[ie, 5] -= pee[0] * by - pee[1] * bx
+
+
+# ============================================================================ whole-body contact
+# Every link's collision shape (P.shapes, one row per shape, columns SH_*: its body, its kind, its
+# pose in the body frame, its size) against every object of the contact array. A contact array
+# with whole-body contact has, after its n object rows, n * ns pair rows (type CT_PAIR), row
+# n + s n + o for shape s and object o: the pair's friction state in C_AX..C_MODE, as an object
+# row's, and its record, written by the plant at the first stage of every RK4 step: C_PEAK the
+# largest contact force (N), C_T1 the time of the first contact (s), C_HIT 1 once touched.
+SH_BODY, SH_KIND, SH_R, SH_P, SH_A, SH_H, SH_X, SH_Y, SH_Z, SH_N = 0, 1, 2, 11, 14, 15, 16, 17, 18, 19
+# shape kinds of column SH_KIND: a sphere (radius SH_A), a capsule and a cylinder (radius SH_A,
+# half length SH_H along the shape frame's z axis), a box (half extents SH_X, SH_Y, SH_Z)
+SK_SPHERE, SK_CAPSULE, SK_CYLINDER, SK_BOX = 1, 2, 3, 4
+CT_PAIR = 4
+C_PEAK, C_T1, C_HIT = C_PX, C_PY, C_PZ
+_GOLD = 0.6180339887498949  # golden section's ratio
+_GOLD_ITER = 64  # 0.618^64 = 4e-14 of a segment's length
+
+
+@njit(fastmath=_FAST, cache=_CACHE, inline="always", **_RC)
+def pair_layout(C, ns):
+    """(object rows n, whether C has the n * ns pair rows of whole-body contact)."""
+    m = C.shape[0]
+    if ns == 0 or m == 0 or C[m - 1, C_TYPE] != CT_PAIR:
+        return m, False
+    return m // (1 + ns), True
+
+
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def _perp(ex, ey, ez):
+    """A unit vector perpendicular to the unit e: e x (the world axis least aligned with e)."""
+    if abs(ex) <= abs(ey) and abs(ex) <= abs(ez):
+        ux, uy, uz = 0.0, ez, -ey
+    elif abs(ey) <= abs(ez):
+        ux, uy, uz = -ez, 0.0, ex
+    else:
+        ux, uy, uz = ey, -ex, 0.0
+    nu = math.sqrt(ux * ux + uy * uy + uz * uz)
+    return ux / nu, uy / nu, uz / nu
+
+
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def _cyl_closest(c, e, rad, hl, p):
+    """The point p against the solid cylinder of middle c, unit axis e, radius rad, half length hl
+    (inf: infinite): (sd, m, q) with sd the signed distance (negative inside), m the unit outward
+    normal at the nearest surface point q (3-tuples). Inside, the nearer of the curved side and a
+    cap (a tie: the side); on the axis, the side's normal is ``_perp(e)``."""
+    ax, ay, az = p[0] - c[0], p[1] - c[1], p[2] - c[2]
+    s = ax * e[0] + ay * e[1] + az * e[2]
+    wx, wy, wz = ax - s * e[0], ay - s * e[1], az - s * e[2]
+    rho = math.sqrt(wx * wx + wy * wy + wz * wz)
+    if rho > 0.0:
+        rx, ry, rz = wx / rho, wy / rho, wz / rho
+    else:
+        rx, ry, rz = _perp(e[0], e[1], e[2])
+    sg = 1.0 if s >= 0.0 else -1.0
+    dr = rho - rad
+    dc = abs(s) - hl
+    mx, my, mz = rx, ry, rz
+    if dr <= 0.0 and dc <= 0.0:
+        side = dr >= dc
+        sd = dr if side else dc
+    elif dc <= 0.0:
+        side = True
+        sd = dr
+    elif dr <= 0.0:
+        side = False
+        sd = dc
+    else:  # beyond a cap and outside the side: the rim
+        qx = c[0] + sg * hl * e[0] + rad * rx
+        qy = c[1] + sg * hl * e[1] + rad * ry
+        qz = c[2] + sg * hl * e[2] + rad * rz
+        vx, vy, vz = p[0] - qx, p[1] - qy, p[2] - qz
+        sd = math.sqrt(vx * vx + vy * vy + vz * vz)
+        return sd, (vx / sd, vy / sd, vz / sd), (qx, qy, qz)
+    if not side:
+        mx, my, mz = sg * e[0], sg * e[1], sg * e[2]
+    return sd, (mx, my, mz), (p[0] - sd * mx, p[1] - sd * my, p[2] - sd * mz)
+
+
+@njit(fastmath=_FAST, cache=_CACHE, inline="always", **_RC)
+def _shape_world(P, W, s):
+    """World pose (R 9-tuple, centre 3-tuple) of collision shape s (``kinematics`` done)."""
+    S = P.shapes
+    b = int(S[s, SH_BODY])
+    Rb = _get3x3(W.Rw, b)
+    Rs = (
+        S[s, SH_R],
+        S[s, SH_R + 1],
+        S[s, SH_R + 2],
+        S[s, SH_R + 3],
+        S[s, SH_R + 4],
+        S[s, SH_R + 5],
+        S[s, SH_R + 6],
+        S[s, SH_R + 7],
+        S[s, SH_R + 8],
+    )
+    px, py, pz = S[s, SH_P], S[s, SH_P + 1], S[s, SH_P + 2]
+    c = (
+        W.pw[b, 0] + Rb[0] * px + Rb[1] * py + Rb[2] * pz,
+        W.pw[b, 1] + Rb[3] * px + Rb[4] * py + Rb[5] * pz,
+        W.pw[b, 2] + Rb[6] * px + Rb[7] * py + Rb[8] * pz,
+    )
+    return _mul3(Rb, Rs), c
+
+
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def _support(S, s, R, c, n):
+    """The point of shape s (world pose R, c) farthest along the unit n (a tie: the + side)."""
+    k = S[s, SH_KIND]
+    if k == SK_BOX:
+        hx, hy, hz = S[s, SH_X], S[s, SH_Y], S[s, SH_Z]
+        sx = hx if R[0] * n[0] + R[3] * n[1] + R[6] * n[2] >= 0.0 else -hx
+        sy = hy if R[1] * n[0] + R[4] * n[1] + R[7] * n[2] >= 0.0 else -hy
+        sz = hz if R[2] * n[0] + R[5] * n[1] + R[8] * n[2] >= 0.0 else -hz
+        return (
+            c[0] + R[0] * sx + R[1] * sy + R[2] * sz,
+            c[1] + R[3] * sx + R[4] * sy + R[5] * sz,
+            c[2] + R[6] * sx + R[7] * sy + R[8] * sz,
+        )
+    a = S[s, SH_A]
+    if k == SK_SPHERE:
+        return c[0] + a * n[0], c[1] + a * n[1], c[2] + a * n[2]
+    ex, ey, ez = R[2], R[5], R[8]  # the shape frame's z axis
+    en = ex * n[0] + ey * n[1] + ez * n[2]
+    h = S[s, SH_H] if en >= 0.0 else -S[s, SH_H]
+    ox, oy, oz = c[0] + h * ex, c[1] + h * ey, c[2] + h * ez
+    if k == SK_CAPSULE:
+        return ox + a * n[0], oy + a * n[1], oz + a * n[2]
+    tx, ty, tz = n[0] - en * ex, n[1] - en * ey, n[2] - en * ez  # the rim: n across the axis
+    tn = math.sqrt(tx * tx + ty * ty + tz * tz)
+    if tn > 0.0:
+        return ox + a * tx / tn, oy + a * ty / tn, oz + a * tz / tn
+    return ox, oy, oz  # n along the axis: the cap's centre
+
+
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def _shape_closest(S, s, R, c, p):
+    """The point p against shape s (world pose R, c): (sd, m, q) as ``_cyl_closest``."""
+    k = S[s, SH_KIND]
+    a = S[s, SH_A]
+    if k == SK_CYLINDER:
+        return _cyl_closest(c, (R[2], R[5], R[8]), a, S[s, SH_H], p)
+    if k == SK_BOX:
+        vx, vy, vz = p[0] - c[0], p[1] - c[1], p[2] - c[2]
+        l0, l1, l2 = _mulT3(R, vx, vy, vz)
+        h0, h1, h2 = S[s, SH_X], S[s, SH_Y], S[s, SH_Z]
+        if abs(l0) <= h0 and abs(l1) <= h1 and abs(l2) <= h2:  # inside: out through the nearest face
+            g0, g1, g2 = h0 - abs(l0), h1 - abs(l1), h2 - abs(l2)
+            m0, m1, m2 = 0.0, 0.0, 0.0
+            if g0 <= g1 and g0 <= g2:
+                sd = -g0
+                m0 = 1.0 if l0 >= 0.0 else -1.0
+            elif g1 <= g2:
+                sd = -g1
+                m1 = 1.0 if l1 >= 0.0 else -1.0
+            else:
+                sd = -g2
+                m2 = 1.0 if l2 >= 0.0 else -1.0
+        else:
+            q0, q1, q2 = min(max(l0, -h0), h0), min(max(l1, -h1), h1), min(max(l2, -h2), h2)
+            d0, d1, d2 = l0 - q0, l1 - q1, l2 - q2
+            sd = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+            m0, m1, m2 = d0 / sd, d1 / sd, d2 / sd
+        mx = R[0] * m0 + R[1] * m1 + R[2] * m2
+        my = R[3] * m0 + R[4] * m1 + R[5] * m2
+        mz = R[6] * m0 + R[7] * m1 + R[8] * m2
+        return sd, (mx, my, mz), (p[0] - sd * mx, p[1] - sd * my, p[2] - sd * mz)
+    ox, oy, oz = c
+    if k == SK_CAPSULE:
+        ex, ey, ez = R[2], R[5], R[8]
+        t = (p[0] - ox) * ex + (p[1] - oy) * ey + (p[2] - oz) * ez
+        h = S[s, SH_H]
+        t = min(max(t, -h), h)
+        ox, oy, oz = ox + t * ex, oy + t * ey, oz + t * ez
+    vx, vy, vz = p[0] - ox, p[1] - oy, p[2] - oz
+    rho = math.sqrt(vx * vx + vy * vy + vz * vz)
+    if rho > 0.0:
+        mx, my, mz = vx / rho, vy / rho, vz / rho
+    else:
+        mx, my, mz = 0.0, 0.0, -1.0
+    return rho - a, (mx, my, mz), (ox + a * mx, oy + a * my, oz + a * mz)
+
+
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def _obj_cyl(C, r, p):
+    """``_cyl_closest`` of the point p against the cylinder object of row r of C."""
+    return _cyl_closest(
+        (C[r, C_PX], C[r, C_PY], C[r, C_PZ]), (C[r, C_NX], C[r, C_NY], C[r, C_NZ]), C[r, C_R], C[r, C_HL], p
+    )
+
+
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def _segment_cylinder(C, r, A, B):
+    """The point q of the segment A-B deepest in (or nearest to) the cylinder object of row r:
+    (sd, m, q), sd the signed distance of q, m the object's outward normal there. An infinite
+    cylinder: closed form (the segment's point nearest the axis line). A finite one: the signed
+    distance is convex along the segment, minimised by golden section."""
+    Dx, Dy, Dz = B[0] - A[0], B[1] - A[1], B[2] - A[2]
+    if math.isinf(C[r, C_HL]):
+        ex, ey, ez = C[r, C_NX], C[r, C_NY], C[r, C_NZ]
+        wx, wy, wz = A[0] - C[r, C_PX], A[1] - C[r, C_PY], A[2] - C[r, C_PZ]
+        we = wx * ex + wy * ey + wz * ez
+        de = Dx * ex + Dy * ey + Dz * ez
+        wx, wy, wz = wx - we * ex, wy - we * ey, wz - we * ez
+        Dx2, Dy2, Dz2 = Dx - de * ex, Dy - de * ey, Dz - de * ez
+        dd = Dx2 * Dx2 + Dy2 * Dy2 + Dz2 * Dz2
+        lam = 0.5
+        if dd > 0.0:
+            lam = min(max(-(wx * Dx2 + wy * Dy2 + wz * Dz2) / dd, 0.0), 1.0)
+    else:
+        lo, hi = 0.0, 1.0
+        x1 = hi - _GOLD * (hi - lo)
+        x2 = lo + _GOLD * (hi - lo)
+        f1 = _obj_cyl(C, r, (A[0] + x1 * Dx, A[1] + x1 * Dy, A[2] + x1 * Dz))[0]
+        f2 = _obj_cyl(C, r, (A[0] + x2 * Dx, A[1] + x2 * Dy, A[2] + x2 * Dz))[0]
+        for _ in range(_GOLD_ITER):
+            if f1 <= f2:
+                hi, x2, f2 = x2, x1, f1
+                x1 = hi - _GOLD * (hi - lo)
+                f1 = _obj_cyl(C, r, (A[0] + x1 * Dx, A[1] + x1 * Dy, A[2] + x1 * Dz))[0]
+            else:
+                lo, x1, f1 = x1, x2, f2
+                x2 = lo + _GOLD * (hi - lo)
+                f2 = _obj_cyl(C, r, (A[0] + x2 * Dx, A[1] + x2 * Dy, A[2] + x2 * Dz))[0]
+        lam = 0.5 * (lo + hi)
+        # the ends: a convex function whose minimum sits at an end
+        f0 = _obj_cyl(C, r, A)[0]
+        fl = _obj_cyl(C, r, (A[0] + lam * Dx, A[1] + lam * Dy, A[2] + lam * Dz))[0]
+        if f0 < fl:
+            lam = 0.0
+            fl = f0
+        if _obj_cyl(C, r, B)[0] < fl:
+            lam = 1.0
+    q = (A[0] + lam * Dx, A[1] + lam * Dy, A[2] + lam * Dz)
+    sd, m, _ = _obj_cyl(C, r, q)
+    return sd, m, q
+
+
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def _shape_vs_cylinder(C, r, S, s, R, c):
+    """(d, u, w) of shape s (world pose R, c) against the cylinder object of row r: a sphere and
+    a capsule by their core (centre, axis segment) exactly; a cylinder as its capsule (its flat
+    ends rounded); a box by the deepest of its 12 edges."""
+    k = S[s, SH_KIND]
+    a = S[s, SH_A]
+    if k == SK_BOX:
+        best = math.inf
+        bm = (0.0, 0.0, 0.0)
+        bq = c
+        for i in range(3):
+            j = (i + 1) % 3
+            l = (i + 2) % 3
+            hi, hj, hl = S[s, SH_X + i], S[s, SH_X + j], S[s, SH_X + l]
+            for sj in (-1.0, 1.0):
+                for sl in (-1.0, 1.0):
+                    ox = c[0] + sj * hj * R[j] + sl * hl * R[l]
+                    oy = c[1] + sj * hj * R[3 + j] + sl * hl * R[3 + l]
+                    oz = c[2] + sj * hj * R[6 + j] + sl * hl * R[6 + l]
+                    A = (ox - hi * R[i], oy - hi * R[3 + i], oz - hi * R[6 + i])
+                    B = (ox + hi * R[i], oy + hi * R[3 + i], oz + hi * R[6 + i])
+                    sd, m, q = _segment_cylinder(C, r, A, B)
+                    if sd < best:
+                        best, bm, bq = sd, m, q
+        return -best, bm, bq
+    if k == SK_SPHERE:
+        sd, m, _ = _obj_cyl(C, r, c)
+        q = c
+    else:
+        h = S[s, SH_H]
+        ex, ey, ez = R[2], R[5], R[8]
+        sd, m, q = _segment_cylinder(
+            C, r, (c[0] - h * ex, c[1] - h * ey, c[2] - h * ez), (c[0] + h * ex, c[1] + h * ey, c[2] + h * ez)
+        )
+    return a - sd, m, (q[0] - a * m[0], q[1] - a * m[1], q[2] - a * m[2])
+
+
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def shape_object(C, r, S, s, R, c):
+    """Shape s of ``S`` (world pose R 9-tuple, centre c) against the object of row r of C:
+    (d, u, w) with d the penetration (negative: minus the distance), u the object's outward
+    unit normal (the direction of its push on the shape) and w the shape's witness point (the
+    deepest point inside the object, the nearest outside). The object's witness is w + d u.
+
+    A plane: the shape's support point along the plane's normal (exact for every shape). A
+    sphere: the shape's point nearest the centre (exact). A cylinder: ``_shape_vs_cylinder``."""
+    t = C[r, C_TYPE]
+    if t == CT_PLANE:
+        n = (C[r, C_NX], C[r, C_NY], C[r, C_NZ])
+        w = _support(S, s, R, c, n)
+        d = (w[0] - C[r, C_PX]) * n[0] + (w[1] - C[r, C_PY]) * n[1] + (w[2] - C[r, C_PZ]) * n[2]
+        return d, (-n[0], -n[1], -n[2]), w
+    if t == CT_SPHERE:
+        sd, m, q = _shape_closest(S, s, R, c, (C[r, C_PX], C[r, C_PY], C[r, C_PZ]))
+        return C[r, C_R] - sd, (-m[0], -m[1], -m[2]), q
+    return _shape_vs_cylinder(C, r, S, s, R, c)
+
+
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def _body_contacts(P, W, C, update, gen):
+    """Whole-body contact: every collision shape against every object of C (``pair_layout``),
+    with the end-effector point's law, the compliant normal force (``_push_out``) and the
+    friction of its pair row (``_bristle``), each applied at the shape's witness point. Without
+    mimics the wrench goes into its body's bias force (``W.fb``, the ABA's pass 1 done); with them
+    J^T f adds into ``gen`` (nv). ``update``: the pair's friction state and record are brought
+    to this state and stored (the first stage of a step, at time ``W.scr[F_ROW, F_T]``)."""
+    S = P.shapes
+    ns = S.shape[0]
+    nobj, pairs = pair_layout(C, ns)
+    if not pairs:
+        return
+    Rw, pw, vb, fb = W.Rw, W.pw, W.vb, W.fb
+    for s in range(ns):
+        R, c = _shape_world(P, W, s)
+        b = int(S[s, SH_BODY])
+        for o in range(nobj):
+            if C[o, C_TYPE] == CT_NONE:
+                continue
+            d, u, w = shape_object(C, o, S, s, R, c)
+            row = nobj + s * nobj + o
+            if d <= 0.0 and C[row, C_MODE] == FM_FREE:
+                continue
+            # the witness point's velocity (world): body twist at the point
+            Rb = _get3x3(Rw, b)
+            rx, ry, rz = _mulT3(Rb, w[0] - pw[b, 0], w[1] - pw[b, 1], w[2] - pw[b, 2])
+            lx = vb[b, 0] + vb[b, 4] * rz - vb[b, 5] * ry
+            ly = vb[b, 1] + vb[b, 5] * rx - vb[b, 3] * rz
+            lz = vb[b, 2] + vb[b, 3] * ry - vb[b, 4] * rx
+            vx = Rb[0] * lx + Rb[1] * ly + Rb[2] * lz
+            vy = Rb[3] * lx + Rb[4] * ly + Rb[5] * lz
+            vz = Rb[6] * lx + Rb[7] * ly + Rb[8] * lz
+            gx, gy, gz = 0.0, 0.0, 0.0
+            if d > 0.0:
+                gx, gy, gz = _push_out(C, o, d, u[0], u[1], u[2], vx, vy, vz)
+            if C[o, C_MUS] > 0.0:
+                hx, hy, hz = _bristle(C, o, row, w, (vx, vy, vz), (gx, gy, gz), update, update)
+                gx += hx
+                gy += hy
+                gz += hz
+            if update:
+                fm = math.sqrt(gx * gx + gy * gy + gz * gz)
+                if fm > 0.0 and C[row, C_HIT] == 0.0:
+                    C[row, C_HIT] = 1.0
+                    C[row, C_T1] = W.scr[F_ROW, F_T]
+                if fm > C[row, C_PEAK]:
+                    C[row, C_PEAK] = fm
+            if gx == 0.0 and gy == 0.0 and gz == 0.0:
+                continue
+            if has_mimic(P):
+                point_jacobian(P, W, b, rx, ry, rz, W.J)
+                for k in range(gen.shape[0]):
+                    gen[k] += W.J[0, k] * gx + W.J[1, k] * gy + W.J[2, k] * gz
+            else:
+                bx, by, bz = _mulT3(Rb, gx, gy, gz)
+                fb[b, 0] -= bx
+                fb[b, 1] -= by
+                fb[b, 2] -= bz
+                fb[b, 3] -= ry * bz - rz * by
+                fb[b, 4] -= rz * bx - rx * bz
+                fb[b, 5] -= rx * by - ry * bx
+
+
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def shape_depths(P, W, C, out):
+    """The penetration (``shape_object``'s d; negative: minus the distance) of every collision
+    shape s in every object o of C into ``out[s, o]`` (-inf for an empty row), at W's world
+    poses (``kinematics``)."""
+    S = P.shapes
+    for s in range(S.shape[0]):
+        R, c = _shape_world(P, W, s)
+        for o in range(out.shape[1]):
+            if C[o, C_TYPE] == CT_NONE or C[o, C_TYPE] == CT_PAIR:
+                out[s, o] = -math.inf
+            else:
+                out[s, o] = shape_object(C, o, S, s, R, c)[0]
 
 
 # ============================================================================ public kernels
@@ -1241,8 +1627,11 @@ def velocities(P, W, v):
 
 def reset_friction(C) -> None:
     """Clear the friction state (anchor, mode) of every row of a contact array (NumPy, any
-    leading shape): no object touched yet."""
+    leading shape), and the record of its pair rows (whole-body contact): no object touched yet."""
     C[..., C_AX : C_MODE + 1] = 0.0
+    pair = C[..., C_TYPE] == CT_PAIR
+    if pair.any():
+        C[pair, C_PEAK : C_HIT + 1] = 0.0
 
 
 @njit(fastmath=_FAST, cache=_CACHE, **_RC)
@@ -1346,6 +1735,8 @@ def _fd_mimic(P, W, q, v, tau, fx, fy, fz, C, contact, update, f_contact, prescr
     crba(P, W)
     for k in range(n):
         rhs[k] = tau[k] - b[k]
+    if contact:  # every link's collision shapes: J^T f into the right-hand side
+        _body_contacts(P, W, C, update, rhs)
     if not _cholesky_n(W.M, W.L, rhs, dv, n):
         return False
     for k in range(n, nv):
@@ -1478,6 +1869,8 @@ def _aba(P, W, q, v, tau, fx, fy, fz, C, contact, update, f_contact, prescribed,
             fz += gz
         if fx != 0.0 or fy != 0.0 or fz != 0.0:
             _apply_ee_force(P, W, fx, fy, fz)
+        if contact:  # every link's collision shapes (a contact array with pair rows)
+            _body_contacts(P, W, C, update, dv)
     # ---- pass 2, tip to root: articulated inertias IA_i (Ic) and bias forces pA_i (fb)
     jf = sc[S_JFRIC] > 0.5
     for i in range(nb - 1, 0, -1):
@@ -1731,7 +2124,7 @@ def rk4_steps(P, W, C, q, v, tau_cmd, dt, nsteps, f_contact_out, max_speed):
         t_step = t_start + step * dt
         # the four stages share one call site, so the inlined derivative is compiled once
         for stage in range(4):
-            if has_sea(P):
+            if has_sea(P) or stage == 0:  # (the first stage's: whole-body contact's record)
                 scr[F_ROW, F_T] = t_step + (0.0 if stage == 0 else (h2 if stage < 3 else dt))
             ok &= _stage_derivative(P, W, C, qs, vs, tau_cmd, dq, dvs, fc, stage == 0)
             w = 1.0 if (stage == 0 or stage == 3) else 2.0

@@ -54,6 +54,7 @@ class KernelModel(NamedTuple):
     sea: (
         np.ndarray
     )  # (nb + nw + m, K.W_N) per body rho V and the CoB, the wave components, the current's profile (K.S_NWAVE)
+    shapes: np.ndarray  # (ns, K.SH_N) every link's collision shape: body, kind, pose in the body frame, size
 
 
 class MimicKernelModel(KernelModel):
@@ -148,6 +149,15 @@ def c_array(a, dtype=float) -> np.ndarray:
     return np.array(a, dtype=dtype, order="C", copy=True)
 
 
+def shape_rows(shapes) -> np.ndarray:
+    """The kernels' shape array (n, K.SH_N) of collision shapes (``uvms.model.collision``): each
+    shape's ``row()``."""
+    out = np.zeros((len(shapes), K.SH_N))
+    for i, s in enumerate(shapes):
+        out[i] = s.row()
+    return out
+
+
 def kernel_model(model, governor_gain: np.ndarray | None = None) -> KernelModel:
     """The kernels' parameters of ``model`` (see :class:`KernelModel`).
 
@@ -226,6 +236,7 @@ def kernel_model(model, governor_gain: np.ndarray | None = None) -> KernelModel:
         governor_gain=np.zeros(nj) if governor_gain is None else c_array(governor_gain),
         scalars=sc,
         sea=c_array(sea_rows),
+        shapes=c_array(shape_rows(getattr(model, "collision", ()))),
     )
     if governor_gain is None and nj:
         W = new_workspace(nb, model.nv)

@@ -434,6 +434,7 @@ class Episode:
         self.rng = np.random.default_rng(seed)
         self._log_key = None  # a new episode: its task's options may differ at the same state
         self.task.initialize_episode(self.physics, self.rng)
+        self.physics.simulator.check_start(self.physics.q)  # a start in collision is refused
         self._meas = self.physics.measurement()
         self._termination: list[str] = []
         if self.controller is not None:

@@ -40,6 +40,7 @@ from pydantic import ValidationError
 from uvms.errors import ModelError, format_validation_error
 from uvms.files import read_yaml
 from uvms.model import DEFAULT_MODEL
+from uvms.model.collision import read_shapes
 from uvms.model.schema import ModelFile
 from uvms.model.urdf import (
     Description,
@@ -153,6 +154,8 @@ class Model:
     body_multiplier: np.ndarray | None = None  # (nb,)
     body_offset: np.ndarray | None = None  # (nb,)
     mimics: dict = field(default_factory=dict)  # follower joint -> (its root leader, multiplier, offset)
+    # every link's collision shape (uvms.model.collision.CollisionShape), on the bodies: whole-body contact
+    collision: tuple = ()
 
     # ------------------------------------------------------------------ sizes
     @property
@@ -544,6 +547,7 @@ class _Tree:
     urdf_file: str = ""  # the URDF Pinocchio read (a prepared copy when it was changed)
     files: list = field(default_factory=list)  # every file the description was read from
     locked: dict = field(default_factory=dict)
+    collision: tuple = ()  # uvms.model.collision.CollisionShape of every link's <collision>
 
 
 # Pinocchio joint models -> uvms joint type (the axis is read from the URDF: any direction)
@@ -684,6 +688,15 @@ def tree_of(d: Description) -> _Tree:
     fr = [f for f in pm.frames if f.type == pin.FrameType.BODY]
     red = _reduce_mimics(xml_joints, jnames, jtypes, lower, upper, vel, eff, urdf_path)
     notes += red.pop("notes")
+    shapes, shape_notes = read_shapes(
+        d.root,
+        [f.name for f in fr],
+        [f.parentJoint - 1 for f in fr],
+        [f.placement.rotation for f in fr],
+        [f.placement.translation for f in fr],
+        urdf_path,
+    )
+    notes += shape_notes
     return _Tree(
         robot=pm.name,
         body_names=names,
@@ -704,6 +717,7 @@ def tree_of(d: Description) -> _Tree:
         urdf_file=str(d.write()),
         files=list(d.files),
         locked=dict(d.locked),
+        collision=shapes,
     )
 
 
@@ -1073,6 +1087,7 @@ def _tree_fields(t: _Tree) -> dict:
         upper=_ro(t.upper),
         velocity_limit=_ro(t.velocity),
         effort_limit=_ro(t.effort),
+        collision=tuple(t.collision),
     )
 
 

@@ -280,14 +280,17 @@ def as_contacts(contact, name: str = "contact") -> tuple:
     return out
 
 
-def contact_array(contacts, rows: int | None = None, name: str = "contact") -> np.ndarray:
+def contact_array(contacts, rows: int | None = None, name: str = "contact", *, shapes: int = 0) -> np.ndarray:
     """The kernels' contact array (rows, K.C_N) of ``contacts`` (see :func:`as_contacts`), one row
-    per object; ``rows`` pads it with empty rows (no object) to a fixed height."""
+    per object; ``rows`` pads it with empty rows (no object) to a fixed height. ``shapes``: the
+    model's number of collision shapes, for whole-body contact: ``rows * shapes`` pair rows
+    (``K.CT_PAIR``: each shape's friction state and record against each object) follow."""
     objs = as_contacts(contacts, name)
     n = len(objs) if rows is None else rows
     if n < len(objs):
         raise ConfigError(f"{name}: {len(objs)} objects do not fit in {rows} rows")
-    C = np.zeros((n, K.C_N))
+    C = np.zeros((n * (1 + shapes), K.C_N))
     for i, c in enumerate(objs):
         C[i] = c.array()[0]
+    C[n:, K.C_TYPE] = K.CT_PAIR
     return C

@@ -263,6 +263,9 @@ class Simulator:
     max_speed: float = 100.0
     thrusters: ThrusterLag | None = None
     sensing: object = None  # uvms.sensing.Sensing: the controller sees its estimate (docs/sensing.md); None: the truth
+    # every link's collision shapes touch the objects too (docs/contact.md, "Whole-body contact");
+    # False, or a model without collision shapes: the end-effector point alone
+    whole_body: bool = True
     data: object = field(default=None, init=False, repr=False)
 
     def __post_init__(self):
@@ -279,7 +282,11 @@ class Simulator:
             )
         self.substeps = int(round(n))
         self.data = self.model.create_data()
-        self._C = contact_array(self.contact)  # (objects, K.C_N), one row per object
+        if not isinstance(self.whole_body, bool):
+            raise ConfigError(f"whole_body: expected True or False, got {plain(self.whole_body)}")
+        ns = len(getattr(self.model, "collision", ())) if self.whole_body else 0
+        # (objects, K.C_N), one row per object; with whole-body contact, a pair row per shape and object
+        self._C = contact_array(self.contact, shapes=ns)
         # the physics kernel of every period, bound to its argument types at the first call
         # (uvms.dynamics.fastcall), and the end-effector frame's indices
         self._rk4 = None
@@ -382,6 +389,74 @@ class Simulator:
         K.ee_state(P, W, v, pe, ve)
         K.contact_force(self._C, pe, ve, f)
         return f
+
+    def check_start(self, q: np.ndarray) -> None:
+        """Refuse a start in collision (ConfigError, one line naming the body and the object): a
+        body but the end-effector's inside an object at ``q`` (with whole-body contact)."""
+        if not self.whole_body_on:
+            return
+        self.ensure_kinematics(q)
+        inside = self.collisions_at()
+        if inside:
+            body, obj, d = inside[0]
+            raise ConfigError(
+                f"the run starts in collision: body '{body}' is {d * 1e3:.1f} mm inside object {obj} "
+                f"({_object_name(self._C, obj)}); start clear of every object"
+            )
+
+    @property
+    def whole_body_on(self) -> bool:
+        """Whether every link's collision shapes touch the objects (the contact array has pair rows)."""
+        return K.pair_layout(self._C, len(self.model.collision))[1]
+
+    def collisions_at(self) -> list[tuple[str, int, float]]:
+        """(body, object index, penetration m) of every body but the end-effector's whose collision
+        shapes are inside an object, at the kinematics in ``data``, deepest first ([] without
+        whole-body contact)."""
+        if not self.whole_body_on:
+            return []
+        model = self.model
+        n, _ = K.pair_layout(self._C, len(model.collision))
+        D = np.zeros((len(model.collision), n))
+        K.shape_depths(self.data.P, self.data.W, self._C, D)
+        worst: dict[tuple[str, int], float] = {}
+        for sh, row in zip(model.collision, D):
+            if sh.body == model.ee_body:
+                continue
+            for o, d in enumerate(row):
+                if d > 0.0:
+                    key = (model.body_names[sh.body], o)
+                    worst[key] = max(worst.get(key, 0.0), float(d))
+        return sorted(((b, o, d) for (b, o), d in worst.items()), key=lambda x: -x[2])
+
+    def collisions(self) -> list[dict]:
+        """The record of whole-body contact since the episode began: per body but the
+        end-effector's and object touched, ``body``, ``object`` (its index), ``first_time_s`` (the
+        start of the first step in contact) and ``peak_force_n`` (the largest contact force of its
+        shapes at a step's start), in order of first contact ([] without whole-body contact)."""
+        if not self.whole_body_on:
+            return []
+        model, C = self.model, self._C
+        n, _ = K.pair_layout(C, len(model.collision))
+        seen: dict[tuple[str, int], dict] = {}
+        for s, sh in enumerate(model.collision):
+            if sh.body == model.ee_body:
+                continue
+            for o in range(n):
+                r = C[n + s * n + o]
+                if r[K.C_HIT] == 0.0:
+                    continue
+                key = (model.body_names[sh.body], o)
+                e = seen.setdefault(
+                    key, {"body": key[0], "object": o, "first_time_s": math.inf, "peak_force_n": 0.0}
+                )
+                e["first_time_s"] = min(e["first_time_s"], float(r[K.C_T1]))
+                e["peak_force_n"] = max(e["peak_force_n"], float(r[K.C_PEAK]))
+        return sorted(seen.values(), key=lambda e: (e["first_time_s"], e["body"], e["object"]))
+
+
+def _object_name(C: np.ndarray, o: int) -> str:
+    return {K.CT_PLANE: "a plane", K.CT_SPHERE: "a sphere", K.CT_CYLINDER: "a cylinder"}.get(int(C[o, K.C_TYPE]), "?")
 
 
 def _what_diverged(q, v, max_speed) -> str:

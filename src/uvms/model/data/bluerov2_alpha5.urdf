@@ -34,6 +34,13 @@
 -->
 <robot name="bluerov2_alpha5">
   <link name="vehicle_frame">
+    <!-- the frame's envelope for whole-body contact: 457 x 338 x 254 mm (Blue Robotics, BlueROV2
+         technical details), centred on the vehicle frame's origin (an estimate: the source model
+         gives no envelope); the Heavy's vertical thrusters' guards beyond its sides are not in it -->
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><box size="0.457 0.338 0.254"/></geometry>
+    </collision>
     <inertial>
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <mass value="13.17"/>

@@ -7,9 +7,17 @@
      shoulder yaw and pitch axes meet at the arm base; link lengths 0.35 + 0.30 + 0.08 + 0.04 + 0.03 m add up to the paper's 0.8 m extended length, masses to the paper's 9 kg,
      inertias are solid cylinders of the paper's link radius 0.07 m about the link centre,
      joint limits are typical of a 6R underwater arm, 0.75 rad/s speed limit per joint (paper, Sec. 4).
-     Hydrodynamic parameters are not in URDF; they are in nessie_hdt.yaml beside this file. -->
+     Hydrodynamic parameters are not in URDF; they are in nessie_hdt.yaml beside this file.
+     Collision shapes (whole-body contact, docs/contact.md): the vehicle as the lab model's cylinder
+     (r = 0.15 m, L = 1.7 m, about the centre of buoyancy); each arm link from its joint to the next
+     as a cylinder of the paper's link radius 0.07 m. The tool (link6, 3 cm to the tool point) has
+     none: the end-effector point is its contact, so the wrist's cap ends 7 cm behind that point. -->
 <robot name="nessie_hdt">
   <link name="vehicle">
+    <collision>
+      <origin xyz="0 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder length="1.7" radius="0.15"/></geometry>
+    </collision>
     <inertial>
       <origin xyz="-0.008 0 0.02" rpy="0 0 0"/>
       <mass value="60.0"/>
@@ -38,6 +46,10 @@
     <limit lower="-1.6" upper="1.3" effort="100.0" velocity="0.75"/>
   </joint>
   <link name="link2">
+    <collision>
+      <origin xyz="0.175 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder length="0.35" radius="0.07"/></geometry>
+    </collision>
     <inertial>
       <origin xyz="0.175 0 0" rpy="0 0 0"/>
       <mass value="2.6"/>
@@ -52,6 +64,10 @@
     <limit lower="-0.1" upper="2.2" effort="100.0" velocity="0.75"/>
   </joint>
   <link name="link3">
+    <collision>
+      <origin xyz="0.15 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder length="0.3" radius="0.07"/></geometry>
+    </collision>
     <inertial>
       <origin xyz="0.15 0 0" rpy="0 0 0"/>
       <mass value="2.2"/>
@@ -66,6 +82,10 @@
     <limit lower="-3.0" upper="3.0" effort="100.0" velocity="0.75"/>
   </joint>
   <link name="link4">
+    <collision>
+      <origin xyz="0.04 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder length="0.08" radius="0.07"/></geometry>
+    </collision>
     <inertial>
       <origin xyz="0.04 0 0" rpy="0 0 0"/>
       <mass value="1.0"/>
@@ -80,6 +100,10 @@
     <limit lower="-1.8" upper="1.8" effort="100.0" velocity="0.75"/>
   </joint>
   <link name="link5">
+    <collision>
+      <origin xyz="0.02 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder length="0.04" radius="0.07"/></geometry>
+    </collision>
     <inertial>
       <origin xyz="0.02 0 0" rpy="0 0 0"/>
       <mass value="0.7"/>

@@ -1,0 +1,135 @@
+"""Every link's collision geometry, from the description's ``<collision>`` elements.
+
+Each element becomes one :class:`CollisionShape` on the body its link was merged into, posed in
+that body's frame: a ``box``, a ``cylinder`` and a ``capsule`` (both along the shape frame's z
+axis, URDF's convention), a ``sphere``. A ``mesh`` becomes its fitted box: the axis-aligned
+bounding box of its vertices in the mesh's frame (scale applied), read by ``trimesh`` (the
+``geometry`` extra); without it the mesh is left out and the model's notes say so. The compiled
+plant's whole-body contact takes them as the kernel array ``P.shapes``
+(``uvms.dynamics.params.shape_rows``).
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+
+import numpy as np
+
+from uvms.dynamics import kernels as K
+from uvms.errors import ModelError
+from uvms.rotations import matrix_from_rpy
+
+KINDS = {"sphere": K.SK_SPHERE, "capsule": K.SK_CAPSULE, "cylinder": K.SK_CYLINDER, "box": K.SK_BOX}
+
+
+@dataclass(frozen=True)
+class CollisionShape:
+    """One collision shape: ``kind`` (sphere, capsule, cylinder, box), its ``link`` and the
+    ``body`` it belongs to, its pose in the body frame (``R_B``, ``p_B``) and its size: ``radius``
+    (m) and ``half_length`` (m, along the shape frame's z) or the box's ``half_extents`` (m)."""
+
+    link: str
+    body: int
+    kind: str
+    R_B: np.ndarray
+    p_B: np.ndarray
+    radius: float = 0.0
+    half_length: float = 0.0
+    half_extents: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    fitted: str = ""  # a mesh: which file the box was fitted to
+
+    def row(self) -> np.ndarray:
+        """The kernels' row (K.SH_N columns) of this shape."""
+        r = np.zeros(K.SH_N)
+        r[K.SH_BODY] = self.body
+        r[K.SH_KIND] = KINDS[self.kind]
+        r[K.SH_R : K.SH_R + 9] = np.asarray(self.R_B, dtype=float).reshape(9)
+        r[K.SH_P : K.SH_P + 3] = self.p_B
+        r[K.SH_A] = self.radius
+        r[K.SH_H] = self.half_length
+        r[K.SH_X : K.SH_Z + 1] = self.half_extents
+        return r
+
+
+def _floats(el: ET.Element, key: str, n: int, where: str) -> list[float]:
+    try:
+        x = [float(v) for v in (el.get(key) or "").split()]
+    except ValueError:
+        x = []
+    if len(x) != n or not all(np.isfinite(x)) or not all(v > 0 for v in x):
+        raise ModelError(f"{where}: <{el.tag} {key}>: expected {n} positive number(s), got {el.get(key)!r}")
+    return x
+
+
+def _origin(el: ET.Element) -> tuple[np.ndarray, np.ndarray]:
+    o = el.find("origin")
+    if o is None:
+        return np.eye(3), np.zeros(3)
+    xyz = np.array([float(v) for v in o.get("xyz", "0 0 0").split()])
+    rpy = np.array([float(v) for v in o.get("rpy", "0 0 0").split()])
+    return matrix_from_rpy(rpy), xyz
+
+
+def _mesh_box(el: ET.Element, where: str, notes: list) -> tuple | None:
+    """(centre, half extents) of a mesh's vertices' bounding box in its frame; None without trimesh."""
+    try:
+        import trimesh
+    except ImportError:
+        notes.append(f"{where}: mesh collision shape left out (install the 'geometry' extra, trimesh, for it)")
+        return None
+    path = el.get("filename") or ""
+    scale = np.array([float(v) for v in (el.get("scale") or "1 1 1").split()])
+    try:
+        m = trimesh.load(path, force="mesh")
+        v = np.asarray(m.vertices, dtype=float) * scale
+    except Exception as exc:  # trimesh raises many kinds for a file it cannot read
+        raise ModelError(f"{where}: cannot read the collision mesh {path}: {type(exc).__name__}") from None
+    if v.size == 0:
+        raise ModelError(f"{where}: the collision mesh {path} has no vertices")
+    lo, hi = v.min(axis=0), v.max(axis=0)
+    return 0.5 * (lo + hi), np.maximum(0.5 * (hi - lo), 1e-6)
+
+
+def read_shapes(root: ET.Element, frame_names, frame_body, frame_R, frame_p, path) -> tuple[tuple, list]:
+    """The collision shapes of every link of the URDF document ``root`` (a prepared description),
+    on the bodies of the merged tree (``frame_*``: each link's body and placement in it), and the
+    notes (meshes fitted or left out)."""
+    index = {n: k for k, n in enumerate(frame_names)}
+    shapes, notes = [], []
+    for link in root.iter("link"):
+        name = link.get("name")
+        if name not in index:
+            continue
+        k = index[name]
+        b, Rl, pl = int(frame_body[k]), np.asarray(frame_R[k]), np.asarray(frame_p[k])
+        for j, col in enumerate(link.findall("collision")):
+            where = f"{path}: link '{name}': collision {j}"
+            geo = col.find("geometry")
+            g = geo[0] if geo is not None and len(geo) else None
+            if g is None:
+                raise ModelError(f"{where}: expected a <geometry> with a shape")
+            Ro, po = _origin(col)
+            R, p = Rl @ Ro, pl + Rl @ po
+            kw: dict = {}
+            if g.tag == "sphere":
+                kw = dict(radius=_floats(g, "radius", 1, where)[0])
+            elif g.tag in ("cylinder", "capsule"):
+                kw = dict(radius=_floats(g, "radius", 1, where)[0], half_length=0.5 * _floats(g, "length", 1, where)[0])
+            elif g.tag == "box":
+                kw = dict(half_extents=tuple(0.5 * x for x in _floats(g, "size", 3, where)))
+            elif g.tag == "mesh":
+                box = _mesh_box(g, where, notes)
+                if box is None:
+                    continue
+                centre, half = box
+                p = p + R @ centre
+                kw = dict(half_extents=tuple(float(x) for x in half), fitted=g.get("filename") or "")
+            else:
+                raise ModelError(f"{where}: unknown geometry <{g.tag}>; expected box, cylinder, sphere, capsule or mesh")
+            kind = "box" if g.tag == "mesh" else g.tag
+            shapes.append(CollisionShape(link=name, body=b, kind=kind, R_B=R, p_B=p, **kw))
+    fitted = [s.link for s in shapes if s.fitted]
+    if fitted:
+        notes.append(f"collision meshes as their fitted boxes (bounding box in the mesh frame): {', '.join(fitted)}")
+    return tuple(shapes), notes
