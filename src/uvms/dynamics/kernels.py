@@ -1022,8 +1022,8 @@ SH_BODY, SH_KIND, SH_R, SH_P, SH_A, SH_H, SH_X, SH_Y, SH_Z, SH_N = 0, 1, 2, 11, 
 SK_SPHERE, SK_CAPSULE, SK_CYLINDER, SK_BOX = 1, 2, 3, 4
 CT_PAIR = 4
 C_PEAK, C_T1, C_HIT = C_PX, C_PY, C_PZ
-_GOLD = 0.6180339887498949  # golden section's ratio
-_GOLD_ITER = 64  # 0.618^64 = 4e-14 of a segment's length
+_BISECT = 60  # bisections of a segment: 2^-60 = 1e-18 of its length, below round-off
+_TIE = 1e-9  # a face or an edge square to a plane's normal within this cosine: its middle (``_support``)
 
 
 @njit(fastmath=_FAST, cache=_CACHE, inline="always", **_RC)
@@ -1113,15 +1113,27 @@ def _shape_world(P, W, s):
     return _mul3(Rb, Rs), c
 
 
+@njit(fastmath=_FAST, cache=_CACHE, inline="always", **_RC)
+def _tie(x, h):
+    """The support's coordinate h sign(x) along an axis at the cosine x with the normal; within
+    _TIE of a tie (a face or an edge square to the normal), the middle: 0."""
+    if x > _TIE:
+        return h
+    if x < -_TIE:
+        return -h
+    return 0.0
+
+
 @njit(fastmath=_FAST, cache=_CACHE, **_RC)
 def _support(S, s, R, c, n):
-    """The point of shape s (world pose R, c) farthest along the unit n (a tie: the + side)."""
+    """The point of shape s (world pose R, c) farthest along the unit n. Where a face or an edge
+    is square to n within _TIE (every point of it as deep), the middle of it: a box face on a
+    plane, or a cylinder's cap, pushes through its centre, not a corner picked by round-off."""
     k = S[s, SH_KIND]
     if k == SK_BOX:
-        hx, hy, hz = S[s, SH_X], S[s, SH_Y], S[s, SH_Z]
-        sx = hx if R[0] * n[0] + R[3] * n[1] + R[6] * n[2] >= 0.0 else -hx
-        sy = hy if R[1] * n[0] + R[4] * n[1] + R[7] * n[2] >= 0.0 else -hy
-        sz = hz if R[2] * n[0] + R[5] * n[1] + R[8] * n[2] >= 0.0 else -hz
+        sx = _tie(R[0] * n[0] + R[3] * n[1] + R[6] * n[2], S[s, SH_X])
+        sy = _tie(R[1] * n[0] + R[4] * n[1] + R[7] * n[2], S[s, SH_Y])
+        sz = _tie(R[2] * n[0] + R[5] * n[1] + R[8] * n[2], S[s, SH_Z])
         return (
             c[0] + R[0] * sx + R[1] * sy + R[2] * sz,
             c[1] + R[3] * sx + R[4] * sy + R[5] * sz,
@@ -1132,13 +1144,13 @@ def _support(S, s, R, c, n):
         return c[0] + a * n[0], c[1] + a * n[1], c[2] + a * n[2]
     ex, ey, ez = R[2], R[5], R[8]  # the shape frame's z axis
     en = ex * n[0] + ey * n[1] + ez * n[2]
-    h = S[s, SH_H] if en >= 0.0 else -S[s, SH_H]
+    h = _tie(en, S[s, SH_H])
     ox, oy, oz = c[0] + h * ex, c[1] + h * ey, c[2] + h * ez
     if k == SK_CAPSULE:
         return ox + a * n[0], oy + a * n[1], oz + a * n[2]
     tx, ty, tz = n[0] - en * ex, n[1] - en * ey, n[2] - en * ez  # the rim: n across the axis
     tn = math.sqrt(tx * tx + ty * ty + tz * tz)
-    if tn > 0.0:
+    if tn > _TIE:
         return ox + a * tx / tn, oy + a * ty / tn, oz + a * tz / tn
     return ox, oy, oz  # n along the axis: the cap's centre
 
@@ -1204,7 +1216,9 @@ def _segment_cylinder(C, r, A, B):
     """The point q of the segment A-B deepest in (or nearest to) the cylinder object of row r:
     (sd, m, q), sd the signed distance of q, m the object's outward normal there. An infinite
     cylinder: closed form (the segment's point nearest the axis line). A finite one: the signed
-    distance is convex along the segment, minimised by golden section."""
+    distance is convex along the segment: its slope (the outward normal m . the segment's
+    direction) rises through zero at the minimum, found by bisection on its sign (a minimum's
+    position from the function's values alone is good to sqrt(eps) only)."""
     Dx, Dy, Dz = B[0] - A[0], B[1] - A[1], B[2] - A[2]
     if math.isinf(C[r, C_HL]):
         ex, ey, ez = C[r, C_NX], C[r, C_NY], C[r, C_NZ]
@@ -1217,30 +1231,22 @@ def _segment_cylinder(C, r, A, B):
         lam = 0.5
         if dd > 0.0:
             lam = min(max(-(wx * Dx2 + wy * Dy2 + wz * Dz2) / dd, 0.0), 1.0)
-    else:
-        lo, hi = 0.0, 1.0
-        x1 = hi - _GOLD * (hi - lo)
-        x2 = lo + _GOLD * (hi - lo)
-        f1 = _obj_cyl(C, r, (A[0] + x1 * Dx, A[1] + x1 * Dy, A[2] + x1 * Dz))[0]
-        f2 = _obj_cyl(C, r, (A[0] + x2 * Dx, A[1] + x2 * Dy, A[2] + x2 * Dz))[0]
-        for _ in range(_GOLD_ITER):
-            if f1 <= f2:
-                hi, x2, f2 = x2, x1, f1
-                x1 = hi - _GOLD * (hi - lo)
-                f1 = _obj_cyl(C, r, (A[0] + x1 * Dx, A[1] + x1 * Dy, A[2] + x1 * Dz))[0]
-            else:
-                lo, x1, f1 = x1, x2, f2
-                x2 = lo + _GOLD * (hi - lo)
-                f2 = _obj_cyl(C, r, (A[0] + x2 * Dx, A[1] + x2 * Dy, A[2] + x2 * Dz))[0]
-        lam = 0.5 * (lo + hi)
-        # the ends: a convex function whose minimum sits at an end
-        f0 = _obj_cyl(C, r, A)[0]
-        fl = _obj_cyl(C, r, (A[0] + lam * Dx, A[1] + lam * Dy, A[2] + lam * Dz))[0]
-        if f0 < fl:
-            lam = 0.0
-            fl = f0
-        if _obj_cyl(C, r, B)[0] < fl:
+    else:  # the signed distance's slope along the segment, m . D, rises: bisect on its sign
+        lam = 0.0
+        ma = _obj_cyl(C, r, A)[1]
+        if ma[0] * Dx + ma[1] * Dy + ma[2] * Dz < 0.0:
             lam = 1.0
+            mb = _obj_cyl(C, r, B)[1]
+            if mb[0] * Dx + mb[1] * Dy + mb[2] * Dz > 0.0:
+                lo, hi = 0.0, 1.0
+                for _ in range(_BISECT):
+                    mid = 0.5 * (lo + hi)
+                    mm = _obj_cyl(C, r, (A[0] + mid * Dx, A[1] + mid * Dy, A[2] + mid * Dz))[1]
+                    if mm[0] * Dx + mm[1] * Dy + mm[2] * Dz < 0.0:
+                        lo = mid
+                    else:
+                        hi = mid
+                lam = 0.5 * (lo + hi)
     q = (A[0] + lam * Dx, A[1] + lam * Dy, A[2] + lam * Dz)
     sd, m, _ = _obj_cyl(C, r, q)
     return sd, m, q

@@ -1,0 +1,149 @@
+"""Whole-body contact (docs/contact.md, "Whole-body contact"): every link's collision shape
+against the task's objects, checked against coal's distances, and in the plant: a link swung
+through an object is recorded and fails the run, a vehicle driven into a plane is stopped, a
+start in collision is refused, the energy never rises, and with it off nothing changes."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+import uvms
+from uvms.dynamics import kernels as K
+from uvms.model.collision import CollisionShape
+from uvms.dynamics.params import shape_rows
+from uvms.rotations import matrix_from_rpy
+from uvms.sim.contact import CylinderContact, PlaneContact, SphereContact, contact_array
+
+coal = pytest.importorskip("coal")
+
+KINDS = ("sphere", "capsule", "cylinder", "box")
+
+
+def random_shape(rng, kind) -> CollisionShape:
+    r = float(rng.uniform(0.03, 0.2))
+    kw = {"radius": r, "half_length": float(rng.uniform(0.05, 0.4))} if kind in ("capsule", "cylinder") else {}
+    if kind == "sphere":
+        kw = {"radius": r}
+    if kind == "box":
+        kw = {"half_extents": tuple(float(x) for x in rng.uniform(0.03, 0.3, 3))}
+    return CollisionShape(link="l", body=0, kind=kind, R_B=np.eye(3), p_B=np.zeros(3), **kw)
+
+
+def coal_shape(s: CollisionShape):
+    if s.kind == "sphere":
+        return coal.Sphere(s.radius)
+    if s.kind == "capsule":
+        return coal.Capsule(s.radius, 2 * s.half_length)
+    if s.kind == "cylinder":
+        return coal.Cylinder(s.radius, 2 * s.half_length)
+    return coal.Box(*(2 * np.asarray(s.half_extents)))
+
+
+def coal_object(obj, side: bool = False):
+    """The object as coal's geometry and pose; ``side``: a cylinder as the capsule of its radius and
+    length, whose curved side is the cylinder's (coal's capsule pairs are closed forms or a GJK on
+    a polytope; its GJK between two curved shapes converges to ~1e-6 only)."""
+    if isinstance(obj, PlaneContact):
+        n = np.asarray(obj.normal_W) / np.linalg.norm(obj.normal_W)
+        return coal.Halfspace(-n, float(-n @ np.asarray(obj.point_W))), coal.Transform3s()
+    if isinstance(obj, SphereContact):
+        return coal.Sphere(obj.radius), coal.Transform3s(np.eye(3), np.asarray(obj.center_W, dtype=float))
+    e = np.asarray(obj.axis_W, dtype=float) / np.linalg.norm(obj.axis_W)
+    z = np.array([0.0, 0.0, 1.0])
+    # a rotation that takes z to e (Rodrigues)
+    v, c = np.cross(z, e), float(z @ e)
+    V = np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
+    R = np.eye(3) + V + V @ V / (1 + c)
+    g = coal.Capsule(obj.radius, obj.length) if side else coal.Cylinder(obj.radius, obj.length)
+    return g, coal.Transform3s(R, np.asarray(obj.point_W, dtype=float))
+
+
+def random_object(rng, kind):
+    if kind == "plane":
+        return PlaneContact(tuple(rng.normal(size=3) * 0.3), tuple(rng.normal(size=3)), stiffness=1e4)
+    if kind == "sphere":
+        return SphereContact(tuple(rng.normal(size=3) * 0.3), float(rng.uniform(0.1, 0.5)), stiffness=1e4)
+    return CylinderContact(
+        tuple(rng.normal(size=3) * 0.3),
+        tuple(rng.normal(size=3)),
+        float(rng.uniform(0.1, 0.4)),
+        stiffness=1e4,
+        length=float(rng.uniform(0.5, 3.0)),
+    )
+
+
+def ours(shape, obj, R, c):
+    """(d, u, w_shape, w_object) by the kernel."""
+    S = shape_rows([shape])
+    C = contact_array(obj)
+    d, u, w = K.shape_object(C, 0, S, 0, tuple(R.ravel()), tuple(c))
+    u, w = np.array(u), np.array(w)
+    return d, u, w, w + d * u
+
+
+def theirs(shape, obj, R, c, side=False):
+    """(signed distance, normal from the shape to the object, witness on the shape, on the object);
+    ``side``: the object's and a cylinder shape's curved sides as capsules' (``coal_object``)."""
+    g, T = coal_object(obj, side)
+    req = coal.DistanceRequest()
+    req.enable_signed_distance = True
+    req.gjk_tolerance = 1e-15
+    req.epa_tolerance = 1e-15
+    req.gjk_max_iterations = 10000
+    req.epa_max_iterations = 10000
+    res = coal.DistanceResult()
+    mine = coal.Capsule(shape.radius, 2 * shape.half_length) if side and shape.kind == "cylinder" else coal_shape(shape)
+    dist = coal.distance(mine, coal.Transform3s(R, c), g, T, req, res)
+    return dist, np.array(res.normal), np.array(res.getNearestPoint1()), np.array(res.getNearestPoint2())
+
+
+def side_contact(obj, w_object) -> bool:
+    """A cylinder object's witness on its curved side, away from the caps' rims (the pairs whose
+    exact answer the kernel gives; docs/contact.md names the rest)."""
+    if not isinstance(obj, CylinderContact):
+        return True
+    e = np.asarray(obj.axis_W, dtype=float) / np.linalg.norm(obj.axis_W)
+    return abs((w_object - np.asarray(obj.point_W)) @ e) < 0.5 * obj.length - 1e-3
+
+
+@pytest.mark.parametrize("obj_kind", ["plane", "sphere", "cylinder"])
+@pytest.mark.parametrize("kind", KINDS)
+def test_agrees_with_coal(kind, obj_kind):
+    """On random configurations, each shape against each kind of object: the distance, the
+    normal and both witness points equal coal's to 1e-9, apart and overlapping alike, but for a
+    capsule, a cylinder or a box against a cylinder object. There the kernel's law takes the
+    curved side: compared apart, where both witnesses are on the object's side (coal: the
+    object's capsule, and a cylinder shape's, where its witness is on its own side); the depth of
+    an overlap there is the deepest point's, not coal's penetration (EPA). A ball against a
+    cylinder is compared while the ball's centre is outside the other: deeper, coal's EPA on a
+    curved shape is not exact, and the kernel's depth, r - sd(centre), is the least translation
+    that separates them (the signed distance is 1-Lipschitz)."""
+    rng = np.random.default_rng(sum(map(ord, kind + obj_kind)))
+    side = obj_kind == "cylinder" and kind != "sphere"
+    checked = overlaps = 0
+    for _ in range(300):
+        shape, obj = random_shape(rng, kind), random_object(rng, obj_kind)
+        R = matrix_from_rpy(rng.uniform(-math.pi, math.pi, 3))
+        c = rng.normal(size=3) * 0.6
+        d, u, w_s, w_o = ours(shape, obj, R, c)
+        dist, n, p1, p2 = theirs(shape, obj, R, c, side)
+        ball = shape.radius if kind == "sphere" else obj.radius if obj_kind == "sphere" else math.inf
+        if {kind, obj_kind} == {"sphere", "cylinder"} and d >= ball:
+            continue  # a ball's centre inside the cylinder: coal's EPA on a curved shape is not exact there
+        if side:
+            if dist <= 1e-6 or not (side_contact(obj, w_o) and side_contact(obj, p2)):
+                continue
+            if kind == "cylinder" and abs((w_s - c) @ R[:, 2]) > shape.half_length - 1e-3:
+                continue
+        assert -d == pytest.approx(dist, abs=1e-9), (kind, obj_kind)
+        assert u == pytest.approx(-n, abs=1e-9)
+        assert w_s == pytest.approx(p1, abs=1e-9)
+        assert w_o == pytest.approx(p2, abs=1e-9)
+        checked += 1
+        overlaps += d > 0
+    assert checked >= 25
+    assert side or overlaps >= 10
