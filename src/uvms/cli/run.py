@@ -63,6 +63,7 @@ FLAGS = {
     "sensor_noise_scale": "sensor_noise_scale",
     "sensor_latency": "sensor_latency_s",
     "friction": "friction",
+    "collisions": "collisions",
     "waves": "waves",
     "surface_z": "surface_z",
 }
@@ -150,6 +151,14 @@ def add_parser(sub) -> None:
         default=None,
         help="Coulomb friction of the contact: static and kinetic coefficients (one value: both; "
         "default 0, frictionless; docs/contact.md)",
+    )
+    r.add_argument(
+        "--collisions",
+        choices=("fail", "allow", "off"),
+        default=None,
+        help="whole-body contact: every link's collision shapes touch the object; 'fail': a contact by a "
+        "body other than the end-effector fails the run, 'allow': recorded only; default 'off', the "
+        "end-effector point alone (docs/contact.md)",
     )
     r.add_argument(
         "--thruster-lag",

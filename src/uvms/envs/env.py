@@ -377,10 +377,7 @@ class UVMSEnv(gym.Env):
         from uvms.sim import Simulator
 
         contact = None if not contacts else (contacts[0] if len(contacts) == 1 else contacts)
-        # the point contact alone: the batched step (BatchPhysics) has no whole-body contact
-        self.simulator = Simulator(
-            plant, dt=self.dt, control_rate=self.control_rate, contact=contact, whole_body=False
-        )
+        self.simulator = Simulator(plant, dt=self.dt, control_rate=self.control_rate, contact=contact)
         self._physics = Physics(self.simulator)
         # no controller: the environment gives every period's command (UVMSEnv.command), and a
         # policy's log (attach_log) is recorded with it

@@ -25,6 +25,7 @@ from uvms.experiments.feasibility import check_force, scenario_feasible_force
 from uvms.model import DEFAULT_MODEL, Model, load_model
 from uvms.rotations import tilt as tilt_of
 from uvms.sim import PlaneContact, Result, ThrusterLag
+from uvms.sim.collisions import collision_reason
 from uvms.validate import variant_keys
 
 Vec3 = tuple[float, float, float]
@@ -178,6 +179,13 @@ class ScenarioConfig(BaseModel):
         description="Coulomb friction of the contact plane: a coefficient, or [mu_s, mu_k] (static, kinetic; "
         "mu_k <= mu_s), by an anchored tangential spring (docs/contact.md); 0: frictionless, as the paper",
     )
+    collisions: Literal["fail", "allow", "off"] = Field(
+        "off",
+        description="whole-body contact: every link's collision shapes touch the object, and a contact by a "
+        "body other than the end-effector is recorded (summary 'collisions'); 'fail': it fails the run "
+        "(reason 'collision'), 'allow': recorded only; 'off' (default, the paper's): the end-effector "
+        "point alone (docs/contact.md)",
+    )
     thruster_lag: bool = Field(
         False,
         description="the thrusters' response on the vehicle's generalised force: the "
@@ -298,6 +306,8 @@ class ScenarioConfig(BaseModel):
                 data.pop("dvl_faults", None)
             if not self.failed_thrusters:
                 data.pop("failed_thrusters", None)
+            if self.collisions == "off":
+                data.pop("collisions", None)
         # the sea's keys at their defaults, likewise: still water under the default surface
         if isinstance(data, dict):
             for key in ("current_profile", "current_variation", "waves"):
@@ -625,6 +635,7 @@ def setup(cfg: ScenarioConfig | dict, task: Task | None = None) -> Setup:
             control_rate=cfg.control_rate,
             thrusters=ThrusterLag.of_model(plant, cfg.control_rate) if cfg.thruster_lag else None,
             sensing=_sensing(cfg, plant, est, task),
+            whole_body=cfg.collisions != "off",
         )
     except ConfigError as exc:
         raise ConfigError(f"scenario: {exc}") from None
@@ -784,6 +795,7 @@ class PushTask(Task):
         deterministic)."""
         self._model = physics.model
         self._sensing = getattr(physics.simulator, "sensing", None)
+        self._collisions = getattr(physics.simulator, "collisions", None)  # whole-body contact's record
         physics.reset(self.initial_q(physics.model))
 
     def log(self, physics: Physics) -> dict[str, float]:
@@ -795,13 +807,17 @@ class PushTask(Task):
     def metrics(self, result: EpisodeResult) -> dict:
         """The figures of docs/scenario.md (:func:`push_metrics`)."""
         sensing = getattr(self, "_sensing", None)
-        return push_metrics(
+        out = push_metrics(
             self.config,
             self._model or load_model(self.config.model),
             result.result,
             self.criteria,
             navigation=sensing.navigation() if sensing is not None else None,
         )
+        record = getattr(self, "_collisions", None)
+        if record is not None and self.config.collisions != "off":
+            out["collisions"] = record()
+        return out
 
     def verdict(self, result: EpisodeResult) -> tuple[bool, list[str]]:
         """Every failed criterion (:func:`judge`), after the termination's (a divergence)."""
@@ -1034,6 +1050,8 @@ def judge(cfg: ScenarioConfig, m: dict, criteria: SuccessCriteria = CRITERIA) ->
     nav = m.get("navigation") or {}
     if nav.get("degraded"):
         reasons.append(f"navigation degraded: {nav['degraded']}")
+    if m.get("collisions") and cfg.collisions == "fail":
+        reasons.append(collision_reason(m["collisions"]))
     if not started and not m["contact"]:
         reasons.append("no contact")
     elif not started:

@@ -264,8 +264,8 @@ class Simulator:
     thrusters: ThrusterLag | None = None
     sensing: object = None  # uvms.sensing.Sensing: the controller sees its estimate (docs/sensing.md); None: the truth
     # every link's collision shapes touch the objects too (docs/contact.md, "Whole-body contact");
-    # False, or a model without collision shapes: the end-effector point alone
-    whole_body: bool = True
+    # False (the default), or a model without collision shapes: the end-effector point alone
+    whole_body: bool = False
     data: object = field(default=None, init=False, repr=False)
 
     def __post_init__(self):
