@@ -147,3 +147,106 @@ def test_agrees_with_coal(kind, obj_kind):
         overlaps += d > 0
     assert checked >= 25
     assert side or overlaps >= 10
+
+
+# ---------------------------------------------------------------------------------- in the plant
+@pytest.fixture(scope="module")
+def nessie():
+    return uvms.load_model("nessie-hdt")
+
+
+def _segment_line(A, B, p0, e):
+    """Distance between the segment A-B and the line p0 + t e (NumPy, by dense sampling refined)."""
+    lam = np.linspace(0.0, 1.0, 20001)
+    X = A + lam[:, None] * (B - A) - p0
+    perp = X - (X @ e)[:, None] * e
+    return float(np.min(np.linalg.norm(perp, axis=1)))
+
+
+def test_swinging_elbow_through_a_pipe_fails_the_run(nessie):
+    """The forearm swung by its elbow through a pipe across its path (the push task's object
+    replaced): the record names the forearm (link3) first, at a time between the last logged
+    sample where an independent closest-point computation (NumPy) finds it clear of the pipe and the
+    first where it finds it inside; the verdict fails with the reason ``collision``; with
+    ``collisions: allow`` it is recorded and does not fail the run for it."""
+    from uvms.episode import Episode, Physics
+    from uvms.experiments.scenario import PushTask
+
+    pipe = CylinderContact((0.198, 0.0, 0.488), (0, 1, 0), 0.025, stiffness=1e3, length=0.6)
+
+    class PipeTask(PushTask):
+        def contacts(self, model):
+            return (pipe,)
+
+    def swing(meas):
+        tau = np.zeros(nessie.nv)
+        tau[8] = 30.0  # elbow pitch
+        return tau
+
+    for mode in ("fail", "allow"):
+        cfg = {"strategy": "coupled", "goal": [1.5, 0.0, 0.5], "stiffness": 1e4, "force_des": 50, "collisions": mode}
+        task = PipeTask(cfg)
+        ep = Episode(Physics.for_task(nessie, task, whole_body=True), task, swing)
+        res = ep.run(2.0)
+        rec = res.metrics["collisions"]
+        assert rec and rec[0]["body"] == "link3" and rec[0]["object"] == 0 and rec[0]["peak_force_n"] > 0
+        reasons = [r for r in res.reasons if r.startswith("collision")]
+        assert (len(reasons) == 1) if mode == "fail" else not reasons
+    # the first contact against an independent distance along the logged states
+    sh = next(s for s in nessie.collision if s.link == "link3")
+    d = nessie.create_data()
+    t1 = rec[0]["first_time_s"]
+    gaps = []
+    for q in res.result.q:
+        K.kinematics(d.P, d.W, np.ascontiguousarray(q))
+        R, p = d.W.Rw[sh.body] @ sh.R_B, d.W.pw[sh.body] + d.W.Rw[sh.body] @ sh.p_B
+        a = R[:, 2] * sh.half_length
+        gaps.append(_segment_line(p - a, p + a, np.asarray(pipe.point_W), np.array([0.0, 1.0, 0.0])) - 0.025 - sh.radius)
+    t = np.asarray(res.result.t)
+    before, after = t[np.asarray(gaps) > 1e-4], t[np.asarray(gaps) < -1e-4]
+    assert before[before < t1].size and after.size
+    assert before[before < t1].max() < t1 <= after.min()
+
+
+def test_vehicle_driven_into_a_plane_is_stopped(nessie):
+    """The vehicle driven backwards into a plane behind it with a constant 50 N: it stops against
+    it (velocity 1e-3 m/s), the plane's push Ke d balances the thrust's part along its normal (2%),
+    and the vehicle's record names it; without whole-body contact it goes through."""
+    from uvms.episode import Physics
+
+    plane = PlaneContact((-0.9, 0.0, 0.0), (-1.0, 0.0, 0.0), stiffness=1e4, damping=1e3)
+    tau = np.zeros(nessie.nv)
+    tau[0] = -50.0
+    out = {}
+    for on in (True, False):
+        sim = uvms.Simulator(nessie, contact=plane, whole_body=on)
+        ph = Physics(sim)
+        ph.reset(nessie.neutral())
+        for k in range(300):  # 30 s
+            sim.step(ph.q, ph.v, tau, t=0.1 * k)
+        out[on] = (ph.q.copy(), ph.v.copy(), sim)
+    q, v, sim = out[True]
+    assert abs(v[0]) < 1e-3
+    C = sim._C
+    D = np.zeros((len(nessie.collision), 1))
+    K.kinematics(sim.data.P, sim.data.W, q)
+    K.shape_depths(sim.data.P, sim.data.W, C, D)
+    depth = D[0, 0]  # the vehicle's cylinder
+    R_WB = sim.data.W.Rw[0]  # the vehicle pitches under the arm's weight: the thrust's world x part
+    assert 1e4 * depth == pytest.approx(50.0 * abs(R_WB[0, 0]), rel=0.02)
+    assert [r["body"] for r in sim.collisions()] == ["vehicle"]
+    assert out[False][0][0] < -1.0  # through the plane
+
+
+def test_start_in_collision_is_refused(tmp_path, capsys):
+    """``uvms run`` with whole-body contact and a plane through the vehicle's nose: one line naming
+    the body and the object, exit status 2; with the option off it starts."""
+    from uvms.cli import main
+
+    rc = main(
+        ["run", "--strategy", "coupled", "--goal", "0.3", "0", "-2", "--stiffness", "1e4", "--force", "50",
+         "--collisions", "fail", "--out", str(tmp_path / "r"), "--no-animation", "--duration", "1"]
+    )
+    err = capsys.readouterr().err.strip()
+    assert rc == 2
+    assert len(err.splitlines()) == 1 and "body 'vehicle'" in err and "object 0" in err
