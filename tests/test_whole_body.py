@@ -245,8 +245,13 @@ def test_start_in_collision_is_refused(tmp_path, capsys):
 
     rc = main(
         ["run", "--strategy", "coupled", "--goal", "0.3", "0", "-2", "--stiffness", "1e4", "--force", "50",
-         "--collisions", "fail", "--out", str(tmp_path / "r"), "--no-animation", "--duration", "1"]
+         "--collisions", "fail", "--out", str(tmp_path / "r"), "--no-animation", "--duration", "1", "--json"]
     )
-    err = capsys.readouterr().err.strip()
+    err = [line for line in capsys.readouterr().err.splitlines() if line.startswith("uvms: error")]
     assert rc == 2
-    assert len(err.splitlines()) == 1 and "body 'vehicle'" in err and "object 0" in err
+    assert len(err) == 1 and "body 'vehicle'" in err[0] and "object 0" in err[0]
+    rc = main(
+        ["run", "--strategy", "coupled", "--goal", "0.3", "0", "-2", "--stiffness", "1e4", "--force", "50",
+         "--out", str(tmp_path / "r2"), "--no-animation", "--duration", "1", "--json"]
+    )
+    assert rc in (0, 1)  # it runs (and is judged)
