@@ -255,3 +255,118 @@ def test_start_in_collision_is_refused(tmp_path, capsys):
          "--out", str(tmp_path / "r2"), "--no-animation", "--duration", "1", "--json"]
     )
     assert rc in (0, 1)  # it runs (and is judged)
+
+
+def _pair_energy(model, sim, C, objs):
+    """1/2 Ke d^2 + 1/2 Ke |s|^2 of every shape-object pair (NumPy from the kernel's depths and the
+    pair rows' state) and of the end-effector point's contacts: d the penetration, s the
+    tangential deflection of the bristle's point from its anchor, its force capped as the step
+    ahead caps it (as tests/test_friction.py)."""
+    W = sim.data.W
+    n = len(objs)
+    E = 0.0
+    p_E = uvms.end_effector_pose(model, sim.data, sim.data.kinematics_q)[:3, 3]
+    for o, obj in enumerate(objs):  # the end-effector point's own contact (its object rows)
+        d = obj.penetration(p_E)
+        if d > 0.0:
+            E += 0.5 * obj.stiffness * d * d
+            mode = C[o, K.C_MODE]
+            if mode != K.FM_FREE:
+                u = -np.asarray(obj.normal_at(p_E))
+                x = p_E - C[o, K.C_AX : K.C_AZ + 1]
+                s = x - (x @ u) * u
+                fn, ft = obj.stiffness * d, obj.stiffness * np.linalg.norm(s)
+                mu_s, mu_k = obj.friction
+                ft = mu_k * fn if ft > (mu_s if mode == K.FM_STICK else mu_k) * fn else ft
+                E += 0.5 * ft * ft / obj.stiffness
+    for si, sh in enumerate(model.collision):
+        Rb, pb = W.Rw[sh.body], W.pw[sh.body]
+        R, c = Rb @ sh.R_B, pb + Rb @ sh.p_B
+        for o, obj in enumerate(objs):
+            d, u, w = K.shape_object(C, o, K_rows(model), si, tuple(R.ravel()), tuple(c))
+            if d <= 0.0:
+                continue
+            ke = obj.stiffness
+            E += 0.5 * ke * d * d
+            row = C[n + si * n + o]
+            mode = row[K.C_MODE]
+            if mode == K.FM_FREE:
+                continue
+            u = np.asarray(u)
+            pm = pb + Rb @ row[K.C_NX : K.C_NZ + 1]
+            x = pm - row[K.C_AX : K.C_AZ + 1]
+            s = x - (x @ u) * u
+            fn, ft = ke * d, ke * np.linalg.norm(s)
+            mu_s, mu_k = obj.friction
+            ft = mu_k * fn if ft > (mu_s if mode == K.FM_STICK else mu_k) * fn else ft
+            E += 0.5 * ft * ft / ke
+    return E
+
+
+def K_rows(model):
+    return model.kernel.shapes
+
+
+def test_energy_never_rises_with_friction(nessie):
+    """Water off, current zero, contacts undamped with friction: the vehicle coasts obliquely and
+    turning into a plane behind it and a sphere beside the arm, is caught and bounces off. The
+    energy, 1/2 v^T M v plus every pair's normal and tangential springs and the joints' end stops
+    (the ball swings the arm onto a limit), never rises in a period
+    by more than the RK4 error at the force's kinks (1e-5 of the start, the point contact's bound),
+    and friction takes a share of it."""
+    model = nessie.rigid()
+    plane = PlaneContact((-0.9, 0.0, 0.0), (-1.0, 0.0, 0.0), stiffness=5e3, friction=(0.6, 0.4))
+    ball = SphereContact((0.55, 0.3, 0.15), 0.1, stiffness=5e3, friction=0.5)
+    objs = (plane, ball)
+    sim = uvms.Simulator(model, dt=1e-3, control_rate=100.0, contact=objs, whole_body=True)
+    q, v = model.neutral(), np.zeros(model.nv)
+    v[0], v[1], v[5] = -0.08, 0.12, 0.15  # back into the plane, sway along it, yaw toward the ball
+    sim.initial_contact(q, v)
+    C = sim._C
+
+    def energy():
+        K.kinematics(sim.data.P, sim.data.W, q)
+        sim.data.kinematics_q = q
+        x = q[7:]  # the joints' end stops, springs beyond the limits (their damping only takes)
+        over = np.maximum(x - model.upper, 0.0) + np.maximum(model.lower - x, 0.0)
+        stops = 0.5 * model.joint_stop_stiffness * float(over @ over)
+        return uvms.kinetic_energy(model, sim.data, q, v) + _pair_energy(model, sim, C, objs) + stops
+
+    E = [energy()]
+    for k in range(400):
+        sim.step(q, v, np.zeros(model.nv), k * 0.01)
+        E.append(energy())
+    E = np.array(E)
+    touched = {r["body"] for r in sim.collisions()}
+    assert "vehicle" in touched and len(touched) >= 2, touched
+    assert np.all(np.diff(E) <= 1e-5 * E[0])
+    assert E[-1] < 0.99 * E[0], "friction should take some energy"
+
+
+@pytest.mark.parametrize("model_name", ["nessie-hdt", "bluerov2-alpha5"])
+def test_off_is_the_point_contact_bit_for_bit(model_name):
+    """With whole-body contact off (the default), with it on for a model without collision
+    shapes, and (nessie-hdt) with it on while no shape touches, every step equals the point
+    contact's to the last bit: the same q, v and force over a run whose tool point pushes on a
+    plane with friction."""
+    model = uvms.load_model(model_name)
+    data = model.create_data()
+    q0 = model.neutral()
+    p_E = uvms.end_effector_pose(model, data, q0)[:3, 3]
+    plane = PlaneContact(tuple(p_E + [0.01, 0.0, 0.0]), (1.0, 0.0, 0.0), stiffness=2000.0, friction=0.5)
+    cases = [(model, False), (model.replace(collision=()), True)]
+    if model_name == "nessie-hdt":  # (the BlueROV2's frame and arm are inside such a plane at rest)
+        cases.append((model, True))
+    runs = []
+    for m, wb in cases:
+        sim = uvms.Simulator(m, contact=plane, whole_body=wb)
+        q, v = q0.copy(), np.zeros(model.nv)
+        v[0], v[1] = 0.05, 0.05
+        sim.initial_contact(q, v)
+        out = []
+        for k in range(50):
+            f = sim.step(q, v, np.zeros(model.nv), 0.1 * k)
+            out.append(np.concatenate([q, v, f]))
+        assert not sim.collisions()
+        runs.append(np.array(out))
+    assert all(r.tobytes() == runs[0].tobytes() for r in runs[1:])

@@ -1014,7 +1014,8 @@ def _apply_ee_force(P, W, fx, fy, fz):
 # pose in the body frame, its size) against every object of the contact array. A contact array
 # with whole-body contact has, after its n object rows, n * ns pair rows (type CT_PAIR), row
 # n + s n + o for shape s and object o: the pair's friction state in C_AX..C_MODE, as an object
-# row's, and its record, written by the plant at the first stage of every RK4 step: C_PEAK the
+# row's, with the body-frame point its bristle holds in C_NX..C_NZ, and its record, written by
+# the plant at the first stage of every RK4 step: C_PEAK the
 # largest contact force (N), C_T1 the time of the first contact (s), C_HIT 1 once touched.
 SH_BODY, SH_KIND, SH_R, SH_P, SH_A, SH_H, SH_X, SH_Y, SH_Z, SH_N = 0, 1, 2, 11, 14, 15, 16, 17, 18, 19
 # shape kinds of column SH_KIND: a sphere (radius SH_A), a capsule and a cylinder (radius SH_A,
@@ -1324,7 +1325,7 @@ def _body_contacts(P, W, C, update, gen):
     nobj, pairs = pair_layout(C, ns)
     if not pairs:
         return
-    Rw, pw, vb, fb = W.Rw, W.pw, W.vb, W.fb
+    Rw, pw = W.Rw, W.pw
     for s in range(ns):
         R, c = _shape_world(P, W, s)
         b = int(S[s, SH_BODY])
@@ -1335,44 +1336,73 @@ def _body_contacts(P, W, C, update, gen):
             row = nobj + s * nobj + o
             if d <= 0.0 and C[row, C_MODE] == FM_FREE:
                 continue
-            # the witness point's velocity (world): body twist at the point
             Rb = _get3x3(Rw, b)
-            rx, ry, rz = _mulT3(Rb, w[0] - pw[b, 0], w[1] - pw[b, 1], w[2] - pw[b, 2])
-            lx = vb[b, 0] + vb[b, 4] * rz - vb[b, 5] * ry
-            ly = vb[b, 1] + vb[b, 5] * rx - vb[b, 3] * rz
-            lz = vb[b, 2] + vb[b, 3] * ry - vb[b, 4] * rx
-            vx = Rb[0] * lx + Rb[1] * ly + Rb[2] * lz
-            vy = Rb[3] * lx + Rb[4] * ly + Rb[5] * lz
-            vz = Rb[6] * lx + Rb[7] * ly + Rb[8] * lz
+            r = _mulT3(Rb, w[0] - pw[b, 0], w[1] - pw[b, 1], w[2] - pw[b, 2])  # the witness in the body
+            vw = _point_velocity(W, b, Rb, r)
             gx, gy, gz = 0.0, 0.0, 0.0
             if d > 0.0:
-                gx, gy, gz = _push_out(C, o, d, u[0], u[1], u[2], vx, vy, vz)
+                gx, gy, gz = _push_out(C, o, d, u[0], u[1], u[2], vw[0], vw[1], vw[2])
+            hx, hy, hz = 0.0, 0.0, 0.0
             if C[o, C_MUS] > 0.0:
-                hx, hy, hz = _bristle(C, o, row, w, (vx, vy, vz), (gx, gy, gz), update, update)
-                gx += hx
-                gy += hy
-                gz += hz
+                # the bristle holds a material point of the body (C_NX..C_NZ, body frame), set where the
+                # witness is at first touch: a witness that moves over the shape (a face tilting onto
+                # its edge) does not stretch the spring
+                free = C[row, C_MODE] == FM_FREE
+                rm = r if free else (C[row, C_NX], C[row, C_NY], C[row, C_NZ])
+                pm = (
+                    pw[b, 0] + Rb[0] * rm[0] + Rb[1] * rm[1] + Rb[2] * rm[2],
+                    pw[b, 1] + Rb[3] * rm[0] + Rb[4] * rm[1] + Rb[5] * rm[2],
+                    pw[b, 2] + Rb[6] * rm[0] + Rb[7] * rm[1] + Rb[8] * rm[2],
+                )
+                hx, hy, hz = _bristle(C, o, row, pm, _point_velocity(W, b, Rb, rm), (gx, gy, gz), update, update)
+                if update and free and C[row, C_MODE] != FM_FREE:
+                    C[row, C_NX] = rm[0]
+                    C[row, C_NY] = rm[1]
+                    C[row, C_NZ] = rm[2]
+                if hx != 0.0 or hy != 0.0 or hz != 0.0:
+                    _apply_body_force(P, W, b, Rb, rm, (hx, hy, hz), gen)
             if update:
-                fm = math.sqrt(gx * gx + gy * gy + gz * gz)
+                fm = math.sqrt((gx + hx) ** 2 + (gy + hy) ** 2 + (gz + hz) ** 2)
                 if fm > 0.0 and C[row, C_HIT] == 0.0:
                     C[row, C_HIT] = 1.0
                     C[row, C_T1] = W.scr[F_ROW, F_T]
                 if fm > C[row, C_PEAK]:
                     C[row, C_PEAK] = fm
-            if gx == 0.0 and gy == 0.0 and gz == 0.0:
-                continue
-            if has_mimic(P):
-                point_jacobian(P, W, b, rx, ry, rz, W.J)
-                for k in range(gen.shape[0]):
-                    gen[k] += W.J[0, k] * gx + W.J[1, k] * gy + W.J[2, k] * gz
-            else:
-                bx, by, bz = _mulT3(Rb, gx, gy, gz)
-                fb[b, 0] -= bx
-                fb[b, 1] -= by
-                fb[b, 2] -= bz
-                fb[b, 3] -= ry * bz - rz * by
-                fb[b, 4] -= rz * bx - rx * bz
-                fb[b, 5] -= rx * by - ry * bx
+            if gx != 0.0 or gy != 0.0 or gz != 0.0:
+                _apply_body_force(P, W, b, Rb, r, (gx, gy, gz), gen)
+
+
+@njit(fastmath=_FAST, cache=_CACHE, inline="always", **_RC)
+def _point_velocity(W, b, Rb, r):
+    """World velocity of the point r (body frame) of body b (world rotation Rb): its twist there."""
+    vb = W.vb
+    lx = vb[b, 0] + vb[b, 4] * r[2] - vb[b, 5] * r[1]
+    ly = vb[b, 1] + vb[b, 5] * r[0] - vb[b, 3] * r[2]
+    lz = vb[b, 2] + vb[b, 3] * r[1] - vb[b, 4] * r[0]
+    return (
+        Rb[0] * lx + Rb[1] * ly + Rb[2] * lz,
+        Rb[3] * lx + Rb[4] * ly + Rb[5] * lz,
+        Rb[6] * lx + Rb[7] * ly + Rb[8] * lz,
+    )
+
+
+@njit(fastmath=_FAST, cache=_CACHE, inline="always", **_RC)
+def _apply_body_force(P, W, b, Rb, r, f, gen):
+    """A world force f at the point r (body frame) of body b: without mimics, its wrench out of
+    b's bias force (``W.fb``, as ``_apply_ee_force``); with them J^T f into ``gen``."""
+    if has_mimic(P):
+        point_jacobian(P, W, b, r[0], r[1], r[2], W.J)
+        for k in range(gen.shape[0]):
+            gen[k] += W.J[0, k] * f[0] + W.J[1, k] * f[1] + W.J[2, k] * f[2]
+        return
+    fb = W.fb
+    bx, by, bz = _mulT3(Rb, f[0], f[1], f[2])
+    fb[b, 0] -= bx
+    fb[b, 1] -= by
+    fb[b, 2] -= bz
+    fb[b, 3] -= r[1] * bz - r[2] * by
+    fb[b, 4] -= r[2] * bx - r[0] * bz
+    fb[b, 5] -= r[0] * by - r[1] * bx
 
 
 @njit(fastmath=_FAST, cache=_CACHE, **_RC)
@@ -1638,6 +1668,7 @@ def reset_friction(C) -> None:
     pair = C[..., C_TYPE] == CT_PAIR
     if pair.any():
         C[pair, C_PEAK : C_HIT + 1] = 0.0
+        C[pair, C_NX : C_NZ + 1] = 0.0
 
 
 @njit(fastmath=_FAST, cache=_CACHE, **_RC)
