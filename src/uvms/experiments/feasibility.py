@@ -226,6 +226,13 @@ def check_force(cfg, strict: bool = False, model=None) -> tuple[Capacity, str | 
     ``strict``: above it is a :class:`uvms.errors.ConfigError` instead of a warning. ``model``: see
     :func:`scenario_feasible_force`."""
     cap = scenario_feasible_force(cfg, model)
+    if getattr(cfg, "collisions", "off") != "off":  # whole-body contact: the bodies themselves clear
+        msg = body_clearance_message(cfg, cap, model)
+        if msg is not None and cfg.force_des <= cap.force_n + 1e-6:
+            if strict:
+                raise ConfigError(msg)
+            warnings.warn(msg, FeasibilityWarning, stacklevel=2)
+            return cap, msg
     if cfg.force_des <= cap.force_n + 1e-6:
         return cap, None
     why = "; ".join(cap.binding) or "no binding limit found"
@@ -238,6 +245,28 @@ def check_force(cfg, strict: bool = False, model=None) -> tuple[Capacity, str | 
         raise ConfigError(msg)
     warnings.warn(msg, FeasibilityWarning, stacklevel=2)
     return cap, msg
+
+
+def body_clearance_message(cfg, cap: Capacity, model=None) -> str | None:
+    """With whole-body contact, a body other than the end-effector's that the posture holding the
+    feasible force puts within 2 cm of the object's plane (or inside it), as a one-line warning;
+    None when every body keeps clear (:func:`uvms.control.clearance.too_close`)."""
+    from uvms.control.clearance import too_close
+
+    if model is None:
+        from uvms.model import load_model
+
+        model = load_model(cfg.model)
+    near = too_close(model, cap.q, tuple(cfg.goal), (1.0, 0.0, 0.0), 0.02)
+    if not near or not math.isfinite(cap.force_n):
+        return None
+    body, gap = near[0]
+    where = f"{-gap * 100:.1f} cm inside" if gap < 0 else f"{gap * 100:.1f} cm from"
+    return (
+        f"collisions: the posture that holds the feasible force at goal {list(cfg.goal)} puts body "
+        f"'{body}' {where} the object's plane (whole-body contact; the optimiser keeps link origins clear, "
+        f"not the links' shapes)"
+    )
 
 
 def describe(cap: Capacity, strategy: str, physical: Capacity | None = None) -> str:
