@@ -36,6 +36,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from uvms.control.clearance import shape_points
 from uvms.dynamics import body_poses, end_effector_jacobian, end_effector_pose, inverse_dynamics
 from uvms.errors import plain
 from uvms.rotations import quat_from_rpy, rpy_from_quat, unit_vector
@@ -96,6 +97,7 @@ def max_contact_force(
     refine: bool = True,
     dexterity: float = 0.0,
     contact_radius: float = 0.0,
+    body_shapes: bool = False,
     data=None,
 ) -> Capacity:
     """Largest normal force holdable in steady contact at ``goal_W`` (see the module docstring).
@@ -122,6 +124,9 @@ def max_contact_force(
         that must stay ``clearance`` behind the object's plane, as every link origin does; not
         checked with ``vehicle_position`` given (the vehicle is where the caller put it).
     max_tilt : bound on the free roll and pitch angles, rad (yaw: +-pi).
+    body_shapes : the collision shapes (``model.collision``) of the bodies whose origins the
+        clearance constrains keep ``clearance`` behind the plane too: each shape's deepest point
+        along the normal (whole-body contact; ``uvms.control.clearance.shape_points``).
     starts : joint postures to start the optimiser from (default: zeros and mid-range, clipped into
         the limits, and ``n_random`` seeded random postures).
     force : instead of maximising F, hold this force (N) with the most margin (below).
@@ -197,6 +202,8 @@ def max_contact_force(
             tau = g + x[0] * (J.T @ n)
             R, p = body_poses(model, data, q)
             pts = _clearance_points(p, R, q, hull, moving)
+            if body_shapes:
+                pts = np.vstack([pts, shape_points(model, R, p, n, moving)])
             if len(cache) >= 256:  # the finite differences of every constraint share the evaluations
                 cache.clear()
             sv = np.linalg.svd(J[:, 6:], compute_uv=False)
@@ -231,7 +238,9 @@ def max_contact_force(
         bounds += list(zip(-umax, umax))
 
     if fixed_posture and not na and nt == 0 and force is None:
-        return _fixed(model, config(np.zeros(1)), n, data, lim_v, eff, goal, clearance, hull, reserve, moving)
+        return _fixed(
+            model, config(np.zeros(1)), n, data, lim_v, eff, goal, clearance, hull, reserve, moving, body_shapes=body_shapes
+        )
     sigma0 = 0.25 * model.arm_length  # the arm's Jacobian singular values are compared with this, m/rad
     mid_j, half_j = 0.5 * (lo_j + hi_j), np.maximum(0.5 * (hi_j - lo_j), 1e-6)
     lim_all = np.concatenate([np.where(act, lim_v, 1.0), eff])
@@ -489,7 +498,7 @@ def _clearance_points(p, R, q, hull, moving) -> np.ndarray:
     return p[moving]
 
 
-def _fixed(model, q, n, data, lim_v, eff, goal, clearance, hull, reserve, moving) -> Capacity:
+def _fixed(model, q, n, data, lim_v, eff, goal, clearance, hull, reserve, moving, *, body_shapes=False) -> Capacity:
     """Nothing to choose but F: tau = g + F c is linear in F, each limit bounds F directly."""
     zero = np.zeros(model.nv)
     g = inverse_dynamics(model, data, q, zero, zero)
@@ -524,6 +533,8 @@ def _fixed(model, q, n, data, lim_v, eff, goal, clearance, hull, reserve, moving
             why.append(f"{names[i]} at its limit ({lim[i]:.1f})")
     R, p = body_poses(model, data, q)
     pts = _clearance_points(p, R, q, hull, moving)
+    if body_shapes:
+        pts = np.vstack([pts, shape_points(model, R, p, n, moving)])
     if np.any(-(pts - goal) @ n < clearance):
         hi, why = 0.0, ["clearance: the vehicle or a link reaches the object's plane"]
     F = hi if (np.isfinite(hi) and hi >= lo) else 0.0

@@ -14,6 +14,21 @@ import numpy as np
 from uvms.dynamics import kernels as K
 
 
+def shape_points(model, R, p, normal_W, bodies) -> np.ndarray:
+    """(k, 3) the deepest point along the unit ``normal_W`` of every collision shape on a body i
+    with ``bodies[i]`` but the end-effector's, the bodies at the world poses (R, p) (the
+    kernels' support point, ``kernels._support``: what whole-body contact pushes on)."""
+    S = model.kernel.shapes
+    n = tuple(float(x) for x in normal_W)
+    out = []
+    for s, sh in enumerate(model.collision):
+        if sh.body == model.ee_body or not bodies[sh.body]:
+            continue
+        Rs, c = R[sh.body] @ sh.R_B, p[sh.body] + R[sh.body] @ sh.p_B
+        out.append(K.support_point(S, s, tuple(Rs.ravel()), tuple(c), n))
+    return np.array(out, dtype=float).reshape(-1, 3)
+
+
 def body_gaps(model, q, point_W, normal_W) -> dict[str, float]:
     """Per body but the end-effector's, with collision shapes: its smallest distance (m) from the
     plane through ``point_W`` with the unit ``normal_W`` pointing into the object, at ``q``;

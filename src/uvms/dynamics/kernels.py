@@ -1157,6 +1157,12 @@ def _support(S, s, R, c, n):
 
 
 @njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def support_point(S, s, R, c, n):
+    """``_support``, for the modules that keep the shapes clear of a plane (uvms.control.clearance)."""
+    return _support(S, s, R, c, n)
+
+
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
 def _shape_closest(S, s, R, c, p):
     """The point p against shape s (world pose R, c): (sd, m, q) as ``_cyl_closest``."""
     k = S[s, SH_KIND]

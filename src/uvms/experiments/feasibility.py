@@ -104,6 +104,7 @@ def feasible_force(
     thrusters: bool = False,
     force_start_radius: float = 0.01,
     failed_thrusters=(),
+    body_shapes: bool = False,
 ) -> Capacity:
     """Largest normal force ``strategy`` can hold at ``goal_W`` with ``model`` (module docstring).
     ``thrusters``: the vehicle's actuation is its thrusters' polytope (uvms.control.allocation)
@@ -121,6 +122,8 @@ def feasible_force(
         hull = model.scenario_value("hull") if hasattr(model, "scenario_value") else None
         clearance = hull.ends_B() if hull is not None else ()
     kw = dict(reserve=reserve, clearance_points_B=clearance)
+    if body_shapes:  # whole-body contact: every body's collision shapes keep clear, not only its origin
+        kw["body_shapes"] = True
     failed_thrusters = tuple(failed_thrusters)
     if failed_thrusters and not thrusters:
         raise ConfigError(
@@ -194,6 +197,7 @@ def scenario_feasible_force(cfg, model=None) -> Capacity:
         cfg.thrusters,
         cfg.force_start_radius,
         failed_names(cfg),
+        getattr(cfg, "collisions", "off") != "off",
     )
     if key not in _MEMO:
         if model is None:
@@ -210,7 +214,8 @@ def scenario_feasible_force(cfg, model=None) -> Capacity:
             *key[4:8],
             thrusters=cfg.thrusters,
             force_start_radius=cfg.force_start_radius,
-            failed_thrusters=key[-1],
+            failed_thrusters=key[-2],
+            body_shapes=key[-1],
         )
     return _MEMO[key]
 
@@ -226,13 +231,6 @@ def check_force(cfg, strict: bool = False, model=None) -> tuple[Capacity, str | 
     ``strict``: above it is a :class:`uvms.errors.ConfigError` instead of a warning. ``model``: see
     :func:`scenario_feasible_force`."""
     cap = scenario_feasible_force(cfg, model)
-    if getattr(cfg, "collisions", "off") != "off":  # whole-body contact: the bodies themselves clear
-        msg = body_clearance_message(cfg, cap, model)
-        if msg is not None and cfg.force_des <= cap.force_n + 1e-6:
-            if strict:
-                raise ConfigError(msg)
-            warnings.warn(msg, FeasibilityWarning, stacklevel=2)
-            return cap, msg
     if cfg.force_des <= cap.force_n + 1e-6:
         return cap, None
     why = "; ".join(cap.binding) or "no binding limit found"
@@ -245,28 +243,6 @@ def check_force(cfg, strict: bool = False, model=None) -> tuple[Capacity, str | 
         raise ConfigError(msg)
     warnings.warn(msg, FeasibilityWarning, stacklevel=2)
     return cap, msg
-
-
-def body_clearance_message(cfg, cap: Capacity, model=None) -> str | None:
-    """With whole-body contact, a body other than the end-effector's that the posture holding the
-    feasible force puts within 2 cm of the object's plane (or inside it), as a one-line warning;
-    None when every body keeps clear (:func:`uvms.control.clearance.too_close`)."""
-    from uvms.control.clearance import too_close
-
-    if model is None:
-        from uvms.model import load_model
-
-        model = load_model(cfg.model)
-    near = too_close(model, cap.q, tuple(cfg.goal), (1.0, 0.0, 0.0), 0.02)
-    if not near or not math.isfinite(cap.force_n):
-        return None
-    body, gap = near[0]
-    where = f"{-gap * 100:.1f} cm inside" if gap < 0 else f"{gap * 100:.1f} cm from"
-    return (
-        f"collisions: the posture that holds the feasible force at goal {list(cfg.goal)} puts body "
-        f"'{body}' {where} the object's plane (whole-body contact; the optimiser keeps link origins clear, "
-        f"not the links' shapes)"
-    )
 
 
 def describe(cap: Capacity, strategy: str, physical: Capacity | None = None) -> str:
