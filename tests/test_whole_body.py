@@ -5,7 +5,6 @@ start in collision is refused, the energy never rises, and with it off nothing c
 
 from __future__ import annotations
 
-import json
 import math
 
 import numpy as np
@@ -13,8 +12,8 @@ import pytest
 
 import uvms
 from uvms.dynamics import kernels as K
-from uvms.model.collision import CollisionShape
 from uvms.dynamics.params import shape_rows
+from uvms.model.collision import CollisionShape
 from uvms.rotations import matrix_from_rpy
 from uvms.sim.contact import CylinderContact, PlaneContact, SphereContact, contact_array
 
@@ -201,7 +200,9 @@ def test_swinging_elbow_through_a_pipe_fails_the_run(nessie):
         K.kinematics(d.P, d.W, np.ascontiguousarray(q))
         R, p = d.W.Rw[sh.body] @ sh.R_B, d.W.pw[sh.body] + d.W.Rw[sh.body] @ sh.p_B
         a = R[:, 2] * sh.half_length
-        gaps.append(_segment_line(p - a, p + a, np.asarray(pipe.point_W), np.array([0.0, 1.0, 0.0])) - 0.025 - sh.radius)
+        gaps.append(
+            _segment_line(p - a, p + a, np.asarray(pipe.point_W), np.array([0.0, 1.0, 0.0])) - 0.025 - sh.radius
+        )
     t = np.asarray(res.result.t)
     before, after = t[np.asarray(gaps) > 1e-4], t[np.asarray(gaps) < -1e-4]
     assert before[before < t1].size and after.size
@@ -244,15 +245,51 @@ def test_start_in_collision_is_refused(tmp_path, capsys):
     from uvms.cli import main
 
     rc = main(
-        ["run", "--strategy", "coupled", "--goal", "0.3", "0", "-2", "--stiffness", "1e4", "--force", "50",
-         "--collisions", "fail", "--out", str(tmp_path / "r"), "--no-animation", "--duration", "1", "--json"]
+        [
+            "run",
+            "--strategy",
+            "coupled",
+            "--goal",
+            "0.3",
+            "0",
+            "-2",
+            "--stiffness",
+            "1e4",
+            "--force",
+            "50",
+            "--collisions",
+            "fail",
+            "--out",
+            str(tmp_path / "r"),
+            "--no-animation",
+            "--duration",
+            "1",
+            "--json",
+        ]
     )
     err = [line for line in capsys.readouterr().err.splitlines() if line.startswith("uvms: error")]
     assert rc == 2
     assert len(err) == 1 and "body 'vehicle'" in err[0] and "object 0" in err[0]
     rc = main(
-        ["run", "--strategy", "coupled", "--goal", "0.3", "0", "-2", "--stiffness", "1e4", "--force", "50",
-         "--out", str(tmp_path / "r2"), "--no-animation", "--duration", "1", "--json"]
+        [
+            "run",
+            "--strategy",
+            "coupled",
+            "--goal",
+            "0.3",
+            "0",
+            "-2",
+            "--stiffness",
+            "1e4",
+            "--force",
+            "50",
+            "--out",
+            str(tmp_path / "r2"),
+            "--no-animation",
+            "--duration",
+            "1",
+            "--json",
+        ]
     )
     assert rc in (0, 1)  # it runs (and is judged)
 
@@ -370,3 +407,44 @@ def test_off_is_the_point_contact_bit_for_bit(model_name):
         assert not sim.collisions()
         runs.append(np.array(out))
     assert all(r.tobytes() == runs[0].tobytes() for r in runs[1:])
+
+
+def test_shapes_sit_where_pinocchio_puts_the_urdf_collisions():
+    """The BlueROV2's collision shapes (model file, its URDF's boxes and cylinders, fixed links
+    merged): each on the body and at the pose Pinocchio's own geometry reader gives the same
+    <collision> elements (its joint frames are uvms's body frames), with the URDF's sizes."""
+    pin = pytest.importorskip("pinocchio")
+    model = uvms.load_model("bluerov2-alpha5")
+    pm = pin.buildModelFromUrdf(model.urdf_path, pin.JointModelFreeFlyer())
+    gm = pin.buildGeomFromUrdf(pm, model.urdf_path, pin.GeometryType.COLLISION)
+    assert len(gm.geometryObjects) == len(model.collision) == 9
+    by_name = {go.name: go for go in gm.geometryObjects}  # "<link>_<k>": its k-th <collision>
+    k = {}
+    for sh in model.collision:
+        k[sh.link] = k.get(sh.link, -1) + 1
+        go = by_name[f"{sh.link}_{k[sh.link]}"]
+        assert go.parentJoint - 1 == sh.body
+        assert go.placement.rotation == pytest.approx(sh.R_B, abs=1e-12)
+        assert go.placement.translation == pytest.approx(sh.p_B, abs=1e-12)
+        g = go.geometry
+        if sh.kind == "box":
+            assert 2 * np.asarray(sh.half_extents) == pytest.approx(g.halfSide * 2, abs=1e-12)
+        else:
+            assert (sh.radius, sh.half_length) == pytest.approx((g.radius, g.halfLength), abs=1e-12)
+
+
+@pytest.mark.parametrize("strategy", ["coupled", "decoupled"])
+def test_feasibility_keeps_every_body_clear(nessie, strategy):
+    """With whole-body contact the feasible posture at the paper's goal keeps every body's shapes
+    2 cm behind the plane (measured by the plant's geometry), or holds no force; with the link
+    origins alone the decoupled optimum puts the wrist inside it."""
+    from uvms.control.clearance import body_gaps
+    from uvms.experiments.feasibility import feasible_force
+
+    goal = (2.0, 0.0, -2.0)
+    cap = feasible_force(nessie, goal, strategy=strategy, body_shapes=True)
+    gaps = body_gaps(nessie, cap.q, goal, (1.0, 0.0, 0.0))
+    assert cap.force_n == 0.0 or min(gaps.values()) >= 0.02 - 1e-6
+    if strategy == "decoupled":
+        plain = feasible_force(nessie, goal, strategy=strategy)
+        assert min(body_gaps(nessie, plain.q, goal, (1.0, 0.0, 0.0)).values()) < 0.0

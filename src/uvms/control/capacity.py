@@ -239,7 +239,18 @@ def max_contact_force(
 
     if fixed_posture and not na and nt == 0 and force is None:
         return _fixed(
-            model, config(np.zeros(1)), n, data, lim_v, eff, goal, clearance, hull, reserve, moving, body_shapes=body_shapes
+            model,
+            config(np.zeros(1)),
+            n,
+            data,
+            lim_v,
+            eff,
+            goal,
+            clearance,
+            hull,
+            reserve,
+            moving,
+            body_shapes=body_shapes,
         )
     sigma0 = 0.25 * model.arm_length  # the arm's Jacobian singular values are compared with this, m/rad
     mid_j, half_j = 0.5 * (lo_j + hi_j), np.maximum(0.5 * (hi_j - lo_j), 1e-6)

@@ -82,7 +82,7 @@ def _mesh_box(el: ET.Element, where: str, notes: list) -> tuple | None:
     scale = np.array([float(v) for v in (el.get("scale") or "1 1 1").split()])
     try:
         m = trimesh.load(path, force="mesh")
-        v = np.asarray(m.vertices, dtype=float) * scale
+        v = np.array(getattr(m, "vertices", ()), dtype=np.float64).reshape(-1, 3) * scale
     except Exception as exc:  # trimesh raises many kinds for a file it cannot read
         raise ModelError(f"{where}: cannot read the collision mesh {path}: {type(exc).__name__}") from None
     if v.size == 0:
@@ -96,9 +96,10 @@ def read_shapes(root: ET.Element, frame_names, frame_body, frame_R, frame_p, pat
     on the bodies of the merged tree (``frame_*``: each link's body and placement in it), and the
     notes (meshes fitted or left out)."""
     index = {n: k for k, n in enumerate(frame_names)}
-    shapes, notes = [], []
+    shapes: list[CollisionShape] = []
+    notes: list[str] = []
     for link in root.iter("link"):
-        name = link.get("name")
+        name = link.get("name") or ""
         if name not in index:
             continue
         k = index[name]
@@ -126,7 +127,9 @@ def read_shapes(root: ET.Element, frame_names, frame_body, frame_R, frame_p, pat
                 p = p + R @ centre
                 kw = dict(half_extents=tuple(float(x) for x in half), fitted=g.get("filename") or "")
             else:
-                raise ModelError(f"{where}: unknown geometry <{g.tag}>; expected box, cylinder, sphere, capsule or mesh")
+                raise ModelError(
+                    f"{where}: unknown geometry <{g.tag}>; expected box, cylinder, sphere, capsule or mesh"
+                )
             kind = "box" if g.tag == "mesh" else g.tag
             shapes.append(CollisionShape(link=name, body=b, kind=kind, R_B=R, p_B=p, **kw))
     fitted = [s.link for s in shapes if s.fitted]

@@ -447,9 +447,7 @@ class Simulator:
                 if r[K.C_HIT] == 0.0:
                     continue
                 key = (model.body_names[sh.body], o)
-                e = seen.setdefault(
-                    key, {"body": key[0], "object": o, "first_time_s": math.inf, "peak_force_n": 0.0}
-                )
+                e = seen.setdefault(key, {"body": key[0], "object": o, "first_time_s": math.inf, "peak_force_n": 0.0})
                 e["first_time_s"] = min(e["first_time_s"], float(r[K.C_T1]))
                 e["peak_force_n"] = max(e["peak_force_n"], float(r[K.C_PEAK]))
         return sorted(seen.values(), key=lambda e: (e["first_time_s"], e["body"], e["object"]))
