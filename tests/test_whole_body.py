@@ -5,6 +5,7 @@ start in collision is refused, the energy never rises, and with it off nothing c
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -448,3 +449,17 @@ def test_feasibility_keeps_every_body_clear(nessie, strategy):
     if strategy == "decoupled":
         plain = feasible_force(nessie, goal, strategy=strategy)
         assert min(body_gaps(nessie, plain.q, goal, (1.0, 0.0, 0.0)).values()) < 0.0
+
+
+def test_paper_coupled_run_keeps_every_body_clear(tmp_path, capsys):
+    """The paper's coupled push with ``--collisions fail``: its capacity posture keeps every body's
+    shapes clear of the plane, so no body but the end-effector touches it, and the run holds
+    F_des (within 1%) and succeeds."""
+    from uvms.cli import main
+
+    args = ["run", "--strategy", "coupled", "--goal", "2", "0", "-2", "--stiffness", "1e5", "--force", "50"]
+    rc = main([*args, "--collisions", "fail", "--json", "--out", str(tmp_path / "r"), "--no-animation"])
+    got = json.loads(capsys.readouterr().out)
+    assert rc == 0 and got["success"] is True
+    assert got["collisions"] == []
+    assert got["steady_force_n"] == pytest.approx(50.0, rel=0.01)

@@ -241,7 +241,7 @@ class CoupledController:
         return self._log
 
 
-def capacity_posture(est_model, task) -> np.ndarray:
+def capacity_posture(est_model, task, *, body_shapes: bool = False) -> np.ndarray:
     """The arm posture that holds the task's F_des at its goal with the most actuator margin
     (uvms.control.capacity, on the controller's estimate; vehicle level, yaw 0, roll free): the
     line of force passes as close to the vehicle's centre as the arm allows, so the force's pitch
@@ -250,12 +250,16 @@ def capacity_posture(est_model, task) -> np.ndarray:
     the arm off its stretched, singular posture (with 0 the margin optimum is an almost straight
     arm, which cannot take the fast corrections along the normal: at 70.6 N the end-effector then
     swung 1.2-1.7 cm along the plane). Above the feasible force, the posture that holds the most.
-    The optimum is kept in the per-user cache (uvms.control.cache), bit-identical."""
+    ``body_shapes`` (whole-body contact): every body's collision shapes keep clear of the plane,
+    not only the link origins (``capacity.max_contact_force``). The optimum is kept in the
+    per-user cache (uvms.control.cache), bit-identical."""
     from uvms.control.capacity import cached_max_contact_force
 
     lim = np.asarray(est_model.vehicle_force_limits, dtype=float)
     passive = tuple(a for a, i in zip(("roll", "pitch", "yaw"), (3, 4, 5)) if not lim[i] > 0.0)
-    kw = dict(free_attitude=passive, dexterity=0.1)
+    kw: dict = dict(free_attitude=passive, dexterity=0.1)
+    if body_shapes:
+        kw["body_shapes"] = True
     cap = cached_max_contact_force(est_model, task.goal_W, task.normal_W, force=task.force_des, **kw)
     if not cap.force_n > 0.0:  # F_des beyond the feasible force: the posture that holds the most
         cap = cached_max_contact_force(est_model, task.goal_W, task.normal_W, reserve=0.0, **kw)

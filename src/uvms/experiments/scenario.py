@@ -649,8 +649,8 @@ def strategy_controller(s: Setup):
     task = contact_task(cfg)
     period = 1.0 / cfg.control_rate
     _, working = postures(cfg, plant)
-    if isinstance(working, str):  # "capacity"
-        working = capacity_posture(est, task)
+    if isinstance(working, str):  # "capacity"; with whole-body contact, every body's shapes kept clear
+        working = capacity_posture(est, task, body_shapes=cfg.collisions != "off")
     try:
         if cfg.strategy == "coupled":
             ctrl = CoupledController(
