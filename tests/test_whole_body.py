@@ -240,58 +240,22 @@ def test_vehicle_driven_into_a_plane_is_stopped(nessie):
     assert out[False][0][0] < -1.0  # through the plane
 
 
+def _coupled_run(out, goal, stiffness, *extra) -> int:
+    """``uvms run`` of the coupled strategy at F_des 50 N, with its summary on stdout."""
+    from uvms.cli import main
+
+    args = ["run", "--strategy", "coupled", "--goal", *goal, "--stiffness", stiffness, "--force", "50"]
+    return main([*args, "--out", str(out), "--no-animation", "--json", *extra])
+
+
 def test_start_in_collision_is_refused(tmp_path, capsys):
     """``uvms run`` with whole-body contact and a plane through the vehicle's nose: one line naming
     the body and the object, exit status 2; with the option off it starts."""
-    from uvms.cli import main
-
-    rc = main(
-        [
-            "run",
-            "--strategy",
-            "coupled",
-            "--goal",
-            "0.3",
-            "0",
-            "-2",
-            "--stiffness",
-            "1e4",
-            "--force",
-            "50",
-            "--collisions",
-            "fail",
-            "--out",
-            str(tmp_path / "r"),
-            "--no-animation",
-            "--duration",
-            "1",
-            "--json",
-        ]
-    )
+    rc = _coupled_run(tmp_path / "r", ("0.3", "0", "-2"), "1e4", "--collisions", "fail", "--duration", "1")
     err = [line for line in capsys.readouterr().err.splitlines() if line.startswith("uvms: error")]
     assert rc == 2
     assert len(err) == 1 and "body 'vehicle'" in err[0] and "object 0" in err[0]
-    rc = main(
-        [
-            "run",
-            "--strategy",
-            "coupled",
-            "--goal",
-            "0.3",
-            "0",
-            "-2",
-            "--stiffness",
-            "1e4",
-            "--force",
-            "50",
-            "--out",
-            str(tmp_path / "r2"),
-            "--no-animation",
-            "--duration",
-            "1",
-            "--json",
-        ]
-    )
+    rc = _coupled_run(tmp_path / "r2", ("0.3", "0", "-2"), "1e4", "--duration", "1")
     assert rc in (0, 1)  # it runs (and is judged)
 
 
@@ -455,10 +419,7 @@ def test_paper_coupled_run_keeps_every_body_clear(tmp_path, capsys):
     """The paper's coupled push with ``--collisions fail``: its capacity posture keeps every body's
     shapes clear of the plane, so no body but the end-effector touches it, and the run holds
     F_des (within 1%) and succeeds."""
-    from uvms.cli import main
-
-    args = ["run", "--strategy", "coupled", "--goal", "2", "0", "-2", "--stiffness", "1e5", "--force", "50"]
-    rc = main([*args, "--collisions", "fail", "--json", "--out", str(tmp_path / "r"), "--no-animation"])
+    rc = _coupled_run(tmp_path / "r", ("2", "0", "-2"), "1e5", "--collisions", "fail")
     got = json.loads(capsys.readouterr().out)
     assert rc == 0 and got["success"] is True
     assert got["collisions"] == []

@@ -810,6 +810,19 @@ def _sphere_contact(C, r, px, py, pz, vx, vy, vz):
 
 
 @njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def _perp(ex, ey, ez):
+    """A unit vector perpendicular to the unit e: e x (the world axis least aligned with e)."""
+    if abs(ex) <= abs(ey) and abs(ex) <= abs(ez):
+        ux, uy, uz = 0.0, ez, -ey
+    elif abs(ey) <= abs(ez):
+        ux, uy, uz = -ez, 0.0, ex
+    else:
+        ux, uy, uz = ey, -ex, 0.0
+    nu = math.sqrt(ux * ux + uy * uy + uz * uz)
+    return ux / nu, uy / nu, uz / nu
+
+
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
 def _cylinder_contact(C, r, px, py, pz, vx, vy, vz):
     """Force (3) and signed penetration on the solid cylinder of row r (a pipe or a hull).
 
@@ -841,14 +854,7 @@ def _cylinder_contact(C, r, px, py, pz, vx, vy, vz):
         if rho > 0.0:
             ux, uy, uz = wx / rho, wy / rho, wz / rho
         else:  # e x (the world axis least aligned with e), normalised
-            if abs(ex) <= abs(ey) and abs(ex) <= abs(ez):
-                ux, uy, uz = 0.0, ez, -ey
-            elif abs(ey) <= abs(ez):
-                ux, uy, uz = -ez, 0.0, ex
-            else:
-                ux, uy, uz = ey, -ex, 0.0
-            nu = math.sqrt(ux * ux + uy * uy + uz * uz)
-            ux, uy, uz = ux / nu, uy / nu, uz / nu
+            ux, uy, uz = _perp(ex, ey, ez)
     else:
         d = dc
         sg = 1.0 if s >= 0.0 else -1.0
@@ -981,32 +987,41 @@ def _ee_point(P, W):
 def _ee_velocity(P, W):
     """World-frame linear velocity of the end-effector point (needs W's vb and Rw)."""
     ie = P.ee_body
-    vb = W.vb
-    pee = P.p_ee
-    Re = _get3x3(W.Rw, ie)
-    lx = vb[ie, 0] + vb[ie, 4] * pee[2] - vb[ie, 5] * pee[1]
-    ly = vb[ie, 1] + vb[ie, 5] * pee[0] - vb[ie, 3] * pee[2]
-    lz = vb[ie, 2] + vb[ie, 3] * pee[1] - vb[ie, 4] * pee[0]
-    return (
-        Re[0] * lx + Re[1] * ly + Re[2] * lz,
-        Re[3] * lx + Re[4] * ly + Re[5] * lz,
-        Re[6] * lx + Re[7] * ly + Re[8] * lz,
-    )
+    return _point_velocity(W, ie, _get3x3(W.Rw, ie), P.p_ee)
 
 
 @njit(fastmath=_FAST, cache=_CACHE, inline="always", **_RC)
 def _apply_ee_force(P, W, fx, fy, fz):
     """fb[ee] -= wrench of a world-frame force applied at the end-effector point."""
     ie = P.ee_body
-    pee = P.p_ee
+    _subtract_wrench(W, ie, _get3x3(W.Rw, ie), P.p_ee, (fx, fy, fz))
+
+
+@njit(fastmath=_FAST, cache=_CACHE, inline="always", **_RC)
+def _point_velocity(W, b, Rb, r):
+    """World velocity of the point r (body frame) of body b (world rotation Rb): its twist there."""
+    vb = W.vb
+    lx = vb[b, 0] + vb[b, 4] * r[2] - vb[b, 5] * r[1]
+    ly = vb[b, 1] + vb[b, 5] * r[0] - vb[b, 3] * r[2]
+    lz = vb[b, 2] + vb[b, 3] * r[1] - vb[b, 4] * r[0]
+    return (
+        Rb[0] * lx + Rb[1] * ly + Rb[2] * lz,
+        Rb[3] * lx + Rb[4] * ly + Rb[5] * lz,
+        Rb[6] * lx + Rb[7] * ly + Rb[8] * lz,
+    )
+
+
+@njit(fastmath=_FAST, cache=_CACHE, inline="always", **_RC)
+def _subtract_wrench(W, b, Rb, r, f):
+    """fb[b] -= the wrench (body frame, about its origin) of the world force f at its point r."""
     fb = W.fb
-    bx, by, bz = _mulT3(_get3x3(W.Rw, ie), fx, fy, fz)
-    fb[ie, 0] -= bx
-    fb[ie, 1] -= by
-    fb[ie, 2] -= bz
-    fb[ie, 3] -= pee[1] * bz - pee[2] * by
-    fb[ie, 4] -= pee[2] * bx - pee[0] * bz
-    fb[ie, 5] -= pee[0] * by - pee[1] * bx
+    bx, by, bz = _mulT3(Rb, f[0], f[1], f[2])
+    fb[b, 0] -= bx
+    fb[b, 1] -= by
+    fb[b, 2] -= bz
+    fb[b, 3] -= r[1] * bz - r[2] * by
+    fb[b, 4] -= r[2] * bx - r[0] * bz
+    fb[b, 5] -= r[0] * by - r[1] * bx
 
 
 # ============================================================================ whole-body contact
@@ -1034,19 +1049,6 @@ def pair_layout(C, ns):
     if ns == 0 or m == 0 or C[m - 1, C_TYPE] != CT_PAIR:
         return m, False
     return m // (1 + ns), True
-
-
-@njit(fastmath=_FAST, cache=_CACHE, **_RC)
-def _perp(ex, ey, ez):
-    """A unit vector perpendicular to the unit e: e x (the world axis least aligned with e)."""
-    if abs(ex) <= abs(ey) and abs(ex) <= abs(ez):
-        ux, uy, uz = 0.0, ez, -ey
-    elif abs(ey) <= abs(ez):
-        ux, uy, uz = -ez, 0.0, ex
-    else:
-        ux, uy, uz = ey, -ex, 0.0
-    nu = math.sqrt(ux * ux + uy * uy + uz * uz)
-    return ux / nu, uy / nu, uz / nu
 
 
 @njit(fastmath=_FAST, cache=_CACHE, **_RC)
@@ -1379,20 +1381,6 @@ def _body_contacts(P, W, C, update, gen):
 
 
 @njit(fastmath=_FAST, cache=_CACHE, inline="always", **_RC)
-def _point_velocity(W, b, Rb, r):
-    """World velocity of the point r (body frame) of body b (world rotation Rb): its twist there."""
-    vb = W.vb
-    lx = vb[b, 0] + vb[b, 4] * r[2] - vb[b, 5] * r[1]
-    ly = vb[b, 1] + vb[b, 5] * r[0] - vb[b, 3] * r[2]
-    lz = vb[b, 2] + vb[b, 3] * r[1] - vb[b, 4] * r[0]
-    return (
-        Rb[0] * lx + Rb[1] * ly + Rb[2] * lz,
-        Rb[3] * lx + Rb[4] * ly + Rb[5] * lz,
-        Rb[6] * lx + Rb[7] * ly + Rb[8] * lz,
-    )
-
-
-@njit(fastmath=_FAST, cache=_CACHE, inline="always", **_RC)
 def _apply_body_force(P, W, b, Rb, r, f, gen):
     """A world force f at the point r (body frame) of body b: without mimics, its wrench out of
     b's bias force (``W.fb``, as ``_apply_ee_force``); with them J^T f into ``gen``."""
@@ -1401,14 +1389,7 @@ def _apply_body_force(P, W, b, Rb, r, f, gen):
         for k in range(gen.shape[0]):
             gen[k] += W.J[0, k] * f[0] + W.J[1, k] * f[1] + W.J[2, k] * f[2]
         return
-    fb = W.fb
-    bx, by, bz = _mulT3(Rb, f[0], f[1], f[2])
-    fb[b, 0] -= bx
-    fb[b, 1] -= by
-    fb[b, 2] -= bz
-    fb[b, 3] -= r[1] * bz - r[2] * by
-    fb[b, 4] -= r[2] * bx - r[0] * bz
-    fb[b, 5] -= r[0] * by - r[1] * bx
+    _subtract_wrench(W, b, Rb, r, f)
 
 
 @njit(fastmath=_FAST, cache=_CACHE, **_RC)
