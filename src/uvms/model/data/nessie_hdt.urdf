@@ -11,18 +11,18 @@
      Collision shapes (whole-body contact, docs/contact.md): the vehicle as the lab model's cylinder
      (r = 0.15 m, L = 1.7 m, about the centre of buoyancy); each arm link from its joint to the next
      as a cylinder of the paper's link radius 0.07 m. The tool (link6, 3 cm to the tool point) has
-     none: the end-effector point is its contact, so the wrist's cap ends 7 cm behind that point. -->
+     none: the end-effector point is its contact, so the wrist's cap ends 3 cm behind that point. -->
 <robot name="nessie_hdt">
   <link name="vehicle">
-    <collision>
-      <origin xyz="0 0 0" rpy="0 1.5707963267948966 0"/>
-      <geometry><cylinder length="1.7" radius="0.15"/></geometry>
-    </collision>
     <inertial>
       <origin xyz="-0.008 0 0.02" rpy="0 0 0"/>
       <mass value="60.0"/>
       <inertia ixx="0.675000" ixy="0" ixz="0" iyy="14.787500" iyz="0" izz="14.787500"/>
     </inertial>
+    <collision>
+      <origin xyz="0 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder length="1.7" radius="0.15"/></geometry>
+    </collision>
   </link>
   <joint name="shoulder_yaw" type="revolute">
     <parent link="vehicle"/>
@@ -46,15 +46,15 @@
     <limit lower="-1.6" upper="1.3" effort="100.0" velocity="0.75"/>
   </joint>
   <link name="link2">
-    <collision>
-      <origin xyz="0.175 0 0" rpy="0 1.5707963267948966 0"/>
-      <geometry><cylinder length="0.35" radius="0.07"/></geometry>
-    </collision>
     <inertial>
       <origin xyz="0.175 0 0" rpy="0 0 0"/>
       <mass value="2.6"/>
       <inertia ixx="0.00637000" ixy="0" ixz="0" iyy="0.02972667" iyz="0" izz="0.02972667"/>
     </inertial>
+    <collision>
+      <origin xyz="0.175 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder length="0.35" radius="0.07"/></geometry>
+    </collision>
   </link>
   <joint name="elbow_pitch" type="revolute">
     <parent link="link2"/>
@@ -64,15 +64,15 @@
     <limit lower="-0.1" upper="2.2" effort="100.0" velocity="0.75"/>
   </joint>
   <link name="link3">
-    <collision>
-      <origin xyz="0.15 0 0" rpy="0 1.5707963267948966 0"/>
-      <geometry><cylinder length="0.3" radius="0.07"/></geometry>
-    </collision>
     <inertial>
       <origin xyz="0.15 0 0" rpy="0 0 0"/>
       <mass value="2.2"/>
       <inertia ixx="0.00539000" ixy="0" ixz="0" iyy="0.01919500" iyz="0" izz="0.01919500"/>
     </inertial>
+    <collision>
+      <origin xyz="0.15 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder length="0.3" radius="0.07"/></geometry>
+    </collision>
   </link>
   <joint name="wrist_roll" type="revolute">
     <parent link="link3"/>
@@ -82,15 +82,15 @@
     <limit lower="-3.0" upper="3.0" effort="100.0" velocity="0.75"/>
   </joint>
   <link name="link4">
-    <collision>
-      <origin xyz="0.04 0 0" rpy="0 1.5707963267948966 0"/>
-      <geometry><cylinder length="0.08" radius="0.07"/></geometry>
-    </collision>
     <inertial>
       <origin xyz="0.04 0 0" rpy="0 0 0"/>
       <mass value="1.0"/>
       <inertia ixx="0.00245000" ixy="0" ixz="0" iyy="0.00175833" iyz="0" izz="0.00175833"/>
     </inertial>
+    <collision>
+      <origin xyz="0.04 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder length="0.08" radius="0.07"/></geometry>
+    </collision>
   </link>
   <joint name="wrist_pitch" type="revolute">
     <parent link="link4"/>
@@ -100,15 +100,15 @@
     <limit lower="-1.8" upper="1.8" effort="100.0" velocity="0.75"/>
   </joint>
   <link name="link5">
-    <collision>
-      <origin xyz="0.02 0 0" rpy="0 1.5707963267948966 0"/>
-      <geometry><cylinder length="0.04" radius="0.07"/></geometry>
-    </collision>
     <inertial>
       <origin xyz="0.02 0 0" rpy="0 0 0"/>
       <mass value="0.7"/>
       <inertia ixx="0.00171500" ixy="0" ixz="0" iyy="0.00095083" iyz="0" izz="0.00095083"/>
     </inertial>
+    <collision>
+      <origin xyz="0.02 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder length="0.04" radius="0.07"/></geometry>
+    </collision>
   </link>
   <joint name="tool_roll" type="revolute">
     <parent link="link5"/>
