@@ -424,3 +424,40 @@ def test_paper_coupled_run_keeps_every_body_clear(tmp_path, capsys):
     assert rc == 0 and got["success"] is True
     assert got["collisions"] == []
     assert got["steady_force_n"] == pytest.approx(50.0, rel=0.01)
+
+
+def test_mimic_model_contact_never_makes_energy(tmp_path):
+    """A model with mimic joints takes a shape's contact wrench as J^T f (the Cholesky path): the
+    test gripper with a box on its vehicle, rigid, coasting backwards and turning into a
+    frictionless plane behind it, undamped. The energy, 1/2 v^T M v + 1/2 Ke d^2, never rises in a
+    period by more than the RK4 error at the force's kinks (1e-5 of the start) through the bounce
+    (the arm's joint stops and speed governor only take), and the vehicle is recorded."""
+    from tests.test_mimic import GRIPPER
+
+    text = GRIPPER.read_text().replace(
+        '<link name="vehicle">',
+        '<link name="vehicle"><collision><geometry><box size="0.4 0.3 0.2"/></geometry></collision>',
+    )
+    urdf = tmp_path / "gripper_shapes.urdf"
+    urdf.write_text(text)
+    model = uvms.load_model(urdf).rigid()
+    assert model.mimics and len(model.collision) == 1
+    plane = PlaneContact((-0.25, 0.0, 0.0), (-1.0, 0.0, 0.0), stiffness=1e3)
+    sim = uvms.Simulator(model, dt=1e-3, control_rate=100.0, contact=plane, whole_body=True)
+    q, v = model.neutral(), np.zeros(model.nv)
+    v[0], v[4], v[5] = -0.15, 0.1, 0.2  # back into the plane, pitching and turning
+    sim.initial_contact(q, v)
+
+    def energy():
+        K.kinematics(sim.data.P, sim.data.W, q)
+        sim.data.kinematics_q = q
+        return uvms.kinetic_energy(model, sim.data, q, v) + _pair_energy(model, sim, sim._C, (plane,))
+
+    E = [energy()]
+    for k in range(100):
+        sim.step(q, v, np.zeros(model.nv), 0.01 * k)
+        E.append(energy())
+    E = np.array(E)
+    assert [r["body"] for r in sim.collisions()] == ["vehicle"]
+    assert v[0] > 0.0  # bounced off
+    assert np.all(np.diff(E) <= 1e-5 * E[0])
