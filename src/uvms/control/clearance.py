@@ -1,10 +1,11 @@
-"""How far every body's collision geometry stays from a task's plane, at a configuration.
+"""How far every body's collision geometry stays from a task's plane.
 
 The feasibility check's optimiser keeps the link origins and the hull's nose and tail behind the
-object's plane (:mod:`uvms.control.capacity`); :func:`body_gaps` measures the bodies themselves:
-the distance of each body's collision shapes (``Model.collision``) from the plane, by the compiled
-plant's own geometry (``uvms.dynamics.kernels.shape_depths``). The end-effector's body is left
-out: it is the one meant to touch.
+object's plane (:mod:`uvms.control.capacity`); with ``body_shapes`` it keeps
+:func:`shape_points` there too, each collision shape's deepest point along the plane's normal.
+:func:`body_gaps` measures each body's distance from the plane at a configuration, by the
+compiled plant's own geometry (``uvms.dynamics.kernels.shape_depths``). The end-effector's body
+is left out of both: it is the one meant to touch.
 """
 
 from __future__ import annotations
@@ -53,10 +54,3 @@ def body_gaps(model, q, point_W, normal_W) -> dict[str, float]:
         name = model.body_names[sh.body]
         out[name] = min(out.get(name, np.inf), float(-d))
     return out
-
-
-def too_close(model, q, point_W, normal_W, clearance: float) -> list[tuple[str, float]]:
-    """(body, gap m) of the bodies of :func:`body_gaps` nearer the plane than ``clearance``,
-    nearest first."""
-    gaps = body_gaps(model, q, point_W, normal_W)
-    return sorted(((b, g) for b, g in gaps.items() if g < clearance), key=lambda x: x[1])
