@@ -142,6 +142,13 @@ class ScenarioConfig(BaseModel):
         description="Coulomb friction of the contact plane: a coefficient, or [mu_s, mu_k] (static, kinetic; "
         "mu_k <= mu_s), by an anchored tangential spring (docs/contact.md); 0: frictionless, as the paper",
     )
+    collisions: Literal["fail", "allow", "off"] = Field(
+        "off",
+        description="whole-body contact: every link's collision shapes touch the object, and a contact by a "
+        "body other than the end-effector is recorded (summary 'collisions'); 'fail': it fails the run "
+        "(reason 'collision'), 'allow': recorded only; 'off' (default, the paper's): the end-effector "
+        "point alone (docs/contact.md)",
+    )
     thruster_lag: bool = Field(
         False,
         description="the thrusters' response on the vehicle's generalised force: the "
@@ -269,6 +276,8 @@ class ScenarioConfig(BaseModel):
                 data.pop("contact_navigation", None)
             if not self.failed_thrusters:
                 data.pop("failed_thrusters", None)
+            if self.collisions == "off":
+                data.pop("collisions", None)
         # the sea's keys at their defaults, likewise: still water under the default surface
         if isinstance(data, dict):
             for key in ("current_profile", "current_variation", "waves"):

@@ -105,6 +105,7 @@ def feasible_force(
     thrusters: bool = False,
     force_start_radius: float = 0.01,
     failed_thrusters=(),
+    body_shapes: bool = False,
 ) -> Capacity:
     """Largest normal force ``strategy`` can hold at ``goal_W`` with ``model`` (module docstring).
     ``thrusters``: the vehicle's actuation is its thrusters' polytope (uvms.control.allocation)
@@ -122,6 +123,8 @@ def feasible_force(
         hull = model.scenario_value("hull") if hasattr(model, "scenario_value") else None
         clearance = hull.ends_B() if hull is not None else ()
     kw = dict(reserve=reserve, clearance_points_B=clearance)
+    if body_shapes:  # whole-body contact: every body's collision shapes keep clear, not only its origin
+        kw["body_shapes"] = True
     failed_thrusters = tuple(failed_thrusters)
     if failed_thrusters and not thrusters:
         raise ConfigError(
@@ -195,6 +198,7 @@ def scenario_feasible_force(cfg, model=None) -> Capacity:
         cfg.thrusters,
         cfg.force_start_radius,
         failed_names(cfg),
+        getattr(cfg, "collisions", "off") != "off",
     )
     if key not in _MEMO:
         if model is None:
@@ -214,7 +218,8 @@ def scenario_feasible_force(cfg, model=None) -> Capacity:
             stop_decel=key[7],
             thrusters=cfg.thrusters,
             force_start_radius=cfg.force_start_radius,
-            failed_thrusters=key[-1],
+            failed_thrusters=key[-2],
+            body_shapes=key[-1],
         )
     return _MEMO[key]
 

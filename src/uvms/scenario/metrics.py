@@ -13,6 +13,7 @@ from uvms.rotations import tilt as tilt_of
 from uvms.scenario.config import ScenarioConfig, contact_goal
 from uvms.scenario.feasibility import scenario_feasible_force
 from uvms.sim import TimeSeries
+from uvms.sim.collisions import collision_reason
 
 
 @dataclass(frozen=True)
@@ -247,6 +248,8 @@ def judge(cfg: ScenarioConfig, m: dict, criteria: SuccessCriteria = CRITERIA) ->
     nav = m.get("navigation") or {}
     if nav.get("degraded"):
         reasons.append(f"navigation degraded: {nav['degraded']}")
+    if m.get("collisions") and cfg.collisions == "fail":
+        reasons.append(collision_reason(m["collisions"]))
     if not started and not m["contact"]:
         reasons.append("no contact")
     elif not started:

@@ -58,6 +58,7 @@ class ReachAndPush(Task):
         deterministic)."""
         self._model = physics.model
         self._sensing = getattr(physics.simulator, "sensing", None)
+        self._collisions = getattr(physics.simulator, "collisions", None)  # whole-body contact's record
         physics.reset(self.initial_q(physics.model))
 
     def log(self, physics: Physics) -> dict[str, float]:
@@ -69,13 +70,17 @@ class ReachAndPush(Task):
     def metrics(self, result: EpisodeResult) -> dict:
         """The figures of docs/scenario.md (:func:`push_metrics`)."""
         sensing = getattr(self, "_sensing", None)
-        return push_metrics(
+        out = push_metrics(
             self.config,
             self._model or load_model(self.config.model),
             result.result,
             self.criteria,
             navigation=sensing.navigation() if sensing is not None else None,
         )
+        record = getattr(self, "_collisions", None)
+        if record is not None and self.config.collisions != "off":
+            out["collisions"] = record()
+        return out
 
     def verdict(self, result: EpisodeResult) -> tuple[bool, list[str]]:
         """Every failed criterion (:func:`judge`), after the termination's (a divergence)."""

@@ -153,6 +153,7 @@ def setup(cfg: ScenarioConfig | dict, task: Task | None = None) -> Setup:
             control_rate=cfg.control_rate,
             thrusters=ThrusterLag.of_model(plant, cfg.control_rate) if cfg.thruster_lag else None,
             sensing=_sensing(cfg, plant, est, task),
+            whole_body=cfg.collisions != "off",
         )
     except ConfigError as exc:
         raise ConfigError(f"scenario: {exc}") from None
@@ -170,8 +171,8 @@ def strategy_controller(cfg: ScenarioConfig, estimate: Model, plant: Model | Non
     task = contact_goal(cfg)
     period = 1.0 / cfg.control_rate
     _, working = postures(cfg, plant)
-    if isinstance(working, str):  # "capacity"
-        working = capacity_posture(est, task)
+    if isinstance(working, str):  # "capacity"; with whole-body contact, every body's shapes kept clear
+        working = capacity_posture(est, task, body_shapes=cfg.collisions != "off")
     try:
         if cfg.strategy == "coupled":
             ctrl: Controller = CoupledController(

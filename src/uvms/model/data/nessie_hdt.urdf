@@ -7,7 +7,11 @@
      shoulder yaw and pitch axes meet at the arm base; link lengths 0.35 + 0.30 + 0.08 + 0.04 + 0.03 m add up to the paper's 0.8 m extended length, masses to the paper's 9 kg,
      inertias are solid cylinders of the paper's link radius 0.07 m about the link centre,
      joint limits are typical of a 6R underwater arm, 0.75 rad/s speed limit per joint (paper, Sec. 4).
-     Hydrodynamic parameters are not in URDF; they are in nessie_hdt.yaml beside this file. -->
+     Hydrodynamic parameters are not in URDF; they are in nessie_hdt.yaml beside this file.
+     Collision shapes (whole-body contact, docs/contact.md): the vehicle as the lab model's cylinder
+     (r = 0.15 m, L = 1.7 m, about the centre of buoyancy); each arm link from its joint to the next
+     as a cylinder of the paper's link radius 0.07 m. The tool (link6, 3 cm to the tool point) has
+     none: the end-effector point is its contact, so the wrist's cap ends 3 cm behind that point. -->
 <robot name="nessie_hdt">
   <link name="vehicle">
     <inertial>
@@ -15,6 +19,10 @@
       <mass value="60.0"/>
       <inertia ixx="0.675000" ixy="0" ixz="0" iyy="14.787500" iyz="0" izz="14.787500"/>
     </inertial>
+    <collision>
+      <origin xyz="0 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder length="1.7" radius="0.15"/></geometry>
+    </collision>
   </link>
   <joint name="shoulder_yaw" type="revolute">
     <parent link="vehicle"/>
@@ -43,6 +51,10 @@
       <mass value="2.6"/>
       <inertia ixx="0.00637000" ixy="0" ixz="0" iyy="0.02972667" iyz="0" izz="0.02972667"/>
     </inertial>
+    <collision>
+      <origin xyz="0.175 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder length="0.35" radius="0.07"/></geometry>
+    </collision>
   </link>
   <joint name="elbow_pitch" type="revolute">
     <parent link="link2"/>
@@ -57,6 +69,10 @@
       <mass value="2.2"/>
       <inertia ixx="0.00539000" ixy="0" ixz="0" iyy="0.01919500" iyz="0" izz="0.01919500"/>
     </inertial>
+    <collision>
+      <origin xyz="0.15 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder length="0.3" radius="0.07"/></geometry>
+    </collision>
   </link>
   <joint name="wrist_roll" type="revolute">
     <parent link="link3"/>
@@ -71,6 +87,10 @@
       <mass value="1.0"/>
       <inertia ixx="0.00245000" ixy="0" ixz="0" iyy="0.00175833" iyz="0" izz="0.00175833"/>
     </inertial>
+    <collision>
+      <origin xyz="0.04 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder length="0.08" radius="0.07"/></geometry>
+    </collision>
   </link>
   <joint name="wrist_pitch" type="revolute">
     <parent link="link4"/>
@@ -85,6 +105,10 @@
       <mass value="0.7"/>
       <inertia ixx="0.00171500" ixy="0" ixz="0" iyy="0.00095083" iyz="0" izz="0.00095083"/>
     </inertial>
+    <collision>
+      <origin xyz="0.02 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder length="0.04" radius="0.07"/></geometry>
+    </collision>
   </link>
   <joint name="tool_roll" type="revolute">
     <parent link="link5"/>
