@@ -157,7 +157,6 @@ class CoupledController:
         )
         self._log_buf = np.zeros(len(LOG_KEYS))
         self._log = {}
-        self._ee_body = int(est_model.ee_body)
         self._tick = None
 
     def reset(self, meas):
@@ -168,28 +167,28 @@ class CoupledController:
         self._log = {}
         self._tick = None
         self.smc = CK.new_smc_state()
-        traj = np.zeros((3, 3))
-        traj[0], traj[1] = s.p_WE, np.asarray(self.task.goal_W, dtype=float)
-        traj[2, :2] = self.task.trajectory_time, meas.t
+        goal = np.asarray(self.task.goal_W, dtype=float)
         q_arm0 = meas.q[7:].copy()
         target = q_arm0 if self.posture is None else self.posture
         # move the arm to its working posture smoothly, over the task's arm trajectory time
-        Cycloid(s.p_WE, traj[1], self.task.trajectory_time, meas.t)  # both check their duration
+        Cycloid(s.p_WE, goal, self.task.trajectory_time, meas.t)  # both check their duration
         Cycloid(q_arm0, target, self.task.arm_trajectory_time, meas.t)
         nj = self.model.nj
         self.state = CK.CoupledState(
-            traj=traj,
-            posture0=q_arm0,
-            posture1=np.array(target, dtype=float),
+            ee_path=CK.new_path(s.p_WE, goal, self.task.trajectory_time, meas.t),
+            posture_path=CK.new_path(q_arm0, target, self.task.arm_trajectory_time, meas.t),
             int_ev=np.zeros(3),
-            sc=np.array([self.task.arm_trajectory_time, meas.t, s.rpy[2], np.nan, 1.0, 0.0]),
+            yaw0=np.array([s.rpy[2]], dtype=float),
+            t_force=np.array([np.nan]),
+            integrate=np.ones(1),
+            planned=np.zeros(1),
             ext=np.zeros(9 + 3 * nj),
         )
         self.planned = None
         if self.trajectory == "planned":
             plan = plan_for(self.model, self.task, meas.q, self.posture, self.gains.pilim.speed_limit)
             self.planned = PlannedReference(plan, meas.t)
-            self.state.sc[5] = 1.0
+            self.state.planned[0] = 1.0
 
     def __call__(self, meas) -> np.ndarray:
         view = self.view
@@ -205,26 +204,12 @@ class CoupledController:
                 qdd_r,
             )
         ts = view.task_state(q, v)
-        W = view.data.W
         args = (
             self.params,
             self.state,
             self.smc,
-            float(meas.t),
-            q,
-            v,
-            f64(meas.wrench_E),
-            W.Rw,
-            W.pw,
-            self._ee_body,
-            ts.R_ee,
-            ts.p_ee,
-            ts.J,
-            ts.Jn,
-            ts.M,
-            ts.b,
-            ts.g,
-            ts.h,
+            CK.TickMeasurement(float(meas.t), q, v, f64(meas.wrench_E)),
+            ts,
             self._log_buf,
         )
         if self._tick is None:  # the types stay those of the first tick's (uvms.dynamics.fastcall)

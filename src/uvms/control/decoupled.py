@@ -86,6 +86,7 @@ class PILIM:
         self.inertia = None if inertia is None else np.asarray(inertia, dtype=float)
         self._params = None  # the compiled tick's (built at the first call, after use_thrusters)
         self._sat, self._step, self._zero3 = np.zeros(6), np.zeros(6), np.zeros(3)
+        self.state = CK.PILIMState(self.integral, self._sat, self._step)  # the compiled tick's view of them
         self._last = False
 
     def use_thrusters(self, thrusters, cutoff_hz: float | None = None) -> None:
@@ -115,16 +116,9 @@ class PILIM:
         v_ff = self._zero3 if v_ff_W is None else np.asarray(v_ff_W, dtype=float)
         sat = CK.pilim_tick(
             self._params,
-            self.integral,
-            self._sat,
-            self._step,
-            np.asarray(p_des_W, dtype=float),
-            np.asarray(att_des, dtype=float),
-            np.asarray(p_WB, dtype=float),
-            R_WB,
-            rpy,
-            np.asarray(nu, dtype=float),
-            v_ff,
+            self.state,
+            CK.VehicleReference(np.asarray(p_des_W, dtype=float), np.asarray(att_des, dtype=float), v_ff),
+            CK.VehiclePose(np.asarray(p_WB, dtype=float), R_WB, rpy, np.asarray(nu, dtype=float)),
         )
         self._last = True
         return sat
@@ -250,7 +244,7 @@ class DecoupledController:
         self._n, self._goal = c_array(task.normal_W), c_array(task.goal_W)
         self._log_buf = np.zeros(len(LOG_KEYS))
         self._log = {}
-        self._ee_body, self._nv = int(est_model.ee_body), int(est_model.nv)
+        self._nv = int(est_model.nv)
         self._tick = None
 
     def reset(self, meas):
@@ -273,59 +267,63 @@ class DecoupledController:
         p_WB_goal = goal - R_des @ self.model.arm_base_B
         self.vehicle_traj = Cycloid(p_WB0, p_WB_goal, self.task.trajectory_time, meas.t)
         Cycloid(p_WB0, p_WB_goal, self.task.arm_trajectory_time, meas.t)  # checks the arm's duration too
-        veh = np.zeros((3, 3))
-        veh[0], veh[1], veh[2, :2] = p_WB0, p_WB_goal, (self.task.trajectory_time, meas.t)
         nj = self.model.nj
-        sc = np.zeros(CK.N_D_SC)
-        sc[[CK.D_T_SWITCH, CK.D_T_FORCE, CK.D_T_STALL]] = np.nan
-        sc[CK.D_REACH_T] = -np.inf
-        pil = self.pilim
+        nan = np.array([np.nan])
         self.state = CK.DecoupledState(
-            sc=sc,
+            phase=np.zeros(1),
+            t_switch=nan.copy(),
+            t_force=nan.copy(),
+            stalled=np.zeros(1),
+            t_stall=nan.copy(),
+            t_reach=np.array([-np.inf]),
+            use_ext=np.zeros(1),
+            planned=np.zeros(1),
+            excess=np.zeros(1),
+            f_ref=np.zeros(1),
+            finish=np.zeros(1),
             att_des=np.array([0.0, 0.0, s.rpy[2]]),
-            veh_traj=veh,
+            vehicle_path=CK.new_path(p_WB0, p_WB_goal, self.task.trajectory_time, meas.t),
             hold=np.zeros(3),
             v_stop=np.zeros(3),
             r_WE0=s.p_WE - p_WB0,  # end-effector offset carried rigidly by the vehicle
             r_BE_hold=s.R_WB.T @ (s.p_WE - p_WB0),  # arm station: end-effector in the vehicle frame
             q_hold=meas.q[7:].copy(),
-            arm_traj=np.zeros((3, 3)),
-            posture0=np.zeros(nj),
-            posture1=np.zeros(nj),
+            ee_path=CK.new_path(np.zeros(3), np.zeros(3), 0.0, 0.0),
+            posture_path=CK.new_path(np.zeros(nj), np.zeros(nj), 0.0, 0.0),
             stall_p=np.zeros(3),
             stall_q=np.zeros(nj),
-            integral=pil.integral,
-            sat=pil._sat,
-            step=pil._step,
+            pilim=self.pilim.state,
             ext=np.zeros(9 + nj),
-            p_WE=np.zeros(3),
-            r_v=np.zeros(nj),
-            r_lo=np.zeros(nj),
-            r_hi=np.zeros(nj),
-            r_qdd=np.zeros(nj),
-            r_up=np.zeros(3),
-            r_uf=np.zeros(3),
-            r_Lam=np.zeros((3, 3)),
-            r_MT=np.zeros((nj, nj)),
             veh_ext=np.zeros(9),
+            p_WE=np.zeros(3),
+            rates=CK.ArmRates(
+                v=np.zeros(nj),
+                lo=np.zeros(nj),
+                hi=np.zeros(nj),
+                qdd=np.zeros(nj),
+                u_p=np.zeros(3),
+                u_f=np.zeros(3),
+                Lam=np.zeros((3, 3)),
+                M_T=np.zeros((nj, nj)),
+            ),
         )
         self.joint_traj = None
         self.q_ik = None
         self.planned = None
         if self.trajectory == "planned":
             # the planner resolves what Algorithm 1 decides: one phase from the start, the vehicle
-            # and the arm on their planned references (the tick's D_PLANNED), the arm's null
+            # and the arm on their planned references (the tick's ``planned``), the arm's null
             # space on the planned arm configuration
             plan = plan_for(self.model, self.task, meas.q, self.posture, self.gains.pilim.speed_limit)
             self.planned = PlannedReference(plan, meas.t)
-            sc = self.state.sc
-            sc[CK.D_PHASE], sc[CK.D_T_SWITCH], sc[CK.D_USE_EXT], sc[CK.D_PLANNED] = 1.0, meas.t, 1.0, 1.0
-            self.state.hold[:] = p_WB0
+            S = self.state
+            S.phase[0], S.t_switch[0], S.use_ext[0], S.planned[0] = 1.0, meas.t, 1.0, 1.0
+            S.hold[:] = p_WB0
 
     @property
     def phase(self) -> int:
         """0 while the vehicle moves (Algorithm 1), 1 once the arm has the task."""
-        return int(self.state.sc[CK.D_PHASE])
+        return int(self.state.phase[0])
 
     def _params(self) -> CK.DecoupledParams:
         if self._D is None:
@@ -356,20 +354,21 @@ class DecoupledController:
         vehicle's motion (a step in e_dot), and it ends at the goal less the braking displacement.
         A new task for the arm: its sliding-mode states restart (z(0) = sigma(0))."""
         S, T = self.state, self.task.arm_trajectory_time
-        S.sc[CK.D_PHASE] = 1.0
-        S.sc[CK.D_T_SWITCH] = t
+        S.phase[0] = 1.0
+        S.t_switch[0] = t
         S.hold[:] = meas.q[:3]
         S.v_stop[:] = self.vehicle_traj(t)[1]
         d_stop = self._stop_displacement()
-        S.arm_traj[0], S.arm_traj[1], S.arm_traj[2, :2] = S.p_WE, self._goal - d_stop, (T, t)
+        E = S.ee_path
+        E.p0[:], E.p1[:], E.T[0], E.t0[0] = S.p_WE, self._goal - d_stop, T, t
         self._smc_reset()
         q_target = S.q_hold if self.posture is None else self.posture
-        S.posture0[:], S.posture1[:] = meas.q[7:], q_target
-        S.sc[CK.D_POST_T], S.sc[CK.D_POST_T0] = T, t
+        P = S.posture_path
+        P.p0[:], P.p1[:], P.T[0], P.t0[0] = meas.q[7:], q_target, T, t
         self.joint_traj = None
         if self.arm_path == "joint":
             self._plan_joint_path(meas, self._goal - d_stop, t)
-        S.sc[CK.D_USE_EXT] = 1.0 if self.joint_traj is not None else 0.0
+        S.use_ext[0] = 1.0 if self.joint_traj is not None else 0.0
 
     def _stop_displacement(self):
         a = self.gains.pilim.stop_decel
@@ -473,37 +472,17 @@ class DecoupledController:
             if self.planned is not None:
                 ee, q_r, _, _, veh = self.planned.at(t)
                 S.ext[:9], S.ext[9:], S.veh_ext[:] = ee, q_r, veh
-            elif S.sc[CK.D_USE_EXT] != 0.0:
+            elif S.use_ext[0] != 0.0:
                 S.ext[:] = np.concatenate(self._joint_ref(t))
                 K.kinematics(view.data.P, W, q)  # _joint_ref moved the kinematics off q
-            args = (
-                D,
-                S,
-                self.smc,
-                t,
-                q,
-                v,
-                wrench,
-                W.Rw,
-                W.pw,
-                self._ee_body,
-                ts.R_ee,
-                ts.p_ee,
-                ts.J,
-                ts.Jn,
-                ts.M,
-                ts.b,
-                ts.h,
-                tau,
-                log,
-            )
+            args = (D, S, self.smc, CK.TickMeasurement(t, q, v, wrench), ts, tau, log)
             if self._tick is None:  # the types stay those of the first tick's (uvms.dynamics.fastcall)
                 self._tick = bind(CK.decoupled_tick, *args)
             status = self._tick(*args)
             if status == CK.TICK_SWITCH:
                 self._switch_now(meas, t)
             elif status == CK.TICK_REACH:
-                S.sc[CK.D_REACH_T] = t
+                S.t_reach[0] = t
                 reached = self._reachable(meas)
                 K.kinematics(view.data.P, W, q)
                 if reached:
@@ -512,8 +491,9 @@ class DecoupledController:
             else:
                 break
         if status == CK.TICK_APPROACH:  # the approach bound's correction, then the tick finishes the arm's torques
-            S.r_v[:] = self._approach_correction(ts.J[:, 6:], S.r_v, S.r_lo, S.r_hi, S.sc[CK.D_EXCESS])
-            S.sc[CK.D_FINISH] = 1.0
+            R = S.rates
+            R.v[:] = self._approach_correction(ts.J[:, 6:], R.v, R.lo, R.hi, S.excess[0])
+            S.finish[0] = 1.0
             self._tick(*args)
         self.pilim._last = True  # PILIM.account (thrusters) may take back this tick's integral step
         self._log = dict(zip(LOG_KEYS, log.tolist()))

@@ -9,11 +9,11 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from typing import NamedTuple
 
 import numpy as np
 
 from uvms.control import kernels as CK
+from uvms.control.kernels import TaskState
 from uvms.dynamics import kernels as K
 from uvms.dynamics.fastcall import bind, f64
 
@@ -32,19 +32,6 @@ class Snapshot:
     rpy: np.ndarray  # vehicle roll, pitch, yaw
     p_WA: np.ndarray  # arm base point
     f_W: np.ndarray  # measured contact force on the end-effector, world frame
-
-
-class TaskState(NamedTuple):
-    """Buffers of :meth:`ModelView.task_state` (overwritten at every call)."""
-
-    J: np.ndarray  # 3 x nv linear end-effector Jacobian at q
-    Jn: np.ndarray  # the same at q (+) h v
-    M: np.ndarray  # nv x nv
-    b: np.ndarray  # nv bias forces C v + D v + g
-    g: np.ndarray  # nv restoring forces (the bias at rest)
-    h: float  # finite-difference step of J_dot v = (Jn - J) v / h, s
-    R_ee: np.ndarray  # end-effector frame in its body
-    p_ee: np.ndarray
 
 
 class ModelView:
@@ -68,11 +55,15 @@ class ModelView:
             h=self.FD_STEP,
             R_ee=np.array(model.R_ee, dtype=float),
             p_ee=np.array(model.p_ee, dtype=float),
+            Rw=self.data.W.Rw,
+            pw=self.data.W.pw,
+            ee_body=int(model.ee_body),
         )
 
     def task_state(self, q: np.ndarray, v: np.ndarray) -> TaskState:
         """J, J at q (+) h v, M, b and g at (q, v) in one compiled call; leaves the kinematics at q
-        (``self.data.W``). The returned buffers are overwritten by the next call."""
+        (``self.data.W``, whose world poses the TaskState holds too). The returned buffers are
+        overwritten by the next call."""
         ts = self._ts
         args = (
             self.data.P,
@@ -107,9 +98,7 @@ class ModelView:
         m = self.model
         ts = self.task_state(q, v)
         W = self.data.W
-        p_WE, v_WE, Jdot_v, R_WB, rpy, f_W = CK.ee_quantities(
-            W.Rw, W.pw, m.ee_body, ts.R_ee, ts.p_ee, ts.J, ts.Jn, v, ts.h, np.asarray(wrench_E, dtype=float)
-        )
+        p_WE, v_WE, Jdot_v, R_WB, rpy, f_W = CK.ee_quantities(ts, v, np.asarray(wrench_E, dtype=float))
         return Snapshot(
             p_WE=p_WE,
             v_WE=v_WE,

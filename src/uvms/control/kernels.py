@@ -7,8 +7,14 @@ law), ``uvms.control.coupled`` and ``uvms.control.decoupled``; the NumPy referen
 implementation they were written from lives in ``tests/reference_control.py``, and
 ``tests/test_control_kernels.py`` checks both give the same commands tick by tick.
 
-Parameters are named tuples built once per controller (``SMCParams``, ``CoupledParams``, ...),
-states named tuples of small arrays the kernels update in place. Nothing here calls a kernel of
+Every kernel takes named structures, never more than a few positional arguments: parameters are
+named tuples built once per controller (``SMCParams``, ``CoupledParams``, ...); what a tick reads
+of the measurement (``TickMeasurement``) and of the estimated model at it (``TaskState``, the
+buffers of ``uvms.control.estimate.ModelView.task_state``) are named tuples of arrays; states are
+named tuples of small arrays the kernels update in place, a scalar of a state being an array of
+one element (``S.force_on[0]``): numba's named tuples are immutable, their arrays are not, and
+unlike a jitclass or a structref they cost no compilation of their own and are cached like any
+other argument type. Nothing here calls a kernel of
 another module: numba's cache checks a function's own source file only, so a compiled caller of
 ``uvms.dynamics.kernels`` would keep running a stale copy of it after that file changes.
 """
@@ -27,9 +33,61 @@ pause_gc_while_compiling()  # the garbage collector rests while a kernel here co
 
 _CACHE = True
 
-# scalars of SMCState.sc
-Z_SET, INT_EF, FORCE_ON, DELTA, STEP_VALID, STEP_YIELD = range(6)
-N_SMC_SC = 6
+
+def _one(x: float = 0.0) -> np.ndarray:
+    """A state's scalar: an array of one element the kernels write in place."""
+    return np.full(1, float(x))
+
+
+class TickMeasurement(NamedTuple):
+    """What a controller tick measures (uvms.sim.Measurement, after the controller's own holds)."""
+
+    t: float  # s
+    q: np.ndarray  # (nq,) configuration (the vehicle's position, unit quaternion, joint angles)
+    v: np.ndarray  # (nv,) body-frame twist and joint rates
+    wrench_E: np.ndarray  # (6,) the wrist's force-torque reading, end-effector frame
+
+
+class TaskState(NamedTuple):
+    """The estimated model at the measured state (uvms.control.estimate.ModelView.task_state: its
+    buffers, overwritten at every call, and the kinematics it leaves at q)."""
+
+    J: np.ndarray  # 3 x nv linear end-effector Jacobian at q
+    Jn: np.ndarray  # the same at q (+) h v
+    M: np.ndarray  # nv x nv
+    b: np.ndarray  # nv bias forces C v + D v + g
+    g: np.ndarray  # nv restoring forces (the bias at rest)
+    h: float  # finite-difference step of J_dot v = (Jn - J) v / h, s
+    R_ee: np.ndarray  # end-effector frame in its body
+    p_ee: np.ndarray
+    Rw: np.ndarray  # (nb, 3, 3) world rotations of the bodies at q
+    pw: np.ndarray  # (nb, 3) world positions
+    ee_body: int  # the end-effector's body
+
+
+class EndEffector(NamedTuple):
+    """What ``ee_quantities`` derives from a TaskState (uvms.control.estimate.Snapshot holds it)."""
+
+    p_WE: np.ndarray  # (3,) end-effector position
+    v_WE: np.ndarray  # (3,) its linear velocity
+    Jdot_v: np.ndarray  # (3,) dJ/dt v
+    R_WB: np.ndarray  # (3, 3) the vehicle's attitude
+    rpy: np.ndarray  # (3,) its roll, pitch, yaw
+    f_W: np.ndarray  # (3,) the contact force on the end-effector, world frame
+
+
+class CycloidPath(NamedTuple):
+    """A cycloid (``cycloid``) from p0 to p1 over T from t0, as a state holds it."""
+
+    p0: np.ndarray  # (n,)
+    p1: np.ndarray  # (n,)
+    T: np.ndarray  # (1,) duration, s
+    t0: np.ndarray  # (1,) start time, s
+
+
+def new_path(p0, p1, T: float, t0: float) -> CycloidPath:
+    """A CycloidPath of copies of p0, p1 (float64)."""
+    return CycloidPath(np.array(p0, dtype=float), np.array(p1, dtype=float), _one(T), _one(t0))
 
 
 class SMCParams(NamedTuple):
@@ -54,11 +112,18 @@ class SMCState(NamedTuple):
     st_e: np.ndarray  # (3,) what ``smc_position`` used this tick, for ``smc_account``
     st_u: np.ndarray
     st_sigma: np.ndarray
-    sc: np.ndarray  # (N_SMC_SC,) Z_SET, INT_EF, FORCE_ON, DELTA, STEP_VALID, STEP_YIELD
+    z_set: np.ndarray  # (1,) 1: z holds sigma's start (z(0) = sigma(0) is set at the first tick)
+    int_ef: np.ndarray  # (1,) integral of the force error
+    force_on: np.ndarray  # (1,) 1: force control is on
+    delta: np.ndarray  # (1,) the force law's argument this tick (log)
+    step_valid: np.ndarray  # (1,) 1: st_* hold this tick's values, not yet accounted
+    step_yield: np.ndarray  # (1,) 1: this tick yielded the normal to the force law
 
 
 def new_smc_state() -> SMCState:
-    return SMCState(np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(N_SMC_SC))
+    return SMCState(
+        np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3), _one(), _one(), _one(), _one(), _one(), _one()
+    )
 
 
 # ============================================================================ helpers
@@ -127,16 +192,17 @@ def wrap(a):
 
 
 @njit(cache=_CACHE)
-def ee_quantities(Rw, pw, ee_body, R_ee, p_ee, J, Jn, v, h, wrench_E):
-    """p_WE, v_WE, J_dot v, R_WB, rpy and the contact force in the world f_W (what
-    uvms.control.estimate.Snapshot holds) from the kinematics left by task_state."""
+def ee_quantities(ts, v, wrench_E):
+    """The EndEffector quantities (what uvms.control.estimate.Snapshot holds) of the TaskState
+    ``ts`` at the twist v and the wrist reading wrench_E."""
+    Rw, pw, ee_body = ts.Rw, ts.pw, ts.ee_body
     R_WB = Rw[0].copy()
-    R_WE = Rw[ee_body] @ R_ee
-    p_WE = pw[ee_body] + Rw[ee_body] @ p_ee
-    v_WE = J @ v
-    Jdot_v = (Jn - J) @ v / h
+    R_WE = Rw[ee_body] @ ts.R_ee
+    p_WE = pw[ee_body] + Rw[ee_body] @ ts.p_ee
+    v_WE = ts.J @ v
+    Jdot_v = (ts.Jn - ts.J) @ v / ts.h
     f_W = R_WE @ wrench_E[:3].copy()
-    return p_WE, v_WE, Jdot_v, R_WB, rpy_from_R(R_WB), f_W
+    return EndEffector(p_WE, v_WE, Jdot_v, R_WB, rpy_from_R(R_WB), f_W)
 
 
 # ============================================================================ sliding mode
@@ -144,15 +210,20 @@ def ee_quantities(Rw, pw, ee_body, R_ee, p_ee, J, Jn, v, h, wrench_E):
 def smc_reset(S):
     S.int_e[:] = 0.0
     S.z[:] = 0.0
-    S.sc[:] = 0.0
+    S.z_set[0] = 0.0
+    S.int_ef[0] = 0.0
+    S.force_on[0] = 0.0
+    S.delta[0] = 0.0
+    S.step_valid[0] = 0.0
+    S.step_yield[0] = 0.0
 
 
 @njit(cache=_CACHE)
 def smc_start_force(S):
     """Switch force control on (the end-effector reached the object)."""
-    if S.sc[FORCE_ON] == 0.0:
-        S.sc[FORCE_ON] = 1.0
-        S.sc[INT_EF] = 0.0
+    if S.force_on[0] == 0.0:
+        S.force_on[0] = 1.0
+        S.int_ef[0] = 0.0
 
 
 @njit(cache=_CACHE)
@@ -161,15 +232,15 @@ def smc_position(G, S, e, e_dot, B):
     the acceleration map of the law is the identity in both strategies."""
     n = G.n
     e = e.copy()
-    yield_normal = S.sc[FORCE_ON] != 0.0 and G.yield_normal
+    yield_normal = S.force_on[0] != 0.0 and G.yield_normal
     if yield_normal:  # along n the position loop keeps only damping: drop e_n and the integral along n
         e = _remove_normal(n, e)
         _put(S.int_e, _remove_normal(n, S.int_e))
     sigma = e_dot + G.c1 * e + G.c2 * S.int_e
     u1 = G.k * (B @ sigma)
-    if S.sc[Z_SET] == 0.0:
+    if S.z_set[0] == 0.0:
         _put(S.z, sigma)
-        S.sc[Z_SET] = 1.0
+        S.z_set[0] = 1.0
     s = sigma - S.z
     u2 = G.rho1 * np.tanh(s / G.phi_s)
     if yield_normal:
@@ -183,20 +254,20 @@ def smc_position(G, S, e, e_dot, B):
     _put(S.st_e, e)
     _put(S.st_u, u)
     _put(S.st_sigma, sigma)
-    S.sc[STEP_VALID] = 1.0
-    S.sc[STEP_YIELD] = 1.0 if yield_normal else 0.0
-    S.sc[DELTA] = 0.0
+    S.step_valid[0] = 1.0
+    S.step_yield[0] = 1.0 if yield_normal else 0.0
+    S.delta[0] = 0.0
     return u
 
 
 @njit(cache=_CACHE)
 def smc_account(G, S, u_applied, u_known):
     """The anti-windup both strategies share (uvms.control.sliding, "Anti-windup")."""
-    if S.sc[STEP_VALID] == 0.0 or S.sc[Z_SET] == 0.0:
+    if S.step_valid[0] == 0.0 or S.z_set[0] == 0.0:
         return
     _put(S.z, S.z - (u_applied - S.st_u) * G.dt)
     short = S.st_u + u_known - u_applied
-    if S.sc[STEP_YIELD] != 0.0:
+    if S.step_yield[0] != 0.0:
         n = G.n
         short = _remove_normal(n, short)
         _put(S.z, S.z - n * (n @ (S.z - S.st_sigma)))
@@ -204,21 +275,21 @@ def smc_account(G, S, u_applied, u_known):
         step = S.st_e[i] * G.dt
         if short[i] * step > 0.0 and abs(short[i]) > 1e-9:
             S.int_e[i] -= step
-    S.sc[STEP_VALID] = 0.0
+    S.step_valid[0] = 0.0
 
 
 @njit(cache=_CACHE)
 def smc_force(G, S, f_des, f_meas):
     """u_f along the normal; zero until force control is on."""
-    if S.sc[FORCE_ON] == 0.0:
+    if S.force_on[0] == 0.0:
         return np.zeros(3)
     e_f = f_des - f_meas
-    delta = G.c3 * e_f + S.sc[INT_EF]
+    delta = G.c3 * e_f + S.int_ef[0]
     sat = math.tanh(delta / G.phi_f)
     # conditional integration (anti-windup): stop integrating when saturated the same way
     if not (abs(sat) > 0.99 and np.sign(e_f) == np.sign(sat)):
-        S.sc[INT_EF] += e_f * G.dt
-    S.sc[DELTA] = delta
+        S.int_ef[0] += e_f * G.dt
+    S.delta[0] = delta
     return G.rho2 * sat * G.n
 
 
@@ -263,11 +334,13 @@ class CoupledParams(NamedTuple):
 
 
 class CoupledState(NamedTuple):
-    traj: np.ndarray  # (3, 3): p0, p1 of the end-effector's cycloid; [2] = (T, t0, unused)
-    posture0: np.ndarray  # (nj,) the arm's cycloid to its working posture: from
-    posture1: np.ndarray  # (nj,) to
+    ee_path: CycloidPath  # the end-effector's cycloid to the goal
+    posture_path: CycloidPath  # the arm's cycloid to its working posture
     int_ev: np.ndarray  # (3,) integral of the vehicle's reference-following error
-    sc: np.ndarray  # (6,) posture T, posture t0, yaw0, t_force (nan: not yet), integrate, planned (1: ext)
+    yaw0: np.ndarray  # (1,) the yaw held, rad
+    t_force: np.ndarray  # (1,) when the force feed-forward started to rise, s (nan: not yet)
+    integrate: np.ndarray  # (1,) 1: the vehicle's integral integrates this tick (the command was not scaled)
+    planned: np.ndarray  # (1,) 1: the references are the caller's planned ones, in ext
     ext: np.ndarray  # (9 + 3 nj,) planned references: p, v, a of the end-effector, q, qd, qdd of the arm
 
 
@@ -338,7 +411,7 @@ def _spd_inverse(S):
 
 
 @njit(cache=_CACHE)
-def _coupled_solve(C, A, c, a0, M, Minv, Winv, q_arm, qd):
+def _coupled_solve(C, A, c, a0, M, Minv, Winv, m):
     """nu_dot closest to a0 in the metric with A nu_dot = c, and the joints kept off their
     limits and within their speed limits.
 
@@ -353,7 +426,10 @@ def _coupled_solve(C, A, c, a0, M, Minv, Winv, q_arm, qd):
     faster than qd_max = k (q - q_stop) toward its stop, or faster than its drive's
     speed limit, gets an extra row fixing its acceleration to that bound.
 
-    Returns (nu_dot, AA, Winv_At, G, number of limited joints)."""
+    ``m`` is the tick's TickMeasurement (its joint angles and rates). Returns (nu_dot, AA, Winv_At,
+    G, number of limited joints)."""
+    q_arm = m.q[7:]
+    qd = m.v[6:]
     h = C.period
     nj = q_arm.shape[0]
     nv = M.shape[0]
@@ -406,26 +482,30 @@ def _coupled_solve(C, A, c, a0, M, Minv, Winv, q_arm, qd):
 
 
 @njit(cache=_CACHE)
-def coupled_tick(C, S, smc, t, q, v, wrench_E, Rw, pw, ee_body, R_ee, p_ee, J, Jn, M_est, b, g_q, h_fd, log):
-    """One tick of CoupledController (see uvms.control.coupled). Returns tau (nv); fills ``log``
-    with ref_x, ref_y, ref_z, f_n, f_des, force_active, delta, m_x_n, cmd_scale,
-    cmd_scale_attitude, limited_joints (uvms.control.coupled.LOG_KEYS)."""
+def coupled_tick(C, S, smc, m, ts, log):
+    """One tick of CoupledController (see uvms.control.coupled) on the TickMeasurement ``m`` and
+    the estimated model's TaskState ``ts`` at it. Returns tau (nv); fills ``log`` with ref_x,
+    ref_y, ref_z, f_n, f_des, force_active, delta, m_x_n, cmd_scale, cmd_scale_attitude,
+    limited_joints (uvms.control.coupled.LOG_KEYS)."""
+    t, q, v = m.t, m.q, m.v
+    J, M_est, b = ts.J, ts.M, ts.b
     nv = v.shape[0]
     nj = nv - 6
-    p_WE, v_WE, Jdot_v, R_WB, rpy, f_W = ee_quantities(Rw, pw, ee_body, R_ee, p_ee, J, Jn, v, h_fd, wrench_E)
+    p_WE, v_WE, Jdot_v, R_WB, rpy, f_W = ee_quantities(ts, v, m.wrench_E)
     n = C.n_task
     p_ref, v_ref, a_ref = np.zeros(3), np.zeros(3), np.zeros(3)
-    planned = S.sc[5] != 0.0  # the caller's planned references (uvms.control.planner) in S.ext
+    planned = S.planned[0] != 0.0  # the caller's planned references (uvms.control.planner) in S.ext
     if planned:
         _put(p_ref, S.ext[0:3])
         _put(v_ref, S.ext[3:6])
         _put(a_ref, S.ext[6:9])
     else:
-        cycloid(S.traj[0], S.traj[1], S.traj[2, 0], S.traj[2, 1], t, p_ref, v_ref, a_ref)
+        E = S.ee_path
+        cycloid(E.p0, E.p1, E.T[0], E.t0[0], t, p_ref, v_ref, a_ref)
     f_n = max(0.0, -(n @ f_W))
     if np.linalg.norm(p_WE - C.goal) <= C.force_start_radius:
         smc_start_force(smc)
-    force_on = smc.sc[FORCE_ON] != 0.0
+    force_on = smc.force_on[0] != 0.0
     M = _zoh_inertia(M_est, C.friction, C.period)
     Minv = np.linalg.inv(M)  # once per tick: the inverse metric and the applied acceleration
     # weighted generalised inverse of the task Jacobian and the task-space inertia it implies:
@@ -454,10 +534,10 @@ def coupled_tick(C, S, smc, t, q, v, wrench_E, Rw, pw, ee_body, R_ee, p_ee, J, J
         # the feed-forward rises along a cycloid step over force_rise_time: applied at once,
         # 50 N on the light arm throws the end-effector at the object and the elbow reaches
         # the drives' speed limit (0.75 rad/s against Ke = 1e3; 0.42 rad/s with a 1 s rise)
-        if math.isnan(S.sc[3]):
-            S.sc[3] = t
+        if math.isnan(S.t_force[0]):
+            S.t_force[0] = t
         T = C.force_rise_time
-        x = (t - S.sc[3]) / T if T > 0 else 1.0
+        x = (t - S.t_force[0]) / T if T > 0 else 1.0
         rise = 1.0 if x >= 1.0 else x - math.sin(2.0 * math.pi * x) / (2.0 * math.pi)
         T_f = C.force_des * rise * n
     JtF = J.T @ T_f
@@ -501,20 +581,21 @@ def coupled_tick(C, S, smc, t, q, v, wrench_E, Rw, pw, ee_body, R_ee, p_ee, J, J
         _put(qd_ref, S.ext[9 + nj : 9 + 2 * nj])
         _put(qdd_ref, S.ext[9 + 2 * nj : 9 + 3 * nj])
     else:
-        cycloid(S.posture0, S.posture1, S.sc[0], S.sc[1], t, q_ref, qd_ref, qdd_ref)
+        P = S.posture_path
+        cycloid(P.p0, P.p1, P.T[0], P.t0[0], t, q_ref, qd_ref, qdd_ref)
     J_a = np.ascontiguousarray(J[:, 6:])
     e_E = p_ref - p_WE
     if force_on:
         e_E = _remove_normal(C.smc.n, e_E)
     e_v = e_E - J_a @ (q_ref - q_arm)
     e_v_dot = v_ref - J_a @ qd_ref - R_WB @ v[:3].copy()
-    if S.sc[4] != 0.0:
+    if S.integrate[0] != 0.0:
         _put(S.int_ev, S.int_ev + e_v * C.period)
     _put(acc[:3], R_WB.T @ (a_ref + C.vehicle_kp * e_v + C.vehicle_kd * e_v_dot + C.vehicle_ki * S.int_ev))
     err = np.zeros(3)
     err[0] = 0.0 if C.roll_passive else rpy[0]
     err[1] = rpy[1]
-    err[2] = wrap(rpy[2] - S.sc[2])
+    err[2] = wrap(rpy[2] - S.yaw0[0])
     _put(acc[3:6], -C.attitude_kp * (euler_rate_to_body(rpy) @ err) - C.attitude_kd * v[3:6])
     scale = C.posture_contact_scale if force_on else 1.0
     tau0 = -scale * C.posture_kp * (q_arm - q_ref) - C.posture_kd * (qd - qd_ref)
@@ -537,7 +618,7 @@ def coupled_tick(C, S, smc, t, q, v, wrench_E, Rw, pw, ee_body, R_ee, p_ee, J, J
         # add its own ~2 s to every cold compilation, for a path only models with 2+ passive axes take
         for r in range(n_p):
             a0[Pa[r]] = sol[r]
-    nu_dot, AA, Winv_At, G, n_lim = _coupled_solve(C, A, cvec, a0, M, Minv, Winv, q_arm, qd)
+    nu_dot, AA, Winv_At, G, n_lim = _coupled_solve(C, A, cvec, a0, M, Minv, Winv, m)
     bias = b + JtF
     tau = M @ nu_dot + bias
     for r in range(n_p):
@@ -562,7 +643,7 @@ def coupled_tick(C, S, smc, t, q, v, wrench_E, Rw, pw, ee_body, R_ee, p_ee, J, J
     for r in range(C.attitude_axes.shape[0]):
         a_att[C.attitude_axes[r]] = a0[C.attitude_axes[r]]
     tau_att = M @ (a_att - Winv_At @ (G @ (AA @ a_att)))
-    static = g_q + JtF
+    static = ts.g + JtF
     lim = C.force_limits
     rest = tau - static - tau_att
     s = _fit(static[:6] + tau_att[:6], rest[:6], lim)
@@ -577,7 +658,7 @@ def coupled_tick(C, S, smc, t, q, v, wrench_E, Rw, pw, ee_body, R_ee, p_ee, J, J
         tau[i] = min(max(tau[i], -lim[i]), lim[i])
     for j in range(nj):
         tau[6 + j] = min(max(tau[6 + j], -C.effort_limit[j]), C.effort_limit[j])
-    S.sc[4] = 1.0 if s >= 1.0 else 0.0  # conditional integration of the vehicle's integral
+    S.integrate[0] = 1.0 if s >= 1.0 else 0.0  # conditional integration of the vehicle's integral
     # anti-windup: what the model says the command achieves at the end-effector
     nu_dot_app = Minv @ (tau - bias)
     a_app = J @ nu_dot_app + Jdot_v
@@ -586,7 +667,7 @@ def coupled_tick(C, S, smc, t, q, v, wrench_E, Rw, pw, ee_body, R_ee, p_ee, J, J
     log[3] = f_n
     log[4] = C.force_des if force_on else 0.0
     log[5] = 1.0 if force_on else 0.0
-    log[6] = smc.sc[DELTA]
+    log[6] = smc.delta[0]
     log[7] = m_n
     log[8] = s
     log[9] = s_att
@@ -606,10 +687,39 @@ class PILIMParams(NamedTuple):
     dt: float
 
 
+class PILIMState(NamedTuple):
+    """PILIM's state (uvms.control.decoupled.PILIM owns the arrays)."""
+
+    integral: np.ndarray  # (6,) the velocity loop's integral
+    sat: np.ndarray  # (6,) the last command
+    step: np.ndarray  # (6,) the last integral step (PILIM.account may take it back)
+
+
+class VehicleReference(NamedTuple):
+    """What PILIM follows: a position, an attitude and a velocity fed forward (world frame)."""
+
+    p_W: np.ndarray  # (3,) position, m
+    rpy: np.ndarray  # (3,) roll, pitch, yaw, rad
+    v_W: np.ndarray  # (3,) velocity, m/s
+
+
+class VehiclePose(NamedTuple):
+    """The vehicle's measured pose and twist as PILIM reads them."""
+
+    p_WB: np.ndarray  # (3,)
+    R_WB: np.ndarray  # (3, 3)
+    rpy: np.ndarray  # (3,)
+    nu: np.ndarray  # (6,) body-frame twist
+
+
 @njit(cache=_CACHE)
-def pilim_tick(G, integral, last_sat, last_step, p_des_W, att_des, p_WB, R_WB, rpy, nu, v_ff_W):
-    """PILIM (paper Eq. 5, uvms.control.decoupled.PILIM): the vehicle's generalised force.
-    Updates ``integral`` and keeps this tick's command and integral step (for account)."""
+def pilim_tick(G, P, ref, pose):
+    """PILIM (paper Eq. 5, uvms.control.decoupled.PILIM): the vehicle's generalised force toward
+    the VehicleReference ``ref`` from the VehiclePose ``pose``. Updates the PILIMState ``P``: its
+    integral, this tick's command and integral step (for account)."""
+    integral, last_sat, last_step = P.integral, P.sat, P.step
+    p_des_W, att_des, v_ff_W = ref.p_W, ref.rpy, ref.v_W
+    p_WB, R_WB, rpy, nu = pose.p_WB, pose.R_WB, pose.rpy, pose.nu
     e = np.zeros(6)
     _put(e[:3], R_WB.T @ (p_des_W - p_WB))
     d_att = np.zeros(3)
@@ -694,13 +804,44 @@ def discrete_inertia(Mm, friction, T):
     return Mm @ X
 
 
+class ArmTarget(NamedTuple):
+    """What the arm's tick follows: the end-effector's error, its rate and the reference's
+    acceleration (world, 3,), the null-space posture (nj,) and the force reference, N."""
+
+    e: np.ndarray
+    e_dot: np.ndarray
+    a_ref: np.ndarray
+    q_ref: np.ndarray
+    f_ref: float
+
+
+class ArmRates(NamedTuple):
+    """What ``arm_rates`` leaves for ``arm_torque``: the joint rates for the next tick and their
+    bounds, the joint acceleration, the sliding-mode commands, the task-space inertia and the
+    discrete joint inertia (DecoupledState.rates keeps them while the caller corrects v)."""
+
+    v: np.ndarray  # (nj,)
+    lo: np.ndarray  # (nj,)
+    hi: np.ndarray  # (nj,)
+    qdd: np.ndarray  # (nj,)
+    u_p: np.ndarray  # (3,)
+    u_f: np.ndarray  # (3,)
+    Lam: np.ndarray  # (3, 3)
+    M_T: np.ndarray  # (nj, nj)
+
+
 @njit(cache=_CACHE)
-def arm_rates(A, S, q, v, J, M, p_WE, v_WE, Jdot_v, e, e_dot, a_ref, q_ref, f_ref, f_n, approach):
-    """First half of the arm's tick: the sliding-mode task acceleration resolved in joint space
-    with the null-space posture, and the joint rates for the next tick within the drives' speed
-    limit and the joint limits. Returns (v_next, lo, hi, excess, qdd, u_p, u_f, Lam, M_T, smin):
-    ``excess`` > 0 is the end-effector's approach velocity toward the object beyond its bound
-    (its correction is a bounded least-squares problem, solved by the caller with SciPy)."""
+def arm_rates(A, S, m, ts, ee, target, f_n, approach):
+    """First half of the arm's tick: the sliding-mode task acceleration toward the ArmTarget
+    ``target`` resolved in joint space with the null-space posture, and the joint rates for the
+    next tick within the drives' speed limit and the joint limits, on the TickMeasurement ``m``,
+    the TaskState ``ts`` and its EndEffector ``ee``, with the measured normal force f_n. Returns
+    (ArmRates, excess, smin): ``excess`` > 0 is the end-effector's approach velocity toward the
+    object beyond its bound (its correction is a bounded least-squares problem, solved by the
+    caller with SciPy); smin the arm Jacobian's smallest singular value."""
+    q, v, J, M = m.q, m.v, ts.J, ts.M
+    p_WE, v_WE, Jdot_v = ee.p_WE, ee.v_WE, ee.Jdot_v
+    e, e_dot, a_ref, q_ref, f_ref = target.e, target.e_dot, target.a_ref, target.q_ref, target.f_ref
     Jm = np.ascontiguousarray(J[:, 6:])
     Mm = np.ascontiguousarray(M[6:, 6:])
     qa = q[7:]
@@ -719,7 +860,7 @@ def arm_rates(A, S, q, v, J, M, p_WE, v_WE, Jdot_v, e, e_dot, a_ref, q_ref, f_re
     tau0 += A.limit_kp * A.posture_kp * (np.maximum(A.posture_lo - qa, 0.0) - np.maximum(qa - A.posture_hi, 0.0))
     qdd0 = tau0 / np.diag(M_T)
     a_x = a_ref + u_p - Jdot_v
-    if S.sc[FORCE_ON] != 0.0 and A.tangent_damping > 0.0:
+    if S.force_on[0] != 0.0 and A.tangent_damping > 0.0:
         n = A.n_task
         a_x = a_x - A.tangent_damping * (v_WE - n * (n @ v_WE))
     qdd = J_pinv @ a_x + qdd0 - J_pinv @ (Jm @ qdd0)
@@ -742,14 +883,17 @@ def arm_rates(A, S, q, v, J, M, p_WE, v_WE, Jdot_v, e, e_dot, a_ref, q_ref, f_re
             v_vehicle = n @ (v_WE - Jm @ qd)
             bound = A.approach_rate * (d - A.approach_margin) - v_vehicle
             excess = n @ (Jm @ vn) - bound
-    return vn, lo, hi, excess, qdd, u_p, u_f, Lam, M_T, smin
+    return ArmRates(vn, lo, hi, qdd, u_p, u_f, Lam, M_T), excess, smin
 
 
 @njit(cache=_CACHE)
-def arm_torque(A, S, v, J, b, v_WE, v_next, qdd, u_p, u_f, Lam, M_T, f_ref):
-    """Second half of the arm's tick: anti-windup for what the rate limits left of u_p, and the
-    joint torques of the feedback linearisation exact over the control period (with the force
-    feed-forward and the contact damping once force control is on)."""
+def arm_torque(A, S, m, ts, ee, rates, f_ref):
+    """Second half of the arm's tick, from its ArmRates ``rates`` (``rates.v`` the joint rates to
+    reach): anti-windup for what the rate limits left of u_p, and the joint torques of the
+    feedback linearisation exact over the control period (with the force feed-forward f_ref and
+    the contact damping once force control is on)."""
+    v, J, b, v_WE = m.v, ts.J, ts.b, ee.v_WE
+    v_next, qdd, u_p, u_f, Lam, M_T = rates.v, rates.qdd, rates.u_p, rates.u_f, rates.Lam, rates.M_T
     Jm = np.ascontiguousarray(J[:, 6:])
     qd = v[6:]
     qdd_lim = (v_next - qd) / A.period
@@ -757,30 +901,13 @@ def arm_torque(A, S, v, J, b, v_WE, v_next, qdd, u_p, u_f, Lam, M_T, f_ref):
     tau_m = b[6:] + M_T @ qdd_lim
     n = A.n_task
     m_n = (n @ Lam) @ n
-    if S.sc[FORCE_ON] != 0.0:
+    if S.force_on[0] != 0.0:
         T_f = f_ref * n + m_n * u_f - m_n * A.force_damping * (n @ v_WE) * n
         tau_m += np.ascontiguousarray(Jm.T) @ T_f
     return np.minimum(np.maximum(tau_m, -A.effort_limit), A.effort_limit), m_n
 
 
 # ============================================================================ decoupled tick
-# scalars of DecoupledState.sc
-(
-    D_PHASE,
-    D_T_SWITCH,
-    D_T_FORCE,
-    D_STALLED,
-    D_T_STALL,
-    D_REACH_T,
-    D_USE_EXT,
-    D_POST_T,
-    D_POST_T0,
-    D_EXCESS,
-    D_F_REF,
-    D_FINISH,
-    D_PLANNED,
-) = range(13)
-N_D_SC = 13
 # what decoupled_tick returns
 TICK_DONE, TICK_SWITCH, TICK_REACH, TICK_APPROACH = range(4)
 
@@ -803,33 +930,33 @@ class DecoupledParams(NamedTuple):
 
 
 class DecoupledState(NamedTuple):
-    sc: np.ndarray  # (N_D_SC,) D_PHASE, ...
+    phase: np.ndarray  # (1,) Algorithm 1's phase: 0 the vehicle moves, 1 the arm has the task
+    t_switch: np.ndarray  # (1,) when it switched, s (nan: not yet)
+    t_force: np.ndarray  # (1,) when force control started, s (nan: not yet)
+    stalled: np.ndarray  # (1,) 1: the arm got stuck and holds where it is
+    t_stall: np.ndarray  # (1,) since when the end-effector is off its reference, s (nan: it is not)
+    t_reach: np.ndarray  # (1,) the last reachability test, s (decomposition "reachable")
+    use_ext: np.ndarray  # (1,) 1: the arm follows the external reference in ext
+    planned: np.ndarray  # (1,) 1: both references are the caller's planned ones (ext, veh_ext)
+    excess: np.ndarray  # (1,) TICK_APPROACH: the approach velocity beyond its bound, m/s
+    f_ref: np.ndarray  # (1,) TICK_APPROACH: this tick's force reference, N
+    finish: np.ndarray  # (1,) 1: the next call only finishes the arm's torques from ``rates``
     att_des: np.ndarray  # (3,) vehicle attitude reference
-    veh_traj: np.ndarray  # (3, 3) p0, p1 of the vehicle's cycloid; [2] = (T, t0, unused)
+    vehicle_path: CycloidPath  # the vehicle's cycloid
     hold: np.ndarray  # (3,) the vehicle's position at the switch
     v_stop: np.ndarray  # (3,) its reference velocity then
     r_WE0: np.ndarray  # (3,) end-effector offset carried by the vehicle (phase 0)
     r_BE_hold: np.ndarray  # (3,) the arm's station in the vehicle frame (phase 0)
     q_hold: np.ndarray  # (nj,)
-    arm_traj: np.ndarray  # (3, 3) the arm's cycloid after the switch, as veh_traj
-    posture0: np.ndarray  # (nj,) the null-space posture's cycloid after the switch
-    posture1: np.ndarray
+    ee_path: CycloidPath  # the end-effector's cycloid after the switch
+    posture_path: CycloidPath  # the null-space posture's cycloid after the switch
     stall_p: np.ndarray  # (3,) where the arm got stuck
     stall_q: np.ndarray  # (nj,)
-    integral: np.ndarray  # (6,) PILIM's integral, its last command and integral step
-    sat: np.ndarray
-    step: np.ndarray
+    pilim: PILIMState
     ext: np.ndarray  # (9 + nj,) p, v, a, q of an external arm reference (the joint-space path, the planned one)
-    veh_ext: np.ndarray  # (9,) p, v, a of the vehicle's planned reference (world; D_PLANNED)
+    veh_ext: np.ndarray  # (9,) p, v, a of the vehicle's planned reference (world; ``planned``)
     p_WE: np.ndarray  # (3,) the end-effector at this tick (for the caller's switch)
-    r_v: np.ndarray  # (nj,) arm_rates' joint rates, bounds and acceleration, for TICK_APPROACH
-    r_lo: np.ndarray
-    r_hi: np.ndarray
-    r_qdd: np.ndarray
-    r_up: np.ndarray  # (3,) u_p, u_f
-    r_uf: np.ndarray
-    r_Lam: np.ndarray  # (3, 3)
-    r_MT: np.ndarray  # (nj, nj)
+    rates: ArmRates  # arm_rates' result, for TICK_APPROACH
 
 
 @njit(cache=_CACHE)
@@ -839,46 +966,49 @@ def _force_ref(D, S, smc, t):
     its reaction push the vehicle back faster than PILIM's integral can build up the
     thrust; the arm, following the receding vehicle, would then exceed its joint-speed limit
     on soft objects (ours)."""
-    if smc.sc[FORCE_ON] == 0.0:
+    if smc.force_on[0] == 0.0:
         return 0.0
     T = D.force_ramp
-    x = 1.0 if T <= 0.0 else min(1.0, (t - S.sc[D_T_FORCE]) / T)
+    x = 1.0 if T <= 0.0 else min(1.0, (t - S.t_force[0]) / T)
     return D.force_des * x
 
 
 @njit(cache=_CACHE)
-def decoupled_tick(D, S, smc, t, q, v, wrench_E, Rw, pw, ee_body, R_ee, p_ee, J, Jn, M, b, h_fd, tau, log):
-    """One tick of DecoupledController (see uvms.control.decoupled) into ``tau``; ``log`` gets
+def decoupled_tick(D, S, smc, m, ts, tau, log):
+    """One tick of DecoupledController (see uvms.control.decoupled) on the TickMeasurement ``m``
+    and the estimated model's TaskState ``ts`` at it, into ``tau``; ``log`` gets
     ref_x, ref_y, ref_z, f_n, f_des, force_active, phase, distance_to_goal, arm_stalled,
     sigma_min, m_x_n, delta (uvms.control.decoupled.LOG_KEYS). Returns TICK_DONE, or what the
     caller must do first (nothing is changed then but ``S.p_WE``): TICK_SWITCH (Algorithm 1's
     switch), TICK_REACH (the reachability test is due), or TICK_APPROACH (the approach bound
-    binds: the vehicle's command is in ``tau``, the arm's rates in the ``S.r_*`` for the
-    caller's bounded least-squares correction, which it writes into ``S.r_v``, sets
-    ``S.sc[D_FINISH]`` and calls the tick again with the same arguments: that call only finishes
-    the arm's torques, arm_torque from the ``S.r_*``, and returns TICK_DONE. Finishing here
+    binds: the vehicle's command is in ``tau``, the arm's rates in ``S.rates`` for the
+    caller's bounded least-squares correction, which it writes into ``S.rates.v``, sets
+    ``S.finish[0]`` and calls the tick again with the same arguments: that call only finishes
+    the arm's torques, arm_torque from ``S.rates``, and returns TICK_DONE. Finishing here
     rather than through arm_torque's own entry point spares the run loading that entry from the
     cache when the bound first binds, mid-run (~25-40 ms))."""
     A = D.arm
+    t, q, v, J = m.t, m.q, m.v, ts.J
     nj = v.shape[0] - 6
-    p_WE, v_WE, Jdot_v, R_WB, rpy, f_W = ee_quantities(Rw, pw, ee_body, R_ee, p_ee, J, Jn, v, h_fd, wrench_E)
-    if S.sc[D_FINISH] != 0.0:  # the second call of a TICK_APPROACH: the arm's torques from the corrected rates
-        S.sc[D_FINISH] = 0.0
-        tau_m, m_n = arm_torque(A, smc, v, J, b, v_WE, S.r_v, S.r_qdd, S.r_up, S.r_uf, S.r_Lam, S.r_MT, S.sc[D_F_REF])
+    ee = ee_quantities(ts, v, m.wrench_E)
+    p_WE, v_WE, R_WB, rpy, f_W = ee.p_WE, ee.v_WE, ee.R_WB, ee.rpy, ee.f_W
+    if S.finish[0] != 0.0:  # the second call of a TICK_APPROACH: the arm's torques from the corrected rates
+        S.finish[0] = 0.0
+        tau_m, m_n = arm_torque(A, smc, m, ts, ee, S.rates, S.f_ref[0])
         log[10] = m_n
         _put(tau[6:], tau_m)
         return TICK_DONE
     _put(S.p_WE, p_WE)
     n, goal = A.n_task, A.goal
     f_n = max(0.0, -(n @ f_W))
-    p_WA = pw[0] + R_WB @ D.p_BA
+    p_WA = ts.pw[0] + R_WB @ D.p_BA
     d = np.linalg.norm(goal - p_WA)
-    phase = S.sc[D_PHASE]
+    phase = S.phase[0]
     if phase == 0.0:  # Algorithm 1, one-way (or the reachability test, twice a second in range)
         if not D.reachable:
             if d < D.threshold:
                 return TICK_SWITCH
-        elif not (d > D.arm_length + 0.3 or d > 0.95 * D.arm_length or t - S.sc[D_REACH_T] < 0.5):
+        elif not (d > D.arm_length + 0.3 or d > 0.95 * D.arm_length or t - S.t_reach[0] < 0.5):
             return TICK_REACH
     # Vehicle reference: the cycloid in phase 0; in phase 1 the station-keeping point.
     #
@@ -891,9 +1021,10 @@ def decoupled_tick(D, S, smc, t, q, v, wrench_E, Rw, pw, ee_body, R_ee, p_ee, J,
     # arm's full reach (ours; stop_decel = 0 is the literal Algorithm 1, x_des_v = x_v at the
     # switch).
     p_ref_v, v_ref_v, a_ref_v = np.zeros(3), np.zeros(3), np.zeros(3)
-    planned = S.sc[D_PLANNED] != 0.0  # (uvms.control.planner: one phase, both references planned)
+    planned = S.planned[0] != 0.0  # (uvms.control.planner: one phase, both references planned)
     if phase == 0.0:
-        cycloid(S.veh_traj[0], S.veh_traj[1], S.veh_traj[2, 0], S.veh_traj[2, 1], t, p_ref_v, v_ref_v, a_ref_v)
+        V = S.vehicle_path
+        cycloid(V.p0, V.p1, V.T[0], V.t0[0], t, p_ref_v, v_ref_v, a_ref_v)
     elif planned:
         _put(p_ref_v, S.veh_ext[0:3])
         _put(v_ref_v, S.veh_ext[3:6])
@@ -906,7 +1037,7 @@ def decoupled_tick(D, S, smc, t, q, v, wrench_E, Rw, pw, ee_body, R_ee, p_ee, J,
         else:
             u = S.v_stop / speed
             t_stop = speed / a
-            tau_s = min(t - S.sc[D_T_SWITCH], t_stop)
+            tau_s = min(t - S.t_switch[0], t_stop)
             _put(p_ref_v, S.hold + u * (speed * tau_s - 0.5 * a * tau_s**2))
             if tau_s < t_stop:
                 _put(v_ref_v, u * (speed - a * tau_s))
@@ -914,7 +1045,10 @@ def decoupled_tick(D, S, smc, t, q, v, wrench_E, Rw, pw, ee_body, R_ee, p_ee, J,
     _put(
         tau[:6],
         pilim_tick(
-            D.pilim, S.integral, S.sat, S.step, p_ref_v, S.att_des, q[:3].copy(), R_WB, rpy, v[:6].copy(), v_ref_v
+            D.pilim,
+            S.pilim,
+            VehicleReference(p_ref_v, S.att_des, v_ref_v),
+            VehiclePose(q[:3].copy(), R_WB, rpy, v[:6].copy()),
         ),
     )
     qa = q[7:]
@@ -932,24 +1066,26 @@ def decoupled_tick(D, S, smc, t, q, v, wrench_E, Rw, pw, ee_body, R_ee, p_ee, J,
         # displacement since the switch
         p_ref, v_ref, a_ref = np.zeros(3), np.zeros(3), np.zeros(3)
         q_ref = np.zeros(nj)
-        if S.sc[D_USE_EXT] != 0.0:
+        if S.use_ext[0] != 0.0:
             _put(p_ref, S.ext[0:3])
             _put(v_ref, S.ext[3:6])
             _put(a_ref, S.ext[6:9])
             _put(q_ref, S.ext[9:])
         else:
-            cycloid(S.arm_traj[0], S.arm_traj[1], S.arm_traj[2, 0], S.arm_traj[2, 1], t, p_ref, v_ref, a_ref)
+            E = S.ee_path
+            cycloid(E.p0, E.p1, E.T[0], E.t0[0], t, p_ref, v_ref, a_ref)
             qd_ref, qdd_ref = np.zeros(nj), np.zeros(nj)
-            cycloid(S.posture0, S.posture1, S.sc[D_POST_T], S.sc[D_POST_T0], t, q_ref, qd_ref, qdd_ref)
+            P = S.posture_path
+            cycloid(P.p0, P.p1, P.T[0], P.t0[0], t, q_ref, qd_ref, qdd_ref)
         if not planned:  # (the planned end-effector reference is the whole UVMS's already)
             p_ref = p_ref + (p_ref_v - S.hold)
             v_ref = v_ref + v_ref_v
             a_ref = a_ref + a_ref_v
         if np.linalg.norm(p_WE - goal) <= D.force_start_radius:
-            if smc.sc[FORCE_ON] == 0.0:
-                S.sc[D_T_FORCE] = t
+            if smc.force_on[0] == 0.0:
+                S.t_force[0] = t
             smc_start_force(smc)
-        if smc.sc[FORCE_ON] == 0.0 and S.sc[D_STALLED] == 0.0 and D.stall_time > 0.0:
+        if smc.force_on[0] == 0.0 and S.stalled[0] == 0.0 and D.stall_time > 0.0:
             # Stall detection (ours): when the end-effector has been farther than stall_error from
             # its reference for stall_time, the arm cannot follow it (its joints are at their limits,
             # or the approach bound holds it: a threshold L too small for the goal, paper Sec. 5,
@@ -958,15 +1094,15 @@ def decoupled_tick(D, S, smc, t, q, v, wrench_E, Rw, pw, ee_body, R_ee, p_ee, J,
             # equilibrium: after tens of seconds it swings out sideways on the shoulder yaw, at a time
             # set by round-off.
             if np.linalg.norm(p_ref - p_WE) <= D.stall_error:
-                S.sc[D_T_STALL] = np.nan
-            elif math.isnan(S.sc[D_T_STALL]):
-                S.sc[D_T_STALL] = t
-            elif t - S.sc[D_T_STALL] >= D.stall_time:
-                S.sc[D_STALLED] = 1.0
+                S.t_stall[0] = np.nan
+            elif math.isnan(S.t_stall[0]):
+                S.t_stall[0] = t
+            elif t - S.t_stall[0] >= D.stall_time:
+                S.stalled[0] = 1.0
                 _put(S.stall_p, p_WE)
                 _put(S.stall_q, qa)
                 smc_reset(smc)
-        if S.sc[D_STALLED] != 0.0:  # the arm cannot reach: it holds where it got stuck
+        if S.stalled[0] != 0.0:  # the arm cannot reach: it holds where it got stuck
             e = S.stall_p - p_WE
             e_dot = -v_WE
             a_arm = np.zeros(3)
@@ -975,38 +1111,37 @@ def decoupled_tick(D, S, smc, t, q, v, wrench_E, Rw, pw, ee_body, R_ee, p_ee, J,
             e = p_ref - p_WE
             e_dot = v_ref - v_WE
             a_arm = a_ref
-        approach = smc.sc[FORCE_ON] == 0.0
+        approach = smc.force_on[0] == 0.0
     f_ref = _force_ref(D, S, smc, t)
     # the arm: its rates, then (unless the approach bound binds: the caller corrects them first)
     # its torques
-    v_next, lo, hi, excess, qdd, u_p, u_f, Lam, M_T, smin = arm_rates(
-        A, smc, q, v, J, M, p_WE, v_WE, Jdot_v, e, e_dot, a_arm, q_ref, f_ref, f_n, approach
-    )
+    rates, excess, smin = arm_rates(A, smc, m, ts, ee, ArmTarget(e, e_dot, a_arm, q_ref, f_ref), f_n, approach)
     done = not excess > 0.0
     tau_m, m_n = tau[6:], 0.0
     if done:
-        tau_m, m_n = arm_torque(A, smc, v, J, b, v_WE, v_next, qdd, u_p, u_f, Lam, M_T, f_ref)
-    force_on = smc.sc[FORCE_ON] != 0.0
+        tau_m, m_n = arm_torque(A, smc, m, ts, ee, rates, f_ref)
+    force_on = smc.force_on[0] != 0.0
     log[0], log[1], log[2] = p_ref[0], p_ref[1], p_ref[2]
     log[3] = f_n
     log[4] = f_ref if force_on else 0.0
     log[5] = 1.0 if force_on else 0.0
     log[6] = phase
     log[7] = d
-    log[8] = S.sc[D_STALLED]
+    log[8] = S.stalled[0]
     log[9] = smin
-    log[11] = smc.sc[DELTA]
+    log[11] = smc.delta[0]
     if not done:
-        _put(S.r_v, v_next)
-        _put(S.r_lo, lo)
-        _put(S.r_hi, hi)
-        _put(S.r_qdd, qdd)
-        _put(S.r_up, u_p)
-        _put(S.r_uf, u_f)
-        _put(S.r_Lam, Lam)
-        _put(S.r_MT, M_T)
-        S.sc[D_EXCESS] = excess
-        S.sc[D_F_REF] = f_ref
+        R = S.rates
+        _put(R.v, rates.v)
+        _put(R.lo, rates.lo)
+        _put(R.hi, rates.hi)
+        _put(R.qdd, rates.qdd)
+        _put(R.u_p, rates.u_p)
+        _put(R.u_f, rates.u_f)
+        _put(R.Lam, rates.Lam)
+        _put(R.M_T, rates.M_T)
+        S.excess[0] = excess
+        S.f_ref[0] = f_ref
         return TICK_APPROACH
     log[10] = m_n
     _put(tau[6:], tau_m)
@@ -1039,7 +1174,10 @@ def example_args(strategy: str, nv: int = 12, nb: int = 7) -> dict:
     )
     S = new_smc_state()
     q, v, J, M = _z(nv + 1), _z(nv), _z(3, nv), _z(nv, nv)
-    ee = (_z(nb, 3, 3), _z(nb, 3), 1, _z(3, 3), _z(3))
+    m = TickMeasurement(t=0.0, q=q, v=v, wrench_E=_z(6))
+    ts = TaskState(
+        J=J, Jn=J, M=M, b=v, g=v, h=1e-4, R_ee=_z(3, 3), p_ee=_z(3), Rw=_z(nb, 3, 3), pw=_z(nb, 3), ee_body=1
+    )
     out = {}
     if strategy == "coupled":
         C = CoupledParams(
@@ -1078,17 +1216,26 @@ def example_args(strategy: str, nv: int = 12, nb: int = 7) -> dict:
             attitude_axes=_z(2, dtype=np.int64),
             roll_passive=True,
         )
-        st = CoupledState(traj=_z(3, 3), posture0=_z(nj), posture1=_z(nj), int_ev=_z(3), sc=_z(6), ext=_z(9 + 3 * nj))
+        st = CoupledState(
+            ee_path=new_path(_z(3), _z(3), 1.0, 0.0),
+            posture_path=new_path(_z(nj), _z(nj), 1.0, 0.0),
+            int_ev=_z(3),
+            yaw0=_one(),
+            t_force=_one(),
+            integrate=_one(),
+            planned=_one(),
+            ext=_z(9 + 3 * nj),
+        )
         F = np.asfortranarray(_z(3, 3))  # numba's np.linalg.inv gives Fortran order
         x3, xj = _z(3), _z(nj)
         out.update(
-            _coupled_solve=(C, _z(4, nv), _z(4), v, M, np.asfortranarray(M), v, xj, xj),
+            _coupled_solve=(C, _z(4, nv), _z(4), v, M, np.asfortranarray(M), v, m),
             smc_position=(smc, S, x3, x3, F),
             smc_force=(smc, S, 1.0, 1.0),
             smc_account=(smc, S, x3, x3),
-            ee_quantities=(*ee, J, J, v, 1e-4, _z(6)),
+            ee_quantities=(ts, v, _z(6)),
         )
-        out["coupled_tick"] = (C, st, S, 0.0, q, v, _z(6), *ee, J, J, M, v, v, 1e-4, _z(11))
+        out["coupled_tick"] = (C, st, S, m, ts, _z(11))
     elif strategy == "decoupled":
         G = PILIMParams(kpp=_z(6), kpv=_z(6), kiv=_z(6), vmax=_z(6), lim=_z(6), dt=0.1)
         A = ArmParams(
@@ -1121,9 +1268,14 @@ def example_args(strategy: str, nv: int = 12, nb: int = 7) -> dict:
         out.update(
             smc_reset=(S,),
             smc_start_force=(S,),
-            ee_quantities=(*ee, J, J, v, 1e-4, _z(6)),
+            ee_quantities=(ts, v, _z(6)),
             cycloid=(x3, x3, 1.0, 1.0, 1.0, x3, x3, x3),
-            pilim_tick=(G, _z(6), _z(6), _z(6), x3, x3, x3, _z(3, 3), x3, _z(6), x3),
+            pilim_tick=(
+                G,
+                PILIMState(_z(6), _z(6), _z(6)),
+                VehicleReference(x3, x3, x3),
+                VehiclePose(x3, _z(3, 3), x3, _z(6)),
+            ),
         )
         D = DecoupledParams(
             arm=A,
@@ -1139,38 +1291,40 @@ def example_args(strategy: str, nv: int = 12, nb: int = 7) -> dict:
             stop_decel=1.0,
             p_BA=x3,
         )
+        rates = ArmRates(v=xj, lo=xj, hi=xj, qdd=xj, u_p=x3, u_f=x3, Lam=_z(3, 3), M_T=_z(nj, nj))
         St = DecoupledState(
-            sc=_z(N_D_SC),
+            phase=_one(),
+            t_switch=_one(),
+            t_force=_one(),
+            stalled=_one(),
+            t_stall=_one(),
+            t_reach=_one(),
+            use_ext=_one(),
+            planned=_one(),
+            excess=_one(),
+            f_ref=_one(),
+            finish=_one(),
             att_des=x3,
-            veh_traj=_z(3, 3),
+            vehicle_path=new_path(x3, x3, 1.0, 0.0),
             hold=x3,
             v_stop=x3,
             r_WE0=x3,
             r_BE_hold=x3,
             q_hold=xj,
-            arm_traj=_z(3, 3),
-            posture0=xj,
-            posture1=xj,
+            ee_path=new_path(x3, x3, 1.0, 0.0),
+            posture_path=new_path(xj, xj, 1.0, 0.0),
             stall_p=x3,
             stall_q=xj,
-            integral=_z(6),
-            sat=_z(6),
-            step=_z(6),
+            pilim=PILIMState(_z(6), _z(6), _z(6)),
             ext=_z(9 + nj),
-            p_WE=x3,
-            r_v=xj,
-            r_lo=xj,
-            r_hi=xj,
-            r_qdd=xj,
-            r_up=x3,
-            r_uf=x3,
-            r_Lam=_z(3, 3),
-            r_MT=_z(nj, nj),
             veh_ext=_z(9),
+            p_WE=x3,
+            rates=rates,
         )
-        out["arm_torque"] = (A, S, v, J, v, x3, xj, xj, x3, x3, _z(3, 3), _z(nj, nj), 1.0)
-        out["arm_rates"] = (A, S, q, v, J, M, x3, x3, x3, x3, x3, x3, xj, 1.0, 1.0, True)
-        out["decoupled_tick"] = (D, St, S, 0.0, q, v, _z(6), *ee, J, J, M, v, 1e-4, v, _z(12))
+        ee = EndEffector(p_WE=x3, v_WE=x3, Jdot_v=x3, R_WB=_z(3, 3), rpy=x3, f_W=x3)
+        out["arm_torque"] = (A, S, m, ts, ee, rates, 1.0)
+        out["arm_rates"] = (A, S, m, ts, ee, ArmTarget(e=x3, e_dot=x3, a_ref=x3, q_ref=xj, f_ref=1.0), 1.0, True)
+        out["decoupled_tick"] = (D, St, S, m, ts, v, _z(12))
     else:
         raise ValueError(f"strategy: expected 'coupled' or 'decoupled', got {strategy!r}")
     return out
