@@ -375,6 +375,7 @@ class DecoupledController(decoupled.DecoupledController):
         task,
         gains,
         period: float,
+        *,
         threshold: float | None = None,
         normal_priority: str = "force",
         posture=None,

@@ -495,12 +495,7 @@ def test_compiled_task_quantities_equal_the_numpy_expressions_bit_for_bit():
                 q_ref,
                 qd_ref,
                 integral,
-                b,
-                -model.effort_limit,
-                model.effort_limit,
-                0.1,
-                0.2,
-                0.2 * 1.5,
+                EK.JointServo(b, -model.effort_limit, model.effort_limit, 0.1, 0.2, 0.2 * 1.5),
                 np.empty(model.nv),
             )
             assert same(got, want) and same(integral, expected_integral)

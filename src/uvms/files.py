@@ -568,6 +568,7 @@ class RunFolder:
         identity: dict,
         arg: str = "--out",
         overwrite: bool = False,
+        *,
         in_place: bool = False,
         outputs: tuple[str, ...] = (),
         keep: str | None = None,

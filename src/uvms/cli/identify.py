@@ -83,7 +83,7 @@ def _fmt(x: float) -> str:
 
 
 def fitted_document(
-    spec, model_doc: dict, replay_doc: dict, theta, sigma, theta0, runs, train_med: dict, urdf_name: str
+    spec, model_doc: dict, replay_doc: dict, *, theta, sigma, theta0, runs, train_med: dict, urdf_name: str
 ) -> tuple[dict, dict]:
     """Model and replay mappings with the fitted values and their sources."""
     from uvms.experiments import identify as I
@@ -239,7 +239,17 @@ def write_outputs(
     for lic in urdf.parent.glob("LICENSE*"):
         shutil.copy(lic, out / lic.name)
         files.append(out / lic.name)
-    md, rd = fitted_document(spec, model_doc, replay_doc, f.theta, f.sigma, res["theta0"], names, train_med, urdf.name)
+    md, rd = fitted_document(
+        spec,
+        model_doc,
+        replay_doc,
+        theta=f.theta,
+        sigma=f.sigma,
+        theta0=res["theta0"],
+        runs=names,
+        train_med=train_med,
+        urdf_name=urdf.name,
+    )
     header = (
         f"# uvms model fitted by `uvms identify` to {len(names)} pool runs (report.md beside this file).\n"
         f"# Every fitted value's source says so and keeps the published value and its source.\n"

@@ -231,7 +231,19 @@ def max_contact_force(
         bounds += list(zip(-umax, umax))
 
     if fixed_posture and not na and nt == 0 and force is None:
-        return _fixed(model, config(np.zeros(1)), n, data, lim_v, eff, goal, clearance, hull, reserve, moving)
+        return _fixed(
+            model,
+            config(np.zeros(1)),
+            n,
+            data,
+            lim_v=lim_v,
+            eff=eff,
+            goal=goal,
+            clearance=clearance,
+            hull=hull,
+            reserve=reserve,
+            moving=moving,
+        )
     sigma0 = 0.25 * model.arm_length  # the arm's Jacobian singular values are compared with this, m/rad
     mid_j, half_j = 0.5 * (lo_j + hi_j), np.maximum(0.5 * (hi_j - lo_j), 1e-6)
     lim_all = np.concatenate([np.where(act, lim_v, 1.0), eff])
@@ -322,18 +334,18 @@ def max_contact_force(
         model,
         best,
         tau,
-        lim_v,
-        eff,
-        lo_j,
-        hi_j,
-        fixed_posture,
-        na,
-        thrusters,
-        nt,
-        pts,
-        goal,
-        n,
-        clearance,
+        lim_v=lim_v,
+        eff=eff,
+        lo_j=lo_j,
+        hi_j=hi_j,
+        fixed_posture=fixed_posture,
+        na=na,
+        thrusters=thrusters,
+        nt=nt,
+        pts=pts,
+        goal=goal,
+        n=n,
+        clearance=clearance,
         umax_r=None if not nt else thrusters.max_thrust * (1.0 - reserve),
         tilt=[(k, a, max_tilt) for k, a in enumerate(free_attitude) if a != "yaw"],
     )
@@ -408,6 +420,7 @@ def _binding(
     model,
     x,
     tau,
+    *,
     lim_v,
     eff,
     lo_j,
@@ -489,7 +502,7 @@ def _clearance_points(p, R, q, hull, moving) -> np.ndarray:
     return p[moving]
 
 
-def _fixed(model, q, n, data, lim_v, eff, goal, clearance, hull, reserve, moving) -> Capacity:
+def _fixed(model, q, n, data, *, lim_v, eff, goal, clearance, hull, reserve, moving) -> Capacity:
     """Nothing to choose but F: tau = g + F c is linear in F, each limit bounds F directly."""
     zero = np.zeros(model.nv)
     g = inverse_dynamics(model, data, q, zero, zero)

@@ -178,6 +178,7 @@ class DecoupledController:
         task,
         gains,
         period: float,
+        *,
         threshold: float | None = None,
         normal_priority: str = "force",
         posture=None,

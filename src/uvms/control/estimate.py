@@ -44,7 +44,7 @@ class ModelView:
         self.data = model.create_data()
         self._J6 = np.zeros((6, model.nv))
         nq, nv = model.nq, model.nv
-        self._qh, self._zv, self._z6 = np.zeros(nq), np.zeros(nv), np.zeros(6)
+        self._scratch = K.TaskScratch(qh=np.zeros(nq), zero_v=np.zeros(nv), zero6=np.zeros(6), J6=self._J6)
         self._task_state = None
         self._ts = TaskState(
             J=np.zeros((3, nv)),
@@ -65,22 +65,7 @@ class ModelView:
         (``self.data.W``, whose world poses the TaskState holds too). The returned buffers are
         overwritten by the next call."""
         ts = self._ts
-        args = (
-            self.data.P,
-            self.data.W,
-            f64(q),
-            f64(v),
-            ts.h,
-            self._qh,
-            self._zv,
-            self._z6,
-            self._J6,
-            ts.J,
-            ts.Jn,
-            ts.M,
-            ts.b,
-            ts.g,
-        )
+        args = (self.data.P, self.data.W, f64(q), f64(v), self._scratch, ts)
         if self._task_state is None:  # bound to the first call's types (uvms.dynamics.fastcall)
             self._task_state = bind(K.task_state, *args)
         self._task_state(*args)

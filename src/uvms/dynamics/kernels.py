@@ -49,6 +49,7 @@ and tuples are inlined by LLVM where it pays. Inlining ``_aba`` itself made it s
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit, prange
@@ -2034,15 +2035,27 @@ def api_frame_jacobian(P, W, q, body, px, py, pz, J):
     return 0 if _finite2(J) else 3
 
 
-@njit(fastmath=_FAST, cache=_CACHE, **_RC)
-def task_state(P, W, q, v, h, qh, zero_v, zero6, J6, J, Jn, M, b, g):
-    """Everything a controller's estimated model gives at one tick, in one call.
+class TaskScratch(NamedTuple):
+    """The scratch arrays of :func:`task_state`."""
 
-    Fills the end-effector's 3 x nv linear Jacobian ``J`` at q and ``Jn`` at q (+) h v (first
-    order on the configuration manifold, in the scratch ``qh``; ``(Jn - J) v / h`` is the
-    controller's J_dot v), the mass matrix ``M``, the bias forces ``b`` = C v + D v + g and the
-    restoring forces ``g`` = the bias at rest. Leaves the kinematics at q (``W.Rw``, ``W.pw``).
-    ``zero_v`` (nv) and ``zero6`` are zero scratch arrays; ``J6`` a 6 x nv scratch."""
+    qh: np.ndarray  # (nq,) the configuration q (+) h v
+    zero_v: np.ndarray  # (nv,) zeros
+    zero6: np.ndarray  # (6,) zeros
+    J6: np.ndarray  # (6, nv)
+
+
+@njit(fastmath=_FAST, cache=_CACHE, **_RC)
+def task_state(P, W, q, v, scratch, out):
+    """Everything a controller's estimated model gives at one tick, in one call, into the named
+    tuple ``out`` (uvms.control.kernels.TaskState: its fields J, Jn, M, b, g and the step h).
+
+    Fills the end-effector's 3 x nv linear Jacobian ``out.J`` at q and ``out.Jn`` at q (+) h v
+    (first order on the configuration manifold, in ``scratch.qh``; ``(Jn - J) v / h`` is the
+    controller's J_dot v), the mass matrix ``out.M``, the bias forces ``out.b`` = C v + D v + g
+    and the restoring forces ``out.g`` = the bias at rest. Leaves the kinematics at q (``W.Rw``,
+    ``W.pw``). ``scratch`` is a TaskScratch (its zero arrays stay zero)."""
+    h, J, Jn, M, b, g = out.h, out.J, out.Jn, out.M, out.b, out.g
+    qh, zero_v, zero6, J6 = scratch.qh, scratch.zero_v, scratch.zero6, scratch.J6
     nv = v.shape[0]
     # qh = q (+) h v: the position by the body velocity in the world, the quaternion by its
     # first-order rate, renormalised, the joints by their rates

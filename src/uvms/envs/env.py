@@ -238,6 +238,7 @@ class UVMSEnv(gym.Env):
         self,
         task,
         model=DEFAULT_MODEL,
+        *,
         action_type: str = "generalized",
         normalize: bool = True,
         duration: float | None = None,

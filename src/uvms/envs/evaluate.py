@@ -98,6 +98,7 @@ def evaluate(
     policy="zero",
     seeds=(0,),
     options: dict | None = None,
+    *,
     policy_options: dict | None = None,
     out_dir=None,
     workers: int = 1,

@@ -28,7 +28,9 @@ the NumPy expressions they replace: ``uvms.envs.tasks.norm``, ``tilt_deg``).
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
+import numpy as np
 from numba import njit
 
 from uvms.compilation import pause_gc_while_compiling
@@ -86,11 +88,23 @@ def pose_errors(q, p0, quat0, e_p, e_R):
     return 0
 
 
+class JointServo(NamedTuple):
+    """StationKeep's joint servo: gains per joint (nj,) and its times, s."""
+
+    b: np.ndarray  # the joints' viscous friction, N m s/rad
+    low: np.ndarray  # the clip of each joint's torque
+    high: np.ndarray
+    period: float  # the control period
+    Ts: float  # the servo's time constant
+    TsTi: float  # Ts times its integral time
+
+
 @njit(cache=True, error_model="numpy")
-def joint_servo(action, q, q_ref, qd_ref, integral, b, low, high, period, Ts, TsTi, tau):
-    """StationKeep's command: ``tau`` the action with, on each joint j, the servo
+def joint_servo(action, q, q_ref, qd_ref, integral, servo, tau):
+    """StationKeep's command: ``tau`` the action with, on each joint j, the JointServo ``servo``
     ``b_j (qdot_ref + e / Ts + integral / TsTi)`` added and the sum clipped to [low, high];
     ``e = q_ref - q_j``, ``integral += e period`` (updated in place)."""
+    b, low, high, period, Ts, TsTi = servo.b, servo.low, servo.high, servo.period, servo.Ts, servo.TsTi
     nj = integral.shape[0]
     nb = tau.shape[0] - nj
     for i in range(nb):
@@ -218,10 +232,24 @@ def effort_rows(taus, index, limits, work, out):
     return out
 
 
+class Sweep(NamedTuple):
+    """JointReference.sweep's constants: its rate w (rad/s) and, per joint (nj,), the phase, its
+    sine, the amplitude, the middle and the amplitude times w."""
+
+    w: float
+    phase: np.ndarray
+    sin_phase: np.ndarray
+    amp: np.ndarray
+    mid: np.ndarray
+    amp_w: np.ndarray
+
+
 @njit(cache=True, error_model="numpy")
-def sweep_at(t, w, phase, sin_phase, amp, mid, amp_w, q, qd):
-    """JointReference.sweep at time ``t`` into ``q`` and ``qd``: ``mid + amp (sin(w t + phase) -
-    sin(phase))`` and ``(amp w) cos(w t + phase)``, the operations of its array form."""
+def sweep_at(t, sweep, q, qd):
+    """JointReference.sweep (the Sweep ``sweep``) at time ``t`` into ``q`` and ``qd``: ``mid +
+    amp (sin(w t + phase) - sin(phase))`` and ``(amp w) cos(w t + phase)``, the operations of its
+    array form."""
+    w, phase, sin_phase, amp, mid, amp_w = sweep.w, sweep.phase, sweep.sin_phase, sweep.amp, sweep.mid, sweep.amp_w
     wt = w * t
     for j in range(q.shape[0]):
         arg = wt + phase[j]

@@ -302,6 +302,7 @@ class Reach(_EndsOncePerState):
     def __init__(
         self,
         goal_W=None,
+        *,
         offset=(0.3, 0.0, 0.15),
         goal_noise_m: float = 0.0,
         radius: float = 0.05,
@@ -569,10 +570,11 @@ class JointReference:
         sin_phase, amp_w = np.sin(phase), amp * w
         phase, amp, mid = (np.ascontiguousarray(x, dtype=float) for x in (phase, amp, mid))
         nj = model.nj
+        sweep = EK.Sweep(w, phase, sin_phase, amp, mid, amp_w)
 
         def at(t):  # fn's operations at one time, in one compiled call (uvms.envs.kernels.sweep_at)
             q, qd = np.empty(nj), np.empty(nj)
-            _SWEEP_AT.call(float(t), w, phase, sin_phase, amp, mid, amp_w, q, qd)
+            _SWEEP_AT.call(float(t), sweep, q, qd)
             return q, qd
 
         ref = cls(fn, model.nj, f"sweep {period_s:g} s", at)
@@ -721,12 +723,7 @@ class StationKeep(_EndsOncePerState):
             q_ref,
             qd_ref,
             self._integral,
-            self._b,
-            self._low,
-            self._high,
-            self._period,
-            Ts,
-            Ts * self.servo_integral_time,
+            EK.JointServo(self._b, self._low, self._high, self._period, Ts, Ts * self.servo_integral_time),
             np.empty(nj + 6),
         )
         return self._tau

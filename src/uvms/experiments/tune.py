@@ -706,6 +706,7 @@ def run_tune(
     spec: TuneSpec,
     out: str | Path,
     n_trials: int | None = None,
+    *,
     sampler: str | None = None,
     workers: int = 1,
     scheduler: Any = None,

@@ -55,6 +55,7 @@ class Sensing:
         plant,
         estimate,
         seed: int = 0,
+        *,
         noise_scale: float = 1.0,
         latency_s: float | None = None,
         seabed_depth_m: float | None = 5.0,

@@ -222,6 +222,7 @@ class SensorSuite:
         spec,
         gravity: float,
         seed: int = 0,
+        *,
         noise_scale: float = 1.0,
         latency_s: float | None = None,
         seabed_depth_m: float | None = None,

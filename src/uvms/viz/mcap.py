@@ -183,7 +183,7 @@ def _cov6(c=None) -> list:
     return [float(x) for x in c.reshape(36)]
 
 
-def _odometry(t, parent, child, p_W, R_WB, v_B, w_B, pose_cov=None, twist_cov=None) -> dict:
+def _odometry(t, parent, child, p_W, R_WB, v_B, w_B, *, pose_cov=None, twist_cov=None) -> dict:
     """nav_msgs/Odometry of the NED/FRD pose and body velocities (ENU/FLU in the message); the
     covariances (6 x 6, already ENU/FLU) or zeros (the truth)."""
     return {
@@ -465,7 +465,7 @@ def _write(path: Path, model, result, sensing) -> tuple[Path, dict]:
                         3,
                         topic,
                         "nav_msgs/msg/Odometry",
-                        _odometry(t, parent, "base_link", p, R, v_B, e.omega_B, pc, tc),
+                        _odometry(t, parent, "base_link", p, R, v_B, e.omega_B, pose_cov=pc, twist_cov=tc),
                     )
                 )
         if sensing is None:
