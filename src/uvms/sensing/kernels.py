@@ -10,6 +10,7 @@ NumPy (:mod:`uvms.sensing.filters`).
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numba as nb
 
@@ -60,11 +61,35 @@ def midpoint_input(t0, t1, held, held_t, nxt_value, nxt_stamp, has_next):
     return held + a * (nxt_value - held)
 
 
+class NominalStart(NamedTuple):
+    """The navigation's nominal state at time ``s`` and what its strapdown step takes."""
+
+    p: np.ndarray  # (3,) p_W
+    v: np.ndarray  # (3,) v_W
+    R: np.ndarray  # (3, 3) R_WB
+    b_g: np.ndarray  # (3,) gyro bias
+    b_a: np.ndarray  # (3,) accelerometer bias
+    g_W: np.ndarray  # (3,) gravity, world
+    s: float  # s
+
+
+class ImuHistory(NamedTuple):
+    """The IMU readings a propagation runs on: the one held from ``held_t`` (if ``has_held``),
+    then ``values`` (n x 6) stamped ``stamps`` (n,)."""
+
+    held: np.ndarray
+    held_t: float
+    has_held: bool
+    stamps: np.ndarray
+    values: np.ndarray
+
+
 @nb.njit(cache=True)
-def nominal_path(p, v, R, b_g, b_a, g_W, s, held, held_t, has_held, stamps, values, t):
-    """(p_W, v_W, R_WB) from time ``s`` to ``t`` on the IMU readings ``values`` (n x 6) stamped
-    ``stamps``, starting with the held reading (``has_held``) from ``held_t``: midpoint input
-    between consecutive readings, the last one held to ``t``."""
+def nominal_path(start, imu, t):
+    """(p_W, v_W, R_WB) from the NominalStart ``start`` at its time ``s`` to ``t`` on the
+    ImuHistory ``imu``: midpoint input between consecutive readings, the last one held to ``t``."""
+    p, v, R, b_g, b_a, g_W, s = start.p, start.v, start.R, start.b_g, start.b_a, start.g_W, start.s
+    held, held_t, has_held, stamps, values = imu.held, imu.held_t, imu.has_held, imu.stamps, imu.values
     for k in range(stamps.shape[0]):
         if has_held and stamps[k] > s:
             u = midpoint_input(s, stamps[k], held, held_t, values[k], stamps[k], True)

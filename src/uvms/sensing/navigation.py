@@ -36,7 +36,7 @@ import numpy as np
 
 from uvms.rotations import cross3
 from uvms.sensing.filters import GHFilter, critical_damping, kalman_predict, kalman_update
-from uvms.sensing.kernels import exp_so3, nominal_path, nominal_step, quat_of_matrix
+from uvms.sensing.kernels import ImuHistory, NominalStart, exp_so3, nominal_path, nominal_step, quat_of_matrix
 from uvms.sensing.sensors import Reading, rpy_of
 
 NX = 16  # error state: dp (3), dv (3), dtheta (3), db_g (3), db_a (3), the AHRS's heading drift b_h (1)
@@ -196,18 +196,8 @@ class VehicleEKF:
         stamps = np.array([r.stamp for r in imus], dtype=float)
         values = np.array([r.value for r in imus], dtype=float).reshape(-1, 6)
         return nominal_path(
-            self.p,
-            self.v,
-            self.R,
-            self.b_g,
-            self.b_a,
-            self.g_W,
-            self.t,
-            held,
-            self.imu_t,
-            has,
-            stamps,
-            values,
+            NominalStart(self.p, self.v, self.R, self.b_g, self.b_a, self.g_W, self.t),
+            ImuHistory(held, self.imu_t, has, stamps, values),
             float(t),
         )
 
