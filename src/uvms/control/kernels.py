@@ -804,15 +804,18 @@ def discrete_inertia(Mm, friction, T):
     return Mm @ X
 
 
-class ArmTarget(NamedTuple):
+class ArmInput(NamedTuple):
     """What the arm's tick follows: the end-effector's error, its rate and the reference's
-    acceleration (world, 3,), the null-space posture (nj,) and the force reference, N."""
+    acceleration (world, 3,), the null-space posture (nj,), the force reference and the measured
+    normal force, N, and whether the approach bound applies."""
 
     e: np.ndarray
     e_dot: np.ndarray
     a_ref: np.ndarray
     q_ref: np.ndarray
     f_ref: float
+    f_n: float
+    approach: bool
 
 
 class ArmRates(NamedTuple):
@@ -831,17 +834,25 @@ class ArmRates(NamedTuple):
 
 
 @njit(cache=_CACHE)
-def arm_rates(A, S, m, ts, ee, target, f_n, approach):
-    """First half of the arm's tick: the sliding-mode task acceleration toward the ArmTarget
-    ``target`` resolved in joint space with the null-space posture, and the joint rates for the
-    next tick within the drives' speed limit and the joint limits, on the TickMeasurement ``m``,
-    the TaskState ``ts`` and its EndEffector ``ee``, with the measured normal force f_n. Returns
+def arm_rates(A, S, q, v, J, M, ee, inp):
+    """First half of the arm's tick: the sliding-mode task acceleration of the ArmInput ``inp``
+    resolved in joint space with the null-space posture, and the joint rates for the next tick
+    within the drives' speed limit and the joint limits, at (q, v) with the estimated J and M
+    and the EndEffector ``ee``. (The arrays a kernel uses, not the whole TaskState: each array
+    of a structure passed on is one more argument of the compiled call.) Returns
     (ArmRates, excess, smin): ``excess`` > 0 is the end-effector's approach velocity toward the
     object beyond its bound (its correction is a bounded least-squares problem, solved by the
     caller with SciPy); smin the arm Jacobian's smallest singular value."""
-    q, v, J, M = m.q, m.v, ts.J, ts.M
     p_WE, v_WE, Jdot_v = ee.p_WE, ee.v_WE, ee.Jdot_v
-    e, e_dot, a_ref, q_ref, f_ref = target.e, target.e_dot, target.a_ref, target.q_ref, target.f_ref
+    e, e_dot, a_ref, q_ref, f_ref, f_n, approach = (
+        inp.e,
+        inp.e_dot,
+        inp.a_ref,
+        inp.q_ref,
+        inp.f_ref,
+        inp.f_n,
+        inp.approach,
+    )
     Jm = np.ascontiguousarray(J[:, 6:])
     Mm = np.ascontiguousarray(M[6:, 6:])
     qa = q[7:]
@@ -887,12 +898,11 @@ def arm_rates(A, S, m, ts, ee, target, f_n, approach):
 
 
 @njit(cache=_CACHE)
-def arm_torque(A, S, m, ts, ee, rates, f_ref):
+def arm_torque(A, S, v, J, b, v_WE, rates, f_ref):
     """Second half of the arm's tick, from its ArmRates ``rates`` (``rates.v`` the joint rates to
     reach): anti-windup for what the rate limits left of u_p, and the joint torques of the
     feedback linearisation exact over the control period (with the force feed-forward f_ref and
     the contact damping once force control is on)."""
-    v, J, b, v_WE = m.v, ts.J, ts.b, ee.v_WE
     v_next, qdd, u_p, u_f, Lam, M_T = rates.v, rates.qdd, rates.u_p, rates.u_f, rates.Lam, rates.M_T
     Jm = np.ascontiguousarray(J[:, 6:])
     qd = v[6:]
@@ -960,16 +970,16 @@ class DecoupledState(NamedTuple):
 
 
 @njit(cache=_CACHE)
-def _force_ref(D, S, smc, t):
+def _force_ref(D, t_force, force_on, t):
     """Force reference: F_des, reached along a ramp of force_ramp s from the start of force
     control. A step of F_des on the arm's joints would spring the arm into the object, and
     its reaction push the vehicle back faster than PILIM's integral can build up the
     thrust; the arm, following the receding vehicle, would then exceed its joint-speed limit
     on soft objects (ours)."""
-    if smc.force_on[0] == 0.0:
+    if force_on == 0.0:
         return 0.0
     T = D.force_ramp
-    x = 1.0 if T <= 0.0 else min(1.0, (t - S.t_force[0]) / T)
+    x = 1.0 if T <= 0.0 else min(1.0, (t - t_force) / T)
     return D.force_des * x
 
 
@@ -994,7 +1004,7 @@ def decoupled_tick(D, S, smc, m, ts, tau, log):
     p_WE, v_WE, R_WB, rpy, f_W = ee.p_WE, ee.v_WE, ee.R_WB, ee.rpy, ee.f_W
     if S.finish[0] != 0.0:  # the second call of a TICK_APPROACH: the arm's torques from the corrected rates
         S.finish[0] = 0.0
-        tau_m, m_n = arm_torque(A, smc, m, ts, ee, S.rates, S.f_ref[0])
+        tau_m, m_n = arm_torque(A, smc, v, J, ts.b, v_WE, S.rates, S.f_ref[0])
         log[10] = m_n
         _put(tau[6:], tau_m)
         return TICK_DONE
@@ -1112,14 +1122,14 @@ def decoupled_tick(D, S, smc, m, ts, tau, log):
             e_dot = v_ref - v_WE
             a_arm = a_ref
         approach = smc.force_on[0] == 0.0
-    f_ref = _force_ref(D, S, smc, t)
+    f_ref = _force_ref(D, S.t_force[0], smc.force_on[0], t)
     # the arm: its rates, then (unless the approach bound binds: the caller corrects them first)
     # its torques
-    rates, excess, smin = arm_rates(A, smc, m, ts, ee, ArmTarget(e, e_dot, a_arm, q_ref, f_ref), f_n, approach)
+    rates, excess, smin = arm_rates(A, smc, q, v, J, ts.M, ee, ArmInput(e, e_dot, a_arm, q_ref, f_ref, f_n, approach))
     done = not excess > 0.0
     tau_m, m_n = tau[6:], 0.0
     if done:
-        tau_m, m_n = arm_torque(A, smc, m, ts, ee, rates, f_ref)
+        tau_m, m_n = arm_torque(A, smc, v, J, ts.b, v_WE, rates, f_ref)
     force_on = smc.force_on[0] != 0.0
     log[0], log[1], log[2] = p_ref[0], p_ref[1], p_ref[2]
     log[3] = f_n
@@ -1322,8 +1332,9 @@ def example_args(strategy: str, nv: int = 12, nb: int = 7) -> dict:
             rates=rates,
         )
         ee = EndEffector(p_WE=x3, v_WE=x3, Jdot_v=x3, R_WB=_z(3, 3), rpy=x3, f_W=x3)
-        out["arm_torque"] = (A, S, m, ts, ee, rates, 1.0)
-        out["arm_rates"] = (A, S, m, ts, ee, ArmTarget(e=x3, e_dot=x3, a_ref=x3, q_ref=xj, f_ref=1.0), 1.0, True)
+        out["arm_torque"] = (A, S, v, J, v, x3, rates, 1.0)
+        inp = ArmInput(e=x3, e_dot=x3, a_ref=x3, q_ref=xj, f_ref=1.0, f_n=1.0, approach=True)
+        out["arm_rates"] = (A, S, q, v, J, M, ee, inp)
         out["decoupled_tick"] = (D, St, S, m, ts, v, _z(12))
     else:
         raise ValueError(f"strategy: expected 'coupled' or 'decoupled', got {strategy!r}")
