@@ -243,13 +243,13 @@ def max_contact_force(
             config(np.zeros(1)),
             n,
             data,
-            lim_v,
-            eff,
-            goal,
-            clearance,
-            hull,
-            reserve,
-            moving,
+            lim_v=lim_v,
+            eff=eff,
+            goal=goal,
+            clearance=clearance,
+            hull=hull,
+            reserve=reserve,
+            moving=moving,
             body_shapes=body_shapes,
         )
     sigma0 = 0.25 * model.arm_length  # the arm's Jacobian singular values are compared with this, m/rad
@@ -342,18 +342,18 @@ def max_contact_force(
         model,
         best,
         tau,
-        lim_v,
-        eff,
-        lo_j,
-        hi_j,
-        fixed_posture,
-        na,
-        thrusters,
-        nt,
-        pts,
-        goal,
-        n,
-        clearance,
+        lim_v=lim_v,
+        eff=eff,
+        lo_j=lo_j,
+        hi_j=hi_j,
+        fixed_posture=fixed_posture,
+        na=na,
+        thrusters=thrusters,
+        nt=nt,
+        pts=pts,
+        goal=goal,
+        n=n,
+        clearance=clearance,
         umax_r=None if not nt else thrusters.max_thrust * (1.0 - reserve),
         tilt=[(k, a, max_tilt) for k, a in enumerate(free_attitude) if a != "yaw"],
     )
@@ -428,6 +428,7 @@ def _binding(
     model,
     x,
     tau,
+    *,
     lim_v,
     eff,
     lo_j,
@@ -509,7 +510,7 @@ def _clearance_points(p, R, q, hull, moving) -> np.ndarray:
     return p[moving]
 
 
-def _fixed(model, q, n, data, lim_v, eff, goal, clearance, hull, reserve, moving, *, body_shapes=False) -> Capacity:
+def _fixed(model, q, n, data, *, lim_v, eff, goal, clearance, hull, reserve, moving, body_shapes=False) -> Capacity:
     """Nothing to choose but F: tau = g + F c is linear in F, each limit bounds F directly."""
     zero = np.zeros(model.nv)
     g = inverse_dynamics(model, data, q, zero, zero)

@@ -57,13 +57,13 @@ class Sensing:
         plant,
         estimate,
         seed: int = 0,
+        *,
         noise_scale: float = 1.0,
         latency_s: float | None = None,
         seabed_depth_m: float | None = 5.0,
         planes=(),
         tuning: NavTuning = NavTuning(),
         faults: bool = False,
-        *,
         contact_normal_W=None,
     ):
         for name, m in (("plant", plant), ("estimate", estimate)):
