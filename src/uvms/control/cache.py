@@ -42,6 +42,7 @@ from uvms.files import cache_dir, hash_sources
 CODE = (
     "control/capacity.py",
     "control/allocation.py",
+    "control/clearance.py",
     "control/cache.py",
     "control/reach.py",
     "dynamics",
