@@ -188,10 +188,15 @@ def contact_navigation_available() -> bool:
 CMA_EXAMPLE = "examples/train_cma.py"
 
 
-def baseline_entries(tuned: tuple[str, ...] = (), root: str | Path = ".") -> list[Entry]:
+#: the uvms checkout this module runs from (src/uvms/benchmark.py), where the examples are
+CHECKOUT = Path(__file__).resolve().parents[2]
+
+
+def baseline_entries(tuned: tuple[str, ...] = (), root: str | Path = CHECKOUT) -> list[Entry]:
     """The baselines: each strategy with the paper's gains, with ``trajectory: planned``, with the
     tuned gains of ``tuned`` (best.yaml files), with contact-aided navigation; the CMA-ES example's
-    policy (``examples/train_cma.py`` under ``root``, a uvms checkout) and PPO (the ``rl`` extra)."""
+    policy (``examples/train_cma.py`` under ``root``, by default the uvms checkout this module runs
+    from, whatever the working folder) and PPO (the ``rl`` extra)."""
     out = []
     tuned_by = {}
     for p in tuned:
