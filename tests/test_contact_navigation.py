@@ -317,3 +317,18 @@ def test_the_model_files_contact_block_is_checked(nessie, change, message):
     with pytest.raises(ValidationError, match=message):
         ContactAidBlock.model_validate(data)
     assert ContactAidBlock.model_validate(nessie.sensors.contact.model_dump()) == nessie.sensors.contact
+
+
+def test_contact_navigation_below_its_friction_cone_is_warned():
+    """The aiding assumes the contact sticks up to sensors.contact.slip_ratio: a scenario with less
+    static friction is warned at setup (it slides and re-enters over and over); at 0.5 it is not."""
+    import warnings
+
+    from uvms.scenario import setup
+
+    base = dict(goal=(2.0, 0.0, -2.0), stiffness=1e5, sensors="nominal", contact_navigation=True, duration=1.0)
+    with pytest.warns(UserWarning, match="contact_navigation: the contact's static friction 0 is below the 0.5"):
+        setup({**base, "friction": 0.0})
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", UserWarning)
+        setup({**base, "friction": 0.5})

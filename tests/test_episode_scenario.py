@@ -265,3 +265,20 @@ def test_a_user_controller_does_not_build_the_strategys(tmp_path, capsys, monkey
     s = json.loads(capsys.readouterr().out)
     # a 1 s run never reaches the object: a failed run, exit status 1 (docs/conventions.md)
     assert rc == 1 and s["strategy"] == "custom" and s["samples"] == 11 and s["reasons"] == ["no contact"]
+
+
+def test_the_scenario_api_names_a_wrong_argument():
+    """strategy_controller and contact_goal take a ScenarioConfig or a mapping of its keys, and a
+    wrong type of any argument is a TypeError naming it (not an AttributeError from inside)."""
+    from uvms.scenario import contact_goal, strategy_controller
+
+    model = uvms.load_model("nessie-hdt")
+    assert contact_goal({"goal": [2, 0, -2]}).goal_W == (2.0, 0.0, -2.0)
+    with pytest.raises(TypeError, match="scenario: expected a ScenarioConfig or a mapping"):
+        contact_goal("x")
+    with pytest.raises(TypeError, match="scenario: expected"):
+        strategy_controller(None, model)
+    with pytest.raises(TypeError, match="estimate: expected a uvms Model"):
+        strategy_controller({"goal": [2, 0, -2]}, "x")
+    with pytest.raises(TypeError, match="plant: expected a uvms Model"):
+        strategy_controller({"goal": [2, 0, -2]}, model, 5)

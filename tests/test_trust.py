@@ -534,3 +534,40 @@ def test_dynamics_take_a_model_without_importing_it():
     a = uvms.forward_dynamics(model, data, q, v, v)
     tau = uvms.inverse_dynamics(model, data, q, v, a)
     np.testing.assert_allclose(tau, v, atol=1e-9)  # the inverse of the forward dynamics
+
+
+def test_an_interrupted_first_run_resumes_where_its_cache_is_kept(tmp_path):
+    """A command that keeps a cache in its folder (a sweep store), interrupted before its first
+    manifest, leaves the folder holding only that cache: the same command resumes there (the
+    docs' promise for ``uvms benchmark`` and ``uvms reproduce``), and anything else beside the
+    cache still makes the folder foreign."""
+    from uvms.errors import ConfigError
+    from uvms.files import RunFolder
+
+    out = tmp_path / "out"
+    identity = {"command": "x", "n": 1}
+    first = RunFolder(out, identity, in_place=True, keep="store")
+    (out / "store").mkdir()
+    (out / "store" / "sweep.json").write_text("{}")
+    first.discard()  # Ctrl-C: no manifest was written
+    again = RunFolder(out, identity, in_place=True, keep="store")  # resumes
+    (out / "result.csv").write_text("a\n1\n")
+    again.commit()
+    assert (out / "run.json").is_file() and (out / "store" / "sweep.json").is_file()
+
+    other = tmp_path / "other"
+    (other / "store").mkdir(parents=True)
+    (other / "store" / "sweep.json").write_text("{}")
+    (other / "notes.txt").write_text("mine")
+    with pytest.raises(ConfigError, match="not a uvms output folder"):
+        RunFolder(other, identity, in_place=True, keep="store")
+    bare = tmp_path / "bare"
+    (bare / "store").mkdir(parents=True)
+    (bare / "store" / "data.bin").write_text("x")  # a folder named like the cache, not a store
+    with pytest.raises(ConfigError, match="not a uvms output folder"):
+        RunFolder(bare, identity, in_place=True, keep="store")
+    without_keep = tmp_path / "nokeep"
+    (without_keep / "store").mkdir(parents=True)
+    (without_keep / "store" / "sweep.json").write_text("{}")
+    with pytest.raises(ConfigError, match="not a uvms output folder"):
+        RunFolder(without_keep, identity, in_place=True)

@@ -461,3 +461,17 @@ def test_mimic_model_contact_never_makes_energy(tmp_path):
     assert [r["body"] for r in sim.collisions()] == ["vehicle"]
     assert v[0] > 0.0  # bounced off
     assert np.all(np.diff(E) <= 1e-5 * E[0])
+
+
+def test_collisions_off_unquoted_in_yaml_means_off():
+    """YAML 1.1 reads an unquoted ``collisions: off`` as false: the scenario takes it as 'off', and
+    an unquoted on/yes (true) is refused naming the key and the cure."""
+    import yaml
+
+    from uvms.errors import ConfigError
+    from uvms.scenario import parse_config
+
+    assert parse_config(yaml.safe_load("collisions: off")).collisions == "off"
+    assert parse_config(yaml.safe_load("collisions: fail")).collisions == "fail"
+    with pytest.raises(ConfigError, match="collisions.*quote the word"):
+        parse_config(yaml.safe_load("collisions: yes"))

@@ -543,7 +543,8 @@ class RunFolder:
     * a uvms output folder (``run.json``) of the same ``identity``: fine, a rerun
       (:attr:`rerun` is True);
     * one of another identity: refused unless ``overwrite`` (:attr:`replaced`);
-    * a folder that is not empty and holds no ``run.json``: always refused.
+    * a folder that is not empty and holds no ``run.json``: always refused, but for one that
+      holds only the command's ``keep`` cache (its first run, interrupted): that run resumes.
 
     Only the files a run recorded in its ``run.json`` are ever replaced or removed; whatever
     else the folder holds (a user's ``notes.txt``, an ``analysis/`` folder) is never touched. The
@@ -601,9 +602,23 @@ class RunFolder:
             self.lock.release()
             raise
 
+    def _only_kept(self) -> bool:
+        """Whether the folder holds only the command's kept cache (``keep``, a sweep store or
+        empty) and uvms's own lock and staging: the first run of this command, interrupted before
+        it wrote its manifest. The same command resumes there."""
+        if self.keep is None or not self.out.is_dir():
+            return False
+        names = [p for p in self.out.iterdir() if p.name != LOCK and not p.name.startswith(".uvms.tmp.")]
+        store = self.out / self.keep
+        return (
+            [p.name for p in names] == [self.keep]
+            and store.is_dir()
+            and ((store / "sweep.json").is_file() or is_empty_dir(store))
+        )
+
     def _refuse_foreign(self, legacy) -> None:
         """A folder that is not empty and that no uvms command wrote (no run.json) is refused."""
-        if not self.out.is_dir() or is_empty_dir(self.out) or (self.out / MANIFEST).is_file():
+        if not self.out.is_dir() or is_empty_dir(self.out) or (self.out / MANIFEST).is_file() or self._only_kept():
             return
         if legacy is not None and (self.out / legacy).is_file():
             return
@@ -618,7 +633,7 @@ class RunFolder:
         )
 
     def _check(self, overwrite: bool, outputs, legacy) -> dict | None:
-        if is_empty_dir(self.out):
+        if is_empty_dir(self.out) or self._only_kept():
             return None
         self._refuse_foreign(legacy)  # again, under the lock
         old = read_manifest(self.out)

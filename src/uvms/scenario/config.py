@@ -4,6 +4,7 @@ the keys a run would not use."""
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from typing import Literal
 
 import numpy as np
@@ -313,6 +314,16 @@ class ScenarioConfig(BaseModel):
             return tuple((k, float(t)) for k, t in f.items())
         return tuple((e, 0.0) if isinstance(e, str) else (e["name"], float(e.get("at_s", 0.0))) for e in f)
 
+    @field_validator("collisions", mode="before")
+    @classmethod
+    def _collisions(cls, v):
+        # YAML 1.1 reads an unquoted off as false (and on/yes as true): off is what it meant
+        if v is False:
+            return "off"
+        if v is True:
+            raise ValueError("expected 'fail', 'allow' or 'off' (got true: YAML reads on/yes as true; quote the word)")
+        return v
+
     @field_validator("current_profile")
     @classmethod
     def _profile(cls, v):
@@ -469,14 +480,18 @@ def parse_config(data: dict | ScenarioConfig) -> ScenarioConfig:
     ``ScenarioConfig``; a bad key or value raises ``ConfigError`` naming it."""
     if isinstance(data, ScenarioConfig):
         return data
+    if not isinstance(data, Mapping):
+        raise TypeError(f"scenario: expected a ScenarioConfig or a mapping of scenario keys, got {type(data).__name__}")
     try:
         return ScenarioConfig.model_validate(data)
     except ValidationError as exc:
         raise ConfigError(format_validation_error("scenario", exc)) from None
 
 
-def contact_goal(cfg: ScenarioConfig) -> ContactGoal:
-    """The task as the controllers know it (goal, F_des, timing), from the scenario."""
+def contact_goal(cfg: ScenarioConfig | dict) -> ContactGoal:
+    """The task as the controllers know it (goal, F_des, timing), from the scenario ``cfg`` (a
+    ``ScenarioConfig`` or a mapping of its keys)."""
+    cfg = parse_config(cfg)
     return ContactGoal(
         goal_W=tuple(cfg.goal),
         force_des=cfg.force_des,

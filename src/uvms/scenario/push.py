@@ -99,9 +99,12 @@ class ReachAndPush(Task):
 
         verdict = "success" if result.success else f"FAILED: {result.reason or 'see summary.json'}"
         contact = f"contact at {seconds(m['contact_time_s'])}" if m.get("contact") else "no contact"
+        hits = m.get("collisions")  # whole-body contact: the bodies that touched, also when allowed
+        where = [f"{c['body']} at {c['first_time_s']:.2f} s" for c in hits or ()]
+        touched = f", collisions: {', '.join(where)}" if where else ""
         return (
             f"{contact}, steady force {num(m['steady_force_n'], '.1f')} N "
             f"(F_des {m['force_des']:g} N), position GRMS {num(m['position_grms_m'], '.3f')} m, force GRMS "
-            f"{num(m['force_grms_n'], '.2f')} N, joint limits hit: {', '.join(m['joint_limit_hits']) or 'none'}, "
-            f"wall {seconds(result.wall_time_s)}; {verdict}"
+            f"{num(m['force_grms_n'], '.2f')} N, joint limits hit: {', '.join(m['joint_limit_hits']) or 'none'}"
+            f"{touched}, wall {seconds(result.wall_time_s)}; {verdict}"
         )

@@ -42,6 +42,18 @@ def _sensing(cfg: ScenarioConfig, plant, est, task):
         raise ConfigError(
             f"key 'contact_navigation': model {est.name!r} has no sensors.contact block in its model file (docs/sensing.md)"
         )
+    if cfg.contact_navigation:
+        slip = float(est.sensors.contact.slip_ratio.value)  # the friction cone the navigation assumes
+        if cfg.friction_pair[0] < slip:
+            import warnings
+
+            warnings.warn(
+                f"contact_navigation: the contact's static friction {cfg.friction_pair[0]:g} is below the "
+                f"{slip:g} the navigation assumes (model {est.name!r}, sensors.contact.slip_ratio): the "
+                f"end-effector slides, and the aiding enters and releases the contact over and over",
+                UserWarning,
+                stacklevel=2,
+            )
     try:
         return Sensing(
             plant,
@@ -160,12 +172,16 @@ def setup(cfg: ScenarioConfig | dict, task: Task | None = None) -> Setup:
     return Setup(config=cfg, plant=plant, estimate=est, task=task, physics=physics)
 
 
-def strategy_controller(cfg: ScenarioConfig, estimate: Model, plant: Model | None = None):
+def strategy_controller(cfg: ScenarioConfig | dict, estimate: Model, plant: Model | None = None):
     """The scenario's built-in controller (its strategy) on the controller's ``estimate`` of the
     model, through the thrusters with ``thrusters: true``.
 
     ``plant`` (default: the estimate) sizes what is the vehicle's and not the controller's: the
     start posture's check and the thrusters' response with ``thrusters: true``."""
+    cfg = parse_config(cfg)
+    for name, m in (("estimate", estimate), ("plant", plant)):
+        if m is not None and not isinstance(m, Model):
+            raise TypeError(f"{name}: expected a uvms Model (uvms.load_model), got {type(m).__name__}")
     est = estimate
     plant = estimate if plant is None else plant
     task = contact_goal(cfg)
