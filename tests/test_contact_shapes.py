@@ -221,7 +221,7 @@ def test_push_in_simulation_matches_numpy(nessie):
     sim = uvms.Simulator(model, contact=objs)
     dq, dv, fc = np.zeros(model.nq), np.zeros(model.nv), np.zeros(3)
     v0 = np.zeros(model.nv)
-    K.plant_derivative(sim.data.P, sim.data.W, sim._C, q0, v0, v0, dq, dv, fc)
+    K.plant_derivative(sim.data.P, sim.data.W, sim._C, (q0, v0), v0, (dq, dv), fc)
     f0 = _oracle_force(objs, p_E)
     np.testing.assert_allclose(fc, f0, rtol=1e-9, atol=1e-9)
     np.testing.assert_allclose(f0, [-800.0 * 0.02, 0.0, -1500.0 * 0.01], rtol=1e-9)

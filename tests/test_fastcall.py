@@ -20,9 +20,10 @@ def test_bound_rk4_is_bit_identical_to_the_dispatcher(nessie):
     v0 = rng.normal(0.0, 0.1, nessie.nv)
     tau = rng.normal(0.0, 5.0, nessie.nv)
     out = []
-    for fn in (K.rk4_steps, bind(K.rk4_steps, P, W, C, q0.copy(), v0.copy(), tau, 1e-3, 100, np.zeros(3), 100.0)):
+    steps = K.RK4Step(1e-3, 100, 100.0)
+    for fn in (K.rk4_steps, bind(K.rk4_steps, P, W, C, (q0.copy(), v0.copy()), tau, steps, np.zeros(3))):
         q, v, f = q0.copy(), v0.copy(), np.zeros(3)
-        assert fn(P, W, C, q, v, tau, 1e-3, 100, f, 100.0) == 0
+        assert fn(P, W, C, (q, v), tau, steps, f) == 0
         out.append(np.concatenate([q, v, f]))
     assert out[0].tobytes() == out[1].tobytes()
 

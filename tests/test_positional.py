@@ -14,23 +14,8 @@ import pytest
 SRC = Path(__file__).resolve().parents[1] / "src" / "uvms"
 LIMIT = 8
 
-_CONTACT = "the contact and step path, reworked with the whole-body contact: named tuples there then"
-EXCEPTIONS = {
-    ("dynamics/kernels.py", "_push_out"): _CONTACT,
-    ("dynamics/kernels.py", "_friction"): _CONTACT,
-    ("dynamics/kernels.py", "_contacts"): _CONTACT,
-    ("dynamics/kernels.py", "_fd_mimic"): _CONTACT,
-    ("dynamics/kernels.py", "_mimic_forward"): _CONTACT,
-    ("dynamics/kernels.py", "_mimic_forward_compiled"): _CONTACT,
-    ("dynamics/kernels.py", "_aba"): _CONTACT,
-    ("dynamics/kernels.py", "plant_derivative"): _CONTACT,
-    ("dynamics/kernels.py", "_stage_derivative"): _CONTACT,
-    ("dynamics/kernels.py", "rk4_steps"): _CONTACT,
-    ("dynamics/kernels.py", "rk4_batch"): _CONTACT,
-    # the body's hydrodynamic bias: its flags come from _aba's and the RNEA's loops (the contact path)
-    ("dynamics/kernels.py", "_body_bias"): _CONTACT,
-    ("dynamics/kernels.py", "_body_bias_sea"): _CONTACT,
-}
+# none left: the contact and step path takes named tuples too (its point, state, load and steps)
+EXCEPTIONS: dict[tuple[str, str], str] = {}
 
 
 def _positional(fn: ast.FunctionDef | ast.AsyncFunctionDef) -> int:

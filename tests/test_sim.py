@@ -56,7 +56,7 @@ def integrate(model, q, v, dt, n_samples, steps_per_sample):
     f = np.zeros(3)
     qs, vs = [q.copy()], [v.copy()]
     for _ in range(n_samples):
-        rc = K.rk4_steps(data.P, data.W, C, q, v, tau, dt, steps_per_sample, f, 100.0)
+        rc = K.rk4_steps(data.P, data.W, C, (q, v), tau, K.RK4Step(dt, steps_per_sample, 100.0), f)
         assert rc == 0
         qs.append(q.copy())
         vs.append(v.copy())
@@ -254,7 +254,9 @@ def test_contact_in_simulation(nessie):
     sim = uvms.Simulator(model, contact=plane)
     # the plant derivative applies the contact force as an end-effector force
     dq, dv, fc = np.zeros(model.nq), np.zeros(model.nv), np.zeros(3)
-    K.plant_derivative(sim.data.P, sim.data.W, plane.array(), q0, np.zeros(model.nv), np.zeros(model.nv), dq, dv, fc)
+    K.plant_derivative(
+        sim.data.P, sim.data.W, plane.array(), (q0, np.zeros(model.nv)), np.zeros(model.nv), (dq, dv), fc
+    )
     np.testing.assert_allclose(fc, -Ke * d0 * n, rtol=1e-12)
     expected = uvms.forward_dynamics(model, data, q0, np.zeros(model.nv), np.zeros(model.nv), f_ee_W=fc)
     np.testing.assert_allclose(dv, expected, rtol=0, atol=1e-12)

@@ -300,7 +300,7 @@ def time_uvms(model, repeats: int) -> dict:
         raise RuntimeError("forward_dynamics: mass matrix not positive definite at the bench state")
     uvms.forward_dynamics(model, data, q0, v0, tau)
     q, v = q0.copy(), v0.copy()
-    rc = K.rk4_steps(P, W, C, q, v, tau, DT, 10, f_out, 100.0)
+    rc = K.rk4_steps(P, W, C, (q, v), tau, K.RK4Step(DT, 10, 100.0), f_out)
     if rc != 0:
         raise RuntimeError(f"rk4_steps failed during warm-up (code {rc})")
 
@@ -317,7 +317,7 @@ def time_uvms(model, repeats: int) -> dict:
         v[:] = v0
 
     def steps(n):
-        rc = K.rk4_steps(P, W, C, q, v, tau, DT, n, f_out, 100.0)
+        rc = K.rk4_steps(P, W, C, (q, v), tau, K.RK4Step(DT, n, 100.0), f_out)
         if rc != 0:
             raise RuntimeError(f"rk4_steps failed (code {rc})")
 
@@ -430,11 +430,12 @@ def time_batch_and_api(model, mjm, repeats: int) -> dict:
     P, W, C = data.P, data.W, plane.array()
     f_out = np.zeros(3)
     steps = n * BATCH_SUBSTEPS * BATCH_PERIODS
+    spec = K.RK4Step(DT, BATCH_SUBSTEPS, 100.0)
 
     def single():
         for _ in range(BATCH_PERIODS):
             for i in range(n):
-                if K.rk4_steps(P, W, C, q[i], v[i], tau[i], DT, BATCH_SUBSTEPS, f_out, 100.0) != 0:
+                if K.rk4_steps(P, W, C, (q[i], v[i]), tau[i], spec, f_out) != 0:
                     raise RuntimeError("rk4_steps failed in the batch bench")
 
     def batched():

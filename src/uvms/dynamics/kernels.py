@@ -614,14 +614,15 @@ def _element_wrench(P, e, Vr, damp, lift_on):
 
 
 @njit(fastmath=_FAST, cache=_CACHE, inline="always", **_RC)
-def _body_bias(P, i, V, cb, z, cur, added, rest_on, damp, lift_on):
+def _body_bias(P, i, V, cb, z, flags):
     """Bias force of body i, body frame: every term of f_i but (I + M_A) a_i (module docstring).
 
     ``V`` body velocity (6-tuple), ``cb`` the current's velocity in the body frame, ``z`` the
-    world z axis (down) in the body frame; the flags are the model's switches (``cur``: a
+    world z axis (down) in the body frame; ``flags`` the model's switches (``_flags``: ``cur``, a
     non-zero current). Damping and lift sum over the body's hydrodynamic elements (one per
     URDF link with hydrodynamics merged into the body).
     """
+    cur, added, rest_on, damp, lift_on = flags
     # no current: v x* (I v) + v x* (M_A v) = v x* ((I + M_A) v), IM6 = I6 + MA6
     Vr = V
     if cur:
@@ -718,7 +719,7 @@ def _sea_flow(P, W, px, py, pz):
 
 
 @njit(fastmath=_FAST, cache=_CACHE, inline="always", **_RC)
-def _body_bias_sea(P, i, V, cb, afb, z, added, rest_on, damp, lift_on):
+def _body_bias_sea(P, i, V, cb, afb, z, flags):
     """``_body_bias`` in water that moves unevenly (waves, a current profile or variation):
     ``cb`` the water's velocity at the body, ``afb`` its acceleration (both body frame). The
     added mass acts on the acceleration relative to the water, and the pressure gradient that
@@ -728,8 +729,9 @@ def _body_bias_sea(P, i, V, cb, afb, z, added, rest_on, damp, lift_on):
         f_i = (I + M_A) a + v x* (I v) + v_r x* (M_A v_r) - M_A (a_w - w x v_w) - rho V a_w + ...
 
     (the body-frame rate of the water's velocity is a_w - w x v_w). Restoring, damping and
-    lift on v_r as in still water."""
-    f = _body_bias(P, i, V, cb, z, True, False, rest_on, damp, lift_on)
+    lift on v_r as in still water (``flags`` as there; the current's own is not read)."""
+    _cur, added, rest_on, damp, lift_on = flags
+    f = _body_bias(P, i, V, cb, z, (True, False, rest_on, damp, lift_on))
     wx, wy, wz = V[3], V[4], V[5]
     if added:
         ac = (
@@ -760,17 +762,20 @@ def _body_bias_sea(P, i, V, cb, afb, z, added, rest_on, damp, lift_on):
 
 @njit(fastmath=_FAST, cache=_CACHE, inline="always", **_RC)
 def _flags(sc):
-    """(current non-zero, added mass, restoring, damping, lift) switches of the model."""
+    """(current non-zero, added mass, restoring, damping, lift) switches of the model: the
+    ``flags`` of ``_body_bias``."""
     cur = sc[S_CX] != 0.0 or sc[S_CY] != 0.0 or sc[S_CZ] != 0.0
     return cur, sc[S_ADDED] > 0.5, sc[S_REST] > 0.5, sc[S_DAMP] > 0.5, sc[S_LIFT] > 0.5
 
 
 @njit(fastmath=_FAST, cache=_CACHE, **_RC)
-def _plane_contact(C, r, px, py, pz, vx, vy, vz):
+def _plane_contact(C, r, p, v):
     """Contact force (3) and signed penetration of the point (p, v) on the plane of row r of C.
 
     Penetration d = (p - p0) . n along the normal n into the object; F = -(Ke d + Kd d_dot) n
-    for d > 0, never pulling (paper Eq. 3 plus optional damping)."""
+    for d > 0, never pulling (paper Eq. 3 plus optional damping). ``p``, ``v``: 3-tuples."""
+    px, py, pz = p
+    vx, vy, vz = v
     d = (px - C[r, C_PX]) * C[r, C_NX] + (py - C[r, C_PY]) * C[r, C_NY] + (pz - C[r, C_PZ]) * C[r, C_NZ]
     if d <= 0.0:
         return 0.0, 0.0, 0.0, d
@@ -782,9 +787,11 @@ def _plane_contact(C, r, px, py, pz, vx, vy, vz):
 
 
 @njit(fastmath=_FAST, cache=_CACHE, inline="always", **_RC)
-def _push_out(C, r, d, ux, uy, uz, vx, vy, vz):
-    """Force (3) along the outward unit normal u for a penetration d > 0 at the velocity v:
-    (Ke d + Kd d_dot) u with d_dot = -v . u, never pulling."""
+def _push_out(C, r, d, u, v):
+    """Force (3) along the outward unit normal u for a penetration d > 0 at the velocity v
+    (3-tuples): (Ke d + Kd d_dot) u with d_dot = -v . u, never pulling."""
+    ux, uy, uz = u
+    vx, vy, vz = v
     mag = C[r, C_KE] * d - C[r, C_KD] * (vx * ux + vy * uy + vz * uz)
     if mag < 0.0:
         mag = 0.0
@@ -792,10 +799,11 @@ def _push_out(C, r, d, ux, uy, uz, vx, vy, vz):
 
 
 @njit(fastmath=_FAST, cache=_CACHE, **_RC)
-def _sphere_contact(C, r, px, py, pz, vx, vy, vz):
+def _sphere_contact(C, r, p, v):
     """Force (3) and signed penetration d = radius - |p - c| on the sphere of row r (outside
     surface; -d is the distance outside). At the centre itself, where the normal is undefined,
     the point is pushed up (world -z, NED)."""
+    px, py, pz = p
     wx = px - C[r, C_PX]
     wy = py - C[r, C_PY]
     wz = pz - C[r, C_PZ]
@@ -807,7 +815,7 @@ def _sphere_contact(C, r, px, py, pz, vx, vy, vz):
         ux, uy, uz = wx / rho, wy / rho, wz / rho
     else:
         ux, uy, uz = 0.0, 0.0, -1.0
-    fx, fy, fz = _push_out(C, r, d, ux, uy, uz, vx, vy, vz)
+    fx, fy, fz = _push_out(C, r, d, (ux, uy, uz), v)
     return fx, fy, fz, d
 
 
@@ -825,7 +833,7 @@ def _perp(ex, ey, ez):
 
 
 @njit(fastmath=_FAST, cache=_CACHE, **_RC)
-def _cylinder_contact(C, r, px, py, pz, vx, vy, vz):
+def _cylinder_contact(C, r, p, v):
     """Force (3) and signed penetration on the solid cylinder of row r (a pipe or a hull).
 
     With s the coordinate along the unit axis e from the middle point and rho the distance
@@ -834,6 +842,7 @@ def _cylinder_contact(C, r, px, py, pz, vx, vy, vz):
     nearer surface: d = min(d_r, d_c), normal radial or +-e. Outside, -d is the distance to the
     cylinder. On the axis itself (radial normal undefined) the radial push is along a fixed
     direction perpendicular to e."""
+    px, py, pz = p
     ax = px - C[r, C_PX]
     ay = py - C[r, C_PY]
     az = pz - C[r, C_PZ]
@@ -861,15 +870,15 @@ def _cylinder_contact(C, r, px, py, pz, vx, vy, vz):
         d = dc
         sg = 1.0 if s >= 0.0 else -1.0
         ux, uy, uz = sg * ex, sg * ey, sg * ez
-    fx, fy, fz = _push_out(C, r, d, ux, uy, uz, vx, vy, vz)
+    fx, fy, fz = _push_out(C, r, d, (ux, uy, uz), v)
     return fx, fy, fz, d
 
 
 @njit(fastmath=_FAST, cache=_CACHE, **_RC)
-def _friction(C, r, px, py, pz, vx, vy, vz, gx, gy, gz, update, store):
-    """Coulomb friction force (3) of row r on the point (p, v) pressed with the normal force
-    g = (gx, gy, gz) (zero: not touching): ``_bristle`` with the row's own state."""
-    return _bristle(C, r, r, (px, py, pz), (vx, vy, vz), (gx, gy, gz), update, store)
+def _friction(C, r, p, v, g, update, store):
+    """Coulomb friction force (3) of row r on the point p (velocity v) pressed with the normal
+    force g (zero: not touching; 3-tuples): ``_bristle`` with the row's own state."""
+    return _bristle(C, r, r, p, v, g, update, store)
 
 
 @njit(fastmath=_FAST, cache=_CACHE, inline="always", **_RC)
@@ -940,8 +949,8 @@ def _bristle(C, r, m, p, v, g, update, store):
 
 
 @njit(fastmath=_FAST, cache=_CACHE, **_RC)
-def _contacts(C, px, py, pz, vx, vy, vz, update, store):
-    """Total contact force (3) on the point (p, v) from every object of C (one row each, see
+def _contacts(C, p, v, update, store):
+    """Total contact force (3) on the point p (velocity v; 3-tuples) from every object of C (one row each, see
     ``C_TYPE``) and the deepest signed penetration (-inf without an object). Compliant; each
     object's normal force is along its surface normal and never pulls; an object with friction
     (C_MUS > 0) adds its tangential force (``_friction``: ``update``, ``store`` as there)."""
@@ -952,15 +961,15 @@ def _contacts(C, px, py, pz, vx, vy, vz, update, store):
     for r in range(C.shape[0]):
         t = C[r, C_TYPE]
         if t == CT_PLANE:
-            gx, gy, gz, d = _plane_contact(C, r, px, py, pz, vx, vy, vz)
+            gx, gy, gz, d = _plane_contact(C, r, p, v)
         elif t == CT_SPHERE:
-            gx, gy, gz, d = _sphere_contact(C, r, px, py, pz, vx, vy, vz)
+            gx, gy, gz, d = _sphere_contact(C, r, p, v)
         elif t == CT_CYLINDER:
-            gx, gy, gz, d = _cylinder_contact(C, r, px, py, pz, vx, vy, vz)
+            gx, gy, gz, d = _cylinder_contact(C, r, p, v)
         else:
             continue
         if C[r, C_MUS] > 0.0:
-            hx, hy, hz = _friction(C, r, px, py, pz, vx, vy, vz, gx, gy, gz, update, store)
+            hx, hy, hz = _friction(C, r, p, v, (gx, gy, gz), update, store)
             gx += hx
             gy += hy
             gz += hz
@@ -1351,7 +1360,7 @@ def _body_contacts(P, W, C, update, gen):
             vw = _point_velocity(W, b, Rb, r)
             gx, gy, gz = 0.0, 0.0, 0.0
             if d > 0.0:
-                gx, gy, gz = _push_out(C, o, d, u[0], u[1], u[2], vw[0], vw[1], vw[2])
+                gx, gy, gz = _push_out(C, o, d, u, vw)
             hx, hy, hz = 0.0, 0.0, 0.0
             if C[o, C_MUS] > 0.0:
                 # the bristle holds a material point of the body (C_NX..C_NZ, body frame), set where the
@@ -1448,7 +1457,7 @@ def rnea(P, W, q, v, a, fext_ee, tau):
     nj = P.joint_friction.shape[0]
     sc = P.scalars
     cx, cy, cz = sc[S_CX], sc[S_CY], sc[S_CZ]
-    cur, added, rest_on, damp, lift_on = _flags(sc)
+    fl = _flags(sc)
     sea = has_sea(P)
     for i in range(nb):
         if i == 0:
@@ -1471,10 +1480,10 @@ def rnea(P, W, q, v, a, fext_ee, tau):
         if sea:
             ux, uy, uz, ax, ay, az = _sea_flow(P, W, W.pw[i, 0], W.pw[i, 1], W.pw[i, 2])
             cb = _mulT3(Rwi, ux, uy, uz)
-            fi = _body_bias_sea(P, i, V, cb, _mulT3(Rwi, ax, ay, az), z, added, rest_on, damp, lift_on)
+            fi = _body_bias_sea(P, i, V, cb, _mulT3(Rwi, ax, ay, az), z, fl)
         else:
             cb = _mulT3(Rwi, cx, cy, cz)
-            fi = _body_bias(P, i, V, cb, z, cur, added, rest_on, damp, lift_on)
+            fi = _body_bias(P, i, V, cb, z, fl)
         _set6(fb, i, _add6(_sym_mv(P.IM6, i, Ac), fi))
     if fext_ee[0] != 0.0 or fext_ee[1] != 0.0 or fext_ee[2] != 0.0:
         _apply_ee_force(P, W, fext_ee[0], fext_ee[1], fext_ee[2])
@@ -1675,7 +1684,7 @@ def contact_force(C, p_ee, v_ee, f_out):
     on = p_ee.shape[0] > 0  # True, but not a literal (see _aba's note on call sites)
     # the friction state brought to this point but not stored: the force the next RK4 step
     # starts with (rk4_steps stores it at that step's first stage)
-    fx, fy, fz, d = _contacts(C, p_ee[0], p_ee[1], p_ee[2], v_ee[0], v_ee[1], v_ee[2], on, not on)
+    fx, fy, fz, d = _contacts(C, (p_ee[0], p_ee[1], p_ee[2]), (v_ee[0], v_ee[1], v_ee[2]), on, not on)
     f_out[0] = fx
     f_out[1] = fy
     f_out[2] = fz
@@ -1727,21 +1736,34 @@ def _ee_contact(P, W, C, f_contact, update):
     """Contact force (world frame) of the objects of C on the end-effector point, into
     ``f_contact`` and returned; needs W's world poses and body velocities. ``update``: the
     friction state is brought to this point and stored first (``_friction``)."""
-    ex, ey, ez = _ee_point(P, W)
-    ux, uy, uz = _ee_velocity(P, W)
-    gx, gy, gz, d = _contacts(C, ex, ey, ez, ux, uy, uz, update, update)
+    gx, gy, gz, d = _contacts(C, _ee_point(P, W), _ee_velocity(P, W), update, update)
     f_contact[0] = gx
     f_contact[1] = gy
     f_contact[2] = gz
     return gx, gy, gz
 
 
+class ContactIO(NamedTuple):
+    """The end-effector's load in ``_aba`` (and ``_fd_mimic``): a given force plus, with
+    ``contact``, the contact force of the objects of ``C``."""
+
+    fx: float  # given force at the end-effector point, world frame, N
+    fy: float
+    fz: float
+    C: np.ndarray  # contact array (n, C_N), ``_contacts``; unread without ``contact``
+    contact: bool  # run-time booleans, never constants (``_aba``'s note on call sites)
+    update: bool  # the friction state brought to this state and stored first (``_friction``)
+    f_contact: np.ndarray  # (3,) out: the contact force on the end-effector point
+
+
 @njit(fastmath=_FAST, cache=_CACHE, **_RC)
-def _fd_mimic(P, W, q, v, tau, fx, fy, fz, C, contact, update, f_contact, prescribed, qdd_p, dv):
+def _fd_mimic(P, W, state, tau, io, prescribed, qdd_p, dv):
     """``_aba``'s forward dynamics for a model with mimic joints (the same arguments and
     results): M_r dv = tau - b_r + J_r^T f with M_r = G^T M G (``crba``), b_r = G^T b
     (``rnea``), solved by Cholesky; ``prescribed``: the joints' accelerations are given and
     only the vehicle's 6 x 6 block is solved. Leaves W's kinematics (all of it) valid."""
+    q, v = state
+    fx, fy, fz, C, contact, update, f_contact = io
     nv = v.shape[0]
     a, b, rhs, fe = W.fd[0], W.fd[1], W.fd[2], W.fe
     kinematics(P, W, q)
@@ -1770,27 +1792,28 @@ def _fd_mimic(P, W, q, v, tau, fx, fy, fz, C, contact, update, f_contact, prescr
     return True
 
 
-def _mimic_forward(P, W, q, v, tau, fx, fy, fz, C, contact, update, f_contact, prescribed, qdd_p, dv):
+def _mimic_forward(P, W, state, tau, io, prescribed, qdd_p, dv):
     """``_fd_mimic`` for a model with mimic joints; compiled for one without, nothing (``_aba``
     never calls it then), so that its code is not compiled into theirs."""
-    return _fd_mimic(P, W, q, v, tau, fx, fy, fz, C, contact, update, f_contact, prescribed, qdd_p, dv)
+    return _fd_mimic(P, W, state, tau, io, prescribed, qdd_p, dv)
 
 
 @overload(_mimic_forward)
-def _mimic_forward_compiled(P, W, q, v, tau, fx, fy, fz, C, contact, update, f_contact, prescribed, qdd_p, dv):
+def _mimic_forward_compiled(P, W, state, tau, io, prescribed, qdd_p, dv):
     if _mimic_type(P):
-        return lambda P, W, q, v, tau, fx, fy, fz, C, contact, update, f_contact, prescribed, qdd_p, dv: _fd_mimic(
-            P, W, q, v, tau, fx, fy, fz, C, contact, update, f_contact, prescribed, qdd_p, dv
+        return lambda P, W, state, tau, io, prescribed, qdd_p, dv: _fd_mimic(
+            P, W, state, tau, io, prescribed, qdd_p, dv
         )
-    return lambda P, W, q, v, tau, fx, fy, fz, C, contact, update, f_contact, prescribed, qdd_p, dv: False
+    return lambda P, W, state, tau, io, prescribed, qdd_p, dv: False
 
 
 @njit(fastmath=_FAST, cache=_CACHE, **_RC)
-def _aba(P, W, q, v, tau, fx, fy, fz, C, contact, update, f_contact, prescribed, qdd_p, dv):
+def _aba(P, W, state, tau, io, prescribed, qdd_p, dv):
     """Forward dynamics by the articulated-body algorithm (Featherstone 2008, Table 7.1).
 
-    dv = M^{-1} (tau - b(q, v) + J^T f) with f = (fx, fy, fz) + the contact force of the
-    objects of ``C`` (``_contacts``) when ``contact`` (world frame, at the end-effector point; the contact force goes to
+    dv = M^{-1} (tau - b(q, v) + J^T f) at ``state = (q, v)``, with f = (fx, fy, fz) + the
+    contact force of the objects of ``C`` (``_contacts``) when ``contact`` (``io``,
+    :class:`ContactIO`; world frame, at the end-effector point; the contact force goes to
     ``f_contact``). The same M and b as ``crba`` and ``rnea``: the ABA eliminates the joints
     from the tip to the vehicle, which is a block LDL^T factorisation of M, so M is positive
     definite exactly when every joint pivot D_i and the vehicle's articulated inertia are.
@@ -1811,7 +1834,9 @@ def _aba(P, W, q, v, tau, fx, fy, fz, C, contact, update, f_contact, prescribed,
     one: it goes to ``_fd_mimic`` (CRBA, RNEA and a Cholesky factorisation of M_r).
     """
     if has_mimic(P):
-        return _mimic_forward(P, W, q, v, tau, fx, fy, fz, C, contact, update, f_contact, prescribed, qdd_p, dv)
+        return _mimic_forward(P, W, state, tau, io, prescribed, qdd_p, dv)
+    q, v = state
+    fx, fy, fz, C, contact, update, f_contact = io
     Rl, pl, Rw, pw, vb, ab, fb, Ic, L, zc, Ub, Du = (
         W.Rl,
         W.pl,
@@ -1830,7 +1855,7 @@ def _aba(P, W, q, v, tau, fx, fy, fz, C, contact, update, f_contact, prescribed,
     nb = parent.shape[0]
     sc = P.scalars
     cx, cy, cz = sc[S_CX], sc[S_CY], sc[S_CZ]
-    cur, added, rest_on, damp, lift_on = _flags(sc)
+    fl = _flags(sc)
     sea = has_sea(P)  # the water moves unevenly: its flow at every body's origin (_sea_flow)
     world = contact or fx != 0.0 or fy != 0.0 or fz != 0.0 or sea
     # ---- pass 1, root to tip: poses, velocities v_i, velocity-product accelerations
@@ -1882,9 +1907,9 @@ def _aba(P, W, q, v, tau, fx, fy, fz, C, contact, update, f_contact, prescribed,
             Rwi = _get3x3(Rw, i)
             ux, uy, uz, ax, ay, az = _sea_flow(P, W, pw[i, 0], pw[i, 1], pw[i, 2])
             cw = _mulT3(Rwi, ux, uy, uz)
-            _set6(fb, i, _body_bias_sea(P, i, V, cw, _mulT3(Rwi, ax, ay, az), z, added, rest_on, damp, lift_on))
+            _set6(fb, i, _body_bias_sea(P, i, V, cw, _mulT3(Rwi, ax, ay, az), z, fl))
         else:
-            _set6(fb, i, _body_bias(P, i, V, cb, z, cur, added, rest_on, damp, lift_on))
+            _set6(fb, i, _body_bias(P, i, V, cb, z, fl))
         _copy_inertia(P.IM6, Ic, i)
     # ---- end-effector force: contact (needs the end-effector state) plus the given force
     if world:
@@ -2006,7 +2031,9 @@ def forward_dynamics(P, W, q, v, tau, fext_ee, dv):
     """
     off = dv.shape[0] < 0  # False, but not a literal: see _aba's note on call sites
     # contact off: W.scr stands in for the (unread) 2-D contact array, so that _aba compiles once
-    return _aba(P, W, q, v, tau, fext_ee[0], fext_ee[1], fext_ee[2], W.scr, off, off, fext_ee, off, fext_ee, dv)
+    return _aba(
+        P, W, (q, v), tau, ContactIO(fext_ee[0], fext_ee[1], fext_ee[2], W.scr, off, off, fext_ee), off, fext_ee, dv
+    )
 
 
 @njit(fastmath=_FAST, cache=_CACHE, inline="always", **_RC)
@@ -2026,23 +2053,26 @@ def _config_rates(W, q, v, dq):
 
 
 @njit(fastmath=_FAST, cache=_CACHE, inline="always", **_RC)
-def plant_derivative(P, W, C, q, v, tau_cmd, dq, dv, f_contact):
+def plant_derivative(P, W, C, state, tau_cmd, rates, f_contact):
     """State derivative of the simulated plant: actuators, end stops, contact, dynamics.
 
-    ``dq`` is [p_W dot (3), quaternion dot (4), joint rates]. Returns False on a
+    ``state = (q, v)``; ``rates = (dq, dv)`` receive the derivative, ``dq`` [p_W dot (3),
+    quaternion dot (4), joint rates]. Returns False on a
     non-positive-definite mass matrix. Forward dynamics by ``_aba`` (see there for what it
     leaves in W). The contacts' friction state is read, not changed (``_stage_derivative``).
     """
-    return _stage_derivative(P, W, C, q, v, tau_cmd, dq, dv, f_contact, dv.shape[0] < 0)
+    return _stage_derivative(P, W, C, state, tau_cmd, rates, f_contact, rates[1].shape[0] < 0)
 
 
 @njit(fastmath=_FAST, cache=_CACHE, inline="always", **_RC)
-def _stage_derivative(P, W, C, q, v, tau_cmd, dq, dv, f_contact, update):
+def _stage_derivative(P, W, C, state, tau_cmd, rates, f_contact, update):
     """``plant_derivative``; ``update``: the contacts' friction state (anchor, mode) is brought
     to this state and stored first, as ``rk4_steps`` does at the first stage of every step.
     ``inline='always'``: ``rk4_steps`` calls it from one site; as a separate function it
     measured ~0.6 us slower per stage.
     """
+    q, v = state
+    dq, dv = rates
     tq = W.tq
     actuator_torque(P, v, tau_cmd, tq)
     joint_stop_torque(P, q, v, tq)
@@ -2051,7 +2081,7 @@ def _stage_derivative(P, W, C, q, v, tau_cmd, dq, dv, f_contact, update):
         f_contact[0] = 0.0
         f_contact[1] = 0.0
         f_contact[2] = 0.0
-    ok = _aba(P, W, q, v, tq, 0.0, 0.0, 0.0, C, contact, update, f_contact, dv.shape[0] < 0, tq, dv)
+    ok = _aba(P, W, state, tq, ContactIO(0.0, 0.0, 0.0, C, contact, update, f_contact), dv.shape[0] < 0, tq, dv)
     _config_rates(W, q, v, dq)
     return ok
 
@@ -2108,9 +2138,18 @@ def _renormalise_and_check(q, v, max_speed):
     return bad
 
 
+class RK4Step(NamedTuple):
+    """What ``rk4_steps`` integrates: ``nsteps`` RK4 steps of ``dt``, and the speed bound of its check."""
+
+    dt: float  # s
+    nsteps: int
+    max_speed: float  # any entry of v beyond it in magnitude: the state is rejected (m/s, rad/s)
+
+
 @njit(fastmath=_FAST, cache=_CACHE, nogil=True, **_RC)
-def rk4_steps(P, W, C, q, v, tau_cmd, dt, nsteps, f_contact_out, max_speed):
-    """Advance (q, v) in place by ``nsteps`` RK4 steps of ``dt`` with a constant command.
+def rk4_steps(P, W, C, state, tau_cmd, steps, f_contact_out):
+    """Advance ``state = (q, v)`` in place by ``steps.nsteps`` RK4 steps of ``steps.dt``
+    (:class:`RK4Step`) with a constant command.
 
     Releases the interpreter lock (``nogil``): it touches only the arrays it is given, so other
     Python threads (a user's, Dask's threaded scheduler) run meanwhile.
@@ -2127,6 +2166,8 @@ def rk4_steps(P, W, C, q, v, tau_cmd, dt, nsteps, f_contact_out, max_speed):
     the four stages; ``f_contact_out`` is the force the next step starts with. Zero the state
     columns (``reset_friction``) for a new run.
     """
+    q, v = state
+    dt, nsteps, max_speed = steps
     rkq, rkv, scr = W.rkq, W.rkv, W.scr
     nq = q.shape[0]
     nv = v.shape[0]
@@ -2152,7 +2193,7 @@ def rk4_steps(P, W, C, q, v, tau_cmd, dt, nsteps, f_contact_out, max_speed):
         for stage in range(4):
             if has_sea(P) or stage == 0:  # (the first stage's: whole-body contact's record)
                 scr[F_ROW, F_T] = t_step + (0.0 if stage == 0 else (h2 if stage < 3 else dt))
-            ok &= _stage_derivative(P, W, C, qs, vs, tau_cmd, dq, dvs, fc, stage == 0)
+            ok &= _stage_derivative(P, W, C, (qs, vs), tau_cmd, (dq, dvs), fc, stage == 0)
             w = 1.0 if (stage == 0 or stage == 3) else 2.0
             if stage == 0:
                 for k in range(nq):
@@ -2198,18 +2239,19 @@ def rk4_steps(P, W, C, q, v, tau_cmd, dt, nsteps, f_contact_out, max_speed):
 
 
 @njit(cache=_CACHE, parallel=True, nogil=True)
-def rk4_batch(P, Ws, C, q, v, tau_cmd, dt, nsteps, f_contact_out, max_speed, rc_out):
+def rk4_batch(P, Ws, C, state, tau_cmd, steps, f_contact_out, rc_out):
     """``rk4_steps`` on N environments of one model in one call, in parallel (``prange``, the
     interpreter lock released).
 
     Environment i has its own workspace ``Ws[i]`` (a typed list of Workspaces), contact array
-    ``C[i]`` (N, rows, C_N; empty rows are no object), state ``q[i]``, ``v[i]`` (advanced in
-    place), held command ``tau_cmd[i]``; ``f_contact_out[i]`` receives its contact force (zero
+    ``C[i]`` (N, rows, C_N; empty rows are no object), state ``q[i]``, ``v[i]`` of ``state = (q,
+    v)`` (advanced in place), held command ``tau_cmd[i]``, ``steps`` (:class:`RK4Step`) shared; ``f_contact_out[i]`` receives its contact force (zero
     if it failed) and ``rc_out[i]`` the return code of ``rk4_steps``. Each environment runs the
     very ``rk4_steps`` a single simulation runs, so row i equals ``Simulator.step`` bit for bit.
     Kept in this module: numba's cache would run a stale ``rk4_steps`` from another module's
     kernel after this file changes.
     """
+    q, v = state
     n = q.shape[0]
     for k in prange(n):
         i = np.int64(k)  # prange's index is unsigned; the typed list takes a signed one
@@ -2217,7 +2259,7 @@ def rk4_batch(P, Ws, C, q, v, tau_cmd, dt, nsteps, f_contact_out, max_speed, rc_
         f[0] = 0.0
         f[1] = 0.0
         f[2] = 0.0
-        rc_out[i] = rk4_steps(P, Ws[i], C[i], q[i], v[i], tau_cmd[i], dt, nsteps, f, max_speed)
+        rc_out[i] = rk4_steps(P, Ws[i], C[i], (q[i], v[i]), tau_cmd[i], steps, f)
 
 
 class PrescribedJoints(NamedTuple):
@@ -2279,9 +2321,9 @@ def rk4_prescribed(P, W, state, joints, out, tether, dt, max_speed):
             for j in range(nj):
                 qs[7 + j] = qj[g, j]
                 vs[6 + j] = qdj[g, j]
-            ok &= _aba(
-                P, W, qs, vs, tau0, 0.0, 0.0, 0.0, scr, nsteps < 0, nsteps < 0, scr[1], nsteps >= 0, qddj[g], dvs
-            )
+            off = nsteps < 0  # False, but not a literal (``_aba``'s note on call sites)
+            io = ContactIO(0.0, 0.0, 0.0, scr, off, off, scr[1])
+            ok &= _aba(P, W, (qs, vs), tau0, io, nsteps >= 0, qddj[g], dvs)
             _config_rates(W, qs, vs, dq)
             w = 1.0 if (stage == 0 or stage == 3) else 2.0
             for k in range(7):

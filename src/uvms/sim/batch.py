@@ -139,19 +139,16 @@ class BatchPhysics:
         tau = np.ascontiguousarray(tau, dtype=np.float64)
         if tau.shape != (self.num_envs, m.nv):
             raise ValueError(f"tau: expected an array of shape {(self.num_envs, m.nv)}, got shape {tau.shape}")
+        steps = K.RK4Step(self.dt, self.substeps, self.max_speed)
         if self.num_envs == 1:  # no threads to start and join for one environment: rk4_batch's row 0 itself
             self._f[0] = 0.0
-            self._rc[0] = K.rk4_steps(
-                self._P, self._ws[0], self._C[0], q[0], v[0], tau[0], self.dt, self.substeps, self._f[0], self.max_speed
-            )
+            self._rc[0] = K.rk4_steps(self._P, self._ws[0], self._C[0], (q[0], v[0]), tau[0], steps, self._f[0])
         else:
             # environments handed out one at a time (dynamic scheduling) rather than in one block per
             # thread: on a shared machine a thread that loses its core would hold up a whole block
             chunk = numba.set_parallel_chunksize(1)
             try:
-                K.rk4_batch(
-                    self._P, self._W, self._C, q, v, tau, self.dt, self.substeps, self._f, self.max_speed, self._rc
-                )
+                K.rk4_batch(self._P, self._W, self._C, (q, v), tau, steps, self._f, self._rc)
             finally:
                 numba.set_parallel_chunksize(chunk)
         return self._f.copy(), self._rc.copy()

@@ -347,7 +347,8 @@ class Simulator:
         flow[K.F_T0] = t
         if self._gm is not None:
             flow[K.F_GX : K.F_GZ + 1] = self._gm.value(int(round(t * self.control_rate)), 1.0 / self.control_rate)
-        args = (data.P, data.W, self._C, q, v, f64(tau), float(self.dt), self.substeps, f_W, float(self.max_speed))
+        steps = K.RK4Step(float(self.dt), self.substeps, float(self.max_speed))
+        args = (data.P, data.W, self._C, (q, v), f64(tau), steps, f_W)
         if self._rk4 is None:
             self._rk4 = bind(K.rk4_steps, *args)
         # q and v are advanced in place: the bound kernel only for float64 C arrays (else numba's dispatcher)
