@@ -82,11 +82,14 @@ nav:
       - "Speed: measurements": design/2026-12-25-speed.md
       - "A tether on the pool rig": design/2026-12-25-tether.md
       - "Contact-aided navigation: measurements": design/2026-12-25-contact-navigation.md
+      - "Whole-body contact: measurements": design/2026-12-25-whole-body-contact.md
+      - "The sensing study at sea: measurements": design/2026-12-25-sensing-at-sea.md
   - Results:
       - The reproduction: results/report.md
       - Table 1: results/table1.md
       - Under real sensing: results/sensing/sensing.md
       - Sensing tables: results/sensing/tables.md
+      - Sensing tables at sea: results/sensing/sea_tables.md
       - Benchmark: results/benchmark/results.md
       - Replay: results/validation/replay/report.md
       - Replay (published parameters): results/validation/replay-published/report.md
