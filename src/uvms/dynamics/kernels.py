@@ -519,6 +519,24 @@ def _has_sea_compiled(P):
     return lambda P: flag
 
 
+def _bodies_type(P) -> bool:
+    """Whether the numba type of a kernel model ``P`` is that of a step with whole-body contact
+    (``uvms.dynamics.params.BodyKernelModel`` and its kin, marked ``HAS_BODIES``)."""
+    return bool(getattr(getattr(P, "instance_class", None), "HAS_BODIES", False))
+
+
+def has_bodies(P) -> bool:
+    """Whether every link's collision shapes touch the objects (``uvms.dynamics.params.with_bodies``);
+    compiled, a constant of ``P``'s type, as ``has_sea``."""
+    return bool(getattr(type(P), "HAS_BODIES", False))
+
+
+@overload(has_bodies, inline="always")
+def _has_bodies_compiled(P):
+    flag = _bodies_type(P)
+    return lambda P: flag
+
+
 @njit(fastmath=_FAST, cache=_CACHE, inline="always", **_RC)
 def _joint_q(P, q, i):
     """Joint coordinate of body i: q[6 + i], or for a mimic follower m q_leader + offset."""
@@ -758,6 +776,32 @@ def _body_bias_sea(P, i, V, cb, afb, z, flags):
             f[5] - (bx * gy - by * gx),
         )
     return f
+
+
+def _bias_in_water(P, W, i, V, cb, z, fl):
+    """Body i's bias force in the model's water (``_body_bias``): ``cb`` the still current in the
+    body frame. In water that moves unevenly (a sea model's type, ``has_sea``) the water's
+    velocity and acceleration at the body's origin instead (``_sea_flow``, at W's world pose of
+    body i; ``_body_bias_sea``). Compiled, only the path of ``P``'s type: still water compiles
+    none of the sea's code."""
+    if has_sea(P):
+        Rwi = W.Rw[i].ravel()
+        ux, uy, uz, ax, ay, az = _sea_flow(P, W, W.pw[i, 0], W.pw[i, 1], W.pw[i, 2])
+        return _body_bias_sea(P, i, V, _mulT3(Rwi, ux, uy, uz), _mulT3(Rwi, ax, ay, az), z, fl)
+    return _body_bias(P, i, V, cb, z, fl)
+
+
+@overload(_bias_in_water, inline="always")
+def _bias_in_water_compiled(P, W, i, V, cb, z, fl):
+    if _sea_type(P):
+
+        def moving(P, W, i, V, cb, z, fl):
+            Rwi = _get3x3(W.Rw, i)
+            ux, uy, uz, ax, ay, az = _sea_flow(P, W, W.pw[i, 0], W.pw[i, 1], W.pw[i, 2])
+            return _body_bias_sea(P, i, V, _mulT3(Rwi, ux, uy, uz), _mulT3(Rwi, ax, ay, az), z, fl)
+
+        return moving
+    return lambda P, W, i, V, cb, z, fl: _body_bias(P, i, V, cb, z, fl)
 
 
 @njit(fastmath=_FAST, cache=_CACHE, inline="always", **_RC)
@@ -1051,6 +1095,21 @@ CT_PAIR = 4
 C_PEAK, C_T1, C_HIT = C_PX, C_PY, C_PZ
 _BISECT = 60  # bisections of a segment: 2^-60 = 1e-18 of its length, below round-off
 _TIE = 1e-9  # a face or an edge square to a plane's normal within this cosine: its middle (``_support``)
+
+
+def _whole_body(P, W, C, update, gen):
+    """``_body_contacts`` in a step with whole-body contact (a kernel model of a ``has_bodies``
+    type, ``uvms.dynamics.params.with_bodies``); compiled for any other type, nothing, so that
+    the collision shapes' code is not compiled into its step."""
+    if has_bodies(P):
+        _body_contacts(P, W, C, update, gen)
+
+
+@overload(_whole_body, inline="always")
+def _whole_body_compiled(P, W, C, update, gen):
+    if _bodies_type(P):
+        return lambda P, W, C, update, gen: _body_contacts(P, W, C, update, gen)
+    return lambda P, W, C, update, gen: None
 
 
 @njit(fastmath=_FAST, cache=_CACHE, inline="always", **_RC)
@@ -1458,7 +1517,6 @@ def rnea(P, W, q, v, a, fext_ee, tau):
     sc = P.scalars
     cx, cy, cz = sc[S_CX], sc[S_CY], sc[S_CZ]
     fl = _flags(sc)
-    sea = has_sea(P)
     for i in range(nb):
         if i == 0:
             V = (v[0], v[1], v[2], v[3], v[4], v[5])
@@ -1477,13 +1535,7 @@ def rnea(P, W, q, v, a, fext_ee, tau):
         _set6(ab, i, Ac)
         Rwi = _get3x3(Rw, i)
         z = (Rwi[6], Rwi[7], Rwi[8])  # world z in the body frame: third row of R_WB
-        if sea:
-            ux, uy, uz, ax, ay, az = _sea_flow(P, W, W.pw[i, 0], W.pw[i, 1], W.pw[i, 2])
-            cb = _mulT3(Rwi, ux, uy, uz)
-            fi = _body_bias_sea(P, i, V, cb, _mulT3(Rwi, ax, ay, az), z, fl)
-        else:
-            cb = _mulT3(Rwi, cx, cy, cz)
-            fi = _body_bias(P, i, V, cb, z, fl)
+        fi = _bias_in_water(P, W, i, V, _mulT3(Rwi, cx, cy, cz), z, fl)
         _set6(fb, i, _add6(_sym_mv(P.IM6, i, Ac), fi))
     if fext_ee[0] != 0.0 or fext_ee[1] != 0.0 or fext_ee[2] != 0.0:
         _apply_ee_force(P, W, fext_ee[0], fext_ee[1], fext_ee[2])
@@ -1784,7 +1836,7 @@ def _fd_mimic(P, W, state, tau, io, prescribed, qdd_p, dv):
     for k in range(n):
         rhs[k] = tau[k] - b[k]
     if contact:  # every link's collision shapes: J^T f into the right-hand side
-        _body_contacts(P, W, C, update, rhs)
+        _whole_body(P, W, C, update, rhs)
     if not _cholesky_n(W.M, W.L, rhs, dv, n):
         return False
     for k in range(n, nv):
@@ -1903,13 +1955,7 @@ def _aba(P, W, state, tau, io, prescribed, qdd_p, dv):
         zc[i, 5] = cb[2]
         _set6(vb, i, V)
         _set6(ab, i, c)
-        if sea:
-            Rwi = _get3x3(Rw, i)
-            ux, uy, uz, ax, ay, az = _sea_flow(P, W, pw[i, 0], pw[i, 1], pw[i, 2])
-            cw = _mulT3(Rwi, ux, uy, uz)
-            _set6(fb, i, _body_bias_sea(P, i, V, cw, _mulT3(Rwi, ax, ay, az), z, fl))
-        else:
-            _set6(fb, i, _body_bias(P, i, V, cb, z, fl))
+        _set6(fb, i, _bias_in_water(P, W, i, V, cb, z, fl))
         _copy_inertia(P.IM6, Ic, i)
     # ---- end-effector force: contact (needs the end-effector state) plus the given force
     if world:
@@ -1921,7 +1967,7 @@ def _aba(P, W, state, tau, io, prescribed, qdd_p, dv):
         if fx != 0.0 or fy != 0.0 or fz != 0.0:
             _apply_ee_force(P, W, fx, fy, fz)
         if contact:  # every link's collision shapes (a contact array with pair rows)
-            _body_contacts(P, W, C, update, dv)
+            _whole_body(P, W, C, update, dv)
     # ---- pass 2, tip to root: articulated inertias IA_i (Ic) and bias forces pA_i (fb)
     jf = sc[S_JFRIC] > 0.5
     for i in range(nb - 1, 0, -1):

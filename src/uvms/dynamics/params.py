@@ -82,6 +82,66 @@ class SeaMimicKernelModel(MimicKernelModel):
     HAS_SEA = True
 
 
+class BodyKernelModel(KernelModel):
+    """The :class:`KernelModel` a simulator with whole-body contact steps with
+    (``Simulator.whole_body``, :func:`with_bodies`): its own class, as :class:`SeaKernelModel`, so
+    that the plant's step of every other run compiles none of the collision shapes' code
+    (``kernels.has_bodies``)."""
+
+    __slots__ = ()
+    HAS_BODIES = True
+
+
+class BodyMimicKernelModel(MimicKernelModel):
+    """:class:`BodyKernelModel` for a model with mimic joints."""
+
+    __slots__ = ()
+    HAS_BODIES = True
+
+
+class BodySeaKernelModel(SeaKernelModel):
+    """:class:`BodyKernelModel` in water that moves unevenly."""
+
+    __slots__ = ()
+    HAS_BODIES = True
+
+
+class BodySeaMimicKernelModel(SeaMimicKernelModel):
+    """:class:`BodyKernelModel` in water that moves unevenly, for a model with mimic joints."""
+
+    __slots__ = ()
+    HAS_BODIES = True
+
+
+# (mimic joints, moving water, whole-body contact) -> the kernel model's class
+_CLASSES = {
+    (False, False, False): KernelModel,
+    (True, False, False): MimicKernelModel,
+    (False, True, False): SeaKernelModel,
+    (True, True, False): SeaMimicKernelModel,
+    (False, False, True): BodyKernelModel,
+    (True, False, True): BodyMimicKernelModel,
+    (False, True, True): BodySeaKernelModel,
+    (True, True, True): BodySeaMimicKernelModel,
+}
+
+
+def kernel_class(mimic: bool, sea: bool, bodies: bool = False) -> type:
+    """The class of a kernel model with mimic joints or not, in water that moves unevenly or not,
+    stepped with whole-body contact or not: each its own numba type, so that a kernel compiles
+    only the paths its type needs."""
+    return _CLASSES[(bool(mimic), bool(sea), bool(bodies))]
+
+
+def with_bodies(P: KernelModel) -> KernelModel:
+    """``P`` (the same arrays, not copied) as the kernel model of a step with whole-body contact:
+    the collision shapes' code compiles into that step (``kernels.has_bodies``)."""
+    cls = type(P)
+    if getattr(cls, "HAS_BODIES", False):
+        return P
+    return kernel_class(getattr(cls, "HAS_MIMIC", False), getattr(cls, "HAS_SEA", False), True)(*P)
+
+
 class Workspace(NamedTuple):
     """Scratch space of the kernels. ``Rw``, ``pw`` (world poses) and ``M`` are read outside them."""
 
@@ -200,11 +260,7 @@ def kernel_model(model, governor_gain: np.ndarray | None = None) -> KernelModel:
     eb = np.asarray(model.element_body, dtype=np.int64)
     start = np.searchsorted(eb, np.arange(nb + 1)).astype(np.int64)
     flow = bool(sc[K.S_FLOW])
-    cls = (
-        (SeaMimicKernelModel if flow else MimicKernelModel)
-        if model.mimics
-        else (SeaKernelModel if flow else KernelModel)
-    )
+    cls = kernel_class(bool(model.mimics), flow)
     P = cls(
         parent=c_array(model.parent, np.int64),
         coord=c_array(np.where(np.arange(nb) > 0, 6 + np.asarray(model.body_coord), 0), np.int64),

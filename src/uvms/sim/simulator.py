@@ -27,6 +27,7 @@ import numpy as np
 
 from uvms.dynamics import kernels as K
 from uvms.dynamics.fastcall import Entry, bind, f64, is_f64
+from uvms.dynamics.params import with_bodies
 from uvms.errors import ConfigError, SimulationError, plain
 from uvms.rotations import cross3
 from uvms.sim.contact import PlaneContact, contact_array  # noqa: F401 (PlaneContact: its former home)
@@ -287,6 +288,8 @@ class Simulator:
         ns = len(getattr(self.model, "collision", ())) if self.whole_body else 0
         # (objects, K.C_N), one row per object; with whole-body contact, a pair row per shape and object
         self._C = contact_array(self.contact, shapes=ns)
+        # with pair rows, the step's kernel model is of its own type, whose step compiles the shapes' code
+        self._bodies = K.pair_layout(self._C, ns)[1]
         # the physics kernel of every period, bound to its argument types at the first call
         # (uvms.dynamics.fastcall), and the end-effector frame's indices
         self._rk4 = None
@@ -348,7 +351,8 @@ class Simulator:
         if self._gm is not None:
             flow[K.F_GX : K.F_GZ + 1] = self._gm.value(int(round(t * self.control_rate)), 1.0 / self.control_rate)
         steps = K.RK4Step(float(self.dt), self.substeps, float(self.max_speed))
-        args = (data.P, data.W, self._C, (q, v), f64(tau), steps, f_W)
+        P = with_bodies(data.P) if self._bodies else data.P
+        args = (P, data.W, self._C, (q, v), f64(tau), steps, f_W)
         if self._rk4 is None:
             self._rk4 = bind(K.rk4_steps, *args)
         # q and v are advanced in place: the bound kernel only for float64 C arrays (else numba's dispatcher)
