@@ -159,7 +159,7 @@ def test_the_warm_up_a_command_left_running_is_waited_for_or_ended(monkeypatch, 
 
     procs = []
 
-    def start(strategy, names):
+    def start(code):
         p = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(3)"])
         procs.append(p)
         return p

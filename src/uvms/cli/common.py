@@ -295,10 +295,13 @@ def compile_notice(
     When kernels are cold (:func:`cold_kernels`), the compilation is done here, on every core:
     the control kernels of each of ``strategies`` (default: none; with ``warm``: both) in
     processes of their own (:func:`uvms.control.kernels.warm`, by argument types alone, in the
-    stages of ``WARM_STAGES``), the dynamics kernels in this one (:func:`warm_dynamics`)
-    meanwhile; then this waits for them. With ``warm`` the dynamics kernels are compiled even with no strategy, so that the
-    worker processes of a sweep load the cache instead of each compiling the same kernels.
-    With ``wait_for`` (the strategies the command runs: ``uvms run``), this waits only for
+    stages of ``WARM_STAGES``); the dynamics kernels the controllers' estimates and the public
+    functions call in one more (:func:`warm_dynamics`, part ``"api"``); the plant's step in this
+    one (part ``"step"``) meanwhile; then this waits for them. With ``warm`` the dynamics kernels
+    are compiled even with no strategy, so that the worker processes of a sweep load the cache
+    instead of each compiling the same kernels. ``uvms run`` names only the strategy it runs: the
+    other's kernels compile at its first run.
+    With ``wait_for`` (a subset of ``strategies``), this waits only for
     those; the others' compilation goes on while the command runs, and :func:`finish_warm_up`
     (called by :func:`uvms.cli.main` when the command ends) waits for it, or ends it at once if
     the command failed or was interrupted. Returns whether a kernel was cold."""
@@ -312,17 +315,27 @@ def compile_notice(
     if not cold:
         return False
     control_cold = any(n.startswith("uvms.control.kernels.") for n in cold)
+    dynamics_cold = any(n.startswith("uvms.dynamics.kernels.") for n in cold)
     stop = threading.Event()
     stagers = [_warm_stages(s, stop) for s in strategies] if control_cold else []
-    if stagers:
+    api = None
+    if stagers or ((warm or stagers) and dynamics_cold):
         _ANNOUNCER[0].say()
     try:
+        if (warm or stagers) and dynamics_cold:
+            _load_default_model().kernel  # the kinematics and the mass matrix, which every part calls: once, first
+            api = _warm_thread(((_DYNAMICS_API,),), stop, "uvms-warm-dynamics")
         if warm or stagers:
-            warm_dynamics()
+            warm_dynamics("step" if api is not None else "all")
+            if api is not None:
+                api.join()
+                warm_dynamics("api")  # loads what the process compiled (or compiles what it could not)
     except BaseException:  # Ctrl-C or a failure here: the warm-up processes stop too, at once
         stop.set()
         raise
     finally:
+        if api is not None:
+            api.join()
         for strategy, t in zip(strategies, stagers):
             if stop.is_set() or wait_for is None or strategy in wait_for:
                 t.join()
@@ -365,12 +378,21 @@ def _warm_stages(strategy: str, stop):
     stages = WARM_STAGES[strategy]
     if (os.cpu_count() or 1) < 4:
         stages = ((WARM_ORDER_FEW_CORES[strategy],),)
+    return _warm_thread(
+        tuple(tuple(_control_code(strategy, group) for group in stage) for stage in stages), stop, f"uvms-warm-{strategy}"
+    )
+
+
+def _warm_thread(stages, stop, name: str):
+    """A thread that runs ``stages`` (each a tuple of Python sources): each stage's sources in
+    processes of their own at once (:func:`_start_warm`), then the next stage; ``stop`` as in
+    :func:`_warm_stages`."""
 
     def run():
         for stage in stages:
             if stop.is_set():
                 return
-            procs = [p for p in (_start_warm(strategy, group) for group in stage) if p is not None]
+            procs = [p for p in (_start_warm(code) for code in stage) if p is not None]
             while any(p.poll() is None for p in procs):
                 if stop.wait(0.05):
                     for p in procs:
@@ -380,30 +402,33 @@ def _warm_stages(strategy: str, stop):
                         p.wait()
                     return
 
-    t = threading.Thread(target=run, name=f"uvms-warm-{strategy}", daemon=True)
+    t = threading.Thread(target=run, name=name, daemon=True)
     t.start()
     return t
 
 
-WARM_NICENESS = 10  # how much lower the strategies' warm-up processes run than the command (_start_warm)
+def _control_code(strategy: str, names) -> str:
+    """The source a warm-up process runs to compile ``strategy``'s control kernels ``names``."""
+    return f"from uvms.control.kernels import warm; warm({strategy!r}, {list(names)!r})"
 
 
-def _start_warm(strategy: str, names):
-    """A process compiling ``strategy``'s control kernels ``names`` into numba's cache (None if it
-    cannot start: the kernels then compile where they are first called, as without it).
+# the source of the warm-up process that compiles the dynamics kernels besides the plant's step
+_DYNAMICS_API = "from uvms.cli.common import warm_dynamics; warm_dynamics('api')"
 
-    It runs at a lower priority (``nice`` + WARM_NICENESS): the dynamics kernels compile in this
-    process, in one piece of ~18 s of CPU, the longest of the warm-up; when the processes are more
-    than the cores, the scheduler then gives that piece a core of its own and the strategies'
-    processes share the other, instead of all three sharing both (which, by the pieces' CPU times,
-    leaves the dynamics compiling alone for its last third: ~29 s of wall time on a quiet 2-core
-    machine where sharing the cores evenly would take ~25)."""
+WARM_NICENESS = 0  # how much lower the warm-up processes run than the command (_start_warm)
+
+
+def _start_warm(code: str):
+    """A process running ``code`` (compiling kernels into numba's cache; None if it cannot start:
+    the kernels then compile where they are first called, as without it).
+
+    It runs at the command's priority (``nice`` + WARM_NICENESS, 0): the pieces are the plant's
+    step in the command's process, the dynamics the estimates and the public functions call in a
+    process, and each strategy's control kernels in another, of 15-25 s of CPU each on a 2-core
+    machine; sharing the cores evenly ends them together."""
     import subprocess
 
-    code = (
-        f"import os\ntry:\n    os.nice({WARM_NICENESS})\nexcept (AttributeError, OSError):\n    pass\n"
-        f"from uvms.control.kernels import warm; warm({strategy!r}, {list(names)!r})"
-    )
+    code = f"import os\ntry:\n    os.nice({WARM_NICENESS})\nexcept (AttributeError, OSError):\n    pass\n{code}"
     try:
         return subprocess.Popen(
             [sys.executable, "-c", code], stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
@@ -412,28 +437,50 @@ def _start_warm(strategy: str, names):
         return None
 
 
-def warm_dynamics() -> None:
-    """Compile (or load) the dynamics kernels every command calls: a 0.2 s simulation with a
-    contact plane, the estimate's task state, the public dynamics functions. Their types are
-    the same for every model without mimic joints (uvms.dynamics.params), so one built-in model
-    compiles them all; the first model with mimic joints compiles its own (``kernels.has_mimic``)."""
+def warm_dynamics(part: str = "all") -> None:
+    """Compile (or load) the dynamics kernels every command calls. Their types are the same for
+    every model without mimic joints (uvms.dynamics.params), so one built-in model compiles them
+    all; the first model with mimic joints compiles its own (``kernels.has_mimic``). ``part``:
+
+    - ``"step"``: the plant's step, a 0.2 s simulation with a contact plane (the loop of
+      ``uvms run``), with the kinematics, the mass matrix and the contact force it calls, and the
+      public forward dynamics (the step's ABA);
+    - ``"api"``: the estimate's task state and the public dynamics functions, on a kernel model
+      whose governor gain is not computed (its values do not matter to the compilation, its
+      types do), so that a process compiling this part does not compile the step's kernels too;
+    - ``"all"``: both."""
     import numpy as np
 
     import uvms
     from uvms.control.estimate import ModelView
 
-    model = uvms.load_model(DEFAULT_MODEL)
+    if part not in ("all", "step", "api"):
+        raise ValueError(f"part: expected 'all', 'step' or 'api', got {part!r}")
+    model = _load_default_model()
     q = model.neutral()
-    sim = uvms.Simulator(model, contact=uvms.PlaneContact((2.0, 0.0, -2.0)))
-    uvms.Episode(sim, uvms.StartAt(q), uvms.ZeroController(model.nv)).run(0.2)  # the loop of uvms run
     v = np.zeros(model.nv)
+    if part in ("all", "step"):
+        sim = uvms.Simulator(model, contact=uvms.PlaneContact((2.0, 0.0, -2.0)))
+        uvms.Episode(sim, uvms.StartAt(q), uvms.ZeroController(model.nv)).run(0.2)  # the loop of uvms run
+        uvms.forward_dynamics(model, model.create_data(), q, v, v)  # (the step's ABA, compiled by now)
+    if part == "step":
+        return
+    if part == "api" and "kernel" not in vars(model):
+        from uvms.dynamics.params import kernel_model
+
+        model.__dict__["kernel"] = kernel_model(model, governor_gain=np.zeros(model.nj))  # (model.kernel's cache)
     ModelView(model).task_state(q, v)
     data = model.create_data()
-    uvms.forward_dynamics(model, data, q, v, v)
     uvms.inverse_dynamics(model, data, q, v, v)
     uvms.end_effector_jacobian(model, data, q)
     uvms.mass_matrix(model, data, q)  # each public function has its own compiled entry (kernels.api_*)
     uvms.end_effector_pose(model, data, q)
+
+
+def _load_default_model():
+    import uvms
+
+    return uvms.load_model(DEFAULT_MODEL)
 
 
 _ANNOUNCER = []

@@ -461,10 +461,9 @@ def _load_model_for(cfg):
 def _run_in(folder, args, cfg, spec, task_spec, compile_notice, where=None) -> int:
     import warnings
 
-    # says so; on every core; every kernel once (both strategies'), so that no later command
-    # compiles again; the run starts once its own strategy's kernels are done (the other's
-    # compile meanwhile, and the command waits for them at its end: uvms.cli.common.finish_warm_up)
-    compile_notice(warm=True, wait_for=() if args.controller else (cfg.strategy,))
+    # says so; on every core; the dynamics and the run's own strategy's kernels (the other
+    # strategy's compile at its first run, a user's controller needs none)
+    compile_notice(warm=True, strategies=() if args.controller or not cfg.strategy else (cfg.strategy,))
 
     from uvms import scenario as S
 

@@ -778,30 +778,26 @@ def _body_bias_sea(P, i, V, cb, afb, z, flags):
     return f
 
 
-def _bias_in_water(P, W, i, V, cb, z, fl):
-    """Body i's bias force in the model's water (``_body_bias``): ``cb`` the still current in the
-    body frame. In water that moves unevenly (a sea model's type, ``has_sea``) the water's
-    velocity and acceleration at the body's origin instead (``_sea_flow``, at W's world pose of
-    body i; ``_body_bias_sea``). Compiled, only the path of ``P``'s type: still water compiles
-    none of the sea's code."""
-    if has_sea(P):
-        Rwi = W.Rw[i].ravel()
-        ux, uy, uz, ax, ay, az = _sea_flow(P, W, W.pw[i, 0], W.pw[i, 1], W.pw[i, 2])
-        return _body_bias_sea(P, i, V, _mulT3(Rwi, ux, uy, uz), _mulT3(Rwi, ax, ay, az), z, fl)
-    return _body_bias(P, i, V, cb, z, fl)
+def _sea_bias(P, W, i, V, z, fl):
+    """Body i's bias force in water that moves unevenly (``_body_bias_sea``): the water's
+    velocity and acceleration at the body's origin (``_sea_flow``, at W's world pose of body i),
+    in the body frame. Compiled for a sea model's type (``has_sea``) only; for any other, a
+    function of zeros that is never called, so that still water compiles none of the sea's code
+    (a branch on ``has_sea`` is typed whichever way it goes)."""
+    return _sea_bias_moving(P, W, i, V, z, fl)
 
 
-@overload(_bias_in_water, inline="always")
-def _bias_in_water_compiled(P, W, i, V, cb, z, fl):
+def _sea_bias_moving(P, W, i, V, z, fl):
+    Rwi = _get3x3(W.Rw, i)
+    ux, uy, uz, ax, ay, az = _sea_flow(P, W, W.pw[i, 0], W.pw[i, 1], W.pw[i, 2])
+    return _body_bias_sea(P, i, V, _mulT3(Rwi, ux, uy, uz), _mulT3(Rwi, ax, ay, az), z, fl)
+
+
+@overload(_sea_bias)
+def _sea_bias_compiled(P, W, i, V, z, fl):
     if _sea_type(P):
-
-        def moving(P, W, i, V, cb, z, fl):
-            Rwi = _get3x3(W.Rw, i)
-            ux, uy, uz, ax, ay, az = _sea_flow(P, W, W.pw[i, 0], W.pw[i, 1], W.pw[i, 2])
-            return _body_bias_sea(P, i, V, _mulT3(Rwi, ux, uy, uz), _mulT3(Rwi, ax, ay, az), z, fl)
-
-        return moving
-    return lambda P, W, i, V, cb, z, fl: _body_bias(P, i, V, cb, z, fl)
+        return _sea_bias_moving
+    return lambda P, W, i, V, z, fl: (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
 
 @njit(fastmath=_FAST, cache=_CACHE, inline="always", **_RC)
@@ -1105,7 +1101,7 @@ def _whole_body(P, W, C, update, gen):
         _body_contacts(P, W, C, update, gen)
 
 
-@overload(_whole_body, inline="always")
+@overload(_whole_body)
 def _whole_body_compiled(P, W, C, update, gen):
     if _bodies_type(P):
         return lambda P, W, C, update, gen: _body_contacts(P, W, C, update, gen)
@@ -1517,6 +1513,7 @@ def rnea(P, W, q, v, a, fext_ee, tau):
     sc = P.scalars
     cx, cy, cz = sc[S_CX], sc[S_CY], sc[S_CZ]
     fl = _flags(sc)
+    sea = has_sea(P)  # (its code compiles only for a sea model's type: _sea_bias)
     for i in range(nb):
         if i == 0:
             V = (v[0], v[1], v[2], v[3], v[4], v[5])
@@ -1535,7 +1532,11 @@ def rnea(P, W, q, v, a, fext_ee, tau):
         _set6(ab, i, Ac)
         Rwi = _get3x3(Rw, i)
         z = (Rwi[6], Rwi[7], Rwi[8])  # world z in the body frame: third row of R_WB
-        fi = _bias_in_water(P, W, i, V, _mulT3(Rwi, cx, cy, cz), z, fl)
+        if sea:
+            fi = _sea_bias(P, W, i, V, z, fl)
+        else:
+            cb = _mulT3(Rwi, cx, cy, cz)
+            fi = _body_bias(P, i, V, cb, z, fl)
         _set6(fb, i, _add6(_sym_mv(P.IM6, i, Ac), fi))
     if fext_ee[0] != 0.0 or fext_ee[1] != 0.0 or fext_ee[2] != 0.0:
         _apply_ee_force(P, W, fext_ee[0], fext_ee[1], fext_ee[2])
@@ -1955,7 +1956,10 @@ def _aba(P, W, state, tau, io, prescribed, qdd_p, dv):
         zc[i, 5] = cb[2]
         _set6(vb, i, V)
         _set6(ab, i, c)
-        _set6(fb, i, _bias_in_water(P, W, i, V, cb, z, fl))
+        if sea:
+            _set6(fb, i, _sea_bias(P, W, i, V, z, fl))
+        else:
+            _set6(fb, i, _body_bias(P, i, V, cb, z, fl))
         _copy_inertia(P.IM6, Ic, i)
     # ---- end-effector force: contact (needs the end-effector state) plus the given force
     if world:
