@@ -471,7 +471,9 @@ def test_collisions_off_unquoted_in_yaml_means_off():
     from uvms.errors import ConfigError
     from uvms.scenario import parse_config
 
-    assert parse_config(yaml.safe_load("collisions: off")).collisions == "off"
-    assert parse_config(yaml.safe_load("collisions: fail")).collisions == "fail"
+    off, fail = parse_config(yaml.safe_load("collisions: off")), parse_config(yaml.safe_load("collisions: fail"))
+    assert off.collisions == "off" and not off.whole_body  # the end-effector point alone
+    assert fail.collisions == "fail" and fail.whole_body
+    assert parse_config({"collisions": "allow"}).whole_body
     with pytest.raises(ConfigError, match="collisions.*quote the word"):
         parse_config(yaml.safe_load("collisions: yes"))

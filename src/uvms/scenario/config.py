@@ -368,6 +368,12 @@ class ScenarioConfig(BaseModel):
         return Sea.jonswap(w.hs, w.tp, w.direction, gamma=w.gamma, seed=w.seed, components=w.components, **kw)
 
     @property
+    def whole_body(self) -> bool:
+        """Whole-body contact is on (``collisions`` is not ``'off'``): every link's collision
+        shapes touch the object."""
+        return self.collisions != "off"
+
+    @property
     def friction_pair(self) -> tuple[float, float]:
         """``friction`` as (mu_s, mu_k)."""
         f = self.friction

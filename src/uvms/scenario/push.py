@@ -78,7 +78,7 @@ class ReachAndPush(Task):
             navigation=sensing.navigation() if sensing is not None else None,
         )
         record = getattr(self, "_collisions", None)
-        if record is not None and self.config.collisions != "off":
+        if record is not None and self.config.whole_body:
             out["collisions"] = record()
         return out
 

@@ -165,7 +165,7 @@ def setup(cfg: ScenarioConfig | dict, task: Task | None = None) -> Setup:
             control_rate=cfg.control_rate,
             thrusters=ThrusterLag.of_model(plant, cfg.control_rate) if cfg.thruster_lag else None,
             sensing=_sensing(cfg, plant, est, task),
-            whole_body=cfg.collisions != "off",
+            whole_body=cfg.whole_body,
         )
     except ConfigError as exc:
         raise ConfigError(f"scenario: {exc}") from None
@@ -188,7 +188,7 @@ def strategy_controller(cfg: ScenarioConfig | dict, estimate: Model, plant: Mode
     period = 1.0 / cfg.control_rate
     _, working = postures(cfg, plant)
     if isinstance(working, str):  # "capacity"; with whole-body contact, every body's shapes kept clear
-        working = capacity_posture(est, task, body_shapes=cfg.collisions != "off")
+        working = capacity_posture(est, task, body_shapes=cfg.whole_body)
     try:
         if cfg.strategy == "coupled":
             ctrl: Controller = CoupledController(
