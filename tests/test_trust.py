@@ -519,6 +519,23 @@ def test_imports_point_one_way():
     assert up == [], up
 
 
+def test_the_packages_type_checking_names_are_its_lazy_names():
+    """``uvms``'s names for the type checker (its ``if TYPE_CHECKING:`` imports) are the names
+    ``__getattr__`` imports on first use, each from the same module, and each is the object it gives."""
+    import ast
+    import importlib
+
+    import uvms
+
+    tree = ast.parse((Path(uvms.__file__)).read_text())
+    block = next(n for n in tree.body if isinstance(n, ast.If) and getattr(n.test, "id", "") == "TYPE_CHECKING")
+    checked = {a.name: n.module for n in block.body if isinstance(n, ast.ImportFrom) for a in n.names}
+    assert checked == uvms._WHERE
+    for name, mod in checked.items():
+        assert getattr(uvms, name) is getattr(importlib.import_module(mod), name), name
+    assert "TYPE_CHECKING" not in dir(uvms)
+
+
 def test_dynamics_take_a_model_without_importing_it():
     """The public dynamics functions name a wrong ``model`` argument (they ask the object, they do
     not import uvms.model), and a real model's answer is unchanged."""

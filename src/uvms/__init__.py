@@ -12,6 +12,29 @@ Quick start::
 from uvms.errors import ConfigError, ModelError, SimulationError, UVMSError
 from uvms.lazy import lazy_names
 
+TYPE_CHECKING = False  # (typing is not imported at run time: `uvms --help` loads this module)
+if TYPE_CHECKING:  # the names __getattr__ gives (_LAZY), for the type checker
+    from uvms.dynamics import (
+        Data,
+        bias_forces,
+        body_poses,
+        end_effector_jacobian,
+        end_effector_pose,
+        forward_dynamics,
+        frame_jacobian,
+        frame_pose,
+        inverse_dynamics,
+        kinetic_energy,
+        mass_matrix,
+        simulate_prescribed,
+    )
+    from uvms.episode import Episode, EpisodeResult, Physics, StartAt, StepOutcome, Task, simulate
+    from uvms.model import HydroFlags, Model, load_model
+    from uvms.sim import Measurement, PlaneContact, Simulator, ThrusterLag, TimeSeries, ZeroController
+    from uvms.sim.contact import CylinderContact, SphereContact
+    from uvms.sim.simulator import Controller, as_controller
+del TYPE_CHECKING
+
 __version__ = "0.1.0"
 
 # The public names, imported on first use (PEP 562): ``import uvms`` and ``uvms --help`` do not

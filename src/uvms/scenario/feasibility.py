@@ -25,16 +25,11 @@ from __future__ import annotations
 
 import math
 import warnings
-from collections.abc import Iterable
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from uvms.control.capacity import AXES, Capacity, cached_max_contact_force
 from uvms.errors import ConfigError
-
-if TYPE_CHECKING:  # the configuration's module imports this one (its checks)
-    from uvms.scenario.config import ScenarioConfig
 
 STRATEGIES = ("coupled", "decoupled", "free")
 DEFAULT_RESERVE = 0.1
@@ -187,7 +182,7 @@ def _unbounded(model, axes) -> Capacity:
 _MEMO: dict = {}  # per process, on top of the on-disk cache of the optimum
 
 
-def scenario_feasible_force(cfg: ScenarioConfig, model=None) -> Capacity:
+def scenario_feasible_force(cfg, model=None) -> Capacity:
     """The feasible force of a scenario's goal and strategy on its (nominal) model, kept per process.
     ``model``: the scenario's model already loaded (without the current), to save loading it again."""
     key = (
@@ -229,13 +224,13 @@ def scenario_feasible_force(cfg: ScenarioConfig, model=None) -> Capacity:
     return _MEMO[key]
 
 
-def failed_names(cfg: ScenarioConfig) -> tuple[str, ...]:
+def failed_names(cfg) -> tuple[str, ...]:
     """The scenario's failed thrusters (whenever they fail: the steady contact the feasible force is
     about comes after), sorted."""
     return tuple(sorted({n for n, _ in cfg.thruster_failures}))
 
 
-def check_force(cfg: ScenarioConfig, strict: bool = False, model=None) -> tuple[Capacity, str | None]:
+def check_force(cfg, strict: bool = False, model=None) -> tuple[Capacity, str | None]:
     """Compare a scenario's F_des with its feasible force: (capacity, one-line warning or None).
     ``strict``: above it is a :class:`uvms.errors.ConfigError` instead of a warning. ``model``: see
     :func:`scenario_feasible_force`."""
@@ -275,7 +270,7 @@ def describe(cap: Capacity, strategy: str, physical: Capacity | None = None) -> 
     return "\n".join(lines)
 
 
-def check_sweep(configs: Iterable[ScenarioConfig]) -> list[str]:
+def check_sweep(configs) -> list[str]:
     """The F_des check of a sweep, before it runs: one line per distinct (model, strategy, goal,
     F_des) above the feasible force; a configuration with ``strict_force`` raises ConfigError.
     ``configs``: validated scenario configurations (``uvms.scenario.parse_config`` of
