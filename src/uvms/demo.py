@@ -77,6 +77,7 @@ def settle(out_dir="out/settle", duration: float = 30.0, progress: bool = True, 
     if ran.error is not None:  # (settling without control does not diverge; if it does, say so)
         raise ran.error
     res = ran.result
+    assert res is not None  # (a run that did not fail recorded its final row)
 
     from uvms.files import atomic_write
 

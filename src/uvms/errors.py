@@ -7,6 +7,8 @@ if TYPE_CHECKING:
     from collections.abc import Callable, Collection, Sequence
     from typing import Any
 
+    from uvms.sim.result import TimeSeries
+
 
 class UVMSError(Exception):
     """Base class of the errors uvms raises on purpose."""
@@ -30,6 +32,9 @@ class SimulationError(UVMSError, RuntimeError):
     what : str
         What diverged (for example ``"state v[3]"`` or ``"command tau[7]"``).
     """
+
+    #: the log up to the failure, where :func:`uvms.simulate` raises it (set there, absent otherwise)
+    result: TimeSeries | None
 
     def __init__(self, message: str, time_s: float = float("nan"), what: str = ""):
         super().__init__(message)

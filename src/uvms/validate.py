@@ -7,13 +7,28 @@ full checks, run when that test fails, that say which argument and which entry i
 
 from __future__ import annotations
 
+import numbers
 from typing import Any
 
 import numpy as np
 
 _F64 = np.dtype(np.float64)
 
-__all__ = ["is_f64_vector", "vector", "configuration", "variant_keys"]
+__all__ = ["is_f64_vector", "is_real", "is_integral", "vector", "configuration", "variant_keys"]
+
+
+def is_real(x: Any) -> bool:
+    """Whether ``x`` is a real number (``numbers.Real``: int, float, NumPy's scalars). A plain bool
+    rather than an ``isinstance`` the type checker narrows on: the type stubs do not register
+    float as a ``numbers.Real``, so that ``isinstance`` would make a float argument's check
+    unreachable."""
+    return isinstance(x, numbers.Real)
+
+
+def is_integral(x: Any) -> bool:
+    """Whether ``x`` is a whole number (``numbers.Integral``: int, NumPy's integers), as
+    :func:`is_real`."""
+    return isinstance(x, numbers.Integral)
 
 
 def is_f64_vector(x: Any, n: int) -> bool:

@@ -29,13 +29,13 @@ the body frame FRD, ``max_forward`` and ``max_reverse`` in N, with their source:
 from __future__ import annotations
 
 import math
-import numbers
 from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.optimize import lsq_linear
 
 from uvms.errors import ConfigError, plain
+from uvms.validate import is_integral, is_real
 
 
 @dataclass(frozen=True)
@@ -60,7 +60,7 @@ class ThrusterSet:
     directions_B: np.ndarray
     max_thrust: np.ndarray
     source: str = ""
-    max_reverse: np.ndarray | None = None
+    max_reverse: np.ndarray | None = None  # None: max_thrust (never None once constructed)
     cutoff_hz: float | None = None  # response: first-order lag's corner, Hz (None: no lag)
     delay_s: float = 0.0  # response: pure delay before the lag, s
     matrix: np.ndarray = field(init=False, repr=False)
@@ -105,6 +105,7 @@ class ThrusterSet:
         keep = [k for k, n in enumerate(self.names) if n not in failed]
         if not keep:
             raise ConfigError("failed_thrusters: every thruster failed; at least one must work")
+        assert self.max_reverse is not None  # (__post_init__ set it)
         return ThrusterSet(
             tuple(self.names[k] for k in keep),
             self.positions_B[keep],
@@ -130,6 +131,7 @@ class ThrusterSet:
         eps = 1e-6
         A = np.vstack([B, eps * np.eye(self.n)])
         b = np.concatenate([tau_v, np.zeros(self.n)])
+        assert self.max_reverse is not None  # (__post_init__ set it)
         res = lsq_linear(A, b, bounds=(-self.max_reverse, self.max_thrust), method="bvls", tol=1e-12)
         u = np.clip(res.x, -self.max_reverse, self.max_thrust)
         tau = B @ u
@@ -143,6 +145,7 @@ class ThrusterSet:
         from scipy.optimize import linprog
 
         out = np.zeros(6)
+        assert self.max_reverse is not None  # (__post_init__ set it)
         for i in range(6):
             A_eq = np.delete(self.matrix, i, axis=0)
             c = -self.matrix[i]
@@ -153,12 +156,12 @@ class ThrusterSet:
 
 def _check_response(cutoff_hz, delay_s) -> None:
     if cutoff_hz is not None and not (
-        isinstance(cutoff_hz, numbers.Real) and math.isfinite(cutoff_hz) and cutoff_hz > 0
+        is_real(cutoff_hz) and math.isfinite(cutoff_hz) and cutoff_hz > 0
     ):
         raise ConfigError(
             f"thruster cutoff_hz: expected a positive frequency in Hz or None (no lag), got {plain(cutoff_hz)}"
         )
-    if not (isinstance(delay_s, numbers.Real) and math.isfinite(delay_s) and delay_s >= 0):
+    if not (is_real(delay_s) and math.isfinite(delay_s) and delay_s >= 0):
         raise ConfigError(f"thruster delay_s: expected a delay >= 0 in s, got {plain(delay_s)}")
 
 
@@ -215,11 +218,11 @@ class ThrusterActuation:
         estimate: ThrusterSet | None = None,
         failures=(),
     ):
-        if not (isinstance(period, numbers.Real) and math.isfinite(period) and period > 0):
+        if not (is_real(period) and math.isfinite(period) and period > 0):
             raise ConfigError(f"thruster period: expected a positive control period in s, got {plain(period)}")
         if cutoff_hz is not None:
             _check_response(cutoff_hz, 0.0)
-        if delay_ticks is not None and not (isinstance(delay_ticks, numbers.Integral) and delay_ticks >= 0):
+        if delay_ticks is not None and not (is_integral(delay_ticks) and delay_ticks >= 0):
             raise ConfigError(f"thruster delay_ticks: expected a whole number >= 0, got {plain(delay_ticks)}")
         self.controller = controller
         self.thrusters = thrusters
@@ -229,7 +232,7 @@ class ThrusterActuation:
         self.cutoff_hz = thrusters.cutoff_hz if cutoff_hz is None else float(cutoff_hz)
         self.a = 0.0 if self.cutoff_hz is None else math.exp(-2.0 * math.pi * self.cutoff_hz * period)
         self.delay_ticks = thrusters.delay_ticks(period) if delay_ticks is None else int(delay_ticks)
-        self._log = {}
+        self._log: dict[str, float] = {}
         self.failures = tuple((str(n), float(t)) for n, t in failures)
         for n, t in self.failures:
             if n not in thrusters.names:
@@ -249,13 +252,13 @@ class ThrusterActuation:
     def __getattr__(self, name):  # model, task, strategy... of the wrapped controller
         return getattr(self.__dict__["controller"], name)
 
-    def reset(self, meas):
+    def reset(self, meas) -> None:
         """Reset the wrapped controller and the thrusters: every thrust zero, the delay line empty."""
         self.controller.reset(meas)
         self.u = np.zeros(self.thrusters.n)
         self.pending = [np.zeros(self.thrusters.n) for _ in range(self.delay_ticks)]
         self.failed, self._alloc, self._keep = (), self.estimate, np.arange(self.thrusters.n)
-        self.failed_at: dict[str, float] = {}
+        self.failed_at = {}
 
     def _fail(self, t: float) -> None:
         """Take the thrusters failed by ``t`` out of the allocation."""

@@ -191,7 +191,7 @@ def max_contact_force(
             q[:3] = vehicle_position
         return q
 
-    cache = {}
+    cache: dict[bytes, tuple] = {}
 
     def statics(x):
         key = x.tobytes()
@@ -287,7 +287,7 @@ def max_contact_force(
         return x, viol <= 1e-5 * max(1.0, x[0])
 
     if fixed_posture:
-        q_starts = [None]
+        q_starts: list[np.ndarray | None] = [None]
     elif starts is not None:
         q_starts = [np.clip(np.asarray(s, dtype=float), lo_j, hi_j) for s in starts]
     else:

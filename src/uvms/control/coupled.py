@@ -34,6 +34,9 @@ passive roll, the posture stiffness, the force and tangential damping and the fe
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import Any
+
 import numpy as np
 
 from uvms.control import kernels as CK
@@ -156,8 +159,8 @@ class CoupledController:
             roll_passive=3 in passive,
         )
         self._log_buf = np.zeros(len(LOG_KEYS))
-        self._log = {}
-        self._tick = None
+        self._log: dict[str, float] = {}
+        self._tick: Callable[..., Any] | None = None
 
     def reset(self, meas):
         """Start from the measurement ``meas``: the cycloid from the end-effector's position to the

@@ -36,6 +36,8 @@ a straight Cartesian line (_plan_joint_path, _joint_ref).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -84,7 +86,7 @@ class PILIM:
         self.dt = period
         self.integral = np.zeros(6)
         self.inertia = None if inertia is None else np.asarray(inertia, dtype=float)
-        self._params = None  # the compiled tick's (built at the first call, after use_thrusters)
+        self._params: CK.PILIMParams | None = None  # the compiled tick's (built at the first call, after use_thrusters)
         self._sat, self._step, self._zero3 = np.zeros(6), np.zeros(6), np.zeros(3)
         self.state = CK.PILIMState(self.integral, self._sat, self._step)  # the compiled tick's view of them
         self._last = False
@@ -244,9 +246,9 @@ class DecoupledController:
         self._p_BA = c_array(m.p_parent[1])  # the arm's base point in the vehicle frame
         self._n, self._goal = c_array(task.normal_W), c_array(task.goal_W)
         self._log_buf = np.zeros(len(LOG_KEYS))
-        self._log = {}
+        self._log: dict[str, float] = {}
         self._nv = int(est_model.nv)
-        self._tick = None
+        self._tick: Callable[..., Any] | None = None
 
     def reset(self, meas):
         """Start from the measurement ``meas``: the vehicle phase of Algorithm 1, the controllers'

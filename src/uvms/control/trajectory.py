@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -22,6 +22,8 @@ class Cycloid:
     p1: np.ndarray
     T: float
     t0: float = 0.0
+    _p0: np.ndarray = field(init=False, repr=False, compare=False)  # p0 as floats
+    _d: np.ndarray = field(init=False, repr=False, compare=False)  # p1 - p0
 
     def __post_init__(self):
         if not (math.isfinite(self.T) and self.T > 0):

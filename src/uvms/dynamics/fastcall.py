@@ -14,6 +14,9 @@ arrays that come from outside).
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import Any
+
 import numpy as np
 
 # No NRT reference counting in the dynamics kernels: every kernel works on arrays its caller owns
@@ -64,7 +67,7 @@ class Entry:
 
     def __init__(self, kernel, by_model: bool = False):
         self.kernel = kernel
-        self._bound = {}
+        self._bound: dict[type, Callable[..., Any]] = {}
         self.call = self._by_model if by_model else self._first
 
     def _first(self, *args):

@@ -114,6 +114,7 @@ class ThrusterCommands:
         if self.normalize:
             self.low, self.high = -np.ones(n + model.nj), np.ones(n + model.nj)
         else:
+            assert T.max_reverse is not None  # (a constructed ThrusterSet's)
             self.low = np.concatenate([-T.max_reverse, -self.effort])
             self.high = np.concatenate([T.max_thrust, self.effort])
         self.a = 0.0 if T.cutoff_hz is None else math.exp(-2.0 * math.pi * T.cutoff_hz * period)

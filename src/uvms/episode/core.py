@@ -24,7 +24,7 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -66,7 +66,7 @@ class Physics:
         self.model = simulator.model
         self.period = 1.0 / simulator.control_rate
         self._nv = self.model.nv
-        self._preset = None
+        self._preset: tuple | None = None  # (q, v, f_W, contact_state)
         self.reset(self.model.neutral())
 
     @classmethod
@@ -405,7 +405,8 @@ class Episode:
         self._recorder: Recorder | None = None
         self._meas: Measurement | None = None
         self._extra_log: Callable[[], dict] | None = None
-        self._log_key, self._log_row = None, None  # the task's log of one state (Task.log_of_state)
+        self._log_key: object = None  # the task's log of one state (Task.log_of_state)
+        self._log_row: dict[str, float] = {}
 
     def attach_log(self, log: Callable[[], dict] | None) -> None:
         """Record ``log()`` (a dict of scalars) with every period's command, as the controller's
@@ -461,7 +462,7 @@ class Episode:
             if self.controller is None:
                 raise ValueError("action: required (this episode has no controller)")
             try:
-                tau = self.controller(self._meas)
+                tau = self.controller(cast(Measurement, self._meas))  # (set by reset)
             except SimulationError as exc:  # the controller failed (uvms.cli.common.CheckedController)
                 ph.error = exc
                 return None
@@ -484,7 +485,7 @@ class Episode:
         return ph.check_command(tau)
 
     def _record(self, tau) -> None:
-        ph, rec = self.physics, self._recorder
+        ph, rec = self.physics, cast(Recorder, self._recorder)  # (set by reset)
         k = ph.tick
         if k >= len(rec.t):
             _grow(rec, max(2 * len(rec.t), k + 1))
@@ -590,7 +591,7 @@ class Episode:
                 if tau is not None:
                     self._record(tau)
                 else:
-                    self._termination = self.task.get_termination(ph)[1] or [ph.error.failure()]
+                    self._termination = self.task.get_termination(ph)[1] or [cast(SimulationError, ph.error).failure()]
         wall = time.perf_counter() - t0
         return self.result(duration, wall)
 
@@ -631,6 +632,7 @@ def simulate(
     if out.error is not None:
         out.error.result = out.result
         raise out.error
+    assert out.result is not None  # (an episode that did not fail recorded its final row)
     return out.result
 
 

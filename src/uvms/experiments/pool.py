@@ -59,6 +59,7 @@ def process_pool(workers: int) -> ProcessPoolExecutor:
     """A pool of ``workers`` processes (forkserver where there is one) whose workers leave Ctrl-C
     to this process and exit when it disappears."""
     # forkserver: no fork of a process that holds threads (tqdm, dask, numba), cheaper than spawn
+    ctx: multiprocessing.context.BaseContext
     if "forkserver" in multiprocessing.get_all_start_methods():
         ctx = multiprocessing.get_context("forkserver")
         ctx.set_forkserver_preload(["uvms", "pandas"])

@@ -141,7 +141,8 @@ class TetherConfig:
                 x = tuple(float(e) for e in v) if vec else float(v)
             except (TypeError, ValueError):
                 raise ConfigError(f"{where}: key '{k}': expected {want}, got {plain(v)}") from None
-            if (vec and (len(x) != 3 or not all(map(math.isfinite, x)))) or (not vec and not math.isfinite(x)):
+            bad = not math.isfinite(x) if isinstance(x, float) else len(x) != 3 or not all(map(math.isfinite, x))
+            if bad:
                 raise ConfigError(f"{where}: key '{k}': expected {want}, finite, got {plain(v)}")
             kw[k] = x
         if not kw["length"] > 0:

@@ -312,7 +312,7 @@ class ScenarioConfig(BaseModel):
         f = self.failed_thrusters
         if isinstance(f, dict):
             return tuple((k, float(t)) for k, t in f.items())
-        return tuple((e, 0.0) if isinstance(e, str) else (e["name"], float(e.get("at_s", 0.0))) for e in f)
+        return tuple((e, 0.0) if isinstance(e, str) else (str(e["name"]), float(e.get("at_s", 0.0))) for e in f)
 
     @field_validator("collisions", mode="before")
     @classmethod
@@ -499,7 +499,7 @@ def contact_goal(cfg: ScenarioConfig | dict) -> ContactGoal:
     ``ScenarioConfig`` or a mapping of its keys)."""
     cfg = parse_config(cfg)
     return ContactGoal(
-        goal_W=tuple(cfg.goal),
+        goal_W=cfg.goal,
         force_des=cfg.force_des,
         trajectory_time=cfg.trajectory_time,
         force_start_radius=cfg.force_start_radius,

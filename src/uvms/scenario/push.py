@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from uvms.episode import EpisodeResult, Physics, Task
-from uvms.model import load_model
+from uvms.model import Model, load_model
 from uvms.scenario.config import ScenarioConfig, contact_goal, parse_config, postures
 from uvms.scenario.metrics import CRITERIA, SuccessCriteria, judge, push_metrics
 from uvms.sim import PlaneContact
@@ -29,7 +29,7 @@ class ReachAndPush(Task):
         self.contact_goal = contact_goal(self.config)
         n = np.asarray(self.contact_goal.normal_W, dtype=float)
         self._n_W = n / np.linalg.norm(n)
-        self._model = None
+        self._model: Model | None = None
 
     def contacts(self, model) -> tuple:
         """The object: a plane through the goal with the scenario's normal, stiffness and damping."""

@@ -21,7 +21,7 @@ from __future__ import annotations
 import math
 import numbers
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
@@ -31,6 +31,10 @@ from uvms.errors import ConfigError, SimulationError, plain
 from uvms.rotations import cross3
 from uvms.sim.contact import PlaneContact, contact_array  # noqa: F401 (PlaneContact: its former home)
 from uvms.validate import is_f64_vector
+
+if TYPE_CHECKING:
+    from uvms.dynamics.data import Data
+    from uvms.model import Model
 
 
 @dataclass(frozen=True)
@@ -256,17 +260,17 @@ class Simulator:
     ``Episode(simulator, task, controller).run(duration)``, or :func:`uvms.simulate` for the log alone.
     """
 
-    model: object
+    model: Model
     dt: float = 1e-3
     control_rate: float = 10.0
     contact: object = None  # None, a contact object or a sequence of them
     max_speed: float = 100.0
     thrusters: ThrusterLag | None = None
-    sensing: object = None  # uvms.sensing.Sensing: the controller sees its estimate (docs/sensing.md); None: the truth
+    sensing: Any = None  # uvms.sensing.Sensing: the controller sees its estimate (docs/sensing.md); None: the truth
     # every link's collision shapes touch the objects too (docs/contact.md, "Whole-body contact");
     # False (the default), or a model without collision shapes: the end-effector point alone
     whole_body: bool = False
-    data: object = field(default=None, init=False, repr=False)
+    data: Data = field(init=False, repr=False)
 
     def __post_init__(self):
         self.model.require_dynamics("simulation")  # one line for a kinematic description (no inertials)
