@@ -373,6 +373,8 @@ def test_api_errors_name_the_argument(nessie):
     q = np.tile(nessie.neutral(), (5, 1))
     with pytest.raises(uvms.ConfigError, match="q_sim"):
         A.animation_data(nessie, t, q[:, :9])
+    with pytest.raises(uvms.ConfigError, match="q_sim: expected an array of shape"):
+        A.animation_data(nessie, t, None)  # (a TypeError from deep inside, before)
     with pytest.raises(uvms.ConfigError, match="times"):
         A.animation_data(nessie, t[::-1], q)
     with pytest.raises(uvms.ConfigError, match="q_ghost"):

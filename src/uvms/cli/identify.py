@@ -283,14 +283,14 @@ def write_outputs(
     # per run
     rows = []
     for i, n in enumerate(names):
-        r = {"run": n, "fold": res["folds"][i]}
+        r: dict[str, object] = {"run": n, "fold": res["folds"][i]}
         for tag, src in (
             ("published", res["published"][i]),
             ("trained", f.metrics[i]),
             ("held_out", res["held_out"][i] if res["held_out"] else None),
         ):
-            for k in METRIC_KEYS + ("max_roll_deg", "max_pitch_deg"):
-                r[f"{tag}_{k}"] = src.get(k, math.nan) if src and src.get("status") == "ok" else math.nan
+            for key in METRIC_KEYS + ("max_roll_deg", "max_pitch_deg"):
+                r[f"{tag}_{key}"] = src.get(key, math.nan) if src and src.get("status") == "ok" else math.nan
         r["still_rmse_roll_deg"] = res["published"][i].get("still_rmse_roll_deg", math.nan)
         r["still_rmse_pitch_deg"] = res["published"][i].get("still_rmse_pitch_deg", math.nan)
         r["still_rmse_z_m"] = res["published"][i].get("still_rmse_z_m", math.nan)
@@ -305,11 +305,11 @@ def write_outputs(
         for th in (res["theta0"], thetas[i]):
             mdi, rdi = I.apply_parameters(spec, th, model_doc, replay_doc)
             tasks.append((str(p), mdi, rdi))
-    series = [None] * len(tasks)
-    for i, r in RP.parallel_map(
+    series: list = [None] * len(tasks)
+    for i, rec in RP.parallel_map(
         RP.replay_task, tasks, args.workers, args.scheduler, not args.no_progress, desc="identify: figures"
     ):
-        series[i] = r
+        series[i] = rec
     label = "held out" if res["held_out"] else "identified"
     for i, n in enumerate(names):
         a, b = series[2 * i], series[2 * i + 1]

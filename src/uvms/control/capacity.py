@@ -286,14 +286,15 @@ def max_contact_force(
         )
         return x, viol <= 1e-5 * max(1.0, x[0])
 
+    q_starts: list[np.ndarray | None]
     if fixed_posture:
-        q_starts: list[np.ndarray | None] = [None]
+        q_starts = [None]
     elif starts is not None:
         q_starts = [np.clip(np.asarray(s, dtype=float), lo_j, hi_j) for s in starts]
     else:
         mid = 0.5 * (lo_j + hi_j)
         rng = np.random.default_rng(0)
-        q_starts = [np.clip(np.zeros(nj), lo_j, hi_j), mid] + [rng.uniform(lo_j, hi_j) for _ in range(n_random)]
+        q_starts = [np.clip(np.zeros(nj), lo_j, hi_j), mid, *(rng.uniform(lo_j, hi_j) for _ in range(n_random))]
     at_goal = True  # the end-effector exactly at the goal (with the vehicle placed: by construction)
     if vehicle_position is not None and not fixed_posture:
         reached = [

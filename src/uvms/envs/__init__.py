@@ -93,8 +93,9 @@ def register_envs() -> None:
         name = env_id.split("/")[1].split("-")[0]
         gymnasium.register(
             id=env_id,
-            entry_point=make_env,
-            vector_entry_point=make_vec,
+            # (gymnasium's creator protocols take keywords alone; ours take the task by keyword too: kwargs)
+            entry_point=make_env,  # type: ignore[arg-type]
+            vector_entry_point=make_vec,  # type: ignore[arg-type]
             kwargs={"task": name},
             disable_env_checker=False,
         )

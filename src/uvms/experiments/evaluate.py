@@ -20,10 +20,14 @@ from __future__ import annotations
 
 import importlib
 import math
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
 from uvms.errors import ConfigError, plain
+
+if TYPE_CHECKING:
+    from uvms.envs.env import UVMSEnv
 
 BUILTIN_POLICIES = ("zero", "coupled", "decoupled")
 
@@ -87,7 +91,7 @@ def episode_runner(config: dict):
     }
     if not math.isfinite(total):
         summary["return"] = None
-    return summary, env.unwrapped.result().to_pandas()
+    return summary, cast("UVMSEnv", env.unwrapped).result().to_pandas()  # (a uvms id's environment)
 
 
 episode_runner.validate_config = _validate  # type: ignore[attr-defined]

@@ -184,7 +184,7 @@ def _descend(node, seg: str, where: str):
 def _targets(root, path: str, where: str) -> list:
     """(container, key) pairs addressed by ``path`` (dotted, with globs)."""
     segs = path.split(".")
-    level = [(None, None, root)]
+    level: list[tuple] = [(None, None, root)]
     for seg in segs:
         nxt = []
         for _, _, node in level:
@@ -220,7 +220,7 @@ def sourced_parents(root, path: str):
     for node in level:
         if isinstance(node, dict) and "value" in node and "source" in node:
             found.append(node)
-    uniq = []
+    uniq: list[dict] = []
     for f in found:
         if all(f is not u for u in uniq):
             uniq.append(f)
@@ -247,7 +247,7 @@ def apply_parameters(spec: IdentifySpec, theta, model_doc: dict, replay_doc: dic
     md, rd = copy.deepcopy(model_doc), copy.deepcopy(replay_doc)
     for (name, p), x in zip(spec.parameters.items(), theta):
         where = f"parameter {name}"
-        kind, path = split_parameter(p.path or p.scale)
+        kind, path = split_parameter(str(p.path or p.scale))  # (exactly one is given)
         root = rd if kind == "replay" else md
         for cont, k in _targets(root, path, f"{where}: {p.path or p.scale}"):
             if p.path is not None:
@@ -270,7 +270,7 @@ def initial_values(spec: IdentifySpec, model_doc: dict, replay_doc: dict) -> np.
             _targets(replay_doc if kind == "replay" else model_doc, path, f"parameter {name}: {p.scale}")
             out.append(1.0)
             continue
-        kind, path = split_parameter(p.path)
+        kind, path = split_parameter(str(p.path))  # (no scale: the path)
         t = _targets(replay_doc if kind == "replay" else model_doc, path, f"parameter {name}: {p.path}")
         v = t[0][0][t[0][1]]
         if len(t) != 1 or not isinstance(v, (int, float)) or isinstance(v, bool):
@@ -364,7 +364,7 @@ class Fit:
 class _Evaluator:
     """Residuals of many runs for many parameter vectors, in parallel on one pool."""
 
-    def __init__(self, spec, model_doc, replay_doc, prefixes, pool, progress_cb=None):
+    def __init__(self, spec, model_doc, replay_doc, prefixes, pool, progress_cb=None) -> None:
         self.spec, self.model_doc, self.replay_doc = spec, model_doc, replay_doc
         self.prefixes = [str(p) for p in prefixes]
         self.pool = pool

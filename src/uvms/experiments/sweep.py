@@ -337,7 +337,7 @@ class SweepSpec(BaseModel):
         return v
 
     @model_validator(mode="after")
-    def _no_overlap(self):
+    def _no_overlap(self) -> SweepSpec:
         paths = list(self.grid) + (list(self.random.parameters) if self.random else [])
         seen: dict[str, str] = {}
         for p in paths:
@@ -664,8 +664,9 @@ def _runner_name(fn: Callable) -> str:
     for name, f in RUNNERS.items():
         if f is fn:
             return name
-    if isinstance(getattr(fn, "runner_name", None), str):  # a variant of a named runner (uvms sweep --mcap)
-        return fn.runner_name
+    named = getattr(fn, "runner_name", None)
+    if isinstance(named, str):  # a variant of a named runner (uvms sweep --mcap)
+        return named
     return f"{getattr(fn, '__module__', '?')}:{getattr(fn, '__qualname__', repr(fn))}"
 
 
@@ -842,7 +843,11 @@ class _Store:
         for fname, data in (outcome.get("files") or {}).items():  # a runner's extra files (run.mcap)
             if Path(fname).name != fname or fname in (MANIFEST, "summary.json", "config.json", "timeseries.parquet"):
                 raise ValueError(f"runner file {fname!r}: expected a plain file name of its own")
-            atomic_write(d / fname, lambda p, b=data: Path(p).write_bytes(b))
+
+            def write(p: Path, b: bytes = data) -> None:
+                Path(p).write_bytes(b)
+
+            atomic_write(d / fname, write)
             files.append(d / fname)
         rec: dict = {
             "run_key": key,

@@ -386,10 +386,12 @@ class Model:
             ]
 
         lines += [f'  <link name="{self.body_names[0]}">', *inertial(0), "  </link>"]
+        coord, mult, off = self.body_coord, self.body_multiplier, self.body_offset
+        assert coord is not None and mult is not None and off is not None  # (a loaded model's)
         for i in range(1, self.nb):
-            j, name = int(self.body_coord[i]), self.body_joint_names[i - 1]
+            j, name = int(coord[i]), self.body_joint_names[i - 1]
             kind = self.body_joint_types[i - 1]
-            m, o = float(self.body_multiplier[i]), float(self.body_offset[i])
+            m, o = float(mult[i]), float(off[i])
             # a mimic follower: the limits its leader's coordinate allows it (the intersection)
             lo, hi = sorted((m * self.lower[j] + o, m * self.upper[j] + o))
             eff, vel = _urdf_num(self.effort_limit[j]), _urdf_num(abs(m) * self.velocity_limit[j])
@@ -537,11 +539,11 @@ class _Tree:
     frame_R: np.ndarray
     frame_p: np.ndarray
     notes: list
+    body_coord: np.ndarray  # (nb,) the coordinate (index into joint_names) that moves body i
+    body_multiplier: np.ndarray  # (nb,) q_body = multiplier q_coord + offset (1, 0 but for mimics)
+    body_offset: np.ndarray
     body_joint_names: list = field(default_factory=list)  # the joint of each body i >= 1 (followers included)
     body_joint_types: list = field(default_factory=list)
-    body_coord: np.ndarray = None  # (nb,) the coordinate (index into joint_names) that moves body i
-    body_multiplier: np.ndarray = None  # (nb,) q_body = multiplier q_coord + offset (1, 0 but for mimics)
-    body_offset: np.ndarray = None
     mimics: dict = field(default_factory=dict)  # follower -> (root leader, multiplier, offset)
     kinematic_only: bool = False
     urdf_file: str = ""  # the URDF Pinocchio read (a prepared copy when it was changed)

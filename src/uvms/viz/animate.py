@@ -164,7 +164,7 @@ def _drawing_cached(urdf: str, joint_names: tuple[str, ...]) -> tuple[tuple[str,
             pass
     rb = _robot_cached(urdf, joint_names)
     files = file_digests(rb.files) if entry is not None else None
-    if files is not None:
+    if entry is not None and files is not None:
         write_entry(entry, pickle.dumps((files, rb.body_names, rb.shapes), protocol=pickle.HIGHEST_PROTOCOL))
     return rb.body_names, rb.shapes
 
@@ -470,6 +470,8 @@ def animation_data(
         raise ConfigError("times: expected strictly increasing times")
     n = len(t)
     q = _arr("q_sim", q_sim, n, model.nq)
+    if q is None:
+        raise ConfigError(f"q_sim: expected an array of shape {(n, model.nq)} (the configurations), got None")
     if q_ghost is not None:
         qg = np.asarray(q_ghost, dtype=float)
         if qg.shape not in ((n, 7), (n, model.nq)):
@@ -654,7 +656,7 @@ def load_run(run_dir) -> tuple[object, dict]:
             "; is it a run folder?",
         )
         raise ConfigError(f"RUN_DIR: {d} has no time series ({' or '.join(TIMESERIES)}){hint}")
-    cfg = {}
+    cfg: dict = {}
     for name in ("config.json", "summary.json"):
         p = d / name
         if p.is_file():

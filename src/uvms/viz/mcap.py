@@ -46,6 +46,7 @@ sensor_msgs/Imu covariance (REP 145), elsewhere a variance of :data:`UNMEASURED_
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -296,7 +297,7 @@ class _Out:
     """The MCAP writer: rosbag2's layout (channels with their QoS), messages encoded by
     mcap-ros2-support from the definitions above."""
 
-    def __init__(self, f):
+    def __init__(self, f) -> None:
         from uvms.extras import require
 
         with require("mcap", "run.mcap"):
@@ -312,7 +313,8 @@ class _Out:
         self.channels: dict[str, int] = {}
         self.types: dict[str, str] = {}  # topic -> type
         self.counts: dict[str, int] = {}
-        self.t_min, self.t_max = None, None
+        self.t_min: int | None = None  # ns, the first and last messages' log times
+        self.t_max: int | None = None
 
     def write(self, topic: str, kind: str, msg: dict, log_t: float, pub_t: float | None = None) -> None:
         if kind not in self.schemas:
@@ -523,6 +525,7 @@ def _readings(model, sensing) -> list:
     out = []
     for r in sensing.readings_log:
         x, t = r.value, r.stamp
+        msg: dict[str, Any]
         if r.sensor == "imu":
             g2, a2 = (
                 var(spec.imu.gyro_noise_density.value) * spec.imu.rate_hz.value,
@@ -621,4 +624,4 @@ def scenario_mcap_runner(config: dict):
     return summary, result.to_pandas(), files
 
 
-scenario_mcap_runner.runner_name = "scenario"  # its sweep folders are the scenario runner's (uvms.experiments.sweep)
+scenario_mcap_runner.__dict__["runner_name"] = "scenario"  # its sweep folders are the scenario runner's (uvms.experiments.sweep)
