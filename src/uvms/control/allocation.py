@@ -155,9 +155,7 @@ class ThrusterSet:
 
 
 def _check_response(cutoff_hz, delay_s) -> None:
-    if cutoff_hz is not None and not (
-        is_real(cutoff_hz) and math.isfinite(cutoff_hz) and cutoff_hz > 0
-    ):
+    if cutoff_hz is not None and not (is_real(cutoff_hz) and math.isfinite(cutoff_hz) and cutoff_hz > 0):
         raise ConfigError(
             f"thruster cutoff_hz: expected a positive frequency in Hz or None (no lag), got {plain(cutoff_hz)}"
         )

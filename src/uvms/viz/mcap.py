@@ -624,4 +624,6 @@ def scenario_mcap_runner(config: dict):
     return summary, result.to_pandas(), files
 
 
-scenario_mcap_runner.__dict__["runner_name"] = "scenario"  # its sweep folders are the scenario runner's (uvms.experiments.sweep)
+scenario_mcap_runner.__dict__["runner_name"] = (
+    "scenario"  # its sweep folders are the scenario runner's (uvms.experiments.sweep)
+)
