@@ -22,6 +22,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -109,7 +110,8 @@ def _box_drag(ext, cd: float, rho: float) -> np.ndarray:
 def box(ext, rho: float) -> tuple:
     a, b, c = (float(x) for x in ext)
     V = a * b * c
-    ma = ellipsoid_added_mass(*_same_volume_ellipsoid(ext, V), rho)
+    a_e, b_e, c_e = _same_volume_ellipsoid(ext, V)
+    ma = ellipsoid_added_mass(a_e, b_e, c_e, rho)
     return (
         V,
         np.zeros(3),
@@ -170,7 +172,7 @@ def mesh(path: Path, scale, rho: float, where: str) -> tuple:
         import trimesh
 
     try:
-        m = trimesh.load(str(path), force="mesh")
+        m: Any = trimesh.load(str(path), force="mesh")  # (a Trimesh with force="mesh"; typed as any Geometry)
     except Exception as exc:  # trimesh raises many kinds for a file it cannot read
         raise ModelError(f"{where}: cannot read mesh {path}: {' '.join(str(exc).split())[:160]}") from None
     if not hasattr(m, "volume") or len(getattr(m, "faces", ())) == 0:
@@ -185,7 +187,8 @@ def mesh(path: Path, scale, rho: float, where: str) -> tuple:
     lo, hi = m.bounds
     ext = hi - lo
     mid = (lo + hi) / 2.0
-    ma = ellipsoid_added_mass(*_same_volume_ellipsoid(ext, V), rho)
+    a_e, b_e, c_e = _same_volume_ellipsoid(ext, V)
+    ma = ellipsoid_added_mass(a_e, b_e, c_e, rho)
     return (
         V,
         c,
@@ -266,7 +269,7 @@ def link_estimate(link, rho: float, where: str) -> dict | None:
     if len(shapes) == 1:
         s = shapes[0]
         frame = {"xyz": [float(x) for x in s.p], "rpy": [float(x) for x in s.rpy]}
-        ma = [float(x) for x in s.added_mass]
+        ma: list = [float(x) for x in s.added_mass]
         dq = [float(x) for x in s.quadratic_damping]
         f = s.formula
         frame_src = src + f"the {s.kind}'s own frame"
@@ -355,7 +358,8 @@ def initial_model_file(
     lock_joints(d, None, str(urdf))
     root = check_tree(d.root, urdf)
     tree_of(d)  # load_model's checks of the description (limits, masses, inertias): the same ModelError
-    links, notes = {}, []
+    links: dict[str | None, dict] = {}
+    notes: list[str] = []
     for link in d.root.findall("link"):
         name = link.get("name")
         est = link_estimate(link, water_density, f"{urdf}: link '{name}'")

@@ -272,13 +272,20 @@ class Hull(_Strict):
         """Whether the point ``r_B`` (body frame, m) lies inside the envelope."""
         r = np.asarray(r_B, dtype=float) - np.asarray(self.center, dtype=float)
         if self.shape == "cylinder":
+            assert self.length is not None and self.radius is not None  # (a cylinder's, validated)
             return bool(abs(r[0]) <= self.length / 2 and float(np.hypot(r[1], r[2])) <= self.radius)
+        assert self.size is not None  # (a box's, validated)
         return bool(np.all(np.abs(r) <= np.asarray(self.size) / 2))
 
     def ends_B(self) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
         """The envelope's nose and tail: the centres of its two faces across the body x axis
         (body frame, m), the points a feasibility check keeps behind the object's surface."""
-        half = self.length / 2 if self.shape == "cylinder" else self.size[0] / 2
+        if self.shape == "cylinder":
+            assert self.length is not None  # (a cylinder's, validated)
+            half = self.length / 2
+        else:
+            assert self.size is not None  # (a box's, validated)
+            half = self.size[0] / 2
         c = self.center
         return ((c[0] + half, c[1], c[2]), (c[0] - half, c[1], c[2]))
 
@@ -289,6 +296,7 @@ class Hull(_Strict):
         R = np.asarray(R_WB, dtype=float).reshape(-1, 3, 3)
         c_z = p[:, 2] + R[:, 2, :] @ np.asarray(self.center, dtype=float)
         if self.shape == "cylinder":
+            assert self.length is not None and self.radius is not None  # (a cylinder's, validated)
             a_z = np.abs(R[:, 2, 0])  # the axis' vertical component
             reach = self.length / 2 * a_z + self.radius * np.sqrt(np.clip(1.0 - a_z**2, 0.0, None))
         else:
@@ -298,7 +306,7 @@ class Hull(_Strict):
     def describe(self) -> str:
         if self.shape == "cylinder":
             return f"cylinder r = {self.radius:g} m, L = {self.length:g} m"
-        return f"box {' x '.join(f'{x:g}' for x in self.size)} m"
+        return f"box {' x '.join(f'{x:g}' for x in self.size or ())} m"
 
 
 class ScenarioBlock(_Strict):

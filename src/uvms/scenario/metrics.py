@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -71,7 +72,7 @@ def push_metrics(
     summary's ``navigation`` block.
     """
     goal = np.asarray(cfg.goal, dtype=float)
-    out = {
+    out: dict[str, Any] = {
         "strategy": cfg.strategy,
         "goal": list(cfg.goal),
         "stiffness": cfg.stiffness,
@@ -211,7 +212,7 @@ def _hold_figures(plant, result: TimeSeries, t, ee, f_n, active, criteria: Succe
     """The window's figures of :func:`hold_metrics`, the whole run's tilt and the pinned joints;
     the tangential motion along the axes of the plane normal to the task's ``normal_W``."""
     c = criteria
-    out = {}
+    out: dict[str, Any] = {}
     if active.any():
         t_on = float(t[np.argmax(active)])
         win = t >= max(t[-1] - c.window_s, t_on)

@@ -30,6 +30,7 @@ import functools
 import math
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
+from typing import cast
 
 import numpy as np
 
@@ -123,7 +124,7 @@ def _styled(fn: Callable) -> Callable:
 
     @functools.wraps(fn)
     def wrapper(*args, path: str | Path | None = None, **kwargs):
-        with mpl.rc_context(STYLE):
+        with mpl.rc_context(STYLE):  # type: ignore[arg-type]  # (matplotlib's stubs: the keys as literals)
             fig = fn(*args, **kwargs)
             if path is not None:
                 _save(fig, path)  # draws once, with the style active
@@ -288,7 +289,8 @@ def _contact_force(df) -> np.ndarray | None:
         return fn
     fs = [_col(df, c) for c in ("fx", "fy", "fz")]
     if all(f is not None for f in fs):
-        return np.sqrt(sum(np.nan_to_num(f) ** 2 for f in fs))
+        x2, y2, z2 = (np.nan_to_num(cast(np.ndarray, f)) ** 2 for f in fs)
+        return np.sqrt(x2 + y2 + z2)  # (squares: 0 + x2 is x2, the sum's start changes nothing)
     return None
 
 
@@ -371,11 +373,11 @@ def _joint_title(i: int, name: str) -> str:
 
 
 # --------------------------------------------------------------------------- 3D paths
-def _path_points(df, meta) -> list[np.ndarray]:
+def _path_points(df, meta) -> np.ndarray:
     pts = [np.column_stack([df[f"ee_{a}"] for a in AXES])]
     ref = [_col(df, f"ref_{a}") for a in AXES]
     if all(r is not None for r in ref):
-        pts.append(np.column_stack(ref))
+        pts.append(np.column_stack(cast(list[np.ndarray], ref)))
     if all(a in df.columns for a in AXES):
         pts.append(np.column_stack([df[a] for a in AXES]))
     if meta.get("goal") is not None:
@@ -449,7 +451,7 @@ def compare_path_3d(dfs, meta, *, invert_z: bool = True, show_vehicle: bool = Tr
     n = len(dfs)
     fig = _figure((5.0 * n + 0.6, 5.4))
     lim = _cube_limits(np.vstack([_path_points(df, m) for df in dfs.values()]))
-    handles = []
+    handles: list = []
     for i, (label, df) in enumerate(dfs.items()):
         ax = fig.add_subplot(1, n, i + 1, projection="3d")
         h = _draw_path_3d(ax, df, m, lim, strategy_color(label, i), invert_z, show_vehicle)
