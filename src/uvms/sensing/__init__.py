@@ -5,11 +5,12 @@ hands the controllers the estimate instead of the true state; the truth stays in
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from typing import Any, NamedTuple, cast
 
 import numpy as np
 
 from uvms.rotations import cross3
+from uvms.sensing.contact import StickDetector
 from uvms.sensing.navigation import NavEstimate, Navigator, NavTuning, VehicleEKF, log_so3, matrix_of_rpy
 from uvms.sensing.sensors import SENSOR_NAMES, Reading, SensorSuite, Truth, rpy_of
 
@@ -101,16 +102,17 @@ class Sensing:
         from uvms.sim.simulator import Measurement
 
         truth = self._truth(t, q, v, R_WE.T @ f_W)
-        if self.nav is None or t < self._prev.t - 1e-9:
+        if self.nav is None or t < cast(Truth, self._prev).t - 1e-9:  # (the first tick's sets both)
             self._start(truth)
+        nav = cast(Navigator, self.nav)
         readings = self.suite.tick(truth)
         self.readings_log.extend(readings)
-        e = self.nav.step(t, readings)
-        self.nav_log.append(NavRecord(t, e, self.nav.ekf.P.copy(), self.nav.odom.P.copy(), self.nav.ekf.t))
-        age = self.nav.dvl_age(t)
+        e = nav.step(t, readings)
+        self.nav_log.append(NavRecord(t, e, nav.ekf.P.copy(), nav.odom.P.copy(), nav.ekf.t))
+        age = nav.dvl_age(t)
         self.dvl_age_log.append(age)
         self._prev = truth
-        self._history = [h for h in self._history if h.t >= t - self.nav.horizon - 0.2] + [truth]
+        self._history = [h for h in self._history if h.t >= t - nav.horizon - 0.2] + [truth]
         q_hat = np.concatenate([e.p_WB, e.quat_WB, e.q_joint])
         v_hat = np.concatenate([e.v_B, e.omega_B, e.qd_joint])
         q_odom = np.concatenate([e.p_OB, e.quat_OB, e.q_joint])
@@ -149,7 +151,7 @@ class Sensing:
           ``navigation`` block)."""
         suite, nav = self.suite, self.nav
         aiding = ("depth", "ahrs", "dvl", "position")
-        out = {
+        out: dict[str, Any] = {
             "dvl_lost_s": suite.dvl_dropouts / suite.rate("dvl") if "dvl" in suite.enabled else 0.0,
             "dvl_longest_gap_s": float(max(self.dvl_age_log, default=0.0)),
             "dvl_random_losses": int(suite.dvl_random_losses),
@@ -261,8 +263,9 @@ class Sensing:
         cols["nav_f_E_x"], cols["nav_f_E_y"], cols["nav_f_E_z"] = (float(x) for x in f_E)
         cols["nav_nees"] = self.nees()
         if self.contact_normal_W is not None:  # the contact aiding's state at this tick (its detector)
-            cols["nav_contact"] = float(self.nav.detector.stuck)
-            c = self.nav.odom.c
+            nav = cast(Navigator, self.nav)  # (measure's, which records)
+            cols["nav_contact"] = float(cast(StickDetector, nav.detector).stuck)
+            c = nav.odom.c
             cols["nav_contact_held"] = float(c is not None)
         self._log = cols
 
@@ -273,7 +276,7 @@ class Sensing:
         the ratio of an error to it measures nothing."""
         if self.noise_scale == 0:
             return float("nan")
-        ekf = self.nav.ekf
+        ekf = cast(Navigator, self.nav).ekf  # (after the first measure)
         tr = self.truth_at(ekf.t)
         if tr is None:
             return float("nan")

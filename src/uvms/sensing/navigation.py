@@ -34,7 +34,7 @@ from __future__ import annotations
 import math
 from bisect import insort
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Any, NamedTuple, cast
 
 import numpy as np
 
@@ -209,7 +209,7 @@ class VehicleEKF:
     def predicted(self, imus: list[Reading], t: float):
         """(p_W, v_W, R_WB) propagated from the filter's time to ``t`` on ``imus`` (nominal only)."""
         has = self.imu is not None
-        held = self.imu if has else self._zero6
+        held = self.imu if self.imu is not None else self._zero6  # (has)
         stamps = np.array([r.stamp for r in imus], dtype=float)
         values = np.array([r.value for r in imus], dtype=float).reshape(-1, 6)
         return nominal_path(
@@ -327,7 +327,9 @@ class VehicleEKF:
             H[:, 3:6] = self.R.T
             H[:, 6:9] = self.R.T @ skew(self.v)
             H[:, 9:12] = skew(self.r_D)
-            return self._correct("dvl", r.value - pred, H, r.covariance + np.eye(3) * 1e-12)  # noise x0: still positive
+            return self._correct(
+                "dvl", r.value - pred, H, cast(np.ndarray, r.covariance) + np.eye(3) * 1e-12
+            )  # noise x0: still positive
         else:
             raise ValueError(f"reading: no update for sensor {r.sensor!r}")
 
@@ -387,7 +389,7 @@ class Navigator:
         lat = lambda n: float(getattr(spec, n).latency_s.value) if latency_s is None else float(latency_s)  # noqa: E731
         self.horizon = max(lat(n) for n in ("imu", "ahrs", "depth", "dvl", "position"))
         s = noise_scale
-        self.sigma = {
+        self.sigma: dict[str, Any] = {
             "depth": s * float(spec.depth.noise_m.value),
             "position": s * float(spec.position.sigma_m.value),
             "ahrs": s
@@ -405,8 +407,9 @@ class Navigator:
         )
         self.enc_t = 0.0
         self.f_raw, self.f_E = None, np.zeros(3)
-        self.f_t = None
-        self.tare_sum, self.tare_n, self.tare = np.zeros(3), 0, None
+        self.f_t: float | None = None
+        self.tare_sum, self.tare_n = np.zeros(3), 0
+        self.tare: np.ndarray | None = None
         self.detector: StickDetector | None = None
         if contact_normal_W is not None:
             if getattr(spec, "contact", None) is None:
@@ -461,7 +464,10 @@ class Navigator:
         held = imus[-1].value if imus else ekf.imu
         omega = held[:3] - ekf.b_g if held is not None else np.zeros(3)
         qj = self.enc.x + self.enc.dx * (t - self.enc_t)
-        e = NavEstimate(*out[:3], omega, qj, np.array(self.enc.dx, dtype=float), self.force_E(), *out[3:])
+        p_W, quat_W, v_B, p_O, quat_O, v_B_odom = out
+        e = NavEstimate(
+            p_W, quat_W, v_B, omega, qj, np.array(self.enc.dx, dtype=float), self.force_E(), p_O, quat_O, v_B_odom
+        )
         if self.detector is not None:
             self._detect(t, e)
         return e
@@ -476,11 +482,11 @@ class Navigator:
         # unaided: the vehicle's velocity from the newest DVL reading (its mount's, less the lever arm)
         dvl = self.last_dvl
         v_B = e.v_B_odom if dvl is None else dvl - cross3(e.omega_B, self.ekf.r_D)
-        self.detector.update(t, R_WB @ (R_BE @ e.f_E), v_WE, R_WB @ (v_B + arm))
+        cast(StickDetector, self.detector).update(t, R_WB @ (R_BE @ e.f_E), v_WE, R_WB @ (v_B + arm))  # (step's check)
 
     def _contact(self, r: Reading) -> None:
         """An encoder reading as a contact measurement of both filters (or the hold's start or end)."""
-        det = self.detector
+        det = cast(StickDetector, self.detector)  # (with contact aiding alone)
         active = det.active_at(r.stamp)
         if not active and self.ekf.c is None and self.odom.c is None:
             return
