@@ -7,6 +7,7 @@ of their configuration, resumable, and can go to a Dask cluster.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -37,9 +38,9 @@ SENSITIVITY_GAINS = ["k", "c1", "c2", "rho1"]  # Appendix B's position gains, ea
 SENSITIVITY_FACTORS = [0.5, 2.0]
 THRESHOLDS = [0.4, 0.5, 0.6, 0.7, 0.9, 1.0]  # with the default 0.8 m (the "stiff" run) and 0.4 m
 STRATEGIES = ["decoupled", "coupled"]
-FLEXIBLE = dict(goal=(4.0, 2.0, -3.0), stiffness=1e3)
-STIFF = dict(goal=(2.0, 0.0, -2.0), stiffness=1e5)
-STIFFEST = dict(goal=(2.0, 0.0, -2.0), stiffness=5e5)
+FLEXIBLE: dict[str, Any] = dict(goal=(4.0, 2.0, -3.0), stiffness=1e3)
+STIFF: dict[str, Any] = dict(goal=(2.0, 0.0, -2.0), stiffness=1e5)
+STIFFEST: dict[str, Any] = dict(goal=(2.0, 0.0, -2.0), stiffness=5e5)
 # F_des levels of the force-capacity study at the stiff case: up to the paper's 100 N
 FORCE_LEVELS = [30.0, 50.0, 60.0, 70.0, 80.0, 90.0, 100.0]
 FORCE_LEVELS_QUICK = [50.0, 70.0, 90.0]
@@ -115,10 +116,10 @@ def experiment_configs(quick: bool = False, base: dict | None = None) -> list[di
 
     nominal = SMCGains()
     for s in STRATEGIES:  # gain sensitivity (paper Sec. 5: c2 is the most sensitive gain)
-        for g in SENSITIVITY_GAINS:
+        for gain in SENSITIVITY_GAINS:
             for f in SENSITIVITY_FACTORS:
-                val = [float(x) * f for x in getattr(nominal, g)]
-                add(f"sensitivity_{g}_x{f:g}", strategy=s, gains={"smc": {g: val}}, **STIFF)
+                val = [float(x) * f for x in getattr(nominal, gain)]
+                add(f"sensitivity_{gain}_x{f:g}", strategy=s, gains={"smc": {gain: val}}, **STIFF)
     for s in STRATEGIES:  # the paper leaves the thrusters out (its Sec. 5): what they change
         add("flexible_thruster_lag", strategy=s, thruster_lag=True, **FLEXIBLE)
         add("stiff_thruster_lag", strategy=s, thruster_lag=True, **STIFF)

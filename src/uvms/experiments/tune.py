@@ -48,7 +48,7 @@ import math
 import sys
 import warnings
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, Literal, cast
 
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, field_validator, model_validator
 
@@ -347,13 +347,13 @@ def scenario_score(summary: dict | None, config: dict, weights: Objective) -> di
     w = weights
     s = summary or {}
     diverged = s.get("status") != "ok" or bool(s.get("diverged"))
-    resolved = None if s.get("force_des") and s.get("goal") else _resolved(config)
+    resolved = {} if s.get("force_des") and s.get("goal") else _resolved(config)  # (read only when needed)
     f_des = float(s.get("force_des") or resolved["force_des"])
     goal = s.get("goal") or resolved["goal"]
     norm = math.sqrt(sum(float(x) ** 2 for x in goal)) or 1.0
     pos, frc = s.get("position_grms_m"), s.get("force_grms_n")
     p2p, ripple, sat = s.get("tangential_p2p_m"), s.get("force_ripple_n"), s.get("saturated_fraction")
-    out = {
+    out: dict[str, Any] = {
         "failed": not bool(s.get("success")),
         "diverged": diverged,
         "reason": s.get("error") if diverged else s.get("reason"),
@@ -368,6 +368,7 @@ def scenario_score(summary: dict | None, config: dict, weights: Objective) -> di
         out["score"] = w.divergence
         out["failed"] = True
         return out
+    pos, frc, p2p, ripple, sat = cast("tuple[float, ...]", figures)  # (all finite)
     still = max(p2p / CRITERIA.tangential_p2p_m, ripple / (CRITERIA.ripple_ratio * f_des))
     score = (
         w.position * pos / norm
