@@ -51,6 +51,7 @@ import os
 import platform
 import statistics
 import time
+from typing import Any
 
 import numpy as np
 
@@ -350,8 +351,7 @@ def time_mujoco(model, mjm, repeats: int) -> dict:
         fwd_c, fwd_c_s = _median_per_call(lambda n: c_loop(pm, pd, n), N_FD_KERNEL, repeats, reset)
         c_how = "compiled loop (ctypes)"
     else:
-        fwd_c = fwd_c_s = None
-        c_how = None
+        fwd_c, fwd_c_s, c_how = None, None, None
 
     def py_loop(n):
         for _ in range(n):
@@ -443,7 +443,10 @@ def time_batch_and_api(model, mjm, repeats: int) -> dict:
             if np.any(batch.step(q, v, tau)[1] != 0):
                 raise RuntimeError("BatchPhysics.step failed in the batch bench")
 
-    rate_single, rate_batch, cpu_single, cpu_batch = [], [], [], []
+    rate_single: list[float] = []
+    rate_batch: list[float] = []
+    cpu_single: list[float] = []
+    cpu_batch: list[float] = []
     for _ in range(repeats):
         for run, out, cpu in ((single, rate_single, cpu_single), (batched, rate_batch, cpu_batch)):
             q[:], v[:] = Q0, V0
@@ -473,14 +476,14 @@ def time_batch_and_api(model, mjm, repeats: int) -> dict:
             f()
         return (time.perf_counter() - t0) / N_FD_PYTHON
 
-    api = {name: [] for name in calls}
+    api: dict[str, list[float]] = {name: [] for name in calls}
     mj = []
     for _ in range(repeats):
         mj.append(per_call(lambda: mujoco.mj_forward(mjm, d)))
         for name, f in calls.items():
             api[name].append(per_call(f))
     api_ratio = {name: statistics.median([a / b for a, b in zip(t, mj)]) for name, t in api.items()}
-    worst = max(api_ratio, key=api_ratio.get)
+    worst = max(api_ratio, key=lambda name: api_ratio[name])
     speedup = statistics.median(speedups)
     rate = statistics.median(rate_batch)
     return dict(
@@ -572,7 +575,7 @@ def time_env_steps(model_name: str, repeats: int) -> list[dict]:
 
     out = []
     for name in ENV_TASKS:
-        env = gym.make(f"uvms/{name}-v0", model=model_name).unwrapped
+        env: Any = gym.make(f"uvms/{name}-v0", model=model_name).unwrapped  # (a UVMSEnv; typed as any Env)
         sim = env.simulator
         a = np.zeros(env.action_space.shape)
         env.reset(seed=0)
@@ -635,8 +638,8 @@ def time_vector_env(model_name: str, repeats: int, single_rate: float) -> dict:
     import uvms.envs  # noqa: F401
     from uvms.sim.batch import BatchPhysics
 
-    vec = gym.make_vec("uvms/Push-v0", num_envs=BATCH_ENVS, vectorization_mode="vector_entry_point", model=model_name)
-    vec = getattr(vec, "unwrapped", vec)
+    made = gym.make_vec("uvms/Push-v0", num_envs=BATCH_ENVS, vectorization_mode="vector_entry_point", model=model_name)
+    vec: Any = getattr(made, "unwrapped", made)  # (the UVMSVectorEnv; typed as any VectorEnv)
     if vec.batch is None:
         raise RuntimeError("the vector environment of the bench is not batched")
     a = np.zeros(vec.action_space.shape)
