@@ -61,11 +61,11 @@ def vector(name: str, x: Any, shape: int | tuple[int, ...]) -> np.ndarray:
 def configuration(model: Any, q: Any, name: str = "q") -> np.ndarray:
     """``q`` as a configuration of ``model`` (nq finite numbers, a non-zero attitude quaternion at
     ``q[3:7]``), or a ValueError naming ``name``."""
-    q = vector(name, q, model.nq)
-    n = np.linalg.norm(q[3:7])
+    out = vector(name, q, model.nq)
+    n = np.linalg.norm(out[3:7])
     if not n > 0:
         raise ValueError(f"{name}[3:7]: the attitude quaternion (x, y, z, w) must be non-zero")
-    return q
+    return out
 
 
 def variant_keys(obj: Any, keys: dict[str, tuple[str, ...]], variant: str, takes: str, noun: str) -> None:

@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from uvms.rotations import unit_vector
 
@@ -26,7 +27,7 @@ class ContactGoal:
     arm_trajectory_time: float = 20.0
 
 
-def tangent_basis(n) -> np.ndarray:
+def tangent_basis(n: ArrayLike) -> np.ndarray:
     """2 x 3 orthonormal basis of the plane normal to n (the contact plane's axes)."""
     n = unit_vector(n, "n")
     a = np.array([0.0, 0.0, 1.0]) if abs(n[2]) < 0.9 else np.array([1.0, 0.0, 0.0])

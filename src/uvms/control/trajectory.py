@@ -25,7 +25,7 @@ class Cycloid:
     _p0: np.ndarray = field(init=False, repr=False, compare=False)  # p0 as floats
     _d: np.ndarray = field(init=False, repr=False, compare=False)  # p1 - p0
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if not (math.isfinite(self.T) and self.T > 0):
             raise ValueError(f"cycloid duration T: expected a positive time in s, got {plain(self.T)}")
         p0 = np.asarray(self.p0, dtype=float)

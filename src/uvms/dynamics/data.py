@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from uvms.dynamics.params import new_workspace
@@ -12,7 +14,7 @@ class Data:
     next call; the public functions return copies. Holds scratch space only: the kernels'
     model parameters are ``model.kernel``."""
 
-    def __init__(self, model):
+    def __init__(self, model: Any) -> None:
         self.model_id = id(model)
         self._model = model  # holds the model alive, so no other model can reuse its id
         self.P = model.kernel
@@ -22,9 +24,9 @@ class Data:
         # the configuration whose kinematics W holds (its bytes; None: unknown): set by
         # Simulator.sense and Simulator.ensure_kinematics, cleared by Simulator.step (the RK4
         # stages use W as their workspace); kept here, so that simulators sharing one Data agree
-        self.kinematics_of = None
+        self.kinematics_of: bytes | None = None
 
-    def check(self, model) -> None:
+    def check(self, model: Any) -> None:
         """Raise ``ValueError`` unless this workspace was made by ``model`` (``model.create_data()``)."""
         if self.model_id != id(model):
             raise ValueError("data: it was created by another model: use model.create_data()")

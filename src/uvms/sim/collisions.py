@@ -8,8 +8,10 @@ reason :func:`collision_reason`.
 
 from __future__ import annotations
 
+from typing import Any
 
-def collision_reason(records: list[dict]) -> str:
+
+def collision_reason(records: list[dict[str, Any]]) -> str:
     """The one-line failure reason of a run with collisions: ``collision: <body> with object <k>
     at <t> s (peak <F> N), ...``, in order of first contact; "" without."""
     if not records:
