@@ -41,21 +41,13 @@ this module builds its parameters.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
-from numpy.typing import ArrayLike
 
 from uvms.control import kernels as CK
 from uvms.dynamics.params import c_array
 
-if TYPE_CHECKING:
-    from uvms.control.gains import SMCGains
 
-
-def smc_params(
-    gains: SMCGains, dt: float, normal: ArrayLike = (1.0, 0.0, 0.0), normal_priority: str = "force"
-) -> CK.SMCParams:
+def smc_params(gains, dt: float, normal=(1.0, 0.0, 0.0), normal_priority: str = "force") -> CK.SMCParams:
     """The law's parameters for the compiled ticks (uvms.control.kernels) from ``SMCGains``."""
     if normal_priority not in ("force", "position"):
         raise ValueError(f"normal_priority: expected 'force' or 'position', got {normal_priority!r}")
