@@ -312,7 +312,7 @@ class ScenarioConfig(BaseModel):
         f = self.failed_thrusters
         if isinstance(f, dict):
             return tuple((k, float(t)) for k, t in f.items())
-        return tuple((e, 0.0) if isinstance(e, str) else (e["name"], float(e.get("at_s", 0.0))) for e in f)
+        return tuple((e, 0.0) if isinstance(e, str) else (str(e["name"]), float(e.get("at_s", 0.0))) for e in f)
 
     @field_validator("collisions", mode="before")
     @classmethod
@@ -366,6 +366,12 @@ class ScenarioConfig(BaseModel):
         if w.kind == "regular":
             return Sea.regular(w.height, w.period, w.direction, **kw)
         return Sea.jonswap(w.hs, w.tp, w.direction, gamma=w.gamma, seed=w.seed, components=w.components, **kw)
+
+    @property
+    def whole_body(self) -> bool:
+        """Whole-body contact is on (``collisions`` is not ``'off'``): every link's collision
+        shapes touch the object."""
+        return self.collisions != "off"
 
     @property
     def friction_pair(self) -> tuple[float, float]:
@@ -493,7 +499,7 @@ def contact_goal(cfg: ScenarioConfig | dict) -> ContactGoal:
     ``ScenarioConfig`` or a mapping of its keys)."""
     cfg = parse_config(cfg)
     return ContactGoal(
-        goal_W=tuple(cfg.goal),
+        goal_W=cfg.goal,
         force_des=cfg.force_des,
         trajectory_time=cfg.trajectory_time,
         force_start_radius=cfg.force_start_radius,

@@ -198,7 +198,7 @@ def scenario_feasible_force(cfg, model=None) -> Capacity:
         cfg.thrusters,
         cfg.force_start_radius,
         failed_names(cfg),
-        getattr(cfg, "collisions", "off") != "off",
+        cfg.whole_body,
     )
     if key not in _MEMO:
         if model is None:
