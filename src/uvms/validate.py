@@ -7,13 +7,28 @@ full checks, run when that test fails, that say which argument and which entry i
 
 from __future__ import annotations
 
+import numbers
 from typing import Any
 
 import numpy as np
 
 _F64 = np.dtype(np.float64)
 
-__all__ = ["is_f64_vector", "vector", "configuration", "variant_keys"]
+__all__ = ["is_f64_vector", "is_real", "is_integral", "vector", "configuration", "variant_keys"]
+
+
+def is_real(x: Any) -> bool:
+    """Whether ``x`` is a real number (``numbers.Real``: int, float, NumPy's scalars). A plain bool
+    rather than an ``isinstance`` the type checker narrows on: the type stubs do not register
+    float as a ``numbers.Real``, so that ``isinstance`` would make a float argument's check
+    unreachable."""
+    return isinstance(x, numbers.Real)
+
+
+def is_integral(x: Any) -> bool:
+    """Whether ``x`` is a whole number (``numbers.Integral``: int, NumPy's integers), as
+    :func:`is_real`."""
+    return isinstance(x, numbers.Integral)
 
 
 def is_f64_vector(x: Any, n: int) -> bool:
@@ -46,11 +61,11 @@ def vector(name: str, x: Any, shape: int | tuple[int, ...]) -> np.ndarray:
 def configuration(model: Any, q: Any, name: str = "q") -> np.ndarray:
     """``q`` as a configuration of ``model`` (nq finite numbers, a non-zero attitude quaternion at
     ``q[3:7]``), or a ValueError naming ``name``."""
-    q = vector(name, q, model.nq)
-    n = np.linalg.norm(q[3:7])
+    out = vector(name, q, model.nq)
+    n = np.linalg.norm(out[3:7])
     if not n > 0:
         raise ValueError(f"{name}[3:7]: the attitude quaternion (x, y, z, w) must be non-zero")
-    return q
+    return out
 
 
 def variant_keys(obj: Any, keys: dict[str, tuple[str, ...]], variant: str, takes: str, noun: str) -> None:
