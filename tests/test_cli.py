@@ -508,3 +508,13 @@ def test_broken_pipe_is_not_a_traceback():
     p.stdout.close()
     err = p.stderr.read().decode()
     assert p.wait() == 0 and "Traceback" not in err, err
+
+
+def test_controller_from_a_file_that_is_not_python_is_one_line(capsys, tmp_path):
+    """A path with another suffix than .py has no loader: one line naming it, exit 2, no run."""
+    notes = tmp_path / "notes.txt"
+    notes.write_text("class Ctrl: pass\n")
+    rc, _, err = cli(capsys, *RUN, "--controller", f"{notes}:Ctrl", "--out", tmp_path / "o")
+    lines = err.strip().splitlines()
+    assert rc == 2 and len(lines) == 1 and "is not a Python file (.py)" in lines[0], err
+    assert not (tmp_path / "o").exists()

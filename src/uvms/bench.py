@@ -34,12 +34,13 @@ hydrodynamic model; the comparison is one of cost.
 * the first command after an install (:func:`first_compile_times`): ``uvms run`` of the paper's
   coupled case in a new process whose numba cache is empty (``NUMBA_CACHE_DIR`` a temporary
   folder: the kernels cached beside the package are left alone), then a decoupled run on that
-  cache, which must compile nothing.
+  cache (which compiles the decoupled strategy's kernels alone), then a coupled one, which must
+  compile nothing.
 
 Targets: our RK4 step <= 0.5 x MuJoCo's RK4 step; >= 100x real time at dt = 1 ms; and,
 as ratios measured in the same run: the closed loop of both strategies at >= 90% of the
 plant alone's rate, the whole ``uvms run`` of the 150 s case in <= 0.7x the time MuJoCo takes to
-simulate it, and the first command compiling every kernel once in <= 30 s of wall time. A miss is
+simulate it, and the first command (its kernels compiled) in <= 25 s of wall time. A miss is
 printed (MISS), never raised: benchmarks print, tests never time.
 """
 
@@ -62,8 +63,8 @@ DT = 1e-3
 STEP_RATIO_TARGET = 0.5  # our RK4 step / MuJoCo's RK4 step
 RTF_TARGET = 100.0  # simulated seconds per wall second at dt = 1 ms
 CLOSED_LOOP_RATIO_TARGET = 0.9  # closed loop (plant + compiled controller + log) / plant alone, rates
-RUN_VS_MUJOCO_TARGET = 0.7  # the whole `uvms run` process / MuJoCo simulating the same 150 s, RK4, 1 ms
-FIRST_COMPILE_TARGET_S = 30.0  # the first command after an install: every kernel compiled, wall time
+RUN_VS_MUJOCO_TARGET = 0.6  # the whole `uvms run` process / MuJoCo simulating the same 150 s, RK4, 1 ms
+FIRST_COMPILE_TARGET_S = 25.0  # the first `uvms run` after an install (its kernels compiled), wall time
 SCENARIO_DURATION = 150.0
 # batch sizes: calls (or steps) timed together in one repeat
 N_FD_KERNEL = 20000
@@ -394,7 +395,7 @@ def time_mujoco(model, mjm, repeats: int) -> dict:
 BATCH_ENVS = 64  # a vector of 64 of the default model, dt 1 ms, actions at 10 Hz
 BATCH_SUBSTEPS = 100
 BATCH_PERIODS = 5  # control periods per timed repeat (64 x 100 x 5 = 32,000 physics steps)
-BATCH_SPEEDUP_TARGET = 1.7  # aggregate rate / single-environment compiled rate, 2 cores
+BATCH_SPEEDUP_TARGET = 1.8  # aggregate rate / single-environment compiled rate, 2 cores
 BATCH_RATE_TARGET = 250_000.0  # physics steps per second (MarineGym's GPU figure)
 API_RATIO_TARGET = 2.0  # each Python API call / mj_forward from Python
 
@@ -890,9 +891,10 @@ def first_compile_times() -> dict:
     """The first commands after an install, each a new process on empty caches of their own
     (temporary folders: numba's, ``NUMBA_CACHE_DIR``, and uvms' per-user one, ``UVMS_CACHE_DIR``,
     with the postures, feasibility figures and drawings a run caches): ``uvms run`` of the paper's
-    coupled case for 1 s (wall time: start-up, the compilation of every kernel, the run), then the
-    decoupled one on the caches the first left, which should compile nothing (its wall time, and
-    whether it said it compiled)."""
+    coupled case for 1 s (wall time: start-up, the compilation of the dynamics and the coupled
+    strategy's kernels, the run), then the decoupled one on the caches the first left (its own
+    strategy's kernels compile: its wall time), then the coupled one again, which should compile
+    nothing (whether it said it compiled)."""
     import subprocess
     import sys
     import tempfile
@@ -900,8 +902,8 @@ def first_compile_times() -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         env = {**os.environ, "NUMBA_CACHE_DIR": os.path.join(tmp, "numba"), "UVMS_CACHE_DIR": os.path.join(tmp, "uvms")}
 
-        def once(strategy):
-            args = [sys.executable, "-m", "uvms", *RUN_ARGS, "--duration", "1", "--out", os.path.join(tmp, strategy)]
+        def once(strategy, n):
+            args = [sys.executable, "-m", "uvms", *RUN_ARGS, "--duration", "1", "--out", os.path.join(tmp, f"{strategy}{n}")]
             args[args.index("coupled")] = strategy
             cpu0 = _children_cpu()
             t0 = time.perf_counter()
@@ -915,13 +917,16 @@ def first_compile_times() -> dict:
                 "uvms: compiling" in p.stderr,
             )  # the compile notice (uvms.cli.common.NOTICE)
 
-        first, cpu, _ = once("coupled")
-        second, _, compiled_again = once("decoupled")
+        first, cpu, _ = once("coupled", 1)
+        second, second_cpu, _ = once("decoupled", 1)
+        third, _, compiled_again = once("coupled", 2)
     return dict(
         label="first command after an install (uvms run, empty numba and uvms caches)",
         wall_s=first,
         cpu_s=cpu,
         second_wall_s=second,
+        second_cpu_s=second_cpu,
+        third_wall_s=third,
         second_compiled=compiled_again,
     )
 
@@ -1059,7 +1064,7 @@ def run_bench(model_name: str = DEFAULT_MODEL, repeats: int = 5, log=None) -> di
                 passed=bool(cmd["ratio"] <= RUN_VS_MUJOCO_TARGET),
             ),
             dict(
-                name=f"first command, every kernel compiled once <= {FIRST_COMPILE_TARGET_S:g} s wall",
+                name=f"first command, its kernels compiled <= {FIRST_COMPILE_TARGET_S:g} s wall",
                 value=first["wall_s"],
                 limit=FIRST_COMPILE_TARGET_S,
                 unit="s",
@@ -1150,8 +1155,10 @@ def format_report(res: dict) -> str:
         *(
             [
                 f"  {rt['first_command']['label']}: {rt['first_command']['wall_s']:.1f} s wall "
-                f"({rt['first_command']['cpu_s']:.0f} s of CPU in its processes); then a decoupled run: "
-                f"{rt['first_command']['second_wall_s']:.1f} s, "
+                f"({rt['first_command']['cpu_s']:.0f} s of CPU in its processes); then the first decoupled run "
+                f"(its strategy's kernels): {rt['first_command']['second_wall_s']:.1f} s "
+                f"({rt['first_command'].get('second_cpu_s', float('nan')):.0f} s of CPU); then a coupled run: "
+                f"{rt['first_command'].get('third_wall_s', float('nan')):.1f} s, "
                 f"{'COMPILED AGAIN' if rt['first_command']['second_compiled'] else 'compiled nothing'}",
                 f"    (for scale, this run's RK4 step: {_us(u['rk4_step_s']).strip()}: compiling takes longer in proportion "
                 f"on a slower or busier machine)",

@@ -258,6 +258,8 @@ def import_object(module: str, name: str, arg: str):
             if not path.is_file():
                 raise ConfigError(f"{arg} {module}:{name}: no such file {path}")
             spec = importlib.util.spec_from_file_location(f"uvms_user_{path.stem}", path)
+            if spec is None or spec.loader is None:  # not a Python source file (no loader for its suffix)
+                raise ConfigError(f"{arg} {module}:{name}: {path} is not a Python file (.py)")
             mod = importlib.util.module_from_spec(spec)
             sys.modules[spec.name] = mod
             spec.loader.exec_module(mod)
@@ -276,7 +278,7 @@ def import_object(module: str, name: str, arg: str):
 
 
 NOTICE = (
-    "uvms: compiling the dynamics and control kernels, once after an install or a change (about 30 s on 2 cores)..."
+    "uvms: compiling the dynamics and control kernels it needs, once after an install or a change (about 30 s on 2 cores)..."
 )
 
 
