@@ -63,6 +63,7 @@ FLAGS = {
     "sensor_noise_scale": "sensor_noise_scale",
     "sensor_latency": "sensor_latency_s",
     "contact_navigation": "contact_navigation",
+    "tangent_priority": "tangent_priority",
     "friction": "friction",
     "collisions": "collisions",
     "waves": "waves",
@@ -205,6 +206,14 @@ def add_parser(sub) -> None:
         default=None,
         help="with --sensors nominal: the arm as a navigation sensor while the end-effector sticks to "
         "the object (docs/sensing.md)",
+    )
+    r.add_argument(
+        "--tangent-priority",
+        dest="tangent_priority",
+        choices=("position", "friction"),
+        default=None,
+        help="in contact, the tangent plane: 'friction' holds it by the static friction, the position "
+        "loop without its integral and auxiliary terms (docs/control.md); 'position' (default): the law as it is",
     )
     r.add_argument(
         "--mcap",

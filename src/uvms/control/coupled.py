@@ -79,6 +79,8 @@ class CoupledController:
     trajectory : ``"cycloid"`` (the paper's Eq. 21 from the end-effector to the goal, the arm's
         to its posture) or ``"planned"`` (uvms.control.planner: the end-effector follows the planned
         approach of the whole UVMS, and the null space the planned arm configuration).
+    tangent_priority : ``"position"`` (the law as it is) or ``"friction"`` (ours: in contact, no
+        integral and no auxiliary term in the tangent plane, see :mod:`uvms.control.sliding`).
     """
 
     strategy = "coupled"
@@ -93,6 +95,8 @@ class CoupledController:
         posture=None,
         odometry_hold: bool = True,
         trajectory: str = "cycloid",
+        *,
+        tangent_priority: str = "position",
     ):
         self.trajectory = check_trajectory(trajectory, est_model)
         self.view = ModelView(est_model)
@@ -101,7 +105,9 @@ class CoupledController:
         self.task = task
         self.gains = gains
         self.period = period
-        self.smc_params = smc_params(gains.smc, period, task.normal_W, normal_priority)
+        self.smc_params = smc_params(
+            gains.smc, period, task.normal_W, normal_priority, tangent_priority=tangent_priority
+        )
         if isinstance(posture, str):
             if posture != "capacity":
                 raise ValueError(f"posture: expected joint angles, None or 'capacity', got {posture!r}")

@@ -168,6 +168,8 @@ class DecoupledController:
         the whole UVMS from the start; no threshold test: one phase, the arm's).
     odometry_hold : with sensing, hold still in contact in the odometry frame
         (:class:`uvms.control.estimate.OdometryHold`); False: on the map estimate.
+    tangent_priority : ``"position"`` (the law as it is) or ``"friction"`` (ours: in contact, no
+        integral and no auxiliary term in the tangent plane, see :mod:`uvms.control.sliding`).
     """
 
     strategy = "decoupled"
@@ -186,6 +188,7 @@ class DecoupledController:
         arm_path: str = "cartesian",
         odometry_hold: bool = True,
         trajectory: str = "cycloid",
+        tangent_priority: str = "position",
     ):
         self.trajectory = check_trajectory(trajectory, est_model)
         self.hold = OdometryHold(odometry_hold)
@@ -208,7 +211,9 @@ class DecoupledController:
         upd = {"k": tuple(np.array(gains.smc.k) * ga.k_scale), "rho1": tuple(np.array(gains.smc.rho1) * ga.rho1_scale)}
         if ga.phi_s is not None:
             upd["phi_s"] = ga.phi_s
-        smc = smc_params(gains.smc.model_copy(update=upd), period, task.normal_W, normal_priority)
+        smc = smc_params(
+            gains.smc.model_copy(update=upd), period, task.normal_W, normal_priority, tangent_priority=tangent_priority
+        )
         self.posture = None if posture is None else np.asarray(posture, dtype=float)
         law = PostureLaw(est_model, gains.null)
         self.m_min = sized_m_min(ga, float(np.sum(est_model.mass[1:])))  # every body but the vehicle

@@ -104,6 +104,7 @@ class SMCParams(NamedTuple):
     n: np.ndarray  # (3,) unit contact normal
     yield_normal: bool  # force priority along n ("force"), or the paper's literal law ("position")
     dt: float
+    yield_tangent: bool = False  # friction priority in the tangent plane ("friction"), or the law as it is ("position")
 
 
 class SMCState(NamedTuple):
@@ -236,11 +237,16 @@ def smc_position(G, S, e, e_dot, B):
     if yield_normal:  # along n the position loop keeps only damping: drop e_n and the integral along n
         e = _remove_normal(n, e)
         _put(S.int_e, _remove_normal(n, S.int_e))
+    yield_tangent = S.force_on[0] != 0.0 and G.yield_tangent
+    if yield_tangent:  # in the tangent plane no integral: it would wind up against the static friction
+        _put(S.int_e, n * (n @ S.int_e))
     sigma = e_dot + G.c1 * e + G.c2 * S.int_e
     u1 = G.k * (B @ sigma)
     if S.z_set[0] == 0.0:
         _put(S.z, sigma)
         S.z_set[0] = 1.0
+    if yield_tangent:  # and no auxiliary term there: s_t = 0 (sliding.py, "Friction priority")
+        _put(S.z, sigma - n * (n @ (sigma - S.z)))
     s = sigma - S.z
     u2 = G.rho1 * np.tanh(s / G.phi_s)
     if yield_normal:

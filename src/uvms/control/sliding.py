@@ -24,6 +24,12 @@ keeps only its damping term along n (e_n = 0, no integral, no auxiliary term). T
 both integrators act along n; they then fight and the force never settles at F_des. The
 paper's literal behaviour is available as ``normal_priority="position"``.
 
+Friction priority in the tangent plane (``tangent_priority="friction"``, ours, off by default):
+once force control is on, the position loop keeps there only u1 = k B (e_dot + c1 e): no
+integral, no auxiliary term (s_t = 0). The static friction holds a sticking end-effector a few
+millimetres off its reference; both integrators read that as a disturbance and wind up until
+the tangential force reaches the friction cone, and the contact slips (docs/control.md).
+
 Anti-windup, the one mechanism of both strategies (``smc_account``): each tick the controller
 tells the law what the actuators really applied, as the task acceleration its model predicts on
 top of p_ddot_des after its limits (thrust, joint speed and position, approach bound), and any
@@ -47,10 +53,14 @@ from uvms.control import kernels as CK
 from uvms.dynamics.params import c_array
 
 
-def smc_params(gains, dt: float, normal=(1.0, 0.0, 0.0), normal_priority: str = "force") -> CK.SMCParams:
+def smc_params(
+    gains, dt: float, normal=(1.0, 0.0, 0.0), normal_priority: str = "force", *, tangent_priority: str = "position"
+) -> CK.SMCParams:
     """The law's parameters for the compiled ticks (uvms.control.kernels) from ``SMCGains``."""
     if normal_priority not in ("force", "position"):
         raise ValueError(f"normal_priority: expected 'force' or 'position', got {normal_priority!r}")
+    if tangent_priority not in ("position", "friction"):
+        raise ValueError(f"tangent_priority: expected 'position' or 'friction', got {tangent_priority!r}")
     n = np.asarray(normal, dtype=float)
     v3 = c_array
     return CK.SMCParams(
@@ -65,4 +75,5 @@ def smc_params(gains, dt: float, normal=(1.0, 0.0, 0.0), normal_priority: str = 
         n=v3(n / np.linalg.norm(n)),
         yield_normal=normal_priority == "force",
         dt=float(dt),
+        yield_tangent=tangent_priority == "friction",
     )

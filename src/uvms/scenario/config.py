@@ -164,6 +164,12 @@ class ScenarioConfig(BaseModel):
         "the paper has none",
     )
     normal_priority: Literal["force", "position"] = "force"
+    tangent_priority: Literal["position", "friction"] = Field(
+        "position",
+        description="'friction' (ours): once in contact, the position loop in the tangent plane keeps only its "
+        "proportional and damping terms (no integral, no auxiliary term), which would wind up against the "
+        "static friction (uvms.control.sliding, docs/control.md); 'position' (default): the law as it is",
+    )
     sensors: Literal["off", "nominal"] = Field(
         "off",
         description="'nominal': the controllers see the navigation's estimate from the model file's sensors "
@@ -275,6 +281,8 @@ class ScenarioConfig(BaseModel):
                 data.pop("dvl_faults", None)
             if not self.contact_navigation:
                 data.pop("contact_navigation", None)
+            if self.tangent_priority == "position":
+                data.pop("tangent_priority", None)
             if not self.failed_thrusters:
                 data.pop("failed_thrusters", None)
             if self.collisions == "off":
@@ -441,7 +449,13 @@ SENSOR_KEYS = {
 
 
 #: scenario keys only the built-in strategies' controllers use (not a user's ``--controller``)
-BUILT_IN_KEYS = {"normal_priority": "force", "working_posture": None, "thrusters": False, "failed_thrusters": ()}
+BUILT_IN_KEYS = {
+    "normal_priority": "force",
+    "tangent_priority": "position",
+    "working_posture": None,
+    "thrusters": False,
+    "failed_thrusters": (),
+}
 
 
 def unused_keys(cfg: ScenarioConfig, controller: bool = False, strategy: bool = True) -> list[tuple[str, str]]:

@@ -200,6 +200,7 @@ def strategy_controller(cfg: ScenarioConfig | dict, estimate: Model, plant: Mode
                 posture=working,
                 odometry_hold=cfg.odometry_hold,
                 trajectory=cfg.trajectory,
+                tangent_priority=cfg.tangent_priority,
             )
         else:
             from uvms.control.decoupled import DecoupledController  # with SciPy's optimisers: ~0.4 s
@@ -216,6 +217,7 @@ def strategy_controller(cfg: ScenarioConfig | dict, estimate: Model, plant: Mode
                 arm_path=cfg.arm_path,
                 odometry_hold=cfg.odometry_hold,
                 trajectory=cfg.trajectory,
+                tangent_priority=cfg.tangent_priority,
             )
     except ValueError as exc:  # a gain sized for another joint count, an axis the model lacks
         raise ConfigError(f"scenario: {exc}") from None
