@@ -244,6 +244,7 @@ class DecoupledController:
             velocity_limit=c_array(m.velocity_limit),
             effort_limit=c_array(m.effort_limit),
             tangent_damping=float(gains.smc.tangent_damping),
+            null_inertia=ga.null_metric == "inertia",
         )
         self.smc = CK.new_smc_state()
         self._p_BA = c_array(m.p_parent[1])  # the arm's base point in the vehicle frame
