@@ -212,8 +212,8 @@ def add_parser(sub) -> None:
         dest="tangent_priority",
         choices=("position", "friction"),
         default=None,
-        help="in contact, the tangent plane: 'friction' holds it by the static friction, the position "
-        "loop without its integral and auxiliary terms (docs/control.md); 'position' (default): the law as it is",
+        help="in contact, the tangent plane: 'friction' leaves it to the static friction (the position law "
+        "acts only along the normal; docs/control.md); 'position' (default, the paper's): the law as it is",
     )
     r.add_argument(
         "--mcap",

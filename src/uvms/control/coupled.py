@@ -79,8 +79,8 @@ class CoupledController:
     trajectory : ``"cycloid"`` (the paper's Eq. 21 from the end-effector to the goal, the arm's
         to its posture) or ``"planned"`` (uvms.control.planner: the end-effector follows the planned
         approach of the whole UVMS, and the null space the planned arm configuration).
-    tangent_priority : ``"position"`` (the law as it is) or ``"friction"`` (ours: in contact, no
-        integral and no auxiliary term in the tangent plane, see :mod:`uvms.control.sliding`).
+    tangent_priority : ``"position"`` (the law as it is) or ``"friction"`` (ours: in contact, the
+        position law leaves the tangent plane to the static friction, see :mod:`uvms.control.sliding`).
     """
 
     strategy = "coupled"

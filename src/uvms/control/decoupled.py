@@ -168,8 +168,8 @@ class DecoupledController:
         the whole UVMS from the start; no threshold test: one phase, the arm's).
     odometry_hold : with sensing, hold still in contact in the odometry frame
         (:class:`uvms.control.estimate.OdometryHold`); False: on the map estimate.
-    tangent_priority : ``"position"`` (the law as it is) or ``"friction"`` (ours: in contact, no
-        integral and no auxiliary term in the tangent plane, see :mod:`uvms.control.sliding`).
+    tangent_priority : ``"position"`` (the law as it is) or ``"friction"`` (ours: in contact, the
+        position law leaves the tangent plane to the static friction, see :mod:`uvms.control.sliding`).
     """
 
     strategy = "decoupled"
@@ -244,7 +244,6 @@ class DecoupledController:
             velocity_limit=c_array(m.velocity_limit),
             effort_limit=c_array(m.effort_limit),
             tangent_damping=float(gains.smc.tangent_damping),
-            null_inertia=ga.null_metric == "inertia",
         )
         self.smc = CK.new_smc_state()
         self._p_BA = c_array(m.p_parent[1])  # the arm's base point in the vehicle frame

@@ -293,12 +293,6 @@ class DecoupledArmGains(_Strict):
         0.05, gt=0, description="smallest singular value of the arm Jacobian below which the inverse is damped, m/rad"
     )
     dls_lambda: float = Field(0.05, ge=0, description="damping of the inverse at a singularity, m/rad")
-    null_metric: Literal["pinv", "inertia"] = Field(
-        "pinv",
-        description="the null space of the arm's task for its posture law: 'pinv' the (damped) "
-        "pseudo-inverse's projector; 'inertia' (ours) the dynamically consistent one in the arm's "
-        "inertia, whose posture torque gives the end-effector no force (docs/control.md)",
-    )
 
 
 class Gains(_Strict):

@@ -238,15 +238,16 @@ def smc_position(G, S, e, e_dot, B):
         e = _remove_normal(n, e)
         _put(S.int_e, _remove_normal(n, S.int_e))
     yield_tangent = S.force_on[0] != 0.0 and G.yield_tangent
-    if yield_tangent:  # in the tangent plane only damping: the static friction holds the end-effector
+    if yield_tangent:  # nothing of sigma in the tangent plane: the static friction holds the end-effector there
         e = n * (n @ e)
+        e_dot = n * (n @ e_dot)
         _put(S.int_e, n * (n @ S.int_e))
     sigma = e_dot + G.c1 * e + G.c2 * S.int_e
     u1 = G.k * (B @ sigma)
     if S.z_set[0] == 0.0:
         _put(S.z, sigma)
         S.z_set[0] = 1.0
-    if yield_tangent:  # and no auxiliary term there: s_t = 0 (sliding.py, "Friction priority")
+    if yield_tangent:  # nor the auxiliary term: s_t = 0 (uvms.control.sliding, "Friction priority")
         _put(S.z, sigma - n * (n @ (sigma - S.z)))
     s = sigma - S.z
     u2 = G.rho1 * np.tanh(s / G.phi_s)
@@ -779,7 +780,6 @@ class ArmParams(NamedTuple):
     velocity_limit: np.ndarray
     effort_limit: np.ndarray
     tangent_damping: float  # in contact: an acceleration -c v_t along the contact plane, 1/s
-    null_inertia: bool = False  # the posture's null space in the metric of M_T (no end-effector force), or J's pinv
 
 
 @njit(cache=_CACHE)
@@ -882,15 +882,7 @@ def arm_rates(A, S, q, v, J, M, ee, inp):
     if S.force_on[0] != 0.0 and A.tangent_damping > 0.0:
         n = A.n_task
         a_x = a_x - A.tangent_damping * (v_WE - n * (n @ v_WE))
-    if A.null_inertia:
-        # the dynamically consistent null space in the metric of M_T (Khatib): the posture's torque
-        # M_T (I - Jbar J) qdd0 gives the end-effector no force, Lambda J M_T^-1 M_T (I - Jbar J) = 0;
-        # with the pseudo-inverse's projector, its part along J^T pushes on the object (ours)
-        MiJt = np.linalg.solve(M_T, np.ascontiguousarray(Jm.T))
-        Jbar = MiJt @ np.linalg.inv(Jm @ MiJt + lam2 * np.eye(3) / np.max(np.diag(M_T)))
-        qdd = J_pinv @ a_x + qdd0 - Jbar @ (Jm @ qdd0)
-    else:
-        qdd = J_pinv @ a_x + qdd0 - J_pinv @ (Jm @ qdd0)
+    qdd = J_pinv @ a_x + qdd0 - J_pinv @ (Jm @ qdd0)
     v_cmd = qd + A.period * qdd
     # the drives' speed limit (scaled as a whole), then the joint limits' velocity damper
     vmax = A.speed_ratio * A.velocity_limit

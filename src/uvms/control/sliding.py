@@ -25,10 +25,14 @@ both integrators act along n; they then fight and the force never settles at F_d
 paper's literal behaviour is available as ``normal_priority="position"``.
 
 Friction priority in the tangent plane (``tangent_priority="friction"``, ours, off by default):
-once force control is on, the position loop keeps there only u1 = k B (e_dot + c1 e): no
-integral, no auxiliary term (s_t = 0). The static friction holds a sticking end-effector a few
-millimetres off its reference; both integrators read that as a disturbance and wind up until
-the tangential force reaches the friction cone, and the contact slips (docs/control.md).
+once force control is on, sigma keeps nothing in the tangent plane (no e_t, no e_dot_t, no
+integral, s_t = 0): the static friction holds the sticking end-effector, and the contact's own
+``tangent_damping`` is all the arm adds there. With the law as it is, the end-effector sticks a
+few millimetres off its reference; the integral and the auxiliary term read that as a
+disturbance and wind up until the tangential force reaches the friction cone and the contact
+slips; the proportional term turns the estimate's drift in contact (1-2 cm) into tangential
+force; and the damping of e_dot_t, from the vehicle's fresh velocity and the joints' older
+rates, pushes on a phantom end-effector velocity (docs/control.md).
 
 Anti-windup, the one mechanism of both strategies (``smc_account``): each tick the controller
 tells the law what the actuators really applied, as the task acceleration its model predicts on

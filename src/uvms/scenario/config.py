@@ -166,9 +166,9 @@ class ScenarioConfig(BaseModel):
     normal_priority: Literal["force", "position"] = "force"
     tangent_priority: Literal["position", "friction"] = Field(
         "position",
-        description="'friction' (ours): once in contact, the position loop in the tangent plane keeps only its "
-        "proportional and damping terms (no integral, no auxiliary term), which would wind up against the "
-        "static friction (uvms.control.sliding, docs/control.md); 'position' (default): the law as it is",
+        description="'friction' (ours): once force control is on, the position law leaves the contact's tangent "
+        "plane to the static friction (no proportional, damping, integral or auxiliary term there; "
+        "uvms.control.sliding, docs/control.md); 'position' (default, the paper's): the law as it is",
     )
     sensors: Literal["off", "nominal"] = Field(
         "off",
