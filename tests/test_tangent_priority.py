@@ -19,17 +19,22 @@ N_W = np.array([1.0, 0.0, 0.0])
 STIFF = dict(goal=(2.0, 0.0, -2.0), stiffness=1e5, friction=0.5, duration=95.0)
 
 
+# the kernels' Python source, run as such: a direct call of a compiled kernel would add a signature
+# that tests/test_control_kernels.py's warm-up check does not expect of a run
+_position, _account, _start = (getattr(f, "py_func", f) for f in (CK.smc_position, CK.smc_account, CK.smc_start_force))
+
+
 def _law(priority, force_on=True):
     G = smc_params(SMCGains(), 0.1, N_W, "force", tangent_priority=priority)
     S = CK.new_smc_state()
     if force_on:
-        CK.smc_start_force(S)
+        _start(S)
     return G, S
 
 
 def _tick(G, S, e, e_dot, B):
-    u = CK.smc_position(G, S, np.asarray(e, float), np.asarray(e_dot, float), B)
-    CK.smc_account(G, S, u, np.zeros(3))  # applied as commanded: the end-effector does not follow (stuck)
+    u = _position(G, S, np.asarray(e, float), np.asarray(e_dot, float), B)
+    _account(G, S, u, np.zeros(3))  # applied as commanded: the end-effector does not follow (stuck)
     return u
 
 
@@ -124,3 +129,19 @@ def test_both_strategies_hold_still_under_nominal_sensing_with_the_contact_aidin
     assert s["force_ripple_n"] < 0.05 * f_des
     assert abs(s["steady_force_n"] - f_des) <= CRITERIA.force_tolerance * f_des
     assert s["max_tilt_deg"] < 20.0
+
+
+def test_uvms_run_takes_the_flag_into_the_configuration_and_refuses_it_with_a_users_controller(tmp_path, capsys):
+    import json
+
+    from uvms.cli import main
+
+    args = ["run", "--strategy", "decoupled", "--goal", "2", "0", "-2", "--stiffness", "1e5", "--force", "50"]
+    out = tmp_path / "run"
+    code = main([*args, "--tangent-priority", "friction", "--duration", "1", "--no-animation", "--out", str(out)])
+    assert code == 1  # it ran, and failed its criteria: no contact in 1 s
+    assert json.loads((out / "config.json").read_text())["tangent_priority"] == "friction"
+    capsys.readouterr()
+    code = main([*args[:1], *args[3:], "--controller", "uvms.policies:Coupled", "--tangent-priority", "friction"])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and "\n" not in err and "--tangent-priority" in err
