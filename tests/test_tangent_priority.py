@@ -131,14 +131,21 @@ def test_both_strategies_hold_still_under_nominal_sensing_with_the_contact_aidin
     assert s["max_tilt_deg"] < 20.0
 
 
-def test_uvms_run_takes_the_flag_into_the_configuration_and_refuses_it_with_a_users_controller(tmp_path, capsys):
+def test_uvms_run_takes_the_flag_and_refuses_it_on_a_frictionless_contact_or_with_a_users_controller(tmp_path, capsys):
+    """Frictionless, nothing would hold the end-effector along the plane: the coupled strategy on
+    the true state slid 3.6 m and turned over (173 deg) in the stiff case."""
     import json
 
     from uvms.cli import main
 
     args = ["run", "--strategy", "decoupled", "--goal", "2", "0", "-2", "--stiffness", "1e5", "--force", "50"]
     out = tmp_path / "run"
-    code = main([*args, "--tangent-priority", "friction", "--duration", "1", "--no-animation", "--out", str(out)])
+    flag = ["--tangent-priority", "friction", "--duration", "1", "--no-animation", "--out", str(out)]
+    code = main([*args, *flag])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and "\n" not in err and "key 'tangent_priority'" in err and "frictionless" in err
+    assert not out.exists()
+    code = main([*args, *flag, "--friction", "0.5"])
     assert code == 1  # it ran, and failed its criteria: no contact in 1 s
     assert json.loads((out / "config.json").read_text())["tangent_priority"] == "friction"
     capsys.readouterr()

@@ -179,6 +179,11 @@ def strategy_controller(cfg: ScenarioConfig | dict, estimate: Model, plant: Mode
     ``plant`` (default: the estimate) sizes what is the vehicle's and not the controller's: the
     start posture's check and the thrusters' response with ``thrusters: true``."""
     cfg = parse_config(cfg)
+    if cfg.tangent_priority == "friction" and not cfg.friction_pair[0] > 0.0:
+        raise ConfigError(
+            "key 'tangent_priority': 'friction' leaves the contact's tangent plane to its static friction, and "
+            "the contact is frictionless (key 'friction'): nothing would hold the end-effector along it"
+        )
     for name, m in (("estimate", estimate), ("plant", plant)):
         if m is not None and not isinstance(m, Model):
             raise TypeError(f"{name}: expected a uvms Model (uvms.load_model), got {type(m).__name__}")
