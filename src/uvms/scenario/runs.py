@@ -179,6 +179,11 @@ def strategy_controller(cfg: ScenarioConfig | dict, estimate: Model, plant: Mode
     ``plant`` (default: the estimate) sizes what is the vehicle's and not the controller's: the
     start posture's check and the thrusters' response with ``thrusters: true``."""
     cfg = parse_config(cfg)
+    if cfg.tangent_priority == "friction" and not cfg.friction_pair[0] > 0.0:
+        raise ConfigError(
+            "key 'tangent_priority': 'friction' leaves the contact's tangent plane to its static friction, and "
+            "the contact is frictionless (key 'friction'): nothing would hold the end-effector along it"
+        )
     for name, m in (("estimate", estimate), ("plant", plant)):
         if m is not None and not isinstance(m, Model):
             raise TypeError(f"{name}: expected a uvms Model (uvms.load_model), got {type(m).__name__}")
@@ -200,6 +205,7 @@ def strategy_controller(cfg: ScenarioConfig | dict, estimate: Model, plant: Mode
                 posture=working,
                 odometry_hold=cfg.odometry_hold,
                 trajectory=cfg.trajectory,
+                tangent_priority=cfg.tangent_priority,
             )
         else:
             from uvms.control.decoupled import DecoupledController  # with SciPy's optimisers: ~0.4 s
@@ -216,6 +222,7 @@ def strategy_controller(cfg: ScenarioConfig | dict, estimate: Model, plant: Mode
                 arm_path=cfg.arm_path,
                 odometry_hold=cfg.odometry_hold,
                 trajectory=cfg.trajectory,
+                tangent_priority=cfg.tangent_priority,
             )
     except ValueError as exc:  # a gain sized for another joint count, an axis the model lacks
         raise ConfigError(f"scenario: {exc}") from None
