@@ -2,7 +2,9 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 PIP := $(VENV)/bin/pip
 OUT ?= out/demo
-# the exact versions this repository is tested with (pyproject.toml gives the ranges)
+# the exact versions this repository is tested with (pyproject.toml gives the ranges); torch is its
+# CPU-only build on Linux (+cpu, no CUDA packages), from a wheel folder (PIP_FIND_LINKS) or PyTorch's
+# CPU index (PIP_EXTRA_INDEX_URL=https://download.pytorch.org/whl/cpu)
 CONSTRAINTS := -c constraints.txt
 
 .PHONY: demo test lint bench docs install install-demo install-test install-docs lock clean
@@ -18,13 +20,19 @@ install: $(VENV)/bin/activate
 install-demo: $(VENV)/bin/activate
 	$(PIP) install --quiet $(CONSTRAINTS) -e ".[viz]"
 
-# every extra the tests exercise, pytest and the linters (the test extra)
+# every extra the tests exercise, pytest and the linters (the test extra; rl's torch CPU-only, and
+# a CUDA package in the venv is an error: a CUDA torch costs gigabytes and CI has no GPU)
 install-test: $(VENV)/bin/activate
 	$(PIP) install --quiet $(CONSTRAINTS) -e ".[test]"
+	@if $(PIP) list 2>/dev/null | grep -qi '^nvidia-'; then \
+	  echo "make: nvidia-* packages in $(VENV): torch is not the CPU-only build (constraints.txt)" >&2; exit 1; fi
 
-# after upgrading a package in the .venv (and testing it): write the exact set it now holds
+# after upgrading a package in the .venv (and testing it): write the exact set it now holds (torch's
+# +cpu pin for Linux, its plain version elsewhere)
 lock:
-	$(PIP) freeze --exclude-editable | grep -vi '^uvms' > constraints.txt
+	$(PIP) freeze --exclude-editable | grep -vi '^uvms' | sed -E \
+	  's/^torch==([^+]*)\+cpu$$/torch==\1+cpu; sys_platform == "linux"\ntorch==\1; sys_platform != "linux"/' \
+	  > constraints.txt
 
 demo: install-demo
 	$(VENV)/bin/uvms reproduce --quick --out $(OUT) --force
