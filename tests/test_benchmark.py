@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import json
 import re
 from pathlib import Path
 
@@ -79,6 +80,23 @@ def test_held_out_cases_are_used_by_no_example_or_tuning_default():
     from uvms.envs.tasks import Reach
 
     assert tuple(Reach().offset) not in {tuple(o) for o in B.HELD_OUT_REACH_OFFSETS}
+    # the committed PPO policy: trained on Reach's default offset with drawn goals, evaluated on
+    # seeds of its own
+    trained = json.loads((ROOT / B.PPO_POLICY).read_text())
+    assert "offset" not in trained["task"] and "goal_W" not in trained["task"]
+    assert not set(trained["eval_seeds"]) & held_seeds and trained["seed"] not in held_seeds
+
+
+def test_ppo_baseline_runs_the_committed_policy():
+    """The ``ppo (example)`` row: the committed policy on the quick Reach case (nessie-hdt, 30 s),
+    its actions within the action space, the run's metrics and sha256."""
+    protocol, entries, configs = _tiny(("ppo (example)",))
+    assert [(c["task"], c["kind"]) for c in configs] == [("reach", "policy")]
+    summary, ts = B.run_case(configs[0])
+    assert len(summary["sha256"]) == 64 and summary["final_distance_m"] >= 0 and len(ts) > 10
+    assert summary == B.run_case(configs[0])[0]  # numpy's policy: the same run again
+    missing = [e for e in B.baseline_entries(root=ROOT / "no-checkout") if e.name == "ppo (example)"]
+    assert missing[0].unavailable.startswith("not available")
 
 
 def _tiny(entries=("coupled",)):

@@ -395,3 +395,16 @@ def test_train_ppo_saves_a_policy_that_reloads(tmp_path, capsys):
     obs, _ = env.reset(seed=0)
     a = policy(obs)
     assert a.shape == env.action_space.shape and np.all(np.abs(a) <= 1.0)
+    # the plain numbers (ppo_reach_policy.json) are the same policy: numpy in float64 against
+    # SB3's torch in float32, on the observations of an episode it acts in
+    import json
+
+    plain = mod.numpy_policy(json.loads((out / mod.NUMBERS_FILE).read_text()), env)
+    for _ in range(30):
+        a = policy(obs)
+        np.testing.assert_allclose(plain(obs), a, rtol=0, atol=1e-5)
+        obs, _, terminated, truncated, _ = env.step(a)
+        if terminated or truncated:
+            obs, _ = env.reset(seed=1)
+    with pytest.raises(ValueError, match="numpy_policy"):
+        mod.numpy_policy(json.loads((out / mod.NUMBERS_FILE).read_text()), gym.make("uvms/Reach-v0"))

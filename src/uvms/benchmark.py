@@ -186,6 +186,8 @@ def contact_navigation_available() -> bool:
 
 
 CMA_EXAMPLE = "examples/train_cma.py"
+#: the PPO example and its committed policy (plain numbers: the entry runs without torch)
+PPO_EXAMPLE, PPO_POLICY = "examples/train_ppo.py", "examples/train_ppo_policy.json"
 
 
 #: the uvms checkout this module runs from (src/uvms/benchmark.py), where the examples are
@@ -196,7 +198,8 @@ def baseline_entries(tuned: tuple[str, ...] = (), root: str | Path = CHECKOUT) -
     """The baselines: each strategy with the paper's gains, with ``trajectory: planned``, with the
     tuned gains of ``tuned`` (best.yaml files), with contact-aided navigation; the CMA-ES example's
     policy (``examples/train_cma.py`` under ``root``, by default the uvms checkout this module runs
-    from, whatever the working folder) and PPO (the ``rl`` extra)."""
+    from, whatever the working folder) and the PPO example's (its committed policy, evaluated in
+    numpy: no torch)."""
     out = []
     tuned_by = {}
     for p in tuned:
@@ -231,8 +234,16 @@ def baseline_entries(tuned: tuple[str, ...] = (), root: str | Path = CHECKOUT) -
             tasks=("station-keep",),
         )
     )
-    ppo = "no trained PPO policy is committed" if _has_module("stable_baselines3") else "the rl extra is not installed"
-    out.append(Entry("ppo", "policy", unavailable=f"not available: {ppo}", tasks=("reach",)))
+    ppo, ppo_ok = (Path(root) / PPO_EXAMPLE).resolve(), (Path(root) / PPO_POLICY).is_file()
+    out.append(
+        Entry(
+            "ppo (example)",
+            "policy",
+            ref=f"{ppo}:benchmark_policy" if ppo_ok else None,
+            unavailable=None if ppo_ok else f"not available: {PPO_POLICY} (a uvms checkout) not found",
+            tasks=("reach",),
+        )
+    )
     rig = _rig_model()
     out.append(Entry(f"{rig} model file", "model", ref=rig, tasks=("replay",)))
     return out
