@@ -224,6 +224,7 @@ def main(argv=None) -> int:
     # one thread each by default: torch's and numba's OpenMP pools spin-wait for work, so with two
     # threads on two cores each holds the cores while the other runs (SB3's update of a 64x64 MLP
     # took 8 x the CPU time beside numba's threads); the environments' outputs do not depend on it
+    before = torch.get_num_threads(), numba.get_num_threads()  # given back after training
     torch.set_num_threads(a.threads)
     numba.set_num_threads(min(a.threads, numba.config.NUMBA_NUM_THREADS))
     task = {"goal_noise_m": a.goal_noise_m} | ({} if a.duration is None else {"duration": a.duration})
@@ -256,7 +257,11 @@ def main(argv=None) -> int:
         verbose=0,
         device="cpu",
     )
-    agent.learn(total_timesteps=a.steps, callback=Curve())
+    try:
+        agent.learn(total_timesteps=a.steps, callback=Curve())
+    finally:
+        torch.set_num_threads(before[0])
+        numba.set_num_threads(before[1])
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
     agent.save(out / POLICY_FILE)

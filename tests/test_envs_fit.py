@@ -380,10 +380,15 @@ def test_train_ppo_saves_a_policy_that_reloads(tmp_path, capsys):
     spec = importlib.util.spec_from_file_location("train_ppo", ROOT / "examples" / "train_ppo.py")
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
+    import numba
+    import torch
+
     out = tmp_path / "ppo"
+    threads = torch.get_num_threads(), numba.get_num_threads()
     assert (
         mod.main(["--steps", "64", "--num-envs", "2", "--n-steps", "32", "--eval-seeds", "1", "--out", str(out)]) == 0
     )
+    assert (torch.get_num_threads(), numba.get_num_threads()) == threads  # its one thread given back
     printed = capsys.readouterr().out
     for name in ("learned (PPO, reloaded)", "zero action", "PD"):
         assert re.search(rf"{re.escape(name)}: mean return -?\d", printed), printed
