@@ -6,6 +6,8 @@ matters here: the observation mixes time (s), positions (m), quaternions and vel
 
     python examples/train_ppo.py --steps 200000 --out out/train-ppo
 
+(8 minutes on two shared cores: torch and the environments' batch on one thread each, ``--threads``.)
+
 Writes ``learning_curve.png`` (mean episode return against environment steps), ``ppo_reach.zip``
 (the policy) and ``vecnormalize.pkl`` (the observation normalisation's statistics: the policy was
 trained on normalised observations and acts on nothing else), then reloads both, as a user would,
@@ -15,7 +17,7 @@ observations of one environment. tests/test_envs_fit.py runs it for a few hundre
 
 ``ppo_reach_policy.json`` holds the same deterministic policy as plain numbers (the normalisation's
 statistics and the actor's layers), which :func:`numpy_policy` evaluates without torch. The
-``uvms benchmark`` entry ``ppo`` (:func:`benchmark_policy`, on its Reach task: nessie-hdt, 30 s) is
+``uvms benchmark`` entry ``ppo (example)`` (:func:`benchmark_policy`, on its Reach task: nessie-hdt, 30 s) is
 the committed ``train_ppo_policy.json``, trained on goals drawn around Reach's default offset
 (never the benchmark's held-out offsets or seeds) by
 
@@ -81,7 +83,7 @@ def as_sb3_vec_env(vec, seed: int):
 
 
 POLICY_FILE, NORMALIZE_FILE, NUMBERS_FILE = "ppo_reach.zip", "vecnormalize.pkl", "ppo_reach_policy.json"
-#: the policy of the benchmark's ``ppo`` entry (``NUMBERS_FILE`` of the run in the docstring)
+#: the policy of the benchmark's ``ppo (example)`` entry (``NUMBERS_FILE`` of the run in the docstring)
 BENCHMARK_FILE = Path(__file__).with_name("train_ppo_policy.json")
 
 
@@ -154,7 +156,7 @@ def numpy_policy(numbers: dict, env):
 
 def benchmark_policy(env):
     """The committed PPO policy (``train_ppo_policy.json``) as the ``uvms benchmark`` entry
-    ``ppo``: ``benchmark_policy(env)(obs) -> action`` on the benchmark's Reach environment."""
+    ``ppo (example)``: ``benchmark_policy(env)(obs) -> action`` on the benchmark's Reach environment."""
     import json
 
     return numpy_policy(json.loads(BENCHMARK_FILE.read_text()), env)
