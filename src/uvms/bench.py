@@ -903,7 +903,16 @@ def first_compile_times() -> dict:
         env = {**os.environ, "NUMBA_CACHE_DIR": os.path.join(tmp, "numba"), "UVMS_CACHE_DIR": os.path.join(tmp, "uvms")}
 
         def once(strategy, n):
-            args = [sys.executable, "-m", "uvms", *RUN_ARGS, "--duration", "1", "--out", os.path.join(tmp, f"{strategy}{n}")]
+            args = [
+                sys.executable,
+                "-m",
+                "uvms",
+                *RUN_ARGS,
+                "--duration",
+                "1",
+                "--out",
+                os.path.join(tmp, f"{strategy}{n}"),
+            ]
             args[args.index("coupled")] = strategy
             cpu0 = _children_cpu()
             t0 = time.perf_counter()

@@ -277,9 +277,7 @@ def import_object(module: str, name: str, arg: str):
         raise ConfigError(f"{arg} {module}:{name}: {module} has no attribute {name!r}") from None
 
 
-NOTICE = (
-    "uvms: compiling the dynamics and control kernels it needs, once after an install or a change (about 30 s on 2 cores)..."
-)
+NOTICE = "uvms: compiling the dynamics and control kernels it needs, once after an install or a change (about 30 s on 2 cores)..."
 
 
 _PENDING: list = []  # (thread, stop event) of warm-up stages a command did not wait for (finish_warm_up)
@@ -325,7 +323,7 @@ def compile_notice(
         _ANNOUNCER[0].say()
     try:
         if (warm or stagers) and dynamics_cold:
-            _load_default_model().kernel  # the kinematics and the mass matrix, which every part calls: once, first
+            _ = _load_default_model().kernel  # the kinematics and the mass matrix, which every part calls: once, first
             api = _warm_thread(((_DYNAMICS_API,),), stop, "uvms-warm-dynamics")
         if warm or stagers:
             warm_dynamics("step" if api is not None else "all")
@@ -381,7 +379,9 @@ def _warm_stages(strategy: str, stop):
     if (os.cpu_count() or 1) < 4:
         stages = ((WARM_ORDER_FEW_CORES[strategy],),)
     return _warm_thread(
-        tuple(tuple(_control_code(strategy, group) for group in stage) for stage in stages), stop, f"uvms-warm-{strategy}"
+        tuple(tuple(_control_code(strategy, group) for group in stage) for stage in stages),
+        stop,
+        f"uvms-warm-{strategy}",
     )
 
 
