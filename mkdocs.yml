@@ -82,7 +82,7 @@ nav:
       - "Speed: measurements": design/2026-12-25-speed.md
       - "A tether on the pool rig": design/2026-12-25-tether.md
       - "Contact-aided navigation: measurements": design/2026-12-25-contact-navigation.md
-      - "Holding in contact: measurements": design/2026-12-26-hold-in-contact.md
+      - "Holding in contact: measurements": design/2026-12-25-hold-in-contact.md
       - "Whole-body contact: measurements": design/2026-12-25-whole-body-contact.md
       - "The sensing study at sea: measurements": design/2026-12-25-sensing-at-sea.md
   - Results:

@@ -17,7 +17,7 @@ from reference_loop import reference_loop
 from uvms import scenario as S
 from uvms.cli import main
 from uvms.errors import ConfigError, ModelError
-from uvms.scenario.runs import _check_goal as check_goal
+from uvms.scenario import check_goal
 
 HERE = Path(__file__).parent
 STORED = json.loads((HERE / "data" / "paper_summaries.json").read_text())["runs"]

@@ -1,7 +1,7 @@
 """Friction priority in the contact's tangent plane (``tangent_priority: friction``; docs/control.md,
 uvms.control.sliding): the position law leaves the tangent plane to the static friction once
 force control is on. The law's own properties on the compiled kernel, and the stiff case of the
-contact-aided navigation's targets (docs/design/2026-12-26-hold-in-contact.md), shortened to
+contact-aided navigation's targets (docs/design/2026-12-25-hold-in-contact.md), shortened to
 95 s (contact at 55-58 s, the 30 s window after the force ramp)."""
 
 from __future__ import annotations

@@ -470,11 +470,13 @@ def _load_model_for(cfg):
 def _run_in(folder, args, cfg, spec, task_spec, compile_notice, where=None) -> int:
     import warnings
 
+    from uvms import scenario as S
+
+    if getattr(args, "_task_object", None) is None:
+        S.check_goal(cfg, _load_model_for(cfg))  # a goal inside the vehicle: one line before compiling anything
     # says so; on every core; the dynamics and the run's own strategy's kernels (the other
     # strategy's compile at its first run, a user's controller needs none)
     compile_notice(warm=True, strategies=() if args.controller or not cfg.strategy else (cfg.strategy,))
-
-    from uvms import scenario as S
 
     task = getattr(args, "_task_object", None)
     zero = False

@@ -78,7 +78,7 @@ _WHERE = {
     ),
     **dict.fromkeys(("NO_REFERENCE", "ReachAndPush"), "uvms.scenario.push"),
     **dict.fromkeys(
-        ("ScenarioRun", "Setup", "build", "run_episode", "run_scenario", "setup", "strategy_controller"),
+        ("ScenarioRun", "Setup", "build", "check_goal", "run_episode", "run_scenario", "setup", "strategy_controller"),
         "uvms.scenario.runs",
     ),
 }
@@ -97,6 +97,7 @@ __all__ = [
     "SuccessCriteria",
     "WavesConfig",
     "build",
+    "check_goal",
     "contact_goal",
     "grms",
     "hold_metrics",

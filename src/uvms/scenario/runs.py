@@ -71,7 +71,7 @@ def _sensing(cfg: ScenarioConfig, plant, est, task):
         raise ConfigError(f"key 'dvl_faults': {exc}") from None
 
 
-def _check_goal(cfg: ScenarioConfig, model) -> None:
+def check_goal(cfg: ScenarioConfig, model) -> None:
     """A goal inside the vehicle's hull at t = 0 (the model file's ``scenario.hull``; the vehicle
     level at the start, so world and body axes agree) is a ConfigError."""
     hull = model.scenario_value("hull")
@@ -135,7 +135,7 @@ def setup(cfg: ScenarioConfig | dict, task: Task | None = None) -> Setup:
     scenario; a goal inside the hull or an infeasible F_des (with ``strict_force``) is a ConfigError."""
     cfg = parse_config(cfg)
     plant = load_model(cfg.model)
-    _check_goal(cfg, plant)
+    check_goal(cfg, plant)
     check_force(cfg, strict=cfg.strict_force, model=plant)
     if any(cfg.current_W):
         plant = plant.with_current(cfg.current_W)
