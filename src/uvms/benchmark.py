@@ -196,7 +196,8 @@ CHECKOUT = Path(__file__).resolve().parents[2]
 
 def baseline_entries(tuned: tuple[str, ...] = (), root: str | Path = CHECKOUT) -> list[Entry]:
     """The baselines: each strategy with the paper's gains, with ``trajectory: planned``, with the
-    tuned gains of ``tuned`` (best.yaml files), with contact-aided navigation; the CMA-ES example's
+    tuned gains of ``tuned`` (best.yaml files), with contact-aided navigation, and with it and
+    ``tangent_priority: friction`` (the plane left to static friction in contact); the CMA-ES example's
     policy (``examples/train_cma.py`` under ``root``, by default the uvms checkout this module runs
     from, whatever the working folder) and the PPO example's (its committed policy, evaluated in
     numpy: no torch)."""
@@ -221,6 +222,16 @@ def baseline_entries(tuned: tuple[str, ...] = (), root: str | Path = CHECKOUT) -
                 f"{s} contact-nav",
                 "strategy",
                 scenario={"strategy": s, "contact_navigation": True} if nav is None else {},
+                unavailable=nav,
+            )
+        )
+        out.append(
+            Entry(
+                f"{s} nav+friction",
+                "strategy",
+                scenario={"strategy": s, "contact_navigation": True, "tangent_priority": "friction"}
+                if nav is None
+                else {},
                 unavailable=nav,
             )
         )
