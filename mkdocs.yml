@@ -92,6 +92,7 @@ nav:
       - Sensing tables: results/sensing/tables.md
       - Sensing tables at sea: results/sensing/sea_tables.md
       - Benchmark: results/benchmark/results.md
+      - Benchmark, full protocol: results/benchmark/full/results.md
       - Replay: results/validation/replay/report.md
       - Replay (published parameters): results/validation/replay-published/report.md
       - Identification: results/validation/identify/report.md
