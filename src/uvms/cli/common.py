@@ -7,12 +7,13 @@ import importlib.util
 import sys
 import threading
 from pathlib import Path
+from typing import Any
 
 from uvms.errors import ConfigError, ModelError
 from uvms.model import DEFAULT_MODEL
 
 
-def _one_line(exc: Exception) -> str:
+def _one_line(exc: BaseException) -> str:
     lines = [ln.strip() for ln in str(exc).strip().splitlines() if ln.strip()]
     return lines[0] if lines else type(exc).__name__
 
@@ -375,7 +376,7 @@ def _warm_stages(strategy: str, stop):
 
     from uvms.control.kernels import WARM_ORDER_FEW_CORES, WARM_STAGES
 
-    stages = WARM_STAGES[strategy]
+    stages: tuple[tuple[tuple[str, ...], ...], ...] = WARM_STAGES[strategy]  # stages of groups of kernels
     if (os.cpu_count() or 1) < 4:
         stages = ((WARM_ORDER_FEW_CORES[strategy],),)
     return _warm_thread(
@@ -485,7 +486,7 @@ def _load_default_model():
     return uvms.load_model(DEFAULT_MODEL)
 
 
-_ANNOUNCER = []
+_ANNOUNCER: list[Any] = []  # the one numba event listener (its class is defined with numba's import)
 
 
 def _announce_compilation() -> None:
@@ -530,7 +531,7 @@ def cold_kernels() -> list[str]:
         names, valid, stale = [], 0, []
         for attr, obj in list(vars(mod).items()):
             cache = getattr(obj, "_cache", None)
-            if getattr(obj, "__module__", None) != modname or not hasattr(cache, "_cache_file"):
+            if getattr(obj, "__module__", None) != modname or cache is None or not hasattr(cache, "_cache_file"):
                 continue
             try:
                 if obj.signatures:  # compiled in this process already
@@ -557,7 +558,7 @@ def _collect_and_freeze() -> None:
     gc.freeze()  # the survivors: the interpreter's last collections pass over them
 
 
-_LIGHT_EXIT = []
+_LIGHT_EXIT: list[bool] = []
 
 
 def light_exit() -> None:
@@ -607,7 +608,7 @@ class Prefetch:
     def __init__(self, modules, deferred: bool = False):
         self.modules = tuple(modules)
         self.deferred = deferred
-        self._thread = None
+        self._thread: threading.Thread | None = None
 
     def _work(self) -> None:
         for item in self.modules:

@@ -1196,7 +1196,7 @@ def example_args(strategy: str, nv: int = 12, nb: int = 7) -> dict:
     ts = TaskState(
         J=J, Jn=J, M=M, b=v, g=v, h=1e-4, R_ee=_z(3, 3), p_ee=_z(3), Rw=_z(nb, 3, 3), pw=_z(nb, 3), ee_body=1
     )
-    out = {}
+    out: dict[str, tuple[object, ...]] = {}  # kernel name -> its arguments
     if strategy == "coupled":
         C = CoupledParams(
             smc=smc,

@@ -19,7 +19,7 @@ with require("gym", "uvms.envs"):
     import gymnasium as gym
 
 from uvms.envs.actions import actuation
-from uvms.episode import Task
+from uvms.episode import Physics, Task
 from uvms.errors import ConfigError, plain
 from uvms.model import DEFAULT_MODEL
 
@@ -66,7 +66,7 @@ def _vec3(name: str, v) -> tuple[float, float, float]:
     a = np.asarray(v, dtype=float).ravel() if np.ndim(v) else np.full(3, float(v))
     if a.shape != (3,) or not np.all(np.isfinite(a)) or np.any(a < 0):
         raise ConfigError(f"randomize: {name}: expected a half-width >= 0 or three of them, got {plain(v)}")
-    return tuple(float(x) for x in a)
+    return float(a[0]), float(a[1]), float(a[2])
 
 
 @dataclass(frozen=True)
@@ -288,7 +288,8 @@ class UVMSEnv(gym.Env):
         if hasattr(task, "duration") and not hasattr(task, "env_defaults"):
             # the failure's charge counts the periods to this time limit (uvms.envs.tasks.periods_left)
             try:
-                task.time_limit_s = self.max_steps / self.control_rate
+                # an attribute of the environments' own tasks, not of every Task (tasks.periods_left)
+                setattr(task, "time_limit_s", self.max_steps / self.control_rate)  # noqa: B010
             except AttributeError:  # (a task that takes no new attribute charges to its own duration)
                 pass
         self.divergence_penalty = _number("divergence_penalty", divergence_penalty, "a finite number", positive=False)
@@ -303,7 +304,7 @@ class UVMSEnv(gym.Env):
         self.action_space = gym.spaces.Box(
             self.actuation.low.astype(self.dtype), self.actuation.high.astype(self.dtype), dtype=self.dtype
         )
-        self._physics = None
+        self._physics: Physics  # the plant and its state: _build's
         self._contacts0 = tuple(task.contacts(self.nominal))
         self._build(self.nominal, self._contacts0)
         task.initialize_episode(self._physics, np.random.default_rng(0))  # the observation's layout
@@ -524,7 +525,7 @@ class UVMSEnv(gym.Env):
         moved = []
         for c in self.contacts:
             allowed = tuple(a for a in ("point_W", "center_W") if hasattr(c, a)) + ("stiffness",)
-            changes = {}
+            changes: dict[str, float | tuple[float, ...]] = {}
             for k, x in spec.items():
                 if k not in allowed:
                     raise ConfigError(f"reset: options 'object': unknown key {k!r} (keys: {', '.join(allowed)})")
@@ -567,10 +568,12 @@ class UVMSEnv(gym.Env):
         o = flat.astype(self.dtype)
         if not self.goal_conditioned:
             return o
+        task = self.task
+        assert hasattr(task, "goal")  # goal_conditioned: __init__ checked that the task has one
         return {
             "observation": o,
             "achieved_goal": o[self.observation_layout["p_WE"]].copy(),
-            "desired_goal": np.asarray(self.task.goal, dtype=self.dtype),
+            "desired_goal": np.asarray(task.goal, dtype=self.dtype),
         }
 
     def full_precision(self, obs) -> np.ndarray:

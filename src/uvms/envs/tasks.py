@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields, replace
+from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 
@@ -21,8 +22,13 @@ from uvms.episode import Task
 from uvms.errors import ConfigError, plain
 from uvms.validate import is_f64_vector
 
+if TYPE_CHECKING:
+    from _typeshed import DataclassInstance
 
-def term_weights(cls, given, what: str = "weights", positive: bool = False) -> object:
+_Terms = TypeVar("_Terms", bound="DataclassInstance")
+
+
+def term_weights(cls: type[_Terms], given, what: str = "weights", positive: bool = False) -> _Terms:
     """``given`` (None, a mapping of term -> number, or a ``cls``) as a ``cls``; an unknown term
     is a ConfigError naming it (``what``: the option's name; ``positive``: every number > 0)."""
     if given is None:
@@ -334,7 +340,7 @@ class Reach(_EndsOncePerState):
         self.start_posture = start_posture
         self.weights = term_weights(ReachWeights, weights)
         self.bounds = term_weights(ReachBounds, bounds, "bounds", positive=True)
-        self.reward_terms = {}
+        self.reward_terms: dict[str, float] = {}
 
     def worst_period_cost(self) -> float:
         """The cost of a period at every term's bound, plus the ``failure`` weight: what each
@@ -502,8 +508,9 @@ class JointReference:
     def __init__(self, fn, nj: int, source: str, at=None):
         self.fn, self.nj, self.source = fn, nj, source
         self._at = at
-        self._bounds = None
-        self._t, self._value = None, None
+        self._bounds: tuple[tuple[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]] | None = None
+        self._t: float | None = None  # the last time asked for, and its reference
+        self._value: tuple[np.ndarray, np.ndarray] | None = None
 
     def __call__(self, t: float):
         """The reference at ``t``; the last time's is kept (a period asks for it up to four times:
@@ -665,7 +672,7 @@ class StationKeep(_EndsOncePerState):
         self.max_tilt_deg = _positive("max_tilt_deg", max_tilt_deg)
         self.weights = term_weights(StationKeepWeights, weights)
         self.bounds = term_weights(StationKeepBounds, bounds, "bounds", positive=True)
-        self.reward_terms = {}
+        self.reward_terms: dict[str, float] = {}
         self._ref_for = None
 
     def worst_period_cost(self) -> float:

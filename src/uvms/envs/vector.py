@@ -215,7 +215,9 @@ class UVMSVectorEnv(VectorEnv):
                 ok.append(i)
         if ok:
             entries, rewards = self._batched_task([self.envs[i].task for i in ok], [self.envs[i].physics for i in ok])
-            flat = np.empty((len(ok), self.single_observation_space.shape[0]))
+            shape = self.single_observation_space.shape
+            assert shape is not None  # a Box: the environment's flat observation vector
+            flat = np.empty((len(ok), shape[0]))
             for key, x in entries.items():
                 flat[:, self.observation_layout[key]] = np.reshape(x, (len(ok), -1))
             if self.envs[0]._clip:

@@ -28,7 +28,7 @@ import os
 import re
 import tempfile
 import xml.etree.ElementTree as ET
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from urllib.parse import unquote, urlparse
@@ -199,7 +199,7 @@ def resolve_uri(uri: str, base: Path, packages: _Packages, where: str) -> Path:
 
 # --------------------------------------------------------------------------------- reading
 @contextlib.contextmanager
-def captured_stderr():
+def captured_stderr() -> Iterator[list[str]]:
     """Collect what C/C++ code (urdfdom, console_bridge) writes to file descriptor 2, so that
     its multi-line output can be given as one line. Yields a list filled with the text."""
     out: list[str] = []
@@ -219,7 +219,7 @@ def captured_stderr():
             out.append(" ".join(tmp.read().decode(errors="replace").split()))
 
 
-def one_line(text: str, limit: int = 300) -> str:
+def one_line(text: object, limit: int = 300) -> str:
     s = " ".join(str(text).split())
     return s if len(s) <= limit else s[: limit - 3] + "..."
 
@@ -241,6 +241,7 @@ def _expand_xacro(path: Path, packages: _Packages, args: dict) -> tuple[ET.Eleme
             raise ModelError(f"{path}: $(find {pkg}): package '{pkg}' not found; {packages.describe()}")
         return str(p)
 
+    bad: Exception | None
     saved = sa._eval_find
     sa._eval_find = find  # xacro's own hook for $(find pkg); restored below
     try:
@@ -310,7 +311,7 @@ def _missing_arg_file(path: Path, message: str, args: dict) -> str:
     for el in root.iter():
         if not str(el.tag).endswith("}arg") or "default" not in el.attrib:
             continue
-        tail = re.sub(r"^\$\(find [^)]+\)", "", el.get("default")).lstrip("/")
+        tail = re.sub(r"^\$\(find [^)]+\)", "", el.attrib["default"]).lstrip("/")
         if tail and Path(m.group(1)).as_posix().endswith(tail):
             n = el.get("name")
             return (
@@ -379,23 +380,25 @@ def _resolve_meshes(d: Description, packages: _Packages) -> None:
                     if not uri:
                         raise ModelError(f"{d.source}: link '{link.get('name')}': {kind} mesh without a filename")
                     p = resolve_uri(uri, base, packages, f"{d.source}: link '{link.get('name')}': {kind} mesh")
-                    p = str(p.resolve())
-                    if p != uri:
-                        mesh.set("filename", p)
+                    resolved = str(p.resolve())
+                    if resolved != uri:
+                        mesh.set("filename", resolved)
                         d.changed = True
 
 
 def check_tree(root: ET.Element, path) -> str:
     """The URDF is one tree: every joint joins two existing links, no link has two parents,
     one root, every link connected to it (no cycle). Returns the root link's name."""
-    links = [l.get("name") for l in root.findall("link")]
+    links: list[str] = []
     seen = set()
-    for n in links:
+    for el in root.findall("link"):
+        n = el.get("name")
         if not n:
             raise ModelError(f"{path}: a <link> without a name")
         if n in seen:
             raise ModelError(f"{path}: link '{n}' is defined twice")
         seen.add(n)
+        links.append(n)
     parent_of: dict[str, str] = {}
     children: dict[str, list] = {n: [] for n in links}
     jnames = set()
@@ -414,6 +417,7 @@ def check_tree(root: ET.Element, path) -> str:
                 raise ModelError(f"{path}: joint '{jn}': expected a <{role} link=...>")
             if ln not in children:
                 raise ModelError(f"{path}: joint '{jn}': {role} link '{ln}' is not defined")
+        assert p and c  # both checked just above
         if c in parent_of:
             raise ModelError(f"{path}: link '{c}' has two parents: joints '{parent_of[c]}' and '{jn}'")
         parent_of[c] = jn
@@ -445,6 +449,25 @@ def check_tree(root: ET.Element, path) -> str:
             f"not connected to the root link '{root_link}' (no joint joins them to the tree)"
         )
     return root_link
+
+
+def _name(el: ET.Element) -> str:
+    """The name of a link or joint of a checked description (:func:`check_tree`: every one has one)."""
+    n = el.get("name")
+    assert n is not None, "check_tree: every link and joint is named"
+    return n
+
+
+def _joint_link(j: ET.Element, role: str) -> ET.Element:
+    """The ``<parent>`` or ``<child>`` element of a joint of a checked description."""
+    el = j.find(role)
+    assert el is not None and el.get("link") is not None, "check_tree: every joint names its two links"
+    return el
+
+
+def _link_name(j: ET.Element, role: str) -> str:
+    """The name of a joint's parent or child link (``role``) in a checked description."""
+    return str(_joint_link(j, role).get("link"))
 
 
 # ------------------------------------------------------------------------------- transforms
@@ -508,7 +531,7 @@ def mimic_of(j) -> tuple[str, float, float] | None:
 def lock_joints(d: Description, requested: dict | None, where: str) -> None:
     """Lock the joints with ``lower == upper``, those the model file asks for, and the mimic
     joints whose leader is locked (q_f = multiplier q_l + offset, down a chain of mimics)."""
-    joints = {j.get("name"): j for j in d.root.findall("joint")}
+    joints = {_name(j): j for j in d.root.findall("joint")}
     locked: dict[str, float] = {}
     for name, value in (requested or {}).items():
         j = joints.get(name)
@@ -552,7 +575,7 @@ def lock_joints(d: Description, requested: dict | None, where: str) -> None:
 def set_inertials(d: Description, inertials: dict, where: str) -> None:
     """Give links the inertials of the model file (``inertials: {link: {mass, com, inertia}}``),
     replacing the URDF's."""
-    links = {l.get("name"): l for l in d.root.findall("link")}
+    links = {_name(l): l for l in d.root.findall("link")}
     for name, it in inertials.items():
         link = links.get(name)
         if link is None:
@@ -566,7 +589,7 @@ def set_inertials(d: Description, inertials: dict, where: str) -> None:
         ET.SubElement(
             el,
             "inertia",
-            **{
+            attrib={
                 k: f"{I[a, b]:.17g}"
                 for k, (a, b) in dict(ixx=(0, 0), ixy=(0, 1), ixz=(0, 2), iyy=(1, 1), iyz=(1, 2), izz=(2, 2)).items()
             },
@@ -600,7 +623,7 @@ def attach(d: Description, arm: Description, parent: str, xyz, rpy, prefix: str,
     A standalone arm's ``world`` root (a link without inertial, joined to the arm by one fixed
     joint or one joint with lower == upper: the "anchor") is dropped with its joint: the arm's
     base is placed at the mount pose instead."""
-    links = {l.get("name") for l in d.root.findall("link")}
+    links = {_name(l) for l in d.root.findall("link")}
     if parent not in links:
         raise ModelError(
             f"{where}: key 'attach': parent link '{parent}' is not in {d.source.name}; "
@@ -609,14 +632,14 @@ def attach(d: Description, arm: Description, parent: str, xyz, rpy, prefix: str,
     aroot = arm.root
     root_link = check_tree(aroot, arm.source)
     joints = aroot.findall("joint")
-    out = [j for j in joints if j.find("parent").get("link") == root_link]
+    out = [j for j in joints if _joint_link(j, "parent").get("link") == root_link]
     rl = next(l for l in aroot.findall("link") if l.get("name") == root_link)
     base = root_link
     if rl.find("inertial") is None and len(out) == 1:
         j = out[0]
         lim = joint_limits(j)
         if j.get("type") == "fixed" or (j.get("type") in ("revolute", "prismatic") and lim and lim[0] == lim[1]):
-            base = j.find("child").get("link")
+            base = _link_name(j, "child")
             aroot.remove(rl)
             aroot.remove(j)
             d.notes.append(
@@ -625,17 +648,18 @@ def attach(d: Description, arm: Description, parent: str, xyz, rpy, prefix: str,
             )
     names = {l.get("name") for l in aroot.findall("link")} | {j.get("name") for j in aroot.findall("joint")}
     for el in aroot.findall("link"):
-        el.set("name", prefix + el.get("name"))
+        el.set("name", prefix + _name(el))
     for j in aroot.findall("joint"):
-        j.set("name", prefix + j.get("name"))
+        j.set("name", prefix + _name(j))
         for tag in ("parent", "child"):
-            j.find(tag).set("link", prefix + j.find(tag).get("link"))
+            _joint_link(j, tag).set("link", prefix + _link_name(j, tag))
         m = j.find("mimic")
-        if m is not None and m.get("joint") in names:
-            m.set("joint", prefix + m.get("joint"))
+        mimicked = m.get("joint") if m is not None else None
+        if m is not None and mimicked is not None and mimicked in names:
+            m.set("joint", prefix + mimicked)
     clash = sorted(
-        {el.get("name") for el in aroot if el.tag in ("link", "joint")}
-        & {el.get("name") for el in d.root if el.tag in ("link", "joint")}
+        {_name(el) for el in aroot if el.tag in ("link", "joint")}
+        & {_name(el) for el in d.root if el.tag in ("link", "joint")}
     )
     if clash:
         raise ModelError(
