@@ -58,10 +58,7 @@ def main(argv: list[str] | None = None) -> int:
             f"commands: {', '.join(COMMANDS)}"
         )
     args = parser.parse_args(argv)
-    rc = run_handler(args.func, args)
-    common = sys.modules.get("uvms.cli.common")
-    # the compilation the command left running (uvms run: the other strategy's), waited for or ended
-    return rc if common is None else common.finish_warm_up(rc)
+    return run_handler(args.func, args)
 
 
 def entry() -> None:

@@ -281,12 +281,7 @@ def import_object(module: str, name: str, arg: str):
 NOTICE = "uvms: compiling the dynamics and control kernels it needs, once after an install or a change (about 30 s on 2 cores)..."
 
 
-_PENDING: list = []  # (thread, stop event) of warm-up stages a command did not wait for (finish_warm_up)
-
-
-def compile_notice(
-    warm: bool = False, strategies: tuple[str, ...] | None = None, wait_for: tuple[str, ...] | None = None
-) -> bool:
+def compile_notice(warm: bool = False, strategies: tuple[str, ...] | None = None) -> bool:
     """Say on stderr, in one line, when this process starts compiling a kernel of uvms: numba
     found no valid cache for it (once after an install or a kernel change). The line comes from
     numba's own ``numba:compile`` event, which fires only when a kernel is really compiled (never
@@ -301,11 +296,7 @@ def compile_notice(
     one (part ``"step"``) meanwhile; then this waits for them. With ``warm`` the dynamics kernels
     are compiled even with no strategy, so that the worker processes of a sweep load the cache
     instead of each compiling the same kernels. ``uvms run`` names only the strategy it runs: the
-    other's kernels compile at its first run.
-    With ``wait_for`` (a subset of ``strategies``), this waits only for
-    those; the others' compilation goes on while the command runs, and :func:`finish_warm_up`
-    (called by :func:`uvms.cli.main` when the command ends) waits for it, or ends it at once if
-    the command failed or was interrupted. Returns whether a kernel was cold."""
+    other's kernels compile at its first run. Returns whether a kernel was cold."""
     import uvms.control.kernels  # noqa: F401
     import uvms.dynamics.kernels  # noqa: F401 -- importing compiles nothing; the first call does
     import uvms.scenario  # noqa: F401 -- and the controllers' modules
@@ -337,33 +328,9 @@ def compile_notice(
     finally:
         if api is not None:
             api.join()
-        for strategy, t in zip(strategies, stagers):
-            if stop.is_set() or wait_for is None or strategy in wait_for:
-                t.join()
-            else:
-                _PENDING.append((t, stop))
-    return True
-
-
-def finish_warm_up(rc: int) -> int:
-    """End of a command: wait for the warm-up stages it left running (compile_notice's
-    ``wait_for``), so that the next command compiles nothing; a command that ended with a usage
-    error or was interrupted (any status but 0 and 1) ends them at once instead, as does a Ctrl-C
-    while waiting (status 130). Returns the command's status."""
-    while _PENDING:
-        t, stop = _PENDING[0]
-        if rc not in (0, 1):
-            stop.set()
-        try:
-            while t.is_alive():
-                t.join(0.1)
-        except KeyboardInterrupt:
-            stop.set()
+        for t in stagers:
             t.join()
-            print("uvms: interrupted", file=sys.stderr)
-            rc = 130
-        _PENDING.pop(0)
-    return rc
+    return True
 
 
 def _warm_stages(strategy: str, stop):
