@@ -192,6 +192,7 @@ def test_cli_run_bad_arguments_exit_2(args, word):
     p = _cli("run", *args, "--duration", "1")
     assert p.returncode == 2, p.stderr
     assert word in p.stderr and p.stderr.count("\n") == 1, p.stderr
+    assert "np.float64" not in p.stderr, p.stderr  # numbers, not their reprs
 
 
 def test_cli_run_json_and_files(tmp_path):

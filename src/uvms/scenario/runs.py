@@ -79,7 +79,7 @@ def check_goal(cfg: ScenarioConfig, model) -> None:
     if hull is not None and hull.contains(np.asarray(cfg.goal) - p_WB0):
         raise ConfigError(
             f"goal: {list(cfg.goal)} lies inside the vehicle's hull at t = 0 "
-            f"({hull.describe()} around {list(np.round(p_WB0 + np.asarray(hull.center), 3))})"
+            f"({hull.describe()} around {[float(x) for x in np.round(p_WB0 + np.asarray(hull.center), 3)]})"
         )
 
 
