@@ -14,6 +14,7 @@ import sys
 
 import uvms
 from uvms.cli.types import Parser
+from uvms.compilation import use_program_opt_level
 from uvms.errors import run_handler
 
 # each subcommand and the module that registers it, in the order of ``uvms --help``
@@ -69,6 +70,7 @@ def entry() -> None:
     extension was running Python code of its own (CPython keeps that KeyboardInterrupt's mark even
     though uvms caught it), so the status a script sees would depend on where the Ctrl-C fell."""
     program = _is_program(sys._getframe(1))
+    use_program_opt_level()  # before anything compiled is imported (uvms.compilation)
     rc = main()
     if rc == 130:
         _flush_and_exit(130)
