@@ -412,13 +412,16 @@ def warm_dynamics(part: str = "all") -> None:
     every model without mimic joints (uvms.dynamics.params), so one built-in model compiles them
     all; the first model with mimic joints compiles its own (``kernels.has_mimic``). ``part``:
 
-    - ``"step"``: the plant's step, a 0.2 s simulation with a contact plane (the loop of
-      ``uvms run``), with the kinematics, the mass matrix and the contact force it calls, and the
-      public forward dynamics (the step's ABA);
-    - ``"api"``: the estimate's task state and the public dynamics functions, on a kernel model
-      whose governor gain is not computed (its values do not matter to the compilation, its
-      types do), so that a process compiling this part does not compile the step's kernels too;
-    - ``"all"``: both."""
+    - ``"step"``: the plant's step (``rk4_steps``, the largest kernel, first), then a 0.2 s
+      simulation with a contact plane (the loop of ``uvms run``);
+    - ``"api"``: what the loop calls besides the step (the end-effector's state and the contact
+      force at the start of an episode), the estimate's task state and the public dynamics
+      functions, on a kernel model whose governor gain is not computed (its values do not matter
+      to the compilation, its types do), so that a process compiling this part does not compile
+      the step's kernels too;
+    - ``"all"``: both.
+
+    The public forward dynamics is left to its first call: no command calls it."""
     import numpy as np
 
     import uvms
@@ -429,21 +432,23 @@ def warm_dynamics(part: str = "all") -> None:
     model = _load_default_model()
     q = model.neutral()
     v = np.zeros(model.nv)
+    plane = uvms.PlaneContact((2.0, 0.0, -2.0))
     if part in ("all", "step"):
-        sim = uvms.Simulator(model, contact=uvms.PlaneContact((2.0, 0.0, -2.0)))
+        uvms.Simulator(model, contact=plane).step(q.copy(), v.copy(), v)  # while "api" compiles the rest of the loop
+        sim = uvms.Simulator(model, contact=plane)
         uvms.Episode(sim, uvms.StartAt(q), uvms.ZeroController(model.nv)).run(0.2)  # the loop of uvms run
-        uvms.forward_dynamics(model, model.create_data(), q, v, v)  # (the step's ABA, compiled by now)
     if part == "step":
         return
     if part == "api" and "kernel" not in vars(model):
         from uvms.dynamics.params import kernel_model
 
         model.__dict__["kernel"] = kernel_model(model, governor_gain=np.zeros(model.nj))  # (model.kernel's cache)
+    uvms.Simulator(model, contact=plane).initial_contact(q, v)
     ModelView(model).task_state(q, v)
     data = model.create_data()
-    uvms.inverse_dynamics(model, data, q, v, v)
-    uvms.end_effector_jacobian(model, data, q)
     uvms.mass_matrix(model, data, q)  # each public function has its own compiled entry (kernels.api_*)
+    uvms.inverse_dynamics(model, data, q, v, v)  # these three: the postures a first run computes and caches
+    uvms.end_effector_jacobian(model, data, q)
     uvms.end_effector_pose(model, data, q)
 
 
