@@ -29,7 +29,7 @@ import sys
 import threading
 
 # NUMBA_OPT of the uvms program (use_program_opt_level): -O1 compiles the kernels in about 30% less
-# CPU than numba's default -O3 and steps the plant as fast (docs/design/2026-12-25-compile-level.md)
+# CPU than numba's default -O3 and steps the plant as fast (docs/design/2026-12-25-speed.md, Compilation)
 PROGRAM_NUMBA_OPT = "1"
 
 _LOCK = threading.Lock()
