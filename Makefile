@@ -44,10 +44,10 @@ lint: install-test
 	$(VENV)/bin/ruff format --check src tests examples tools
 	$(VENV)/bin/mypy
 
-# the kernels compile once (on both cores) before the tests, which then run in two processes
+# the kernels compile once (on both cores, at the program's -O1) before the tests, which then run in two processes
 # (pytest-xdist, one file per process at a time, so a file's shared fixtures are built once)
 test: install-test lint
-	$(PY) -c "from uvms.cli.common import compile_notice; compile_notice(warm=True)"
+	$(PY) -c "from uvms.compilation import use_program_opt_level as o; o(); from uvms.cli.common import compile_notice; compile_notice(warm=True)"
 	$(PY) -m pytest -q -n 2 --dist loadfile --durations=15
 
 install-docs: $(VENV)/bin/activate
