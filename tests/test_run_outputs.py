@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+import types
 
 import numpy as np
 import pandas as pd
@@ -190,7 +191,6 @@ def test_a_tool_running_the_program_gets_the_usual_exit(tmp_path):
 def test_compile_notice_says_so_once_when_a_uvms_kernel_really_compiles(capsys):
     """The notice comes from numba's compile event: a kernel of a ``uvms.`` module compiling (a
     cache miss) prints it once per process; other modules' kernels and later compilations do not."""
-    import types
 
     import numba
 
@@ -213,6 +213,28 @@ def test_compile_notice_says_so_once_when_a_uvms_kernel_really_compiles(capsys):
         assert capsys.readouterr().err.count(NOTICE) == 1
     finally:
         announcer.said = said
+
+
+def test_warm_up_runs_only_for_cold_dynamics_or_control_kernels(monkeypatch):
+    """A module the warm-up does not compile (the tether's, never called by a run without one)
+    left cold on disk does not start it: the warm-up (a 0.2 s simulation and the public functions,
+    five kernels more loaded) runs only when a dynamics or control kernel is cold."""
+    from uvms.cli import common
+
+    ran = []
+    monkeypatch.setattr(common, "warm_dynamics", lambda part="all": ran.append(part))
+    monkeypatch.setattr(common, "_warm_stages", lambda strategy, stop: ran.append(strategy) or _Joined())
+    monkeypatch.setattr(common, "_announce_compilation", lambda: None)
+    monkeypatch.setattr(common, "cold_kernels", lambda: ["uvms.dynamics.tether.catenary"])
+    assert compile_notice(warm=True, strategies=("coupled",)) is False and ran == []
+    monkeypatch.setattr(common, "_ANNOUNCER", [types.SimpleNamespace(say=lambda: None)])
+    monkeypatch.setattr(common, "cold_kernels", lambda: ["uvms.control.kernels.coupled_tick"])
+    assert compile_notice(warm=True, strategies=("coupled",)) is True and ran == ["coupled", "all"]
+
+
+class _Joined:
+    def join(self):
+        pass
 
 
 def test_user_code_keeps_the_normal_exit(tmp_path):

@@ -288,7 +288,8 @@ def compile_notice(warm: bool = False, strategies: tuple[str, ...] | None = None
     when it loads from the cache), the first time only; so a kernel that is stale but that the
     command never calls does not announce a compilation that does not happen.
 
-    When kernels are cold (:func:`cold_kernels`), the compilation is done here, on every core:
+    When the dynamics or control kernels are cold (:func:`cold_kernels`; another module's, such as
+    the tether's, compile where first called), the compilation is done here, on every core:
     the control kernels of each of ``strategies`` (default: none; with ``warm``: both) in
     processes of their own (:func:`uvms.control.kernels.warm`, by argument types alone, in the
     stages of ``WARM_STAGES``); the dynamics kernels the controllers' estimates and the public
@@ -296,7 +297,7 @@ def compile_notice(warm: bool = False, strategies: tuple[str, ...] | None = None
     one (part ``"step"``) meanwhile; then this waits for them. With ``warm`` the dynamics kernels
     are compiled even with no strategy, so that the worker processes of a sweep load the cache
     instead of each compiling the same kernels. ``uvms run`` names only the strategy it runs: the
-    other's kernels compile at its first run. Returns whether a kernel was cold."""
+    other's kernels compile at its first run. Returns whether one of them was cold."""
     import uvms.control.kernels  # noqa: F401
     import uvms.dynamics.kernels  # noqa: F401 -- importing compiles nothing; the first call does
     import uvms.scenario  # noqa: F401 -- and the controllers' modules
@@ -304,10 +305,10 @@ def compile_notice(warm: bool = False, strategies: tuple[str, ...] | None = None
     _announce_compilation()
     strategies = (("coupled", "decoupled") if warm else ()) if strategies is None else tuple(strategies)
     cold = cold_kernels()
-    if not cold:
-        return False
     control_cold = any(n.startswith("uvms.control.kernels.") for n in cold)
     dynamics_cold = any(n.startswith("uvms.dynamics.kernels.") for n in cold)
+    if not (control_cold or dynamics_cold):
+        return False
     stop = threading.Event()
     stagers = [_warm_stages(s, stop) for s in strategies] if control_cold else []
     api = None
