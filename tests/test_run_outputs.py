@@ -191,7 +191,6 @@ def test_a_tool_running_the_program_gets_the_usual_exit(tmp_path):
 def test_compile_notice_says_so_once_when_a_uvms_kernel_really_compiles(capsys):
     """The notice comes from numba's compile event: a kernel of a ``uvms.`` module compiling (a
     cache miss) prints it once per process; other modules' kernels and later compilations do not."""
-
     import numba
 
     from uvms.cli import common
