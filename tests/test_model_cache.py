@@ -125,3 +125,33 @@ def test_cache_key_follows_the_options(cache_dir):
     assert a == cache._entry(path, ((), (), ""))
     assert a != cache._entry(path, (("pkgs",), (), ""))
     assert a != cache._entry(DATA / "bluerov2_alpha5.yaml", ((), (), ""))
+
+
+@pytest.mark.parametrize("name", ["nessie-hdt", "bluerov2-alpha5"])
+def test_setup_mass_matrices_from_the_cache_are_the_computed_ones(name, cache_dir, monkeypatch):
+    """The speed governor's gain (uvms.control.cache.prime_kernel) and the neutral mass matrix's
+    diagonal the coupled attitude law is sized from (neutral_mass_diagonal): read back from the
+    cache, with the kernels that compute them made to fail, they are the computed ones bit for
+    bit (the whole kernel model too)."""
+    from uvms.control import cache as control_cache
+    from uvms.dynamics import kernels as K
+    from uvms.dynamics.params import kernel_model
+
+    model = uvms.load_model(name)
+    want = kernel_model(model.replace())
+    diag = np.diag(uvms.mass_matrix(model, model.create_data(), model.neutral()))
+    first, again = model.replace(), model.replace()
+    control_cache.prime_kernel(first)  # computed, and kept
+    assert control_cache.neutral_mass_diagonal(first).tobytes() == diag.tobytes()
+
+    def fail(*a, **k):
+        raise AssertionError("a kernel ran although the cache holds its result")
+
+    monkeypatch.setattr(K, "crba", fail)
+    monkeypatch.setattr(uvms, "mass_matrix", fail)
+    control_cache.prime_kernel(again)
+    assert control_cache.neutral_mass_diagonal(again).tobytes() == diag.tobytes()
+    assert want.governor_gain.any()
+    for f, x in zip(want._fields, want):
+        y = getattr(again.kernel, f)
+        assert (x.tobytes() == y.tobytes() and x.dtype == y.dtype) if isinstance(x, np.ndarray) else x == y, f

@@ -3,7 +3,10 @@
 ``uvms run`` solves two SLSQP problems at start-up (the feasible force of
 uvms.scenario.feasibility and the coupled controller's capacity posture,
 uvms.control.capacity), ~1.7 s of a 4 s command. Their results depend only on their inputs, so
-they are kept in a per-user cache and reused:
+they are kept in a per-user cache and reused, as are the two mass matrices at the neutral
+configuration its set-up reads (the speed governor's gain of each model's kernel parameters,
+:func:`prime_kernel`, and the coupled attitude law's sizing, :func:`neutral_mass_diagonal`),
+whose kernels a warm run then does not load:
 
 * folder: ``$UVMS_CACHE_DIR`` if set, else ``$XDG_CACHE_HOME/uvms`` (default ``~/.cache/uvms``);
   ``UVMS_NO_CACHE=1`` turns the cache off (every result is computed);
@@ -174,3 +177,48 @@ def cached(
     result = compute()
     store(kind, k, encode(result))
     return result
+
+
+def _floats(n: int) -> Callable[[dict], np.ndarray]:
+    """The decoder of a payload ``{"values": [n floats]}`` (a ValueError for another length)."""
+
+    def decode(payload: dict) -> np.ndarray:
+        a = np.array(payload["values"], dtype=float)
+        if a.shape != (n,):
+            raise ValueError(f"expected {n} values, got shape {a.shape}")
+        return a
+
+    return decode
+
+
+def _encode_floats(a) -> dict:
+    return {"values": [float(x) for x in np.asarray(a, dtype=float)]}
+
+
+def prime_kernel(model) -> None:
+    """Build ``model.kernel`` with its speed governor's gain (the mass matrix's diagonal at the
+    neutral configuration, uvms.dynamics.params.kernel_model) from this cache: a warm run
+    then loads no kernel (kinematics, crba) for it. A model whose kernel is built already, or
+    that has no dynamics, is left as it is."""
+    if "kernel" in vars(model) or model.kinematic_only:
+        return
+    built = []
+
+    def compute() -> np.ndarray:
+        built.append(model.kernel)
+        return model.kernel.governor_gain
+
+    gain = cached("governor_gain", (model,), compute, _encode_floats, _floats(model.nj))
+    if not built:
+        model.use_governor_gain(gain)
+
+
+def neutral_mass_diagonal(model) -> np.ndarray:
+    """The diagonal of ``uvms.mass_matrix(model, ...)`` at ``model.neutral()`` (nv), from this cache."""
+
+    def compute() -> np.ndarray:
+        import uvms
+
+        return np.diag(uvms.mass_matrix(model, model.create_data(), model.neutral())).copy()
+
+    return cached("neutral_mass_diagonal", (model,), compute, _encode_floats, _floats(model.nv))

@@ -319,11 +319,10 @@ def sized_gains(gains: Gains, model, period: float) -> Gains:
     arm unfolded. The rule: kp is scaled by 1 / band_scale(I / design_inertia, 1.5) (1 for
     Nessie's estimate), up to the sampled loop's bound sqrt(kp) T <= attitude_bound; kd keeps the
     damping ratio (kd scales with sqrt(kp))."""
-    import uvms
+    from uvms.control.cache import neutral_mass_diagonal
 
     g = gains.null
-    M = uvms.mass_matrix(model, model.create_data(), model.neutral())
-    r = float(np.mean(np.diag(M)[4:6])) / g.design_inertia
+    r = float(np.mean(neutral_mass_diagonal(model)[4:6])) / g.design_inertia
     f = float(1.0 / band_scale(r, 1.5))
     if f == 1.0 or g.attitude_kp <= 0.0:
         return gains

@@ -235,6 +235,16 @@ class Model:
 
         return kernel_model(self)
 
+    def use_governor_gain(self, governor_gain) -> None:
+        """Build :attr:`kernel` (unless built already) with ``governor_gain`` (nj, 1/s), the gain
+        :func:`uvms.dynamics.params.kernel_model` computes from the mass matrix at the neutral
+        configuration: a copy of it kept from an earlier computation (uvms.control.cache), so
+        that no kernel is loaded to compute it again."""
+        if "kernel" not in vars(self):
+            from uvms.dynamics.params import kernel_model
+
+            self.__dict__["kernel"] = kernel_model(self, governor_gain=governor_gain)  # (the cached property's slot)
+
     def require_dynamics(self, what: str = "dynamics") -> None:
         """ModelError (one line) when the model is kinematic only (its description has no inertials)."""
         if self.kinematic_only:

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from uvms.control.cache import prime_kernel
 from uvms.control.coupled import CoupledController, capacity_posture
 from uvms.control.gains import sized_gains
 from uvms.episode import Episode, EpisodeResult, Physics, Task
@@ -151,6 +152,8 @@ def setup(cfg: ScenarioConfig | dict, task: Task | None = None) -> Setup:
     if sea is not None:  # the plant's water; the controllers' estimate knows only the constant current
         plant = plant.with_sea(sea)
     task = ReachAndPush(cfg) if task is None else task
+    for m in (plant, est):  # their kernels' parameters, the speed governor's gain from the cache
+        prime_kernel(m)
     _check_surface(plant, task)
     if cfg.thrusters and cfg.thruster_lag:
         raise ConfigError(

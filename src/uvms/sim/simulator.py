@@ -293,7 +293,8 @@ class Simulator:
         # (objects, K.C_N), one row per object; with whole-body contact, a pair row per shape and object
         self._C = contact_array(self.contact, shapes=ns)
         # with pair rows, the step's kernel model is of its own type, whose step compiles the shapes' code
-        self._bodies = K.pair_layout(self._C, ns)[1]
+        # (without shapes there are none: no kernel to load for it)
+        self._bodies = bool(ns) and K.pair_layout(self._C, ns)[1]
         # the physics kernel of every period, bound to its argument types at the first call
         # (uvms.dynamics.fastcall), and the end-effector frame's indices
         self._rk4 = None
@@ -416,7 +417,7 @@ class Simulator:
     @property
     def whole_body_on(self) -> bool:
         """Whether every link's collision shapes touch the objects (the contact array has pair rows)."""
-        return K.pair_layout(self._C, len(self.model.collision))[1]
+        return self._bodies
 
     def collisions_at(self) -> list[tuple[str, int, float]]:
         """(body, object index, penetration m) of every body but the end-effector's whose collision
