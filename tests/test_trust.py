@@ -280,6 +280,36 @@ def test_folder_lock_api(tmp_path):
     assert subprocess.run([sys.executable, "-c", other, str(tmp_path / "x")]).returncode == 0
 
 
+def test_folder_lock_and_filelock_exclude_each_other(tmp_path):
+    """The folder's lock (uvms.files.os_lock: fcntl.flock without importing filelock, on POSIX)
+    and filelock's, which an older uvms takes: either held, the other is refused at once; both
+    free again once released. A lock file unlinked by its releasing holder is not locked again."""
+    from filelock import FileLock, Timeout
+
+    from uvms.files import LockHeld, os_lock
+
+    path = tmp_path / ".uvms.lock"
+    theirs = FileLock(path, timeout=0)
+    theirs.acquire()
+    with pytest.raises(LockHeld):
+        os_lock(path).acquire()
+    theirs.release()
+    mine = os_lock(path)
+    mine.acquire()
+    with pytest.raises(Timeout):
+        FileLock(path, timeout=0).acquire()
+    with pytest.raises(LockHeld):
+        os_lock(path).acquire()
+    path.unlink()  # as FolderLock.release does for a folder it made and left empty
+    mine.release()
+    again = os_lock(path)
+    again.acquire()
+    assert path.exists()
+    again.release()
+    theirs.acquire()
+    theirs.release()
+
+
 def test_bad_out_is_refused_before_anything_compiles_or_runs(tmp_path):
     """A wrong --out (a file, an empty string) and an impossible log size: one line, exit 2, and no
     compile notice nor simulation on the way (the compile notice would be printed before it)."""

@@ -15,7 +15,7 @@ checks before any work, atomic files and folders, strict JSON.
   the argument.
 * :func:`atomic_write` writes to a temporary name in the same folder and moves it into place
   with ``os.replace``: a reader never sees half a file, a killed process leaves the old one.
-* :class:`RunFolder` locks an output folder (:class:`FolderLock`, ``filelock``), builds a run in
+* :class:`RunFolder` locks an output folder (:class:`FolderLock`, an OS lock), builds a run in
   a hidden folder inside it and moves the files into place when complete, with a manifest
   (``run.json``: package version, configuration, sha256 of every file). Only files a manifest
   records are ever replaced or removed: a user's own files in the folder are never touched.
@@ -393,14 +393,97 @@ def is_empty_dir(path: Path) -> bool:
 
 
 # ---------------------------------------------------------------------- locks
-#: the lock file inside an output folder (``filelock``: an OS lock, released when the process ends)
+#: the lock file inside an output folder (:func:`os_lock`: an OS lock, released when the process ends)
 LOCK = ".uvms.lock"
+
+
+class LockHeld(Exception):
+    """The lock file is locked by another process (:func:`os_lock`)."""
+
+
+class _FlockLock:
+    """An exclusive lock on the file ``path`` through ``fcntl.flock``, taken at once or never
+    (:class:`LockHeld`): the lock ``filelock`` takes on POSIX, so the two exclude each other,
+    without importing ``filelock`` (~40 ms: it imports asyncio). The lock is the open file's,
+    released when the process ends."""
+
+    def __init__(self, path: Path):
+        self.path = path
+        self._fd: int | None = None
+        self._other: _FileLock | None = None  # where this file system has no flock
+
+    def acquire(self) -> None:
+        import fcntl
+
+        for _ in range(10):  # the file unlinked between our open and our lock (a releasing process): again
+            fd = os.open(self.path, os.O_RDWR | os.O_CREAT | getattr(os, "O_NOFOLLOW", 0), 0o644)
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError as exc:
+                os.close(fd)
+                if exc.errno in (_errno.EACCES, _errno.EAGAIN, _errno.EWOULDBLOCK):
+                    raise LockHeld(str(self.path)) from None
+                if exc.errno in (_errno.ENOSYS, _errno.EOPNOTSUPP):  # (a network file system)
+                    self._other = _FileLock(self.path)
+                    self._other.acquire()
+                    return
+                raise
+            try:
+                same = os.path.samestat(os.fstat(fd), os.stat(self.path))
+            except OSError:
+                same = False
+            if same:
+                self._fd = fd
+                return
+            os.close(fd)
+        raise LockHeld(str(self.path))
+
+    def release(self) -> None:
+        if self._other is not None:
+            self._other.release()
+        fd, self._fd = self._fd, None
+        if fd is not None:
+            os.close(fd)  # (closing the only descriptor releases its flock)
+
+
+class _FileLock:
+    """``filelock``'s lock on ``path`` (Windows, or a POSIX system without ``fcntl.flock``)."""
+
+    def __init__(self, path: Path):
+        from filelock import FileLock
+
+        self._lock = FileLock(path, timeout=0)
+
+    def acquire(self) -> None:
+        from filelock import Timeout
+
+        try:
+            self._lock.acquire()
+        except Timeout:
+            raise LockHeld(str(self._lock.lock_file)) from None
+
+    def release(self) -> None:
+        self._lock.release()
+
+
+def os_lock(path: Path) -> _FlockLock | _FileLock:
+    """An exclusive, non-blocking lock on the file ``path`` (made if missing): ``acquire()``
+    raises :class:`LockHeld` when another process holds it, ``release()`` frees it. The operating
+    system's lock, so a killed process holds it no longer: ``fcntl.flock`` where it exists, else
+    ``filelock`` (Windows)."""
+    try:
+        import fcntl
+
+        fcntl.flock  # noqa: B018 -- present on every POSIX system but a few exotic ones
+    except (ImportError, AttributeError):
+        return _FileLock(path)
+    return _FlockLock(path)
 
 
 class FolderLock:
     """An exclusive lock on the output folder ``folder`` (made if missing), taken at once or never:
     a folder another uvms process is writing into is a :class:`uvms.ConfigError` naming ``arg``.
-    The lock is the operating system's (``filelock``), so a killed process holds it no longer.
+    The lock is the operating system's (:func:`os_lock`), so a killed process holds it no longer.
     :meth:`release` removes the folder again when this process made it and left nothing in it (and
     the parent folders it made for it, when they hold nothing else).
     Within one process the lock is re-entrant: a command may take it before its cheap checks and
@@ -416,8 +499,6 @@ class FolderLock:
         return super().__new__(cls)
 
     def __init__(self, folder: str | Path, arg: str = "--out"):
-        from filelock import FileLock, Timeout
-
         if Path(folder).resolve() in self._held:  # taken again by this process: __new__ counted it
             return
         self.folder = Path(folder)
@@ -429,10 +510,10 @@ class FolderLock:
             self.folder.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
             raise ConfigError(f"{arg} {self.folder}: cannot write there: {exc.strerror or exc}") from None
-        self._lock = FileLock(self.folder / LOCK, timeout=0)
+        self._lock = os_lock(self.folder / LOCK)
         try:
             self._lock.acquire()
-        except Timeout:
+        except LockHeld:
             raise ConfigError(
                 f"{arg} {self.folder}: another uvms process is writing into this folder; wait for "
                 f"it to finish or choose another folder"
