@@ -236,6 +236,29 @@ class _Joined:
         pass
 
 
+def test_run_pauses_the_collector_while_it_starts_then_restores_it(tmp_path, capsys):
+    """``uvms run`` starts with the garbage collector paused: no collection runs before what the
+    start-up made is frozen (every collection sees more frozen objects than before the command),
+    and when the command returns the collector is on and nothing it froze stays frozen."""
+    import gc
+
+    frozen = gc.get_freeze_count()
+    seen = []
+
+    def watch(phase, info):
+        if phase == "start":
+            seen.append(gc.get_freeze_count())
+
+    gc.callbacks.append(watch)
+    try:
+        assert main([*RUN, "--duration", "1", "--out", str(tmp_path / "run")]) == 1  # no contact yet
+    finally:
+        gc.callbacks.remove(watch)
+    capsys.readouterr()
+    assert gc.isenabled() and gc.get_freeze_count() == frozen
+    assert seen and min(seen) > frozen, seen[:5]
+
+
 def test_user_code_keeps_the_normal_exit(tmp_path):
     """With ``--controller`` the exit is the interpreter's own: a file the user's module left open
     in a reference cycle (flushed only by the final garbage collection) still gets its data. (The

@@ -397,18 +397,23 @@ def _config_has(where, key) -> bool:
 
 
 def cmd_run(args) -> int:
-    from uvms.cli.common import (
-        check_log_memory,
-        check_model_arg,
-        compile_notice,
-        light_exit,
-        model_inputs,
-        module_input,
-    )
-    from uvms.files import RunFolder
+    from uvms.cli.common import light_exit
 
+    gc_pause = None
     if args.controller is None and args.task is None:  # user code may leave a file for the final collection
         light_exit()
+        gc_pause = StartupGC()  # (and its start-up may make garbage that needs the collector)
+    args._startup_gc = gc_pause
+    try:
+        return _cmd_run(args)
+    finally:
+        if gc_pause is not None:
+            gc_pause.close()
+
+
+def _cmd_run(args) -> int:
+    from uvms.cli.common import check_log_memory, check_model_arg, compile_notice, model_inputs, module_input
+    from uvms.files import RunFolder
 
     # the cheap checks first: arguments, the extras asked for, the model file, the output folder, the log's size
     cfg, where = scenario_from_args(args)
@@ -456,6 +461,49 @@ def cmd_run(args) -> int:
         folder.discard()  # after an error, Ctrl-C or a run that could not start: the folder as it was
 
 
+class StartupGC:
+    """The garbage collector paused while ``uvms run`` starts: its imports, the set-up and the
+    loading of its kernels make some 10^5 objects that live to the end, and the collections they
+    set off (two full ones among them) took ~0.15 s and freed almost nothing. :meth:`settle`
+    (at the end of the first control period) freezes what they made (:func:`gc.freeze`: no later
+    collection walks them) and turns the collector back on; :meth:`pause` pauses it again;
+    :meth:`close` (the command's end) leaves the collector as it was, the objects unfrozen again
+    (so that a caller in the same process collects them as usual). A collector the caller had
+    turned off is left alone."""
+
+    def __init__(self):
+        import gc
+
+        self.active = gc.isenabled()
+        self.froze = False
+        self._frozen_before = gc.get_freeze_count()
+        if self.active:
+            gc.disable()
+
+    def settle(self) -> None:
+        import gc
+
+        if self.active and not gc.isenabled():
+            gc.freeze()
+            self.froze = True
+            gc.enable()
+
+    def pause(self) -> None:
+        import gc
+
+        if self.active:
+            gc.disable()
+
+    def close(self) -> None:
+        import gc
+
+        if not self.active:
+            return
+        gc.enable()
+        if self.froze and not self._frozen_before:
+            gc.unfreeze()
+
+
 #: the names ``uvms run`` may write into its folder (besides the figures of --plots)
 RUN_FILES = ("summary.json", "config.json", "timeseries.csv", "animation.html", "run.mcap", "metadata.yaml")
 
@@ -476,7 +524,12 @@ def _run_in(folder, args, cfg, spec, task_spec, compile_notice, where=None) -> i
         S.check_goal(cfg, _load_model_for(cfg))  # a goal inside the vehicle: one line before compiling anything
     # says so; on every core; the dynamics and the run's own strategy's kernels (the other
     # strategy's compile at its first run, a user's controller needs none)
-    compile_notice(warm=True, strategies=() if args.controller or not cfg.strategy else (cfg.strategy,))
+    gc_pause = getattr(args, "_startup_gc", None)
+    if gc_pause is not None:  # a cold kernel's compilation makes garbage: the collector on meanwhile
+        gc_pause.settle()
+    cold = compile_notice(warm=True, strategies=() if args.controller or not cfg.strategy else (cfg.strategy,))
+    if gc_pause is not None and not cold:
+        gc_pause.pause()
 
     task = getattr(args, "_task_object", None)
     zero = False
@@ -510,7 +563,13 @@ def _run_in(folder, args, cfg, spec, task_spec, compile_notice, where=None) -> i
         print(f"uvms run: --overwrite: replacing the run of another configuration in {folder.out}", file=sys.stderr)
     try:
         episode = _run(
-            cfg, setup, ctrl, label, quiet=args.json and not sys.stderr.isatty(), animation=not args.no_animation
+            cfg,
+            setup,
+            ctrl,
+            label,
+            quiet=args.json and not sys.stderr.isatty(),
+            animation=not args.no_animation,
+            settle=None if gc_pause is None else gc_pause.settle,
         )
     except SimulationError as exc:  # the --task's method raised while the episode ran (common.check_task)
         if not exc.what.startswith("task"):
@@ -538,8 +597,9 @@ def _run_in(folder, args, cfg, spec, task_spec, compile_notice, where=None) -> i
 AFTER_RUN = ("scipy.spatial.transform", "pyarrow", "pyarrow.csv")
 
 
-def _run(cfg, setup, ctrl, label, quiet, animation=False):
-    """The scenario's episode, with a progress bar on stderr."""
+def _run(cfg, setup, ctrl, label, quiet, animation=False, settle=None):
+    """The scenario's episode, with a progress bar on stderr; ``settle`` (a :meth:`StartupGC.settle`)
+    is called at the end of the first control period, once the run's kernels are loaded."""
     import threading
 
     from tqdm import tqdm
@@ -574,6 +634,8 @@ def _run(cfg, setup, ctrl, label, quiet, animation=False):
     prefetch = Prefetch(after, deferred=True)
 
     def progress(t, total):
+        if settle is not None:
+            settle()
         prefetch.start()
         if int(t * 10) % 50 == 0:
             bar.n = round(t, 1)
