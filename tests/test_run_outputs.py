@@ -249,11 +249,18 @@ def test_run_pauses_the_collector_while_it_starts_then_restores_it(tmp_path, cap
         if phase == "start":
             seen.append(gc.get_freeze_count())
 
+    from uvms.cli import build_parser
+
+    args = build_parser("run").parse_args([*RUN, "--duration", "1", "--out", str(tmp_path / "run")])
+    thresholds = gc.get_threshold()
+    gc.set_threshold(100, 10, 10)  # collections every few hundred objects: some in any stretch of the run
+    gc.collect()  # (none due before the command starts)
     gc.callbacks.append(watch)
     try:
-        assert main([*RUN, "--duration", "1", "--out", str(tmp_path / "run")]) == 1  # no contact yet
+        assert run_cli.cmd_run(args) == 1  # no contact yet
     finally:
         gc.callbacks.remove(watch)
+        gc.set_threshold(*thresholds)
     capsys.readouterr()
     assert gc.isenabled() and gc.get_freeze_count() == frozen
     assert seen and min(seen) > frozen, seen[:5]
