@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+import types
 
 import numpy as np
 import pandas as pd
@@ -190,8 +191,6 @@ def test_a_tool_running_the_program_gets_the_usual_exit(tmp_path):
 def test_compile_notice_says_so_once_when_a_uvms_kernel_really_compiles(capsys):
     """The notice comes from numba's compile event: a kernel of a ``uvms.`` module compiling (a
     cache miss) prints it once per process; other modules' kernels and later compilations do not."""
-    import types
-
     import numba
 
     from uvms.cli import common
@@ -213,6 +212,58 @@ def test_compile_notice_says_so_once_when_a_uvms_kernel_really_compiles(capsys):
         assert capsys.readouterr().err.count(NOTICE) == 1
     finally:
         announcer.said = said
+
+
+def test_warm_up_runs_only_for_cold_dynamics_or_control_kernels(monkeypatch):
+    """A module the warm-up does not compile (the tether's, never called by a run without one)
+    left cold on disk does not start it: the warm-up (a 0.2 s simulation and the public functions,
+    five kernels more loaded) runs only when a dynamics or control kernel is cold."""
+    from uvms.cli import common
+
+    ran = []
+    monkeypatch.setattr(common, "warm_dynamics", lambda part="all": ran.append(part))
+    monkeypatch.setattr(common, "_warm_stages", lambda strategy, stop: ran.append(strategy) or _Joined())
+    monkeypatch.setattr(common, "_announce_compilation", lambda: None)
+    monkeypatch.setattr(common, "cold_kernels", lambda: ["uvms.dynamics.tether.catenary"])
+    assert compile_notice(warm=True, strategies=("coupled",)) is False and ran == []
+    monkeypatch.setattr(common, "_ANNOUNCER", [types.SimpleNamespace(say=lambda: None)])
+    monkeypatch.setattr(common, "cold_kernels", lambda: ["uvms.control.kernels.coupled_tick"])
+    assert compile_notice(warm=True, strategies=("coupled",)) is True and ran == ["coupled", "all"]
+
+
+class _Joined:
+    def join(self):
+        pass
+
+
+def test_run_pauses_the_collector_while_it_starts_then_restores_it(tmp_path, capsys):
+    """``uvms run`` starts with the garbage collector paused: no collection runs before what the
+    start-up made is frozen (every collection sees more frozen objects than before the command),
+    and when the command returns the collector is on and nothing it froze stays frozen."""
+    import gc
+
+    frozen = gc.get_freeze_count()
+    seen = []
+
+    def watch(phase, info):
+        if phase == "start":
+            seen.append(gc.get_freeze_count())
+
+    from uvms.cli import build_parser
+
+    args = build_parser("run").parse_args([*RUN, "--duration", "1", "--out", str(tmp_path / "run")])
+    thresholds = gc.get_threshold()
+    gc.set_threshold(100, 10, 10)  # collections every few hundred objects: some in any stretch of the run
+    gc.collect()  # (none due before the command starts)
+    gc.callbacks.append(watch)
+    try:
+        assert run_cli.cmd_run(args) == 1  # no contact yet
+    finally:
+        gc.callbacks.remove(watch)
+        gc.set_threshold(*thresholds)
+    capsys.readouterr()
+    assert gc.isenabled() and gc.get_freeze_count() == frozen
+    assert seen and min(seen) > frozen, seen[:5]
 
 
 def test_user_code_keeps_the_normal_exit(tmp_path):
