@@ -1,8 +1,12 @@
 """The vector environment's batched Python: its infos are Gymnasium's own, key for key."""
 
 import numpy as np
+import pytest
 
-from uvms.envs.vector import UVMSVectorEnv
+gym = pytest.importorskip("gymnasium")
+
+import uvms.envs  # noqa: E402,F401  (registers the ids)
+from uvms.envs.vector import UVMSVectorEnv  # noqa: E402
 
 
 def _same(a, b) -> bool:
@@ -40,3 +44,45 @@ def test_gathered_infos_equal_gymnasiums_add_info_per_environment():
     assert _same(ve._gather_infos(same_keys), reference) and ve._gather_infos([None] * 4) == {}
     assert got["distance_m"].dtype == np.float64 and got["distance_m"][3] == 1.0 and not got["_distance_m"][2]
     ve.close()
+
+
+def _equal(a, b) -> bool:
+    """Byte for byte: the same keys, dtypes, shapes and numbers (NaN equal to NaN)."""
+    if isinstance(a, dict):
+        return isinstance(b, dict) and a.keys() == b.keys() and all(_equal(a[k], b[k]) for k in a)
+    a, b = np.asarray(a), np.asarray(b)
+    if a.dtype != b.dtype or a.shape != b.shape:
+        return False
+    if a.dtype == object:
+        return all(_equal(x, y) if isinstance(x, (dict, np.ndarray)) else x == y for x, y in zip(a.ravel(), b.ravel()))
+    return a.tobytes() == b.tobytes()
+
+
+@pytest.mark.parametrize("mode", ["next_step", "same_step"])
+def test_batched_push_vector_equals_gymnasiums_sync_vector_of_single_envs(mode):
+    # the batched vector (one compiled call, the batched observation and reward) against
+    # Gymnasium's own SyncVectorEnv of single environments of the same seeds, with random actions
+    # over episodes that end and reset: observations, rewards, flags and infos byte for byte
+    from uvms.envs import make_env
+
+    n, steps = 12, 13
+    opts = dict(duration=0.4, randomize=dict(object_offset_m=0.2, stiffness=[1e3, 1e5], joint_noise_rad=0.2))
+    ve = gym.make_vec("uvms/Push-v0", num_envs=n, vectorization_mode="vector_entry_point", autoreset_mode=mode, **opts)
+    assert ve.unwrapped.batched and ve.unwrapped._batched_task is not None
+    modes = {"next_step": gym.vector.AutoresetMode.NEXT_STEP, "same_step": gym.vector.AutoresetMode.SAME_STEP}
+    sync = gym.vector.SyncVectorEnv([lambda: make_env("Push", **opts) for _ in range(n)], autoreset_mode=modes[mode])
+    o1, i1 = ve.reset(seed=3)
+    o2, i2 = sync.reset(seed=3)
+    assert _equal(o1, o2) and _equal(i1, i2)
+    rng = np.random.default_rng(1)
+    ended = 0
+    for _ in range(steps):
+        a = rng.uniform(-1.0, 1.0, ve.action_space.shape).astype(ve.action_space.dtype)
+        got, ref = ve.step(a), sync.step(a)
+        for x, y in zip(got, ref):
+            assert _equal(x, y)
+        ended += int(np.sum(got[2] | got[3]))
+    assert ended >= n  # every environment's episode ended (4 periods of 0.4 s) and it was reset
+    assert not np.array_equal(o1[0], o1[1])  # per-environment randomisation
+    ve.close()
+    sync.close()
