@@ -418,6 +418,28 @@ class UVMSEnv(gym.Env):
         :class:`uvms.Simulator`."""
         return self._physics
 
+    @property
+    def steps(self) -> int:
+        """The periods stepped in this episode."""
+        return self._steps
+
+    @property
+    def policy_log(self):
+        """The log attached with :meth:`attach_log` (None: none)."""
+        return getattr(self, "_policy_log", None)
+
+    @property
+    def clips(self) -> bool:
+        """Whether :meth:`clip_observation` has entries to clip (an object in the water)."""
+        return bool(self._clip)
+
+    def took_step(self, flat: np.ndarray) -> None:
+        """A period stepped for this environment by a vector of them (uvms.envs.vector), which
+        gives the infos itself: one that ends neither by the task nor by the time limit, ``flat``
+        its observation (float64): counted, and the observation kept, as :meth:`step` does."""
+        self._steps += 1
+        self._obs = flat
+
     def share_workspace(self, data) -> bool:
         """Use ``data`` (a :class:`uvms.dynamics.data.Data` of this environment's plant) as the
         physics' workspace (:meth:`uvms.episode.Physics.share_workspace`); False (nothing changed)

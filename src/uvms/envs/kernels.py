@@ -17,6 +17,8 @@
   sum in the order of NumPy's pairwise summation (``np.add.reduce`` of a contiguous vector:
   in order below 8 terms, else eight running sums then the rest; tests/test_envs.py checks it
   against NumPy for every length up to 40).
+* :func:`ee_frames`: the end-effector frames of a vector of environments' states in one call
+  (uvms.envs.vector), with the dynamics kernels' flags, as :func:`ee_motion`.
 
 No fast-math flag: no fused multiply-add and no reordering, so each operation rounds as
 NumPy's and SciPy's do; NumPy's error model (a division by zero is an infinity or a NaN, as in
@@ -263,3 +265,21 @@ def ee_motion(P, W, v, p, u):
     argument unpacking instead of two, the same numbers: tests/test_envs.py)."""
     K.velocities(P, W, v)
     K.ee_state(P, W, v, p, u)
+
+
+@njit(fastmath=K.FASTMATH, cache=True, **K.JIT_FLAGS)
+def ee_frames(P, W, q, v, ee, out):
+    """The end-effector frames of N states (rows of ``q`` (N, nq) and ``v`` (N, nv)) on one
+    workspace, in one call. ``out = (p, R, pw, u)``: per row ``kernels.kinematics`` then
+    ``kernels.ee_state``'s position into ``p[i]`` (what ``uvms.envs.tasks.physics_ee_state``
+    gives, bit for bit; ``u`` (3,) takes its velocity, unused), and body ``ee``'s world rotation
+    and origin into ``R[i]`` (3, 3) and ``pw[i]`` (3,) (what the sensor's and the log's NumPy
+    expressions read from the workspace). W then holds the last row's kinematics."""
+    p_out, R_out, pw_out, u = out
+    for i in range(q.shape[0]):
+        K.kinematics(P, W, q[i])
+        K.ee_state(P, W, v[i], p_out[i], u)
+        for r in range(3):
+            pw_out[i, r] = W.pw[ee, r]
+            for c in range(3):
+                R_out[i, r, c] = W.Rw[ee, r, c]

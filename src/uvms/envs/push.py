@@ -176,17 +176,34 @@ class Push(ReachAndPush, OfState):
         self.reward_terms = terms
         return terms["distance"] + terms["force"] + terms["effort"]
 
+    #: :meth:`batch_observation_reward` takes the measurement and the end-effector positions of
+    #: the states computed for all (uvms.envs.vector); the episode ends only when it diverges.
+    batch_measured = True
+
     @staticmethod
-    def batch_observation_reward(tasks, physics):
+    def batch_observation_reward(tasks, physics, *, measured=None, p_WE=None):
         """:meth:`get_observation` and :meth:`get_reward` of N tasks at their physics at once
         (uvms.envs.vector): the observation entries as (N, ...) arrays and the rewards (N,), bit
-        for bit those of the per-task calls. The end-effector states stay per task (compiled
-        kinematics, cached per state for the log); the rest is arithmetic over the arrays."""
-        obs = measured_batch(physics)
-        p, f_n = stacked(t._ee(ph) for t, ph in zip(tasks, physics))
+        for bit those of the per-task calls. The end-effector states are per task (compiled
+        kinematics, cached per state for the log) unless the caller gives them: ``measured``
+        (the measurement's ``t``, ``q``, ``v``, ``wrench_E`` of every state, (N, ...) arrays)
+        and ``p_WE`` (N, 3), the end-effector positions, a new array each call (each task keeps its
+        row as its state's quantities); the rest is arithmetic over the arrays."""
         goal = np.array([t.goal for t in tasks])
+        if p_WE is None:
+            obs = measured_batch(physics)
+            p, f_n = stacked(t._ee(ph) for t, ph in zip(tasks, physics))
+            error = goal - p
+        else:
+            obs, p = dict(measured), p_WE
+            error = goal - p
+            f_n = np.array([-float(t._n_W @ ph.f_W) for t, ph in zip(tasks, physics)])
+            d = row_norms(error)  # (norm's numbers, row by row)
+            for j, (t, ph) in enumerate(zip(tasks, physics)):  # the state's quantities, as _of_state's
+                f = float(f_n[j])
+                row = {"f_n": f, "force_active": float(f > 0.0), **NO_REFERENCE}
+                t._cache.key, t._cache.value = ph.state_id, (p[j], f, error[j], float(d[j]), np.array([f]), row)
         force_des = np.array([t.config.force_des for t in tasks])
-        error = goal - p
         obs.update(
             p_WE=p, error_W=error, goal_W=goal, normal_W=np.array([t._n_W for t in tasks]), force_des=force_des, f_n=f_n
         )

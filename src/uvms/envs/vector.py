@@ -24,6 +24,7 @@ episode: the observation returned is the new episode's first, the final one is i
 
 from __future__ import annotations
 
+import math
 import time
 from pathlib import Path
 
@@ -37,6 +38,12 @@ with require("gym", "uvms.envs"):
     from gymnasium.vector.utils import batch_space
 
 from uvms.errors import ConfigError
+from uvms.rotations import cross3
+
+
+def _finite(row: dict) -> dict:
+    """A task's log row without its NaN ("no reference") columns, as an environment's info has it."""
+    return {k: x for k, x in row.items() if not (isinstance(x, float) and math.isnan(x))}
 
 
 def _randomization(spec):
@@ -116,6 +123,26 @@ class UVMSVectorEnv(VectorEnv):
             self._workspace = first.plant.create_data()  # one for all (UVMSEnv.share_workspace)
             for env in self.envs:
                 env.share_workspace(self._workspace)
+        # the step of all in arrays (_step_all): a task whose batched form takes the states'
+        # measurement and end-effector positions (Push's batch_measured), one actuation for all
+        # without a state of its own, no navigation between the plant and the observation
+        self._all_at_once = (
+            self._batched_task is not None
+            and getattr(kind, "batch_measured", False)
+            and first.actuation.stateless
+            and all(e.simulator.sensing is None for e in self.envs)
+        )
+        if self._all_at_once:
+            from uvms.envs.kernels import ee_frames
+            from uvms.dynamics.fastcall import Entry
+
+            m = first.plant
+            self._frames = Entry(ee_frames, by_model=True)
+            self._ee_body = int(m.ee_body)
+            self._r_ee = np.asarray(m.p_ee, dtype=float)  # as the log's Recorder
+            self._R_ee = m.R_ee  # as the wrist sensor's Simulator.sense
+            self._r_E = self._R_ee.T @ self._r_ee
+            self._R_buf, self._pw_buf, self._u_buf = np.empty((num_envs, 3, 3)), np.empty((num_envs, 3)), np.empty(3)
 
     def reset(self, *, seed=None, options=None):
         from uvms.envs.env import check_reset_options
@@ -162,8 +189,12 @@ class UVMSVectorEnv(VectorEnv):
         taus = self._commands(actions)
         batch = self.batch
         if batch is not None:
-            q = np.array([env.physics.q for env in self.envs])
-            v = np.array([env.physics.v for env in self.envs])
+            physics = [env.physics for env in self.envs]
+            q = np.array([ph.q for ph in physics])
+            v = np.array([ph.v for ph in physics])
+            all_at_once = self._ordinary_step(physics, taus)
+            if all_at_once:  # the rows the episodes record, at the states before the period
+                self._record_all(physics, q, v, taus)
             friction = batch.has_friction
             if friction:  # the friction state (anchor, stick/slip) of each physics goes with its state
                 for i, env in enumerate(self.envs):
@@ -172,6 +203,9 @@ class UVMSVectorEnv(VectorEnv):
             f_W, rc = batch.step(q, v, taus)
             self.batch_wall_s += time.perf_counter() - t0
             self.batch_cpu_s += time.thread_time() - c0
+            if all_at_once and not rc.any():
+                return self._step_all(physics, q, v, f_W, taus, friction)
+            # else each environment's own step (a row recorded above is recorded again, the same numbers)
             for i, env in enumerate(self.envs):
                 if not self._autoreset[i] and rc[i] == 0:  # a failed period is integrated again, and raises
                     env.physics.preset(q[i], v[i], f_W[i], batch.contact_state(i) if friction else None)
@@ -197,6 +231,94 @@ class UVMSVectorEnv(VectorEnv):
         self._autoreset = (terminated | truncated) & (not same)
         return obs, rewards, terminated, truncated, infos
 
+    def _ordinary_step(self, physics: list, taus: np.ndarray) -> bool:
+        """Whether this step can run in arrays (:meth:`_step_all`): every environment steps (none
+        resets), none reaches its time limit, no policy's log is attached, every command is finite
+        and the episodes' logs have room for the row."""
+        if not self._all_at_once or self._autoreset.any() or not np.isfinite(taus).all():
+            return False
+        for env, ph in zip(self.envs, physics):
+            rec = env.episode.recorder
+            if env.steps + 1 >= env.max_steps or env.policy_log is not None or rec is None or ph.tick >= len(rec.t):
+                return False
+        return True
+
+    def _ee_frames(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """The end-effector positions (N, 3, a new array) of the states ``q``, ``v``, and its
+        body's world rotations and origins in ``_R_buf``, ``_pw_buf``, computed on the shared
+        workspace (whose kinematics are then of no state: marked so)."""
+        ws = self._workspace
+        p = np.empty((q.shape[0], 3))
+        self._frames.call(ws.P, ws.W, q, v, self._ee_body, (p, self._R_buf, self._pw_buf, self._u_buf))
+        ws.kinematics_of = None
+        return p
+
+    def _record_all(self, physics: list, q: np.ndarray, v: np.ndarray, taus: np.ndarray) -> None:
+        """Every episode's row of this period (:meth:`uvms.Episode.step` records it): the state,
+        the command, the contact force, the end-effector position (the Recorder's expression, over
+        the rows) and the task's log columns."""
+        self._ee_frames(q, v)
+        p_ee = np.add(self._pw_buf, self._R_buf @ self._r_ee)
+        for i, (env, ph) in enumerate(zip(self.envs, physics)):
+            ep = env.episode
+            rec = ep.recorder
+            k = ph.tick
+            rec.t[k], rec.q[k], rec.v[k], rec.tau[k], rec.f[k], rec.p_ee[k] = ph.t, q[i], v[i], taus[i], ph.f_W, p_ee[i]
+            cols = rec.extra
+            for key, val in ep.task_log().items():
+                col = cols.get(key)
+                if col is None:
+                    col = cols[key] = np.full(len(rec.t), np.nan)
+                col[k] = val
+            rec.n = k + 1
+
+    def _step_all(self, physics: list, q, v, f_W, taus, friction: bool):
+        """An ordinary step (:meth:`_ordinary_step`) after the batched physics, in arrays: each
+        physics takes its outcome, then the measurement (the wrist sensor's expression per
+        environment in contact), the end-effector positions, the task's observations and rewards
+        and the infos of all at once, Gymnasium's convention (key -> array, ``_key`` its mask)."""
+        n = self.num_envs
+        t_prev = np.array([ph.t for ph in physics])
+        batch = self.batch
+        for i, (env, ph) in enumerate(zip(self.envs, physics)):
+            ph.preset(q[i], v[i], f_W[i], batch.contact_state(i) if friction else None)
+            ph.step(taus[i])
+        p_WE = self._ee_frames(q, v)
+        wrench = np.zeros((n, 6))
+        for j in np.flatnonzero(f_W.view(np.uint64).any(axis=1)):  # in contact (Simulator.sense)
+            wrench[j, :3] = (self._R_buf[j] @ self._R_ee).T @ f_W[j]
+            wrench[j, 3:] = cross3(self._r_E, wrench[j, :3])
+        measured = {"t": t_prev + physics[0].period, "q": q, "v": v, "wrench_E": wrench}
+        tasks = [env.task for env in self.envs]
+        assert self._batched_task is not None  # (_all_at_once)
+        entries, rewards = self._batched_task(tasks, physics, measured=measured, p_WE=p_WE)
+        flat = self._flat(entries, n)
+        for j, env in enumerate(self.envs):
+            env.took_step(flat[j])
+        obs = flat.astype(self.observation_space.dtype)
+        infos = {"t": np.array([ph.t for ph in physics]), "_t": np.ones(n, dtype=np.bool_)}
+        infos["reward_terms"] = self._gather_infos([dict(t.reward_terms) for t in tasks])
+        infos["_reward_terms"] = np.ones(n, dtype=np.bool_)
+        logs = self._gather_infos([_finite(env.episode.task_log()) for env in self.envs])
+        infos.update(logs)
+        reason = np.full(n, fill_value=None, dtype=object)
+        reason[:] = ""
+        infos["reason"], infos["_reason"] = reason, np.ones(n, dtype=np.bool_)
+        no = np.zeros(n, dtype=bool)
+        return obs, np.asarray(rewards, dtype=float), no, no.copy(), infos
+
+    def _flat(self, entries: dict, rows: int) -> np.ndarray:
+        """The task's batched observation entries as the flat observations (rows, size), clipped
+        to the sensor's range."""
+        shape = self.single_observation_space.shape
+        assert shape is not None  # a Box: the environment's flat observation vector
+        flat = np.empty((rows, shape[0]))
+        for key, x in entries.items():
+            flat[:, self.observation_layout[key]] = np.reshape(x, (rows, -1))
+        if self.envs[0].clips:
+            self.envs[0].clip_observation(flat)
+        return flat
+
     def _observe_batch(self, taus: np.ndarray) -> list | None:
         """With one plant for all and a task with a batched form (its ``batch_observation_reward``,
         docs/environments.md): every stepping environment's episode step without its observation
@@ -215,13 +337,7 @@ class UVMSVectorEnv(VectorEnv):
                 ok.append(i)
         if ok:
             entries, rewards = self._batched_task([self.envs[i].task for i in ok], [self.envs[i].physics for i in ok])
-            shape = self.single_observation_space.shape
-            assert shape is not None  # a Box: the environment's flat observation vector
-            flat = np.empty((len(ok), shape[0]))
-            for key, x in entries.items():
-                flat[:, self.observation_layout[key]] = np.reshape(x, (len(ok), -1))
-            if self.envs[0]._clip:
-                self.envs[0].clip_observation(flat)
+            flat = self._flat(entries, len(ok))
             for j, i in enumerate(ok):
                 observed[i] += (flat[j], float(rewards[j]))
         return observed

@@ -559,6 +559,13 @@ class Episode:
             self._termination = list(reasons)
         return tau, bool(terminated), list(reasons)
 
+    @property
+    def recorder(self) -> Recorder | None:
+        """The log's :class:`uvms.sim.result.Recorder` (None before :meth:`reset`): a vector of
+        environments writes the rows of all its episodes at once (uvms.envs.vector), the numbers
+        :meth:`step` would record."""
+        return self._recorder
+
     def log(self) -> TimeSeries:
         """The log so far (rows at the control rate)."""
         if self._recorder is None:
