@@ -176,40 +176,49 @@ class Push(ReachAndPush, OfState):
         self.reward_terms = terms
         return terms["distance"] + terms["force"] + terms["effort"]
 
-    #: :meth:`batch_observation_reward` takes the measurement and the end-effector positions of
-    #: the states computed for all (uvms.envs.vector); the episode ends only when it diverges.
+    #: :meth:`batch_observation_reward` takes the states' measurement and end-effector positions
+    #: computed for all (uvms.envs.vector: ``measured``); the episode ends only when it diverges.
     batch_measured = True
 
     @staticmethod
-    def batch_observation_reward(tasks, physics, *, measured=None, p_WE=None):
+    def batch_constants(tasks) -> dict:
+        """What :meth:`batch_observation_reward` reads of N tasks that stays over an episode (the
+        goals, the objects' normals, the desired forces, the weights and bounds), as arrays: a
+        vector of environments keeps them until one of its environments resets."""
+        return {
+            "goal": np.array([t.goal for t in tasks]),
+            "normal": np.array([t._n_W for t in tasks]),
+            "normals": [t._n_W for t in tasks],
+            "force_des": np.array([t.config.force_des for t in tasks]),
+            "w": np.array([(t.weights.distance, t.weights.force, t.weights.effort) for t in tasks]),
+            "b": np.array([(t.bounds.distance, t.bounds.force, t.bounds.effort) for t in tasks]),
+        }
+
+    @staticmethod
+    def batch_observation_reward(tasks, physics, measured=None):
         """:meth:`get_observation` and :meth:`get_reward` of N tasks at their physics at once
         (uvms.envs.vector): the observation entries as (N, ...) arrays and the rewards (N,), bit
         for bit those of the per-task calls. The end-effector states are per task (compiled
-        kinematics, cached per state for the log) unless the caller gives them: ``measured``
-        (the measurement's ``t``, ``q``, ``v``, ``wrench_E`` of every state, (N, ...) arrays)
-        and ``p_WE`` (N, 3), the end-effector positions, a new array each call (each task keeps its
-        row as its state's quantities); the rest is arithmetic over the arrays."""
-        goal = np.array([t.goal for t in tasks])
-        if p_WE is None:
+        kinematics, cached per state for the log); the rest is arithmetic over the arrays.
+
+        ``measured``, a dict: the caller computed the states' quantities for all: ``obs`` (the
+        measurement's ``t``, ``q``, ``v``, ``wrench_E``, (N, ...) arrays), ``p_WE`` (N, 3), ``tau``
+        (N, nv, the commands held) and ``constants`` (:meth:`batch_constants`). The tasks' caches
+        are then left alone (a task computes its state's quantities again if asked), and the
+        return has two more entries: the reward terms and the log columns (:meth:`log`), each a
+        dict of (N,) arrays."""
+        if measured is None:
+            c = Push.batch_constants(tasks)
             obs = measured_batch(physics)
             p, f_n = stacked(t._ee(ph) for t, ph in zip(tasks, physics))
-            error = goal - p
+            tau = np.array([t._tau for t in tasks])
         else:
-            obs, p = dict(measured), p_WE
-            error = goal - p
-            f_n = np.array([-float(t._n_W @ ph.f_W) for t, ph in zip(tasks, physics)])
-            d = row_norms(error)  # (norm's numbers, row by row)
-            for j, (t, ph) in enumerate(zip(tasks, physics)):  # the state's quantities, as _of_state's
-                f = float(f_n[j])
-                row = {"f_n": f, "force_active": float(f > 0.0), **NO_REFERENCE}
-                t._cache.key, t._cache.value = ph.state_id, (p[j], f, error[j], float(d[j]), np.array([f]), row)
-        force_des = np.array([t.config.force_des for t in tasks])
-        obs.update(
-            p_WE=p, error_W=error, goal_W=goal, normal_W=np.array([t._n_W for t in tasks]), force_des=force_des, f_n=f_n
-        )
-        w = np.array([(t.weights.distance, t.weights.force, t.weights.effort) for t in tasks])
-        effort = tasks[0]._effort.rows(np.array([t._tau for t in tasks]))  # one model's limits for all
-        b = np.array([(t.bounds.distance, t.bounds.force, t.bounds.effort) for t in tasks])
+            c, obs, p, tau = measured["constants"], dict(measured["obs"]), measured["p_WE"], measured["tau"]
+            f_n = np.array([-float(n @ ph.f_W) for n, ph in zip(c["normals"], physics)])  # as _of_state's
+        goal, force_des, w, b = c["goal"], c["force_des"], c["w"], c["b"]
+        error = goal - p
+        obs.update(p_WE=p, error_W=error, goal_W=goal, normal_W=c["normal"], force_des=force_des, f_n=f_n)
+        effort = tasks[0]._effort.rows(tau)  # one model's limits for all
         t_d = -w[:, 0] * np.minimum(row_norms(error), b[:, 0])
         # the force term as get_reward computes it: (w |F_des - f_n|) / F_des, then clipped
         wf = w[:, 1] * np.abs(force_des - f_n) / force_des
@@ -220,6 +229,11 @@ class Push(ReachAndPush, OfState):
         )
         t_e = -(w[:, 2] * np.minimum(effort, b[:, 2]))
         reward = t_d + t_f + t_e
+        terms = {"distance": t_d, "force": t_f, "effort": t_e}
         for j, t in enumerate(tasks):
-            t.reward_terms = {"distance": float(t_d[j]), "force": float(t_f[j]), "effort": float(t_e[j])}
-        return obs, reward
+            t.reward_terms = {k: float(x[j]) for k, x in terms.items()}
+        if measured is None:
+            return obs, reward
+        nan = np.full(len(tasks), np.nan)
+        log = {"f_n": f_n, "force_active": (f_n > 0.0).astype(float), **{k: nan for k in NO_REFERENCE}}
+        return obs, reward, terms, log

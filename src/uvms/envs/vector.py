@@ -133,7 +133,7 @@ class UVMSVectorEnv(VectorEnv):
             and all(e.simulator.sensing is None for e in self.envs)
         )
         if self._all_at_once:
-            from uvms.envs.kernels import ee_frames
+            from uvms.envs.kernels import ee_frames, record_rows
             from uvms.dynamics.fastcall import Entry
 
             m = first.plant
@@ -142,6 +142,10 @@ class UVMSVectorEnv(VectorEnv):
             self._r_ee = np.asarray(m.p_ee, dtype=float)  # as the log's Recorder
             self._R_ee = m.R_ee  # as the wrist sensor's Simulator.sense
             self._r_E = self._R_ee.T @ self._r_ee
+            self._record = Entry(record_rows)
+            self._lists: tuple | None = None  # the episodes' log arrays, typed lists (_record_all)
+            self._logged: tuple | None = None  # (state ids, log keys, their values (N, K)) of the last step
+            self._constants: dict | None = None  # the task's batch_constants, until a reset
             self._R_buf, self._pw_buf, self._u_buf = np.empty((num_envs, 3, 3)), np.empty((num_envs, 3)), np.empty(3)
 
     def reset(self, *, seed=None, options=None):
@@ -172,6 +176,7 @@ class UVMSVectorEnv(VectorEnv):
 
     def _reset_one(self, i: int, **kw):
         out = self.envs[i].reset(**kw)
+        self._constants = None  # (its goal and object may have moved)
         if self.batch is not None:  # its objects, as its randomisation drew them
             self.batch.set_env_contacts(i, self.envs[i].contacts)
             self.envs[i].share_workspace(self._workspace)  # (a plant rebuilt with moved objects has its own)
@@ -254,23 +259,58 @@ class UVMSVectorEnv(VectorEnv):
         return p
 
     def _record_all(self, physics: list, q: np.ndarray, v: np.ndarray, taus: np.ndarray) -> None:
-        """Every episode's row of this period (:meth:`uvms.Episode.step` records it): the state,
-        the command, the contact force, the end-effector position (the Recorder's expression, over
-        the rows) and the task's log columns."""
+        """Every episode's row of this period (:meth:`uvms.Episode.step` records it) in one
+        compiled call (uvms.envs.kernels.record_rows): the state, the command, the contact force,
+        the end-effector position (the Recorder's expression, over the rows) and the task's log
+        columns (those the last step computed for these very states, else each task's)."""
         self._ee_frames(q, v)
         p_ee = np.add(self._pw_buf, self._R_buf @ self._r_ee)
-        for i, (env, ph) in enumerate(zip(self.envs, physics)):
-            ep = env.episode
-            rec = ep.recorder
-            k = ph.tick
-            rec.t[k], rec.q[k], rec.v[k], rec.tau[k], rec.f[k], rec.p_ee[k] = ph.t, q[i], v[i], taus[i], ph.f_W, p_ee[i]
-            cols = rec.extra
-            for key, val in ep.task_log().items():
-                col = cols.get(key)
-                if col is None:
-                    col = cols[key] = np.full(len(rec.t), np.nan)
-                col[k] = val
-            rec.n = k + 1
+        ids = [ph.state_id for ph in physics]
+        if self._logged is not None and self._logged[0] == ids:
+            keys, x = self._logged[1], self._logged[2]
+        else:
+            rows = [env.episode.task_log() for env in self.envs]
+            keys = list(rows[0])
+            x = np.array([[row[key] for key in keys] for row in rows], dtype=float).reshape(len(rows), len(keys))
+        recs = [env.episode.recorder for env in self.envs]
+        if self._lists is None or self._lists[1] != keys:
+            self._lists = (self._new_lists(recs, keys), keys, list(recs))
+        lists, _, known = self._lists
+        for i, rec in enumerate(recs):
+            if rec is not known[i]:  # a new episode (a reset): its arrays
+                self._set_lists(lists, i, rec, keys)
+                known[i] = rec
+        k = np.array([ph.tick for ph in physics], dtype=np.int64)
+        t = np.array([ph.t for ph in physics])
+        f = np.array([ph.f_W for ph in physics])
+        self._record.call(lists[0], (t, q, v, taus, f, p_ee), k, (lists[1], x))
+        for rec, r in zip(recs, k.tolist()):
+            rec.n = r + 1
+
+    _LOGGED = ("t", "q", "v", "tau", "f", "p_ee")
+
+    def _new_lists(self, recs: list, keys: list) -> tuple:
+        """The typed lists of every episode's log arrays (:func:`uvms.envs.kernels.record_rows`)."""
+        from numba.typed import List
+
+        arrays = tuple(List([getattr(rec, name) for rec in recs]) for name in self._LOGGED)
+        columns = List([self._column(rec, key) for rec in recs for key in keys])
+        return arrays, columns
+
+    def _set_lists(self, lists: tuple, i: int, rec, keys: list) -> None:
+        arrays, columns = lists
+        for name, a in zip(self._LOGGED, arrays):
+            a[i] = getattr(rec, name)
+        for j, key in enumerate(keys):
+            columns[i * len(keys) + j] = self._column(rec, key)
+
+    @staticmethod
+    def _column(rec, key: str) -> np.ndarray:
+        """The log column ``key`` of ``rec`` (a Recorder), made as its ``record`` makes one."""
+        col = rec.extra.get(key)
+        if col is None:
+            col = rec.extra[key] = np.full(len(rec.t), np.nan)
+        return col
 
     def _step_all(self, physics: list, q, v, f_W, taus, friction: bool):
         """An ordinary step (:meth:`_ordinary_step`) after the batched physics, in arrays: each
@@ -280,7 +320,7 @@ class UVMSVectorEnv(VectorEnv):
         n = self.num_envs
         t_prev = np.array([ph.t for ph in physics])
         batch = self.batch
-        for i, (env, ph) in enumerate(zip(self.envs, physics)):
+        for i, ph in enumerate(physics):
             ph.preset(q[i], v[i], f_W[i], batch.contact_state(i) if friction else None)
             ph.step(taus[i])
         p_WE = self._ee_frames(q, v)
@@ -288,22 +328,37 @@ class UVMSVectorEnv(VectorEnv):
         for j in np.flatnonzero(f_W.view(np.uint64).any(axis=1)):  # in contact (Simulator.sense)
             wrench[j, :3] = (self._R_buf[j] @ self._R_ee).T @ f_W[j]
             wrench[j, 3:] = cross3(self._r_E, wrench[j, :3])
-        measured = {"t": t_prev + physics[0].period, "q": q, "v": v, "wrench_E": wrench}
         tasks = [env.task for env in self.envs]
+        if self._constants is None:
+            self._constants = type(tasks[0]).batch_constants(tasks)
+        measured = {
+            "obs": {"t": t_prev + physics[0].period, "q": q, "v": v, "wrench_E": wrench},
+            "p_WE": p_WE,
+            "tau": taus,
+            "constants": self._constants,
+        }
         assert self._batched_task is not None  # (_all_at_once)
-        entries, rewards = self._batched_task(tasks, physics, measured=measured, p_WE=p_WE)
+        entries, rewards, terms, log = self._batched_task(tasks, physics, measured)
         flat = self._flat(entries, n)
         for j, env in enumerate(self.envs):
             env.took_step(flat[j])
         obs = flat.astype(self.observation_space.dtype)
-        infos = {"t": np.array([ph.t for ph in physics]), "_t": np.ones(n, dtype=np.bool_)}
-        infos["reward_terms"] = self._gather_infos([dict(t.reward_terms) for t in tasks])
-        infos["_reward_terms"] = np.ones(n, dtype=np.bool_)
-        logs = self._gather_infos([_finite(env.episode.task_log()) for env in self.envs])
-        infos.update(logs)
+        every = np.ones(n, dtype=np.bool_)
+        infos = {"t": np.array([ph.t for ph in physics]), "_t": every}
+        sub = {}
+        for key, x in terms.items():
+            sub[key], sub[f"_{key}"] = np.array(x, dtype=float), every.copy()
+        infos["reward_terms"], infos["_reward_terms"] = sub, every.copy()
+        keys = list(log)
+        for key in keys:  # a NaN column ("no reference") is left out, as the environment's info does
+            x = np.asarray(log[key], dtype=float)
+            has = ~np.isnan(x)
+            if has.any():
+                infos[key], infos[f"_{key}"] = np.where(has, x, 0.0), has
+        self._logged = ([ph.state_id for ph in physics], keys, np.stack([log[key] for key in keys], axis=1))
         reason = np.full(n, fill_value=None, dtype=object)
         reason[:] = ""
-        infos["reason"], infos["_reason"] = reason, np.ones(n, dtype=np.bool_)
+        infos["reason"], infos["_reason"] = reason, every.copy()
         no = np.zeros(n, dtype=bool)
         return obs, np.asarray(rewards, dtype=float), no, no.copy(), infos
 
