@@ -181,6 +181,14 @@ class Push(ReachAndPush, OfState):
     batch_measured = True
 
     @staticmethod
+    def batch_before_step(tasks, taus):
+        """:meth:`before_step` of N tasks (uvms.envs.vector) on the rows of ``taus`` (N, nv,
+        float64): each keeps its row; returns ``taus``."""
+        for t, tau in zip(tasks, taus):
+            t._tau = tau
+        return taus
+
+    @staticmethod
     def batch_constants(tasks) -> dict:
         """What :meth:`batch_observation_reward` reads of N tasks that stays over an episode (the
         goals, the objects' normals, the desired forces, the weights and bounds), as arrays: a
@@ -189,6 +197,7 @@ class Push(ReachAndPush, OfState):
             "goal": np.array([t.goal for t in tasks]),
             "normal": np.array([t._n_W for t in tasks]),
             "normals": [t._n_W for t in tasks],
+            "f_n0": np.array([-float(t._n_W @ np.zeros(3)) for t in tasks]),  # f_n without contact
             "force_des": np.array([t.config.force_des for t in tasks]),
             "w": np.array([(t.weights.distance, t.weights.force, t.weights.effort) for t in tasks]),
             "b": np.array([(t.bounds.distance, t.bounds.force, t.bounds.effort) for t in tasks]),
@@ -202,8 +211,10 @@ class Push(ReachAndPush, OfState):
         kinematics, cached per state for the log); the rest is arithmetic over the arrays.
 
         ``measured``, a dict: the caller computed the states' quantities for all: ``obs`` (the
-        measurement's ``t``, ``q``, ``v``, ``wrench_E``, (N, ...) arrays), ``p_WE`` (N, 3), ``tau``
-        (N, nv, the commands held) and ``constants`` (:meth:`batch_constants`). The tasks' caches
+        measurement's ``t``, ``q``, ``v``, ``wrench_E``, (N, ...) arrays), ``p_WE`` (N, 3), ``f_W``
+        (N, 3, the contact forces), ``tau``
+        (N, nv, the commands held), ``touching`` (the indices of the states whose contact force is
+        not +0.0) and ``constants`` (:meth:`batch_constants`). The tasks' caches
         are then left alone (a task computes its state's quantities again if asked), and the
         return has two more entries: the reward terms and the log columns (:meth:`log`), each a
         dict of (N,) arrays."""
@@ -214,7 +225,10 @@ class Push(ReachAndPush, OfState):
             tau = np.array([t._tau for t in tasks])
         else:
             c, obs, p, tau = measured["constants"], dict(measured["obs"]), measured["p_WE"], measured["tau"]
-            f_n = np.array([-float(n @ ph.f_W) for n, ph in zip(c["normals"], physics)])  # as _of_state's
+            f_n, normals = c["f_n0"].copy(), c["normals"]
+            f_W = measured["f_W"]
+            for j in measured["touching"]:  # f_W not +0.0: the force as _of_state computes it
+                f_n[j] = -float(normals[j] @ f_W[j])
         goal, force_des, w, b = c["goal"], c["force_des"], c["w"], c["b"]
         error = goal - p
         obs.update(p_WE=p, error_W=error, goal_W=goal, normal_W=c["normal"], force_des=force_des, f_n=f_n)
@@ -230,8 +244,8 @@ class Push(ReachAndPush, OfState):
         t_e = -(w[:, 2] * np.minimum(effort, b[:, 2]))
         reward = t_d + t_f + t_e
         terms = {"distance": t_d, "force": t_f, "effort": t_e}
-        for j, t in enumerate(tasks):
-            t.reward_terms = {k: float(x[j]) for k, x in terms.items()}
+        for t, d, f, e in zip(tasks, t_d.tolist(), t_f.tolist(), t_e.tolist()):
+            t.reward_terms = {"distance": d, "force": f, "effort": e}
         if measured is None:
             return obs, reward
         nan = np.full(len(tasks), np.nan)

@@ -27,6 +27,7 @@ from __future__ import annotations
 import math
 import time
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -50,6 +51,20 @@ def _randomization(spec):
     from uvms.envs.env import Randomization
 
     return Randomization.of(spec)
+
+
+class _Ended(NamedTuple):
+    """The states a step in arrays ended at (``UVMSVectorEnv._step_all``): their ids, the task's log
+    columns (keys, values (N, K)), ticks, times, contact forces and the log's end-effector
+    positions: the next period's rows while the states are the same."""
+
+    ids: list
+    keys: list
+    log: np.ndarray
+    tick: np.ndarray
+    t: np.ndarray
+    f_W: np.ndarray
+    p_ee: np.ndarray
 
 
 class UVMSVectorEnv(VectorEnv):
@@ -143,8 +158,10 @@ class UVMSVectorEnv(VectorEnv):
             self._R_ee = m.R_ee  # as the wrist sensor's Simulator.sense
             self._r_E = self._R_ee.T @ self._r_ee
             self._record = Entry(record_rows)
+            self._max_steps = min(e.max_steps for e in self.envs)
             self._lists: tuple | None = None  # the episodes' log arrays, typed lists (_record_all)
-            self._logged: tuple | None = None  # (state ids, log keys, their values (N, K)) of the last step
+            self._ended: _Ended | None = None  # how the last step in arrays ended (_record_all)
+            self._tasks = [e.task for e in self.envs]
             self._constants: dict | None = None  # the task's batch_constants, until a reset
             self._R_buf, self._pw_buf, self._u_buf = np.empty((num_envs, 3, 3)), np.empty((num_envs, 3)), np.empty(3)
 
@@ -238,15 +255,15 @@ class UVMSVectorEnv(VectorEnv):
 
     def _ordinary_step(self, physics: list, taus: np.ndarray) -> bool:
         """Whether this step can run in arrays (:meth:`_step_all`): every environment steps (none
-        resets), none reaches its time limit, no policy's log is attached, every command is finite
-        and the episodes' logs have room for the row."""
+        resets), none reaches its time limit, no policy's log is attached and every command is
+        finite."""
         if not self._all_at_once or self._autoreset.any() or not np.isfinite(taus).all():
             return False
-        for env, ph in zip(self.envs, physics):
-            rec = env.episode.recorder
-            if env.steps + 1 >= env.max_steps or env.policy_log is not None or rec is None or ph.tick >= len(rec.t):
-                return False
-        return True
+        envs = self.envs
+        # (an episode's log has room for max_steps + 1 rows, and its tick is at most its steps)
+        if max([env.steps for env in envs]) + 1 >= self._max_steps:
+            return False
+        return all([env.policy_log is None for env in envs])
 
     def _ee_frames(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         """The end-effector positions (N, 3, a new array) of the states ``q``, ``v``, and its
@@ -262,27 +279,31 @@ class UVMSVectorEnv(VectorEnv):
         """Every episode's row of this period (:meth:`uvms.Episode.step` records it) in one
         compiled call (uvms.envs.kernels.record_rows): the state, the command, the contact force,
         the end-effector position (the Recorder's expression, over the rows) and the task's log
-        columns (those the last step computed for these very states, else each task's)."""
-        self._ee_frames(q, v)
-        p_ee = np.add(self._pw_buf, self._R_buf @ self._r_ee)
+        columns; those the last step computed when the states are the very ones it ended at."""
         ids = [ph.state_id for ph in physics]
-        if self._logged is not None and self._logged[0] == ids:
-            keys, x = self._logged[1], self._logged[2]
+        last = self._ended
+        if last is not None and last.ids == ids:  # (no reset and no step of its own since)
+            keys, x, k, t, f, p_ee = last.keys, last.log, last.tick, last.t, last.f_W, last.p_ee
+            assert self._lists is not None  # (the last step recorded its rows)
+            recs = self._lists[2]
         else:
+            self._ee_frames(q, v)
+            p_ee = np.add(self._pw_buf, self._R_buf @ self._r_ee)
             rows = [env.episode.task_log() for env in self.envs]
             keys = list(rows[0])
             x = np.array([[row[key] for key in keys] for row in rows], dtype=float).reshape(len(rows), len(keys))
-        recs = [env.episode.recorder for env in self.envs]
-        if self._lists is None or self._lists[1] != keys:
-            self._lists = (self._new_lists(recs, keys), keys, list(recs))
-        lists, _, known = self._lists
-        for i, rec in enumerate(recs):
-            if rec is not known[i]:  # a new episode (a reset): its arrays
-                self._set_lists(lists, i, rec, keys)
-                known[i] = rec
-        k = np.array([ph.tick for ph in physics], dtype=np.int64)
-        t = np.array([ph.t for ph in physics])
-        f = np.array([ph.f_W for ph in physics])
+            recs = [env.episode.recorder for env in self.envs]
+            if self._lists is None or self._lists[1] != keys:
+                self._lists = (self._new_lists(recs, keys), keys, list(recs))
+            lists, _, known = self._lists
+            for i, rec in enumerate(recs):
+                if rec is not known[i]:  # a new episode (a reset): its arrays
+                    self._set_lists(lists, i, rec, keys)
+                    known[i] = rec
+            k = np.array([ph.tick for ph in physics], dtype=np.int64)
+            t = np.array([ph.t for ph in physics])
+            f = np.array([ph.f_W for ph in physics])
+        lists = self._lists[0]
         self._record.call(lists[0], (t, q, v, taus, f, p_ee), k, (lists[1], x))
         for rec, r in zip(recs, k.tolist()):
             rec.n = r + 1
@@ -313,38 +334,47 @@ class UVMSVectorEnv(VectorEnv):
         return col
 
     def _step_all(self, physics: list, q, v, f_W, taus, friction: bool):
-        """An ordinary step (:meth:`_ordinary_step`) after the batched physics, in arrays: each
-        physics takes its outcome, then the measurement (the wrist sensor's expression per
-        environment in contact), the end-effector positions, the task's observations and rewards
-        and the infos of all at once, Gymnasium's convention (key -> array, ``_key`` its mask)."""
+        """An ordinary step (:meth:`_ordinary_step`) after the batched physics, in arrays: the
+        measurement (the wrist sensor's expression per environment in contact), the end-effector
+        positions, the task's observations and rewards of all at once; each physics takes its
+        outcome; the infos in Gymnasium's convention (key -> array, ``_key`` its mask)."""
         n = self.num_envs
         t_prev = np.array([ph.t for ph in physics])
-        batch = self.batch
-        for i, ph in enumerate(physics):
-            ph.preset(q[i], v[i], f_W[i], batch.contact_state(i) if friction else None)
-            ph.step(taus[i])
         p_WE = self._ee_frames(q, v)
+        p_ee = np.add(self._pw_buf, self._R_buf @ self._r_ee)  # the next period's row (_record_all)
         wrench = np.zeros((n, 6))
-        for j in np.flatnonzero(f_W.view(np.uint64).any(axis=1)):  # in contact (Simulator.sense)
+        bits = f_W.view(np.uint64)
+        touching = np.flatnonzero(bits.any(axis=1)).tolist() if bits.any() else []  # f_W not +0.0
+        for j in touching:  # in contact: Simulator.sense's wrench
             wrench[j, :3] = (self._R_buf[j] @ self._R_ee).T @ f_W[j]
             wrench[j, 3:] = cross3(self._r_E, wrench[j, :3])
-        tasks = [env.task for env in self.envs]
+        tasks = self._tasks
         if self._constants is None:
             self._constants = type(tasks[0]).batch_constants(tasks)
         measured = {
             "obs": {"t": t_prev + physics[0].period, "q": q, "v": v, "wrench_E": wrench},
             "p_WE": p_WE,
+            "f_W": f_W,
             "tau": taus,
+            "touching": touching,
             "constants": self._constants,
         }
         assert self._batched_task is not None  # (_all_at_once)
         entries, rewards, terms, log = self._batched_task(tasks, physics, measured)
         flat = self._flat(entries, n)
-        for j, env in enumerate(self.envs):
-            env.took_step(flat[j])
+        batch = self.batch
+        t, k, ids = [], [], []
+        for i, (env, ph) in enumerate(zip(self.envs, physics)):
+            ph.preset(q[i], v[i], f_W[i], batch.contact_state(i) if friction else None)
+            ph.step(taus[i])
+            env.took_step(flat[i])
+            t.append(ph.t)
+            k.append(ph.tick)
+            ids.append(ph.state_id)
         obs = flat.astype(self.observation_space.dtype)
         every = np.ones(n, dtype=np.bool_)
-        infos = {"t": np.array([ph.t for ph in physics]), "_t": every}
+        t_now = np.array(t)
+        infos = {"t": t_now, "_t": every}
         sub = {}
         for key, x in terms.items():
             sub[key], sub[f"_{key}"] = np.array(x, dtype=float), every.copy()
@@ -355,7 +385,8 @@ class UVMSVectorEnv(VectorEnv):
             has = ~np.isnan(x)
             if has.any():
                 infos[key], infos[f"_{key}"] = np.where(has, x, 0.0), has
-        self._logged = ([ph.state_id for ph in physics], keys, np.stack([log[key] for key in keys], axis=1))
+        columns = np.stack([log[key] for key in keys], axis=1)
+        self._ended = _Ended(ids, keys, columns, np.array(k, dtype=np.int64), t_now.copy(), f_W, p_ee)
         reason = np.full(n, fill_value=None, dtype=object)
         reason[:] = ""
         infos["reason"], infos["_reason"] = reason, every.copy()
@@ -368,8 +399,9 @@ class UVMSVectorEnv(VectorEnv):
         shape = self.single_observation_space.shape
         assert shape is not None  # a Box: the environment's flat observation vector
         flat = np.empty((rows, shape[0]))
+        layout = self.observation_layout
         for key, x in entries.items():
-            flat[:, self.observation_layout[key]] = np.reshape(x, (rows, -1))
+            flat[:, layout[key]] = np.asarray(x).reshape(rows, -1)
         if self.envs[0].clips:
             self.envs[0].clip_observation(flat)
         return flat
@@ -404,16 +436,20 @@ class UVMSVectorEnv(VectorEnv):
         (elementwise: row i is ``env.actuation(actions[i])`` bit for bit), then each task's
         ``before_step`` (:meth:`UVMSEnv.task_command`)."""
         live = np.flatnonzero(~self._autoreset)
-        for i in live:
+        for i in live.tolist():
             if self.envs[i]._needs_reset:
                 raise gym.error.ResetNeeded(self.envs[i].reset_needed(f"step: environment {i}"))
         bad = ~np.isfinite(actions[live]).all(axis=1)
         if bad.any():
             raise ValueError(f"actions[{int(live[np.argmax(bad)])}]: expected finite numbers")
-        taus = np.zeros((self.num_envs, self.envs[0].plant.nv))
         first = self.envs[0].actuation
         actuated = first(actions) if first.stateless else None
-        for i in live:
+        if self._all_at_once and len(live) == self.num_envs:  # every task's before_step at once
+            assert actuated is not None  # (_all_at_once: a stateless actuation)
+            taus = np.array(actuated, dtype=float)
+            return type(self.envs[0].task).batch_before_step([env.task for env in self.envs], taus)
+        taus = np.zeros((self.num_envs, self.envs[0].plant.nv))
+        for i in live.tolist():
             env = self.envs[i]
             taus[i] = env.task_command(actuated[i] if actuated is not None else env.actuation(actions[i]))
         return taus
