@@ -71,9 +71,22 @@ class Push(ReachAndPush, OfState):
         super().__init__(parse_config({**scenario, "model": str(model)}))
         self.weights = term_weights(PushWeights, weights)
         self.bounds = term_weights(PushBounds, bounds, "bounds", positive=True)
-        self.reward_terms = {}
+        self._terms: dict = {}
+        self._terms_of: tuple | None = None  # (the batch's term arrays, this task's row)
         self.duration = self.config.duration
         self._nominal = self.config
+
+    @property
+    def reward_terms(self) -> dict:
+        """The terms of the last reward (:meth:`get_reward`, or the batched form's row)."""
+        if self._terms_of is not None:
+            terms, j = self._terms_of
+            self._terms, self._terms_of = {k: float(x[j]) for k, x in terms.items()}, None
+        return self._terms
+
+    @reward_terms.setter
+    def reward_terms(self, terms: dict) -> None:
+        self._terms, self._terms_of = terms, None
 
     def worst_period_cost(self) -> float:
         """The cost of a period at every term's bound, plus the ``failure`` weight: what each
@@ -244,10 +257,12 @@ class Push(ReachAndPush, OfState):
         t_e = -(w[:, 2] * np.minimum(effort, b[:, 2]))
         reward = t_d + t_f + t_e
         terms = {"distance": t_d, "force": t_f, "effort": t_e}
-        for t, d, f, e in zip(tasks, t_d.tolist(), t_f.tolist(), t_e.tolist()):
-            t.reward_terms = {"distance": d, "force": f, "effort": e}
         if measured is None:
+            for t, d, f, e in zip(tasks, t_d.tolist(), t_f.tolist(), t_e.tolist()):
+                t.reward_terms = {"distance": d, "force": f, "effort": e}
             return obs, reward
+        for j, t in enumerate(tasks):  # (each task's dict made when it is read)
+            t._terms_of = (terms, j)
         nan = np.full(len(tasks), np.nan)
         log = {"f_n": f_n, "force_active": (f_n > 0.0).astype(float), **{k: nan for k in NO_REFERENCE}}
         return obs, reward, terms, log

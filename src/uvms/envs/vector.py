@@ -204,10 +204,6 @@ class UVMSVectorEnv(VectorEnv):
         if actions.shape != self.action_space.shape:
             raise ValueError(f"actions: expected shape {self.action_space.shape}, got {actions.shape}")
         n = self.num_envs
-        obs = np.zeros(self.observation_space.shape, dtype=self.observation_space.dtype)
-        rewards = np.zeros(n)
-        terminated = np.zeros(n, dtype=bool)
-        truncated = np.zeros(n, dtype=bool)
         taus = self._commands(actions)
         batch = self.batch
         if batch is not None:
@@ -216,7 +212,7 @@ class UVMSVectorEnv(VectorEnv):
             v = np.array([ph.v for ph in physics])
             all_at_once = self._ordinary_step(physics, taus)
             if all_at_once:  # the rows the episodes record, at the states before the period
-                self._record_all(physics, q, v, taus)
+                t_prev = self._record_all(physics, q, v, taus)
             friction = batch.has_friction
             if friction:  # the friction state (anchor, stick/slip) of each physics goes with its state
                 for i, env in enumerate(self.envs):
@@ -226,11 +222,15 @@ class UVMSVectorEnv(VectorEnv):
             self.batch_wall_s += time.perf_counter() - t0
             self.batch_cpu_s += time.thread_time() - c0
             if all_at_once and not rc.any():
-                return self._step_all(physics, q, v, f_W, taus, friction)
+                return self._step_all(physics, (t_prev, q, v, f_W), taus, friction)
             # else each environment's own step (a row recorded above is recorded again, the same numbers)
             for i, env in enumerate(self.envs):
                 if not self._autoreset[i] and rc[i] == 0:  # a failed period is integrated again, and raises
                     env.physics.preset(q[i], v[i], f_W[i], batch.contact_state(i) if friction else None)
+        obs = np.zeros(self.observation_space.shape, dtype=self.observation_space.dtype)
+        rewards = np.zeros(n)
+        terminated = np.zeros(n, dtype=bool)
+        truncated = np.zeros(n, dtype=bool)
         same = self.autoreset_mode == AutoresetMode.SAME_STEP
         env_infos: list = [None] * n
         final: list = [None] * n
@@ -275,11 +275,12 @@ class UVMSVectorEnv(VectorEnv):
         ws.kinematics_of = None
         return p
 
-    def _record_all(self, physics: list, q: np.ndarray, v: np.ndarray, taus: np.ndarray) -> None:
+    def _record_all(self, physics: list, q: np.ndarray, v: np.ndarray, taus: np.ndarray) -> np.ndarray:
         """Every episode's row of this period (:meth:`uvms.Episode.step` records it) in one
         compiled call (uvms.envs.kernels.record_rows): the state, the command, the contact force,
         the end-effector position (the Recorder's expression, over the rows) and the task's log
-        columns; those the last step computed when the states are the very ones it ended at."""
+        columns; those the last step computed when the states are the very ones it ended at.
+        Returns the states' times (N,)."""
         ids = [ph.state_id for ph in physics]
         last = self._ended
         if last is not None and last.ids == ids:  # (no reset and no step of its own since)
@@ -307,6 +308,7 @@ class UVMSVectorEnv(VectorEnv):
         self._record.call(lists[0], (t, q, v, taus, f, p_ee), k, (lists[1], x))
         for rec, r in zip(recs, k.tolist()):
             rec.n = r + 1
+        return t
 
     _LOGGED = ("t", "q", "v", "tau", "f", "p_ee")
 
@@ -333,13 +335,14 @@ class UVMSVectorEnv(VectorEnv):
             col = rec.extra[key] = np.full(len(rec.t), np.nan)
         return col
 
-    def _step_all(self, physics: list, q, v, f_W, taus, friction: bool):
+    def _step_all(self, physics: list, state: tuple, taus: np.ndarray, friction: bool):
         """An ordinary step (:meth:`_ordinary_step`) after the batched physics, in arrays: the
         measurement (the wrist sensor's expression per environment in contact), the end-effector
         positions, the task's observations and rewards of all at once; each physics takes its
-        outcome; the infos in Gymnasium's convention (key -> array, ``_key`` its mask)."""
+        outcome; the infos in Gymnasium's convention (key -> array, ``_key`` its mask). ``state``:
+        the times the period started at, and the batch's states and contact forces at its end."""
         n = self.num_envs
-        t_prev = np.array([ph.t for ph in physics])
+        t_prev, q, v, f_W = state
         p_WE = self._ee_frames(q, v)
         p_ee = np.add(self._pw_buf, self._R_buf @ self._r_ee)  # the next period's row (_record_all)
         wrench = np.zeros((n, 6))
