@@ -9,7 +9,12 @@ Gymnasium's SyncVectorEnv), so environment i of the vector equals a single envir
 Stepping: every environment's command first (its actuation and task), then the physics of all N
 in one compiled call (:class:`uvms.sim.batch.BatchPhysics`: numba ``prange`` over the
 environments, the interpreter lock released; row i is ``Simulator.step``'s result bit for bit),
-then every environment's observation, reward and termination. That needs one plant for all:
+then every environment's observation, reward and termination. An ordinary step of a task whose
+batched form takes the states' quantities (Push: every environment steps, none ends) runs in
+arrays: the episodes' log rows in one compiled call, the end-effector frames of all states in
+another, the measurement, observations, rewards and infos over the arrays, and per environment
+only its physics taking its outcome (``_step_all``; any other step goes per environment, the
+same numbers bit for bit: tests/test_envs_vector_batched.py). That needs one plant for all:
 with randomised plant parameters (``randomize`` ``mismatch`` or ``current_W``) each environment
 has its own model and the vector steps them one after the other (``batched`` says which;
 ``batch`` is the BatchPhysics, None when not batched, and ``batch_wall_s``/``batch_cpu_s`` the
@@ -24,10 +29,9 @@ episode: the observation returned is the new episode's first, the final one is i
 
 from __future__ import annotations
 
-import math
 import time
 from pathlib import Path
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -42,15 +46,18 @@ from uvms.errors import ConfigError
 from uvms.rotations import cross3
 
 
-def _finite(row: dict) -> dict:
-    """A task's log row without its NaN ("no reference") columns, as an environment's info has it."""
-    return {k: x for k, x in row.items() if not (isinstance(x, float) and math.isnan(x))}
-
-
 def _randomization(spec):
     from uvms.envs.env import Randomization
 
     return Randomization.of(spec)
+
+
+class _Hooks(NamedTuple):
+    """A task class's batched ``before_step`` and its constants (Push's ``batch_before_step``,
+    ``batch_constants``), for the vector's step in arrays."""
+
+    before_step: Any
+    constants: Any
 
 
 class _Ended(NamedTuple):
@@ -141,15 +148,18 @@ class UVMSVectorEnv(VectorEnv):
         # the step of all in arrays (_step_all): a task whose batched form takes the states'
         # measurement and end-effector positions (Push's batch_measured), one actuation for all
         # without a state of its own, no navigation between the plant and the observation
+        self._hooks = _Hooks(getattr(kind, "batch_before_step", None), getattr(kind, "batch_constants", None))
         self._all_at_once = (
             self._batched_task is not None
             and getattr(kind, "batch_measured", False)
+            and callable(self._hooks.before_step)
+            and callable(self._hooks.constants)
             and first.actuation.stateless
             and all(e.simulator.sensing is None for e in self.envs)
         )
         if self._all_at_once:
-            from uvms.envs.kernels import ee_frames, record_rows
             from uvms.dynamics.fastcall import Entry
+            from uvms.envs.kernels import ee_frames, record_rows
 
             m = first.plant
             self._frames = Entry(ee_frames, by_model=True)
@@ -270,6 +280,7 @@ class UVMSVectorEnv(VectorEnv):
         body's world rotations and origins in ``_R_buf``, ``_pw_buf``, computed on the shared
         workspace (whose kinematics are then of no state: marked so)."""
         ws = self._workspace
+        assert ws is not None  # (_all_at_once: batched, one workspace for all)
         p = np.empty((q.shape[0], 3))
         self._frames.call(ws.P, ws.W, q, v, self._ee_body, (p, self._R_buf, self._pw_buf, self._u_buf))
         ws.kinematics_of = None
@@ -353,7 +364,7 @@ class UVMSVectorEnv(VectorEnv):
             wrench[j, 3:] = cross3(self._r_E, wrench[j, :3])
         tasks = self._tasks
         if self._constants is None:
-            self._constants = type(tasks[0]).batch_constants(tasks)
+            self._constants = self._hooks.constants(tasks)
         measured = {
             "obs": {"t": t_prev + physics[0].period, "q": q, "v": v, "wrench_E": wrench},
             "p_WE": p_WE,
@@ -366,6 +377,7 @@ class UVMSVectorEnv(VectorEnv):
         entries, rewards, terms, log = self._batched_task(tasks, physics, measured)
         flat = self._flat(entries, n)
         batch = self.batch
+        assert batch is not None  # (_all_at_once: batched)
         t, k, ids = [], [], []
         for i, (env, ph) in enumerate(zip(self.envs, physics)):
             ph.preset(q[i], v[i], f_W[i], batch.contact_state(i) if friction else None)
@@ -377,7 +389,7 @@ class UVMSVectorEnv(VectorEnv):
         obs = flat.astype(self.observation_space.dtype)
         every = np.ones(n, dtype=np.bool_)
         t_now = np.array(t)
-        infos = {"t": t_now, "_t": every}
+        infos: dict = {"t": t_now, "_t": every}
         sub = {}
         for key, x in terms.items():
             sub[key], sub[f"_{key}"] = np.array(x, dtype=float), every.copy()
@@ -439,9 +451,10 @@ class UVMSVectorEnv(VectorEnv):
         (elementwise: row i is ``env.actuation(actions[i])`` bit for bit), then each task's
         ``before_step`` (:meth:`UVMSEnv.task_command`)."""
         live = np.flatnonzero(~self._autoreset)
-        for i in live.tolist():
-            if self.envs[i]._needs_reset:
-                raise gym.error.ResetNeeded(self.envs[i].reset_needed(f"step: environment {i}"))
+        envs = self.envs
+        stale = [i for i in live.tolist() if envs[i]._needs_reset]
+        if stale:
+            raise gym.error.ResetNeeded(envs[stale[0]].reset_needed(f"step: environment {stale[0]}"))
         bad = ~np.isfinite(actions[live]).all(axis=1)
         if bad.any():
             raise ValueError(f"actions[{int(live[np.argmax(bad)])}]: expected finite numbers")
@@ -450,7 +463,7 @@ class UVMSVectorEnv(VectorEnv):
         if self._all_at_once and len(live) == self.num_envs:  # every task's before_step at once
             assert actuated is not None  # (_all_at_once: a stateless actuation)
             taus = np.array(actuated, dtype=float)
-            return type(self.envs[0].task).batch_before_step([env.task for env in self.envs], taus)
+            return self._hooks.before_step(self._tasks, taus)
         taus = np.zeros((self.num_envs, self.envs[0].plant.nv))
         for i in live.tolist():
             env = self.envs[i]
