@@ -378,14 +378,13 @@ class UVMSVectorEnv(VectorEnv):
         flat = self._flat(entries, n)
         batch = self.batch
         assert batch is not None  # (_all_at_once: batched)
-        t, k, ids = [], [], []
-        for i, (env, ph) in enumerate(zip(self.envs, physics)):
-            ph.preset(q[i], v[i], f_W[i], batch.contact_state(i) if friction else None)
-            ph.step(taus[i])
-            env.took_step(flat[i])
-            t.append(ph.t)
-            k.append(ph.tick)
-            ids.append(ph.state_id)
+        for i, (env, ph, qi, vi, fi, tau, obs_i) in enumerate(zip(self.envs, physics, q, v, f_W, taus, flat)):
+            ph.preset(qi, vi, fi, batch.contact_state(i) if friction else None)
+            ph.step(tau)
+            env.took_step(obs_i)
+        t = [ph.t for ph in physics]
+        k = [ph.tick for ph in physics]
+        ids = [ph.state_id for ph in physics]
         obs = flat.astype(self.observation_space.dtype)
         every = np.ones(n, dtype=np.bool_)
         t_now = np.array(t)
