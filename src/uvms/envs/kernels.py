@@ -18,8 +18,7 @@
   in order below 8 terms, else eight running sums then the rest; tests/test_envs.py checks it
   against NumPy for every length up to 40).
 * :func:`ee_frames`: the end-effector frames of a vector of environments' states in one call
-  (uvms.envs.vector), with the dynamics kernels' flags, as :func:`ee_motion`; :func:`record_rows`
-  the rows of their episodes' logs.
+  (uvms.envs.vector), with the dynamics kernels' flags, as :func:`ee_motion`.
 
 No fast-math flag: no fused multiply-add and no reordering, so each operation rounds as
 NumPy's and SciPy's do; NumPy's error model (a division by zero is an infinity or a NaN, as in
@@ -284,26 +283,3 @@ def ee_frames(P, W, q, v, ee, out):
             pw_out[i, r] = W.pw[ee, r]
             for c in range(3):
                 R_out[i, r, c] = W.Rw[ee, r, c]
-
-
-@njit(cache=True)
-def record_rows(rows, values, k, extra):
-    """Row ``k[i]`` of N episodes' logs in one call (uvms.envs.vector: what each
-    ``uvms.sim.result.Recorder.record`` writes, copied as it is). ``rows = (t, q, v, tau, f,
-    p_ee)``: typed lists of every episode's arrays (episode i's at index i); ``values``: the same
-    six as (N, ...) arrays; ``extra = (columns, x)``: the log columns, a typed list of N * K
-    vectors (episode i's column j at i * K + j), and their values x (N, K)."""
-    T, Q, V, TAU, F, PE = rows
-    t, q, v, tau, f, p = values
-    columns, x = extra
-    nk = x.shape[1]
-    for i in range(k.shape[0]):
-        r = k[i]
-        T[i][r] = t[i]
-        Q[i][r, :] = q[i]
-        V[i][r, :] = v[i]
-        TAU[i][r, :] = tau[i]
-        F[i][r, :] = f[i]
-        PE[i][r, :] = p[i]
-        for j in range(nk):
-            columns[i * nk + j][r] = x[i, j]

@@ -11,8 +11,8 @@ in one compiled call (:class:`uvms.sim.batch.BatchPhysics`: numba ``prange`` ove
 environments, the interpreter lock released; row i is ``Simulator.step``'s result bit for bit),
 then every environment's observation, reward and termination. An ordinary step of a task whose
 batched form takes the states' quantities (Push: every environment steps, none ends) runs in
-arrays: the episodes' log rows in one compiled call, the end-effector frames of all states in
-another, the measurement, observations, rewards and infos over the arrays, and per environment
+arrays: the end-effector frames of all states in one compiled call, the episodes' log rows from
+them, the measurement, observations, rewards and infos over the arrays, and per environment
 only its physics taking its outcome (``_step_all``; any other step goes per environment, the
 same numbers bit for bit: tests/test_envs_vector_batched.py). That needs one plant for all:
 with randomised plant parameters (``randomize`` ``mismatch`` or ``current_W``) each environment
@@ -52,6 +52,9 @@ def _randomization(spec):
     return Randomization.of(spec)
 
 
+_NAN_BITS = np.array(np.nan).view(np.uint64)  # the NaN a Recorder fills its new columns with
+
+
 class _Hooks(NamedTuple):
     """A task class's batched ``before_step`` and its constants (Push's ``batch_before_step``,
     ``batch_constants``), for the vector's step in arrays."""
@@ -68,7 +71,7 @@ class _Ended(NamedTuple):
     ids: list
     keys: list
     log: np.ndarray
-    tick: np.ndarray
+    tick: list
     t: np.ndarray
     f_W: np.ndarray
     p_ee: np.ndarray
@@ -159,7 +162,7 @@ class UVMSVectorEnv(VectorEnv):
         )
         if self._all_at_once:
             from uvms.dynamics.fastcall import Entry
-            from uvms.envs.kernels import ee_frames, record_rows
+            from uvms.envs.kernels import ee_frames
 
             m = first.plant
             self._frames = Entry(ee_frames, by_model=True)
@@ -167,9 +170,8 @@ class UVMSVectorEnv(VectorEnv):
             self._r_ee = np.asarray(m.p_ee, dtype=float)  # as the log's Recorder
             self._R_ee = m.R_ee  # as the wrist sensor's Simulator.sense
             self._r_E = self._R_ee.T @ self._r_ee
-            self._record = Entry(record_rows)
             self._max_steps = min(e.max_steps for e in self.envs)
-            self._lists: tuple | None = None  # the episodes' log arrays, typed lists (_record_all)
+            self._recorders: tuple | None = None  # (log keys, every episode's Recorder and columns)
             self._ended: _Ended | None = None  # how the last step in arrays ended (_record_all)
             self._tasks = [e.task for e in self.envs]
             self._constants: dict | None = None  # the task's batch_constants, until a reset
@@ -287,64 +289,57 @@ class UVMSVectorEnv(VectorEnv):
         return p
 
     def _record_all(self, physics: list, q: np.ndarray, v: np.ndarray, taus: np.ndarray) -> np.ndarray:
-        """Every episode's row of this period (:meth:`uvms.Episode.step` records it) in one
-        compiled call (uvms.envs.kernels.record_rows): the state, the command, the contact force,
-        the end-effector position (the Recorder's expression, over the rows) and the task's log
+        """Every episode's row of this period (:meth:`uvms.Episode.step` records it), into each
+        episode's own log (``Episode.recorder``): the state, the command, the contact force, the
+        end-effector position (the Recorder's expression, over the rows) and the task's log
         columns; those the last step computed when the states are the very ones it ended at.
         Returns the states' times (N,)."""
         ids = [ph.state_id for ph in physics]
         last = self._ended
-        if last is not None and last.ids == ids:  # (no reset and no step of its own since)
+        same = last is not None and last.ids == ids  # (no reset and no step of its own since)
+        if last is not None and same:
             keys, x, k, t, f, p_ee = last.keys, last.log, last.tick, last.t, last.f_W, last.p_ee
-            assert self._lists is not None  # (the last step recorded its rows)
-            recs = self._lists[2]
         else:
             self._ee_frames(q, v)
             p_ee = np.add(self._pw_buf, self._R_buf @ self._r_ee)
             rows = [env.episode.task_log() for env in self.envs]
             keys = list(rows[0])
             x = np.array([[row[key] for key in keys] for row in rows], dtype=float).reshape(len(rows), len(keys))
-            recs = [env.episode.recorder for env in self.envs]
-            if self._lists is None or self._lists[1] != keys:
-                self._lists = (self._new_lists(recs, keys), keys, list(recs))
-            lists, _, known = self._lists
-            for i, rec in enumerate(recs):
-                if rec is not known[i]:  # a new episode (a reset): its arrays
-                    self._set_lists(lists, i, rec, keys)
-                    known[i] = rec
-            k = np.array([ph.tick for ph in physics], dtype=np.int64)
+            k = [ph.tick for ph in physics]
             t = np.array([ph.t for ph in physics])
             f = np.array([ph.f_W for ph in physics])
-        lists = self._lists[0]
-        self._record.call(lists[0], (t, q, v, taus, f, p_ee), k, (lists[1], x))
-        for rec, r in zip(recs, k.tolist()):
+        # a column of the standard NaN in every row is left as its Recorder made it (filled with it)
+        written = [key for key, blank in zip(keys, (x.view(np.uint64) == _NAN_BITS).all(axis=0).tolist()) if not blank]
+        if len(written) < len(keys):
+            x = x[:, [keys.index(key) for key in written]]
+        recs, columns = self._logs(keys, written, same)
+        for rec, cols, r, ti, qi, vi, taui, fi, pi, xi in zip(
+            recs, columns, k, t.tolist(), q, v, taus, f, p_ee, x.tolist()
+        ):
+            rec.t[r], rec.q[r], rec.v[r], rec.tau[r], rec.f[r], rec.p_ee[r] = ti, qi, vi, taui, fi, pi
+            for col, val in zip(cols, xi):
+                col[r] = val
             rec.n = r + 1
         return t
 
-    _LOGGED = ("t", "q", "v", "tau", "f", "p_ee")
-
-    def _new_lists(self, recs: list, keys: list) -> tuple:
-        """The typed lists of every episode's log arrays (:func:`uvms.envs.kernels.record_rows`)."""
-        from numba.typed import List
-
-        arrays = tuple(List([getattr(rec, name) for rec in recs]) for name in self._LOGGED)
-        columns = List([self._column(rec, key) for rec in recs for key in keys])
-        return arrays, columns
-
-    def _set_lists(self, lists: tuple, i: int, rec, keys: list) -> None:
-        arrays, columns = lists
-        for name, a in zip(self._LOGGED, arrays):
-            a[i] = getattr(rec, name)
-        for j, key in enumerate(keys):
-            columns[i * len(keys) + j] = self._column(rec, key)
-
-    @staticmethod
-    def _column(rec, key: str) -> np.ndarray:
-        """The log column ``key`` of ``rec`` (a Recorder), made as its ``record`` makes one."""
-        col = rec.extra.get(key)
-        if col is None:
-            col = rec.extra[key] = np.full(len(rec.t), np.nan)
-        return col
+    def _logs(self, keys: list, written: list, same: bool) -> tuple[list, list]:
+        """Every episode's Recorder with its log columns ``keys`` (each made as its ``record``
+        makes one), and those of ``written``; looked up again for an episode that reset since
+        (``same``: the states are those the last step in arrays ended at, so no episode did)."""
+        known = self._recorders
+        if known is None or known[0] != (keys, written):
+            known = self._recorders = ((keys, written), [None] * self.num_envs, [None] * self.num_envs)
+        elif same:
+            return known[1], known[2]
+        _, recs, columns = known
+        for i, env in enumerate(self.envs):
+            rec = env.episode.recorder
+            if rec is not recs[i]:
+                for key in keys:
+                    if key not in rec.extra:
+                        rec.extra[key] = np.full(len(rec.t), np.nan)
+                recs[i], columns[i] = rec, [rec.extra[key] for key in written]
+        return recs, columns
 
     def _step_all(self, physics: list, state: tuple, taus: np.ndarray, friction: bool):
         """An ordinary step (:meth:`_ordinary_step`) after the batched physics, in arrays: the
@@ -400,7 +395,7 @@ class UVMSVectorEnv(VectorEnv):
             if has.any():
                 infos[key], infos[f"_{key}"] = np.where(has, x, 0.0), has
         columns = np.stack([log[key] for key in keys], axis=1)
-        self._ended = _Ended(ids, keys, columns, np.array(k, dtype=np.int64), t_now.copy(), f_W, p_ee)
+        self._ended = _Ended(ids, keys, columns, k, t_now.copy(), f_W, p_ee)
         reason = np.full(n, fill_value=None, dtype=object)
         reason[:] = ""
         infos["reason"], infos["_reason"] = reason, every.copy()
