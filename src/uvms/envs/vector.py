@@ -334,6 +334,7 @@ class UVMSVectorEnv(VectorEnv):
         _, recs, columns = known
         for i, env in enumerate(self.envs):
             rec = env.episode.recorder
+            assert rec is not None  # (every environment stepping was reset: _commands checked)
             if rec is not recs[i]:
                 for key in keys:
                     if key not in rec.extra:

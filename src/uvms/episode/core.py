@@ -562,7 +562,7 @@ class Episode:
     @property
     def recorder(self) -> Recorder | None:
         """The log's :class:`uvms.sim.result.Recorder` (None before :meth:`reset`): a vector of
-        environments writes the rows of all its episodes at once (uvms.envs.vector), the numbers
+        environments writes the rows of all its episodes itself (uvms.envs.vector), the numbers
         :meth:`step` would record."""
         return self._recorder
 
