@@ -71,9 +71,22 @@ class Push(ReachAndPush, OfState):
         super().__init__(parse_config({**scenario, "model": str(model)}))
         self.weights = term_weights(PushWeights, weights)
         self.bounds = term_weights(PushBounds, bounds, "bounds", positive=True)
-        self.reward_terms = {}
+        self._terms: dict = {}
+        self._terms_of: tuple | None = None  # (the batch's term arrays, this task's row)
         self.duration = self.config.duration
         self._nominal = self.config
+
+    @property
+    def reward_terms(self) -> dict:
+        """The terms of the last reward (:meth:`get_reward`, or the batched form's row)."""
+        if self._terms_of is not None:
+            terms, j = self._terms_of
+            self._terms, self._terms_of = {k: float(x[j]) for k, x in terms.items()}, None
+        return self._terms
+
+    @reward_terms.setter
+    def reward_terms(self, terms: dict) -> None:
+        self._terms, self._terms_of = terms, None
 
     def worst_period_cost(self) -> float:
         """The cost of a period at every term's bound, plus the ``failure`` weight: what each
@@ -176,23 +189,63 @@ class Push(ReachAndPush, OfState):
         self.reward_terms = terms
         return terms["distance"] + terms["force"] + terms["effort"]
 
+    #: :meth:`batch_observation_reward` takes the states' measurement and end-effector positions
+    #: computed for all (uvms.envs.vector: ``measured``); the episode ends only when it diverges.
+    batch_measured = True
+
     @staticmethod
-    def batch_observation_reward(tasks, physics):
+    def batch_before_step(tasks, taus):
+        """:meth:`before_step` of N tasks (uvms.envs.vector) on the rows of ``taus`` (N, nv,
+        float64): each keeps its row; returns ``taus``."""
+        for t, tau in zip(tasks, taus):
+            t._tau = tau
+        return taus
+
+    @staticmethod
+    def batch_constants(tasks) -> dict:
+        """What :meth:`batch_observation_reward` reads of N tasks that stays over an episode (the
+        goals, the objects' normals, the desired forces, the weights and bounds), as arrays: a
+        vector of environments keeps them until one of its environments resets."""
+        return {
+            "goal": np.array([t.goal for t in tasks]),
+            "normal": np.array([t._n_W for t in tasks]),
+            "normals": [t._n_W for t in tasks],
+            "f_n0": np.array([-float(t._n_W @ np.zeros(3)) for t in tasks]),  # f_n without contact
+            "force_des": np.array([t.config.force_des for t in tasks]),
+            "w": np.array([(t.weights.distance, t.weights.force, t.weights.effort) for t in tasks]),
+            "b": np.array([(t.bounds.distance, t.bounds.force, t.bounds.effort) for t in tasks]),
+        }
+
+    @staticmethod
+    def batch_observation_reward(tasks, physics, measured=None):
         """:meth:`get_observation` and :meth:`get_reward` of N tasks at their physics at once
         (uvms.envs.vector): the observation entries as (N, ...) arrays and the rewards (N,), bit
-        for bit those of the per-task calls. The end-effector states stay per task (compiled
-        kinematics, cached per state for the log); the rest is arithmetic over the arrays."""
-        obs = measured_batch(physics)
-        p, f_n = stacked(t._ee(ph) for t, ph in zip(tasks, physics))
-        goal = np.array([t.goal for t in tasks])
-        force_des = np.array([t.config.force_des for t in tasks])
+        for bit those of the per-task calls. The end-effector states are per task (compiled
+        kinematics, cached per state for the log); the rest is arithmetic over the arrays.
+
+        ``measured``, a dict: the caller computed the states' quantities for all: ``obs`` (the
+        measurement's ``t``, ``q``, ``v``, ``wrench_E``, (N, ...) arrays), ``p_WE`` (N, 3), ``f_W``
+        (N, 3, the contact forces), ``tau``
+        (N, nv, the commands held), ``touching`` (the indices of the states whose contact force is
+        not +0.0) and ``constants`` (:meth:`batch_constants`). The tasks' caches
+        are then left alone (a task computes its state's quantities again if asked), and the
+        return has two more entries: the reward terms and the log columns (:meth:`log`), each a
+        dict of (N,) arrays."""
+        if measured is None:
+            c = Push.batch_constants(tasks)
+            obs = measured_batch(physics)
+            p, f_n = stacked(t._ee(ph) for t, ph in zip(tasks, physics))
+            tau = np.array([t._tau for t in tasks])
+        else:
+            c, obs, p, tau = measured["constants"], dict(measured["obs"]), measured["p_WE"], measured["tau"]
+            f_n, normals = c["f_n0"].copy(), c["normals"]
+            f_W = measured["f_W"]
+            for j in measured["touching"]:  # f_W not +0.0: the force as _of_state computes it
+                f_n[j] = -float(normals[j] @ f_W[j])
+        goal, force_des, w, b = c["goal"], c["force_des"], c["w"], c["b"]
         error = goal - p
-        obs.update(
-            p_WE=p, error_W=error, goal_W=goal, normal_W=np.array([t._n_W for t in tasks]), force_des=force_des, f_n=f_n
-        )
-        w = np.array([(t.weights.distance, t.weights.force, t.weights.effort) for t in tasks])
-        effort = tasks[0]._effort.rows(np.array([t._tau for t in tasks]))  # one model's limits for all
-        b = np.array([(t.bounds.distance, t.bounds.force, t.bounds.effort) for t in tasks])
+        obs.update(p_WE=p, error_W=error, goal_W=goal, normal_W=c["normal"], force_des=force_des, f_n=f_n)
+        effort = tasks[0]._effort.rows(tau)  # one model's limits for all
         t_d = -w[:, 0] * np.minimum(row_norms(error), b[:, 0])
         # the force term as get_reward computes it: (w |F_des - f_n|) / F_des, then clipped
         wf = w[:, 1] * np.abs(force_des - f_n) / force_des
@@ -203,6 +256,13 @@ class Push(ReachAndPush, OfState):
         )
         t_e = -(w[:, 2] * np.minimum(effort, b[:, 2]))
         reward = t_d + t_f + t_e
-        for j, t in enumerate(tasks):
-            t.reward_terms = {"distance": float(t_d[j]), "force": float(t_f[j]), "effort": float(t_e[j])}
-        return obs, reward
+        terms = {"distance": t_d, "force": t_f, "effort": t_e}
+        if measured is None:
+            for t, d, f, e in zip(tasks, t_d.tolist(), t_f.tolist(), t_e.tolist()):
+                t.reward_terms = {"distance": d, "force": f, "effort": e}
+            return obs, reward
+        for j, t in enumerate(tasks):  # (each task's dict made when it is read)
+            t._terms_of = (terms, j)
+        nan = np.full(len(tasks), np.nan)
+        log = {"f_n": f_n, "force_active": (f_n > 0.0).astype(float), **{k: nan for k in NO_REFERENCE}}
+        return obs, reward, terms, log

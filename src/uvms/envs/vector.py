@@ -9,7 +9,12 @@ Gymnasium's SyncVectorEnv), so environment i of the vector equals a single envir
 Stepping: every environment's command first (its actuation and task), then the physics of all N
 in one compiled call (:class:`uvms.sim.batch.BatchPhysics`: numba ``prange`` over the
 environments, the interpreter lock released; row i is ``Simulator.step``'s result bit for bit),
-then every environment's observation, reward and termination. That needs one plant for all:
+then every environment's observation, reward and termination. An ordinary step of a task whose
+batched form takes the states' quantities (Push: every environment steps, none ends) runs in
+arrays: the end-effector frames of all states in one compiled call, the episodes' log rows from
+them, the measurement, observations, rewards and infos over the arrays, and per environment
+only its physics taking its outcome (``_step_all``; any other step goes per environment, the
+same numbers bit for bit: tests/test_envs_vector_batched.py). That needs one plant for all:
 with randomised plant parameters (``randomize`` ``mismatch`` or ``current_W``) each environment
 has its own model and the vector steps them one after the other (``batched`` says which;
 ``batch`` is the BatchPhysics, None when not batched, and ``batch_wall_s``/``batch_cpu_s`` the
@@ -26,6 +31,7 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -37,12 +43,38 @@ with require("gym", "uvms.envs"):
     from gymnasium.vector.utils import batch_space
 
 from uvms.errors import ConfigError
+from uvms.rotations import cross3
 
 
 def _randomization(spec):
     from uvms.envs.env import Randomization
 
     return Randomization.of(spec)
+
+
+_NAN_BITS = np.array(np.nan).view(np.uint64)  # the NaN a Recorder fills its new columns with
+
+
+class _Hooks(NamedTuple):
+    """A task class's batched ``before_step`` and its constants (Push's ``batch_before_step``,
+    ``batch_constants``), for the vector's step in arrays."""
+
+    before_step: Any
+    constants: Any
+
+
+class _Ended(NamedTuple):
+    """The states a step in arrays ended at (``UVMSVectorEnv._step_all``): their ids, the task's log
+    columns (keys, values (N, K)), ticks, times, contact forces and the log's end-effector
+    positions: the next period's rows while the states are the same."""
+
+    ids: list
+    keys: list
+    log: np.ndarray
+    tick: list
+    t: np.ndarray
+    f_W: np.ndarray
+    p_ee: np.ndarray
 
 
 class UVMSVectorEnv(VectorEnv):
@@ -116,6 +148,34 @@ class UVMSVectorEnv(VectorEnv):
             self._workspace = first.plant.create_data()  # one for all (UVMSEnv.share_workspace)
             for env in self.envs:
                 env.share_workspace(self._workspace)
+        # the step of all in arrays (_step_all): a task whose batched form takes the states'
+        # measurement and end-effector positions (Push's batch_measured), one actuation for all
+        # without a state of its own, no navigation between the plant and the observation
+        self._hooks = _Hooks(getattr(kind, "batch_before_step", None), getattr(kind, "batch_constants", None))
+        self._all_at_once = (
+            self._batched_task is not None
+            and getattr(kind, "batch_measured", False)
+            and callable(self._hooks.before_step)
+            and callable(self._hooks.constants)
+            and first.actuation.stateless
+            and all(e.simulator.sensing is None for e in self.envs)
+        )
+        if self._all_at_once:
+            from uvms.dynamics.fastcall import Entry
+            from uvms.envs.kernels import ee_frames
+
+            m = first.plant
+            self._frames = Entry(ee_frames, by_model=True)
+            self._ee_body = int(m.ee_body)
+            self._r_ee = np.asarray(m.p_ee, dtype=float)  # as the log's Recorder
+            self._R_ee = m.R_ee  # as the wrist sensor's Simulator.sense
+            self._r_E = self._R_ee.T @ self._r_ee
+            self._max_steps = min(e.max_steps for e in self.envs)
+            self._recorders: tuple | None = None  # (log keys, every episode's Recorder and columns)
+            self._ended: _Ended | None = None  # how the last step in arrays ended (_record_all)
+            self._tasks = [e.task for e in self.envs]
+            self._constants: dict | None = None  # the task's batch_constants, until a reset
+            self._R_buf, self._pw_buf, self._u_buf = np.empty((num_envs, 3, 3)), np.empty((num_envs, 3)), np.empty(3)
 
     def reset(self, *, seed=None, options=None):
         from uvms.envs.env import check_reset_options
@@ -145,6 +205,7 @@ class UVMSVectorEnv(VectorEnv):
 
     def _reset_one(self, i: int, **kw):
         out = self.envs[i].reset(**kw)
+        self._constants = None  # (its goal and object may have moved)
         if self.batch is not None:  # its objects, as its randomisation drew them
             self.batch.set_env_contacts(i, self.envs[i].contacts)
             self.envs[i].share_workspace(self._workspace)  # (a plant rebuilt with moved objects has its own)
@@ -155,15 +216,15 @@ class UVMSVectorEnv(VectorEnv):
         if actions.shape != self.action_space.shape:
             raise ValueError(f"actions: expected shape {self.action_space.shape}, got {actions.shape}")
         n = self.num_envs
-        obs = np.zeros(self.observation_space.shape, dtype=self.observation_space.dtype)
-        rewards = np.zeros(n)
-        terminated = np.zeros(n, dtype=bool)
-        truncated = np.zeros(n, dtype=bool)
         taus = self._commands(actions)
         batch = self.batch
         if batch is not None:
-            q = np.array([env.physics.q for env in self.envs])
-            v = np.array([env.physics.v for env in self.envs])
+            physics = [env.physics for env in self.envs]
+            q = np.array([ph.q for ph in physics])
+            v = np.array([ph.v for ph in physics])
+            all_at_once = self._ordinary_step(physics, taus)
+            if all_at_once:  # the rows the episodes record, at the states before the period
+                t_prev = self._record_all(physics, q, v, taus)
             friction = batch.has_friction
             if friction:  # the friction state (anchor, stick/slip) of each physics goes with its state
                 for i, env in enumerate(self.envs):
@@ -172,9 +233,16 @@ class UVMSVectorEnv(VectorEnv):
             f_W, rc = batch.step(q, v, taus)
             self.batch_wall_s += time.perf_counter() - t0
             self.batch_cpu_s += time.thread_time() - c0
+            if all_at_once and not rc.any():
+                return self._step_all(physics, (t_prev, q, v, f_W), taus, friction)
+            # else each environment's own step (a row recorded above is recorded again, the same numbers)
             for i, env in enumerate(self.envs):
                 if not self._autoreset[i] and rc[i] == 0:  # a failed period is integrated again, and raises
                     env.physics.preset(q[i], v[i], f_W[i], batch.contact_state(i) if friction else None)
+        obs = np.zeros(self.observation_space.shape, dtype=self.observation_space.dtype)
+        rewards = np.zeros(n)
+        terminated = np.zeros(n, dtype=bool)
+        truncated = np.zeros(n, dtype=bool)
         same = self.autoreset_mode == AutoresetMode.SAME_STEP
         env_infos: list = [None] * n
         final: list = [None] * n
@@ -197,6 +265,157 @@ class UVMSVectorEnv(VectorEnv):
         self._autoreset = (terminated | truncated) & (not same)
         return obs, rewards, terminated, truncated, infos
 
+    def _ordinary_step(self, physics: list, taus: np.ndarray) -> bool:
+        """Whether this step can run in arrays (:meth:`_step_all`): every environment steps (none
+        resets), none reaches its time limit, no policy's log is attached and every command is
+        finite."""
+        if not self._all_at_once or self._autoreset.any() or not np.isfinite(taus).all():
+            return False
+        envs = self.envs
+        # (an episode's log has room for max_steps + 1 rows, and its tick is at most its steps)
+        if max([env.steps for env in envs]) + 1 >= self._max_steps:
+            return False
+        return all([env.policy_log is None for env in envs])
+
+    def _ee_frames(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """The end-effector positions (N, 3, a new array) of the states ``q``, ``v``, and its
+        body's world rotations and origins in ``_R_buf``, ``_pw_buf``, computed on the shared
+        workspace (whose kinematics are then of no state: marked so)."""
+        ws = self._workspace
+        assert ws is not None  # (_all_at_once: batched, one workspace for all)
+        p = np.empty((q.shape[0], 3))
+        self._frames.call(ws.P, ws.W, q, v, self._ee_body, (p, self._R_buf, self._pw_buf, self._u_buf))
+        ws.kinematics_of = None
+        return p
+
+    def _record_all(self, physics: list, q: np.ndarray, v: np.ndarray, taus: np.ndarray) -> np.ndarray:
+        """Every episode's row of this period (:meth:`uvms.Episode.step` records it), into each
+        episode's own log (``Episode.recorder``): the state, the command, the contact force, the
+        end-effector position (the Recorder's expression, over the rows) and the task's log
+        columns; those the last step computed when the states are the very ones it ended at.
+        Returns the states' times (N,)."""
+        ids = [ph.state_id for ph in physics]
+        last = self._ended
+        same = last is not None and last.ids == ids  # (no reset and no step of its own since)
+        if last is not None and same:
+            keys, x, k, t, f, p_ee = last.keys, last.log, last.tick, last.t, last.f_W, last.p_ee
+        else:
+            self._ee_frames(q, v)
+            p_ee = np.add(self._pw_buf, self._R_buf @ self._r_ee)
+            rows = [env.episode.task_log() for env in self.envs]
+            keys = list(rows[0])
+            x = np.array([[row[key] for key in keys] for row in rows], dtype=float).reshape(len(rows), len(keys))
+            k = [ph.tick for ph in physics]
+            t = np.array([ph.t for ph in physics])
+            f = np.array([ph.f_W for ph in physics])
+        # a column of the standard NaN in every row is left as its Recorder made it (filled with it)
+        written = [key for key, blank in zip(keys, (x.view(np.uint64) == _NAN_BITS).all(axis=0).tolist()) if not blank]
+        if len(written) < len(keys):
+            x = x[:, [keys.index(key) for key in written]]
+        recs, columns = self._logs(keys, written, same)
+        for rec, cols, r, ti, qi, vi, taui, fi, pi, xi in zip(
+            recs, columns, k, t.tolist(), q, v, taus, f, p_ee, x.tolist()
+        ):
+            rec.t[r], rec.q[r], rec.v[r], rec.tau[r], rec.f[r], rec.p_ee[r] = ti, qi, vi, taui, fi, pi
+            for col, val in zip(cols, xi):
+                col[r] = val
+            rec.n = r + 1
+        return t
+
+    def _logs(self, keys: list, written: list, same: bool) -> tuple[list, list]:
+        """Every episode's Recorder with its log columns ``keys`` (each made as its ``record``
+        makes one), and those of ``written``; looked up again for an episode that reset since
+        (``same``: the states are those the last step in arrays ended at, so no episode did)."""
+        known = self._recorders
+        if known is None or known[0] != (keys, written):
+            known = self._recorders = ((keys, written), [None] * self.num_envs, [None] * self.num_envs)
+        elif same:
+            return known[1], known[2]
+        _, recs, columns = known
+        for i, env in enumerate(self.envs):
+            rec = env.episode.recorder
+            assert rec is not None  # (every environment stepping was reset: _commands checked)
+            if rec is not recs[i]:
+                for key in keys:
+                    if key not in rec.extra:
+                        rec.extra[key] = np.full(len(rec.t), np.nan)
+                recs[i], columns[i] = rec, [rec.extra[key] for key in written]
+        return recs, columns
+
+    def _step_all(self, physics: list, state: tuple, taus: np.ndarray, friction: bool):
+        """An ordinary step (:meth:`_ordinary_step`) after the batched physics, in arrays: the
+        measurement (the wrist sensor's expression per environment in contact), the end-effector
+        positions, the task's observations and rewards of all at once; each physics takes its
+        outcome; the infos in Gymnasium's convention (key -> array, ``_key`` its mask). ``state``:
+        the times the period started at, and the batch's states and contact forces at its end."""
+        n = self.num_envs
+        t_prev, q, v, f_W = state
+        p_WE = self._ee_frames(q, v)
+        p_ee = np.add(self._pw_buf, self._R_buf @ self._r_ee)  # the next period's row (_record_all)
+        wrench = np.zeros((n, 6))
+        bits = f_W.view(np.uint64)
+        touching = np.flatnonzero(bits.any(axis=1)).tolist() if bits.any() else []  # f_W not +0.0
+        for j in touching:  # in contact: Simulator.sense's wrench
+            wrench[j, :3] = (self._R_buf[j] @ self._R_ee).T @ f_W[j]
+            wrench[j, 3:] = cross3(self._r_E, wrench[j, :3])
+        tasks = self._tasks
+        if self._constants is None:
+            self._constants = self._hooks.constants(tasks)
+        measured = {
+            "obs": {"t": t_prev + physics[0].period, "q": q, "v": v, "wrench_E": wrench},
+            "p_WE": p_WE,
+            "f_W": f_W,
+            "tau": taus,
+            "touching": touching,
+            "constants": self._constants,
+        }
+        assert self._batched_task is not None  # (_all_at_once)
+        entries, rewards, terms, log = self._batched_task(tasks, physics, measured)
+        flat = self._flat(entries, n)
+        batch = self.batch
+        assert batch is not None  # (_all_at_once: batched)
+        for i, (env, ph, qi, vi, fi, tau, obs_i) in enumerate(zip(self.envs, physics, q, v, f_W, taus, flat)):
+            ph.preset(qi, vi, fi, batch.contact_state(i) if friction else None)
+            ph.step(tau)
+            env.took_step(obs_i)
+        t = [ph.t for ph in physics]
+        k = [ph.tick for ph in physics]
+        ids = [ph.state_id for ph in physics]
+        obs = flat.astype(self.observation_space.dtype)
+        every = np.ones(n, dtype=np.bool_)
+        t_now = np.array(t)
+        infos: dict = {"t": t_now, "_t": every}
+        sub = {}
+        for key, x in terms.items():
+            sub[key], sub[f"_{key}"] = np.array(x, dtype=float), every.copy()
+        infos["reward_terms"], infos["_reward_terms"] = sub, every.copy()
+        keys = list(log)
+        for key in keys:  # a NaN column ("no reference") is left out, as the environment's info does
+            x = np.asarray(log[key], dtype=float)
+            has = ~np.isnan(x)
+            if has.any():
+                infos[key], infos[f"_{key}"] = np.where(has, x, 0.0), has
+        columns = np.stack([log[key] for key in keys], axis=1)
+        self._ended = _Ended(ids, keys, columns, k, t_now.copy(), f_W, p_ee)
+        reason = np.full(n, fill_value=None, dtype=object)
+        reason[:] = ""
+        infos["reason"], infos["_reason"] = reason, every.copy()
+        no = np.zeros(n, dtype=bool)
+        return obs, np.asarray(rewards, dtype=float), no, no.copy(), infos
+
+    def _flat(self, entries: dict, rows: int) -> np.ndarray:
+        """The task's batched observation entries as the flat observations (rows, size), clipped
+        to the sensor's range."""
+        shape = self.single_observation_space.shape
+        assert shape is not None  # a Box: the environment's flat observation vector
+        flat = np.empty((rows, shape[0]))
+        layout = self.observation_layout
+        for key, x in entries.items():
+            flat[:, layout[key]] = np.asarray(x).reshape(rows, -1)
+        if self.envs[0].clips:
+            self.envs[0].clip_observation(flat)
+        return flat
+
     def _observe_batch(self, taus: np.ndarray) -> list | None:
         """With one plant for all and a task with a batched form (its ``batch_observation_reward``,
         docs/environments.md): every stepping environment's episode step without its observation
@@ -215,13 +434,7 @@ class UVMSVectorEnv(VectorEnv):
                 ok.append(i)
         if ok:
             entries, rewards = self._batched_task([self.envs[i].task for i in ok], [self.envs[i].physics for i in ok])
-            shape = self.single_observation_space.shape
-            assert shape is not None  # a Box: the environment's flat observation vector
-            flat = np.empty((len(ok), shape[0]))
-            for key, x in entries.items():
-                flat[:, self.observation_layout[key]] = np.reshape(x, (len(ok), -1))
-            if self.envs[0]._clip:
-                self.envs[0].clip_observation(flat)
+            flat = self._flat(entries, len(ok))
             for j, i in enumerate(ok):
                 observed[i] += (flat[j], float(rewards[j]))
         return observed
@@ -233,16 +446,21 @@ class UVMSVectorEnv(VectorEnv):
         (elementwise: row i is ``env.actuation(actions[i])`` bit for bit), then each task's
         ``before_step`` (:meth:`UVMSEnv.task_command`)."""
         live = np.flatnonzero(~self._autoreset)
-        for i in live:
-            if self.envs[i]._needs_reset:
-                raise gym.error.ResetNeeded(self.envs[i].reset_needed(f"step: environment {i}"))
+        envs = self.envs
+        stale = [i for i in live.tolist() if envs[i]._needs_reset]
+        if stale:
+            raise gym.error.ResetNeeded(envs[stale[0]].reset_needed(f"step: environment {stale[0]}"))
         bad = ~np.isfinite(actions[live]).all(axis=1)
         if bad.any():
             raise ValueError(f"actions[{int(live[np.argmax(bad)])}]: expected finite numbers")
-        taus = np.zeros((self.num_envs, self.envs[0].plant.nv))
         first = self.envs[0].actuation
         actuated = first(actions) if first.stateless else None
-        for i in live:
+        if self._all_at_once and len(live) == self.num_envs:  # every task's before_step at once
+            assert actuated is not None  # (_all_at_once: a stateless actuation)
+            taus = np.array(actuated, dtype=float)
+            return self._hooks.before_step(self._tasks, taus)
+        taus = np.zeros((self.num_envs, self.envs[0].plant.nv))
+        for i in live.tolist():
             env = self.envs[i]
             taus[i] = env.task_command(actuated[i] if actuated is not None else env.actuation(actions[i]))
         return taus
