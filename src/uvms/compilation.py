@@ -16,9 +16,9 @@ library's: :func:`use_program_opt_level` sets ``NUMBA_OPT=1`` for the ``uvms`` c
 processes it starts, unless the user set ``NUMBA_OPT`` or numba is already imported. A script that
 imports uvms keeps numba's own default. The level changes how long a kernel takes to compile, not
 what it computes: the kernels' floating-point operations carry no fast-math flag that would let
-LLVM reorder them (only ``contract``, which LLVM's code generator applies the same way at every
-level), and ``tests/test_compilation.py`` compares a run compiled at ``-O1`` with one compiled at
-numba's default, byte for byte. The measurements behind the choice are in the design notes.
+LLVM reorder them (the dynamics' carry ``contract`` only, fused multiply-adds), and
+``tests/test_compilation.py`` compares a run compiled at ``-O1`` with one compiled at numba's
+default, byte for byte. The measurements behind the choice are in the design notes.
 """
 
 from __future__ import annotations
