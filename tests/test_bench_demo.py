@@ -47,6 +47,23 @@ def test_mujoco_model_steps_from_the_bench_state():
     assert np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))
 
 
+def test_two_thread_probe_splits_the_same_steps_between_two_threads():
+    """The reference of the batch targets: the same environments advanced in two threads end in
+    the very states of one thread (each thread has its own workspaces), and they moved."""
+    model = uvms.load_model("nessie-hdt")
+    probe = bench.two_thread_probe(model, 4, periods=1)
+    one, two, (q1, v1), (q2, v2) = probe()
+    assert one > 0 and two > 0
+    np.testing.assert_array_equal(q1, q2)
+    np.testing.assert_array_equal(v1, v2)
+    q0, v0, _ = bench.bench_state(model)
+    assert np.all(np.abs(v1 - v0).max(axis=1) > 0)  # every environment was stepped
+    _, _, (q3, _), _ = probe()  # a second call starts again from the same states
+    np.testing.assert_array_equal(q3, q1)
+    with pytest.raises(ValueError, match="^n: "):
+        bench.two_thread_probe(model, 3)
+
+
 def test_bench_parser_defaults():
     p, sub = _sub()
     bench_cli.add_parser(sub)

@@ -13,10 +13,13 @@ Measured in one run, medians over ``--repeats``:
   the closed loop of each strategy on the paper's stiff case (:func:`full_scenario_times`), each
   next to the plant alone measured in the same run;
 * the whole ``uvms run`` command of that 150 s scenario as a user runs it (a new process:
-  imports, cached kernels, simulation, default outputs; :func:`run_command_times`).
+  imports, cached kernels, simulation, default outputs; :func:`run_command_times`), with the
+  same command for 0.1 s next to it (its start-up and outputs alone);
 * batched stepping (:class:`uvms.sim.batch.BatchPhysics`, 64 environments, dt = 1 ms, 10 Hz)
   next to the single-environment compiled rate, and each public dynamics function from Python
-  next to ``mj_forward`` from Python (:func:`time_batch_and_api`; docs/contact.md).
+  next to ``mj_forward`` from Python (:func:`time_batch_and_api`; docs/contact.md); the batch's
+  and the vector environment's speed-ups each next to what two plain threads of the same kernel
+  get from the machine at that moment (:func:`two_thread_probe`).
 
 The MuJoCo model is built from :meth:`uvms.Model.to_urdf` with the ``mujoco.MjSpec`` API:
 a free joint on the vehicle, the URDF inertials unchanged (geoms carry no mass and collide
@@ -39,7 +42,7 @@ hydrodynamic model; the comparison is one of cost.
 
 Targets: our RK4 step <= 0.5 x MuJoCo's RK4 step; >= 100x real time at dt = 1 ms; and,
 as ratios measured in the same run: the closed loop of both strategies at >= 90% of the
-plant alone's rate, the whole ``uvms run`` of the 150 s case in <= 0.7x the time MuJoCo takes to
+plant alone's rate, the whole ``uvms run`` of the 150 s case in <= 0.6x the time MuJoCo takes to
 simulate it, and the first command (its kernels compiled) in <= 25 s of wall time. A miss is
 printed (MISS), never raised: benchmarks print, tests never time.
 """
@@ -400,6 +403,70 @@ BATCH_RATE_TARGET = 250_000.0  # physics steps per second (MarineGym's GPU figur
 API_RATIO_TARGET = 2.0  # each Python API call / mj_forward from Python
 
 
+def two_thread_probe(model, n: int = 2, periods: int = BATCH_PERIODS):
+    """The host's own two-core scaling of the plant's step, the reference of the batch and vector
+    targets: a function that advances ``n`` environments of ``model`` (the bench state with seeded
+    perturbations, the paper's plane in each) by ``periods`` control periods of BATCH_SUBSTEPS
+    ``rk4_steps`` of DT, once one environment after another in this thread and once split between
+    two Python threads (``rk4_steps`` releases the interpreter lock; each thread has its own
+    workspaces and contact arrays), and returns ``(rate_one, rate_two, states_one, states_two)``:
+    physics steps per second of each, and the final ``(q, v)`` of each, which are equal bit for bit.
+
+    No batching is involved: the ratio ``rate_two / rate_one`` is what two threads of this kernel
+    get from this machine at that moment. On a virtual machine whose cores are shared with other
+    guests it is below 2 and changes within a second."""
+    import threading
+
+    import uvms
+    from uvms.dynamics import kernels as K
+
+    if not (isinstance(n, int) and n >= 2 and n % 2 == 0):
+        raise ValueError(f"n: expected an even number of environments >= 2, got {n!r}")
+    q0, v0, _ = bench_state(model)
+    rng = np.random.default_rng(14)
+    Q0 = np.tile(q0, (n, 1))
+    Q0[:, :3] += rng.normal(scale=0.01, size=(n, 3))
+    Q0[:, 7:] += rng.normal(scale=0.01, size=(n, model.nj))
+    V0 = np.tile(v0, (n, 1))
+    tau = np.zeros((n, model.nv))
+    plane = uvms.PlaneContact((2.0, 0.0, -2.0), stiffness=1e5)
+    spec = K.RK4Step(DT, BATCH_SUBSTEPS, 100.0)
+    P = model.create_data().P
+    lanes = [(model.create_data().W, plane.array(), np.zeros(3)) for _ in range(2)]
+    steps = n * BATCH_SUBSTEPS * periods
+    failed: list[int] = []
+
+    def advance(q, v, rows, lane):
+        W, C, f_out = lanes[lane]
+        for _ in range(periods):
+            for i in rows:
+                if K.rk4_steps(P, W, C, (q[i], v[i]), tau[i], spec, f_out) != 0:
+                    failed.append(i)
+                    return
+
+    def measure():
+        q1, v1, q2, v2 = Q0.copy(), V0.copy(), Q0.copy(), V0.copy()
+        for _, C, _ in lanes:
+            C[:, K.C_AX : K.C_MODE + 1] = 0.0  # (a friction state, were the plane to have friction)
+        t0 = time.perf_counter()
+        advance(q1, v1, range(n), 0)
+        one = time.perf_counter() - t0
+        threads = [
+            threading.Thread(target=advance, args=(q2, v2, range(k * n // 2, (k + 1) * n // 2), k)) for k in range(2)
+        ]
+        t0 = time.perf_counter()
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        two = time.perf_counter() - t0
+        if failed:
+            raise RuntimeError(f"the two-thread probe: rk4_steps failed on environment {failed[0]}")
+        return steps / one, steps / two, (q1, v1), (q2, v2)
+
+    return measure
+
+
 def time_batch_and_api(model, mjm, repeats: int) -> dict:
     """Issue 14, section 4. (1) :class:`uvms.sim.batch.BatchPhysics` of BATCH_ENVS environments
     (the bench state with seeded perturbations, the paper's plane in each) next to the same
@@ -448,6 +515,8 @@ def time_batch_and_api(model, mjm, repeats: int) -> dict:
     rate_batch: list[float] = []
     cpu_single: list[float] = []
     cpu_batch: list[float] = []
+    host: list[float] = []  # two threads of rk4_steps / one, right after each pair
+    probe = two_thread_probe(model, n)
     for _ in range(repeats):
         for run, out, cpu in ((single, rate_single, cpu_single), (batched, rate_batch, cpu_batch)):
             q[:], v[:] = Q0, V0
@@ -456,6 +525,8 @@ def time_batch_and_api(model, mjm, repeats: int) -> dict:
             wall = time.perf_counter() - t0
             out.append(steps / wall)
             cpu.append((time.process_time() - c0) / wall)  # cores this process got, on average
+        one, two, _, _ = probe()
+        host.append(two / one)
     speedups = [b / a for a, b in zip(rate_single, rate_batch)]
 
     # Python API next to mj_forward from Python
@@ -497,12 +568,16 @@ def time_batch_and_api(model, mjm, repeats: int) -> dict:
         single_rate_steps_per_s=statistics.median(rate_single),
         batch_rate_steps_per_s=rate,
         speedup=speedup,
+        host_two_thread_speedup=statistics.median(host),
+        share_of_host=statistics.median(b / h for b, h in zip(speedups, host)),
         cores_single=statistics.median(cpu_single),
         cores_batch=statistics.median(cpu_batch),
         api_s={k: statistics.median(t) for k, t in api.items()},
         mj_forward_python_s=statistics.median(mj),
         api_ratio=api_ratio,
-        samples=dict(single_rate=rate_single, batch_rate=rate_batch, speedup=speedups, api_s=api, mj_forward_s=mj),
+        samples=dict(
+            single_rate=rate_single, batch_rate=rate_batch, speedup=speedups, host=host, api_s=api, mj_forward_s=mj
+        ),
         targets=[
             dict(
                 name=f"batch of {n}: >= {BATCH_SPEEDUP_TARGET:g} x the single-environment rate",
@@ -543,6 +618,8 @@ def format_batch_and_api(b: dict | None) -> list[str]:
         f"  {'BatchPhysics.step (one prange call per action)':52s}{b['batch_rate_steps_per_s']:12,.0f} steps/s"
         f"   (on {b['cores_batch']:.2f} cores; {b['batch_rate_steps_per_s'] / max(b['cores_batch'], 1e-9):,.0f} "
         f"per CPU-second)   {b['speedup']:.2f} x",
+        f"  {'reference: two threads of rk4_steps, no batch':52s}{b['host_two_thread_speedup']:12.2f} x"
+        f"   (this machine's two-core scaling of the kernel; the batch: {b['share_of_host']:.0%} of it)",
         *(
             ["  (the machine is busy: this process got fewer cores than it asked for; the rates are of that share)"]
             if b["cores_batch"] < 0.9 * min(b["threads"], b["cpus"] or 1)
@@ -648,6 +725,8 @@ def time_vector_env(model_name: str, repeats: int, single_rate: float) -> dict:
     vec.step(a)  # warm-up
     steps = BATCH_ENVS * vec.envs[0].simulator.substeps * VECTOR_STEPS
     rates, cores, call_share, python_ms, python_cpu_ms = [], [], [], [], []
+    host_one, host = [], []  # the two-thread probe right after each repeat: one thread's rate, two / one
+    probe = two_thread_probe(vec.envs[0].plant, BATCH_ENVS)
     for _ in range(repeats):
         # the batched compiled call inside the vector step: its wall and this thread's CPU time,
         # which the vector environment accumulates (batch_wall_s, batch_cpu_s)
@@ -663,6 +742,9 @@ def time_vector_env(model_name: str, repeats: int, single_rate: float) -> dict:
         # the Python outside the batched call, per vector step: wall time and the stepping thread's CPU
         python_ms.append((wall - call) / VECTOR_STEPS * 1e3)
         python_cpu_ms.append((time.thread_time() - th0 - call_cpu) / VECTOR_STEPS * 1e3)
+        one, two, _, _ = probe()
+        host_one.append(one)
+        host.append(two / one)
     vec.close()
 
     # a batch of one next to Simulator.step: the same rk4_steps, without threads
@@ -692,11 +774,19 @@ def time_vector_env(model_name: str, repeats: int, single_rate: float) -> dict:
         batch_call_share=statistics.median(call_share),
         single_rate_steps_per_s=single_rate,
         speedup=speedup,
+        host_two_thread_speedup=statistics.median(host),
+        share_of_host=statistics.median(r / (h * o) for r, h, o in zip(rates, host, host_one)),
         batch_of_one_ratio=statistics.median(one_ratio),
         python_ms_per_step=statistics.median(python_ms),
         python_cpu_ms_per_step=statistics.median(python_cpu_ms),
         samples=dict(
-            rate=rates, cores=cores, batch_of_one_ratio=one_ratio, python_ms=python_ms, python_cpu_ms=python_cpu_ms
+            rate=rates,
+            cores=cores,
+            batch_of_one_ratio=one_ratio,
+            python_ms=python_ms,
+            python_cpu_ms=python_cpu_ms,
+            host_one_rate=host_one,
+            host=host,
         ),
         targets=[
             dict(
@@ -741,6 +831,9 @@ def format_envs(envs: list | None, vector: dict | None) -> list[str]:
             f"  the Python outside the batched call: {vector['python_ms_per_step']:.1f} ms a vector step "
             f"({vector['python_cpu_ms_per_step']:.1f} ms of the stepping thread's CPU)",
             f"  a batch of one: {vector['batch_of_one_ratio']:.2f} x Simulator.step",
+            f"  reference: two threads of rk4_steps right after each repeat, {vector['host_two_thread_speedup']:.2f} x "
+            f"one thread (this machine's two-core scaling of the kernel); the vector env's rate: "
+            f"{vector['share_of_host']:.0%} of the two threads'",
         ]
     return lines
 
@@ -834,33 +927,41 @@ def run_command_times(repeats: int = 3, mjm=None, model=None) -> dict:
     """Wall time of the whole ``uvms run`` process for the 150 s coupled scenario (a new Python
     each time, as a user runs it: start-up, imports, cached kernels, simulation, the default
     outputs written), median over ``repeats`` after one run that fills the caches. Next to it,
-    the same process doing nothing but ``uvms --version`` (the interpreter's floor). With the
+    the same process doing nothing but ``uvms --version`` (the interpreter's floor), and the same
+    command for 0.1 s (``short_wall_s``: its start-up and outputs, next to no simulation). With the
     MuJoCo model ``mjm`` (of ``model``), each run is paired with MuJoCo simulating the same 150 s
     right after it (:func:`mujoco_scenario_time`); ``ratio`` is the median of the pairs' ratios."""
     import subprocess
     import sys
     import tempfile
 
-    def once(args):
+    def once(args, ok=(0,)):
         t0 = time.perf_counter()
-        subprocess.run(
-            [sys.executable, "-m", "uvms", *args], check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+        p = subprocess.run(
+            [sys.executable, "-m", "uvms", *args], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True
         )
+        if p.returncode not in ok:
+            raise RuntimeError(f"run-command bench: uvms {' '.join(args)} failed: {p.stderr.strip()}")
         return time.perf_counter() - t0
 
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "run")
         once([*RUN_ARGS, "--out", out])  # caches: kernels, feasibility, capacity posture, the model
-        walls, mj = [], []
+        walls, mj, short = [], [], []
         for _ in range(repeats):
             walls.append(once([*RUN_ARGS, "--out", out]))  # same configuration: replaced
             if mjm is not None:
                 mj.append(mujoco_scenario_time(mjm, model)["wall_s"])
+            # the same command for 0.1 s: its start-up and outputs with next to no simulation
+            # (exit status 1: the run ends before the contact, failing its criteria)
+            short.append(once([*RUN_ARGS, "--duration", "0.1", "--out", os.path.join(tmp, "short")], ok=(0, 1)))
     floor = statistics.median(once(["--version"]) for _ in range(repeats))
     return dict(
         label="uvms run, coupled, 150 s (whole process)",
         wall_s=statistics.median(walls),
         samples_wall_s=walls,
+        short_wall_s=statistics.median(short),
+        samples_short_wall_s=short,
         version_wall_s=floor,
         mujoco_wall_s=mj,
         ratio=statistics.median(w / m for w, m in zip(walls, mj)) if mj else None,
@@ -1147,7 +1248,8 @@ def format_report(res: dict) -> str:
         *(
             [
                 f"  {rt['run_command']['label']}: {rt['run_command']['wall_s']:.2f} s wall "
-                f"(`uvms --version` in the same run: {rt['run_command']['version_wall_s']:.2f} s)"
+                f"(`uvms --version` in the same run: {rt['run_command']['version_wall_s']:.2f} s)",
+                f"  the same command for 0.1 s (its start-up and outputs): {rt['run_command']['short_wall_s']:.2f} s wall",
             ]
             if rt.get("run_command")
             else []
