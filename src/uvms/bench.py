@@ -403,6 +403,17 @@ BATCH_RATE_TARGET = 250_000.0  # physics steps per second (MarineGym's GPU figur
 API_RATIO_TARGET = 2.0  # each Python API call / mj_forward from Python
 
 
+def batch_states(model, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """``n`` copies of the bench state, (n, nq) and (n, nv), with seeded perturbations of the
+    vehicle's position and the joints (1 cm, 0.01 rad): the batch's environments."""
+    q0, v0, _ = bench_state(model)
+    rng = np.random.default_rng(14)
+    Q0 = np.tile(q0, (n, 1))
+    Q0[:, :3] += rng.normal(scale=0.01, size=(n, 3))
+    Q0[:, 7:] += rng.normal(scale=0.01, size=(n, model.nj))
+    return Q0, np.tile(v0, (n, 1))
+
+
 def two_thread_probe(model, n: int = 2, periods: int = BATCH_PERIODS):
     """The host's own two-core scaling of the plant's step, the reference of the batch and vector
     targets: a function that advances ``n`` environments of ``model`` (the bench state with seeded
@@ -422,12 +433,7 @@ def two_thread_probe(model, n: int = 2, periods: int = BATCH_PERIODS):
 
     if not (isinstance(n, int) and n >= 2 and n % 2 == 0):
         raise ValueError(f"n: expected an even number of environments >= 2, got {n!r}")
-    q0, v0, _ = bench_state(model)
-    rng = np.random.default_rng(14)
-    Q0 = np.tile(q0, (n, 1))
-    Q0[:, :3] += rng.normal(scale=0.01, size=(n, 3))
-    Q0[:, 7:] += rng.normal(scale=0.01, size=(n, model.nj))
-    V0 = np.tile(v0, (n, 1))
+    Q0, V0 = batch_states(model, n)
     tau = np.zeros((n, model.nv))
     plane = uvms.PlaneContact((2.0, 0.0, -2.0), stiffness=1e5)
     spec = K.RK4Step(DT, BATCH_SUBSTEPS, 100.0)
@@ -484,11 +490,7 @@ def time_batch_and_api(model, mjm, repeats: int) -> dict:
     mujoco = _require_mujoco()
     n = BATCH_ENVS
     q0, v0, tau0 = bench_state(model)
-    rng = np.random.default_rng(14)
-    Q0 = np.tile(q0, (n, 1))
-    Q0[:, :3] += rng.normal(scale=0.01, size=(n, 3))
-    Q0[:, 7:] += rng.normal(scale=0.01, size=(n, model.nj))
-    V0 = np.tile(v0, (n, 1))
+    Q0, V0 = batch_states(model, n)
     tau = np.zeros((n, model.nv))
     plane = uvms.PlaneContact((2.0, 0.0, -2.0), stiffness=1e5)
     batch = BatchPhysics(model, n, DT, BATCH_SUBSTEPS, contacts=[plane] * n)
