@@ -474,7 +474,7 @@ def two_thread_probe(model, n: int = 2, periods: int = BATCH_PERIODS):
 
 
 def time_batch_and_api(model, mjm, repeats: int) -> dict:
-    """Issue 14, section 4. (1) :class:`uvms.sim.batch.BatchPhysics` of BATCH_ENVS environments
+    """Batched stepping and the Python API. (1) :class:`uvms.sim.batch.BatchPhysics` of BATCH_ENVS environments
     (the bench state with seeded perturbations, the paper's plane in each) next to the same
     physics steps of one environment by :func:`uvms.dynamics.kernels.rk4_steps` (the
     single-environment compiled rate), each repeat timing both back to back. (2) Each public
@@ -640,7 +640,7 @@ VECTOR_STEPS = 3  # vector steps per timed repeat (64 x 100 x 3 = 19,200 physics
 
 
 def time_env_steps(model_name: str, repeats: int) -> list[dict]:
-    """Issue 14, section 4: each task's ``env.step`` (zero action) next to the physics of its
+    """Each task's ``env.step`` (zero action) next to the physics of its
     substeps, ``Simulator.step`` from a copy of the same state with the command the step held,
     timed alternately in one loop; the ratio is the median over repeats of (sum of env.step
     times) / (sum of physics times) of ENV_STEPS steps (paired: the machine's load hits both).
@@ -705,7 +705,7 @@ def time_env_steps(model_name: str, repeats: int) -> list[dict]:
 
 
 def time_vector_env(model_name: str, repeats: int, single_rate: float) -> dict:
-    """Issue 14, section 4: the whole ``step`` of a vector of BATCH_ENVS Push environments
+    """The whole ``step`` of a vector of BATCH_ENVS Push environments
     (``gymnasium.make_vec``, zero actions, dt = 1 ms, 10 Hz) in physics steps per second, with the
     share of its batched compiled call, next to ``single_rate`` (one environment's ``rk4_steps``,
     measured in the same run by :func:`time_batch_and_api`); and one-environment BatchPhysics
