@@ -453,7 +453,7 @@ def two_thread_probe(model, n: int = 2, periods: int = BATCH_PERIODS):
     def measure():
         q1, v1, q2, v2 = Q0.copy(), V0.copy(), Q0.copy(), V0.copy()
         for _, C, _ in lanes:
-            C[:, K.C_AX : K.C_MODE + 1] = 0.0  # (a friction state, were the plane to have friction)
+            K.reset_friction(C)  # (a contact state, were the plane to have friction)
         t0 = time.perf_counter()
         advance(q1, v1, range(n), 0)
         one = time.perf_counter() - t0

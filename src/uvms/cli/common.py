@@ -440,10 +440,8 @@ def warm_dynamics(part: str = "all") -> None:
         uvms.Episode(sim, uvms.StartAt(q), uvms.ZeroController(model.nv)).run(0.2)  # the loop of uvms run
     if part == "step":
         return
-    if part == "api" and "kernel" not in vars(model):
-        from uvms.dynamics.params import kernel_model
-
-        model.__dict__["kernel"] = kernel_model(model, governor_gain=np.zeros(model.nj))  # (model.kernel's cache)
+    if part == "api":
+        model.use_governor_gain(np.zeros(model.nj))  # (unless model.kernel is built already)
     uvms.Simulator(model, contact=plane).initial_contact(q, v)
     ModelView(model).task_state(q, v)
     data = model.create_data()

@@ -397,8 +397,7 @@ class UVMSVectorEnv(VectorEnv):
                 infos[key], infos[f"_{key}"] = np.where(has, x, 0.0), has
         columns = np.stack([log[key] for key in keys], axis=1)
         self._ended = _Ended(ids, keys, columns, k, t_now.copy(), f_W, p_ee)
-        reason = np.full(n, fill_value=None, dtype=object)
-        reason[:] = ""
+        reason = np.full(n, "", dtype=object)
         infos["reason"], infos["_reason"] = reason, every.copy()
         no = np.zeros(n, dtype=bool)
         return obs, np.asarray(rewards, dtype=float), no, no.copy(), infos

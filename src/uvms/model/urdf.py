@@ -632,7 +632,7 @@ def attach(d: Description, arm: Description, parent: str, xyz, rpy, prefix: str,
     aroot = arm.root
     root_link = check_tree(aroot, arm.source)
     joints = aroot.findall("joint")
-    out = [j for j in joints if _joint_link(j, "parent").get("link") == root_link]
+    out = [j for j in joints if _link_name(j, "parent") == root_link]
     rl = next(l for l in aroot.findall("link") if l.get("name") == root_link)
     base = root_link
     if rl.find("inertial") is None and len(out) == 1:
